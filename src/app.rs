@@ -1,0 +1,154 @@
+//! Building the App: the core plugins shared by the game and the headless runner.
+
+use crate::allocation::AllocationPlugin;
+use crate::bookkeeping::log::RunWriter;
+use crate::bookkeeping::outcome::Outcome;
+use crate::bookkeeping::trial::{RunLog, TrialPhase, TrialPlugin, TrialState};
+use crate::condition::{ActiveCondition, Condition};
+use crate::config::SceneConfig;
+use crate::input::gamepad::{GamepadPilotPlugin, InputSettings};
+use crate::input::keyboard::KeyboardPilotPlugin;
+use crate::input::pilot::Pilot;
+use crate::input::scripted::{ScriptedPilot, ScriptedPilotPlugin};
+use crate::physics::Scene;
+use crate::physics::engines::EnginesPlugin;
+use crate::physics::observe::ObservePlugin;
+use crate::physics::rapier::RapierSetupPlugin;
+use crate::physics::world::WorldPlugin;
+use crate::schedule::TickSchedulePlugin;
+use bevy::app::ScheduleRunnerPlugin;
+use bevy::ecs::schedule::{Schedules, SingleThreadedExecutor};
+use bevy::prelude::*;
+use bevy::time::TimeUpdateStrategy;
+use std::collections::BTreeMap;
+use std::time::{Duration, Instant};
+
+/// What a run is: the scene, the seed, how many trials, under which condition.
+#[derive(Debug, Clone)]
+pub struct RunSpec {
+    pub scene: SceneConfig,
+    pub seed: u64,
+    /// `None`: trials until the program stops (the game).
+    pub trials: Option<u32>,
+    pub condition: Condition,
+}
+
+impl RunSpec {
+    pub fn new(scene: SceneConfig, seed: u64, trials: Option<u32>) -> Self {
+        Self { scene, seed, trials, condition: Condition::UserOnly }
+    }
+}
+
+/// The game's own plugins: the tick schedule, physics, pilots' slots, allocation, bookkeeping.
+pub struct CorePlugin {
+    pub spec: RunSpec,
+}
+
+impl Plugin for CorePlugin {
+    fn build(&self, app: &mut App) {
+        let scene = Scene(self.spec.scene.clone());
+        app.add_plugins(TickSchedulePlugin)
+            .add_plugins(RapierSetupPlugin::from_scene(&scene))
+            .insert_resource(InputSettings(scene.input.clone()))
+            .insert_resource(scene)
+            .add_plugins((
+                WorldPlugin,
+                ObservePlugin,
+                EnginesPlugin,
+                AllocationPlugin,
+                ScriptedPilotPlugin,
+                GamepadPilotPlugin,
+                KeyboardPilotPlugin,
+                TrialPlugin { run_seed: self.spec.seed, max_trials: self.spec.trials },
+            ))
+            .insert_resource(ActiveCondition(self.spec.condition));
+    }
+}
+
+/// A headless App: `MinimalPlugins`, input devices (so tests can inject pad and key events),
+/// the core plugins, one control tick per `App::update` with no wall-clock pacing, and
+/// single-threaded executors (the tick is a short chain; threads would only add overhead).
+pub fn headless_app(spec: &RunSpec) -> App {
+    let mut app = App::new();
+    app.add_plugins(MinimalPlugins.build().disable::<ScheduleRunnerPlugin>())
+        .add_plugins((TransformPlugin, bevy::input::InputPlugin, bevy::state::app::StatesPlugin))
+        .add_plugins(CorePlugin { spec: spec.clone() })
+        .insert_resource(Time::<Fixed>::from_hz(spec.scene.timing.ticks_per_second))
+        .insert_resource(TimeUpdateStrategy::FixedTimesteps(1));
+    app.finish();
+    app.cleanup();
+    for (_, schedule) in app.world_mut().resource_mut::<Schedules>().iter_mut() {
+        schedule.set_executor(SingleThreadedExecutor::new());
+    }
+    app
+}
+
+/// Put a scripted pilot in charge.
+pub fn set_pilot(app: &mut App, pilot: Box<dyn Pilot>) {
+    app.world_mut().resource_mut::<RunLog>().pilot = pilot.name().to_string();
+    app.insert_resource(ScriptedPilot(pilot));
+}
+
+/// Record the run's trials with `writer`.
+pub fn set_writer(app: &mut App, writer: RunWriter) {
+    app.world_mut().resource_mut::<RunLog>().writer = Some(writer);
+}
+
+/// What a finished headless run did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunReport {
+    pub trials: u32,
+    pub counts: BTreeMap<Outcome, u32>,
+    /// Recorded ticks.
+    pub ticks: u64,
+    pub elapsed: Duration,
+}
+
+impl RunReport {
+    pub fn count(&self, o: Outcome) -> u32 {
+        self.counts.get(&o).copied().unwrap_or(0)
+    }
+
+    /// `50 trials: 41 success, 3 crash, ... (82% success); 9123 ticks in 0.41 s (22000 ticks/s)`
+    pub fn summary(&self) -> String {
+        let parts: Vec<String> = Outcome::ALL
+            .iter()
+            .filter(|&&o| o != Outcome::Aborted || self.count(o) > 0)
+            .map(|&o| format!("{} {}", self.count(o), o))
+            .collect();
+        let pct = if self.trials > 0 { 100.0 * f64::from(self.count(Outcome::Success)) / f64::from(self.trials) } else { 0.0 };
+        let secs = self.elapsed.as_secs_f64();
+        format!(
+            "{} trials: {} ({pct:.0}% success); {} ticks in {secs:.2} s ({:.0} ticks/s)",
+            self.trials,
+            parts.join(", "),
+            self.ticks,
+            self.ticks as f64 / secs.max(1e-9)
+        )
+    }
+}
+
+/// One control tick (one `App::update`).
+pub fn tick(app: &mut App) {
+    app.update();
+}
+
+/// Run ticks until the run's last trial ends (or `max_ticks` updates pass).
+pub fn run_to_end(app: &mut App, max_ticks: u64) -> Result<RunReport, String> {
+    let t0 = Instant::now();
+    for _ in 0..max_ticks {
+        if app.world().resource::<TrialState>().phase == TrialPhase::Done {
+            break;
+        }
+        app.update();
+    }
+    let elapsed = t0.elapsed();
+    if let Some(e) = app.world().resource::<RunLog>().error.clone() {
+        return Err(e);
+    }
+    let t = app.world().resource::<TrialState>();
+    if t.phase != TrialPhase::Done {
+        return Err(format!("the run did not finish within {max_ticks} ticks ({} trials done)", t.trials_done));
+    }
+    Ok(RunReport { trials: t.trials_done, counts: t.counts.clone(), ticks: t.total_ticks, elapsed })
+}

@@ -1,0 +1,156 @@
+//! The run's two CSV files: `steps.csv` (one row per tick) and `trials.csv` (one row per trial).
+//!
+//! `steps.csv` begins with SPEC section 10's columns, so every tool that reads the study's
+//! trajectory format reads it. A run writes into a folder it creates itself: an existing folder
+//! is refused, so no recorded data is ever overwritten.
+
+use serde::Serialize;
+use std::fs::{self, File};
+use std::io::{self, BufWriter};
+use std::path::{Path, PathBuf};
+
+/// SPEC section 10's header, the first columns of `steps.csv`.
+pub const TRAJECTORY_HEADER: [&str; 10] = ["trial", "step", "x", "y", "theta", "xdot", "ydot", "thetadot", "u1", "u2"];
+
+/// One tick: the goal-relative state at the tick, the human's input, then what the autonomy
+/// wanted, what was applied, which axes MDA admitted, and the condition.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct StepRow {
+    pub trial: u32,
+    pub step: u32,
+    pub x: f32,
+    pub y: f32,
+    pub theta: f32,
+    pub xdot: f32,
+    pub ydot: f32,
+    pub thetadot: f32,
+    pub u1: f32,
+    pub u2: f32,
+    /// The autonomy's control (empty under User Only).
+    pub ua1: Option<f32>,
+    pub ua2: Option<f32>,
+    /// The control that reached the engines.
+    pub applied1: f32,
+    pub applied2: f32,
+    /// 1 when the human's input on that axis was let through.
+    pub admitted1: u8,
+    pub admitted2: u8,
+    pub condition: &'static str,
+}
+
+/// One trial: how it started and how it ended.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct TrialRow {
+    pub trial: u32,
+    pub condition: &'static str,
+    pub pilot: String,
+    pub outcome: &'static str,
+    /// Recorded ticks (rows of `steps.csv`).
+    pub ticks: u32,
+    pub seed: u64,
+    /// The first recorded state (after the start push).
+    pub x0: f32,
+    pub y0: f32,
+    pub theta0: f32,
+    pub xdot0: f32,
+    pub ydot0: f32,
+    pub thetadot0: f32,
+    /// The start force of the first step, N.
+    pub force_x: f32,
+    pub force_y: f32,
+}
+
+/// Writes a run's files; rows of a trial reach the disk when the trial ends.
+pub struct RunWriter {
+    dir: PathBuf,
+    steps: csv::Writer<BufWriter<File>>,
+    trials: csv::Writer<BufWriter<File>>,
+}
+
+impl RunWriter {
+    /// Create `dir` (its parents may exist; `dir` itself must not) and the two files in it.
+    pub fn create(dir: &Path) -> Result<Self, String> {
+        if dir.exists() {
+            return Err(format!(
+                "output folder {} already exists; recorded data is never overwritten, so choose a new folder",
+                dir.display()
+            ));
+        }
+        if let Some(parent) = dir.parent().filter(|p| !p.as_os_str().is_empty()) {
+            fs::create_dir_all(parent).map_err(|e| format!("cannot create {}: {e}", parent.display()))?;
+        }
+        fs::create_dir(dir).map_err(|e| format!("cannot create output folder {}: {e}", dir.display()))?;
+        let open = |name: &str| -> Result<csv::Writer<BufWriter<File>>, String> {
+            let path = dir.join(name);
+            let f = File::create_new(&path).map_err(|e| format!("cannot create {}: {e}", path.display()))?;
+            Ok(csv::Writer::from_writer(BufWriter::new(f)))
+        };
+        Ok(Self { dir: dir.to_path_buf(), steps: open("steps.csv")?, trials: open("trials.csv")? })
+    }
+
+    /// A fresh folder under `root` named after the current UTC time (`play-20261212-063405`,
+    /// with `-2`, `-3`, ... if that exists).
+    pub fn create_timestamped(root: &Path, prefix: &str) -> Result<Self, String> {
+        let stamp = utc_stamp(std::time::SystemTime::now());
+        for n in 1..1000 {
+            let name = if n == 1 { format!("{prefix}-{stamp}") } else { format!("{prefix}-{stamp}-{n}") };
+            let dir = root.join(name);
+            if !dir.exists() {
+                return Self::create(&dir);
+            }
+        }
+        Err(format!("no free folder name under {}", root.display()))
+    }
+
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Append a finished trial: its rows, then its summary; both files are flushed.
+    pub fn write_trial(&mut self, rows: &[StepRow], trial: &TrialRow) -> io::Result<()> {
+        for r in rows {
+            self.steps.serialize(r)?;
+        }
+        self.trials.serialize(trial)?;
+        self.steps.flush()?;
+        self.trials.flush()
+    }
+}
+
+/// `YYYYmmdd-HHMMSS` in UTC.
+pub fn utc_stamp(t: std::time::SystemTime) -> String {
+    let secs = t.duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_secs());
+    let (days, rem) = ((secs / 86_400) as i64, secs % 86_400);
+    // Howard Hinnant's civil-from-days.
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!("{y:04}{m:02}{d:02}-{:02}{:02}{:02}", rem / 3600, rem % 3600 / 60, rem % 60)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stamp_of_a_known_time() {
+        let t = std::time::UNIX_EPOCH + std::time::Duration::from_secs(1_797_057_245);
+        assert_eq!(utc_stamp(t), "20261212-063405");
+        assert_eq!(utc_stamp(std::time::UNIX_EPOCH), "19700101-000000");
+    }
+
+    #[test]
+    fn existing_folder_is_refused() {
+        let tmp = tempfile::tempdir().unwrap();
+        let err = RunWriter::create(tmp.path()).err().unwrap();
+        assert!(err.contains("already exists"), "{err}");
+        let w = RunWriter::create(&tmp.path().join("a/b")).unwrap();
+        assert!(w.dir().join("steps.csv").exists());
+    }
+}

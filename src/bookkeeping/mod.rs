@@ -1,0 +1,5 @@
+//! Bookkeeping: outcomes, the trial counter and the run's logs.
+
+pub mod log;
+pub mod outcome;
+pub mod trial;

@@ -1,0 +1,224 @@
+//! The trial cycle: spawn, start push, flight, outcome, logs, next trial.
+
+use super::log::{RunWriter, StepRow, TrialRow};
+use super::outcome::{self, Outcome};
+use crate::allocation::AppliedCommand;
+use crate::autonomy::AutonomyCommand;
+use crate::condition::ActiveCondition;
+use crate::input::PilotCommand;
+use crate::physics::Scene;
+use crate::physics::observe::Observation;
+use crate::physics::world::TrialStart;
+use crate::schedule::TickSet;
+use crate::seed;
+use bevy::prelude::*;
+use std::collections::BTreeMap;
+
+/// Where the current trial is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TrialPhase {
+    /// A new world is spawned at the start of the next tick.
+    #[default]
+    Spawn,
+    /// The first tick: the start force pushes, no input, nothing recorded.
+    Kick,
+    /// Recorded ticks under the pilot's control.
+    Flying,
+    /// The run's last trial has ended.
+    Done,
+}
+
+/// The trial counter and the run's tally.
+#[derive(Resource, Debug, Clone, PartialEq)]
+pub struct TrialState {
+    pub run_seed: u64,
+    /// Index of the current trial (0-based).
+    pub index: u32,
+    /// The current trial's seed (from the run seed and the index).
+    pub seed: u64,
+    pub phase: TrialPhase,
+    /// Recorded ticks of the current trial so far.
+    pub step: u32,
+    /// Stop after this many trials (`None`: until the program stops).
+    pub max_trials: Option<u32>,
+    pub last_outcome: Option<Outcome>,
+    pub counts: BTreeMap<Outcome, u32>,
+    pub trials_done: u32,
+    /// Recorded ticks over the whole run.
+    pub total_ticks: u64,
+    /// The first recorded state of the current trial.
+    pub first_state: [f64; 6],
+}
+
+impl TrialState {
+    pub fn new(run_seed: u64, max_trials: Option<u32>) -> Self {
+        Self {
+            run_seed,
+            index: 0,
+            seed: seed::trial_seed(run_seed, 0),
+            phase: if max_trials == Some(0) { TrialPhase::Done } else { TrialPhase::Spawn },
+            step: 0,
+            max_trials,
+            last_outcome: None,
+            counts: BTreeMap::new(),
+            trials_done: 0,
+            total_ticks: 0,
+            first_state: [0.0; 6],
+        }
+    }
+
+    /// Successes so far.
+    pub fn successes(&self) -> u32 {
+        self.counts.get(&Outcome::Success).copied().unwrap_or(0)
+    }
+
+    /// Abandon the current trial and start a new one at the next tick (same index and seed).
+    pub fn restart(&mut self) {
+        if self.phase != TrialPhase::Done {
+            self.phase = TrialPhase::Spawn;
+            self.step = 0;
+        }
+    }
+}
+
+/// The run's recorder: the current trial's rows until it ends, and the writer (none when the
+/// run records nothing).
+#[derive(Resource, Default)]
+pub struct RunLog {
+    pub writer: Option<RunWriter>,
+    pub rows: Vec<StepRow>,
+    /// The first write error, if any; later trials are still kept in memory.
+    pub error: Option<String>,
+    /// The pilot's name, for `trials.csv`.
+    pub pilot: String,
+}
+
+impl RunLog {
+    pub fn new(writer: Option<RunWriter>, pilot: &str) -> Self {
+        Self { writer, rows: Vec::new(), error: None, pilot: pilot.to_string() }
+    }
+
+    fn finish_trial(&mut self, trial: &TrialState, condition: &'static str, outcome: Outcome, start: Option<&TrialStart>) {
+        let x0 = trial.first_state;
+        let force = start.map_or([0.0, 0.0], |s| s.0.force);
+        let row = TrialRow {
+            trial: trial.index,
+            condition,
+            pilot: self.pilot.clone(),
+            outcome: outcome.as_str(),
+            ticks: trial.step,
+            seed: trial.seed,
+            x0: x0[0] as f32,
+            y0: x0[1] as f32,
+            theta0: x0[2] as f32,
+            xdot0: x0[3] as f32,
+            ydot0: x0[4] as f32,
+            thetadot0: x0[5] as f32,
+            force_x: force[0] as f32,
+            force_y: force[1] as f32,
+        };
+        if let Some(w) = self.writer.as_mut()
+            && let Err(e) = w.write_trial(&self.rows, &row)
+            && self.error.is_none()
+        {
+            self.error = Some(format!("writing to {}: {e}", w.dir().display()));
+        }
+        self.rows.clear();
+    }
+}
+
+/// Outcomes, the trial counter and the logs, in the tick's `Bookkeeping` set.
+pub struct TrialPlugin {
+    pub run_seed: u64,
+    pub max_trials: Option<u32>,
+}
+
+impl Plugin for TrialPlugin {
+    fn build(&self, app: &mut App) {
+        app.insert_resource(TrialState::new(self.run_seed, self.max_trials))
+            .init_resource::<RunLog>()
+            .init_resource::<ActiveCondition>()
+            .add_systems(FixedUpdate, bookkeep.in_set(TickSet::Bookkeeping))
+            .add_systems(Last, keep_unfinished_trial_on_exit);
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn bookkeep(
+    scene: Res<Scene>,
+    mut trial: ResMut<TrialState>,
+    mut log: ResMut<RunLog>,
+    obs: Res<Observation>,
+    human: Res<PilotCommand>,
+    autonomy: Res<AutonomyCommand>,
+    applied: Res<AppliedCommand>,
+    condition: Res<ActiveCondition>,
+    start: Option<Res<TrialStart>>,
+) {
+    match trial.phase {
+        TrialPhase::Kick => {
+            trial.phase = TrialPhase::Flying;
+            trial.step = 0;
+            trial.first_state = obs.x;
+            return;
+        }
+        TrialPhase::Flying => {}
+        TrialPhase::Spawn | TrialPhase::Done => return,
+    }
+    let x = obs.prev;
+    let ua = autonomy.0;
+    log.rows.push(StepRow {
+        trial: trial.index,
+        step: trial.step,
+        x: x[0] as f32,
+        y: x[1] as f32,
+        theta: x[2] as f32,
+        xdot: x[3] as f32,
+        ydot: x[4] as f32,
+        thetadot: x[5] as f32,
+        u1: human.u[0] as f32,
+        u2: human.u[1] as f32,
+        ua1: ua.map(|u| u[0] as f32),
+        ua2: ua.map(|u| u[1] as f32),
+        applied1: applied.u[0] as f32,
+        applied2: applied.u[1] as f32,
+        admitted1: u8::from(applied.admitted[0]),
+        admitted2: u8::from(applied.admitted[1]),
+        condition: condition.0.as_str(),
+    });
+    trial.step += 1;
+    trial.total_ticks += 1;
+    let Some(outcome) = outcome::judge(&scene, &obs.x, obs.contacts, trial.step) else { return };
+    log.finish_trial(&trial, condition.0.as_str(), outcome, start.as_deref());
+    end_trial(&mut trial, outcome);
+}
+
+fn end_trial(trial: &mut TrialState, outcome: Outcome) {
+    *trial.counts.entry(outcome).or_default() += 1;
+    trial.last_outcome = Some(outcome);
+    trial.trials_done += 1;
+    if trial.max_trials.is_some_and(|m| trial.trials_done >= m) {
+        trial.phase = TrialPhase::Done;
+    } else {
+        trial.index += 1;
+        trial.seed = seed::trial_seed(trial.run_seed, trial.index);
+        trial.phase = TrialPhase::Spawn;
+        trial.step = 0;
+    }
+}
+
+/// When the program stops during a trial, its rows are written with outcome `aborted`.
+fn keep_unfinished_trial_on_exit(
+    mut exits: MessageReader<AppExit>,
+    mut trial: ResMut<TrialState>,
+    mut log: ResMut<RunLog>,
+    condition: Res<ActiveCondition>,
+    start: Option<Res<TrialStart>>,
+) {
+    if exits.read().next().is_none() || trial.phase != TrialPhase::Flying || log.rows.is_empty() {
+        return;
+    }
+    log.finish_trial(&trial, condition.0.as_str(), Outcome::Aborted, start.as_deref());
+    end_trial(&mut trial, Outcome::Aborted);
+    trial.phase = TrialPhase::Done;
+}

@@ -1,0 +1,36 @@
+//! The keyboard pilot, for people without a pad: Up/W main engine, Left/A and Right/D the side
+//! engines (Left fires the left engine, u2 = -1, which turns the lander to the left).
+
+use super::{InputSource, PilotCommand};
+use crate::schedule::TickSet;
+use bevy::prelude::*;
+
+/// Reads the keyboard into [`PilotCommand`]; while any flight key is held it wins over the pad.
+pub struct KeyboardPilotPlugin;
+
+impl Plugin for KeyboardPilotPlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<PilotCommand>().add_systems(
+            FixedUpdate,
+            read_keyboard.in_set(TickSet::Input).after(super::gamepad::read_gamepad),
+        );
+    }
+}
+
+/// The flight keys' command, or `None` when none is held.
+pub fn keys_to_command(keys: &ButtonInput<KeyCode>) -> Option<[f64; 2]> {
+    let any = |k: [KeyCode; 2]| keys.any_pressed(k);
+    let main = any([KeyCode::ArrowUp, KeyCode::KeyW]);
+    let left = any([KeyCode::ArrowLeft, KeyCode::KeyA]);
+    let right = any([KeyCode::ArrowRight, KeyCode::KeyD]);
+    (main || left || right).then(|| [if main { 1.0 } else { 0.0 }, f64::from(i8::from(right) - i8::from(left))])
+}
+
+fn read_keyboard(keys: Option<Res<ButtonInput<KeyCode>>>, mut cmd: ResMut<PilotCommand>) {
+    let Some(keys) = keys else { return };
+    match keys_to_command(&keys) {
+        Some(u) => cmd.set(u, InputSource::Keyboard),
+        None if cmd.source == InputSource::Keyboard => cmd.set([0.0, 0.0], InputSource::Keyboard),
+        None => {}
+    }
+}

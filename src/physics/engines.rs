@@ -1,0 +1,86 @@
+//! Engines: the applied control becomes one impulse on the hull per physics step (SPEC 1).
+
+use super::Scene;
+use super::lander::{self, Dispersion, EngineImpulse};
+use super::world::{Hull, TrialRng};
+use crate::allocation::AppliedCommand;
+use crate::bookkeeping::trial::{TrialPhase, TrialState};
+use crate::schedule::TickSet;
+use bevy::prelude::*;
+use bevy_rapier2d::prelude::*;
+
+/// What the engines did this tick (for flames, the HUD and tests).
+#[derive(Resource, Debug, Clone, Copy, PartialEq, Default)]
+pub struct EngineFiring {
+    /// Main engine power in [0.5, 1], or 0 when off.
+    pub main_power: f64,
+    /// Side engine: -1 left, +1 right, 0 off; and its power in [0.5, 1].
+    pub side_dir: f64,
+    pub side_power: f64,
+    pub main: Option<EngineImpulse>,
+    pub side: Option<EngineImpulse>,
+}
+
+impl EngineFiring {
+    /// The sum of this tick's engine impulses, N s.
+    pub fn total_impulse(&self) -> [f64; 2] {
+        let mut j = [0.0, 0.0];
+        for e in [self.main, self.side].into_iter().flatten() {
+            j[0] += e.impulse[0];
+            j[1] += e.impulse[1];
+        }
+        j
+    }
+}
+
+/// Applies the engines in the tick's `Engines` set.
+pub struct EnginesPlugin;
+
+impl Plugin for EnginesPlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<EngineFiring>().add_systems(FixedUpdate, fire.in_set(TickSet::Engines));
+    }
+}
+
+fn fire(
+    scene: Res<Scene>,
+    trial: Res<TrialState>,
+    applied: Res<AppliedCommand>,
+    rng: Option<ResMut<TrialRng>>,
+    mut hull: Query<(&Transform, &mut ExternalImpulse), With<Hull>>,
+    mut firing: ResMut<EngineFiring>,
+) {
+    *firing = EngineFiring::default();
+    let (Some(mut rng), Ok((t, mut ext))) = (rng, hull.single_mut()) else { return };
+    // Drawn every tick, as the gym code does, so the stream does not depend on the input.
+    let d = Dispersion::draw(&scene, &mut rng.0);
+    // The first tick of a trial is the start push alone (the gym's reset steps with no action).
+    if trial.phase != TrialPhase::Flying {
+        return;
+    }
+    let pos = [f64::from(t.translation.x), f64::from(t.translation.y)];
+    let d2 = t.rotation * Vec3::X;
+    let angle = f64::from(d2.y).atan2(f64::from(d2.x));
+    let u = applied.u;
+    let main = lander::main_engine(&scene, pos, angle, u[0], d);
+    let side = lander::side_engine(&scene, pos, angle, u[1], d);
+    *firing = EngineFiring {
+        main_power: lander::main_power(u[0]).unwrap_or(0.0),
+        side_dir: lander::side_power(u[1], scene.engines.side_threshold).map_or(0.0, |p| p.0),
+        side_power: lander::side_power(u[1], scene.engines.side_threshold).map_or(0.0, |p| p.1),
+        main,
+        side,
+    };
+    if main.is_none() && side.is_none() {
+        return;
+    }
+    let c = lander::rotate(lander::hull_centroid(&scene), angle);
+    let com = Vec2::new((pos[0] + c[0]) as f32, (pos[1] + c[1]) as f32);
+    let mut total = ExternalImpulse::default();
+    for e in [main, side].into_iter().flatten() {
+        let j = Vec2::new(e.impulse[0] as f32, e.impulse[1] as f32);
+        let p = Vec2::new(e.point[0] as f32, e.point[1] as f32);
+        total += ExternalImpulse::at_point(j, p, com);
+    }
+    *ext = total;
+}

@@ -1,0 +1,14 @@
+//! Physics: the Rapier world of SPEC section 1 and the engines that push the lander.
+
+pub mod engines;
+pub mod lander;
+pub mod observe;
+pub mod rapier;
+pub mod world;
+
+use crate::config::SceneConfig;
+use bevy::prelude::*;
+
+/// The scene in force, as a resource.
+#[derive(Resource, Debug, Clone, Deref)]
+pub struct Scene(pub SceneConfig);

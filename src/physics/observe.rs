@@ -1,0 +1,86 @@
+//! Observation: the goal-relative state (SPEC 2) and the terrain contacts after each step.
+
+use super::Scene;
+use super::lander::StartDraw;
+use super::world::{Hull, Leg};
+use crate::bookkeeping::outcome::Contacts;
+use crate::schedule::TickSet;
+use bevy::prelude::*;
+use bevy_rapier2d::prelude::*;
+use std::f64::consts::{PI, TAU};
+
+/// `x = [px - gx, py - gy, angle, vx, vy, angular velocity]` now (`x`) and one tick before
+/// (`prev`), with the contacts of the last step. The angle is continuous, as Box2D's is: it
+/// is unwrapped from Rapier's rotation tick by tick.
+#[derive(Resource, Debug, Clone, Copy, PartialEq, Default)]
+pub struct Observation {
+    pub x: [f64; 6],
+    pub prev: [f64; 6],
+    pub contacts: Contacts,
+}
+
+impl Observation {
+    /// The state of a freshly spawned lander, at rest.
+    pub fn reset_to(&mut self, scene: &Scene, start: &StartDraw) {
+        let g = scene.goal.position;
+        self.x = [start.position[0] - g.0, start.position[1] - g.1, start.angle, 0.0, 0.0, 0.0];
+        self.prev = self.x;
+        self.contacts = Contacts::default();
+    }
+}
+
+/// Reads the hull and the contacts into [`Observation`] after the physics step.
+pub struct ObservePlugin;
+
+impl Plugin for ObservePlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<Observation>().add_systems(FixedUpdate, observe.in_set(TickSet::Observe));
+    }
+}
+
+/// Wrap an angle difference into (-pi, pi].
+pub fn wrap_pi(a: f64) -> f64 {
+    let r = (a + PI).rem_euclid(TAU) - PI;
+    if r == -PI { PI } else { r }
+}
+
+fn observe(
+    scene: Res<Scene>,
+    hull: Query<(Entity, &Transform, &Velocity), With<Hull>>,
+    legs: Query<Entity, With<Leg>>,
+    context: ReadRapierContext,
+    mut obs: ResMut<Observation>,
+) {
+    let Ok((hull_e, t, vel)) = hull.single() else { return };
+    let (ax, ay) = {
+        let d = t.rotation * Vec3::X;
+        (f64::from(d.x), f64::from(d.y))
+    };
+    let raw = ay.atan2(ax);
+    let angle = obs.x[2] + wrap_pi(raw - obs.x[2]);
+    let g = scene.goal.position;
+    obs.prev = obs.x;
+    obs.x = [
+        f64::from(t.translation.x) - g.0,
+        f64::from(t.translation.y) - g.1,
+        angle,
+        f64::from(vel.linear.x),
+        f64::from(vel.linear.y),
+        f64::from(vel.angular),
+    ];
+    let Ok(ctx) = context.single() else { return };
+    let touching = |e: Entity| ctx.contact_pairs_with(e).any(|p| p.has_any_active_contact());
+    obs.contacts = Contacts { hull: touching(hull_e), leg: legs.iter().any(touching) };
+}
+
+#[cfg(test)]
+mod tests {
+    use super::wrap_pi;
+
+    #[test]
+    fn wrap() {
+        assert!((wrap_pi(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-12);
+        assert!((wrap_pi(-0.5) + 0.5).abs() < 1e-12);
+        assert!((wrap_pi(7.0) - (7.0 - std::f64::consts::TAU)).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,48 @@
+//! Rapier in the tick: gravity, solver iterations and exactly one step of `physics.dt` per tick.
+
+use super::Scene;
+use bevy::prelude::*;
+use bevy_rapier2d::prelude::*;
+use bevy_rapier2d::rapier::dynamics::IntegrationParameters;
+
+/// Adds Rapier to `FixedUpdate` (where the tick runs) configured from the scene.
+pub struct RapierSetupPlugin {
+    pub gravity: f32,
+    pub dt: f32,
+    pub solver_iterations: usize,
+    pub pgs_iterations: usize,
+}
+
+impl RapierSetupPlugin {
+    pub fn from_scene(scene: &Scene) -> Self {
+        Self {
+            gravity: scene.world.gravity as f32,
+            dt: scene.physics.dt as f32,
+            solver_iterations: scene.physics.solver_iterations,
+            pgs_iterations: scene.physics.pgs_iterations,
+        }
+    }
+}
+
+impl Plugin for RapierSetupPlugin {
+    fn build(&self, app: &mut App) {
+        let integration_parameters = IntegrationParameters {
+            dt: self.dt,
+            num_solver_iterations: self.solver_iterations,
+            num_internal_pgs_iterations: self.pgs_iterations,
+            ..IntegrationParameters::default()
+        };
+        let mut rapier_configuration = RapierConfiguration::new(1.0);
+        rapier_configuration.gravity = Vec2::new(0.0, self.gravity);
+        app.add_plugins(
+            RapierPhysicsPlugin::<NoUserData>::default()
+                .with_custom_initialization(RapierContextInitialization::InitializeDefaultRapierContext {
+                    integration_parameters,
+                    rapier_configuration,
+                })
+                .in_fixed_schedule(),
+        );
+        // One step of dt per run of the physics sets, whatever the wall clock does.
+        app.insert_resource(TimestepMode::Fixed { dt: self.dt, substeps: 1 });
+    }
+}

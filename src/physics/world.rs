@@ -1,0 +1,177 @@
+//! The world of one trial: seeded terrain, the hull, the legs on their motorised joints.
+
+use super::Scene;
+use super::lander::{self, StartDraw, V2};
+use super::observe::Observation;
+use crate::bookkeeping::trial::{TrialPhase, TrialState};
+use crate::schedule::TickSet;
+use crate::seed;
+use bevy::prelude::*;
+use bevy_rapier2d::prelude::*;
+use rand_chacha::ChaCha8Rng;
+
+/// The hull's rigid body.
+#[derive(Component, Debug)]
+pub struct Hull;
+
+/// A leg; `i` is -1 or +1 as in SPEC 1.
+#[derive(Component, Debug)]
+pub struct Leg {
+    pub i: f64,
+}
+
+/// The terrain's surface points (for drawing and for pilots that look at the ground).
+#[derive(Component, Debug, Clone)]
+pub struct Terrain {
+    pub points: Vec<V2>,
+}
+
+/// Everything despawned when the next trial starts.
+#[derive(Component, Debug)]
+pub struct TrialEntity;
+
+/// The current trial's random stream: terrain, start, then per-tick engine dispersion.
+#[derive(Resource)]
+pub struct TrialRng(pub ChaCha8Rng);
+
+/// How the current trial started.
+#[derive(Resource, Debug, Clone, Copy, PartialEq)]
+pub struct TrialStart(pub StartDraw);
+
+/// The leg servo's stiffness (N m/rad) and damping (N m s/rad), force-based; the torque is
+/// capped at `lander.leg_motor_torque`.
+pub const LEG_MOTOR_STIFFNESS: f32 = 2.0e4;
+pub const LEG_MOTOR_DAMPING: f32 = 20.0;
+
+/// Rapier collision groups: the lander collides with the terrain only.
+pub const TERRAIN_GROUP: Group = Group::GROUP_1;
+pub const LANDER_GROUP: Group = Group::GROUP_2;
+
+/// Spawns a new trial's world whenever the trial state asks for one.
+pub struct WorldPlugin;
+
+impl Plugin for WorldPlugin {
+    fn build(&self, app: &mut App) {
+        app.add_systems(
+            FixedUpdate,
+            spawn_trial.in_set(TickSet::Reset).run_if(|t: Res<TrialState>| t.phase == TrialPhase::Spawn),
+        );
+    }
+}
+
+fn v(p: V2) -> Vec2 {
+    Vec2::new(p[0] as f32, p[1] as f32)
+}
+
+fn spawn_trial(
+    mut commands: Commands,
+    scene: Res<Scene>,
+    mut trial: ResMut<TrialState>,
+    mut obs: ResMut<Observation>,
+    old: Query<Entity, With<TrialEntity>>,
+) {
+    for e in &old {
+        commands.entity(e).despawn();
+    }
+    let mut rng = seed::stream(trial.seed, seed::WORLD_STREAM);
+    let points = lander::terrain_points(&scene, &mut rng);
+    let start = lander::draw_start(&scene, &mut rng);
+    spawn_terrain(&mut commands, &scene, &points);
+    spawn_lander(&mut commands, &scene, &start);
+    obs.reset_to(&scene, &start);
+    commands.insert_resource(TrialRng(rng));
+    commands.insert_resource(TrialStart(start));
+    trial.phase = TrialPhase::Kick;
+}
+
+fn spawn_terrain(commands: &mut Commands, scene: &Scene, points: &[V2]) {
+    let friction = Friction { coefficient: scene.world.terrain_friction as f32, combine_rule: CoefficientCombineRule::Average };
+    let groups = CollisionGroups::new(TERRAIN_GROUP, LANDER_GROUP);
+    commands.spawn((
+        TrialEntity,
+        Terrain { points: points.to_vec() },
+        RigidBody::Fixed,
+        Collider::polyline(points.iter().map(|&p| v(p)).collect(), None),
+        friction,
+        groups,
+        Transform::IDENTITY,
+    ));
+    // The floor edge (0, 0)-(W, 0).
+    commands.spawn((
+        TrialEntity,
+        RigidBody::Fixed,
+        Collider::segment(Vec2::ZERO, Vec2::new(scene.world.width as f32, 0.0)),
+        friction,
+        groups,
+        Transform::IDENTITY,
+    ));
+}
+
+fn spawn_lander(commands: &mut Commands, scene: &Scene, start: &StartDraw) {
+    let l = &scene.lander;
+    let groups = CollisionGroups::new(LANDER_GROUP, TERRAIN_GROUP);
+    let pose = |p: V2, a: f64| Transform::from_xyz(p[0] as f32, p[1] as f32, 0.0).with_rotation(Quat::from_rotation_z(a as f32));
+    let verts: Vec<Vec2> = lander::hull_vertices(scene).into_iter().map(v).collect();
+    // The start force acts during the first step: as an impulse, force * dt.
+    let dt = scene.physics.dt;
+    let kick = ExternalImpulse { impulse: v([start.force[0] * dt, start.force[1] * dt]), torque_impulse: 0.0 };
+    let hull = commands
+        .spawn((
+            TrialEntity,
+            Hull,
+            RigidBody::Dynamic,
+            pose(start.position, start.angle),
+            Collider::convex_polyline(verts).expect("the hull polygon is convex"),
+            ColliderMassProperties::Density(l.hull_density as f32),
+            Friction { coefficient: l.hull_friction as f32, combine_rule: CoefficientCombineRule::Average },
+            Restitution { coefficient: l.hull_restitution as f32, combine_rule: CoefficientCombineRule::Max },
+            groups,
+            Velocity::zero(),
+            ReadMassProperties::default(),
+            kick,
+            Sleeping::disabled(),
+        ))
+        .id();
+    let (hx, hy) = l.leg_half_extents_px;
+    for i in [-1.0, 1.0] {
+        let leg = lander::leg_layout(scene, start.position, start.angle, i);
+        // Box2D's reference angle: the joint reads 0 at the leg's rest angle i * 0.05.
+        let basis2 = Vec2::from_angle(-(i * l.leg_angle) as f32);
+        let mut hinge = RevoluteJointBuilder::new()
+            .local_anchor1(v(leg.anchor_hull))
+            .local_anchor2(v(leg.anchor_leg))
+            .limits([leg.limits.0 as f32, leg.limits.1 as f32])
+            .build();
+        hinge.set_local_axis2(basis2);
+        // The leg motor (Box2D: speed 0.3 * i towards the splayed limit, torque at most 40).
+        // In Rapier a velocity motor driving into its own limit fights the limit and loses, and
+        // the legs fold under any load. So the motor holds the splayed angle as a stiff
+        // position servo, torque capped as in Box2D; it sits on a second joint between the same
+        // bodies that constrains nothing else.
+        let splayed = if i < 0.0 { leg.limits.0 } else { leg.limits.1 };
+        let motor = GenericJointBuilder::new(JointAxesMask::empty())
+            .local_anchor1(v(leg.anchor_hull))
+            .local_anchor2(v(leg.anchor_leg))
+            .local_axis2(basis2)
+            .motor_model(JointAxis::AngX, MotorModel::ForceBased)
+            .motor_position(JointAxis::AngX, splayed as f32, LEG_MOTOR_STIFFNESS, LEG_MOTOR_DAMPING)
+            .motor_max_force(JointAxis::AngX, l.leg_motor_torque as f32)
+            .build();
+        commands.spawn((
+            TrialEntity,
+            Leg { i },
+            RigidBody::Dynamic,
+            pose(leg.center, leg.angle),
+            Collider::cuboid(scene.px(hx) as f32, scene.px(hy) as f32),
+            ColliderMassProperties::Density(l.leg_density as f32),
+            Friction { coefficient: l.leg_friction as f32, combine_rule: CoefficientCombineRule::Average },
+            Restitution { coefficient: l.leg_restitution as f32, combine_rule: CoefficientCombineRule::Max },
+            groups,
+            Velocity::zero(),
+            ReadMassProperties::default(),
+            Sleeping::disabled(),
+            ImpulseJoint::new(hull, hinge),
+            children![(Transform::IDENTITY, ImpulseJoint::new(hull, TypedJoint::GenericJoint(motor)))],
+        ));
+    }
+}

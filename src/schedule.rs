@@ -1,0 +1,55 @@
+//! The one place where the order of a control tick is declared.
+//!
+//! Every control tick runs the `FixedUpdate` schedule once: the sets below in this order, with
+//! Rapier's three physics sets (one step of `physics.dt`) between the engines and the observer.
+//! In the game `Time<Fixed>` paces ticks at `timing.ticks_per_second` of wall time; headless runs
+//! step one tick per `App::update` with no pacing.
+
+use bevy::prelude::*;
+use bevy_rapier2d::plugin::PhysicsSet;
+
+/// The stages of a control tick, in order.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum TickSet {
+    /// Start a new trial when one is due: new seeded terrain, lander and start push.
+    Reset,
+    /// Pilots (gamepad, keyboard, scripted) write the human's command.
+    Input,
+    /// The autonomy's control (SAC or LQR on the Koopman model); empty under User Only.
+    Autonomy,
+    /// How the human's and the autonomy's controls combine into the applied control.
+    Allocation,
+    /// The applied control becomes engine impulses on the hull.
+    Engines,
+    /// The goal-relative state and contacts after the physics step.
+    Observe,
+    /// Model updates from the transition just observed (Online condition).
+    Learning,
+    /// Outcomes, trial counter, logs.
+    Bookkeeping,
+}
+
+/// Declares the order of the tick's sets.
+pub struct TickSchedulePlugin;
+
+impl Plugin for TickSchedulePlugin {
+    fn build(&self, app: &mut App) {
+        app.configure_sets(
+            FixedUpdate,
+            (
+                TickSet::Reset,
+                TickSet::Input,
+                TickSet::Autonomy,
+                TickSet::Allocation,
+                TickSet::Engines,
+                PhysicsSet::SyncBackend,
+                PhysicsSet::StepSimulation,
+                PhysicsSet::Writeback,
+                TickSet::Observe,
+                TickSet::Learning,
+                TickSet::Bookkeeping,
+            )
+                .chain(),
+        );
+    }
+}

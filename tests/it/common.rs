@@ -1,0 +1,62 @@
+//! Helpers shared by the integration tests.
+
+use bevy::prelude::*;
+use mbsc::app::{self, RunSpec};
+use mbsc::bookkeeping::trial::{TrialPhase, TrialState};
+use mbsc::config::{SceneConfig, StartNoise};
+use mbsc::input::pilot::{Pilot, scripted_pilot};
+use mbsc::physics::observe::Observation;
+
+/// The study's scene with a calm start: no position noise, no start angle, no start force.
+pub fn calm_scene() -> SceneConfig {
+    let mut s = SceneConfig::default();
+    s.start.noise = StartNoise::Gaussian(0.0);
+    s.start.angle_half_range = 0.0;
+    s.start.force_half_range = 0.0;
+    s
+}
+
+/// A headless app flying `pilot` for `trials` trials.
+pub fn app_with(scene: SceneConfig, seed: u64, trials: u32, pilot: Box<dyn Pilot>) -> App {
+    let mut app = app::headless_app(&RunSpec::new(scene, seed, Some(trials)));
+    app::set_pilot(&mut app, pilot);
+    app
+}
+
+pub fn app_with_pilot(scene: SceneConfig, seed: u64, trials: u32, pilot: &str) -> App {
+    let p = scripted_pilot(pilot, &scene).unwrap();
+    app_with(scene, seed, trials, p)
+}
+
+/// Tick until the first trial is flying (spawn, then the start push): the state after it is
+/// the first recorded one.
+pub fn tick_until_flying(app: &mut App) {
+    for _ in 0..10 {
+        if app.world().resource::<TrialState>().phase == TrialPhase::Flying {
+            return;
+        }
+        app.update();
+    }
+    panic!("the trial never started");
+}
+
+pub fn state(app: &App) -> [f64; 6] {
+    app.world().resource::<Observation>().x
+}
+
+/// A pilot that replays a fixed command.
+pub struct Constant(pub [f64; 2]);
+
+impl Pilot for Constant {
+    fn name(&self) -> &str {
+        "constant"
+    }
+    fn command(&mut self, _x: &[f64; 6]) -> [f64; 2] {
+        self.0
+    }
+}
+
+/// Set the command of a [`Constant`] pilot in a running app.
+pub fn set_command(app: &mut App, u: [f64; 2]) {
+    app::set_pilot(app, Box::new(Constant(u)));
+}

@@ -1,0 +1,8 @@
+//! All integration tests in one binary, so Bevy links once.
+
+mod cli;
+mod common;
+mod determinism;
+mod gamepad;
+mod outcomes;
+mod physics;

@@ -1,0 +1,51 @@
+//! Each outcome of SPEC section 3, reached by a scripted flight.
+
+use crate::common::*;
+use mbsc::app;
+use mbsc::bookkeeping::outcome::Outcome;
+
+fn first_outcome(scene: mbsc::config::SceneConfig, pilot: &str) -> Outcome {
+    let mut app = app_with_pilot(scene, 11, 1, pilot);
+    let report = app::run_to_end(&mut app, 20_000).unwrap();
+    assert_eq!(report.trials, 1);
+    *report.counts.keys().next().unwrap()
+}
+
+#[test]
+fn expert_succeeds() {
+    assert_eq!(first_outcome(mbsc::config::SceneConfig::default(), "expert"), Outcome::Success);
+}
+
+#[test]
+fn upside_down_hull_crashes() {
+    assert_eq!(first_outcome(calm_scene(), "flip"), Outcome::Crash);
+}
+
+#[test]
+fn soft_drop_touches_with_the_legs() {
+    let mut scene = calm_scene();
+    scene.start.position = (10.0, 5.0);
+    assert_eq!(first_outcome(scene, "idle"), Outcome::LegContact);
+}
+
+#[test]
+fn drifting_left_leaves_the_world() {
+    assert_eq!(first_outcome(mbsc::config::SceneConfig::default(), "drift"), Outcome::OutOfBounds);
+}
+
+#[test]
+fn hovering_above_the_goal_times_out() {
+    let mut scene = mbsc::config::SceneConfig::default();
+    scene.trial.timeout_ticks = Some(300);
+    let mut app = app_with_pilot(scene, 11, 2, "hover");
+    let report = app::run_to_end(&mut app, 20_000).unwrap();
+    assert_eq!(report.count(Outcome::Timeout), 2);
+    assert_eq!(report.ticks, 600);
+}
+
+#[test]
+fn expert_succeeds_in_most_trials() {
+    let mut app = app_with_pilot(mbsc::config::SceneConfig::default(), 1, 50, "expert");
+    let report = app::run_to_end(&mut app, 1_000_000).unwrap();
+    assert!(report.count(Outcome::Success) >= 35, "{}", report.summary());
+}

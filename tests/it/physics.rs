@@ -1,0 +1,137 @@
+//! The Rapier world against SPEC section 1's formulas.
+
+use crate::common::*;
+use mbsc::physics::Scene;
+use mbsc::physics::engines::EngineFiring;
+use mbsc::physics::lander;
+
+#[test]
+fn free_fall_matches_gravity() {
+    let scene = calm_scene();
+    let dt = scene.physics.dt;
+    let mut app = app_with(scene, 1, 1, Box::new(Constant([0.0, 0.0])));
+    tick_until_flying(&mut app);
+    // Let the legs swing out to their joint limits first: their motion shifts the hull.
+    for _ in 0..15 {
+        app.update();
+    }
+    let x0 = state(&app);
+    let n = 25;
+    for _ in 0..n {
+        app.update();
+    }
+    let x1 = state(&app);
+    let t = n as f64 * dt;
+    let g_from_v = (x1[4] - x0[4]) / t;
+    assert!((g_from_v + 10.0).abs() < 0.1, "g from velocity: {g_from_v}");
+    // The drop beyond what the start velocity gives: g t^2 / 2. (Rapier integrates each step in
+    // `solver_iterations` substeps, so it follows the parabola more closely than Box2D's single
+    // semi-implicit Euler step, whose drop would be g dt^2 n (n + 1) / 2, 4% more here.)
+    let drop = x0[1] - x1[1] + x0[4] * t;
+    let expected = 10.0 * t * t / 2.0;
+    assert!((drop / expected - 1.0).abs() < 0.01, "drop {drop} vs {expected}");
+    assert!(x1[3].abs() < 1e-4 && x1[5].abs() < 1e-3, "no sideways drift or spin: {x1:?}");
+}
+
+#[test]
+fn one_tick_of_full_main_thrust_gives_impulse_over_mass() {
+    let scene = calm_scene();
+    let (dt, g) = (scene.physics.dt, scene.world.gravity);
+    let mass = lander::lander_mass(&scene);
+    let mut app = app_with(scene, 2, 1, Box::new(Constant([0.0, 0.0])));
+    tick_until_flying(&mut app);
+    // The legs swing out to their limits in the first ticks; their swing moves the hull.
+    for _ in 0..15 {
+        app.update();
+    }
+    let before = state(&app);
+    set_command(&mut app, [1.0, 0.0]);
+    app.update();
+    let after = state(&app);
+    let j = app.world().resource::<EngineFiring>().total_impulse();
+    assert!(j[1] > 1.0, "the main engine fired: {j:?}");
+    let dv = after[4] - before[4] - g * dt;
+    let expected = j[1] / mass;
+    assert!((dv / expected - 1.0).abs() < 0.02, "dv {dv} vs J/m {expected}");
+    // The SPEC's nominal impulse: 13 * 1.0 * 4/30 (the dispersion moves it by at most 50%).
+    assert!((j[1] / (13.0 * 4.0 / 30.0) - 1.0).abs() <= 0.5);
+}
+
+#[test]
+fn side_engines_turn_the_lander_as_the_spec_says() {
+    for (u2, sign) in [(1.0, -1.0), (-1.0, 1.0)] {
+        let mut app = app_with(calm_scene(), 3, 1, Box::new(Constant([0.0, 0.0])));
+        tick_until_flying(&mut app);
+        let before = state(&app);
+        set_command(&mut app, [0.0, u2]);
+        for _ in 0..3 {
+            app.update();
+        }
+        let after = state(&app);
+        let firing = app.world().resource::<EngineFiring>();
+        assert_eq!(firing.side_dir, u2);
+        // u2 > 0 (right engine) turns clockwise and pushes +x; u2 < 0 the opposite.
+        assert!(sign * (after[5] - before[5]) > 0.05, "u2 {u2}: w {} -> {}", before[5], after[5]);
+        assert!(-sign * (after[3] - before[3]) > 0.0, "u2 {u2}: vx {} -> {}", before[3], after[3]);
+    }
+}
+
+#[test]
+fn masses_in_rapier_are_box2d_masses() {
+    use bevy::prelude::*;
+    use bevy_rapier2d::prelude::ReadMassProperties;
+    use mbsc::physics::world::{Hull, Leg};
+    let mut app = app_with(calm_scene(), 4, 1, Box::new(Constant([0.0, 0.0])));
+    tick_until_flying(&mut app);
+    app.update();
+    let scene = app.world().resource::<Scene>().0.clone();
+    let world = app.world_mut();
+    let hull = world.query_filtered::<&ReadMassProperties, With<Hull>>().single(world).unwrap().get().mass;
+    assert!((f64::from(hull) / lander::hull_mass(&scene) - 1.0).abs() < 1e-4, "hull {hull}");
+    for m in world.query_filtered::<&ReadMassProperties, With<Leg>>().iter(world) {
+        assert!((f64::from(m.get().mass) / lander::leg_mass(&scene) - 1.0).abs() < 1e-4);
+    }
+}
+
+/// Descends slowly with the expert's controller and cuts the engine a few centimetres above
+/// the pad.
+struct SoftLanding(mbsc::input::pilot::Expert);
+
+impl mbsc::input::pilot::Pilot for SoftLanding {
+    fn name(&self) -> &str {
+        "soft-landing"
+    }
+    fn command(&mut self, x: &[f64; 6]) -> [f64; 2] {
+        if x[1] < -2.06 { [0.0, 0.0] } else { self.0.command(x) }
+    }
+}
+
+#[test]
+fn lander_resting_on_its_legs_neither_jitters_nor_drifts() {
+    let mut scene = calm_scene();
+    scene.trial.leg_contact_ends_trial = false;
+    scene.start.position = (10.0, 5.0);
+    let mut expert = mbsc::input::pilot::Expert::with_target(&scene, "soft", [0.0, -4.0]);
+    expert.gains.vy_down = 0.3;
+    let mut app = app_with(scene, 5, 1, Box::new(SoftLanding(expert)));
+    tick_until_flying(&mut app);
+    for _ in 0..800 {
+        app.update();
+    }
+    let rest = state(&app);
+    let (mut max_v, mut max_w, mut max_dp) = (0.0f64, 0.0f64, 0.0f64);
+    for _ in 0..500 {
+        app.update();
+        let x = state(&app);
+        max_v = max_v.max(x[3].hypot(x[4]));
+        max_w = max_w.max(x[5].abs());
+        max_dp = max_dp.max((x[0] - rest[0]).hypot(x[1] - rest[1]));
+    }
+    let trial = app.world().resource::<mbsc::bookkeeping::trial::TrialState>();
+    assert_eq!(trial.trials_done, 0, "the trial is still running: {:?}", trial.last_outcome);
+    assert!(app.world().resource::<mbsc::physics::observe::Observation>().contacts.leg, "on its legs");
+    assert!(rest[1] > -6.0 + 3.3, "above the pad: {rest:?}");
+    // Rapier's TGS solver leaves a body at rest with a reported velocity of about half a
+    // substep of gravity (10 * 0.02 / 8 / 2 = 0.0125 m/s) while its position stays put.
+    assert!(max_v < 0.02 && max_w < 1e-3 && max_dp < 2e-3, "v {max_v} w {max_w} drift {max_dp}");
+}
