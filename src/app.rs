@@ -143,7 +143,7 @@ pub fn run_to_end(app: &mut App, max_ticks: u64) -> Result<RunReport, String> {
         app.update();
     }
     let elapsed = t0.elapsed();
-    if let Some(e) = app.world().resource::<RunLog>().error.clone() {
+    if let Some(e) = app.world().resource::<RunLog>().first_error() {
         return Err(e);
     }
     let t = app.world().resource::<TrialState>();

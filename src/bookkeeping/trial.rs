@@ -13,6 +13,7 @@ use crate::schedule::TickSet;
 use crate::seed;
 use bevy::prelude::*;
 use std::collections::BTreeMap;
+use std::sync::{Arc, Mutex};
 
 /// Where the current trial is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -87,15 +88,21 @@ impl TrialState {
 pub struct RunLog {
     pub writer: Option<RunWriter>,
     pub rows: Vec<StepRow>,
-    /// The first write error, if any; later trials are still kept in memory.
-    pub error: Option<String>,
+    /// The first write error, if any. Shared, so that whoever started the run can read it after
+    /// the App is gone (the window's event loop consumes the App).
+    pub error: Arc<Mutex<Option<String>>>,
     /// The pilot's name, for `trials.csv`.
     pub pilot: String,
 }
 
 impl RunLog {
     pub fn new(writer: Option<RunWriter>, pilot: &str) -> Self {
-        Self { writer, rows: Vec::new(), error: None, pilot: pilot.to_string() }
+        Self { writer, rows: Vec::new(), error: Arc::default(), pilot: pilot.to_string() }
+    }
+
+    /// The first write error, if any.
+    pub fn first_error(&self) -> Option<String> {
+        self.error.lock().ok().and_then(|e| e.clone())
     }
 
     fn finish_trial(&mut self, trial: &TrialState, condition: &'static str, outcome: Outcome, start: Option<&TrialStart>) {
@@ -119,9 +126,10 @@ impl RunLog {
         };
         if let Some(w) = self.writer.as_mut()
             && let Err(e) = w.write_trial(&self.rows, &row)
-            && self.error.is_none()
+            && let Ok(mut first) = self.error.lock()
+            && first.is_none()
         {
-            self.error = Some(format!("writing to {}: {e}", w.dir().display()));
+            *first = Some(format!("writing to {}: {e}", w.dir().display()));
         }
         self.rows.clear();
     }

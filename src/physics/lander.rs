@@ -139,14 +139,19 @@ pub struct LegLayout {
 }
 
 /// The leg of side `i` for a hull at `pos` with angle `hull_angle`. SPEC 1 places the legs at
-/// `(x0 - i*20/30, y0)`; Box2D's joint pulls them to the anchor in the first step, so we place
-/// them where the joint already holds: the leg's anchor `(i*20/30, 18/30)` on the hull's origin.
+/// `(x0 - i*20/30, y0)` with angle `i * 0.05`; Box2D's joint then pulls them onto the anchor
+/// and its limit swings them out to the splayed angle within the first few steps. We place them
+/// where the joint already holds: the leg's anchor `(i*20/30, 18/30)` on the hull's origin, at
+/// the splayed limit. (Rapier's correction of a violated limit is not momentum-conserving, so the
+/// swing-out would leave the hull spinning.)
 pub fn leg_layout(cfg: &SceneConfig, pos: V2, hull_angle: f64, i: f64) -> LegLayout {
     let l = &cfg.lander;
-    let angle = hull_angle + i * l.leg_angle;
+    let limits = if i < 0.0 { l.left_leg_limits } else { (-l.left_leg_limits.1, -l.left_leg_limits.0) };
+    // The joint angle is measured from the rest angle i * 0.05 (Box2D's reference angle).
+    let splayed = if i < 0.0 { limits.0 } else { limits.1 };
+    let angle = hull_angle + i * l.leg_angle + splayed;
     let anchor_leg = [i * cfg.px(l.leg_away_px), cfg.px(l.leg_down_px)];
     let off = rotate(anchor_leg, angle);
-    let limits = if i < 0.0 { l.left_leg_limits } else { (-l.left_leg_limits.1, -l.left_leg_limits.0) };
     LegLayout {
         i,
         center: [pos[0] - off[0], pos[1] - off[1]],

@@ -115,7 +115,7 @@ fn lander_resting_on_its_legs_neither_jitters_nor_drifts() {
     expert.gains.vy_down = 0.3;
     let mut app = app_with(scene, 5, 1, Box::new(SoftLanding(expert)));
     tick_until_flying(&mut app);
-    for _ in 0..800 {
+    for _ in 0..1500 {
         app.update();
     }
     let rest = state(&app);
