@@ -26,8 +26,8 @@ pub struct ScenePlugin;
 impl Plugin for ScenePlugin {
     fn build(&self, app: &mut App) {
         app.insert_resource(ClearColor(SKY))
-            .add_systems(Startup, (spawn_camera, spawn_goal))
-            .add_systems(Update, (dress_terrain, dress_hull, dress_legs, draw_flames));
+            .add_systems(Startup, (spawn_camera, spawn_goal, make_lander_look))
+            .add_systems(Update, (dress_terrain, dress_lander, draw_flames));
     }
 }
 
@@ -108,30 +108,27 @@ fn dress_terrain(
     }
 }
 
-fn dress_hull(
-    mut commands: Commands,
-    scene: Res<Scene>,
-    new: Query<Entity, Added<Hull>>,
-    mut meshes: ResMut<Assets<Mesh>>,
-    mut materials: ResMut<Assets<ColorMaterial>>,
-) {
-    for e in &new {
-        let hull = convex_mesh(&lander::hull_vertices(&scene));
-        commands.entity(e).insert((Mesh2d(meshes.add(hull)), MeshMaterial2d(materials.add(HULL)), Visibility::default()));
-    }
+/// The lander's meshes and colours, made once and shared by every trial's bodies.
+#[derive(Resource)]
+struct LanderLook {
+    hull: (Handle<Mesh>, Handle<ColorMaterial>),
+    leg: (Handle<Mesh>, Handle<ColorMaterial>),
 }
 
-fn dress_legs(
-    mut commands: Commands,
-    scene: Res<Scene>,
-    new: Query<Entity, Added<Leg>>,
-    mut meshes: ResMut<Assets<Mesh>>,
-    mut materials: ResMut<Assets<ColorMaterial>>,
-) {
+fn make_lander_look(mut commands: Commands, scene: Res<Scene>, mut meshes: ResMut<Assets<Mesh>>, mut materials: ResMut<Assets<ColorMaterial>>) {
     let (hx, hy) = scene.lander.leg_half_extents_px;
-    for e in &new {
-        let rect = Rectangle::new(2.0 * scene.px(hx) as f32, 2.0 * scene.px(hy) as f32);
-        commands.entity(e).insert((Mesh2d(meshes.add(rect)), MeshMaterial2d(materials.add(LEG)), Visibility::default()));
+    let leg = Rectangle::new(2.0 * scene.px(hx) as f32, 2.0 * scene.px(hy) as f32);
+    commands.insert_resource(LanderLook {
+        hull: (meshes.add(convex_mesh(&lander::hull_vertices(&scene))), materials.add(HULL)),
+        leg: (meshes.add(leg), materials.add(LEG)),
+    });
+}
+
+/// Give each newly spawned hull and leg its mesh.
+fn dress_lander(mut commands: Commands, look: Res<LanderLook>, hulls: Query<Entity, Added<Hull>>, legs: Query<Entity, Added<Leg>>) {
+    let parts = hulls.iter().map(|e| (e, &look.hull)).chain(legs.iter().map(|e| (e, &look.leg)));
+    for (e, (mesh, material)) in parts {
+        commands.entity(e).insert((Mesh2d(mesh.clone()), MeshMaterial2d(material.clone()), Visibility::default()));
     }
 }
 
