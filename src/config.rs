@@ -174,15 +174,16 @@ pub struct PhysicsConfig {
     /// One physics step per control tick, of this many seconds (1/50).
     pub dt: f64,
     /// Rapier solver iterations (Box2D used 180 velocity / 60 position iterations; Rapier's
-    /// TGS-soft solver needs far fewer for the legs to rest without jitter).
+    /// TGS-soft solver with the legs on reduced-coordinate joints needs far fewer).
     pub solver_iterations: usize,
-    /// Internal PGS iterations of each solver iteration.
+    /// Internal PGS iterations of each solver iteration. With 1 the lander resting on its
+    /// legs creeps a few millimetres over ten seconds on some seeds; 2 holds it still.
     pub pgs_iterations: usize,
 }
 
 impl Default for PhysicsConfig {
     fn default() -> Self {
-        Self { dt: 1.0 / 50.0, solver_iterations: 8, pgs_iterations: 1 }
+        Self { dt: 1.0 / 50.0, solver_iterations: 8, pgs_iterations: 2 }
     }
 }
 

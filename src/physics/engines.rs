@@ -47,14 +47,15 @@ fn fire(
     trial: Res<TrialState>,
     applied: Res<AppliedCommand>,
     rng: Option<ResMut<TrialRng>>,
-    mut hull: Query<(&Transform, &mut ExternalImpulse), With<Hull>>,
+    mut hull: Query<(&Transform, &mut ExternalForce), With<Hull>>,
     mut firing: ResMut<EngineFiring>,
 ) {
     *firing = EngineFiring::default();
     let (Some(mut rng), Ok((t, mut ext))) = (rng, hull.single_mut()) else { return };
     // Drawn every tick, as the gym code does, so the stream does not depend on the input.
     let d = Dispersion::draw(&scene, &mut rng.0);
-    // The first tick of a trial is the start push alone (the gym's reset steps with no action).
+    // The first tick of a trial is the start push alone (the gym's reset steps with no action):
+    // the hull was spawned with the start force, which stays for that one step.
     if trial.phase != TrialPhase::Flying {
         return;
     }
@@ -71,16 +72,17 @@ fn fire(
         main,
         side,
     };
-    if main.is_none() && side.is_none() {
-        return;
-    }
+    // Rapier's reduced-coordinate (multibody) lander ignores direct velocity changes, so the
+    // impulse J enters as the constant force J / dt over the one step of this tick, which
+    // changes the momentum by exactly J. Written every tick: zero when no engine fires.
     let c = lander::rotate(lander::hull_centroid(&scene), angle);
     let com = Vec2::new((pos[0] + c[0]) as f32, (pos[1] + c[1]) as f32);
-    let mut total = ExternalImpulse::default();
+    let per_step = 1.0 / scene.physics.dt;
+    let mut total = ExternalForce::default();
     for e in [main, side].into_iter().flatten() {
-        let j = Vec2::new(e.impulse[0] as f32, e.impulse[1] as f32);
+        let f = Vec2::new((e.impulse[0] * per_step) as f32, (e.impulse[1] * per_step) as f32);
         let p = Vec2::new(e.point[0] as f32, e.point[1] as f32);
-        total += ExternalImpulse::at_point(j, p, com);
+        total += ExternalForce::at_point(f, p, com);
     }
     *ext = total;
 }

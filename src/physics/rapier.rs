@@ -44,5 +44,30 @@ impl Plugin for RapierSetupPlugin {
         );
         // One step of dt per run of the physics sets, whatever the wall clock does.
         app.insert_resource(TimestepMode::Fixed { dt: self.dt, substeps: 1 });
+        app.add_systems(
+            FixedUpdate,
+            refresh_multibody_root_velocities.after(PhysicsSet::StepSimulation).before(PhysicsSet::Writeback),
+        );
+    }
+}
+
+/// Rapier 0.35 skips the last substep's velocity write-back for reduced-coordinate
+/// (multibody) bodies, so a multibody root reports the velocity of one solver substep earlier
+/// (1/8 of a tick: an engine impulse would show only 7/8 of its effect in the tick it fires).
+/// The lander's hull is such a root; copy its true velocity (the free root joint's three
+/// generalized velocities: vx, vy, angular) onto the body before the write-back to Bevy.
+fn refresh_multibody_root_velocities(mut sets: Query<(&mut RapierRigidBodySet, &RapierContextJoints)>) {
+    for (mut set, joints) in &mut sets {
+        for multibody in joints.multibody_joints.multibodies() {
+            let v = multibody.generalized_velocity();
+            if v.len() < 3 {
+                continue;
+            }
+            let root = multibody.root().rigid_body_handle();
+            if let Some(body) = set.bodies.get_mut(root) {
+                body.set_linvel(Vec2::new(v[0], v[1]), false);
+                body.set_angvel(v[2], false);
+            }
+        }
     }
 }

@@ -41,7 +41,7 @@ pub struct TrialStart(pub StartDraw);
 /// The leg servo's stiffness (N m/rad) and damping (N m s/rad), force-based; the torque is
 /// capped at `lander.leg_motor_torque`.
 pub const LEG_MOTOR_STIFFNESS: f32 = 2.0e4;
-pub const LEG_MOTOR_DAMPING: f32 = 20.0;
+pub const LEG_MOTOR_DAMPING: f32 = 1000.0;
 
 /// Rapier collision groups: the lander collides with the terrain only.
 pub const TERRAIN_GROUP: Group = Group::GROUP_1;
@@ -112,9 +112,8 @@ fn spawn_lander(commands: &mut Commands, scene: &Scene, start: &StartDraw) {
     let groups = CollisionGroups::new(LANDER_GROUP, TERRAIN_GROUP);
     let pose = |p: V2, a: f64| Transform::from_xyz(p[0] as f32, p[1] as f32, 0.0).with_rotation(Quat::from_rotation_z(a as f32));
     let verts: Vec<Vec2> = lander::hull_vertices(scene).into_iter().map(v).collect();
-    // The start force acts during the first step: as an impulse, force * dt.
-    let dt = scene.physics.dt;
-    let kick = ExternalImpulse { impulse: v([start.force[0] * dt, start.force[1] * dt]), torque_impulse: 0.0 };
+    // The start force acts during the first step (the engines replace it from the next tick).
+    let kick = ExternalForce { force: v(start.force), torque: 0.0 };
     let hull = commands
         .spawn((
             TrialEntity,
@@ -135,28 +134,29 @@ fn spawn_lander(commands: &mut Commands, scene: &Scene, start: &StartDraw) {
     let (hx, hy) = l.leg_half_extents_px;
     for i in [-1.0, 1.0] {
         let leg = lander::leg_layout(scene, start.position, start.angle, i);
-        // Box2D's reference angle: the joint reads 0 at the leg's rest angle i * 0.05.
-        let basis2 = Vec2::from_angle(-(i * l.leg_angle) as f32);
+        // Box2D measures the joint angle from the reference angle i * 0.05 (the leg's rest
+        // angle on the hull). Rapier's reduced-coordinate joint starts every new joint at
+        // coordinate 0 and snaps the leg there, so the joint frame is rotated to make 0 the
+        // splayed limit the leg spawns at: q = box2d_angle - splayed, limits shifted alike.
+        let splayed = if i < 0.0 { leg.limits.0 } else { leg.limits.1 };
+        let rel_splayed = i * l.leg_angle + splayed;
         let mut hinge = RevoluteJointBuilder::new()
             .local_anchor1(v(leg.anchor_hull))
             .local_anchor2(v(leg.anchor_leg))
-            .limits([leg.limits.0 as f32, leg.limits.1 as f32])
+            .limits([(leg.limits.0 - splayed) as f32, (leg.limits.1 - splayed) as f32])
+            // The leg motor (Box2D: speed 0.3 * i towards the splayed limit, torque at most
+            // 40). A velocity motor pushing into its own limit lets the legs fold under load
+            // in Rapier, so the motor holds the splayed angle as a stiff position servo with
+            // Box2D's torque cap.
+            .motor_model(MotorModel::ForceBased)
+            .motor_position(0.0, LEG_MOTOR_STIFFNESS, LEG_MOTOR_DAMPING)
+            .motor_max_force(l.leg_motor_torque as f32)
             .build();
-        hinge.set_local_axis2(basis2);
-        // The leg motor (Box2D: speed 0.3 * i towards the splayed limit, torque at most 40).
-        // In Rapier a velocity motor driving into its own limit fights the limit and loses, and
-        // the legs fold under any load. So the motor holds the splayed angle as a stiff
-        // position servo, torque capped as in Box2D; it sits on a second joint between the same
-        // bodies that constrains nothing else.
-        let splayed = if i < 0.0 { leg.limits.0 } else { leg.limits.1 };
-        let motor = GenericJointBuilder::new(JointAxesMask::empty())
-            .local_anchor1(v(leg.anchor_hull))
-            .local_anchor2(v(leg.anchor_leg))
-            .local_axis2(basis2)
-            .motor_model(JointAxis::AngX, MotorModel::ForceBased)
-            .motor_position(JointAxis::AngX, splayed as f32, LEG_MOTOR_STIFFNESS, LEG_MOTOR_DAMPING)
-            .motor_max_force(JointAxis::AngX, l.leg_motor_torque as f32)
-            .build();
+        hinge.set_local_axis2(Vec2::from_angle(-rel_splayed as f32));
+        // The hinge is a reduced-coordinate (multibody) joint: the leg is exactly pinned to the
+        // hull. As an ordinary impulse joint the 68:1 hull/leg mass ratio left it compliant, the
+        // legs sank under load by an amount that depended on the solver iterations, and the
+        // resting lander crept sideways by centimetres.
         commands.spawn((
             TrialEntity,
             Leg { i },
@@ -170,8 +170,7 @@ fn spawn_lander(commands: &mut Commands, scene: &Scene, start: &StartDraw) {
             Velocity::zero(),
             ReadMassProperties::default(),
             Sleeping::disabled(),
-            ImpulseJoint::new(hull, hinge),
-            children![(Transform::IDENTITY, ImpulseJoint::new(hull, TypedJoint::GenericJoint(motor)))],
+            MultibodyJoint::new(hull, TypedJoint::RevoluteJoint(hinge)),
         ));
     }
 }

@@ -11,7 +11,7 @@ fn free_fall_matches_gravity() {
     let dt = scene.physics.dt;
     let mut app = app_with(scene, 1, 1, Box::new(Constant([0.0, 0.0])));
     tick_until_flying(&mut app);
-    // Let the legs swing out to their joint limits first: their motion shifts the hull.
+    // Some ticks into the fall (the legs are held at their splayed limits from the start).
     for _ in 0..15 {
         app.update();
     }
@@ -40,7 +40,6 @@ fn one_tick_of_full_main_thrust_gives_impulse_over_mass() {
     let mass = lander::lander_mass(&scene);
     let mut app = app_with(scene, 2, 1, Box::new(Constant([0.0, 0.0])));
     tick_until_flying(&mut app);
-    // The legs swing out to their limits in the first ticks; their swing moves the hull.
     for _ in 0..15 {
         app.update();
     }
@@ -108,30 +107,36 @@ impl mbsc::input::pilot::Pilot for SoftLanding {
 
 #[test]
 fn lander_resting_on_its_legs_neither_jitters_nor_drifts() {
-    let mut scene = calm_scene();
-    scene.trial.leg_contact_ends_trial = false;
-    scene.start.position = (10.0, 5.0);
-    let mut expert = mbsc::input::pilot::Expert::with_target(&scene, "soft", [0.0, -4.0]);
-    expert.gains.vy_down = 0.3;
-    let mut app = app_with(scene, 5, 1, Box::new(SoftLanding(expert)));
-    tick_until_flying(&mut app);
-    for _ in 0..1500 {
-        app.update();
+    // Several seeds: the terrain beside the pad and the engine dispersion during the descent
+    // differ, so the lander settles from different small motions.
+    for seed in 1..=4 {
+        let mut scene = calm_scene();
+        scene.trial.leg_contact_ends_trial = false;
+        scene.start.position = (10.0, 5.0);
+        let mut expert = mbsc::input::pilot::Expert::with_target(&scene, "soft", [0.0, -4.0]);
+        expert.gains.vy_down = 0.3;
+        let mut app = app_with(scene, seed, 1, Box::new(SoftLanding(expert)));
+        tick_until_flying(&mut app);
+        for _ in 0..1500 {
+            app.update();
+        }
+        let rest = state(&app);
+        let (mut max_v, mut max_w, mut max_dp, mut max_da) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+        for _ in 0..500 {
+            app.update();
+            let x = state(&app);
+            max_v = max_v.max(x[3].hypot(x[4]));
+            max_w = max_w.max(x[5].abs());
+            max_dp = max_dp.max((x[0] - rest[0]).hypot(x[1] - rest[1]));
+            max_da = max_da.max((x[2] - rest[2]).abs());
+        }
+        let trial = app.world().resource::<mbsc::bookkeeping::trial::TrialState>();
+        assert_eq!(trial.trials_done, 0, "seed {seed}: the trial is still running: {:?}", trial.last_outcome);
+        assert!(app.world().resource::<mbsc::physics::observe::Observation>().contacts.leg, "seed {seed}: on its legs");
+        assert!(rest[1] > -6.0 + 3.3, "seed {seed}: above the pad: {rest:?}");
+        // Still to a fraction of a millimetre and a milliradian over ten seconds.
+        assert!(max_dp < 1e-3 && max_da < 1e-3, "seed {seed}: drift {max_dp} m, turn {max_da} rad");
+        assert!(max_v < 2e-3 && max_w < 5e-3, "seed {seed}: jitter v {max_v} m/s, w {max_w} rad/s");
     }
-    let rest = state(&app);
-    let (mut max_v, mut max_w, mut max_dp) = (0.0f64, 0.0f64, 0.0f64);
-    for _ in 0..500 {
-        app.update();
-        let x = state(&app);
-        max_v = max_v.max(x[3].hypot(x[4]));
-        max_w = max_w.max(x[5].abs());
-        max_dp = max_dp.max((x[0] - rest[0]).hypot(x[1] - rest[1]));
-    }
-    let trial = app.world().resource::<mbsc::bookkeeping::trial::TrialState>();
-    assert_eq!(trial.trials_done, 0, "the trial is still running: {:?}", trial.last_outcome);
-    assert!(app.world().resource::<mbsc::physics::observe::Observation>().contacts.leg, "on its legs");
-    assert!(rest[1] > -6.0 + 3.3, "above the pad: {rest:?}");
-    // Rapier's TGS solver leaves a body at rest with a reported velocity of about half a
-    // substep of gravity (10 * 0.02 / 8 / 2 = 0.0125 m/s) while its position stays put.
-    assert!(max_v < 0.02 && max_w < 1e-3 && max_dp < 2e-3, "v {max_v} w {max_w} drift {max_dp}");
 }
+
