@@ -1,10 +1,13 @@
 //! Building the App: the core plugins shared by the game and the headless runner.
 
 use crate::allocation::AllocationPlugin;
+use crate::autonomy::planner::Variant;
+use crate::autonomy::plugin::{ActiveVariant, AutonomyPlugin};
 use crate::bookkeeping::log::RunWriter;
 use crate::bookkeeping::outcome::Outcome;
 use crate::bookkeeping::trial::{RunLog, TrialPhase, TrialPlugin, TrialState};
-use crate::condition::{ActiveCondition, Condition};
+use crate::condition::library::ModelLibrary;
+use crate::condition::{ActiveCondition, Condition, ConditionPlugins};
 use crate::config::SceneConfig;
 use crate::input::gamepad::{GamepadPilotPlugin, InputSettings};
 use crate::input::keyboard::KeyboardPilotPlugin;
@@ -23,7 +26,8 @@ use bevy::time::TimeUpdateStrategy;
 use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
-/// What a run is: the scene, the seed, how many trials, under which condition.
+/// What a run is: the scene, the seed, how many trials, under which condition and variant,
+/// with which models.
 #[derive(Debug, Clone)]
 pub struct RunSpec {
     pub scene: SceneConfig,
@@ -31,11 +35,21 @@ pub struct RunSpec {
     /// `None`: trials until the program stops (the game).
     pub trials: Option<u32>,
     pub condition: Condition,
+    pub variant: Variant,
+    /// The offline conditions' models.
+    pub models: ModelLibrary,
 }
 
 impl RunSpec {
     pub fn new(scene: SceneConfig, seed: u64, trials: Option<u32>) -> Self {
-        Self { scene, seed, trials, condition: Condition::UserOnly }
+        Self {
+            scene,
+            seed,
+            trials,
+            condition: Condition::UserOnly,
+            variant: Variant::Nonlinear,
+            models: ModelLibrary::default(),
+        }
     }
 }
 
@@ -55,13 +69,20 @@ impl Plugin for CorePlugin {
                 WorldPlugin,
                 ObservePlugin,
                 EnginesPlugin,
+                AutonomyPlugin,
                 AllocationPlugin,
+                ConditionPlugins,
                 ScriptedPilotPlugin,
                 GamepadPilotPlugin,
                 KeyboardPilotPlugin,
-                TrialPlugin { run_seed: self.spec.seed, max_trials: self.spec.trials },
+                TrialPlugin {
+                    run_seed: self.spec.seed,
+                    max_trials: self.spec.trials,
+                },
             ))
-            .insert_resource(ActiveCondition(self.spec.condition));
+            .insert_resource(ActiveCondition(self.spec.condition))
+            .insert_resource(ActiveVariant(self.spec.variant))
+            .insert_resource(self.spec.models.clone());
     }
 }
 
@@ -71,7 +92,11 @@ impl Plugin for CorePlugin {
 pub fn headless_app(spec: &RunSpec) -> App {
     let mut app = App::new();
     app.add_plugins(MinimalPlugins.build().disable::<ScheduleRunnerPlugin>())
-        .add_plugins((TransformPlugin, bevy::input::InputPlugin, bevy::state::app::StatesPlugin))
+        .add_plugins((
+            TransformPlugin,
+            bevy::input::InputPlugin,
+            bevy::state::app::StatesPlugin,
+        ))
         .add_plugins(CorePlugin { spec: spec.clone() })
         .insert_resource(Time::<Fixed>::from_hz(spec.scene.timing.ticks_per_second))
         .insert_resource(TimeUpdateStrategy::FixedTimesteps(1));
@@ -116,7 +141,11 @@ impl RunReport {
             .filter(|&&o| o != Outcome::Aborted || self.count(o) > 0)
             .map(|&o| format!("{} {}", self.count(o), o))
             .collect();
-        let pct = if self.trials > 0 { 100.0 * f64::from(self.count(Outcome::Success)) / f64::from(self.trials) } else { 0.0 };
+        let pct = if self.trials > 0 {
+            100.0 * f64::from(self.count(Outcome::Success)) / f64::from(self.trials)
+        } else {
+            0.0
+        };
         let secs = self.elapsed.as_secs_f64();
         format!(
             "{} trials: {} ({pct:.0}% success); {} ticks in {secs:.2} s ({:.0} ticks/s)",
@@ -148,7 +177,15 @@ pub fn run_to_end(app: &mut App, max_ticks: u64) -> Result<RunReport, String> {
     }
     let t = app.world().resource::<TrialState>();
     if t.phase != TrialPhase::Done {
-        return Err(format!("the run did not finish within {max_ticks} ticks ({} trials done)", t.trials_done));
+        return Err(format!(
+            "the run did not finish within {max_ticks} ticks ({} trials done)",
+            t.trials_done
+        ));
     }
-    Ok(RunReport { trials: t.trials_done, counts: t.counts.clone(), ticks: t.total_ticks, elapsed })
+    Ok(RunReport {
+        trials: t.trials_done,
+        counts: t.counts.clone(),
+        ticks: t.total_ticks,
+        elapsed,
+    })
 }

@@ -1,15 +1,28 @@
 //! The command line: `mbsc [play]` opens the game, `mbsc simulate` runs headless.
 
+use crate::allocation::mda::MdaRule;
 use crate::app::{self, RunSpec};
+use crate::autonomy::planner::Variant;
 use crate::bookkeeping::log::RunWriter;
+use crate::condition::Condition;
+use crate::condition::library::{MODELS_DIR, ModelLibrary};
 use crate::config::SceneConfig;
 use crate::input::pilot::{SCRIPTED_PILOTS, scripted_pilot};
+use crate::learning::basis::Basis;
+use crate::learning::data::{Trajectory, read_trajectories};
+use crate::learning::koopman::{fit_trajectories, horizon_errors};
+use crate::learning::model_file::LearnedModel;
+use crate::physics::Scene;
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser, Debug)]
-#[command(name = "mbsc", version, about = "Model-based shared control of a simulated lunar lander")]
+#[command(
+    name = "mbsc",
+    version,
+    about = "Model-based shared control of a simulated lunar lander"
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Option<Command>,
@@ -21,6 +34,106 @@ pub enum Command {
     Play(PlayArgs),
     /// Fly trials headless with a scripted pilot and write steps.csv and trials.csv.
     Simulate(SimulateArgs),
+    /// Fit a Koopman model to trajectory CSV files (SPEC section 10 format).
+    Fit(FitArgs),
+    /// Print a model's H-step (x, y) prediction error on trajectory data as CSV.
+    Predict(PredictArgs),
+    /// Time the hot paths; prints one JSON object per line.
+    Bench(BenchArgs),
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct FitArgs {
+    /// Trajectory CSV file(s): `steps.csv` of a run, or any file in SPEC section 10's format.
+    #[arg(long, required = true)]
+    pub data: Vec<PathBuf>,
+    /// Observables: nonlinear (25) or linear (9). A nonlinear model also carries the linear model
+    /// of the same data for the near-goal LQR hand-over.
+    #[arg(long, default_value = "nonlinear", value_parser = clap::builder::PossibleValuesParser::new(["nonlinear", "linear"]))]
+    pub basis: String,
+    /// Model file to write (RON); it must not exist yet.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Scene file: its physics step is the tick the model is learned at.
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct PredictArgs {
+    #[arg(long)]
+    pub model: PathBuf,
+    #[arg(long, required = true)]
+    pub data: Vec<PathBuf>,
+    /// Largest horizon H (ticks).
+    #[arg(long, default_value_t = 30)]
+    pub horizon: usize,
+    /// Scene file (for the reset filter).
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct BenchArgs {
+    /// Run only the benchmarks whose name contains this.
+    #[arg(long)]
+    pub only: Option<String>,
+    /// Scale the number of operations (1.0: about a second in all).
+    #[arg(long, default_value_t = 1.0)]
+    pub scale: f64,
+}
+
+/// The shared-control choices both `play` and `simulate` take.
+#[derive(Args, Debug, Clone)]
+pub struct SharedArgs {
+    /// Experimental condition.
+    #[arg(long, default_value = "user-only", value_parser = clap::builder::PossibleValuesParser::new(["user-only", "individual", "general", "expert", "online"]))]
+    pub condition: String,
+    /// Variant: nonlinear (25 functions + SAC) or linear (9 functions + LQR).
+    #[arg(long, default_value = "nonlinear", value_parser = clap::builder::PossibleValuesParser::new(["nonlinear", "linear"]))]
+    pub variant: String,
+    /// Model file for the condition (default: assets/models/expert.ron for expert,
+    /// assets/models/general.ron for general; individual needs one).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// MDA rule (default: the scene's, which is the paper's inner-product rule).
+    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(["inner-product", "per-axis"]))]
+    pub rule: Option<String>,
+}
+
+impl Default for SharedArgs {
+    fn default() -> Self {
+        Self {
+            condition: "user-only".into(),
+            variant: "nonlinear".into(),
+            model: None,
+            rule: None,
+        }
+    }
+}
+
+impl SharedArgs {
+    /// A run spec for `scene` with these choices; refuses a missing or unusable model.
+    pub fn spec(
+        &self,
+        mut scene: SceneConfig,
+        seed: u64,
+        trials: Option<u32>,
+    ) -> Result<RunSpec, String> {
+        if let Some(r) = &self.rule {
+            scene.allocation.rule =
+                MdaRule::parse(r).ok_or_else(|| format!("unknown rule `{r}`"))?;
+        }
+        let condition = Condition::parse(&self.condition)
+            .ok_or_else(|| format!("unknown condition `{}`", self.condition))?;
+        let variant = Variant::parse(&self.variant)
+            .ok_or_else(|| format!("unknown variant `{}`", self.variant))?;
+        let mut spec = RunSpec::new(scene, seed, trials);
+        spec.condition = condition;
+        spec.variant = variant;
+        spec.models = models_for(condition, variant, self.model.as_ref(), &spec.scene)?;
+        Ok(spec)
+    }
 }
 
 #[derive(Args, Debug, Default, Clone)]
@@ -43,6 +156,8 @@ pub struct PlayArgs {
     /// Seed of the session's trials.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    #[command(flatten)]
+    pub shared: SharedArgs,
 }
 
 #[derive(Args, Debug, Clone)]
@@ -65,6 +180,8 @@ pub struct SimulateArgs {
     /// Give up after this many ticks in all.
     #[arg(long, default_value_t = 10_000_000)]
     pub max_ticks: u64,
+    #[command(flatten)]
+    pub shared: SharedArgs,
 }
 
 /// Load the scene named on the command line, or the study's defaults.
@@ -79,9 +196,15 @@ pub fn load_scene(path: Option<&PathBuf>) -> Result<SceneConfig, String> {
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        None => play(PlayArgs { frames: 90, ..Default::default() }),
+        None => play(PlayArgs {
+            frames: 90,
+            ..Default::default()
+        }),
         Some(Command::Play(a)) => play(a),
         Some(Command::Simulate(a)) => simulate(&a),
+        Some(Command::Fit(a)) => fit(&a),
+        Some(Command::Predict(a)) => predict(&a),
+        Some(Command::Bench(a)) => crate::bench::run(a.only.as_deref(), a.scale),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -99,13 +222,129 @@ pub fn simulate(a: &SimulateArgs) -> Result<(), String> {
     if a.trials == 0 {
         return Err("--trials must be at least 1".into());
     }
+    let spec = a.shared.spec(scene, a.seed, Some(a.trials))?;
     let writer = RunWriter::create(&a.out)?;
-    let mut app = app::headless_app(&RunSpec::new(scene, a.seed, Some(a.trials)));
+    let mut app = app::headless_app(&spec);
     app::set_pilot(&mut app, pilot);
     app::set_writer(&mut app, writer);
     let report = app::run_to_end(&mut app, a.max_ticks)?;
     println!("{}; wrote {}", report.summary(), a.out.display());
     Ok(())
+}
+
+/// Reads every `--data` file.
+fn read_data(paths: &[PathBuf]) -> Result<Vec<Trajectory>, String> {
+    let mut all = Vec::new();
+    for p in paths {
+        all.extend(read_trajectories(p)?);
+    }
+    Ok(all)
+}
+
+/// `mbsc fit`.
+pub fn fit(a: &FitArgs) -> Result<(), String> {
+    let scene = load_scene(a.scene.as_ref())?;
+    let basis = Basis::parse(&a.basis).ok_or_else(|| format!("unknown basis `{}`", a.basis))?;
+    if a.out.exists() {
+        return Err(format!(
+            "{} exists; a model file is never overwritten",
+            a.out.display()
+        ));
+    }
+    let data = read_data(&a.data)?;
+    let jump = scene.learning.reset_jump;
+    let model = fit_trajectories(basis, &data, jump);
+    if model.samples == 0 {
+        return Err("the data hold no transitions to learn from".into());
+    }
+    if !model.is_finite() {
+        return Err("the fit gave a model with non-finite entries".into());
+    }
+    let handover =
+        (basis == Basis::Nonlinear).then(|| fit_trajectories(Basis::Linear, &data, jump));
+    let source = a.data.iter().map(|p| p.display().to_string()).collect();
+    let learned = LearnedModel::new(model, handover, scene.physics.dt, source);
+    let err = horizon_errors(&learned.model, &data, 1, jump);
+    write_new_file(&a.out, &learned.to_ron_string())?;
+    println!(
+        "fitted a {basis} model on {} transitions of {} trials; one-step (x, y) error on the data {:.2e} m; wrote {}",
+        learned.model.samples,
+        data.len(),
+        err[0].mean,
+        a.out.display()
+    );
+    Ok(())
+}
+
+/// Writes `text` to a file that must not exist yet.
+pub fn write_new_file(path: &std::path::Path, text: &str) -> Result<(), String> {
+    use std::io::Write;
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    }
+    let mut f = std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(path)
+        .map_err(|e| format!("cannot create {}: {e}", path.display()))?;
+    f.write_all(text.as_bytes())
+        .map_err(|e| format!("writing {}: {e}", path.display()))
+}
+
+/// `mbsc predict`.
+pub fn predict(a: &PredictArgs) -> Result<(), String> {
+    let scene = load_scene(a.scene.as_ref())?;
+    if a.horizon == 0 {
+        return Err("--horizon must be at least 1".into());
+    }
+    let m = LearnedModel::load(&a.model)?;
+    let data = read_data(&a.data)?;
+    let rows = horizon_errors(&m.model, &data, a.horizon, scene.learning.reset_jump);
+    let mut out = String::from("h,mean_error_m,var_error_m2\n");
+    for r in rows {
+        out.push_str(&format!("{},{:e},{:e}\n", r.h, r.mean, r.var));
+    }
+    print!("{out}");
+    Ok(())
+}
+
+/// The model library for a run: `model` (if given) for `condition`, else the shipped model
+/// for it. Refuses, before anything runs, a condition whose model is missing or unusable.
+pub fn models_for(
+    condition: Condition,
+    variant: Variant,
+    model: Option<&PathBuf>,
+    scene: &SceneConfig,
+) -> Result<ModelLibrary, String> {
+    let scene = Scene(scene.clone());
+    let mut lib = ModelLibrary::default();
+    match (condition, model) {
+        (Condition::UserOnly | Condition::Online, Some(_)) => {
+            return Err(format!(
+                "--model is not used by the {} condition",
+                condition.as_str()
+            ));
+        }
+        (Condition::UserOnly | Condition::Online, None) => return Ok(lib),
+        (c, Some(p)) => lib.load(c, p, &scene)?,
+        (Condition::Individual, None) => {
+            return Err("the individual condition needs --model FILE (fit one with `mbsc fit` from this pilot's user-only trials)".into());
+        }
+        (c, None) => {
+            let p = PathBuf::from(MODELS_DIR).join(format!("{}.ron", c.as_str()));
+            if !p.exists() {
+                return Err(format!(
+                    "the {} condition needs a model: {} does not exist (pass --model FILE)",
+                    c.as_str(),
+                    p.display()
+                ));
+            }
+            lib.load(c, &p, &scene)?;
+        }
+    }
+    lib.planner_for(condition, variant, &scene)?;
+    Ok(lib)
 }
 
 /// `mbsc play`.
@@ -116,5 +355,8 @@ pub fn play(a: PlayArgs) -> Result<(), String> {
 
 #[cfg(not(feature = "gui"))]
 pub fn play(_a: PlayArgs) -> Result<(), String> {
-    Err("this mbsc was built without the `gui` feature; rebuild with default features to play".into())
+    Err(
+        "this mbsc was built without the `gui` feature; rebuild with default features to play"
+            .into(),
+    )
 }

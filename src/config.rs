@@ -23,6 +23,51 @@ pub struct SceneConfig {
     pub trial: TrialConfig,
     pub timing: TimingConfig,
     pub input: InputConfig,
+    /// SPEC 6: the planners.
+    pub autonomy: crate::autonomy::cost::AutonomyConfig,
+    /// SPEC 7: the allocation rule.
+    pub allocation: AllocationConfig,
+    /// SPEC 5: learning.
+    pub learning: LearningConfig,
+}
+
+/// SPEC 7: how MDA decides.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default, deny_unknown_fields)]
+pub struct AllocationConfig {
+    /// `inner-product` (the paper, default) or `per-axis` (the authors' code).
+    pub rule: crate::allocation::mda::MdaRule,
+}
+
+/// How the Online condition's naive model starts.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum OnlineStart {
+    /// Every entry of K drawn from U[0, 1) (the paper).
+    Uniform,
+    /// Every entry of K set to this value (the authors' code: 0.1).
+    Constant(f64),
+}
+
+/// SPEC 5: the data filter and the online learner.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LearningConfig {
+    /// A transition with |dx1| + |dx2| >= this many metres is a reset and is skipped (0.3).
+    pub reset_jump: f64,
+    /// The Online condition's starting model (the paper: uniform).
+    pub online_start: OnlineStart,
+    /// The online learner recomputes its inverse exactly every this many samples (0: never).
+    pub online_refresh_every: u64,
+}
+
+impl Default for LearningConfig {
+    fn default() -> Self {
+        Self {
+            reset_jump: 0.3,
+            online_start: OnlineStart::Uniform,
+            online_refresh_every: crate::learning::koopman::ONLINE_REFRESH_EVERY,
+        }
+    }
 }
 
 /// SPEC 1: world size, gravity and terrain.
@@ -183,7 +228,11 @@ pub struct PhysicsConfig {
 
 impl Default for PhysicsConfig {
     fn default() -> Self {
-        Self { dt: 1.0 / 50.0, solver_iterations: 8, pgs_iterations: 2 }
+        Self {
+            dt: 1.0 / 50.0,
+            solver_iterations: 8,
+            pgs_iterations: 2,
+        }
     }
 }
 
@@ -231,7 +280,10 @@ pub struct GoalConfig {
 
 impl Default for GoalConfig {
     fn default() -> Self {
-        Self { position: (10.0, 6.0), radius: 1.0 }
+        Self {
+            position: (10.0, 6.0),
+            radius: 1.0,
+        }
     }
 }
 
@@ -275,7 +327,10 @@ pub struct TrialConfig {
 
 impl Default for TrialConfig {
     fn default() -> Self {
-        Self { leg_contact_ends_trial: true, timeout_ticks: None }
+        Self {
+            leg_contact_ends_trial: true,
+            timeout_ticks: None,
+        }
     }
 }
 
@@ -290,7 +345,9 @@ pub struct TimingConfig {
 
 impl Default for TimingConfig {
     fn default() -> Self {
-        Self { ticks_per_second: 10.0 }
+        Self {
+            ticks_per_second: 10.0,
+        }
     }
 }
 
@@ -318,7 +375,11 @@ pub struct InputConfig {
 
 impl Default for InputConfig {
     fn default() -> Self {
-        Self { dominant_hand: Hand::Right, invert_side_axis: true, dead_zone: 0.05 }
+        Self {
+            dominant_hand: Hand::Right,
+            invert_side_axis: true,
+            dead_zone: 0.05,
+        }
     }
 }
 
@@ -337,7 +398,12 @@ impl std::error::Error for ConfigError {}
 impl SceneConfig {
     /// The real-time preset: 50 control ticks per second of wall time.
     pub fn realtime() -> Self {
-        Self { timing: TimingConfig { ticks_per_second: 50.0 }, ..Self::default() }
+        Self {
+            timing: TimingConfig {
+                ticks_per_second: 50.0,
+            },
+            ..Self::default()
+        }
     }
 
     /// Parse RON text; `origin` names the source in messages.
@@ -345,7 +411,8 @@ impl SceneConfig {
         let cfg: SceneConfig = ron::Options::default()
             .from_str(text)
             .map_err(|e| ConfigError(format!("{origin}: {e}")))?;
-        cfg.validate().map_err(|e| ConfigError(format!("{origin}: {e}")))?;
+        cfg.validate()
+            .map_err(|e| ConfigError(format!("{origin}: {e}")))?;
         Ok(cfg)
     }
 
@@ -370,7 +437,12 @@ impl SceneConfig {
         c.positive("world.width", w.width);
         c.positive("world.height", w.height);
         c.finite("world.gravity", w.gravity);
-        c.check("world.terrain_chunks", w.terrain_chunks >= 3, "must be at least 3", w.terrain_chunks);
+        c.check(
+            "world.terrain_chunks",
+            w.terrain_chunks >= 3,
+            "must be at least 3",
+            w.terrain_chunks,
+        );
         c.fraction("world.terrain_max_fraction", w.terrain_max_fraction);
         c.fraction("world.helipad_fraction", w.helipad_fraction);
         c.check(
@@ -420,12 +492,32 @@ impl SceneConfig {
         c.fraction("engines.side_threshold", e.side_threshold);
 
         let p = &self.physics;
-        c.check("physics.dt", p.dt > 0.0 && p.dt <= 0.1, "must be in (0, 0.1] s", p.dt);
-        c.check("physics.solver_iterations", (1..=500).contains(&p.solver_iterations), "must be in 1..=500", p.solver_iterations);
-        c.check("physics.pgs_iterations", (1..=50).contains(&p.pgs_iterations), "must be in 1..=50", p.pgs_iterations);
+        c.check(
+            "physics.dt",
+            p.dt > 0.0 && p.dt <= 0.1,
+            "must be in (0, 0.1] s",
+            p.dt,
+        );
+        c.check(
+            "physics.solver_iterations",
+            (1..=500).contains(&p.solver_iterations),
+            "must be in 1..=500",
+            p.solver_iterations,
+        );
+        c.check(
+            "physics.pgs_iterations",
+            (1..=50).contains(&p.pgs_iterations),
+            "must be in 1..=50",
+            p.pgs_iterations,
+        );
 
         let s = &self.start;
-        c.check("start.position.0", s.position.0 > 0.0 && s.position.0 < w.width, "must lie inside the world (0, width)", s.position.0);
+        c.check(
+            "start.position.0",
+            s.position.0 > 0.0 && s.position.0 < w.width,
+            "must lie inside the world (0, width)",
+            s.position.0,
+        );
         c.positive("start.position.1", s.position.1);
         match s.noise {
             StartNoise::Gaussian(v) => c.non_negative("start.noise", v),
@@ -435,7 +527,12 @@ impl SceneConfig {
         c.non_negative("start.force_half_range", s.force_half_range);
 
         let g = &self.goal;
-        c.check("goal.position.0", g.position.0 > 0.0 && g.position.0 < w.width, "must lie inside the world (0, width)", g.position.0);
+        c.check(
+            "goal.position.0",
+            g.position.0 > 0.0 && g.position.0 < w.width,
+            "must lie inside the world (0, width)",
+            g.position.0,
+        );
         c.positive("goal.position.1", g.position.1);
         c.positive("goal.radius", g.radius);
 
@@ -447,11 +544,105 @@ impl SceneConfig {
         c.positive("success.max_tilt", su.max_tilt);
 
         if let Some(t) = self.trial.timeout_ticks {
-            c.check("trial.timeout_ticks", t >= 1, "must be at least 1 when given", t);
+            c.check(
+                "trial.timeout_ticks",
+                t >= 1,
+                "must be at least 1 when given",
+                t,
+            );
         }
         let t = &self.timing;
-        c.check("timing.ticks_per_second", t.ticks_per_second >= 1.0 && t.ticks_per_second <= 1000.0, "must be in [1, 1000]", t.ticks_per_second);
-        c.check("input.dead_zone", (0.0..0.95).contains(&self.input.dead_zone), "must be in [0, 0.95)", self.input.dead_zone);
+        c.check(
+            "timing.ticks_per_second",
+            t.ticks_per_second >= 1.0 && t.ticks_per_second <= 1000.0,
+            "must be in [1, 1000]",
+            t.ticks_per_second,
+        );
+        c.check(
+            "input.dead_zone",
+            (0.0..0.95).contains(&self.input.dead_zone),
+            "must be in [0, 0.95)",
+            self.input.dead_zone,
+        );
+
+        let a = &self.autonomy;
+        c.check(
+            "autonomy.horizon",
+            (2..=1000).contains(&a.horizon),
+            "must be in 2..=1000",
+            a.horizon,
+        );
+        for (name, w) in [
+            ("autonomy.q", &a.q[..]),
+            ("autonomy.q_terminal", &a.q_terminal[..]),
+            ("autonomy.lqr_q", &a.lqr_q[..]),
+        ] {
+            c.check(
+                name,
+                w.iter().all(|v| v.is_finite() && *v >= 0.0),
+                "must be finite weights >= 0",
+                w,
+            );
+        }
+        for (name, w) in [("autonomy.r", &a.r), ("autonomy.lqr_r", &a.lqr_r)] {
+            c.check(
+                name,
+                w.iter().all(|v| v.is_finite() && *v > 0.0),
+                "must be finite weights > 0",
+                w,
+            );
+        }
+        c.check(
+            "autonomy.x_desired",
+            a.x_desired.iter().all(|v| v.is_finite()),
+            "must be finite",
+            a.x_desired,
+        );
+        c.check(
+            "autonomy.backtrack_base",
+            a.backtrack_base > 0.0 && a.backtrack_base < 1.0,
+            "must be in (0, 1)",
+            a.backtrack_base,
+        );
+        c.check(
+            "autonomy.backtrack_steps",
+            (1..=60).contains(&a.backtrack_steps),
+            "must be in 1..=60",
+            a.backtrack_steps,
+        );
+        c.check(
+            "autonomy.classic_lambda",
+            a.classic_lambda.is_finite() && a.classic_lambda < 0.0,
+            "must be < 0",
+            a.classic_lambda,
+        );
+        c.positive("autonomy.classic_max_duration", a.classic_max_duration);
+        c.check(
+            "autonomy.classic_halvings",
+            a.classic_halvings <= 20,
+            "must be at most 20",
+            a.classic_halvings,
+        );
+        c.positive("autonomy.lqr_tolerance", a.lqr_tolerance);
+        c.check(
+            "autonomy.lqr_max_iterations",
+            a.lqr_max_iterations >= 1,
+            "must be at least 1",
+            a.lqr_max_iterations,
+        );
+        c.non_negative("autonomy.handover_radius", a.handover_radius);
+        c.check(
+            "autonomy.nonlinear_planner",
+            a.nonlinear_planner != crate::autonomy::cost::PlannerKind::Lqr,
+            "must be `sac` or `sac-classic` (the linear variant is the LQR one)",
+            a.nonlinear_planner,
+        );
+
+        let l = &self.learning;
+        c.positive("learning.reset_jump", l.reset_jump);
+        if let OnlineStart::Constant(v) = l.online_start {
+            c.finite("learning.online_start", v);
+        }
         c.finish()
     }
 

@@ -1,18 +1,22 @@
 //! mbsc: model-based shared control of a simulated lunar lander.
 //!
 //! The folders follow a control tick: [`input`] -> [`autonomy`] -> [`allocation`] ->
-//! [`physics`] -> learning -> [`bookkeeping`]; [`schedule`] declares that order once. Plain-Rust
-//! modules (`physics::lander`, `input::pilot`, `input::mapping`, `bookkeeping::outcome`,
-//! `bookkeeping::log`) hold the math and are tested alone; thin Bevy plugins wrap them.
+//! [`physics`] -> [`learning`] -> [`bookkeeping`]; [`schedule`] declares that order once, and
+//! [`condition`] holds one plugin per experimental condition. Plain-Rust modules
+//! (`physics::lander`, `input::pilot`, `input::mapping`, `learning::*`, `autonomy::{sac,
+//! sac_classic, lqr, planner}`, `allocation::mda`, `bookkeeping::outcome`, `bookkeeping::log`)
+//! hold the math and are tested alone; thin Bevy plugins wrap them.
 
 pub mod allocation;
 pub mod app;
 pub mod autonomy;
+pub mod bench;
 pub mod bookkeeping;
 pub mod cli;
 pub mod condition;
 pub mod config;
 pub mod input;
+pub mod learning;
 pub mod physics;
 pub mod schedule;
 pub mod seed;

@@ -11,6 +11,8 @@ use bevy_rapier2d::plugin::PhysicsSet;
 /// The stages of a control tick, in order.
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum TickSet {
+    /// The active condition's plugin installs its autonomy when the condition or variant changed.
+    Condition,
     /// Start a new trial when one is due: new seeded terrain, lander and start push.
     Reset,
     /// Pilots (gamepad, keyboard, scripted) write the human's command.
@@ -37,6 +39,7 @@ impl Plugin for TickSchedulePlugin {
         app.configure_sets(
             FixedUpdate,
             (
+                TickSet::Condition,
                 TickSet::Reset,
                 TickSet::Input,
                 TickSet::Autonomy,

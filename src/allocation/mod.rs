@@ -1,10 +1,19 @@
 //! Allocation: how the human's command and the autonomy's combine into the applied control.
+//!
+//! [`mda`] is the plain-Rust rule (SPEC 7). The plugin applies it whenever an autonomy runs and
+//! passes the human's command through unchanged when none does (User Only).
+
+pub mod mda;
 
 use crate::autonomy::AutonomyCommand;
 use crate::bookkeeping::trial::{TrialPhase, TrialState};
+use crate::condition::{ActiveCondition, Condition};
 use crate::input::PilotCommand;
+use crate::physics::Scene;
 use crate::schedule::TickSet;
 use bevy::prelude::*;
+use mda::Agreement;
+use std::collections::BTreeMap;
 
 /// The control that reaches the engines, and which axes of the human's input were let through.
 #[derive(Resource, Debug, Clone, Copy, PartialEq)]
@@ -15,25 +24,64 @@ pub struct AppliedCommand {
 
 impl Default for AppliedCommand {
     fn default() -> Self {
-        Self { u: [0.0, 0.0], admitted: [true, true] }
+        Self {
+            u: [0.0, 0.0],
+            admitted: [true, true],
+        }
     }
 }
 
-/// Resources of the allocation slot, and the rule that holds when no autonomy runs: the human's
-/// command passes unchanged.
+/// MDA agreement per thruster: in the current trial, and over the run per condition.
+#[derive(Resource, Debug, Clone, Default, PartialEq)]
+pub struct AgreementCounters {
+    pub trial: Agreement,
+    pub by_condition: BTreeMap<Condition, Agreement>,
+}
+
 pub struct AllocationPlugin;
 
 impl Plugin for AllocationPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<AppliedCommand>()
             .init_resource::<AutonomyCommand>()
-            .add_systems(FixedUpdate, pass_through.in_set(TickSet::Allocation));
+            .init_resource::<AgreementCounters>()
+            .add_systems(FixedUpdate, allocate.in_set(TickSet::Allocation));
     }
 }
 
-fn pass_through(trial: Res<TrialState>, human: Res<PilotCommand>, autonomy: Res<AutonomyCommand>, mut applied: ResMut<AppliedCommand>) {
-    if autonomy.0.is_none() {
-        let u = if trial.phase == TrialPhase::Flying { human.u } else { [0.0, 0.0] };
-        *applied = AppliedCommand { u, admitted: [true, true] };
+fn allocate(
+    scene: Res<Scene>,
+    trial: Res<TrialState>,
+    condition: Res<ActiveCondition>,
+    human: Res<PilotCommand>,
+    autonomy: Res<AutonomyCommand>,
+    mut applied: ResMut<AppliedCommand>,
+    mut agreement: ResMut<AgreementCounters>,
+) {
+    if trial.phase == TrialPhase::Kick {
+        agreement.trial = Agreement::default();
     }
+    if trial.phase != TrialPhase::Flying {
+        *applied = AppliedCommand {
+            u: [0.0, 0.0],
+            admitted: [true, true],
+        };
+        return;
+    }
+    *applied = match autonomy.0 {
+        None => AppliedCommand {
+            u: human.u,
+            admitted: [true, true],
+        },
+        Some(ua) => {
+            let (u, admitted) = mda::allocate(scene.allocation.rule, human.u, ua);
+            agreement.trial.record(admitted);
+            agreement
+                .by_condition
+                .entry(condition.0)
+                .or_default()
+                .record(admitted);
+            AppliedCommand { u, admitted }
+        }
+    };
 }

@@ -1,7 +1,17 @@
 //! Autonomy: what the planner (SAC or LQR on the learned Koopman model) would do.
 //!
-//! The condition plugins write [`AutonomyCommand`] in the tick's `Autonomy` set; under User Only
-//! nothing writes it and it stays `None`.
+//! Plain Rust: [`state_space`] (the model as `z' = A z + B(x) u`), [`cost`] (SPEC 6's
+//! settings), [`sac`], [`sac_classic`], [`lqr`], [`planner`] (model + planner + hand-over).
+//! The Bevy side, [`plugin`], runs the active planner in the tick's `Autonomy` set; under User
+//! Only nothing runs and [`AutonomyCommand`] stays `None`.
+
+pub mod cost;
+pub mod lqr;
+pub mod planner;
+pub mod plugin;
+pub mod sac;
+pub mod sac_classic;
+pub mod state_space;
 
 use bevy::prelude::*;
 

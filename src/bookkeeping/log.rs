@@ -10,7 +10,9 @@ use std::io::{self, BufWriter};
 use std::path::{Path, PathBuf};
 
 /// SPEC section 10's header, the first columns of `steps.csv`.
-pub const TRAJECTORY_HEADER: [&str; 10] = ["trial", "step", "x", "y", "theta", "xdot", "ydot", "thetadot", "u1", "u2"];
+pub const TRAJECTORY_HEADER: [&str; 10] = [
+    "trial", "step", "x", "y", "theta", "xdot", "ydot", "thetadot", "u1", "u2",
+];
 
 /// One tick: the goal-relative state at the tick, the human's input, then what the autonomy
 /// wanted, what was applied, which axes MDA admitted, and the condition.
@@ -77,15 +79,22 @@ impl RunWriter {
             ));
         }
         if let Some(parent) = dir.parent().filter(|p| !p.as_os_str().is_empty()) {
-            fs::create_dir_all(parent).map_err(|e| format!("cannot create {}: {e}", parent.display()))?;
+            fs::create_dir_all(parent)
+                .map_err(|e| format!("cannot create {}: {e}", parent.display()))?;
         }
-        fs::create_dir(dir).map_err(|e| format!("cannot create output folder {}: {e}", dir.display()))?;
+        fs::create_dir(dir)
+            .map_err(|e| format!("cannot create output folder {}: {e}", dir.display()))?;
         let open = |name: &str| -> Result<csv::Writer<BufWriter<File>>, String> {
             let path = dir.join(name);
-            let f = File::create_new(&path).map_err(|e| format!("cannot create {}: {e}", path.display()))?;
+            let f = File::create_new(&path)
+                .map_err(|e| format!("cannot create {}: {e}", path.display()))?;
             Ok(csv::Writer::from_writer(BufWriter::new(f)))
         };
-        Ok(Self { dir: dir.to_path_buf(), steps: open("steps.csv")?, trials: open("trials.csv")? })
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            steps: open("steps.csv")?,
+            trials: open("trials.csv")?,
+        })
     }
 
     /// A fresh folder under `root` named after the current UTC time (`play-20261212-063405`,
@@ -93,7 +102,11 @@ impl RunWriter {
     pub fn create_timestamped(root: &Path, prefix: &str) -> Result<Self, String> {
         let stamp = utc_stamp(std::time::SystemTime::now());
         for n in 1..1000 {
-            let name = if n == 1 { format!("{prefix}-{stamp}") } else { format!("{prefix}-{stamp}-{n}") };
+            let name = if n == 1 {
+                format!("{prefix}-{stamp}")
+            } else {
+                format!("{prefix}-{stamp}-{n}")
+            };
             let dir = root.join(name);
             if !dir.exists() {
                 return Self::create(&dir);
@@ -119,7 +132,9 @@ impl RunWriter {
 
 /// `YYYYmmdd-HHMMSS` in UTC.
 pub fn utc_stamp(t: std::time::SystemTime) -> String {
-    let secs = t.duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_secs());
+    let secs = t
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
     let (days, rem) = ((secs / 86_400) as i64, secs % 86_400);
     // Howard Hinnant's civil-from-days.
     let z = days + 719_468;
@@ -131,7 +146,12 @@ pub fn utc_stamp(t: std::time::SystemTime) -> String {
     let d = doy - (153 * mp + 2) / 5 + 1;
     let m = if mp < 10 { mp + 3 } else { mp - 9 };
     let y = yoe + era * 400 + i64::from(m <= 2);
-    format!("{y:04}{m:02}{d:02}-{:02}{:02}{:02}", rem / 3600, rem % 3600 / 60, rem % 60)
+    format!(
+        "{y:04}{m:02}{d:02}-{:02}{:02}{:02}",
+        rem / 3600,
+        rem % 3600 / 60,
+        rem % 60
+    )
 }
 
 #[cfg(test)]

@@ -23,8 +23,14 @@ pub enum Outcome {
 }
 
 impl Outcome {
-    pub const ALL: [Outcome; 6] =
-        [Outcome::Success, Outcome::Crash, Outcome::LegContact, Outcome::OutOfBounds, Outcome::Timeout, Outcome::Aborted];
+    pub const ALL: [Outcome; 6] = [
+        Outcome::Success,
+        Outcome::Crash,
+        Outcome::LegContact,
+        Outcome::OutOfBounds,
+        Outcome::Timeout,
+        Outcome::Aborted,
+    ];
 
     pub fn as_str(self) -> &'static str {
         match self {
@@ -95,15 +101,58 @@ mod tests {
         let none = Contacts::default();
         assert_eq!(judge(&cfg, &[0.0; 6], none, 1), Some(Outcome::Success));
         assert_eq!(judge(&cfg, &[0.0, 0.0, 0.0, 1.2, 0.0, 0.0], none, 1), None);
-        assert_eq!(judge(&cfg, &[0.0, 0.0, 0.3, 0.0, 0.0, 0.0], none, 1), None, "not upright");
+        assert_eq!(
+            judge(&cfg, &[0.0, 0.0, 0.3, 0.0, 0.0, 0.0], none, 1),
+            None,
+            "not upright"
+        );
         assert_eq!(judge(&cfg, &[0.95, 0.0, 0.0, 0.0, 0.0, 0.0], none, 1), None);
-        assert_eq!(judge(&cfg, &[-10.0, 3.0, 0.0, 0.0, 0.0, 0.0], none, 1), Some(Outcome::OutOfBounds));
-        assert_eq!(judge(&cfg, &[10.0, 3.0, 0.0, 0.0, 0.0, 0.0], none, 1), Some(Outcome::OutOfBounds));
+        assert_eq!(
+            judge(&cfg, &[-10.0, 3.0, 0.0, 0.0, 0.0, 0.0], none, 1),
+            Some(Outcome::OutOfBounds)
+        );
+        assert_eq!(
+            judge(&cfg, &[10.0, 3.0, 0.0, 0.0, 0.0, 0.0], none, 1),
+            Some(Outcome::OutOfBounds)
+        );
         let far = [3.0, 3.0, 0.0, 0.0, 0.0, 0.0];
-        assert_eq!(judge(&cfg, &far, Contacts { hull: true, leg: true }, 1), Some(Outcome::Crash));
-        assert_eq!(judge(&cfg, &far, Contacts { hull: false, leg: true }, 1), Some(Outcome::LegContact));
+        assert_eq!(
+            judge(
+                &cfg,
+                &far,
+                Contacts {
+                    hull: true,
+                    leg: true
+                },
+                1
+            ),
+            Some(Outcome::Crash)
+        );
+        assert_eq!(
+            judge(
+                &cfg,
+                &far,
+                Contacts {
+                    hull: false,
+                    leg: true
+                },
+                1
+            ),
+            Some(Outcome::LegContact)
+        );
         cfg.trial.leg_contact_ends_trial = false;
-        assert_eq!(judge(&cfg, &far, Contacts { hull: false, leg: true }, 1), None);
+        assert_eq!(
+            judge(
+                &cfg,
+                &far,
+                Contacts {
+                    hull: false,
+                    leg: true
+                },
+                1
+            ),
+            None
+        );
         cfg.trial.timeout_ticks = Some(5);
         assert_eq!(judge(&cfg, &far, none, 4), None);
         assert_eq!(judge(&cfg, &far, none, 5), Some(Outcome::Timeout));

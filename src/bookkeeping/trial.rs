@@ -57,7 +57,11 @@ impl TrialState {
             run_seed,
             index: 0,
             seed: seed::trial_seed(run_seed, 0),
-            phase: if max_trials == Some(0) { TrialPhase::Done } else { TrialPhase::Spawn },
+            phase: if max_trials == Some(0) {
+                TrialPhase::Done
+            } else {
+                TrialPhase::Spawn
+            },
             step: 0,
             max_trials,
             last_outcome: None,
@@ -97,7 +101,12 @@ pub struct RunLog {
 
 impl RunLog {
     pub fn new(writer: Option<RunWriter>, pilot: &str) -> Self {
-        Self { writer, rows: Vec::new(), error: Arc::default(), pilot: pilot.to_string() }
+        Self {
+            writer,
+            rows: Vec::new(),
+            error: Arc::default(),
+            pilot: pilot.to_string(),
+        }
     }
 
     /// The first write error, if any.
@@ -105,7 +114,13 @@ impl RunLog {
         self.error.lock().ok().and_then(|e| e.clone())
     }
 
-    fn finish_trial(&mut self, trial: &TrialState, condition: &'static str, outcome: Outcome, start: Option<&TrialStart>) {
+    fn finish_trial(
+        &mut self,
+        trial: &TrialState,
+        condition: &'static str,
+        outcome: Outcome,
+        start: Option<&TrialStart>,
+    ) {
         let x0 = trial.first_state;
         let force = start.map_or([0.0, 0.0], |s| s.0.force);
         let row = TrialRow {
@@ -196,7 +211,9 @@ fn bookkeep(
     });
     trial.step += 1;
     trial.total_ticks += 1;
-    let Some(outcome) = outcome::judge(&scene, &obs.x, obs.contacts, trial.step) else { return };
+    let Some(outcome) = outcome::judge(&scene, &obs.x, obs.contacts, trial.step) else {
+        return;
+    };
     log.finish_trial(&trial, condition.0.as_str(), outcome, start.as_deref());
     end_trial(&mut trial, outcome);
 }
@@ -226,7 +243,12 @@ fn keep_unfinished_trial_on_exit(
     if exits.read().next().is_none() || trial.phase != TrialPhase::Flying || log.rows.is_empty() {
         return;
     }
-    log.finish_trial(&trial, condition.0.as_str(), Outcome::Aborted, start.as_deref());
+    log.finish_trial(
+        &trial,
+        condition.0.as_str(),
+        Outcome::Aborted,
+        start.as_deref(),
+    );
     end_trial(&mut trial, Outcome::Aborted);
     trial.phase = TrialPhase::Done;
 }

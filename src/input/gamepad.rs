@@ -27,11 +27,24 @@ fn axis(pad: &Gamepad, a: GamepadAxis) -> f64 {
 }
 
 /// The first connected pad (lowest entity) drives the lander.
-pub(crate) fn read_gamepad(settings: Res<InputSettings>, pads: Query<(Entity, &Gamepad)>, mut cmd: ResMut<PilotCommand>) {
+pub(crate) fn read_gamepad(
+    settings: Res<InputSettings>,
+    pads: Query<(Entity, &Gamepad)>,
+    mut cmd: ResMut<PilotCommand>,
+) {
     let Some((_, pad)) = pads.iter().min_by_key(|(e, _)| *e) else {
         return;
     };
-    let left = [axis(pad, GamepadAxis::LeftStickX), axis(pad, GamepadAxis::LeftStickY)];
-    let right = [axis(pad, GamepadAxis::RightStickX), axis(pad, GamepadAxis::RightStickY)];
-    cmd.set(sticks_to_command(&settings.0, left, right), InputSource::Gamepad);
+    let left = [
+        axis(pad, GamepadAxis::LeftStickX),
+        axis(pad, GamepadAxis::LeftStickY),
+    ];
+    let right = [
+        axis(pad, GamepadAxis::RightStickX),
+        axis(pad, GamepadAxis::RightStickY),
+    ];
+    cmd.set(
+        sticks_to_command(&settings.0, left, right),
+        InputSource::Gamepad,
+    );
 }

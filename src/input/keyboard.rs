@@ -12,7 +12,9 @@ impl Plugin for KeyboardPilotPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<PilotCommand>().add_systems(
             FixedUpdate,
-            read_keyboard.in_set(TickSet::Input).after(super::gamepad::read_gamepad),
+            read_keyboard
+                .in_set(TickSet::Input)
+                .after(super::gamepad::read_gamepad),
         );
     }
 }
@@ -23,7 +25,12 @@ pub fn keys_to_command(keys: &ButtonInput<KeyCode>) -> Option<[f64; 2]> {
     let main = any([KeyCode::ArrowUp, KeyCode::KeyW]);
     let left = any([KeyCode::ArrowLeft, KeyCode::KeyA]);
     let right = any([KeyCode::ArrowRight, KeyCode::KeyD]);
-    (main || left || right).then(|| [if main { 1.0 } else { 0.0 }, f64::from(i8::from(right) - i8::from(left))])
+    (main || left || right).then(|| {
+        [
+            if main { 1.0 } else { 0.0 },
+            f64::from(i8::from(right) - i8::from(left)),
+        ]
+    })
 }
 
 fn read_keyboard(keys: Option<Res<ButtonInput<KeyCode>>>, mut cmd: ResMut<PilotCommand>) {

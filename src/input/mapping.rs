@@ -33,13 +33,22 @@ mod tests {
 
     #[test]
     fn hands_and_inversion() {
-        let mut cfg = InputConfig { dead_zone: 0.0, ..Default::default() };
+        let mut cfg = InputConfig {
+            dead_zone: 0.0,
+            ..Default::default()
+        };
         // right-handed: right stick up is main, left stick left is u2 < 0
-        assert_eq!(sticks_to_command(&cfg, [-0.5, 0.9], [0.3, 0.8]), [0.8, -0.5]);
+        assert_eq!(
+            sticks_to_command(&cfg, [-0.5, 0.9], [0.3, 0.8]),
+            [0.8, -0.5]
+        );
         cfg.dominant_hand = Hand::Left;
         assert_eq!(sticks_to_command(&cfg, [-0.5, 0.9], [0.3, 0.8]), [0.9, 0.3]);
         cfg.invert_side_axis = false;
-        assert_eq!(sticks_to_command(&cfg, [-0.5, 0.9], [0.3, 0.8]), [0.9, -0.3]);
+        assert_eq!(
+            sticks_to_command(&cfg, [-0.5, 0.9], [0.3, 0.8]),
+            [0.9, -0.3]
+        );
     }
 
     #[test]

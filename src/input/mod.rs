@@ -1,6 +1,7 @@
 //! Input: the human's command, written by whichever pilot flies (gamepad, keyboard or script).
 
 pub mod gamepad;
+pub mod impaired;
 pub mod keyboard;
 pub mod mapping;
 pub mod pilot;
@@ -29,7 +30,13 @@ pub struct PilotCommand {
 impl PilotCommand {
     /// Store a command, clamped to [-1, 1] with NaN read as 0.
     pub fn set(&mut self, u: [f64; 2], source: InputSource) {
-        let clean = |v: f64| if v.is_finite() { v.clamp(-1.0, 1.0) } else { 0.0 };
+        let clean = |v: f64| {
+            if v.is_finite() {
+                v.clamp(-1.0, 1.0)
+            } else {
+                0.0
+            }
+        };
         self.u = [clean(u[0]), clean(u[1])];
         self.source = source;
     }

@@ -3,6 +3,7 @@
 //! They fly headless runs and tests. The `expert` inverts the SPEC's engine map: it knows the
 //! main engine's thrust per tick and the side engines' threshold, as a practised pilot does.
 
+use super::impaired::{Human, HumanParams, LAGGY_P, Laggy, NOISY_P, Noisy};
 use crate::config::SceneConfig;
 use crate::physics::lander;
 
@@ -141,16 +142,24 @@ impl Pilot for Flip {
     }
     fn command(&mut self, x: &[f64; 6]) -> [f64; 2] {
         let w_t = (3.0 * (std::f64::consts::PI - x[2])).clamp(-2.0, 2.0);
-        let main = if x[2].cos() > 0.3 && x[4] < 0.5 { 0.6 } else { -1.0 };
+        let main = if x[2].cos() > 0.3 && x[4] < 0.5 {
+            0.6
+        } else {
+            -1.0
+        };
         [main, (5.0 * (x[5] - w_t)).clamp(-1.0, 1.0)]
     }
 }
 
 /// The scripted pilots' names.
-pub const SCRIPTED_PILOTS: [&str; 5] = ["expert", "idle", "flip", "drift", "hover"];
+pub const SCRIPTED_PILOTS: [&str; 8] = [
+    "expert", "idle", "flip", "drift", "hover", "human", "noisy", "laggy",
+];
 
 /// Build a scripted pilot by name: `expert` (to the goal), `idle` (no input), `flip` (upside
-/// down), `drift` (flies out to the left), `hover` (holds 3 m above the goal).
+/// down), `drift` (flies out to the left), `hover` (holds 3 m above the goal), `human` (the
+/// expert with a reaction delay and motor noise), `noisy` and `laggy` (that human, corrupted; see
+/// [`super::impaired`]).
 pub fn scripted_pilot(name: &str, cfg: &SceneConfig) -> Result<Box<dyn Pilot>, String> {
     Ok(match name {
         "expert" => Box::new(Expert::new(cfg)),
@@ -158,8 +167,20 @@ pub fn scripted_pilot(name: &str, cfg: &SceneConfig) -> Result<Box<dyn Pilot>, S
         "flip" => Box::new(Flip),
         "drift" => Box::new(Expert::with_target(cfg, "drift", [-40.0, 3.0])),
         "hover" => Box::new(Expert::with_target(cfg, "hover", [0.0, 3.0])),
+        "human" => Box::new(Human::new(cfg, HumanParams::default())),
+        "noisy" => Box::new(Noisy::new(
+            Box::new(Human::new(cfg, HumanParams::default())),
+            NOISY_P,
+        )),
+        "laggy" => Box::new(Laggy::new(
+            Box::new(Human::new(cfg, HumanParams::default())),
+            LAGGY_P,
+        )),
         other => {
-            return Err(format!("unknown pilot `{other}`; choose one of: {}", SCRIPTED_PILOTS.join(", ")));
+            return Err(format!(
+                "unknown pilot `{other}`; choose one of: {}",
+                SCRIPTED_PILOTS.join(", ")
+            ));
         }
     })
 }
@@ -181,7 +202,10 @@ mod tests {
         // Rising fast: main engine off.
         let u = e.command(&[0.0, 0.0, 0.0, 0.0, 4.0, 0.0]);
         assert!(u[0] <= 0.0, "{u:?}");
-        for s in [[1e3, -1e3, 3.0, 50.0, -50.0, 9.0], [-1e3, 1e3, -3.0, -50.0, 50.0, -9.0]] {
+        for s in [
+            [1e3, -1e3, 3.0, 50.0, -50.0, 9.0],
+            [-1e3, 1e3, -3.0, -50.0, 50.0, -9.0],
+        ] {
             let u = e.command(&s);
             assert!(u.iter().all(|v| v.is_finite() && v.abs() <= 1.0));
         }
@@ -189,7 +213,9 @@ mod tests {
 
     #[test]
     fn unknown_pilot_is_refused_with_the_list() {
-        let err = scripted_pilot("ace", &SceneConfig::default()).err().unwrap();
+        let err = scripted_pilot("ace", &SceneConfig::default())
+            .err()
+            .unwrap();
         assert!(err.contains("expert"));
     }
 }

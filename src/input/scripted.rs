@@ -16,12 +16,20 @@ pub struct ScriptedPilotPlugin;
 
 impl Plugin for ScriptedPilotPlugin {
     fn build(&self, app: &mut App) {
-        app.init_resource::<PilotCommand>()
-            .add_systems(FixedUpdate, fly.in_set(TickSet::Input).run_if(resource_exists::<ScriptedPilot>));
+        app.init_resource::<PilotCommand>().add_systems(
+            FixedUpdate,
+            fly.in_set(TickSet::Input)
+                .run_if(resource_exists::<ScriptedPilot>),
+        );
     }
 }
 
-fn fly(mut pilot: ResMut<ScriptedPilot>, trial: Res<TrialState>, obs: Res<Observation>, mut cmd: ResMut<PilotCommand>) {
+fn fly(
+    mut pilot: ResMut<ScriptedPilot>,
+    trial: Res<TrialState>,
+    obs: Res<Observation>,
+    mut cmd: ResMut<PilotCommand>,
+) {
     if trial.phase == TrialPhase::Kick {
         pilot.0.reset(trial.seed);
     }

@@ -38,7 +38,8 @@ pub struct EnginesPlugin;
 
 impl Plugin for EnginesPlugin {
     fn build(&self, app: &mut App) {
-        app.init_resource::<EngineFiring>().add_systems(FixedUpdate, fire.in_set(TickSet::Engines));
+        app.init_resource::<EngineFiring>()
+            .add_systems(FixedUpdate, fire.in_set(TickSet::Engines));
     }
 }
 
@@ -51,7 +52,9 @@ fn fire(
     mut firing: ResMut<EngineFiring>,
 ) {
     *firing = EngineFiring::default();
-    let (Some(mut rng), Ok((t, mut ext))) = (rng, hull.single_mut()) else { return };
+    let (Some(mut rng), Ok((t, mut ext))) = (rng, hull.single_mut()) else {
+        return;
+    };
     // Drawn every tick, as the gym code does, so the stream does not depend on the input.
     let d = Dispersion::draw(&scene, &mut rng.0);
     // The first tick of a trial is the start push alone (the gym's reset steps with no action):
@@ -80,7 +83,10 @@ fn fire(
     let per_step = 1.0 / scene.physics.dt;
     let mut total = ExternalForce::default();
     for e in [main, side].into_iter().flatten() {
-        let f = Vec2::new((e.impulse[0] * per_step) as f32, (e.impulse[1] * per_step) as f32);
+        let f = Vec2::new(
+            (e.impulse[0] * per_step) as f32,
+            (e.impulse[1] * per_step) as f32,
+        );
         let p = Vec2::new(e.point[0] as f32, e.point[1] as f32);
         total += ExternalForce::at_point(f, p, com);
     }

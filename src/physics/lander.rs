@@ -30,7 +30,10 @@ pub struct Dispersion {
 impl Dispersion {
     pub fn draw(cfg: &SceneConfig, rng: &mut impl rand::Rng) -> Self {
         let s = cfg.px(cfg.engines.dispersion_px);
-        Self { d0: rng.random_range(-1.0..1.0) * s, d1: rng.random_range(-1.0..1.0) * s }
+        Self {
+            d0: rng.random_range(-1.0..1.0) * s,
+            d1: rng.random_range(-1.0..1.0) * s,
+        }
     }
 }
 
@@ -52,22 +55,43 @@ pub fn side_power(u2: f64, threshold: f64) -> Option<(f64, f64)> {
 }
 
 /// The main engine's impulse `-P * m * o` at `pos + o` (SPEC 1), or `None` when it does not fire.
-pub fn main_engine(cfg: &SceneConfig, pos: V2, angle: f64, u1: f64, d: Dispersion) -> Option<EngineImpulse> {
+pub fn main_engine(
+    cfg: &SceneConfig,
+    pos: V2,
+    angle: f64,
+    u1: f64,
+    d: Dispersion,
+) -> Option<EngineImpulse> {
     let m = main_power(u1)?;
     let (tip, side) = tip_side(angle);
     let along = cfg.px(cfg.engines.main_offset_px) + 2.0 * d.d0;
-    let o = [tip[0] * along + side[0] * d.d1, -tip[1] * along - side[1] * d.d1];
+    let o = [
+        tip[0] * along + side[0] * d.d1,
+        -tip[1] * along - side[1] * d.d1,
+    ];
     let p = cfg.engines.main_power * m;
-    Some(EngineImpulse { impulse: [-p * o[0], -p * o[1]], point: [pos[0] + o[0], pos[1] + o[1]] })
+    Some(EngineImpulse {
+        impulse: [-p * o[0], -p * o[1]],
+        point: [pos[0] + o[0], pos[1] + o[1]],
+    })
 }
 
 /// The side engine's impulse `-P * s * o` at `pos + o + (-tip.x * 17/30, tip.y * 14/30)` (SPEC 1).
-pub fn side_engine(cfg: &SceneConfig, pos: V2, angle: f64, u2: f64, d: Dispersion) -> Option<EngineImpulse> {
+pub fn side_engine(
+    cfg: &SceneConfig,
+    pos: V2,
+    angle: f64,
+    u2: f64,
+    d: Dispersion,
+) -> Option<EngineImpulse> {
     let e = &cfg.engines;
     let (dir, s) = side_power(u2, e.side_threshold)?;
     let (tip, side) = tip_side(angle);
     let lateral = 3.0 * d.d1 + dir * cfg.px(e.side_away_px);
-    let o = [tip[0] * d.d0 + side[0] * lateral, -tip[1] * d.d0 - side[1] * lateral];
+    let o = [
+        tip[0] * d.d0 + side[0] * lateral,
+        -tip[1] * d.d0 - side[1] * lateral,
+    ];
     let p = e.side_power * s;
     Some(EngineImpulse {
         impulse: [-p * o[0], -p * o[1]],
@@ -80,7 +104,11 @@ pub fn side_engine(cfg: &SceneConfig, pos: V2, angle: f64, u2: f64, d: Dispersio
 
 /// Hull polygon in metres (body frame).
 pub fn hull_vertices(cfg: &SceneConfig) -> Vec<V2> {
-    cfg.lander.hull_vertices_px.iter().map(|&(x, y)| [cfg.px(x), cfg.px(y)]).collect()
+    cfg.lander
+        .hull_vertices_px
+        .iter()
+        .map(|&(x, y)| [cfg.px(x), cfg.px(y)])
+        .collect()
 }
 
 /// Hull area in m^2.
@@ -146,7 +174,11 @@ pub struct LegLayout {
 /// swing-out would leave the hull spinning.)
 pub fn leg_layout(cfg: &SceneConfig, pos: V2, hull_angle: f64, i: f64) -> LegLayout {
     let l = &cfg.lander;
-    let limits = if i < 0.0 { l.left_leg_limits } else { (-l.left_leg_limits.1, -l.left_leg_limits.0) };
+    let limits = if i < 0.0 {
+        l.left_leg_limits
+    } else {
+        (-l.left_leg_limits.1, -l.left_leg_limits.0)
+    };
     // The joint angle is measured from the rest angle i * 0.05 (Box2D's reference angle).
     let splayed = if i < 0.0 { limits.0 } else { limits.1 };
     let angle = hull_angle + i * l.leg_angle + splayed;
@@ -167,7 +199,9 @@ pub fn leg_layout(cfg: &SceneConfig, pos: V2, hull_angle: f64, i: f64) -> LegLay
 pub fn terrain_points(cfg: &SceneConfig, rng: &mut impl rand::Rng) -> Vec<V2> {
     let w = &cfg.world;
     let n = w.terrain_chunks;
-    let mut h: Vec<f64> = (0..=n).map(|_| rng.random_range(0.0..1.0) * w.height * w.terrain_max_fraction).collect();
+    let mut h: Vec<f64> = (0..=n)
+        .map(|_| rng.random_range(0.0..1.0) * w.height * w.terrain_max_fraction)
+        .collect();
     for hi in h.iter_mut().take(w.helipad_last + 1).skip(w.helipad_first) {
         *hi = w.height * w.helipad_fraction;
     }
@@ -210,10 +244,22 @@ pub fn draw_start(cfg: &SceneConfig, rng: &mut impl rand::Rng) -> StartDraw {
     };
     let position = [s.position.0 + noise(), s.position.1 + noise()];
     let a = s.angle_half_range;
-    let angle = if a > 0.0 { rng.random_range(-a..a) } else { 0.0 };
+    let angle = if a > 0.0 {
+        rng.random_range(-a..a)
+    } else {
+        0.0
+    };
     let f = s.force_half_range;
-    let force = if f > 0.0 { [rng.random_range(-f..f), rng.random_range(-f..f)] } else { [0.0, 0.0] };
-    StartDraw { position, angle, force }
+    let force = if f > 0.0 {
+        [rng.random_range(-f..f), rng.random_range(-f..f)]
+    } else {
+        [0.0, 0.0]
+    };
+    StartDraw {
+        position,
+        angle,
+        force,
+    }
 }
 
 /// One standard normal draw.
@@ -261,7 +307,9 @@ mod tests {
         let l = side_engine(&c, [0.0, 0.0], 0.0, -1.0, d).unwrap();
         // u2 > 0 pushes +x above the centre of mass: clockwise torque.
         let com = hull_centroid(&c);
-        let torque = |e: EngineImpulse| (e.point[0] - com[0]) * e.impulse[1] - (e.point[1] - com[1]) * e.impulse[0];
+        let torque = |e: EngineImpulse| {
+            (e.point[0] - com[0]) * e.impulse[1] - (e.point[1] - com[1]) * e.impulse[0]
+        };
         assert!(r.impulse[0] > 0.0 && torque(r) < 0.0);
         assert!(l.impulse[0] < 0.0 && torque(l) > 0.0);
         assert!((r.impulse[0] - 0.6 * 12.0 / 30.0).abs() < 1e-12);

@@ -23,7 +23,14 @@ impl Observation {
     /// The state of a freshly spawned lander, at rest.
     pub fn reset_to(&mut self, scene: &Scene, start: &StartDraw) {
         let g = scene.goal.position;
-        self.x = [start.position[0] - g.0, start.position[1] - g.1, start.angle, 0.0, 0.0, 0.0];
+        self.x = [
+            start.position[0] - g.0,
+            start.position[1] - g.1,
+            start.angle,
+            0.0,
+            0.0,
+            0.0,
+        ];
         self.prev = self.x;
         self.contacts = Contacts::default();
     }
@@ -34,7 +41,8 @@ pub struct ObservePlugin;
 
 impl Plugin for ObservePlugin {
     fn build(&self, app: &mut App) {
-        app.init_resource::<Observation>().add_systems(FixedUpdate, observe.in_set(TickSet::Observe));
+        app.init_resource::<Observation>()
+            .add_systems(FixedUpdate, observe.in_set(TickSet::Observe));
     }
 }
 
@@ -51,7 +59,9 @@ fn observe(
     context: ReadRapierContext,
     mut obs: ResMut<Observation>,
 ) {
-    let Ok((hull_e, t, vel)) = hull.single() else { return };
+    let Ok((hull_e, t, vel)) = hull.single() else {
+        return;
+    };
     let (ax, ay) = {
         let d = t.rotation * Vec3::X;
         (f64::from(d.x), f64::from(d.y))
@@ -69,8 +79,14 @@ fn observe(
         f64::from(vel.angular),
     ];
     let Ok(ctx) = context.single() else { return };
-    let touching = |e: Entity| ctx.contact_pairs_with(e).any(|p| p.has_any_active_contact());
-    obs.contacts = Contacts { hull: touching(hull_e), leg: legs.iter().any(touching) };
+    let touching = |e: Entity| {
+        ctx.contact_pairs_with(e)
+            .any(|p| p.has_any_active_contact())
+    };
+    obs.contacts = Contacts {
+        hull: touching(hull_e),
+        leg: legs.iter().any(touching),
+    };
 }
 
 #[cfg(test)]

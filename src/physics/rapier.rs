@@ -36,17 +36,24 @@ impl Plugin for RapierSetupPlugin {
         rapier_configuration.gravity = Vec2::new(0.0, self.gravity);
         app.add_plugins(
             RapierPhysicsPlugin::<NoUserData>::default()
-                .with_custom_initialization(RapierContextInitialization::InitializeDefaultRapierContext {
-                    integration_parameters,
-                    rapier_configuration,
-                })
+                .with_custom_initialization(
+                    RapierContextInitialization::InitializeDefaultRapierContext {
+                        integration_parameters,
+                        rapier_configuration,
+                    },
+                )
                 .in_fixed_schedule(),
         );
         // One step of dt per run of the physics sets, whatever the wall clock does.
-        app.insert_resource(TimestepMode::Fixed { dt: self.dt, substeps: 1 });
+        app.insert_resource(TimestepMode::Fixed {
+            dt: self.dt,
+            substeps: 1,
+        });
         app.add_systems(
             FixedUpdate,
-            refresh_multibody_root_velocities.after(PhysicsSet::StepSimulation).before(PhysicsSet::Writeback),
+            refresh_multibody_root_velocities
+                .after(PhysicsSet::StepSimulation)
+                .before(PhysicsSet::Writeback),
         );
     }
 }
@@ -56,7 +63,9 @@ impl Plugin for RapierSetupPlugin {
 /// (1/8 of a tick: an engine impulse would show only 7/8 of its effect in the tick it fires).
 /// The lander's hull is such a root; copy its true velocity (the free root joint's three
 /// generalized velocities: vx, vy, angular) onto the body before the write-back to Bevy.
-fn refresh_multibody_root_velocities(mut sets: Query<(&mut RapierRigidBodySet, &RapierContextJoints)>) {
+fn refresh_multibody_root_velocities(
+    mut sets: Query<(&mut RapierRigidBodySet, &RapierContextJoints)>,
+) {
     for (mut set, joints) in &mut sets {
         for multibody in joints.multibody_joints.multibodies() {
             let v = multibody.generalized_velocity();

@@ -54,7 +54,9 @@ impl Plugin for WorldPlugin {
     fn build(&self, app: &mut App) {
         app.add_systems(
             FixedUpdate,
-            spawn_trial.in_set(TickSet::Reset).run_if(|t: Res<TrialState>| t.phase == TrialPhase::Spawn),
+            spawn_trial
+                .in_set(TickSet::Reset)
+                .run_if(|t: Res<TrialState>| t.phase == TrialPhase::Spawn),
         );
     }
 }
@@ -85,11 +87,16 @@ fn spawn_trial(
 }
 
 fn spawn_terrain(commands: &mut Commands, scene: &Scene, points: &[V2]) {
-    let friction = Friction { coefficient: scene.world.terrain_friction as f32, combine_rule: CoefficientCombineRule::Average };
+    let friction = Friction {
+        coefficient: scene.world.terrain_friction as f32,
+        combine_rule: CoefficientCombineRule::Average,
+    };
     let groups = CollisionGroups::new(TERRAIN_GROUP, LANDER_GROUP);
     commands.spawn((
         TrialEntity,
-        Terrain { points: points.to_vec() },
+        Terrain {
+            points: points.to_vec(),
+        },
         RigidBody::Fixed,
         Collider::polyline(points.iter().map(|&p| v(p)).collect(), None),
         friction,
@@ -110,10 +117,16 @@ fn spawn_terrain(commands: &mut Commands, scene: &Scene, points: &[V2]) {
 fn spawn_lander(commands: &mut Commands, scene: &Scene, start: &StartDraw) {
     let l = &scene.lander;
     let groups = CollisionGroups::new(LANDER_GROUP, TERRAIN_GROUP);
-    let pose = |p: V2, a: f64| Transform::from_xyz(p[0] as f32, p[1] as f32, 0.0).with_rotation(Quat::from_rotation_z(a as f32));
+    let pose = |p: V2, a: f64| {
+        Transform::from_xyz(p[0] as f32, p[1] as f32, 0.0)
+            .with_rotation(Quat::from_rotation_z(a as f32))
+    };
     let verts: Vec<Vec2> = lander::hull_vertices(scene).into_iter().map(v).collect();
     // The start force acts during the first step (the engines replace it from the next tick).
-    let kick = ExternalForce { force: v(start.force), torque: 0.0 };
+    let kick = ExternalForce {
+        force: v(start.force),
+        torque: 0.0,
+    };
     let hull = commands
         .spawn((
             TrialEntity,
@@ -122,8 +135,14 @@ fn spawn_lander(commands: &mut Commands, scene: &Scene, start: &StartDraw) {
             pose(start.position, start.angle),
             Collider::convex_polyline(verts).expect("the hull polygon is convex"),
             ColliderMassProperties::Density(l.hull_density as f32),
-            Friction { coefficient: l.hull_friction as f32, combine_rule: CoefficientCombineRule::Average },
-            Restitution { coefficient: l.hull_restitution as f32, combine_rule: CoefficientCombineRule::Max },
+            Friction {
+                coefficient: l.hull_friction as f32,
+                combine_rule: CoefficientCombineRule::Average,
+            },
+            Restitution {
+                coefficient: l.hull_restitution as f32,
+                combine_rule: CoefficientCombineRule::Max,
+            },
             groups,
             Velocity::zero(),
             ReadMassProperties::default(),
@@ -143,7 +162,10 @@ fn spawn_lander(commands: &mut Commands, scene: &Scene, start: &StartDraw) {
         let mut hinge = RevoluteJointBuilder::new()
             .local_anchor1(v(leg.anchor_hull))
             .local_anchor2(v(leg.anchor_leg))
-            .limits([(leg.limits.0 - splayed) as f32, (leg.limits.1 - splayed) as f32])
+            .limits([
+                (leg.limits.0 - splayed) as f32,
+                (leg.limits.1 - splayed) as f32,
+            ])
             // The leg motor (Box2D: speed 0.3 * i towards the splayed limit, torque at most
             // 40). A velocity motor pushing into its own limit lets the legs fold under load
             // in Rapier, so the motor holds the splayed angle as a stiff position servo with
@@ -164,8 +186,14 @@ fn spawn_lander(commands: &mut Commands, scene: &Scene, start: &StartDraw) {
             pose(leg.center, leg.angle),
             Collider::cuboid(scene.px(hx) as f32, scene.px(hy) as f32),
             ColliderMassProperties::Density(l.leg_density as f32),
-            Friction { coefficient: l.leg_friction as f32, combine_rule: CoefficientCombineRule::Average },
-            Restitution { coefficient: l.leg_restitution as f32, combine_rule: CoefficientCombineRule::Max },
+            Friction {
+                coefficient: l.leg_friction as f32,
+                combine_rule: CoefficientCombineRule::Average,
+            },
+            Restitution {
+                coefficient: l.leg_restitution as f32,
+                combine_rule: CoefficientCombineRule::Max,
+            },
             groups,
             Velocity::zero(),
             ReadMassProperties::default(),

@@ -3,7 +3,7 @@
 use super::hud::HudPlugin;
 use super::scene::ScenePlugin;
 use super::screenshot::ScreenshotPlugin;
-use crate::app::{self, CorePlugin, RunSpec};
+use crate::app::{self, CorePlugin};
 use crate::bookkeeping::log::RunWriter;
 use crate::bookkeeping::trial::RunLog;
 use crate::cli::{PlayArgs, load_scene};
@@ -15,9 +15,16 @@ use std::path::Path;
 /// Open the window and play until it closes.
 pub fn run(a: PlayArgs) -> Result<(), String> {
     let scene = load_scene(a.scene.as_ref())?;
+    let spec = a.shared.spec(scene.clone(), a.seed, None)?;
     // A screenshot wants flames: without a chosen pilot the expert flies it.
-    let pilot_name = a.pilot.clone().or_else(|| a.screenshot.as_ref().map(|_| "expert".to_string()));
-    let pilot = pilot_name.as_deref().map(|n| scripted_pilot(n, &scene)).transpose()?;
+    let pilot_name = a
+        .pilot
+        .clone()
+        .or_else(|| a.screenshot.as_ref().map(|_| "expert".to_string()));
+    let pilot = pilot_name
+        .as_deref()
+        .map(|n| scripted_pilot(n, &scene))
+        .transpose()?;
     let writer = match (&a.out, &a.screenshot) {
         (Some(dir), _) => Some(RunWriter::create(dir)?),
         (None, None) => Some(RunWriter::create_timestamped(Path::new("runs"), "play")?),
@@ -36,11 +43,14 @@ pub fn run(a: PlayArgs) -> Result<(), String> {
         }),
         ..default()
     }))
-    .add_plugins(CorePlugin { spec: RunSpec::new(scene, a.seed, None) })
+    .add_plugins(CorePlugin { spec })
     .add_plugins((ScenePlugin, HudPlugin))
     .insert_resource(Time::<Fixed>::from_hz(ticks_per_second));
     if let Some(path) = &a.screenshot {
-        game.add_plugins(ScreenshotPlugin { path: path.clone(), frames: a.frames });
+        game.add_plugins(ScreenshotPlugin {
+            path: path.clone(),
+            frames: a.frames,
+        });
     }
     game.world_mut().resource_mut::<RunLog>().pilot = "human".into();
     if let Some(p) = pilot {

@@ -15,18 +15,27 @@ pub struct HudPlugin;
 
 impl Plugin for HudPlugin {
     fn build(&self, app: &mut App) {
-        app.add_systems(Startup, spawn_hud).add_systems(Update, update_status);
+        app.add_systems(Startup, spawn_hud)
+            .add_systems(Update, update_status);
     }
 }
 
 fn spawn_hud(mut commands: Commands) {
-    let font = TextFont { font_size: FontSize::Vh(3.0), ..default() };
+    let font = TextFont {
+        font_size: FontSize::Vh(3.0),
+        ..default()
+    };
     commands.spawn((
         StatusText,
         Text::new(""),
         font.clone(),
         TextColor(Color::srgb(0.92, 0.93, 0.96)),
-        Node { position_type: PositionType::Absolute, top: px(12), left: px(14), ..default() },
+        Node {
+            position_type: PositionType::Absolute,
+            top: px(12),
+            left: px(14),
+            ..default()
+        },
     ));
     commands.spawn((
         Text::new("Gamepad: dominant stick up = main engine, other stick left/right = side engines    Keyboard: Up/W, Left/A, Right/D"),
@@ -38,7 +47,9 @@ fn spawn_hud(mut commands: Commands) {
 
 /// `Trial 3 | User Only | 4.2 s | last: success | 2 of 3 succeeded`, then the stick values.
 pub fn status_line(trial: &TrialState, condition: &str, dt: f64, command: [f64; 2]) -> String {
-    let last = trial.last_outcome.map_or("none yet".to_string(), |o| o.as_str().replace('_', " "));
+    let last = trial
+        .last_outcome
+        .map_or("none yet".to_string(), |o| o.as_str().replace('_', " "));
     format!(
         "Trial {}   |   {}   |   {:.1} s   |   last: {}   |   {} of {} succeeded\nmain {:+.2}   side {:+.2}",
         trial.index + 1,

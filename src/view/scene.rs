@@ -34,13 +34,21 @@ impl Plugin for ScenePlugin {
 /// Room above the world for the HUD, metres.
 pub const HUD_MARGIN: f32 = 1.4;
 
-fn spawn_camera(mut commands: Commands, scene: Res<Scene>, mut meshes: ResMut<Assets<Mesh>>, mut materials: ResMut<Assets<ColorMaterial>>) {
+fn spawn_camera(
+    mut commands: Commands,
+    scene: Res<Scene>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<ColorMaterial>>,
+) {
     let (w, h) = (scene.world.width as f32, scene.world.height as f32);
     let view_h = h + HUD_MARGIN;
     commands.spawn((
         Camera2d,
         Projection::from(OrthographicProjection {
-            scaling_mode: ScalingMode::AutoMin { min_width: w, min_height: view_h },
+            scaling_mode: ScalingMode::AutoMin {
+                min_width: w,
+                min_height: view_h,
+            },
             ..OrthographicProjection::default_2d()
         }),
         Transform::from_xyz(w / 2.0, view_h / 2.0, 0.0),
@@ -55,21 +63,33 @@ fn spawn_camera(mut commands: Commands, scene: Res<Scene>, mut meshes: ResMut<As
     ));
 }
 
-fn spawn_goal(mut commands: Commands, scene: Res<Scene>, mut meshes: ResMut<Assets<Mesh>>, mut materials: ResMut<Assets<ColorMaterial>>) {
+fn spawn_goal(
+    mut commands: Commands,
+    scene: Res<Scene>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<ColorMaterial>>,
+) {
     let r = scene.goal.radius as f32;
     commands.spawn((
         Name::new("Goal"),
         Mesh2d(meshes.add(Annulus::new(r - 0.06, r))),
         MeshMaterial2d(materials.add(GOAL)),
-        Transform::from_xyz(scene.goal.position.0 as f32, scene.goal.position.1 as f32, -0.5),
+        Transform::from_xyz(
+            scene.goal.position.0 as f32,
+            scene.goal.position.1 as f32,
+            -0.5,
+        ),
     ));
 }
 
 /// A mesh of triangles from flat (x, y) positions.
 fn mesh_2d(positions: Vec<[f32; 3]>, indices: Vec<u32>) -> Mesh {
-    Mesh::new(PrimitiveTopology::TriangleList, RenderAssetUsages::RENDER_WORLD)
-        .with_inserted_attribute(Mesh::ATTRIBUTE_POSITION, positions)
-        .with_inserted_indices(Indices::U32(indices))
+    Mesh::new(
+        PrimitiveTopology::TriangleList,
+        RenderAssetUsages::RENDER_WORLD,
+    )
+    .with_inserted_attribute(Mesh::ATTRIBUTE_POSITION, positions)
+    .with_inserted_indices(Indices::U32(indices))
 }
 
 /// The ground below the surface points, down to y = 0, as quads.
@@ -78,7 +98,12 @@ pub fn ground_mesh(points: &[V2]) -> Mesh {
     let mut idx = Vec::new();
     for s in points.windows(2) {
         let base = pos.len() as u32;
-        pos.extend([[s[0][0] as f32, 0.0, 0.0], [s[1][0] as f32, 0.0, 0.0], [s[1][0] as f32, s[1][1] as f32, 0.0], [s[0][0] as f32, s[0][1] as f32, 0.0]]);
+        pos.extend([
+            [s[0][0] as f32, 0.0, 0.0],
+            [s[1][0] as f32, 0.0, 0.0],
+            [s[1][0] as f32, s[1][1] as f32, 0.0],
+            [s[0][0] as f32, s[0][1] as f32, 0.0],
+        ]);
         idx.extend([base, base + 1, base + 2, base, base + 2, base + 3]);
     }
     mesh_2d(pos, idx)
@@ -86,8 +111,13 @@ pub fn ground_mesh(points: &[V2]) -> Mesh {
 
 /// A convex polygon as a triangle fan.
 pub fn convex_mesh(vertices: &[V2]) -> Mesh {
-    let pos = vertices.iter().map(|v| [v[0] as f32, v[1] as f32, 0.0]).collect();
-    let idx = (1..vertices.len() as u32 - 1).flat_map(|i| [0, i, i + 1]).collect();
+    let pos = vertices
+        .iter()
+        .map(|v| [v[0] as f32, v[1] as f32, 0.0])
+        .collect();
+    let idx = (1..vertices.len() as u32 - 1)
+        .flat_map(|i| [0, i, i + 1])
+        .collect();
     mesh_2d(pos, idx)
 }
 
@@ -98,8 +128,16 @@ fn dress_terrain(
     mut materials: ResMut<Assets<ColorMaterial>>,
 ) {
     for (e, t) in &new {
-        let edge: Vec<Vec2> = t.points.iter().map(|p| Vec2::new(p[0] as f32, p[1] as f32)).collect();
-        commands.entity(e).insert((Mesh2d(meshes.add(ground_mesh(&t.points))), MeshMaterial2d(materials.add(GROUND)), Visibility::default()));
+        let edge: Vec<Vec2> = t
+            .points
+            .iter()
+            .map(|p| Vec2::new(p[0] as f32, p[1] as f32))
+            .collect();
+        commands.entity(e).insert((
+            Mesh2d(meshes.add(ground_mesh(&t.points))),
+            MeshMaterial2d(materials.add(GROUND)),
+            Visibility::default(),
+        ));
         commands.entity(e).with_child((
             Mesh2d(meshes.add(Polyline2d::new(edge))),
             MeshMaterial2d(materials.add(GROUND_EDGE)),
@@ -115,20 +153,40 @@ struct LanderLook {
     leg: (Handle<Mesh>, Handle<ColorMaterial>),
 }
 
-fn make_lander_look(mut commands: Commands, scene: Res<Scene>, mut meshes: ResMut<Assets<Mesh>>, mut materials: ResMut<Assets<ColorMaterial>>) {
+fn make_lander_look(
+    mut commands: Commands,
+    scene: Res<Scene>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<ColorMaterial>>,
+) {
     let (hx, hy) = scene.lander.leg_half_extents_px;
     let leg = Rectangle::new(2.0 * scene.px(hx) as f32, 2.0 * scene.px(hy) as f32);
     commands.insert_resource(LanderLook {
-        hull: (meshes.add(convex_mesh(&lander::hull_vertices(&scene))), materials.add(HULL)),
+        hull: (
+            meshes.add(convex_mesh(&lander::hull_vertices(&scene))),
+            materials.add(HULL),
+        ),
         leg: (meshes.add(leg), materials.add(LEG)),
     });
 }
 
 /// Give each newly spawned hull and leg its mesh.
-fn dress_lander(mut commands: Commands, look: Res<LanderLook>, hulls: Query<Entity, Added<Hull>>, legs: Query<Entity, Added<Leg>>) {
-    let parts = hulls.iter().map(|e| (e, &look.hull)).chain(legs.iter().map(|e| (e, &look.leg)));
+fn dress_lander(
+    mut commands: Commands,
+    look: Res<LanderLook>,
+    hulls: Query<Entity, Added<Hull>>,
+    legs: Query<Entity, Added<Leg>>,
+) {
+    let parts = hulls
+        .iter()
+        .map(|e| (e, &look.hull))
+        .chain(legs.iter().map(|e| (e, &look.leg)));
     for (e, (mesh, material)) in parts {
-        commands.entity(e).insert((Mesh2d(mesh.clone()), MeshMaterial2d(material.clone()), Visibility::default()));
+        commands.entity(e).insert((
+            Mesh2d(mesh.clone()),
+            MeshMaterial2d(material.clone()),
+            Visibility::default(),
+        ));
     }
 }
 
@@ -142,7 +200,8 @@ fn draw_flames(mut gizmos: Gizmos, firing: Res<EngineFiring>) {
         let side = dir.perp();
         for k in -3..=3 {
             let spread = k as f32 * 0.06;
-            let tip = p + (dir + side * spread).normalize_or_zero() * len * (1.0 - 0.08 * (k as f32).abs());
+            let tip = p
+                + (dir + side * spread).normalize_or_zero() * len * (1.0 - 0.08 * (k as f32).abs());
             let c = if k == 0 { FLAME_CORE } else { FLAME_EDGE };
             g.line_2d(p + side * spread * 0.5, tip, c);
         }

@@ -20,8 +20,13 @@ struct Plan {
 
 impl Plugin for ScreenshotPlugin {
     fn build(&self, app: &mut App) {
-        app.insert_resource(Plan { path: self.path.clone(), frames: self.frames, seen: 0, requested: false })
-            .add_systems(Update, take);
+        app.insert_resource(Plan {
+            path: self.path.clone(),
+            frames: self.frames,
+            seen: 0,
+            requested: false,
+        })
+        .add_systems(Update, take);
     }
 }
 
@@ -29,7 +34,9 @@ fn take(mut commands: Commands, mut plan: ResMut<Plan>, mut exit: MessageWriter<
     plan.seen += 1;
     if !plan.requested && plan.seen >= plan.frames {
         plan.requested = true;
-        commands.spawn(Screenshot::primary_window()).observe(save_to_disk(plan.path.clone()));
+        commands
+            .spawn(Screenshot::primary_window())
+            .observe(save_to_disk(plan.path.clone()));
     } else if plan.requested && plan.path.exists() {
         exit.write(AppExit::Success);
     } else if plan.seen > plan.frames + 600 {

@@ -4,8 +4,15 @@
 use std::process::Command;
 
 fn mbsc(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_mbsc")).args(args).output().unwrap();
-    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
+    let out = Command::new(env!("CARGO_BIN_EXE_mbsc"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
 }
 
 #[test]
@@ -14,7 +21,17 @@ fn scene_with_a_wrong_field_is_refused_by_name() {
     let scene = tmp.path().join("bad.ron");
     std::fs::write(&scene, "(engines: (main_powr: 13.0))").unwrap();
     let out = tmp.path().join("run");
-    let (code, _, err) = mbsc(&["simulate", "--pilot", "expert", "--trials", "1", "--out", out.to_str().unwrap(), "--scene", scene.to_str().unwrap()]);
+    let (code, _, err) = mbsc(&[
+        "simulate",
+        "--pilot",
+        "expert",
+        "--trials",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+        "--scene",
+        scene.to_str().unwrap(),
+    ]);
     assert_eq!(code, 2);
     assert!(err.contains("main_powr"), "{err}");
     assert!(!out.exists(), "nothing written for a refused scene");
@@ -25,7 +42,15 @@ fn scene_with_a_value_out_of_range_is_refused_by_name() {
     let tmp = tempfile::tempdir().unwrap();
     let scene = tmp.path().join("bad.ron");
     std::fs::write(&scene, "(success: (max_distance: -1.0))").unwrap();
-    let (code, _, err) = mbsc(&["simulate", "--pilot", "expert", "--out", tmp.path().join("r").to_str().unwrap(), "--scene", scene.to_str().unwrap()]);
+    let (code, _, err) = mbsc(&[
+        "simulate",
+        "--pilot",
+        "expert",
+        "--out",
+        tmp.path().join("r").to_str().unwrap(),
+        "--scene",
+        scene.to_str().unwrap(),
+    ]);
     assert_eq!(code, 2);
     assert!(err.contains("success.max_distance"), "{err}");
 }
@@ -36,7 +61,11 @@ fn shipped_scenes_load() {
         let cfg = mbsc::config::SceneConfig::load(std::path::Path::new(f)).unwrap();
         let ticks = if f.contains("realtime") { 50.0 } else { 10.0 };
         assert_eq!(cfg.timing.ticks_per_second, ticks);
-        assert_eq!(cfg.engines, mbsc::config::EngineConfig::default(), "{f} holds the study's engines");
+        assert_eq!(
+            cfg.engines,
+            mbsc::config::EngineConfig::default(),
+            "{f} holds the study's engines"
+        );
     }
 }
 
@@ -44,11 +73,29 @@ fn shipped_scenes_load() {
 fn existing_output_folder_is_never_overwritten() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("run");
-    let (code, stdout, _) = mbsc(&["simulate", "--pilot", "expert", "--trials", "2", "--seed", "4", "--out", out.to_str().unwrap()]);
+    let (code, stdout, _) = mbsc(&[
+        "simulate",
+        "--pilot",
+        "expert",
+        "--trials",
+        "2",
+        "--seed",
+        "4",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0);
     assert!(stdout.contains("2 trials"), "{stdout}");
     let before = std::fs::read(out.join("steps.csv")).unwrap();
-    let (code, _, err) = mbsc(&["simulate", "--pilot", "idle", "--trials", "1", "--out", out.to_str().unwrap()]);
+    let (code, _, err) = mbsc(&[
+        "simulate",
+        "--pilot",
+        "idle",
+        "--trials",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(code, 2);
     assert!(err.contains("already exists"), "{err}");
     assert_eq!(std::fs::read(out.join("steps.csv")).unwrap(), before);
@@ -59,4 +106,189 @@ fn unknown_pilot_is_refused() {
     let (code, _, err) = mbsc(&["simulate", "--pilot", "ace", "--out", "/nonexistent/x"]);
     assert_ne!(code, 0);
     assert!(err.contains("expert"), "{err}");
+}
+
+#[test]
+fn fit_then_predict_prints_the_h_step_error() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = tmp.path().join("run");
+    let (code, _, err) = mbsc(&[
+        "simulate",
+        "--pilot",
+        "human",
+        "--trials",
+        "3",
+        "--seed",
+        "4",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let model = tmp.path().join("m.ron");
+    let steps = run.join("steps.csv");
+    let (code, out, err) = mbsc(&[
+        "fit",
+        "--data",
+        steps.to_str().unwrap(),
+        "--basis",
+        "nonlinear",
+        "--out",
+        model.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("fitted a nonlinear model"), "{out}");
+    let m = mbsc::learning::model_file::LearnedModel::load(&model).unwrap();
+    assert_eq!(m.model.k.nrows(), 25);
+    assert!(
+        m.handover.is_some(),
+        "a nonlinear model carries its linear hand-over model"
+    );
+    // Never overwritten.
+    let before = std::fs::read_to_string(&model).unwrap();
+    let (code, _, err) = mbsc(&[
+        "fit",
+        "--data",
+        steps.to_str().unwrap(),
+        "--out",
+        model.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("never overwritten"), "{err}");
+    assert_eq!(std::fs::read_to_string(&model).unwrap(), before);
+    let (code, out, err) = mbsc(&[
+        "predict",
+        "--model",
+        model.to_str().unwrap(),
+        "--data",
+        "assets/data/box2d_novice_demo.csv",
+        "--horizon",
+        "4",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(lines[0], "h,mean_error_m,var_error_m2");
+    assert_eq!(lines.len(), 5);
+    let errs: Vec<f64> = lines[1..]
+        .iter()
+        .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+        .collect();
+    assert!(
+        errs[0] < 5e-3 && errs.windows(2).all(|w| w[1] > w[0]),
+        "{errs:?}"
+    );
+}
+
+#[test]
+fn bad_models_and_missing_models_are_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let bad = tmp.path().join("bad.ron");
+    std::fs::write(&bad, "(format_version: 1, basis: nonlinear)").unwrap();
+    let out = tmp.path().join("r");
+    let (code, _, err) = mbsc(&[
+        "simulate",
+        "--pilot",
+        "expert",
+        "--condition",
+        "expert",
+        "--model",
+        bad.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("bad.ron") && err.contains("not a model file"),
+        "{err}"
+    );
+    assert!(!out.exists());
+    let (code, _, err) = mbsc(&[
+        "simulate",
+        "--pilot",
+        "expert",
+        "--condition",
+        "individual",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("individual condition needs --model"), "{err}");
+    let (code, _, err) = mbsc(&[
+        "predict",
+        "--model",
+        bad.to_str().unwrap(),
+        "--data",
+        "assets/data/box2d_novice_demo.csv",
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("not a model file"), "{err}");
+    let (code, _, err) = mbsc(&[
+        "fit",
+        "--data",
+        bad.to_str().unwrap(),
+        "--out",
+        tmp.path().join("m.ron").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("header"), "{err}");
+}
+
+#[test]
+fn simulate_runs_each_condition_with_the_shipped_models() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (c, v) in [
+        ("expert", "nonlinear"),
+        ("general", "linear"),
+        ("online", "nonlinear"),
+        ("online", "linear"),
+    ] {
+        let out = tmp.path().join(format!("{c}-{v}"));
+        let (code, stdout, err) = mbsc(&[
+            "simulate",
+            "--pilot",
+            "noisy",
+            "--trials",
+            "2",
+            "--seed",
+            "3",
+            "--condition",
+            c,
+            "--variant",
+            v,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{c} {v}: {err}");
+        assert!(stdout.contains("2 trials"), "{stdout}");
+        let steps = std::fs::read_to_string(out.join("steps.csv")).unwrap();
+        assert!(
+            steps.lines().nth(1).unwrap().ends_with(c),
+            "the condition is logged"
+        );
+    }
+}
+
+#[test]
+fn bench_prints_one_json_object_per_line() {
+    let (code, out, err) = mbsc(&["bench", "--scale", "0.001"]);
+    assert_eq!(code, 0, "{err}");
+    let names: Vec<String> = out
+        .lines()
+        .map(|l| {
+            let v: serde_json::Value = serde_json::from_str(l).unwrap();
+            assert!(v["us_per_op"].as_f64().unwrap() > 0.0 && v["ops"].as_u64().unwrap() >= 1);
+            v["name"].as_str().unwrap().to_string()
+        })
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "sac",
+            "sac-classic",
+            "lqr-gain",
+            "online-update",
+            "fit-5000",
+            "physics-tick",
+            "full-tick"
+        ]
+    );
 }

@@ -9,7 +9,10 @@ fn run(seed: u64, dir: &std::path::Path) -> (Vec<u8>, Vec<u8>) {
     app::set_writer(&mut app, RunWriter::create(dir).unwrap());
     app::run_to_end(&mut app, 100_000).unwrap();
     drop(app);
-    (std::fs::read(dir.join("steps.csv")).unwrap(), std::fs::read(dir.join("trials.csv")).unwrap())
+    (
+        std::fs::read(dir.join("steps.csv")).unwrap(),
+        std::fs::read(dir.join("trials.csv")).unwrap(),
+    )
 }
 
 #[test]
@@ -27,6 +30,14 @@ fn same_seed_same_bytes() {
     assert_eq!(trials.lines().count(), 6, "header and five trials");
     // Every trial's rows are on disk, numbered from 0.
     let rows = text.lines().skip(1).filter(|l| l.starts_with("4,")).count();
-    let ticks: usize = trials.lines().last().unwrap().split(',').nth(4).unwrap().parse().unwrap();
+    let ticks: usize = trials
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .nth(4)
+        .unwrap()
+        .parse()
+        .unwrap();
     assert_eq!(rows, ticks);
 }

@@ -1,6 +1,9 @@
 //! Gamepad axes injected as Bevy gamepad events reach the pilot command.
 
-use bevy::input::gamepad::{GamepadAxis, GamepadConnection, GamepadConnectionEvent, RawGamepadAxisChangedEvent, RawGamepadEvent};
+use bevy::input::gamepad::{
+    GamepadAxis, GamepadConnection, GamepadConnectionEvent, RawGamepadAxisChangedEvent,
+    RawGamepadEvent,
+};
 use bevy::prelude::*;
 use mbsc::app::{self, RunSpec};
 use mbsc::config::{Hand, SceneConfig};
@@ -14,15 +17,23 @@ fn pad_app(hand: Hand, invert: bool) -> (App, Entity) {
     scene.input.dead_zone = 0.1;
     let mut app = app::headless_app(&RunSpec::new(scene, 1, Some(1)));
     let pad = app.world_mut().spawn_empty().id();
-    let connected = GamepadConnection::Connected { name: "Test pad".into(), vendor_id: None, product_id: None };
-    app.world_mut().write_message(GamepadConnectionEvent::new(pad, connected));
+    let connected = GamepadConnection::Connected {
+        name: "Test pad".into(),
+        vendor_id: None,
+        product_id: None,
+    };
+    app.world_mut()
+        .write_message(GamepadConnectionEvent::new(pad, connected));
     app.update();
     (app, pad)
 }
 
 fn push(app: &mut App, pad: Entity, axes: &[(GamepadAxis, f32)]) -> [f64; 2] {
     for &(a, v) in axes {
-        app.world_mut().write_message(RawGamepadEvent::Axis(RawGamepadAxisChangedEvent::new(pad, a, v)));
+        app.world_mut()
+            .write_message(RawGamepadEvent::Axis(RawGamepadAxisChangedEvent::new(
+                pad, a, v,
+            )));
     }
     app.update();
     app.world().resource::<PilotCommand>().u
@@ -59,10 +70,20 @@ fn left_hand_and_no_inversion() {
 fn settings_changed_at_run_time_take_effect() {
     let (mut app, pad) = pad_app(Hand::Right, true);
     push(&mut app, pad, &STICKS);
-    app.world_mut().resource_mut::<InputSettings>().0.dominant_hand = Hand::Left;
+    app.world_mut()
+        .resource_mut::<InputSettings>()
+        .0
+        .dominant_hand = Hand::Left;
     let u = push(&mut app, pad, &[]);
     assert!(close(u, [(0.28 - 0.1) / 0.9, (0.73 - 0.1) / 0.9]), "{u:?}");
     // Inside the dead zone nothing fires.
-    let u = push(&mut app, pad, &[(GamepadAxis::LeftStickY, 0.05), (GamepadAxis::RightStickX, -0.07)]);
+    let u = push(
+        &mut app,
+        pad,
+        &[
+            (GamepadAxis::LeftStickY, 0.05),
+            (GamepadAxis::RightStickX, -0.07),
+        ],
+    );
     assert!(close(u, [0.0, 0.0]), "{u:?}");
 }

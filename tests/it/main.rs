@@ -6,3 +6,4 @@ mod determinism;
 mod gamepad;
 mod outcomes;
 mod physics;
+mod shared;

@@ -13,7 +13,10 @@ fn first_outcome(scene: mbsc::config::SceneConfig, pilot: &str) -> Outcome {
 
 #[test]
 fn expert_succeeds() {
-    assert_eq!(first_outcome(mbsc::config::SceneConfig::default(), "expert"), Outcome::Success);
+    assert_eq!(
+        first_outcome(mbsc::config::SceneConfig::default(), "expert"),
+        Outcome::Success
+    );
 }
 
 #[test]
@@ -30,7 +33,10 @@ fn soft_drop_touches_with_the_legs() {
 
 #[test]
 fn drifting_left_leaves_the_world() {
-    assert_eq!(first_outcome(mbsc::config::SceneConfig::default(), "drift"), Outcome::OutOfBounds);
+    assert_eq!(
+        first_outcome(mbsc::config::SceneConfig::default(), "drift"),
+        Outcome::OutOfBounds
+    );
 }
 
 #[test]

@@ -29,8 +29,14 @@ fn free_fall_matches_gravity() {
     // semi-implicit Euler step, whose drop would be g dt^2 n (n + 1) / 2, 4% more here.)
     let drop = x0[1] - x1[1] + x0[4] * t;
     let expected = 10.0 * t * t / 2.0;
-    assert!((drop / expected - 1.0).abs() < 0.01, "drop {drop} vs {expected}");
-    assert!(x1[3].abs() < 1e-4 && x1[5].abs() < 1e-3, "no sideways drift or spin: {x1:?}");
+    assert!(
+        (drop / expected - 1.0).abs() < 0.01,
+        "drop {drop} vs {expected}"
+    );
+    assert!(
+        x1[3].abs() < 1e-4 && x1[5].abs() < 1e-3,
+        "no sideways drift or spin: {x1:?}"
+    );
 }
 
 #[test]
@@ -51,7 +57,10 @@ fn one_tick_of_full_main_thrust_gives_impulse_over_mass() {
     assert!(j[1] > 1.0, "the main engine fired: {j:?}");
     let dv = after[4] - before[4] - g * dt;
     let expected = j[1] / mass;
-    assert!((dv / expected - 1.0).abs() < 0.02, "dv {dv} vs J/m {expected}");
+    assert!(
+        (dv / expected - 1.0).abs() < 0.02,
+        "dv {dv} vs J/m {expected}"
+    );
     // The SPEC's nominal impulse: 13 * 1.0 * 4/30 (the dispersion moves it by at most 50%).
     assert!((j[1] / (13.0 * 4.0 / 30.0) - 1.0).abs() <= 0.5);
 }
@@ -70,8 +79,18 @@ fn side_engines_turn_the_lander_as_the_spec_says() {
         let firing = app.world().resource::<EngineFiring>();
         assert_eq!(firing.side_dir, u2);
         // u2 > 0 (right engine) turns clockwise and pushes +x; u2 < 0 the opposite.
-        assert!(sign * (after[5] - before[5]) > 0.05, "u2 {u2}: w {} -> {}", before[5], after[5]);
-        assert!(-sign * (after[3] - before[3]) > 0.0, "u2 {u2}: vx {} -> {}", before[3], after[3]);
+        assert!(
+            sign * (after[5] - before[5]) > 0.05,
+            "u2 {u2}: w {} -> {}",
+            before[5],
+            after[5]
+        );
+        assert!(
+            -sign * (after[3] - before[3]) > 0.0,
+            "u2 {u2}: vx {} -> {}",
+            before[3],
+            after[3]
+        );
     }
 }
 
@@ -85,9 +104,20 @@ fn masses_in_rapier_are_box2d_masses() {
     app.update();
     let scene = app.world().resource::<Scene>().0.clone();
     let world = app.world_mut();
-    let hull = world.query_filtered::<&ReadMassProperties, With<Hull>>().single(world).unwrap().get().mass;
-    assert!((f64::from(hull) / lander::hull_mass(&scene) - 1.0).abs() < 1e-4, "hull {hull}");
-    for m in world.query_filtered::<&ReadMassProperties, With<Leg>>().iter(world) {
+    let hull = world
+        .query_filtered::<&ReadMassProperties, With<Hull>>()
+        .single(world)
+        .unwrap()
+        .get()
+        .mass;
+    assert!(
+        (f64::from(hull) / lander::hull_mass(&scene) - 1.0).abs() < 1e-4,
+        "hull {hull}"
+    );
+    for m in world
+        .query_filtered::<&ReadMassProperties, With<Leg>>()
+        .iter(world)
+    {
         assert!((f64::from(m.get().mass) / lander::leg_mass(&scene) - 1.0).abs() < 1e-4);
     }
 }
@@ -101,7 +131,11 @@ impl mbsc::input::pilot::Pilot for SoftLanding {
         "soft-landing"
     }
     fn command(&mut self, x: &[f64; 6]) -> [f64; 2] {
-        if x[1] < -2.06 { [0.0, 0.0] } else { self.0.command(x) }
+        if x[1] < -2.06 {
+            [0.0, 0.0]
+        } else {
+            self.0.command(x)
+        }
     }
 }
 
@@ -130,13 +164,30 @@ fn lander_resting_on_its_legs_neither_jitters_nor_drifts() {
             max_dp = max_dp.max((x[0] - rest[0]).hypot(x[1] - rest[1]));
             max_da = max_da.max((x[2] - rest[2]).abs());
         }
-        let trial = app.world().resource::<mbsc::bookkeeping::trial::TrialState>();
-        assert_eq!(trial.trials_done, 0, "seed {seed}: the trial is still running: {:?}", trial.last_outcome);
-        assert!(app.world().resource::<mbsc::physics::observe::Observation>().contacts.leg, "seed {seed}: on its legs");
+        let trial = app
+            .world()
+            .resource::<mbsc::bookkeeping::trial::TrialState>();
+        assert_eq!(
+            trial.trials_done, 0,
+            "seed {seed}: the trial is still running: {:?}",
+            trial.last_outcome
+        );
+        assert!(
+            app.world()
+                .resource::<mbsc::physics::observe::Observation>()
+                .contacts
+                .leg,
+            "seed {seed}: on its legs"
+        );
         assert!(rest[1] > -6.0 + 3.3, "seed {seed}: above the pad: {rest:?}");
         // Still to a fraction of a millimetre and a milliradian over ten seconds.
-        assert!(max_dp < 1e-3 && max_da < 1e-3, "seed {seed}: drift {max_dp} m, turn {max_da} rad");
-        assert!(max_v < 2e-3 && max_w < 5e-3, "seed {seed}: jitter v {max_v} m/s, w {max_w} rad/s");
+        assert!(
+            max_dp < 1e-3 && max_da < 1e-3,
+            "seed {seed}: drift {max_dp} m, turn {max_da} rad"
+        );
+        assert!(
+            max_v < 2e-3 && max_w < 5e-3,
+            "seed {seed}: jitter v {max_v} m/s, w {max_w} rad/s"
+        );
     }
 }
-

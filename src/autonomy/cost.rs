@@ -1,0 +1,118 @@
+//! The planners' settings (SPEC section 6), loadable from the scene's `autonomy` section.
+
+use serde::{Deserialize, Serialize};
+
+/// Which planner computes the autonomy's control.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum PlannerKind {
+    /// The study's SAC: gradient step on a 10-tick plan with backtracking.
+    #[default]
+    Sac,
+    /// Ansari and Murphey's Sequential Action Control.
+    SacClassic,
+    /// Infinite-horizon LQR on the linear model.
+    Lqr,
+}
+
+impl PlannerKind {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            PlannerKind::Sac => "sac",
+            PlannerKind::SacClassic => "sac-classic",
+            PlannerKind::Lqr => "lqr",
+        }
+    }
+}
+
+/// SPEC 6 in full. Defaults are the SPEC's values.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AutonomyConfig {
+    /// The planner of the nonlinear variant (`sac` or `sac-classic`); the linear variant always
+    /// uses `lqr`.
+    pub nonlinear_planner: PlannerKind,
+    /// Planning horizon in ticks (N = 10).
+    pub horizon: usize,
+    /// State weights Q = diag(6, 10, 20, 2, 2, 3) on (x, y, theta, xdot, ydot, thetadot).
+    pub q: [f64; 6],
+    /// Terminal weights Q_T = diag(3, 3, 5, 1, 1, 1).
+    pub q_terminal: [f64; 6],
+    /// Input weights R = I.
+    pub r: [f64; 2],
+    /// Desired state x_d = 0 (the goal, upright, at rest).
+    pub x_desired: [f64; 6],
+    /// SAC backtracking: try step 0.2^k for k = 1..=15.
+    pub backtrack_base: f64,
+    pub backtrack_steps: u32,
+    /// sac-classic: alpha_d = lambda * J0 with lambda < 0.
+    pub classic_lambda: f64,
+    /// sac-classic: longest action, seconds (0.2), halved at most `classic_halvings` (4) times.
+    pub classic_max_duration: f64,
+    pub classic_halvings: u32,
+    /// LQR weights Q = diag(1, 1, 1, 1, 1, 2, 0) on psi_x (the constant last), R = I.
+    pub lqr_q: [f64; 7],
+    pub lqr_r: [f64; 2],
+    /// Riccati iteration: stop when max |dP| < tolerance (1e-3) or after max_iterations (2000).
+    pub lqr_tolerance: f64,
+    pub lqr_max_iterations: u32,
+    /// Near-goal hand-over (the authors' code): within `handover_radius` (2.1 m) of the goal the
+    /// nonlinear variant uses the LQR control of the linear model fitted on the same data.
+    pub handover: bool,
+    pub handover_radius: f64,
+}
+
+impl Default for AutonomyConfig {
+    fn default() -> Self {
+        Self {
+            nonlinear_planner: PlannerKind::Sac,
+            horizon: 10,
+            q: [6.0, 10.0, 20.0, 2.0, 2.0, 3.0],
+            q_terminal: [3.0, 3.0, 5.0, 1.0, 1.0, 1.0],
+            r: [1.0, 1.0],
+            x_desired: [0.0; 6],
+            backtrack_base: 0.2,
+            backtrack_steps: 15,
+            classic_lambda: -10.0,
+            classic_max_duration: 0.2,
+            classic_halvings: 4,
+            lqr_q: [1.0, 1.0, 1.0, 1.0, 1.0, 2.0, 0.0],
+            lqr_r: [1.0, 1.0],
+            lqr_tolerance: 1e-3,
+            lqr_max_iterations: 2000,
+            handover: true,
+            handover_radius: 2.1,
+        }
+    }
+}
+
+/// SPEC 6's `sat`: if any axis leaves its limit |u_i| <= 1, the vector is scaled to unit length
+/// (`u / |u|`), which keeps its direction; a vector with a NaN becomes 0.
+#[inline]
+pub fn sat(u: [f64; 2]) -> [f64; 2] {
+    if u.iter().any(|v| v.is_nan()) {
+        return [0.0; 2];
+    }
+    if u.iter().all(|v| v.abs() <= 1.0) {
+        return u;
+    }
+    if u.iter().any(|v| v.is_infinite()) {
+        return u.map(|v| if v.is_infinite() { v.signum() } else { 0.0 });
+    }
+    let n = u[0].hypot(u[1]);
+    [u[0] / n, u[1] / n]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::sat;
+
+    #[test]
+    fn sat_keeps_direction_and_limits() {
+        assert_eq!(sat([0.5, -0.2]), [0.5, -0.2]);
+        let u = sat([3.0, -4.0]);
+        assert!((u[0] - 0.6).abs() < 1e-12 && (u[1] + 0.8).abs() < 1e-12);
+        assert_eq!(sat([f64::NAN, 1.0]), [0.0, 0.0]);
+        assert_eq!(sat([f64::INFINITY, 2.0]), [1.0, 0.0]);
+    }
+}

@@ -1,0 +1,247 @@
+//! The autonomy as one value: a Koopman model, the planner on it, and the near-goal hand-over.
+
+use super::cost::{AutonomyConfig, PlannerKind};
+use super::lqr::{LqrGain, lqr_gain};
+use super::sac::Sac;
+use super::sac_classic::SacClassic;
+use super::state_space::StateSpace;
+use crate::learning::basis::{Basis, NS};
+use crate::learning::koopman::Koopman;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// SPEC 8's variants: which basis and which planner.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default, PartialOrd, Ord,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum Variant {
+    /// 25 functions + SAC (with the LQR hand-over near the goal).
+    #[default]
+    Nonlinear,
+    /// 9 functions + LQR.
+    Linear,
+}
+
+impl Variant {
+    pub const ALL: [Variant; 2] = [Variant::Nonlinear, Variant::Linear];
+
+    pub fn basis(self) -> Basis {
+        match self {
+            Variant::Nonlinear => Basis::Nonlinear,
+            Variant::Linear => Basis::Linear,
+        }
+    }
+
+    pub fn as_str(self) -> &'static str {
+        self.basis().as_str()
+    }
+
+    pub fn label(self) -> &'static str {
+        match self {
+            Variant::Nonlinear => "nonlinear (SAC)",
+            Variant::Linear => "linear (LQR)",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Self> {
+        Basis::parse(s).map(|b| match b {
+            Basis::Nonlinear => Variant::Nonlinear,
+            Basis::Linear => Variant::Linear,
+        })
+    }
+}
+
+impl fmt::Display for Variant {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+enum Engine {
+    Sac(Box<Sac>),
+    Classic(Box<SacClassic>),
+    Lqr,
+}
+
+/// A planner on a model. `control` never returns NaN or infinity, and stays in [-1, 1].
+pub struct Planner {
+    pub kind: PlannerKind,
+    ss: StateSpace,
+    engine: Engine,
+    /// The linear variant's gain, or the hand-over gain of the nonlinear one.
+    lqr: Option<LqrGain>,
+    handover_radius: Option<f64>,
+    cfg: AutonomyConfig,
+    /// Whether the last control came from the hand-over LQR.
+    pub handed_over: bool,
+}
+
+impl Planner {
+    /// `model` must be nonlinear for `sac`/`sac-classic` and linear for `lqr`; `handover` is the
+    /// linear model on the same data (used only by the nonlinear variant, when enabled).
+    pub fn new(
+        cfg: &AutonomyConfig,
+        variant: Variant,
+        tick_seconds: f64,
+        model: &Koopman,
+        handover: Option<&Koopman>,
+    ) -> Self {
+        let kind = match variant {
+            Variant::Linear => PlannerKind::Lqr,
+            Variant::Nonlinear => match cfg.nonlinear_planner {
+                PlannerKind::Lqr => PlannerKind::Sac,
+                k => k,
+            },
+        };
+        let engine = match kind {
+            PlannerKind::Sac => Engine::Sac(Box::new(Sac::new(cfg))),
+            PlannerKind::SacClassic => {
+                Engine::Classic(Box::new(SacClassic::new(cfg, tick_seconds)))
+            }
+            PlannerKind::Lqr => Engine::Lqr,
+        };
+        let mut p = Self {
+            kind,
+            ss: StateSpace::from_koopman(model),
+            engine,
+            lqr: None,
+            handover_radius: None,
+            cfg: cfg.clone(),
+            handed_over: false,
+        };
+        p.set_model(model, handover);
+        p
+    }
+
+    /// A new model (Online, after each update): the state space and any LQR gain are recomputed.
+    pub fn set_model(&mut self, model: &Koopman, handover: Option<&Koopman>) {
+        self.ss = StateSpace::from_koopman(model);
+        let c = &self.cfg;
+        let gain = |m: &Koopman| {
+            let ss = StateSpace::from_koopman(m);
+            lqr_gain(
+                &ss.a,
+                &ss.b0,
+                &c.lqr_q,
+                &c.lqr_r,
+                c.lqr_tolerance,
+                c.lqr_max_iterations,
+            )
+        };
+        match self.kind {
+            PlannerKind::Lqr => {
+                self.lqr = gain(model);
+                self.handover_radius = None;
+            }
+            _ => {
+                let h = if c.handover {
+                    handover.and_then(gain)
+                } else {
+                    None
+                };
+                self.handover_radius = h.map(|_| c.handover_radius);
+                self.lqr = h;
+            }
+        }
+    }
+
+    /// A new trial: forget the plan.
+    pub fn reset(&mut self) {
+        match &mut self.engine {
+            Engine::Sac(s) => s.reset(),
+            Engine::Classic(s) => s.reset(),
+            Engine::Lqr => {}
+        }
+    }
+
+    /// The autonomy's control for goal-relative state `x`.
+    pub fn control(&mut self, x: &[f64; NS]) -> [f64; 2] {
+        let near = self.handover_radius.is_some_and(|r| x[0].hypot(x[1]) <= r);
+        self.handed_over = near;
+        let u = match (&mut self.engine, near) {
+            (Engine::Lqr, _) | (_, true) => self.lqr.map_or([0.0; 2], |g| g.control(x)),
+            (Engine::Sac(s), false) => s.control(&self.ss, x),
+            (Engine::Classic(s), false) => s.control(&self.ss, x),
+        };
+        if near {
+            // SAC starts from a fresh plan when the lander leaves the radius again.
+            if let Engine::Sac(s) = &mut self.engine {
+                s.reset();
+            }
+        }
+        if u.iter().all(|v| v.is_finite()) {
+            [u[0].clamp(-1.0, 1.0), u[1].clamp(-1.0, 1.0)]
+        } else {
+            [0.0; 2]
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::autonomy::sac::tests::lander_like;
+
+    #[test]
+    fn each_planner_gives_finite_bounded_controls() {
+        let nl = lander_like(Basis::Nonlinear);
+        let lin = lander_like(Basis::Linear);
+        for (variant, planner) in [
+            (Variant::Nonlinear, PlannerKind::Sac),
+            (Variant::Nonlinear, PlannerKind::SacClassic),
+            (Variant::Linear, PlannerKind::Lqr),
+        ] {
+            let cfg = AutonomyConfig {
+                nonlinear_planner: planner,
+                ..AutonomyConfig::default()
+            };
+            let model = if variant == Variant::Linear {
+                &lin
+            } else {
+                &nl
+            };
+            let mut p = Planner::new(&cfg, variant, 0.02, model, Some(&lin));
+            assert_eq!(p.kind, planner);
+            for x in [
+                [0.0, 5.0, 0.0, 0.0, -3.0, 0.0],
+                [1.0, 1.0, 0.2, 0.5, -0.5, 0.1],
+                [f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0],
+            ] {
+                let u = p.control(&x);
+                assert!(
+                    u.iter().all(|v| v.is_finite() && v.abs() <= 1.0),
+                    "{planner:?} {x:?}: {u:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_nonlinear_variant_hands_over_to_lqr_near_the_goal() {
+        let mut p = Planner::new(
+            &AutonomyConfig::default(),
+            Variant::Nonlinear,
+            0.02,
+            &lander_like(Basis::Nonlinear),
+            Some(&lander_like(Basis::Linear)),
+        );
+        p.control(&[3.0, 3.0, 0.0, 0.0, 0.0, 0.0]);
+        assert!(!p.handed_over);
+        p.control(&[1.0, 1.0, 0.0, 0.0, 0.0, 0.0]);
+        assert!(p.handed_over);
+        let cfg = AutonomyConfig {
+            handover: false,
+            ..AutonomyConfig::default()
+        };
+        let mut p = Planner::new(
+            &cfg,
+            Variant::Nonlinear,
+            0.02,
+            &lander_like(Basis::Nonlinear),
+            Some(&lander_like(Basis::Linear)),
+        );
+        p.control(&[1.0, 1.0, 0.0, 0.0, 0.0, 0.0]);
+        assert!(!p.handed_over);
+    }
+}

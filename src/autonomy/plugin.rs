@@ -1,0 +1,44 @@
+//! Runs the active planner in the tick's `Autonomy` set.
+
+use super::AutonomyCommand;
+use super::planner::{Planner, Variant};
+use crate::bookkeeping::trial::{TrialPhase, TrialState};
+use crate::physics::observe::Observation;
+use crate::schedule::TickSet;
+use bevy::prelude::*;
+
+/// The variant the conditions install (nonlinear: 25 functions + SAC; linear: 9 + LQR).
+#[derive(Resource, Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct ActiveVariant(pub Variant);
+
+/// The planner of the active condition; `None` under User Only.
+#[derive(Resource, Default)]
+pub struct ActivePlanner(pub Option<Planner>);
+
+pub struct AutonomyPlugin;
+
+impl Plugin for AutonomyPlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<AutonomyCommand>()
+            .init_resource::<ActiveVariant>()
+            .init_resource::<ActivePlanner>()
+            .add_systems(FixedUpdate, plan.in_set(TickSet::Autonomy));
+    }
+}
+
+fn plan(
+    trial: Res<TrialState>,
+    obs: Res<Observation>,
+    mut planner: ResMut<ActivePlanner>,
+    mut cmd: ResMut<AutonomyCommand>,
+) {
+    cmd.0 = match planner.0.as_mut() {
+        Some(p) => {
+            if trial.phase == TrialPhase::Kick {
+                p.reset();
+            }
+            (trial.phase == TrialPhase::Flying).then(|| p.control(&obs.x))
+        }
+        None => None,
+    };
+}

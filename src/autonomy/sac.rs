@@ -1,0 +1,199 @@
+//! `sac`: the study's Sequential Action Control (SPEC 6), a receding-horizon gradient step.
+//!
+//! Keep a plan `U` of N ticks (initially 0). Each tick: roll the model forward under `U`;
+//! adjoint backward `rho_{N-1} = Q_T (x_{N-1} - xd)`, `rho_{k-1} = Q (x_k - xd) + A^T rho_k`;
+//! direction `u*_k = -R^-1 B(x_k)^T rho_k`; backtrack `U' = sat(U + base^k u*)` for
+//! `k = 1..=steps` and keep the first whose (state-only) cost does not exceed the old one, else
+//! keep `U`; apply `U'_0`, shift the plan left and append 0.
+
+use super::cost::{AutonomyConfig, sat};
+use super::state_space::{Mat72, StateSpace, Vec7, lift};
+use crate::learning::basis::NS;
+use nalgebra::Vector2;
+
+#[derive(Debug, Clone)]
+pub struct Sac {
+    plan: Vec<[f64; 2]>,
+    trial: Vec<[f64; 2]>,
+    dir: Vec<[f64; 2]>,
+    z: Vec<Vec7>,
+    b: Vec<Mat72>,
+    q: Vec7,
+    qt: Vec7,
+    xd: Vec7,
+    r_inv: [f64; 2],
+    base: f64,
+    steps: u32,
+    /// Planned cost of the plan that was applied, last tick (for tests and the overlay).
+    pub last_cost: f64,
+    /// Planned cost before the update, last tick.
+    pub last_cost_before: f64,
+}
+
+fn weights(w: &[f64; NS]) -> Vec7 {
+    Vec7::from_fn(|i, _| if i < NS { w[i] } else { 0.0 })
+}
+
+impl Sac {
+    pub fn new(cfg: &AutonomyConfig) -> Self {
+        let n = cfg.horizon.max(1);
+        Self {
+            plan: vec![[0.0; 2]; n],
+            trial: vec![[0.0; 2]; n],
+            dir: vec![[0.0; 2]; n],
+            z: vec![Vec7::zeros(); n],
+            b: vec![Mat72::zeros(); n],
+            q: weights(&cfg.q),
+            qt: weights(&cfg.q_terminal),
+            xd: Vec7::from_fn(|i, _| if i < NS { cfg.x_desired[i] } else { 0.0 }),
+            r_inv: cfg.r.map(|r| 1.0 / r),
+            base: cfg.backtrack_base,
+            steps: cfg.backtrack_steps,
+            last_cost: 0.0,
+            last_cost_before: 0.0,
+        }
+    }
+
+    /// Forget the plan (a new trial).
+    pub fn reset(&mut self) {
+        self.plan.iter_mut().for_each(|u| *u = [0.0; 2]);
+    }
+
+    pub fn plan(&self) -> &[[f64; 2]] {
+        &self.plan
+    }
+
+    #[inline]
+    fn stage(&self, z: &Vec7, w: &Vec7) -> f64 {
+        let e = z - self.xd;
+        0.5 * e.component_mul(&e).dot(w)
+    }
+
+    /// State-only cost of `plan` from `z0`.
+    fn cost(&self, ss: &StateSpace, z0: &Vec7, plan: &[[f64; 2]]) -> f64 {
+        let n = plan.len();
+        let mut z = *z0;
+        let mut j = 0.0;
+        for u in &plan[..n - 1] {
+            j += self.stage(&z, &self.q);
+            z = ss.step(&z, u).0;
+        }
+        j + self.stage(&z, &self.qt)
+    }
+
+    /// The control for state `x`; the plan advances one tick.
+    pub fn control(&mut self, ss: &StateSpace, x: &[f64; NS]) -> [f64; 2] {
+        let n = self.plan.len();
+        let z0 = lift(x);
+        // (1) Rollout under the plan, keeping each B(x_k).
+        self.z[0] = z0;
+        let mut j_old = 0.0;
+        for k in 0..n {
+            let (next, b) = ss.step(&self.z[k], &self.plan[k]);
+            self.b[k] = b;
+            if k + 1 < n {
+                j_old += self.stage(&self.z[k], &self.q);
+                self.z[k + 1] = next;
+            }
+        }
+        j_old += self.stage(&self.z[n - 1], &self.qt);
+        // (2) Adjoint and (3) the descent direction at each tick.
+        let mut rho = (self.z[n - 1] - self.xd).component_mul(&self.qt);
+        for k in (0..n).rev() {
+            let g: Vector2<f64> = self.b[k].transpose() * rho;
+            self.dir[k] = [-self.r_inv[0] * g[0], -self.r_inv[1] * g[1]];
+            if k > 0 {
+                rho = (self.z[k] - self.xd).component_mul(&self.q) + ss.a.transpose() * rho;
+            }
+        }
+        // (4) Backtracking.
+        self.last_cost_before = j_old;
+        self.last_cost = j_old;
+        let mut step = 1.0;
+        for _ in 0..self.steps {
+            step *= self.base;
+            for k in 0..n {
+                let (u, d) = (self.plan[k], self.dir[k]);
+                self.trial[k] = sat([u[0] + step * d[0], u[1] + step * d[1]]);
+            }
+            let j = self.cost(ss, &z0, &self.trial);
+            if j.is_finite() && j <= j_old {
+                std::mem::swap(&mut self.plan, &mut self.trial);
+                self.last_cost = j;
+                break;
+            }
+        }
+        // (5) Apply the first action; shift the plan.
+        let u = self.plan[0];
+        self.plan.rotate_left(1);
+        self.plan[n - 1] = [0.0; 2];
+        if u.iter().all(|v| v.is_finite()) {
+            u
+        } else {
+            self.reset();
+            [0.0; 2]
+        }
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use crate::learning::basis::Basis;
+    use crate::learning::koopman::Koopman;
+    use nalgebra::DMatrix;
+
+    /// A lander-like known model: x' = x + dt v, v' = v + dt (thrust), gravity in the constant.
+    pub(crate) fn lander_like(basis: Basis) -> Koopman {
+        let dt = 0.02;
+        let n = basis.len();
+        let mut m = DMatrix::<f64>::zeros(n, n); // M = K^T: row i predicts psi_i.
+        for i in 0..6 {
+            m[(i, i)] = 1.0;
+        }
+        for i in 0..3 {
+            m[(i, i + 3)] = dt;
+        }
+        m[(6, 6)] = 1.0;
+        m[(4, 6)] = -10.0 * dt; // gravity
+        m[(4, 7)] = 0.5; // main engine: up
+        m[(5, 8)] = -0.3; // side engine: turns
+        m[(3, 2)] = -10.0 * dt; // a tilt accelerates sideways
+        Koopman::with_k(basis, m.transpose())
+    }
+
+    #[test]
+    fn sac_lowers_the_planned_cost_on_a_known_model() {
+        for basis in [Basis::Linear, Basis::Nonlinear] {
+            let ss = StateSpace::from_koopman(&lander_like(basis));
+            let mut sac = Sac::new(&AutonomyConfig::default());
+            let x = [1.0, 3.0, 0.1, 0.0, -2.0, 0.0];
+            let u = sac.control(&ss, &x);
+            assert!(
+                sac.last_cost < sac.last_cost_before,
+                "{basis}: {} !< {}",
+                sac.last_cost,
+                sac.last_cost_before
+            );
+            // Falling fast: the planner fires the main engine.
+            assert!(u[0] > 0.0, "{basis}: {u:?}");
+            assert!(u.iter().all(|v| v.abs() <= 1.0));
+        }
+    }
+
+    #[test]
+    fn sac_never_returns_nan() {
+        let mut bad = lander_like(Basis::Nonlinear);
+        bad.k[(3, 4)] = f64::NAN;
+        let ss = StateSpace::from_koopman(&bad);
+        let mut sac = Sac::new(&AutonomyConfig::default());
+        let u = sac.control(&ss, &[1.0, 3.0, 0.1, 0.0, -2.0, 0.0]);
+        assert!(u.iter().all(|v| v.is_finite()));
+        let huge = StateSpace::from_koopman(&Koopman::with_k(
+            Basis::Nonlinear,
+            DMatrix::from_element(25, 25, 1e300),
+        ));
+        let u = sac.control(&huge, &[1e10, -1e10, 3.0, 1e9, 1e9, 1e9]);
+        assert!(u.iter().all(|v| v.is_finite()), "{u:?}");
+    }
+}

@@ -1,0 +1,163 @@
+//! `sac-classic`: Sequential Action Control as Ansari and Murphey (2016) give it, on the
+//! discrete Koopman model (SPEC 6, option).
+//!
+//! Each tick: roll out the nominal control `u1` (what is left of earlier actions, 0 elsewhere);
+//! adjoint `rho`; at each tick of the horizon the optimal action
+//! `u2* = (Lambda + R^T)^-1 (Lambda u1 + B^T rho alpha_d)`, `Lambda = B^T rho rho^T B`,
+//! `alpha_d = lambda J0`; pick the application time that minimises the mode-insertion gradient
+//! `dJ/dlambda = rho^T B (u2* - u1)` (act only if it is negative); saturate; then halve the
+//! duration from `max_duration` (at most `halvings` times) until the cost with the action falls
+//! below `J0`. The action is written into the nominal plan; the first tick of the plan is applied.
+
+use super::cost::{AutonomyConfig, sat};
+use super::state_space::{Mat72, StateSpace, Vec7, lift};
+use crate::learning::basis::NS;
+use nalgebra::{Matrix2, Vector2};
+
+#[derive(Debug, Clone)]
+pub struct SacClassic {
+    plan: Vec<[f64; 2]>,
+    trial: Vec<[f64; 2]>,
+    z: Vec<Vec7>,
+    b: Vec<Mat72>,
+    rho: Vec<Vec7>,
+    q: Vec7,
+    qt: Vec7,
+    xd: Vec7,
+    r: [f64; 2],
+    lambda: f64,
+    max_ticks: usize,
+    halvings: u32,
+    /// Cost of the nominal plan and of the chosen one, last tick.
+    pub last_cost_before: f64,
+    pub last_cost: f64,
+}
+
+impl SacClassic {
+    pub fn new(cfg: &AutonomyConfig, tick_seconds: f64) -> Self {
+        let n = cfg.horizon.max(1);
+        let w = |v: &[f64; NS]| Vec7::from_fn(|i, _| if i < NS { v[i] } else { 0.0 });
+        Self {
+            plan: vec![[0.0; 2]; n],
+            trial: vec![[0.0; 2]; n],
+            z: vec![Vec7::zeros(); n],
+            b: vec![Mat72::zeros(); n],
+            rho: vec![Vec7::zeros(); n],
+            q: w(&cfg.q),
+            qt: w(&cfg.q_terminal),
+            xd: Vec7::from_fn(|i, _| if i < NS { cfg.x_desired[i] } else { 0.0 }),
+            r: cfg.r,
+            lambda: cfg.classic_lambda,
+            max_ticks: ((cfg.classic_max_duration / tick_seconds).round() as usize).max(1),
+            halvings: cfg.classic_halvings,
+            last_cost_before: 0.0,
+            last_cost: 0.0,
+        }
+    }
+
+    pub fn reset(&mut self) {
+        self.plan.iter_mut().for_each(|u| *u = [0.0; 2]);
+    }
+
+    fn cost(&self, ss: &StateSpace, z0: &Vec7, plan: &[[f64; 2]]) -> f64 {
+        let n = plan.len();
+        let mut z = *z0;
+        let mut j = 0.0;
+        for u in &plan[..n - 1] {
+            let e = z - self.xd;
+            j += 0.5 * e.component_mul(&e).dot(&self.q)
+                + 0.5 * (self.r[0] * u[0] * u[0] + self.r[1] * u[1] * u[1]);
+            z = ss.step(&z, u).0;
+        }
+        let e = z - self.xd;
+        j + 0.5 * e.component_mul(&e).dot(&self.qt)
+    }
+
+    pub fn control(&mut self, ss: &StateSpace, x: &[f64; NS]) -> [f64; 2] {
+        let n = self.plan.len();
+        let z0 = lift(x);
+        self.z[0] = z0;
+        for k in 0..n {
+            let (next, b) = ss.step(&self.z[k], &self.plan[k]);
+            self.b[k] = b;
+            if k + 1 < n {
+                self.z[k + 1] = next;
+            }
+        }
+        let j0 = self.cost(ss, &z0, &self.plan);
+        self.last_cost_before = j0;
+        self.last_cost = j0;
+        self.rho[n - 1] = (self.z[n - 1] - self.xd).component_mul(&self.qt);
+        for k in (1..n).rev() {
+            self.rho[k - 1] =
+                (self.z[k] - self.xd).component_mul(&self.q) + ss.a.transpose() * self.rho[k];
+        }
+        let alpha = self.lambda * j0;
+        let r = Matrix2::from_diagonal(&Vector2::new(self.r[0], self.r[1]));
+        let mut best: Option<(usize, f64, [f64; 2])> = None;
+        for k in 0..n {
+            let g: Vector2<f64> = self.b[k].transpose() * self.rho[k];
+            let u1 = Vector2::new(self.plan[k][0], self.plan[k][1]);
+            let lam = g * g.transpose();
+            let Some(inv) = (lam + r.transpose()).try_inverse() else {
+                continue;
+            };
+            let u2 = inv * (lam * u1 + g * alpha);
+            let grad = g.dot(&(u2 - u1));
+            if grad.is_finite() && best.is_none_or(|(_, b, _)| grad < b) {
+                best = Some((k, grad, sat([u2[0], u2[1]])));
+            }
+        }
+        if let Some((tau, _, ua)) = best.filter(|b| b.1 < 0.0) {
+            let mut ticks = self.max_ticks;
+            for _ in 0..=self.halvings {
+                let start = tau.saturating_sub(ticks / 2);
+                let end = (start + ticks).min(n);
+                self.trial.copy_from_slice(&self.plan);
+                for u in &mut self.trial[start..end] {
+                    *u = ua;
+                }
+                let j = self.cost(ss, &z0, &self.trial);
+                if j.is_finite() && j < j0 {
+                    std::mem::swap(&mut self.plan, &mut self.trial);
+                    self.last_cost = j;
+                    break;
+                }
+                if ticks == 1 {
+                    break;
+                }
+                ticks = ticks.div_ceil(2);
+            }
+        }
+        let u = self.plan[0];
+        self.plan.rotate_left(1);
+        self.plan[n - 1] = [0.0; 2];
+        if u.iter().all(|v| v.is_finite()) {
+            u
+        } else {
+            self.reset();
+            [0.0; 2]
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::autonomy::sac::tests::lander_like;
+    use crate::learning::basis::Basis;
+
+    #[test]
+    fn classic_sac_lowers_the_cost_and_fires_the_main_engine_when_falling() {
+        let ss = StateSpace::from_koopman(&lander_like(Basis::Nonlinear));
+        let mut sac = SacClassic::new(&AutonomyConfig::default(), 0.02);
+        let mut fired = false;
+        for _ in 0..3 {
+            let u = sac.control(&ss, &[0.0, 3.0, 0.0, 0.0, -3.0, 0.0]);
+            assert!(sac.last_cost <= sac.last_cost_before);
+            assert!(u.iter().all(|v| v.is_finite() && v.abs() <= 1.0));
+            fired |= u[0] > 0.0;
+        }
+        assert!(fired);
+    }
+}

@@ -1,0 +1,91 @@
+//! The offline conditions' models: which model file each of Individual, General and Expert uses.
+
+use super::Condition;
+use crate::autonomy::planner::{Planner, Variant};
+use crate::learning::basis::Basis;
+use crate::learning::model_file::LearnedModel;
+use crate::physics::Scene;
+use bevy::prelude::Resource;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// Where the shipped models live, relative to the working directory.
+pub const MODELS_DIR: &str = "assets/models";
+
+/// Models by condition, each with where it came from.
+#[derive(Resource, Debug, Clone, Default, PartialEq)]
+pub struct ModelLibrary {
+    models: BTreeMap<Condition, (LearnedModel, String)>,
+}
+
+impl ModelLibrary {
+    pub fn insert(&mut self, condition: Condition, model: LearnedModel, origin: impl Into<String>) {
+        self.models.insert(condition, (model, origin.into()));
+    }
+
+    pub fn get(&self, condition: Condition) -> Option<&LearnedModel> {
+        self.models.get(&condition).map(|(m, _)| m)
+    }
+
+    pub fn origin(&self, condition: Condition) -> Option<&str> {
+        self.models.get(&condition).map(|(_, o)| o.as_str())
+    }
+
+    /// Loads `path` for `condition`, refusing a file that is corrupt or learned at another tick.
+    pub fn load(&mut self, condition: Condition, path: &Path, scene: &Scene) -> Result<(), String> {
+        let m = LearnedModel::load(path)?;
+        m.check_tick(scene.physics.dt, &path.display().to_string())?;
+        self.insert(condition, m, path.display().to_string());
+        Ok(())
+    }
+
+    /// The shipped models: `assets/models/expert.ron` and `general.ron` when they exist.
+    pub fn shipped(scene: &Scene) -> Result<Self, String> {
+        let mut lib = Self::default();
+        for (c, file) in [
+            (Condition::Expert, "expert.ron"),
+            (Condition::General, "general.ron"),
+        ] {
+            let p = PathBuf::from(MODELS_DIR).join(file);
+            if p.exists() {
+                lib.load(c, &p, scene)?;
+            }
+        }
+        Ok(lib)
+    }
+
+    /// A planner for `condition` under `variant`. The linear variant takes a linear model, or
+    /// the linear hand-over model a nonlinear file carries.
+    pub fn planner_for(
+        &self,
+        condition: Condition,
+        variant: Variant,
+        scene: &Scene,
+    ) -> Result<Planner, String> {
+        let Some((m, origin)) = self.models.get(&condition) else {
+            return Err(format!(
+                "{} needs a model and none is loaded",
+                condition.label()
+            ));
+        };
+        m.check_tick(scene.physics.dt, origin)?;
+        let (model, handover) = match (variant, m.model.basis) {
+            (Variant::Nonlinear, Basis::Nonlinear) => (&m.model, m.handover.as_ref()),
+            (Variant::Linear, Basis::Linear) => (&m.model, None),
+            (Variant::Linear, Basis::Nonlinear) => match &m.handover {
+                Some(h) => (h, None),
+                None => {
+                    return Err(format!(
+                        "{origin}: the linear variant needs a linear model; this nonlinear file has none"
+                    ));
+                }
+            },
+            (Variant::Nonlinear, Basis::Linear) => {
+                return Err(format!(
+                    "{origin}: the nonlinear variant needs a nonlinear model; this file is linear"
+                ));
+            }
+        };
+        Ok(super::planner_on(scene, variant, model, handover))
+    }
+}

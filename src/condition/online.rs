@@ -1,0 +1,175 @@
+//! Online Koopman: the autonomy plans on a model learned live, from the paper's naive start,
+//! and learns only from the ticks whose human input MDA admitted (SPEC 5 and 8).
+//!
+//! A sample is the transition from tick t to t+1, `psi(x_t, u_t) -> psi(x_{t+1}, u_{t+1})`, so
+//! it is learned at tick t+1 once the human's input `u_{t+1}` is known, and only if tick t was
+//! admitted (every axis), both ticks are in the same trial and it is no reset jump. After each
+//! update the planner gets the new model (and, for LQR, a new gain). The learner lives for the
+//! session: switching away and back to Online keeps what it learned (same variant).
+
+use super::{ActiveCondition, Condition, ConditionStatus, add_installer, planner_on};
+use crate::allocation::AppliedCommand;
+use crate::autonomy::planner::Variant;
+use crate::autonomy::plugin::{ActivePlanner, ActiveVariant};
+use crate::bookkeeping::trial::{TrialPhase, TrialState};
+use crate::config::OnlineStart;
+use crate::input::PilotCommand;
+use crate::learning::basis::{Basis, NS};
+use crate::learning::data::is_reset;
+use crate::learning::koopman::{Koopman, OnlineKoopman};
+use crate::physics::Scene;
+use crate::physics::observe::Observation;
+use crate::schedule::TickSet;
+use crate::seed;
+use bevy::prelude::*;
+use nalgebra::DMatrix;
+
+/// Stream purpose of the naive model's draws.
+pub const ONLINE_STREAM: u64 = 3;
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Pending {
+    trial: u32,
+    x: [f64; NS],
+    u: [f64; 2],
+    admitted: bool,
+}
+
+/// The live model.
+#[derive(Resource, Debug, Clone)]
+pub struct OnlineLearner {
+    pub variant: Variant,
+    pub learner: OnlineKoopman,
+    /// The nonlinear variant's linear model for the near-goal hand-over, learned alongside.
+    pub handover: Option<OnlineKoopman>,
+    /// Samples learned so far.
+    pub updates: u64,
+    /// The (x, y) error of the model's one-step prediction of the last learned transition,
+    /// before learning it.
+    pub last_one_step_error: Option<f64>,
+    pending: Option<Pending>,
+    psi: (Vec<f64>, Vec<f64>),
+}
+
+fn naive(basis: Basis, start: OnlineStart, seed: u64) -> Koopman {
+    match start {
+        OnlineStart::Uniform => Koopman::naive(
+            basis,
+            &mut seed::stream(seed, ONLINE_STREAM ^ basis.len() as u64),
+        ),
+        OnlineStart::Constant(v) => {
+            Koopman::with_k(basis, DMatrix::from_element(basis.len(), basis.len(), v))
+        }
+    }
+}
+
+impl OnlineLearner {
+    /// A naive learner for `variant`, its random start drawn from `seed`.
+    pub fn new(scene: &Scene, variant: Variant, seed: u64) -> Self {
+        let start = scene.learning.online_start;
+        let make = |b: Basis| {
+            let mut l = OnlineKoopman::new(naive(b, start, seed));
+            l.refresh_every = scene.learning.online_refresh_every;
+            l
+        };
+        let n = variant.basis().len();
+        Self {
+            variant,
+            learner: make(variant.basis()),
+            handover: (variant == Variant::Nonlinear).then(|| make(Basis::Linear)),
+            updates: 0,
+            last_one_step_error: None,
+            pending: None,
+            psi: (vec![0.0; n], vec![0.0; n]),
+        }
+    }
+}
+
+pub struct OnlineKoopmanPlugin;
+
+impl Plugin for OnlineKoopmanPlugin {
+    fn build(&self, app: &mut App) {
+        add_installer(app, Condition::Online, install);
+        app.add_systems(
+            FixedUpdate,
+            learn
+                .in_set(TickSet::Learning)
+                .run_if(|c: Res<ActiveCondition>| c.0 == Condition::Online),
+        );
+    }
+}
+
+fn install(
+    mut commands: Commands,
+    scene: Res<Scene>,
+    trial: Res<TrialState>,
+    variant: Res<ActiveVariant>,
+    learner: Option<ResMut<OnlineLearner>>,
+    mut planner: ResMut<ActivePlanner>,
+    mut status: ResMut<ConditionStatus>,
+) {
+    let v = variant.0;
+    let fresh;
+    let l = match learner {
+        Some(l) if l.variant == v => l.into_inner(),
+        _ => {
+            fresh = OnlineLearner::new(&scene, v, trial.run_seed);
+            commands.insert_resource(fresh.clone());
+            &fresh
+        }
+    };
+    planner.0 = Some(planner_on(
+        &scene,
+        v,
+        &l.learner.model,
+        l.handover.as_ref().map(|h| &h.model),
+    ));
+    *status = ConditionStatus {
+        installed: Some((Condition::Online, v)),
+        error: None,
+    };
+}
+
+fn learn(
+    scene: Res<Scene>,
+    trial: Res<TrialState>,
+    obs: Res<Observation>,
+    human: Res<PilotCommand>,
+    applied: Res<AppliedCommand>,
+    learner: Option<ResMut<OnlineLearner>>,
+    mut planner: ResMut<ActivePlanner>,
+) {
+    let Some(mut l) = learner else { return };
+    if trial.phase != TrialPhase::Flying {
+        l.pending = None;
+        return;
+    }
+    let l = &mut *l;
+    let (x, u) = (obs.prev, human.u);
+    if let Some(p) = l.pending.take()
+        && p.admitted
+        && p.trial == trial.index
+        && !is_reset(&p.x, &x, scene.learning.reset_jump)
+    {
+        let basis = l.variant.basis();
+        basis.eval(&p.x, &p.u, &mut l.psi.0);
+        basis.eval(&x, &u, &mut l.psi.1);
+        let z = l.learner.model.predict_psi_x(&l.psi.0);
+        l.last_one_step_error = Some((z[0] - x[0]).hypot(z[1] - x[1]));
+        l.learner.update(&l.psi.0, &l.psi.1);
+        if let Some(h) = l.handover.as_mut() {
+            let (a, b) = (Basis::Linear.psi(&p.x, &p.u), Basis::Linear.psi(&x, &u));
+            h.update(&a, &b);
+        }
+        l.updates += 1;
+        if let Some(pl) = planner.0.as_mut() {
+            pl.set_model(&l.learner.model, l.handover.as_ref().map(|h| &h.model));
+        }
+    }
+    l.pending = Some(Pending {
+        trial: trial.index,
+        x,
+        u,
+        admitted: applied.admitted.iter().all(|a| *a),
+    });
+}

@@ -1,0 +1,25 @@
+//! User Only: the pilot alone. The autonomy is removed and the human's command passes unchanged.
+
+use super::{ActiveCondition, Condition, ConditionStatus, add_installer};
+use crate::autonomy::plugin::ActivePlanner;
+use bevy::prelude::*;
+
+pub struct UserOnlyPlugin;
+
+impl Plugin for UserOnlyPlugin {
+    fn build(&self, app: &mut App) {
+        add_installer(app, Condition::UserOnly, install);
+    }
+}
+
+fn install(
+    active: Res<ActiveCondition>,
+    mut planner: ResMut<ActivePlanner>,
+    mut status: ResMut<ConditionStatus>,
+) {
+    planner.0 = None;
+    *status = ConditionStatus {
+        installed: Some((active.0, Default::default())),
+        error: None,
+    };
+}

@@ -1,0 +1,276 @@
+//! Shared control in the headless app: conditions switch on the next tick, MDA only ever lets
+//! the human's input through or blocks it, and Online learns only from admitted ticks.
+
+use crate::common::*;
+use bevy::prelude::*;
+use mbsc::allocation::AppliedCommand;
+use mbsc::allocation::mda::MdaRule;
+use mbsc::app::{self, RunSpec};
+use mbsc::autonomy::AutonomyCommand;
+use mbsc::autonomy::planner::Variant;
+use mbsc::autonomy::plugin::ActiveVariant;
+use mbsc::bookkeeping::log::RunWriter;
+use mbsc::bookkeeping::trial::{TrialPhase, TrialState};
+use mbsc::condition::library::ModelLibrary;
+use mbsc::condition::online::OnlineLearner;
+use mbsc::condition::{ActiveCondition, Condition, ConditionStatus};
+use mbsc::config::SceneConfig;
+use mbsc::input::pilot::scripted_pilot;
+use mbsc::physics::Scene;
+
+fn library(scene: &SceneConfig) -> ModelLibrary {
+    let mut lib = ModelLibrary::default();
+    let scene = Scene(scene.clone());
+    for (c, f) in [
+        (Condition::Expert, "expert.ron"),
+        (Condition::General, "general.ron"),
+        (Condition::Individual, "general.ron"),
+    ] {
+        lib.load(
+            c,
+            &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("assets/models")
+                .join(f),
+            &scene,
+        )
+        .unwrap();
+    }
+    lib
+}
+
+fn shared_app(
+    scene: SceneConfig,
+    condition: Condition,
+    variant: Variant,
+    pilot: &str,
+    trials: u32,
+) -> App {
+    let mut spec = RunSpec::new(scene.clone(), 7, Some(trials));
+    spec.condition = condition;
+    spec.variant = variant;
+    spec.models = library(&scene);
+    let mut a = app::headless_app(&spec);
+    app::set_pilot(&mut a, scripted_pilot(pilot, &scene).unwrap());
+    a
+}
+
+#[test]
+fn switching_condition_takes_effect_on_the_next_tick() {
+    let mut a = shared_app(
+        SceneConfig::default(),
+        Condition::UserOnly,
+        Variant::Nonlinear,
+        "expert",
+        3,
+    );
+    tick_until_flying(&mut a);
+    for _ in 0..5 {
+        a.update();
+        assert_eq!(
+            a.world().resource::<AutonomyCommand>().0,
+            None,
+            "no autonomy under User Only"
+        );
+    }
+    for (c, v) in [
+        (Condition::Expert, Variant::Nonlinear),
+        (Condition::General, Variant::Linear),
+        (Condition::Online, Variant::Nonlinear),
+        (Condition::UserOnly, Variant::Nonlinear),
+    ] {
+        a.world_mut().resource_mut::<ActiveCondition>().0 = c;
+        a.world_mut().resource_mut::<ActiveVariant>().0 = v;
+        a.update();
+        let ua = a.world().resource::<AutonomyCommand>().0;
+        assert_eq!(
+            ua.is_some(),
+            c != Condition::UserOnly,
+            "{c} {v}: autonomy {ua:?} on the first tick after the switch"
+        );
+        assert_eq!(
+            a.world()
+                .resource::<ConditionStatus>()
+                .installed
+                .map(|i| i.0),
+            Some(c)
+        );
+        let rows = &a
+            .world()
+            .resource::<mbsc::bookkeeping::trial::RunLog>()
+            .rows;
+        assert_eq!(
+            rows.last().unwrap().condition,
+            c.as_str(),
+            "the logged tick carries the new condition"
+        );
+    }
+}
+
+#[test]
+fn a_condition_without_its_model_runs_no_autonomy_and_says_why() {
+    let mut spec = RunSpec::new(SceneConfig::default(), 1, Some(1));
+    spec.condition = Condition::Individual;
+    let mut a = app::headless_app(&spec);
+    app::set_pilot(
+        &mut a,
+        scripted_pilot("expert", &SceneConfig::default()).unwrap(),
+    );
+    tick_until_flying(&mut a);
+    a.update();
+    assert_eq!(a.world().resource::<AutonomyCommand>().0, None);
+    let status = a.world().resource::<ConditionStatus>();
+    assert!(
+        status
+            .error
+            .as_deref()
+            .unwrap_or("")
+            .contains("Individual Koopman needs a model"),
+        "{status:?}"
+    );
+}
+
+/// Reads a run's steps.csv as (u_h, u_a, applied, admitted) per row.
+fn logged(dir: &std::path::Path) -> Vec<([f64; 2], Option<[f64; 2]>, [f64; 2], [bool; 2])> {
+    let mut r = csv::Reader::from_path(dir.join("steps.csv")).unwrap();
+    let h = r.headers().unwrap().clone();
+    let col = |n: &str| h.iter().position(|c| c == n).unwrap();
+    let (u1, u2, a1, a2, p1, p2, m1, m2) = (
+        col("u1"),
+        col("u2"),
+        col("ua1"),
+        col("ua2"),
+        col("applied1"),
+        col("applied2"),
+        col("admitted1"),
+        col("admitted2"),
+    );
+    r.records()
+        .map(|rec| {
+            let rec = rec.unwrap();
+            let f = |i: usize| rec[i].parse::<f64>().unwrap();
+            let ua = if rec[a1].is_empty() {
+                None
+            } else {
+                Some([f(a1), f(a2)])
+            };
+            (
+                [f(u1), f(u2)],
+                ua,
+                [f(p1), f(p2)],
+                [&rec[m1] == "1", &rec[m2] == "1"],
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn the_applied_control_is_the_humans_input_or_zero_as_the_rule_says() {
+    for rule in [MdaRule::InnerProduct, MdaRule::PerAxis] {
+        for condition in [Condition::Expert, Condition::General, Condition::Online] {
+            let mut scene = SceneConfig::default();
+            scene.allocation.rule = rule;
+            let tmp = tempfile::tempdir().unwrap();
+            let dir = tmp.path().join("run");
+            let mut a = shared_app(scene, condition, Variant::Nonlinear, "noisy", 3);
+            app::set_writer(&mut a, RunWriter::create(&dir).unwrap());
+            app::run_to_end(&mut a, 100_000).unwrap();
+            let rows = logged(&dir);
+            assert!(rows.len() > 50);
+            let mut blocked = 0;
+            for (h, ua, u, adm) in rows {
+                let ua = ua.expect("every shared-control tick logs the autonomy's control");
+                for i in 0..2 {
+                    // The log holds f32: compare at that precision.
+                    let same = (u[i] - h[i]).abs() <= 1e-6 * (1.0 + h[i].abs());
+                    assert!(
+                        if adm[i] { same } else { u[i] == 0.0 },
+                        "{rule:?} {condition}: axis {i}: human {h:?} autonomy {ua:?} applied {u:?} admitted {adm:?}"
+                    );
+                }
+                let expect = match rule {
+                    MdaRule::InnerProduct => {
+                        let ok = h[0] * ua[0] + h[1] * ua[1] >= 0.0;
+                        [ok, ok]
+                    }
+                    MdaRule::PerAxis => [0, 1]
+                        .map(|i| (h[i] > 0.0) == (ua[i] > 0.0) && (h[i] < 0.0) == (ua[i] < 0.0)),
+                };
+                // f32 rounding can flip a product that is 0 to within a hair; skip those.
+                let marginal = (h[0] * ua[0] + h[1] * ua[1]).abs() < 1e-5;
+                if !marginal || rule == MdaRule::PerAxis {
+                    assert_eq!(adm, expect, "{rule:?}: human {h:?} autonomy {ua:?}");
+                }
+                blocked += usize::from(!adm[0] || !adm[1]);
+            }
+            assert!(
+                blocked > 0,
+                "{rule:?} {condition}: the noisy pilot is blocked sometimes"
+            );
+        }
+    }
+}
+
+#[test]
+fn online_learns_only_from_admitted_ticks() {
+    let mut a = shared_app(
+        SceneConfig::default(),
+        Condition::Online,
+        Variant::Nonlinear,
+        "noisy",
+        3,
+    );
+    let (mut learned, mut skipped) = (0, 0);
+    // (trial, admitted, state) of the previous flying tick.
+    let mut prev: Option<(u32, bool, [f64; 6])> = None;
+    for _ in 0..2000 {
+        let t = a.world().resource::<TrialState>();
+        let (trial, flying_tick) = (t.index, t.phase == TrialPhase::Flying);
+        if t.phase == TrialPhase::Done {
+            break;
+        }
+        let before = a
+            .world()
+            .get_resource::<OnlineLearner>()
+            .map(|l| (l.updates, l.learner.model.k.clone()));
+        a.update();
+        let (Some((n0, k0)), true, Some(l)) = (
+            before,
+            flying_tick,
+            a.world().get_resource::<OnlineLearner>(),
+        ) else {
+            prev = None;
+            continue;
+        };
+        let changed = l.updates != n0;
+        assert_eq!(
+            changed,
+            l.learner.model.k != k0,
+            "K changes exactly when a sample is learned"
+        );
+        let x = a
+            .world()
+            .resource::<mbsc::physics::observe::Observation>()
+            .prev;
+        if let Some((pt, padm, px)) = prev {
+            let jump = (x[0] - px[0]).abs() + (x[1] - px[1]).abs() >= 0.3;
+            let should = padm && pt == trial && !jump;
+            assert_eq!(
+                changed, should,
+                "learned {changed}, previous tick admitted {padm}"
+            );
+            if should {
+                learned += 1;
+            } else if !padm {
+                skipped += 1;
+            }
+        } else {
+            assert!(!changed, "nothing to learn on a trial's first tick");
+        }
+        let adm = a.world().resource::<AppliedCommand>().admitted;
+        prev = Some((trial, adm[0] && adm[1], x));
+    }
+    assert!(
+        learned > 50 && skipped > 10,
+        "learned {learned}, skipped {skipped}"
+    );
+}
