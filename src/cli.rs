@@ -40,6 +40,48 @@ pub enum Command {
     Predict(PredictArgs),
     /// Time the hot paths; prints one JSON object per line.
     Bench(BenchArgs),
+    /// Run the study protocol headless with simulated participants.
+    Study(StudyArgs),
+    /// Analyse study logs (from people or simulation): report.md, stats.json, figures.
+    Report(ReportArgs),
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct StudyArgs {
+    #[arg(long, default_value_t = 16)]
+    pub participants: usize,
+    #[arg(long, default_value = "nonlinear", value_parser = clap::builder::PossibleValuesParser::new(["nonlinear", "linear", "both"]))]
+    pub variant: String,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Output folder (shards may share it; a participant's folder is never overwritten).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// `I/M`: run only the participants with index % M == I.
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// Scene file: physics, timing, MDA rule, and the `protocol` numbers.
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+    /// The Expert condition's model.
+    #[arg(long, default_value = "assets/models/expert.ron")]
+    pub expert_model: PathBuf,
+    /// MDA rule (default: the scene's, the paper's inner product).
+    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(["inner-product", "per-axis"]))]
+    pub rule: Option<String>,
+    /// Worker threads (default: the machine's cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct ReportArgs {
+    /// A study folder (`mbsc study --out`), or a folder of people's sessions in the same layout.
+    #[arg(long = "in")]
+    pub input: PathBuf,
+    /// Folder for report.md, stats.json and the figures; it must not exist yet.
+    #[arg(long)]
+    pub out: PathBuf,
 }
 
 #[derive(Args, Debug, Clone)]
@@ -205,6 +247,8 @@ pub fn main() -> ExitCode {
         Some(Command::Fit(a)) => fit(&a),
         Some(Command::Predict(a)) => predict(&a),
         Some(Command::Bench(a)) => crate::bench::run(a.only.as_deref(), a.scale),
+        Some(Command::Study(a)) => study(&a),
+        Some(Command::Report(a)) => crate::analysis::report::run(&a.input, &a.out),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -229,6 +273,77 @@ pub fn simulate(a: &SimulateArgs) -> Result<(), String> {
     app::set_writer(&mut app, writer);
     let report = app::run_to_end(&mut app, a.max_ticks)?;
     println!("{}; wrote {}", report.summary(), a.out.display());
+    Ok(())
+}
+
+/// Parses `I/M`.
+fn parse_shard(s: &str) -> Result<(usize, usize), String> {
+    let bad = || format!("--shard must be I/M with 0 <= I < M (got `{s}`)");
+    let (i, m) = s.split_once('/').ok_or_else(bad)?;
+    let (i, m): (usize, usize) = (
+        i.trim().parse().map_err(|_| bad())?,
+        m.trim().parse().map_err(|_| bad())?,
+    );
+    if m == 0 || i >= m {
+        return Err(bad());
+    }
+    Ok((i, m))
+}
+
+/// `mbsc study`.
+pub fn study(a: &StudyArgs) -> Result<(), String> {
+    use std::io::IsTerminal;
+    let mut scene = load_scene(a.scene.as_ref())?;
+    if let Some(r) = &a.rule {
+        scene.allocation.rule = MdaRule::parse(r).ok_or_else(|| format!("unknown rule `{r}`"))?;
+    }
+    if a.participants == 0 {
+        return Err("--participants must be at least 1".into());
+    }
+    let variants = match a.variant.as_str() {
+        "both" => vec![Variant::Nonlinear, Variant::Linear],
+        v => vec![Variant::parse(v).ok_or_else(|| format!("unknown variant `{v}`"))?],
+    };
+    let shard = a
+        .shard
+        .as_deref()
+        .map(parse_shard)
+        .transpose()?
+        .unwrap_or((0, 1));
+    let expert = LearnedModel::load(&a.expert_model)?;
+    expert.check_tick(scene.physics.dt, &a.expert_model.display().to_string())?;
+    let protocol = scene.protocol.clone();
+    protocol.validate()?;
+    let spec = crate::study::runner::StudySpec {
+        population: scene.population,
+        protocol,
+        scene,
+        participants: a.participants,
+        variants,
+        seed: a.seed,
+        out: a.out.clone(),
+        shard,
+        expert_model: expert,
+        expert_origin: a.expert_model.display().to_string(),
+        threads: a
+            .threads
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
+        progress: std::io::stderr().is_terminal(),
+    };
+    let t0 = std::time::Instant::now();
+    let ran = crate::study::runner::run(&spec)?;
+    println!(
+        "ran {} participants ({}) x {} variant(s) in {:.1} s; wrote {}",
+        ran.len(),
+        if shard.1 > 1 {
+            format!("shard {}/{}", shard.0, shard.1)
+        } else {
+            "all".into()
+        },
+        spec.variants.len(),
+        t0.elapsed().as_secs_f64(),
+        a.out.display()
+    );
     Ok(())
 }
 

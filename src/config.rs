@@ -29,6 +29,10 @@ pub struct SceneConfig {
     pub allocation: AllocationConfig,
     /// SPEC 5: learning.
     pub learning: LearningConfig,
+    /// SPEC 8: the study protocol.
+    pub protocol: crate::study::protocol::ProtocolConfig,
+    /// The simulated participants of `mbsc study`.
+    pub population: crate::study::participant::PopulationConfig,
 }
 
 /// SPEC 7: how MDA decides.
@@ -638,6 +642,9 @@ impl SceneConfig {
             a.nonlinear_planner,
         );
 
+        if let Err(e) = self.protocol.validate() {
+            c.check("protocol", false, &e, "");
+        }
         let l = &self.learning;
         c.positive("learning.reset_jump", l.reset_jump);
         if let OnlineStart::Constant(v) = l.online_start {

@@ -8,6 +8,7 @@
 //! hold the math and are tested alone; thin Bevy plugins wrap them.
 
 pub mod allocation;
+pub mod analysis;
 pub mod app;
 pub mod autonomy;
 pub mod bench;
@@ -20,5 +21,6 @@ pub mod learning;
 pub mod physics;
 pub mod schedule;
 pub mod seed;
+pub mod study;
 #[cfg(feature = "gui")]
 pub mod view;

@@ -45,6 +45,8 @@ pub struct StepRow {
 pub struct TrialRow {
     pub trial: u32,
     pub condition: &'static str,
+    /// The protocol phase (`training`, `data`, `block1`..`block4`, `online`), or `free`.
+    pub phase: String,
     pub pilot: String,
     pub outcome: &'static str,
     /// Recorded ticks (rows of `steps.csv`).

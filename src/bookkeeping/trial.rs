@@ -88,7 +88,7 @@ impl TrialState {
 
 /// The run's recorder: the current trial's rows until it ends, and the writer (none when the
 /// run records nothing).
-#[derive(Resource, Default)]
+#[derive(Resource)]
 pub struct RunLog {
     pub writer: Option<RunWriter>,
     pub rows: Vec<StepRow>,
@@ -97,6 +97,16 @@ pub struct RunLog {
     pub error: Arc<Mutex<Option<String>>>,
     /// The pilot's name, for `trials.csv`.
     pub pilot: String,
+    /// The protocol phase the trials belong to, for `trials.csv` (`free` outside a protocol).
+    pub phase: String,
+    /// When set, every finished trial is also kept here in memory (the study runner reads it).
+    pub archive: Option<Vec<(TrialRow, Vec<StepRow>)>>,
+}
+
+impl Default for RunLog {
+    fn default() -> Self {
+        Self::new(None, "")
+    }
 }
 
 impl RunLog {
@@ -106,6 +116,8 @@ impl RunLog {
             rows: Vec::new(),
             error: Arc::default(),
             pilot: pilot.to_string(),
+            phase: "free".into(),
+            archive: None,
         }
     }
 
@@ -126,6 +138,7 @@ impl RunLog {
         let row = TrialRow {
             trial: trial.index,
             condition,
+            phase: self.phase.clone(),
             pilot: self.pilot.clone(),
             outcome: outcome.as_str(),
             ticks: trial.step,
@@ -145,6 +158,9 @@ impl RunLog {
             && first.is_none()
         {
             *first = Some(format!("writing to {}: {e}", w.dir().display()));
+        }
+        if let Some(a) = self.archive.as_mut() {
+            a.push((row, std::mem::take(&mut self.rows)));
         }
         self.rows.clear();
     }

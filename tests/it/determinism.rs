@@ -30,12 +30,14 @@ fn same_seed_same_bytes() {
     assert_eq!(trials.lines().count(), 6, "header and five trials");
     // Every trial's rows are on disk, numbered from 0.
     let rows = text.lines().skip(1).filter(|l| l.starts_with("4,")).count();
+    let header: Vec<&str> = trials.lines().next().unwrap().split(',').collect();
+    let col = header.iter().position(|c| *c == "ticks").unwrap();
     let ticks: usize = trials
         .lines()
         .last()
         .unwrap()
         .split(',')
-        .nth(4)
+        .nth(col)
         .unwrap()
         .parse()
         .unwrap();

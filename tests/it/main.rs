@@ -7,3 +7,4 @@ mod gamepad;
 mod outcomes;
 mod physics;
 mod shared;
+mod study;

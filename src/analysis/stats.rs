@@ -1,0 +1,196 @@
+//! The paper's statistics (SPEC 9): one-way ANOVA, Student's t-tests, Holm-Bonferroni.
+
+use serde::Serialize;
+use statrs::distribution::{ContinuousCDF, FisherSnedecor, StudentsT};
+
+/// A test's result, as `stats.json` holds it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TestResult {
+    pub name: String,
+    /// `anova`, `t` (two-sample, pooled variance) or `paired-t`.
+    pub kind: &'static str,
+    pub groups: Vec<String>,
+    pub means: Vec<f64>,
+    /// F for ANOVA, t for t-tests.
+    pub statistic: f64,
+    pub df: Vec<f64>,
+    pub p: f64,
+    /// Holm-Bonferroni adjusted p within its family, when it belongs to one.
+    pub p_holm: Option<f64>,
+}
+
+fn mean(x: &[f64]) -> f64 {
+    x.iter().sum::<f64>() / x.len() as f64
+}
+
+fn var(x: &[f64]) -> f64 {
+    let m = mean(x);
+    x.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / (x.len() as f64 - 1.0)
+}
+
+/// One-way ANOVA: `(F, df_between, df_within, p)`. `None` with fewer than two groups, a group
+/// without data, or no degrees of freedom within groups.
+pub fn anova(groups: &[Vec<f64>]) -> Option<(f64, f64, f64, f64)> {
+    let k = groups.len();
+    let n: usize = groups.iter().map(Vec::len).sum();
+    if k < 2 || groups.iter().any(Vec::is_empty) || n <= k {
+        return None;
+    }
+    let grand = groups.iter().flatten().sum::<f64>() / n as f64;
+    let ssb: f64 = groups
+        .iter()
+        .map(|g| g.len() as f64 * (mean(g) - grand).powi(2))
+        .sum();
+    let ssw: f64 = groups
+        .iter()
+        .map(|g| {
+            let m = mean(g);
+            g.iter().map(|v| (v - m).powi(2)).sum::<f64>()
+        })
+        .sum();
+    let (d1, d2) = ((k - 1) as f64, (n - k) as f64);
+    if ssw == 0.0 {
+        return Some(if ssb == 0.0 {
+            (f64::NAN, d1, d2, 1.0)
+        } else {
+            (f64::INFINITY, d1, d2, 0.0)
+        });
+    }
+    let f = (ssb / d1) / (ssw / d2);
+    let p = FisherSnedecor::new(d1, d2).ok()?.sf(f);
+    Some((f, d1, d2, p))
+}
+
+fn two_sided_t(t: f64, df: f64) -> Option<f64> {
+    if t.is_nan() {
+        return Some(1.0);
+    }
+    if t.is_infinite() {
+        return Some(0.0);
+    }
+    Some(2.0 * StudentsT::new(0.0, 1.0, df).ok()?.sf(t.abs()))
+}
+
+/// Student's two-sample t-test with pooled variance: `(t, df, two-sided p)`.
+pub fn t_test(a: &[f64], b: &[f64]) -> Option<(f64, f64, f64)> {
+    let (n1, n2) = (a.len() as f64, b.len() as f64);
+    if a.len() < 2 || b.len() < 2 {
+        return None;
+    }
+    let df = n1 + n2 - 2.0;
+    let sp2 = ((n1 - 1.0) * var(a) + (n2 - 1.0) * var(b)) / df;
+    let diff = mean(a) - mean(b);
+    let t = if sp2 == 0.0 {
+        if diff == 0.0 {
+            f64::NAN
+        } else {
+            diff.signum() * f64::INFINITY
+        }
+    } else {
+        diff / (sp2 * (1.0 / n1 + 1.0 / n2)).sqrt()
+    };
+    Some((t, df, two_sided_t(t, df)?))
+}
+
+/// Paired t-test on `a[i] - b[i]`: `(t, df, two-sided p)`.
+pub fn paired_t_test(a: &[f64], b: &[f64]) -> Option<(f64, f64, f64)> {
+    if a.len() != b.len() || a.len() < 2 {
+        return None;
+    }
+    let d: Vec<f64> = a.iter().zip(b).map(|(x, y)| x - y).collect();
+    let n = d.len() as f64;
+    let (m, v) = (mean(&d), var(&d));
+    let t = if v == 0.0 {
+        if m == 0.0 {
+            f64::NAN
+        } else {
+            m.signum() * f64::INFINITY
+        }
+    } else {
+        m / (v / n).sqrt()
+    };
+    Some((t, n - 1.0, two_sided_t(t, n - 1.0)?))
+}
+
+/// Holm-Bonferroni adjusted p-values, in the input's order.
+pub fn holm(p: &[f64]) -> Vec<f64> {
+    let m = p.len();
+    let mut idx: Vec<usize> = (0..m).collect();
+    idx.sort_by(|&i, &j| p[i].total_cmp(&p[j]));
+    let mut out = vec![0.0; m];
+    let mut running = 0.0f64;
+    for (rank, &i) in idx.iter().enumerate() {
+        let adj = ((m - rank) as f64 * p[i]).min(1.0);
+        running = running.max(adj);
+        out[i] = running;
+    }
+    out
+}
+
+/// SPEC 9's stars: * p < .05, ** p < .01, *** p < .005.
+pub fn stars(p: f64) -> &'static str {
+    if p < 0.005 {
+        "***"
+    } else if p < 0.01 {
+        "**"
+    } else if p < 0.05 {
+        "*"
+    } else {
+        ""
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn anova_matches_a_hand_worked_example() {
+        // Means 5, 9, 10, grand mean 8: SSB = 6 (9 + 1 + 4) = 84, SSW = 16 + 24 + 28 = 68,
+        // F = (84 / 2) / (68 / 15) = 630 / 68; for df1 = 2, P(F > f) = (1 + 2 f / 15)^(-15/2).
+        let g = vec![
+            vec![6.0, 8.0, 4.0, 5.0, 3.0, 4.0],
+            vec![8.0, 12.0, 9.0, 11.0, 6.0, 8.0],
+            vec![13.0, 9.0, 11.0, 8.0, 7.0, 12.0],
+        ];
+        let (f, d1, d2, p) = anova(&g).unwrap();
+        let f_hand = 630.0 / 68.0;
+        assert!((f - f_hand).abs() < 1e-9, "F {f}");
+        assert_eq!((d1, d2), (2.0, 15.0));
+        let p_hand = (1.0 + 2.0 * f_hand / 15.0).powf(-7.5);
+        assert!((p - p_hand).abs() < 1e-9, "p {p} vs {p_hand}");
+    }
+
+    #[test]
+    fn t_tests_match_hand_worked_examples() {
+        // [1, 2] vs [4, 6]: sp^2 = (0.5 + 2) / 2 = 1.25, t = -3.5 / sqrt(1.25), df 2;
+        // for df 2 the two-sided p is 1 - |t| / sqrt(2 + t^2).
+        let (t, df, p) = t_test(&[1.0, 2.0], &[4.0, 6.0]).unwrap();
+        let t_hand = -3.5 / 1.25f64.sqrt();
+        assert!((t - t_hand).abs() < 1e-9);
+        assert_eq!(df, 2.0);
+        assert!(
+            (p - (1.0 - t_hand.abs() / (2.0 + t_hand * t_hand).sqrt())).abs() < 1e-9,
+            "p {p}"
+        );
+        // Paired: differences [1, 2, 6]: mean 3, var 7, t = 3 / sqrt(7 / 3), df 2.
+        let (t, df, p) = paired_t_test(&[2.0, 4.0, 9.0], &[1.0, 2.0, 3.0]).unwrap();
+        let t_hand = 3.0 / (7.0f64 / 3.0).sqrt();
+        assert!((t - t_hand).abs() < 1e-9 && df == 2.0);
+        assert!((p - (1.0 - t_hand / (2.0 + t_hand * t_hand).sqrt())).abs() < 1e-9);
+    }
+
+    #[test]
+    fn holm_bonferroni_on_a_known_list() {
+        let adj = holm(&[0.01, 0.04, 0.03, 0.005]);
+        let want = [0.03, 0.06, 0.06, 0.02];
+        for (a, w) in adj.iter().zip(want) {
+            assert!((a - w).abs() < 1e-12, "{adj:?}");
+        }
+        assert_eq!(holm(&[0.5, 0.9]), vec![1.0, 1.0]);
+        assert_eq!(stars(0.004), "***");
+        assert_eq!(stars(0.007), "**");
+        assert_eq!(stars(0.03), "*");
+        assert_eq!(stars(0.2), "");
+    }
+}

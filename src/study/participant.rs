@@ -1,0 +1,223 @@
+//! Simulated participants: a human-like pilot whose parameters a researcher can read, and a
+//! seeded population of them.
+//!
+//! The pilot is the scripted expert seen through a reaction delay, with gain errors (its
+//! controller gains scaled), motor noise on each stick axis, and lapses (a tick's input replaced
+//! by a random one, as the `noisy` pilot does). With practice, lapses and motor noise shrink by
+//! `learning_rate` per trial flown.
+
+use crate::config::SceneConfig;
+use crate::input::pilot::{Expert, Pilot};
+use crate::seed;
+use rand::RngExt;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use serde::{Deserialize, Serialize};
+use std::collections::VecDeque;
+
+/// One participant.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ParticipantParams {
+    /// Reaction delay, ticks (one tick = 1/50 s of simulated time).
+    pub delay_ticks: usize,
+    /// Scale of the expert's controller gains (1: the expert's).
+    pub gain: f64,
+    /// Standard deviation of the noise added to each stick axis, at the first trial.
+    pub motor_noise: f64,
+    /// Probability that a tick's input is a random one, at the first trial.
+    pub lapse: f64,
+    /// Fractional improvement of `motor_noise` and `lapse` per trial flown.
+    pub learning_rate: f64,
+}
+
+/// The population's centre: a novice who lands alone about 1 trial in 10. Measured with
+/// `mbsc study --participants 8 --variant nonlinear --seed 2`: User Only blocks 1.4 of 10 on
+/// average, 2% of the training and data-collection trials; with a 11-tick delay it was 0.25 of
+/// 10, with lapses of 0.35 and noise 0.15 it was 2.1.
+pub const NOVICE: ParticipantParams = ParticipantParams {
+    delay_ticks: 10,
+    gain: 1.0,
+    motor_noise: 0.2,
+    lapse: 0.4,
+    learning_rate: 0.005,
+};
+
+/// Spread of the population around [`NOVICE`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PopulationConfig {
+    pub centre: ParticipantParams,
+    /// Standard deviation of the delay, ticks.
+    pub delay_sd: f64,
+    /// Standard deviation of the gain scale.
+    pub gain_sd: f64,
+    /// Motor noise and lapse vary by this factor (log-normal, sd of the log).
+    pub log_sd: f64,
+    /// Learning rates are drawn from U[0, 2 x centre].
+    pub learning_spread: bool,
+}
+
+impl Default for PopulationConfig {
+    fn default() -> Self {
+        Self {
+            centre: NOVICE,
+            delay_sd: 1.0,
+            gain_sd: 0.1,
+            log_sd: 0.2,
+            learning_spread: true,
+        }
+    }
+}
+
+impl PopulationConfig {
+    /// Participant `index` of a population seeded with `seed`: always the same draw.
+    pub fn participant(&self, seed: u64, index: usize) -> ParticipantParams {
+        let mut rng = seed::stream(seed::trial_seed(seed, index as u32), POPULATION_STREAM);
+        let n = |sd: f64, rng: &mut ChaCha8Rng| {
+            Normal::new(0.0, sd.max(0.0))
+                .expect("finite sd")
+                .sample(rng)
+        };
+        let c = self.centre;
+        ParticipantParams {
+            delay_ticks: (c.delay_ticks as f64 + n(self.delay_sd, &mut rng))
+                .round()
+                .clamp(0.0, 60.0) as usize,
+            gain: (c.gain + n(self.gain_sd, &mut rng)).clamp(0.3, 2.0),
+            motor_noise: (c.motor_noise * n(self.log_sd, &mut rng).exp()).clamp(0.0, 1.0),
+            lapse: (c.lapse * n(self.log_sd, &mut rng).exp()).clamp(0.0, 1.0),
+            learning_rate: if self.learning_spread {
+                rng.random_range(0.0..=2.0 * c.learning_rate)
+            } else {
+                c.learning_rate
+            },
+        }
+    }
+}
+
+const POPULATION_STREAM: u64 = 0x504f_5055;
+const PARTICIPANT_STREAM: u64 = 0x5041_5254;
+
+/// The simulated participant as a pilot.
+#[derive(Clone)]
+pub struct Participant {
+    expert: Expert,
+    pub params: ParticipantParams,
+    /// Trials flown so far (practice).
+    pub trials_flown: u32,
+    seen: VecDeque<[f64; 6]>,
+    rng: ChaCha8Rng,
+    name: String,
+    noise: f64,
+    lapse: f64,
+}
+
+impl Participant {
+    pub fn new(cfg: &SceneConfig, params: ParticipantParams, name: &str) -> Self {
+        let mut expert = Expert::new(cfg);
+        let g = &mut expert.gains;
+        for k in [
+            &mut g.kp_x,
+            &mut g.kv_x,
+            &mut g.kp_a,
+            &mut g.kw,
+            &mut g.kp_y,
+            &mut g.kv_y,
+        ] {
+            *k *= params.gain;
+        }
+        Self {
+            expert,
+            params,
+            trials_flown: 0,
+            seen: VecDeque::new(),
+            rng: seed::stream(0, PARTICIPANT_STREAM),
+            name: name.to_string(),
+            noise: params.motor_noise,
+            lapse: params.lapse,
+        }
+    }
+
+    /// Motor noise and lapse rate now, after `trials_flown` trials of practice.
+    pub fn current(&self) -> (f64, f64) {
+        (self.noise, self.lapse)
+    }
+}
+
+impl Pilot for Participant {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn reset(&mut self, trial_seed: u64) {
+        let keep = (1.0 - self.params.learning_rate)
+            .clamp(0.0, 1.0)
+            .powi(self.trials_flown as i32);
+        self.noise = self.params.motor_noise * keep;
+        self.lapse = self.params.lapse * keep;
+        self.trials_flown += 1;
+        self.seen.clear();
+        self.rng = seed::stream(trial_seed, seed::PILOT_STREAM ^ PARTICIPANT_STREAM);
+    }
+    fn command(&mut self, x: &[f64; 6]) -> [f64; 2] {
+        self.seen.push_back(*x);
+        while self.seen.len() > self.params.delay_ticks + 1 {
+            self.seen.pop_front();
+        }
+        let old = self.seen.front().copied().unwrap_or(*x);
+        let u = self.expert.command(&old);
+        let noise = Normal::new(0.0, self.noise.max(0.0)).expect("finite sd");
+        let u = [0, 1].map(|i| (u[i] + noise.sample(&mut self.rng)).clamp(-1.0, 1.0));
+        if self.rng.random_range(0.0..1.0) < self.lapse {
+            [
+                self.rng.random_range(-1.0..=1.0),
+                self.rng.random_range(-1.0..=1.0),
+            ]
+        } else {
+            u
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_population_is_seeded_and_centred() {
+        let pop = PopulationConfig::default();
+        assert_eq!(pop.participant(4, 2), pop.participant(4, 2));
+        assert_ne!(pop.participant(4, 2), pop.participant(4, 3));
+        let ps: Vec<_> = (0..400).map(|i| pop.participant(1, i)).collect();
+        let mean_delay = ps.iter().map(|p| p.delay_ticks as f64).sum::<f64>() / 400.0;
+        assert!((mean_delay - 10.0).abs() < 0.3, "{mean_delay}");
+        let mut lapses: Vec<f64> = ps.iter().map(|p| p.lapse).collect();
+        lapses.sort_by(f64::total_cmp);
+        assert!(
+            (lapses[200] - NOVICE.lapse).abs() < 0.03,
+            "median lapse {}",
+            lapses[200]
+        );
+    }
+
+    #[test]
+    fn practice_lowers_noise_and_lapses() {
+        let mut p = Participant::new(
+            &SceneConfig::default(),
+            ParticipantParams {
+                learning_rate: 0.1,
+                ..NOVICE
+            },
+            "p",
+        );
+        p.reset(1);
+        let first = p.current();
+        for s in 2..12 {
+            p.reset(s);
+        }
+        let later = p.current();
+        assert!(
+            later.0 < first.0 && later.1 < first.1,
+            "{first:?} -> {later:?}"
+        );
+    }
+}

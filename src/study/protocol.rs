@@ -1,0 +1,322 @@
+//! The study protocol (SPEC 8) as a state machine, used by the headless runner and the game.
+//!
+//! Training (User Only) until `training_successes_in_a_row` successes in a row or
+//! `training_minutes` of wall time at the scene's pace; `data_collection_trials` recorded User
+//! Only trials (the Individual model's data); then User Only, Individual, General and Expert x
+//! `trials_per_condition` each, in the order of the participant's row of a balanced Latin square;
+//! then Online x `online_trials`.
+
+use crate::condition::Condition;
+use serde::{Deserialize, Serialize};
+
+/// The protocol's numbers (the paper's by default); the `protocol` section of a scene.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ProtocolConfig {
+    pub training_successes_in_a_row: u32,
+    /// Training ends after this many minutes of wall time at the scene's `ticks_per_second`.
+    pub training_minutes: f64,
+    pub data_collection_trials: u32,
+    /// The counterbalanced conditions, in the Latin square's column order.
+    pub conditions: Vec<Condition>,
+    pub trials_per_condition: u32,
+    pub online_trials: u32,
+    /// How many other novices' data-collection trials make the General model.
+    pub general_novices: usize,
+}
+
+impl Default for ProtocolConfig {
+    fn default() -> Self {
+        Self {
+            training_successes_in_a_row: 3,
+            training_minutes: 15.0,
+            data_collection_trials: 10,
+            conditions: vec![
+                Condition::UserOnly,
+                Condition::Individual,
+                Condition::General,
+                Condition::Expert,
+            ],
+            trials_per_condition: 10,
+            online_trials: 15,
+            general_novices: 3,
+        }
+    }
+}
+
+impl ProtocolConfig {
+    /// Checks the numbers; the message names the field.
+    pub fn validate(&self) -> Result<(), String> {
+        if self.training_minutes.is_nan() || self.training_minutes < 0.0 {
+            return Err(format!(
+                "field `protocol.training_minutes` must be >= 0 (got {})",
+                self.training_minutes
+            ));
+        }
+        if self.data_collection_trials == 0 {
+            return Err("field `protocol.data_collection_trials` must be at least 1 (the Individual model needs data)".into());
+        }
+        if self.conditions.is_empty() || self.conditions.contains(&Condition::Online) {
+            return Err("field `protocol.conditions` must list the offline conditions (Online always runs last)".into());
+        }
+        let mut c = self.conditions.clone();
+        c.sort();
+        c.dedup();
+        if c.len() != self.conditions.len() {
+            return Err("field `protocol.conditions` lists a condition twice".into());
+        }
+        Ok(())
+    }
+}
+
+/// A balanced Latin square (Williams design) of order `n`: row `r` is the order for participant
+/// `r mod n`. For even `n` every condition follows every other exactly once across the rows; for
+/// odd `n` the mirrored rows are appended (2n rows) to get the same balance.
+pub fn latin_square(n: usize) -> Vec<Vec<usize>> {
+    if n == 0 {
+        return vec![];
+    }
+    // First row 0, 1, n-1, 2, n-2, ...
+    let mut first = Vec::with_capacity(n);
+    let (mut lo, mut hi) = (0usize, n);
+    for j in 0..n {
+        if j % 2 == 0 {
+            first.push(lo);
+            lo += 1;
+        } else {
+            hi -= 1;
+            first.push(hi);
+        }
+    }
+    let mut rows: Vec<Vec<usize>> = (0..n)
+        .map(|r| first.iter().map(|&c| (c + r) % n).collect())
+        .collect();
+    if n % 2 == 1 {
+        let mirrored: Vec<Vec<usize>> = rows
+            .iter()
+            .map(|r| r.iter().rev().copied().collect())
+            .collect();
+        rows.extend(mirrored);
+    }
+    rows
+}
+
+/// Where a session is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    Training,
+    DataCollection,
+    /// The k-th counterbalanced block (0-based).
+    Block(usize),
+    Online,
+    Finished,
+}
+
+impl Phase {
+    /// The name in `trials.csv`.
+    pub fn label(self) -> String {
+        match self {
+            Phase::Training => "training".into(),
+            Phase::DataCollection => "data".into(),
+            Phase::Block(k) => format!("block{}", k + 1),
+            Phase::Online => "online".into(),
+            Phase::Finished => "finished".into(),
+        }
+    }
+}
+
+/// One participant's session.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Protocol {
+    pub cfg: ProtocolConfig,
+    /// The block order: indices into `cfg.conditions`.
+    pub order: Vec<usize>,
+    pub phase: Phase,
+    /// Trials done in the current phase.
+    pub in_phase: u32,
+    successes_in_a_row: u32,
+    training_ticks: u64,
+    max_training_ticks: u64,
+}
+
+impl Protocol {
+    /// Participant `index`'s session; `ticks_per_second` converts the training time limit.
+    pub fn new(cfg: ProtocolConfig, index: usize, ticks_per_second: f64) -> Self {
+        let square = latin_square(cfg.conditions.len());
+        let order = square[index % square.len()].clone();
+        let max_training_ticks = (cfg.training_minutes * 60.0 * ticks_per_second).round() as u64;
+        let mut p = Self {
+            cfg,
+            order,
+            phase: Phase::Training,
+            in_phase: 0,
+            successes_in_a_row: 0,
+            training_ticks: 0,
+            max_training_ticks,
+        };
+        if p.max_training_ticks == 0 || p.cfg.training_successes_in_a_row == 0 {
+            p.phase = Phase::DataCollection;
+        }
+        p
+    }
+
+    /// The condition of the next trial (`None` when finished).
+    pub fn condition(&self) -> Option<Condition> {
+        match self.phase {
+            Phase::Training | Phase::DataCollection => Some(Condition::UserOnly),
+            Phase::Block(k) => Some(self.cfg.conditions[self.order[k]]),
+            Phase::Online => Some(Condition::Online),
+            Phase::Finished => None,
+        }
+    }
+
+    /// The block order as conditions.
+    pub fn block_conditions(&self) -> Vec<Condition> {
+        self.order.iter().map(|&i| self.cfg.conditions[i]).collect()
+    }
+
+    /// Records a finished trial of `ticks` ticks; returns true when the phase changed.
+    pub fn record(&mut self, success: bool, ticks: u64) -> bool {
+        self.in_phase += 1;
+        let next = match self.phase {
+            Phase::Training => {
+                self.training_ticks += ticks;
+                self.successes_in_a_row = if success {
+                    self.successes_in_a_row + 1
+                } else {
+                    0
+                };
+                (self.successes_in_a_row >= self.cfg.training_successes_in_a_row
+                    || self.training_ticks >= self.max_training_ticks)
+                    .then_some(Phase::DataCollection)
+            }
+            Phase::DataCollection => {
+                (self.in_phase >= self.cfg.data_collection_trials).then_some(self.after_data())
+            }
+            Phase::Block(k) => {
+                (self.in_phase >= self.cfg.trials_per_condition).then(|| self.after_block(k))
+            }
+            Phase::Online => (self.in_phase >= self.cfg.online_trials).then_some(Phase::Finished),
+            Phase::Finished => None,
+        };
+        match next {
+            Some(p) => {
+                self.phase = p;
+                self.in_phase = 0;
+                // Skip empty phases.
+                if matches!(p, Phase::Block(_)) && self.cfg.trials_per_condition == 0 {
+                    self.phase = if self.cfg.online_trials == 0 {
+                        Phase::Finished
+                    } else {
+                        Phase::Online
+                    };
+                }
+                if p == Phase::Online && self.cfg.online_trials == 0 {
+                    self.phase = Phase::Finished;
+                }
+                true
+            }
+            None => false,
+        }
+    }
+
+    fn after_data(&self) -> Phase {
+        Phase::Block(0)
+    }
+
+    fn after_block(&self, k: usize) -> Phase {
+        if k + 1 < self.order.len() {
+            Phase::Block(k + 1)
+        } else {
+            Phase::Online
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_latin_square_is_balanced() {
+        for n in 2..=7 {
+            let sq = latin_square(n);
+            let rows = sq.len();
+            // Each condition once per row, and equally often in every position.
+            for r in &sq {
+                let mut s = r.clone();
+                s.sort();
+                assert_eq!(s, (0..n).collect::<Vec<_>>());
+            }
+            for pos in 0..n {
+                let mut count = vec![0; n];
+                for r in &sq {
+                    count[r[pos]] += 1;
+                }
+                assert!(
+                    count.iter().all(|&c| c == rows / n),
+                    "n {n} position {pos}: {count:?}"
+                );
+            }
+            // Carry-over balance: every ordered pair (a, b), a != b, is adjacent equally often.
+            let mut follows = vec![vec![0; n]; n];
+            for r in &sq {
+                for w in r.windows(2) {
+                    follows[w[0]][w[1]] += 1;
+                }
+            }
+            let want = if n % 2 == 0 { 1 } else { 2 };
+            for a in 0..n {
+                for b in 0..n {
+                    if a != b {
+                        assert_eq!(follows[a][b], want, "n {n}: {a} -> {b}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_session_runs_the_phases_in_order() {
+        let cfg = ProtocolConfig::default();
+        let mut p = Protocol::new(cfg, 1, 10.0);
+        assert_eq!(p.phase, Phase::Training);
+        // Two successes, a failure, then three in a row end training.
+        for s in [true, true, false, true, true] {
+            assert!(!p.record(s, 100));
+        }
+        assert!(p.record(true, 100));
+        assert_eq!(p.phase, Phase::DataCollection);
+        for _ in 0..9 {
+            assert!(!p.record(false, 100));
+        }
+        assert!(p.record(false, 100));
+        let mut seen = vec![];
+        while let Phase::Block(k) = p.phase {
+            seen.push(p.condition().unwrap());
+            for _ in 0..10 {
+                p.record(true, 100);
+            }
+            assert!(matches!(p.phase, Phase::Block(j) if j == k + 1) || p.phase == Phase::Online);
+        }
+        assert_eq!(seen, p.block_conditions());
+        assert_eq!(seen.len(), 4);
+        assert_eq!(p.condition(), Some(Condition::Online));
+        for _ in 0..15 {
+            p.record(false, 100);
+        }
+        assert_eq!(p.phase, Phase::Finished);
+        assert_eq!(p.condition(), None);
+    }
+
+    #[test]
+    fn training_stops_at_its_time_limit() {
+        let mut p = Protocol::new(ProtocolConfig::default(), 0, 10.0);
+        // 15 minutes at 10 ticks per second = 9000 ticks.
+        for _ in 0..8 {
+            assert!(!p.record(false, 1000));
+        }
+        assert!(p.record(false, 1000));
+        assert_eq!(p.phase, Phase::DataCollection);
+    }
+}

@@ -1,0 +1,435 @@
+//! `mbsc study`: every simulated participant through the protocol, headless.
+//!
+//! Per participant the session is run in two stages: the introduction (training and data
+//! collection, User Only, the same for both variants) and, per variant, the conditions (the
+//! Latin-square blocks, then Online). The Individual model is fitted on the participant's own
+//! data-collection trials, the General model on the next `general_novices` participants'
+//! (wrapping around the population), the Expert model is the shipped expert model. A
+//! participant's introduction depends only on the study seed and its index, so a shard
+//! recomputes the introductions of the neighbours it needs without writing them.
+//!
+//! Layout of DIR: `participant-XX/{participant.ron, intro/, models/, nonlinear/, linear/}`; each
+//! of `intro/`, `nonlinear/`, `linear/` holds `steps.csv` and `trials.csv`.
+
+use super::participant::{Participant, ParticipantParams, PopulationConfig};
+use super::protocol::{Phase, Protocol, ProtocolConfig};
+use crate::app::{self, RunSpec};
+use crate::autonomy::planner::Variant;
+use crate::bookkeeping::log::{RunWriter, StepRow};
+use crate::bookkeeping::outcome::Outcome;
+use crate::bookkeeping::trial::{RunLog, TrialState};
+use crate::condition::library::ModelLibrary;
+use crate::condition::{ActiveCondition, Condition};
+use crate::config::SceneConfig;
+use crate::input::pilot::Pilot;
+use crate::learning::basis::Basis;
+use crate::learning::data::Trajectory;
+use crate::learning::koopman::fit_trajectories;
+use crate::learning::model_file::LearnedModel;
+use crate::seed;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+
+/// Trials in a study end as `timeout` after this many ticks unless the scene sets a timeout
+/// (2 minutes of simulated time): a simulated pilot may hover just outside the goal forever.
+pub const STUDY_TIMEOUT_TICKS: u32 = 6000;
+
+/// Everything a study run needs.
+#[derive(Debug, Clone)]
+pub struct StudySpec {
+    pub scene: SceneConfig,
+    pub protocol: ProtocolConfig,
+    pub population: PopulationConfig,
+    pub participants: usize,
+    pub variants: Vec<Variant>,
+    pub seed: u64,
+    pub out: PathBuf,
+    /// `(i, m)`: run only participants with `index % m == i`.
+    pub shard: (usize, usize),
+    pub expert_model: LearnedModel,
+    pub expert_origin: String,
+    pub threads: usize,
+    pub progress: bool,
+}
+
+/// What the introduction left: the participant (with its practice), its data-collection
+/// trajectories, and where the trial counter stands.
+#[derive(Clone)]
+pub struct Intro {
+    pub params: ParticipantParams,
+    pub pilot: Participant,
+    pub data: Vec<Trajectory>,
+    pub next_trial: u32,
+    pub training_trials: u32,
+}
+
+/// A pilot shared with the runner, so its practice carries from one stage to the next.
+struct SharedPilot(Arc<Mutex<Participant>>);
+
+impl Pilot for SharedPilot {
+    fn name(&self) -> &str {
+        "participant"
+    }
+    fn reset(&mut self, s: u64) {
+        self.0.lock().expect("pilot lock").reset(s);
+    }
+    fn command(&mut self, x: &[f64; 6]) -> [f64; 2] {
+        self.0.lock().expect("pilot lock").command(x)
+    }
+}
+
+fn session_seed(study_seed: u64, index: usize) -> u64 {
+    seed::mix64(seed::trial_seed(study_seed, index as u32) ^ 0x5345_5353)
+}
+
+fn study_scene(scene: &SceneConfig) -> SceneConfig {
+    let mut s = scene.clone();
+    if s.trial.timeout_ticks.is_none() {
+        s.trial.timeout_ticks = Some(STUDY_TIMEOUT_TICKS);
+    }
+    s
+}
+
+fn trajectory(rows: &[StepRow]) -> Trajectory {
+    Trajectory {
+        trial: rows.first().map_or(0, |r| i64::from(r.trial)),
+        x: rows
+            .iter()
+            .map(|r| [r.x, r.y, r.theta, r.xdot, r.ydot, r.thetadot].map(f64::from))
+            .collect(),
+        u: rows
+            .iter()
+            .map(|r| [f64::from(r.u1), f64::from(r.u2)])
+            .collect(),
+    }
+}
+
+/// Runs trials in `app`, feeding outcomes to `protocol`, until `stop(phase)`; on every phase
+/// change `on_phase` sets the next condition. Returns the trials run.
+fn drive(
+    app: &mut bevy::prelude::App,
+    protocol: &mut Protocol,
+    stop: impl Fn(Phase) -> bool,
+    tick_limit: u64,
+) -> Result<u32, String> {
+    let mut done = app.world().resource::<TrialState>().trials_done;
+    let mut ticks_at = app.world().resource::<TrialState>().total_ticks;
+    let mut trials = 0;
+    app.world_mut().resource_mut::<RunLog>().phase = protocol.phase.label();
+    for _ in 0..tick_limit {
+        if stop(protocol.phase) {
+            return Ok(trials);
+        }
+        app.update();
+        let t = app.world().resource::<TrialState>();
+        if t.trials_done == done {
+            continue;
+        }
+        done = t.trials_done;
+        trials += 1;
+        let success = t.last_outcome == Some(Outcome::Success);
+        let ticks = t.total_ticks - ticks_at;
+        ticks_at = t.total_ticks;
+        if protocol.record(success, ticks) {
+            let label = protocol.phase.label();
+            app.world_mut().resource_mut::<RunLog>().phase = label;
+            if let Some(c) = protocol.condition() {
+                app.world_mut().resource_mut::<ActiveCondition>().0 = c;
+            }
+        }
+        if let Some(e) = app.world().resource::<RunLog>().first_error() {
+            return Err(e);
+        }
+    }
+    Err(format!(
+        "the session did not finish within {tick_limit} ticks"
+    ))
+}
+
+/// The introduction of participant `q`: training and data collection, logged to `writer`.
+pub fn run_intro(spec: &StudySpec, q: usize, writer: Option<RunWriter>) -> Result<Intro, String> {
+    let scene = study_scene(&spec.scene);
+    let params = spec.population.participant(spec.seed, q);
+    let pilot = Arc::new(Mutex::new(Participant::new(
+        &scene,
+        params,
+        &format!("participant-{q:02}"),
+    )));
+    let mut protocol = Protocol::new(spec.protocol.clone(), q, scene.timing.ticks_per_second);
+    let mut app = app::headless_app(&RunSpec::new(scene, session_seed(spec.seed, q), None));
+    app::set_pilot(&mut app, Box::new(SharedPilot(pilot.clone())));
+    {
+        let mut log = app.world_mut().resource_mut::<RunLog>();
+        log.pilot = format!("participant-{q:02}");
+        log.archive = Some(Vec::new());
+        log.writer = writer;
+    }
+    drive(
+        &mut app,
+        &mut protocol,
+        |p| matches!(p, Phase::Block(_) | Phase::Online | Phase::Finished),
+        50_000_000,
+    )?;
+    let archive = app
+        .world_mut()
+        .resource_mut::<RunLog>()
+        .archive
+        .take()
+        .unwrap_or_default();
+    let data: Vec<Trajectory> = archive
+        .iter()
+        .filter(|(t, _)| t.phase == "data")
+        .map(|(_, rows)| trajectory(rows))
+        .collect();
+    let training_trials = archive
+        .iter()
+        .filter(|(t, _)| t.phase == "training")
+        .count() as u32;
+    let next_trial = app.world().resource::<TrialState>().index;
+    let pilot = pilot.lock().expect("pilot lock").clone();
+    Ok(Intro {
+        params,
+        pilot,
+        data,
+        next_trial,
+        training_trials,
+    })
+}
+
+/// Fits the nonlinear model (with its linear hand-over model) on `data`.
+pub fn fit_model(data: &[Trajectory], scene: &SceneConfig, source: Vec<String>) -> LearnedModel {
+    let jump = scene.learning.reset_jump;
+    let m = fit_trajectories(Basis::Nonlinear, data, jump);
+    let h = fit_trajectories(Basis::Linear, data, jump);
+    LearnedModel::new(m, Some(h), scene.physics.dt, source)
+}
+
+/// The participants whose data make participant `q`'s General model.
+pub fn general_sources(q: usize, participants: usize, novices: usize) -> Vec<usize> {
+    (1..participants)
+        .map(|k| (q + k) % participants)
+        .take(novices)
+        .collect()
+}
+
+/// Runs the conditions of participant `q` under `variant`, logged to `writer`.
+pub fn run_conditions(
+    spec: &StudySpec,
+    q: usize,
+    intro: &Intro,
+    models: &ModelLibrary,
+    variant: Variant,
+    writer: RunWriter,
+) -> Result<(), String> {
+    let scene = study_scene(&spec.scene);
+    let mut protocol = Protocol::new(spec.protocol.clone(), q, scene.timing.ticks_per_second);
+    // Fast-forward the protocol through the introduction.
+    protocol.phase = Phase::Block(0);
+    protocol.in_phase = 0;
+    let Some(first) = protocol.condition() else {
+        return Ok(());
+    };
+    let mut rs = RunSpec::new(scene, session_seed(spec.seed, q), None);
+    rs.condition = first;
+    rs.variant = variant;
+    rs.models = models.clone();
+    let mut app = app::headless_app(&rs);
+    {
+        let mut t = app.world_mut().resource_mut::<TrialState>();
+        t.index = intro.next_trial;
+        t.seed = seed::trial_seed(t.run_seed, t.index);
+    }
+    let pilot = Arc::new(Mutex::new(intro.pilot.clone()));
+    app::set_pilot(&mut app, Box::new(SharedPilot(pilot)));
+    {
+        let mut log = app.world_mut().resource_mut::<RunLog>();
+        log.pilot = format!("participant-{q:02}");
+        log.writer = Some(writer);
+    }
+    drive(
+        &mut app,
+        &mut protocol,
+        |p| p == Phase::Finished,
+        200_000_000,
+    )?;
+    Ok(())
+}
+
+/// `participant.ron`: who the participant is and what the session used.
+#[derive(Serialize)]
+struct ParticipantFile<'a> {
+    index: usize,
+    params: ParticipantParams,
+    block_order: Vec<Condition>,
+    training_trials: u32,
+    general_sources: Vec<usize>,
+    expert_model: &'a str,
+}
+
+fn parallel<T: Send>(
+    jobs: Vec<T>,
+    threads: usize,
+    work: impl Fn(T) -> Result<(), String> + Sync,
+) -> Result<(), String> {
+    let queue = Mutex::new(jobs.into_iter());
+    let first_error: Mutex<Option<String>> = Mutex::new(None);
+    std::thread::scope(|s| {
+        for _ in 0..threads.max(1) {
+            s.spawn(|| {
+                loop {
+                    let job = queue.lock().expect("queue").next();
+                    let Some(job) = job else { break };
+                    if first_error.lock().expect("error").is_some() {
+                        break;
+                    }
+                    if let Err(e) = work(job) {
+                        first_error.lock().expect("error").get_or_insert(e);
+                    }
+                }
+            });
+        }
+    });
+    match first_error.into_inner().expect("error") {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
+}
+
+fn participant_dir(out: &Path, q: usize) -> PathBuf {
+    out.join(format!("participant-{q:02}"))
+}
+
+/// Runs the study; returns the participants run.
+pub fn run(spec: &StudySpec) -> Result<Vec<usize>, String> {
+    let (si, sm) = spec.shard;
+    let mine: Vec<usize> = (0..spec.participants).filter(|q| q % sm == si).collect();
+    for &q in &mine {
+        let d = participant_dir(&spec.out, q);
+        if d.exists() {
+            return Err(format!(
+                "{} already exists; recorded data is never overwritten, so choose a new --out",
+                d.display()
+            ));
+        }
+    }
+    std::fs::create_dir_all(&spec.out)
+        .map_err(|e| format!("cannot create {}: {e}", spec.out.display()))?;
+    let mut needed: Vec<usize> = mine.clone();
+    for &q in &mine {
+        needed.extend(general_sources(
+            q,
+            spec.participants,
+            spec.protocol.general_novices,
+        ));
+    }
+    needed.sort_unstable();
+    needed.dedup();
+    let jobs_total = needed.len() + mine.len() * spec.variants.len();
+    let bar = if spec.progress {
+        let b = indicatif::ProgressBar::new(jobs_total as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} sessions {elapsed} {msg}",
+            )
+            .expect("a valid template"),
+        );
+        b
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    // Stage 1: introductions (logged for this shard's participants).
+    let intros: Mutex<BTreeMap<usize, Intro>> = Mutex::new(BTreeMap::new());
+    parallel(needed.clone(), spec.threads, |q| {
+        let writer = if mine.contains(&q) {
+            Some(RunWriter::create(
+                &participant_dir(&spec.out, q).join("intro"),
+            )?)
+        } else {
+            None
+        };
+        let intro = run_intro(spec, q, writer)?;
+        intros.lock().expect("intros").insert(q, intro);
+        bar.inc(1);
+        Ok(())
+    })?;
+    let intros = intros.into_inner().expect("intros");
+    // Models and the participant files.
+    let scene = study_scene(&spec.scene);
+    let mut libraries = BTreeMap::new();
+    for &q in &mine {
+        let dir = participant_dir(&spec.out, q);
+        let intro = &intros[&q];
+        let individual = fit_model(
+            &intro.data,
+            &scene,
+            vec![format!("participant-{q:02}/intro data trials")],
+        );
+        let sources = general_sources(q, spec.participants, spec.protocol.general_novices);
+        let general = if sources.is_empty() {
+            None
+        } else {
+            let data: Vec<Trajectory> = sources
+                .iter()
+                .flat_map(|s| intros[s].data.iter().cloned())
+                .collect();
+            Some(fit_model(
+                &data,
+                &scene,
+                sources
+                    .iter()
+                    .map(|s| format!("participant-{s:02}/intro data trials"))
+                    .collect(),
+            ))
+        };
+        let models = dir.join("models");
+        std::fs::create_dir_all(&models)
+            .map_err(|e| format!("cannot create {}: {e}", models.display()))?;
+        crate::cli::write_new_file(&models.join("individual.ron"), &individual.to_ron_string())?;
+        let mut lib = ModelLibrary::default();
+        lib.insert(Condition::Individual, individual, "individual");
+        if let Some(g) = general {
+            crate::cli::write_new_file(&models.join("general.ron"), &g.to_ron_string())?;
+            lib.insert(Condition::General, g, "general");
+        } else {
+            lib.insert(
+                Condition::General,
+                spec.expert_model.clone(),
+                "general: only one participant, so the expert model",
+            );
+        }
+        lib.insert(
+            Condition::Expert,
+            spec.expert_model.clone(),
+            spec.expert_origin.clone(),
+        );
+        let protocol = Protocol::new(spec.protocol.clone(), q, scene.timing.ticks_per_second);
+        let pf = ParticipantFile {
+            index: q,
+            params: intro.params,
+            block_order: protocol.block_conditions(),
+            training_trials: intro.training_trials,
+            general_sources: sources,
+            expert_model: &spec.expert_origin,
+        };
+        let text =
+            ron::ser::to_string_pretty(&pf, ron::ser::PrettyConfig::default().struct_names(false))
+                .map_err(|e| e.to_string())?;
+        crate::cli::write_new_file(&dir.join("participant.ron"), &text)?;
+        libraries.insert(q, lib);
+    }
+    // Stage 2: the conditions, per variant.
+    let jobs: Vec<(usize, Variant)> = mine
+        .iter()
+        .flat_map(|&q| spec.variants.iter().map(move |&v| (q, v)))
+        .collect();
+    parallel(jobs, spec.threads, |(q, v)| {
+        let w = RunWriter::create(&participant_dir(&spec.out, q).join(v.as_str()))?;
+        run_conditions(spec, q, &intros[&q], &libraries[&q], v, w)?;
+        bar.inc(1);
+        Ok(())
+    })?;
+    bar.finish_and_clear();
+    Ok(mine)
+}

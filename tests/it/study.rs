@@ -1,0 +1,219 @@
+//! The study runner and the report, on a short protocol.
+
+use std::process::Command;
+
+fn mbsc(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_mbsc"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
+/// A short protocol: no training, 3 data trials, 2 trials per condition, 3 online trials.
+const SHORT: &str = "(protocol: (training_minutes: 0.0, data_collection_trials: 3, trials_per_condition: 2, online_trials: 3))";
+
+fn trials_csv(dir: &std::path::Path) -> Vec<(String, String, String)> {
+    let mut r = csv::Reader::from_path(dir.join("trials.csv")).unwrap();
+    r.records()
+        .map(|x| x.unwrap())
+        .map(|x| (x[1].to_string(), x[2].to_string(), x[4].to_string()))
+        .collect()
+}
+
+#[test]
+fn a_study_runs_the_protocol_and_the_report_reads_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tmp.path().join("short.ron");
+    std::fs::write(&scene, SHORT).unwrap();
+    let out = tmp.path().join("study");
+    let (code, stdout, err) = mbsc(&[
+        "study",
+        "--participants",
+        "4",
+        "--variant",
+        "both",
+        "--seed",
+        "5",
+        "--out",
+        out.to_str().unwrap(),
+        "--scene",
+        scene.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("ran 4 participants"), "{stdout}");
+    let mut first_blocks = vec![];
+    for q in 0..4 {
+        let p = out.join(format!("participant-{q:02}"));
+        let intro = trials_csv(&p.join("intro"));
+        assert_eq!(intro.len(), 3);
+        assert!(
+            intro.iter().all(|t| t.0 == "user-only" && t.1 == "data"),
+            "{intro:?}"
+        );
+        assert!(p.join("models/individual.ron").exists() && p.join("models/general.ron").exists());
+        mbsc::learning::model_file::LearnedModel::load(&p.join("models/individual.ron")).unwrap();
+        for v in ["nonlinear", "linear"] {
+            let t = trials_csv(&p.join(v));
+            let phases: Vec<&str> = t.iter().map(|x| x.1.as_str()).collect();
+            assert_eq!(
+                phases,
+                [
+                    "block1", "block1", "block2", "block2", "block3", "block3", "block4", "block4",
+                    "online", "online", "online"
+                ]
+            );
+            let conds: Vec<&str> = t.iter().step_by(2).take(4).map(|x| x.0.as_str()).collect();
+            let mut sorted = conds.clone();
+            sorted.sort();
+            assert_eq!(sorted, ["expert", "general", "individual", "user-only"]);
+            assert!(t[8..].iter().all(|x| x.0 == "online"));
+            if v == "nonlinear" {
+                first_blocks.push(conds[0].to_string());
+            }
+        }
+    }
+    // The Latin square gives the four participants four different first conditions.
+    first_blocks.sort();
+    first_blocks.dedup();
+    assert_eq!(first_blocks.len(), 4, "{first_blocks:?}");
+    // A second run into the same folder refuses instead of overwriting.
+    let (code, _, err) = mbsc(&[
+        "study",
+        "--participants",
+        "4",
+        "--seed",
+        "5",
+        "--out",
+        out.to_str().unwrap(),
+        "--scene",
+        scene.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("never overwritten"), "{err}");
+    // The report.
+    let rep = tmp.path().join("report");
+    let (code, stdout, err) = mbsc(&[
+        "report",
+        "--in",
+        out.to_str().unwrap(),
+        "--out",
+        rep.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("report.md"), "{stdout}");
+    let md = std::fs::read_to_string(rep.join("report.md")).unwrap();
+    assert!(
+        md.contains("What the paper found")
+            && md.contains("## Variant: nonlinear")
+            && md.contains("## Nonlinear against linear MbSC"),
+        "{md}"
+    );
+    for f in [
+        "success-nonlinear.png",
+        "trajectories-linear.png",
+        "ergodicity-nonlinear.png",
+        "agreement-nonlinear.png",
+        "learning-linear.png",
+        "hstep.png",
+        "variants.png",
+    ] {
+        let bytes = std::fs::read(rep.join(f)).unwrap();
+        assert!(bytes.len() > 5000 && bytes.starts_with(b"\x89PNG"), "{f}");
+    }
+    let stats: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(rep.join("stats.json")).unwrap()).unwrap();
+    let tests = stats["tests"].as_array().unwrap();
+    let anova = tests
+        .iter()
+        .find(|t| t["name"] == "nonlinear: success by condition")
+        .unwrap();
+    assert_eq!(
+        anova["df"],
+        serde_json::json!([3.0, 12.0]),
+        "4 conditions x 4 participants"
+    );
+    assert!(anova["p"].as_f64().unwrap() >= 0.0 && anova["p"].as_f64().unwrap() <= 1.0);
+    assert!(!stats["findings"].as_array().unwrap().is_empty());
+    // The report refuses to write over itself.
+    let (code, _, _) = mbsc(&[
+        "report",
+        "--in",
+        out.to_str().unwrap(),
+        "--out",
+        rep.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2);
+}
+
+#[test]
+fn shards_together_equal_one_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tmp.path().join("short.ron");
+    std::fs::write(&scene, SHORT).unwrap();
+    let whole = tmp.path().join("whole");
+    let split = tmp.path().join("split");
+    let s = scene.to_str().unwrap();
+    assert_eq!(
+        mbsc(&[
+            "study",
+            "--participants",
+            "3",
+            "--seed",
+            "9",
+            "--out",
+            whole.to_str().unwrap(),
+            "--scene",
+            s
+        ])
+        .0,
+        0
+    );
+    for shard in ["0/2", "1/2"] {
+        let (code, stdout, err) = mbsc(&[
+            "study",
+            "--participants",
+            "3",
+            "--seed",
+            "9",
+            "--out",
+            split.to_str().unwrap(),
+            "--scene",
+            s,
+            "--shard",
+            shard,
+        ]);
+        assert_eq!(code, 0, "{err}");
+        assert!(stdout.contains(&format!("shard {shard}")), "{stdout}");
+    }
+    for q in 0..3 {
+        for f in [
+            "intro/steps.csv",
+            "nonlinear/steps.csv",
+            "nonlinear/trials.csv",
+            "models/general.ron",
+        ] {
+            let rel = format!("participant-{q:02}/{f}");
+            assert_eq!(
+                std::fs::read(whole.join(&rel)).unwrap(),
+                std::fs::read(split.join(&rel)).unwrap(),
+                "{rel}"
+            );
+        }
+    }
+    let (code, _, err) = mbsc(&[
+        "study",
+        "--participants",
+        "3",
+        "--out",
+        tmp.path().join("x").to_str().unwrap(),
+        "--shard",
+        "2/2",
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--shard must be I/M"), "{err}");
+}
