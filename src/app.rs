@@ -90,6 +90,12 @@ impl Plugin for CorePlugin {
 /// the core plugins, one control tick per `App::update` with no wall-clock pacing, and
 /// single-threaded executors (the tick is a short chain; threads would only add overhead).
 pub fn headless_app(spec: &RunSpec) -> App {
+    headless_app_with(spec, |_| {})
+}
+
+/// As [`headless_app`], with more plugins added by `extra` before the App is finished (the
+/// session plugin, in the menu tests).
+pub fn headless_app_with(spec: &RunSpec, extra: impl FnOnce(&mut App)) -> App {
     let mut app = App::new();
     app.add_plugins(MinimalPlugins.build().disable::<ScheduleRunnerPlugin>())
         .add_plugins((
@@ -100,6 +106,7 @@ pub fn headless_app(spec: &RunSpec) -> App {
         .add_plugins(CorePlugin { spec: spec.clone() })
         .insert_resource(Time::<Fixed>::from_hz(spec.scene.timing.ticks_per_second))
         .insert_resource(TimeUpdateStrategy::FixedTimesteps(1));
+    extra(&mut app);
     app.finish();
     app.cleanup();
     for (_, schedule) in app.world_mut().resource_mut::<Schedules>().iter_mut() {

@@ -192,6 +192,10 @@ pub struct PlayArgs {
     /// Frames to run before the screenshot.
     #[arg(long, default_value_t = 90)]
     pub frames: u32,
+    /// Which screen to open (and screenshot): menu (the default without --pilot), play, or
+    /// overlay (play with the experimenter overlay and the trail on).
+    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(["menu", "play", "overlay"]))]
+    pub screen: Option<String>,
     /// Folder for this session's logs (default: a new folder under runs/).
     #[arg(long)]
     pub out: Option<PathBuf>,

@@ -21,6 +21,7 @@ pub mod learning;
 pub mod physics;
 pub mod schedule;
 pub mod seed;
+pub mod session;
 pub mod study;
 #[cfg(feature = "gui")]
 pub mod view;

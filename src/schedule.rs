@@ -31,6 +31,22 @@ pub enum TickSet {
     Bookkeeping,
 }
 
+/// Whether control ticks run: the game's menu and pause screens stop them (physics included).
+#[derive(Resource, Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TickGate {
+    pub running: bool,
+}
+
+impl Default for TickGate {
+    fn default() -> Self {
+        Self { running: true }
+    }
+}
+
+fn ticks_run(gate: Res<TickGate>) -> bool {
+    gate.running
+}
+
 /// Declares the order of the tick's sets.
 pub struct TickSchedulePlugin;
 
@@ -54,5 +70,26 @@ impl Plugin for TickSchedulePlugin {
             )
                 .chain(),
         );
+        app.init_resource::<TickGate>();
+        for set in [
+            TickSet::Condition,
+            TickSet::Reset,
+            TickSet::Input,
+            TickSet::Autonomy,
+            TickSet::Allocation,
+            TickSet::Engines,
+            TickSet::Observe,
+            TickSet::Learning,
+            TickSet::Bookkeeping,
+        ] {
+            app.configure_sets(FixedUpdate, set.run_if(ticks_run));
+        }
+        for set in [
+            PhysicsSet::SyncBackend,
+            PhysicsSet::StepSimulation,
+            PhysicsSet::Writeback,
+        ] {
+            app.configure_sets(FixedUpdate, set.run_if(ticks_run));
+        }
     }
 }

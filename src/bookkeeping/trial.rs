@@ -249,6 +249,24 @@ fn end_trial(trial: &mut TrialState, outcome: Outcome) {
 }
 
 /// When the program stops during a trial, its rows are written with outcome `aborted`.
+/// Ends the current trial as `aborted` (its rows are written) and readies the next one; a
+/// trial that has not started yet is simply started again.
+pub fn abort_trial(
+    trial: &mut TrialState,
+    log: &mut RunLog,
+    condition: &ActiveCondition,
+    start: Option<&TrialStart>,
+) {
+    match trial.phase {
+        TrialPhase::Flying => {
+            log.finish_trial(trial, condition.0.as_str(), Outcome::Aborted, start);
+            end_trial(trial, Outcome::Aborted);
+        }
+        TrialPhase::Kick => trial.phase = TrialPhase::Spawn,
+        TrialPhase::Spawn | TrialPhase::Done => {}
+    }
+}
+
 fn keep_unfinished_trial_on_exit(
     mut exits: MessageReader<AppExit>,
     mut trial: ResMut<TrialState>,

@@ -92,7 +92,7 @@ fn study_scene(scene: &SceneConfig) -> SceneConfig {
     s
 }
 
-fn trajectory(rows: &[StepRow]) -> Trajectory {
+pub fn trajectory(rows: &[StepRow]) -> Trajectory {
     Trajectory {
         trial: rows.first().map_or(0, |r| i64::from(r.trial)),
         x: rows

@@ -1,38 +1,89 @@
 //! `mbsc play`: the game in a window.
+//!
+//! Without `--pilot` the game opens on the main menu; the participant's sessions are recorded
+//! under `sessions/<ID>/` (or `--out` for the first one). With `--pilot NAME` a scripted pilot
+//! flies right away, recorded under `runs/play-<stamp>/` (or `--out`). `--screenshot FILE
+//! --screen menu|play|overlay` renders a few frames of that screen, saves it and exits.
 
+use super::effects::EffectsPlugin;
 use super::hud::HudPlugin;
+use super::menu::MenuViewPlugin;
+use super::overlay::OverlayPlugin;
 use super::scene::ScenePlugin;
 use super::screenshot::ScreenshotPlugin;
 use crate::app::{self, CorePlugin};
 use crate::bookkeeping::log::RunWriter;
 use crate::bookkeeping::trial::RunLog;
 use crate::cli::{PlayArgs, load_scene};
+use crate::condition::library::ModelLibrary;
 use crate::input::pilot::scripted_pilot;
+use crate::session::plugin::{PlayToggles, Screen, SessionPlugin, SessionRoot};
 use bevy::prelude::*;
 use bevy::window::WindowResolution;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+/// Where participants' sessions are recorded.
+pub const SESSIONS_DIR: &str = "sessions";
 
 /// Open the window and play until it closes.
 pub fn run(a: PlayArgs) -> Result<(), String> {
     let scene = load_scene(a.scene.as_ref())?;
-    let spec = a.shared.spec(scene.clone(), a.seed, None)?;
-    // A screenshot wants flames: without a chosen pilot the expert flies it.
-    let pilot_name = a
-        .pilot
-        .clone()
-        .or_else(|| a.screenshot.as_ref().map(|_| "expert".to_string()));
+    let mut spec = a.shared.spec(scene.clone(), a.seed, None)?;
+    // The menu offers every condition whose model exists: load the shipped ones.
+    let shipped = ModelLibrary::shipped(&crate::physics::Scene(scene.clone()))?;
+    for c in [
+        crate::condition::Condition::General,
+        crate::condition::Condition::Expert,
+    ] {
+        if spec.models.get(c).is_none()
+            && let Some(m) = shipped.get(c)
+        {
+            spec.models.insert(
+                c,
+                m.clone(),
+                shipped.origin(c).unwrap_or_default().to_string(),
+            );
+        }
+    }
+    let screen = a.screen.as_deref().unwrap_or(if a.screenshot.is_some() {
+        "play"
+    } else {
+        "menu"
+    });
+    let start = match (screen, &a.pilot) {
+        ("menu", None) => Screen::Menu,
+        ("menu", Some(_)) => return Err("--screen menu shows the menu; it takes no --pilot".into()),
+        ("play" | "overlay", _) => Screen::Playing,
+        (other, _) => {
+            return Err(format!(
+                "--screen must be menu, play or overlay (got `{other}`)"
+            ));
+        }
+    };
+    // In a screenshot of play, the expert flies (for flames); a scripted pilot flies when asked.
+    let pilot_name = a.pilot.clone().or_else(|| {
+        (a.screenshot.is_some() && start == Screen::Playing).then(|| "expert".to_string())
+    });
     let pilot = pilot_name
         .as_deref()
         .map(|n| scripted_pilot(n, &scene))
         .transpose()?;
-    let writer = match (&a.out, &a.screenshot) {
-        (Some(dir), _) => Some(RunWriter::create(dir)?),
-        (None, None) => Some(RunWriter::create_timestamped(Path::new("runs"), "play")?),
-        (None, Some(_)) => None,
+    // A scripted or direct start records right away; the menu records per participant.
+    let direct = start == Screen::Playing;
+    let writer = match (direct, &a.out, &a.screenshot) {
+        (_, _, Some(_)) => None,
+        (true, Some(dir), None) => Some(RunWriter::create(dir)?),
+        (true, None, None) => Some(RunWriter::create_timestamped(Path::new("runs"), "play")?),
+        (false, _, None) => None,
     };
     if let Some(w) = &writer {
         println!("mbsc: recording this session in {}", w.dir().display());
     }
+    let root = SessionRoot {
+        root: PathBuf::from(SESSIONS_DIR),
+        record: a.screenshot.is_none() && !direct,
+        first_dir: if direct { None } else { a.out.clone() },
+    };
     let ticks_per_second = scene.timing.ticks_per_second;
     let mut game = App::new();
     game.add_plugins(DefaultPlugins.set(WindowPlugin {
@@ -44,8 +95,21 @@ pub fn run(a: PlayArgs) -> Result<(), String> {
         ..default()
     }))
     .add_plugins(CorePlugin { spec })
-    .add_plugins((ScenePlugin, HudPlugin))
+    .add_plugins(SessionPlugin { start, root })
+    .add_plugins((
+        ScenePlugin,
+        HudPlugin,
+        MenuViewPlugin,
+        OverlayPlugin,
+        EffectsPlugin,
+    ))
     .insert_resource(Time::<Fixed>::from_hz(ticks_per_second));
+    if screen == "overlay" {
+        game.insert_resource(PlayToggles {
+            overlay: true,
+            trail: true,
+        });
+    }
     if let Some(path) = &a.screenshot {
         game.add_plugins(ScreenshotPlugin {
             path: path.clone(),

@@ -1,34 +1,48 @@
-//! The HUD: trial number, condition, last outcome, time, and the controls.
+//! The HUD: phase, trial, condition, time, the last outcome (and, large, for a moment after a
+//! trial ends), and the controls.
 
+use crate::bookkeeping::outcome::Outcome;
 use crate::bookkeeping::trial::TrialState;
 use crate::condition::ActiveCondition;
 use crate::input::PilotCommand;
 use crate::physics::Scene;
+use crate::session::plugin::{Screen, Session};
+use crate::study::protocol::Phase;
 use bevy::prelude::*;
 
 /// The status line's text.
 #[derive(Component)]
 struct StatusText;
 
-/// A small status panel at the top left and the controls at the bottom.
+/// The last outcome, large, for a moment after a trial ends.
+#[derive(Component)]
+struct OutcomeBanner;
+
+#[derive(Resource, Default)]
+struct BannerState {
+    trials_seen: u32,
+    shown_at: Option<f32>,
+}
+
+/// A status panel at the top left, the outcome banner, and the controls at the bottom.
 pub struct HudPlugin;
 
 impl Plugin for HudPlugin {
     fn build(&self, app: &mut App) {
-        app.add_systems(Startup, spawn_hud)
-            .add_systems(Update, update_status);
+        app.init_resource::<BannerState>()
+            .add_systems(Startup, spawn_hud)
+            .add_systems(Update, (update_status, update_banner));
     }
 }
 
 fn spawn_hud(mut commands: Commands) {
-    let font = TextFont {
-        font_size: FontSize::Vh(3.0),
-        ..default()
-    };
     commands.spawn((
         StatusText,
         Text::new(""),
-        font.clone(),
+        TextFont {
+            font_size: FontSize::Vh(2.7),
+            ..default()
+        },
         TextColor(Color::srgb(0.92, 0.93, 0.96)),
         Node {
             position_type: PositionType::Absolute,
@@ -37,21 +51,49 @@ fn spawn_hud(mut commands: Commands) {
             ..default()
         },
     ));
+    commands
+        .spawn((
+            Node {
+                position_type: PositionType::Absolute,
+                top: vh(30),
+                width: percent(100),
+                justify_content: JustifyContent::Center,
+                ..default()
+            },
+            GlobalZIndex(4),
+        ))
+        .with_child((
+            OutcomeBanner,
+            Text::new(""),
+            TextFont {
+                font_size: FontSize::Vh(9.0),
+                ..default()
+            },
+            TextColor(Color::srgb(1.0, 0.8, 0.25)),
+            Visibility::Hidden,
+        ));
     commands.spawn((
-        Text::new("Gamepad: dominant stick up = main engine, other stick left/right = side engines    Keyboard: Up/W, Left/A, Right/D"),
-        TextFont { font_size: FontSize::Vh(2.1), ..default() },
+        Text::new("Esc/Start: pause   O: experimenter overlay   T: trail   Pad: dominant stick up = main, other stick sideways = side   Keys: Up/W, Left/A, Right/D"),
+        TextFont { font_size: FontSize::Vh(1.9), ..default() },
         TextColor(Color::srgb(0.65, 0.67, 0.72)),
         Node { position_type: PositionType::Absolute, bottom: px(10), left: px(14), ..default() },
     ));
 }
 
-/// `Trial 3 | User Only | 4.2 s | last: success | 2 of 3 succeeded`, then the stick values.
-pub fn status_line(trial: &TrialState, condition: &str, dt: f64, command: [f64; 2]) -> String {
+/// `free play | Trial 3 | User Only | 4.2 s | last: success | 2 of 3 succeeded`, then the
+/// stick values. `phase` names the protocol phase and the trial within it when there is one.
+pub fn status_line(
+    trial: &TrialState,
+    condition: &str,
+    phase: &str,
+    dt: f64,
+    command: [f64; 2],
+) -> String {
     let last = trial
         .last_outcome
         .map_or("none yet".to_string(), |o| o.as_str().replace('_', " "));
     format!(
-        "Trial {}   |   {}   |   {:.1} s   |   last: {}   |   {} of {} succeeded\nmain {:+.2}   side {:+.2}",
+        "{phase}  |  Trial {}  |  {}  |  {:.1} s  |  last: {}  |  {} of {} landed\nmain {:+.2}   side {:+.2}",
         trial.index + 1,
         condition,
         f64::from(trial.step) * dt,
@@ -63,14 +105,83 @@ pub fn status_line(trial: &TrialState, condition: &str, dt: f64, command: [f64; 
     )
 }
 
+/// `free play`, or the protocol phase with `trial k of n`.
+pub fn phase_text(session: &Session) -> String {
+    let Some(p) = &session.protocol else {
+        return "free play".into();
+    };
+    let (name, n) = match p.phase {
+        Phase::Training => ("training".to_string(), None),
+        Phase::DataCollection => (
+            "data collection".to_string(),
+            Some(p.cfg.data_collection_trials),
+        ),
+        Phase::Block(k) => (
+            format!("block {} of {}", k + 1, p.order.len()),
+            Some(p.cfg.trials_per_condition),
+        ),
+        Phase::Online => ("online".to_string(), Some(p.cfg.online_trials)),
+        Phase::Finished => ("finished".to_string(), None),
+    };
+    match n {
+        Some(n) => format!("{name}: trial {} of {n}", p.in_phase + 1),
+        None => format!("{name}: trial {}", p.in_phase + 1),
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
 fn update_status(
     scene: Res<Scene>,
     trial: Res<TrialState>,
     condition: Res<ActiveCondition>,
+    session: Res<Session>,
     cmd: Res<PilotCommand>,
-    mut text: Query<&mut Text, With<StatusText>>,
+    screen: Res<State<Screen>>,
+    mut text: Query<(&mut Text, &mut Visibility), With<StatusText>>,
 ) {
-    if let Ok(mut t) = text.single_mut() {
-        t.0 = status_line(&trial, condition.0.label(), scene.physics.dt, cmd.u);
+    if let Ok((mut t, mut vis)) = text.single_mut() {
+        // The menu says what the next session will be; the status line would contradict it.
+        *vis = if *screen.get() == Screen::Menu {
+            Visibility::Hidden
+        } else {
+            Visibility::Visible
+        };
+        t.0 = status_line(
+            &trial,
+            condition.0.label(),
+            &phase_text(&session),
+            scene.physics.dt,
+            cmd.u,
+        );
     }
+}
+
+fn update_banner(
+    time: Res<Time>,
+    trial: Res<TrialState>,
+    mut state: ResMut<BannerState>,
+    mut banner: Query<(&mut Text, &mut Visibility, &mut TextColor), With<OutcomeBanner>>,
+) {
+    let Ok((mut t, mut vis, mut colour)) = banner.single_mut() else {
+        return;
+    };
+    if trial.trials_done != state.trials_seen {
+        state.trials_seen = trial.trials_done;
+        state.shown_at = Some(time.elapsed_secs());
+        let o = trial.last_outcome.unwrap_or(Outcome::Aborted);
+        t.0 = o.as_str().replace('_', " ").to_uppercase();
+        colour.0 = if o == Outcome::Success {
+            Color::srgb(1.0, 0.8, 0.25)
+        } else {
+            Color::srgb(1.0, 0.45, 0.35)
+        };
+    }
+    let on = state
+        .shown_at
+        .is_some_and(|s| time.elapsed_secs() - s < super::effects::EFFECT_SECONDS);
+    *vis = if on {
+        Visibility::Visible
+    } else {
+        Visibility::Hidden
+    };
 }

@@ -63,6 +63,10 @@ fn spawn_camera(
     ));
 }
 
+/// The goal circle (it turns gold for a moment after a success).
+#[derive(Component)]
+pub struct GoalRing;
+
 fn spawn_goal(
     mut commands: Commands,
     scene: Res<Scene>,
@@ -72,6 +76,7 @@ fn spawn_goal(
     let r = scene.goal.radius as f32;
     commands.spawn((
         Name::new("Goal"),
+        GoalRing,
         Mesh2d(meshes.add(Annulus::new(r - 0.06, r))),
         MeshMaterial2d(materials.add(GOAL)),
         Transform::from_xyz(

@@ -4,6 +4,7 @@ mod cli;
 mod common;
 mod determinism;
 mod gamepad;
+mod menu;
 mod outcomes;
 mod physics;
 mod shared;

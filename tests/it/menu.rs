@@ -1,0 +1,367 @@
+//! The menu, pause and the gamepad's comings and goings, driven headless by injected key and
+//! pad events.
+
+use bevy::input::ButtonState;
+use bevy::input::gamepad::{
+    GamepadConnection, GamepadConnectionEvent, RawGamepadButtonChangedEvent, RawGamepadEvent,
+};
+use bevy::input::keyboard::{Key, KeyboardInput};
+use bevy::prelude::*;
+use mbsc::app::{self, RunSpec};
+use mbsc::autonomy::AutonomyCommand;
+use mbsc::bookkeeping::trial::TrialState;
+use mbsc::condition::library::ModelLibrary;
+use mbsc::condition::{ActiveCondition, Condition};
+use mbsc::config::SceneConfig;
+use mbsc::schedule::TickGate;
+use mbsc::session::plugin::{Menu, PauseMenu, Screen, SessionPlugin, SessionRoot};
+
+fn menu_app(root: &std::path::Path) -> App {
+    let scene = SceneConfig::default();
+    let mut spec = RunSpec::new(scene.clone(), 1, None);
+    spec.models = ModelLibrary::shipped(&mbsc::physics::Scene(scene)).unwrap();
+    let root = root.to_path_buf();
+    let mut a = app::headless_app_with(&spec, move |a| {
+        a.add_plugins(SessionPlugin {
+            start: Screen::Menu,
+            root: SessionRoot {
+                root,
+                record: true,
+                first_dir: None,
+            },
+        });
+    });
+    a.update();
+    a
+}
+
+fn key(a: &mut App, code: KeyCode, logical: Key) {
+    for state in [ButtonState::Pressed, ButtonState::Released] {
+        a.world_mut().write_message(KeyboardInput {
+            key_code: code,
+            logical_key: logical.clone(),
+            state,
+            text: None,
+            repeat: false,
+            window: Entity::PLACEHOLDER,
+        });
+        a.update();
+    }
+}
+
+fn press(a: &mut App, code: KeyCode, n: usize) {
+    let logical = match code {
+        KeyCode::ArrowUp => Key::ArrowUp,
+        KeyCode::ArrowDown => Key::ArrowDown,
+        KeyCode::ArrowLeft => Key::ArrowLeft,
+        KeyCode::ArrowRight => Key::ArrowRight,
+        KeyCode::Enter => Key::Enter,
+        KeyCode::Escape => Key::Escape,
+        KeyCode::Backspace => Key::Backspace,
+        _ => Key::Unidentified(bevy::input::keyboard::NativeKey::Unidentified),
+    };
+    for _ in 0..n {
+        key(a, code, logical.clone());
+    }
+}
+
+fn type_text(a: &mut App, s: &str) {
+    for c in s.chars() {
+        key(a, KeyCode::KeyA, Key::Character(c.to_string().into()));
+    }
+}
+
+fn screen(a: &App) -> Screen {
+    *a.world().resource::<State<Screen>>().get()
+}
+
+fn pad_button(a: &mut App, pad: Entity, b: GamepadButton) {
+    for v in [1.0, 0.0] {
+        a.world_mut()
+            .write_message(RawGamepadEvent::Button(RawGamepadButtonChangedEvent::new(
+                pad, b, v,
+            )));
+        a.update();
+    }
+}
+
+fn connect(a: &mut App, pad: Entity) {
+    let c = GamepadConnection::Connected {
+        name: "Test pad".into(),
+        vendor_id: None,
+        product_id: None,
+    };
+    a.world_mut()
+        .write_message(GamepadConnectionEvent::new(pad, c));
+    a.update();
+    a.update();
+}
+
+#[test]
+fn picking_a_condition_and_starting_enters_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut a = menu_app(tmp.path());
+    assert_eq!(screen(&a), Screen::Menu);
+    assert!(
+        !a.world().resource::<TickGate>().running,
+        "no ticks in the menu"
+    );
+    // From "Start free play" up to "Condition", three to the right: Expert.
+    press(&mut a, KeyCode::ArrowUp, 3);
+    press(&mut a, KeyCode::ArrowRight, 3);
+    assert_eq!(a.world().resource::<Menu>().0.condition, Condition::Expert);
+    press(&mut a, KeyCode::ArrowDown, 3);
+    press(&mut a, KeyCode::Enter, 1);
+    assert_eq!(
+        screen(&a),
+        Screen::Playing,
+        "{:?}",
+        a.world().resource::<Menu>().0.message
+    );
+    assert_eq!(a.world().resource::<ActiveCondition>().0, Condition::Expert);
+    for _ in 0..5 {
+        a.update();
+    }
+    assert!(a.world().resource::<TickGate>().running);
+    assert!(
+        a.world().resource::<AutonomyCommand>().0.is_some(),
+        "the expert model's autonomy runs"
+    );
+    let sessions: Vec<_> = std::fs::read_dir(tmp.path().join("P01")).unwrap().collect();
+    assert_eq!(sessions.len(), 1, "one new session folder");
+}
+
+#[test]
+fn pause_resume_restart_and_back_to_menu() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut a = menu_app(tmp.path());
+    press(&mut a, KeyCode::Enter, 1);
+    for _ in 0..20 {
+        a.update();
+    }
+    assert_eq!(screen(&a), Screen::Playing);
+    press(&mut a, KeyCode::Escape, 1);
+    assert_eq!(screen(&a), Screen::Paused);
+    let frozen = a.world().resource::<TrialState>().total_ticks;
+    for _ in 0..10 {
+        a.update();
+    }
+    assert_eq!(
+        a.world().resource::<TrialState>().total_ticks,
+        frozen,
+        "nothing moves while paused"
+    );
+    press(&mut a, KeyCode::Escape, 1);
+    assert_eq!(screen(&a), Screen::Playing);
+    assert!(a.world().resource::<TrialState>().total_ticks > frozen);
+    // Restart trial.
+    press(&mut a, KeyCode::Escape, 1);
+    press(&mut a, KeyCode::ArrowDown, 1);
+    let index = a.world().resource::<TrialState>().index;
+    press(&mut a, KeyCode::Enter, 1);
+    assert_eq!(screen(&a), Screen::Playing);
+    assert_eq!(
+        a.world().resource::<TrialState>().index,
+        index + 1,
+        "a new trial"
+    );
+    // Back to menu.
+    for _ in 0..10 {
+        a.update();
+    }
+    press(&mut a, KeyCode::Escape, 1);
+    press(&mut a, KeyCode::ArrowDown, 2);
+    press(&mut a, KeyCode::Enter, 1);
+    assert_eq!(screen(&a), Screen::Menu);
+    let dir = std::fs::read_dir(tmp.path().join("P01"))
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path();
+    let trials = std::fs::read_to_string(dir.join("trials.csv")).unwrap();
+    assert_eq!(trials.matches(",aborted,").count(), 2, "{trials}");
+}
+
+#[test]
+fn the_pad_drives_the_menu_and_unplugging_pauses_until_replugged() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut a = menu_app(tmp.path());
+    let pad = a.world_mut().spawn_empty().id();
+    connect(&mut a, pad);
+    pad_button(&mut a, pad, GamepadButton::DPadUp);
+    pad_button(&mut a, pad, GamepadButton::DPadUp);
+    pad_button(&mut a, pad, GamepadButton::DPadUp);
+    pad_button(&mut a, pad, GamepadButton::DPadRight);
+    assert_eq!(
+        a.world().resource::<Menu>().0.condition,
+        Condition::Individual
+    );
+    pad_button(&mut a, pad, GamepadButton::DPadRight);
+    pad_button(&mut a, pad, GamepadButton::DPadDown);
+    pad_button(&mut a, pad, GamepadButton::DPadDown);
+    pad_button(&mut a, pad, GamepadButton::DPadDown);
+    pad_button(&mut a, pad, GamepadButton::South);
+    assert_eq!(screen(&a), Screen::Playing);
+    assert_eq!(
+        a.world().resource::<ActiveCondition>().0,
+        Condition::General
+    );
+    for _ in 0..5 {
+        a.update();
+    }
+    a.world_mut().write_message(GamepadConnectionEvent::new(
+        pad,
+        GamepadConnection::Disconnected,
+    ));
+    a.update();
+    a.update();
+    assert_eq!(screen(&a), Screen::Paused);
+    assert!(
+        a.world()
+            .resource::<PauseMenu>()
+            .reason
+            .as_deref()
+            .unwrap_or("")
+            .contains("unplugged")
+    );
+    // Esc does not resume without the pad.
+    press(&mut a, KeyCode::Escape, 1);
+    assert_eq!(screen(&a), Screen::Paused);
+    connect(&mut a, pad);
+    assert_eq!(screen(&a), Screen::Playing);
+}
+
+#[test]
+fn odd_ids_and_missing_models_are_refused_with_a_message() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut a = menu_app(tmp.path());
+    press(&mut a, KeyCode::ArrowUp, 7);
+    press(&mut a, KeyCode::Backspace, 3);
+    press(&mut a, KeyCode::ArrowDown, 7);
+    press(&mut a, KeyCode::Enter, 1);
+    assert_eq!(screen(&a), Screen::Menu);
+    assert_eq!(
+        a.world().resource::<Menu>().0.message.as_deref(),
+        Some("enter a participant ID first")
+    );
+    press(&mut a, KeyCode::ArrowUp, 7);
+    type_text(&mut a, "../x");
+    assert_eq!(a.world().resource::<Menu>().0.participant, "../x");
+    press(&mut a, KeyCode::ArrowDown, 7);
+    press(&mut a, KeyCode::Enter, 1);
+    assert_eq!(screen(&a), Screen::Menu);
+    assert!(
+        a.world()
+            .resource::<Menu>()
+            .0
+            .message
+            .as_deref()
+            .unwrap()
+            .contains("not a usable participant ID")
+    );
+    press(&mut a, KeyCode::ArrowUp, 7);
+    press(&mut a, KeyCode::Backspace, 4);
+    type_text(&mut a, "P09");
+    // Individual before any data collection: refused.
+    press(&mut a, KeyCode::ArrowDown, 4);
+    press(&mut a, KeyCode::ArrowRight, 1);
+    press(&mut a, KeyCode::ArrowDown, 3);
+    press(&mut a, KeyCode::Enter, 1);
+    assert_eq!(screen(&a), Screen::Menu);
+    assert!(
+        a.world()
+            .resource::<Menu>()
+            .0
+            .message
+            .as_deref()
+            .unwrap()
+            .contains("Individual Koopman needs a model")
+    );
+    assert!(
+        !tmp.path().join("P09").exists(),
+        "nothing recorded for a refused start"
+    );
+}
+
+#[test]
+fn the_protocol_runs_from_the_menu_and_saves_the_individual_model() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut scene = SceneConfig::default();
+    scene.protocol.training_minutes = 0.0;
+    scene.protocol.data_collection_trials = 2;
+    scene.protocol.trials_per_condition = 1;
+    scene.protocol.online_trials = 1;
+    let mut spec = RunSpec::new(scene.clone(), 1, None);
+    spec.models = ModelLibrary::shipped(&mbsc::physics::Scene(scene)).unwrap();
+    let root = tmp.path().to_path_buf();
+    let mut a = app::headless_app_with(&spec, move |a| {
+        a.add_plugins(SessionPlugin {
+            start: Screen::Menu,
+            root: SessionRoot {
+                root,
+                record: true,
+                first_dir: None,
+            },
+        });
+    });
+    a.update();
+    // Nobody flies: each trial ends when the lander falls onto its legs.
+    press(&mut a, KeyCode::ArrowDown, 1);
+    press(&mut a, KeyCode::Enter, 1);
+    assert_eq!(
+        screen(&a),
+        Screen::Playing,
+        "{:?}",
+        a.world().resource::<Menu>().0.message
+    );
+    let mut seen = vec![];
+    for _ in 0..20_000 {
+        a.update();
+        let c = a.world().resource::<ActiveCondition>().0;
+        if seen.last() != Some(&c) {
+            seen.push(c);
+        }
+        if screen(&a) == Screen::Menu {
+            break;
+        }
+    }
+    assert_eq!(screen(&a), Screen::Menu, "the protocol ends in the menu");
+    assert!(
+        a.world()
+            .resource::<Menu>()
+            .0
+            .message
+            .as_deref()
+            .unwrap_or("")
+            .contains("protocol is finished")
+    );
+    // P01 takes row 1 of the Latin square: data collection (User Only), the four blocks, Online.
+    let order =
+        mbsc::study::protocol::Protocol::new(Default::default(), 1, 10.0).block_conditions();
+    let mut want = vec![Condition::UserOnly];
+    for c in order.into_iter().chain([Condition::Online]) {
+        if want.last() != Some(&c) {
+            want.push(c);
+        }
+    }
+    assert_eq!(seen, want);
+    assert!(tmp.path().join("P01/models/individual.ron").exists());
+    mbsc::learning::model_file::LearnedModel::load(&tmp.path().join("P01/models/individual.ron"))
+        .unwrap();
+    let dir = std::fs::read_dir(tmp.path().join("P01"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| {
+            p.file_name()
+                .unwrap()
+                .to_str()
+                .unwrap()
+                .starts_with("session-")
+        })
+        .unwrap();
+    let trials = std::fs::read_to_string(dir.join("trials.csv")).unwrap();
+    for phase in [",data,", ",block1,", ",block4,", ",online,"] {
+        assert!(trials.contains(phase), "{phase} in {trials}");
+    }
+}
