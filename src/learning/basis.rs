@@ -23,6 +23,7 @@ pub enum Basis {
     Nonlinear,
 }
 
+#[allow(clippy::len_without_is_empty)]
 impl Basis {
     /// All functions.
     pub const fn len(self) -> usize {
