@@ -138,6 +138,7 @@ fn add_installer<M>(
 
 /// The installer of the offline conditions (Individual, General, Expert): a planner on the
 /// library's model for `condition`, or no autonomy and a reason.
+#[allow(clippy::type_complexity)]
 fn install_offline(
     condition: Condition,
 ) -> impl FnMut(

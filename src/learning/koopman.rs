@@ -290,6 +290,7 @@ pub struct HorizonError {
 /// SPEC 5's H-step error: from each recorded `x_t`, roll the model `h` ticks under the recorded
 /// inputs and compare (x, y) with the recorded `x_{t+h}`. Starts whose window crosses a reset
 /// (a jump of `|dx1| + |dx2| >= reset_jump`) are left out.
+#[allow(clippy::needless_range_loop)]
 pub fn horizon_errors(
     model: &Koopman,
     data: &[Trajectory],
