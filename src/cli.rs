@@ -196,6 +196,9 @@ pub struct PlayArgs {
     /// overlay (play with the experimenter overlay and the trail on).
     #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(["menu", "play", "overlay"]))]
     pub screen: Option<String>,
+    /// Window size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720")]
+    pub window: String,
     /// Folder for this session's logs (default: a new folder under runs/).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -244,6 +247,7 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         None => play(PlayArgs {
             frames: 90,
+            window: "1280x720".into(),
             ..Default::default()
         }),
         Some(Command::Play(a)) => play(a),

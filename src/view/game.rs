@@ -25,6 +25,17 @@ use std::path::{Path, PathBuf};
 /// Where participants' sessions are recorded.
 pub const SESSIONS_DIR: &str = "sessions";
 
+/// `1280x720` -> (1280, 720).
+fn parse_window(s: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("--window must be WIDTHxHEIGHT, e.g. 1920x1080 (got `{s}`)");
+    let (w, h) = s.split_once('x').ok_or_else(bad)?;
+    let (w, h): (u32, u32) = (w.parse().map_err(|_| bad())?, h.parse().map_err(|_| bad())?);
+    if !(320..=7680).contains(&w) || !(240..=4320).contains(&h) {
+        return Err(bad());
+    }
+    Ok((w, h))
+}
+
 /// Open the window and play until it closes.
 pub fn run(a: PlayArgs) -> Result<(), String> {
     let scene = load_scene(a.scene.as_ref())?;
@@ -84,12 +95,13 @@ pub fn run(a: PlayArgs) -> Result<(), String> {
         record: a.screenshot.is_none() && !direct,
         first_dir: if direct { None } else { a.out.clone() },
     };
+    let (width, height) = parse_window(&a.window)?;
     let ticks_per_second = scene.timing.ticks_per_second;
     let mut game = App::new();
     game.add_plugins(DefaultPlugins.set(WindowPlugin {
         primary_window: Some(Window {
             title: "mbsc: model-based shared control".into(),
-            resolution: WindowResolution::new(1280, 720),
+            resolution: WindowResolution::new(width, height),
             ..default()
         }),
         ..default()
