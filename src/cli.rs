@@ -55,8 +55,9 @@ pub struct StudyArgs {
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Output folder (shards may share it; a participant's folder is never overwritten).
+    /// Default: a new `runs/study-<UTC time>` folder.
     #[arg(long)]
-    pub out: PathBuf,
+    pub out: Option<PathBuf>,
     /// `I/M`: run only the participants with index % M == I.
     #[arg(long)]
     pub shard: Option<String>,
@@ -318,6 +319,22 @@ pub fn study(a: &StudyArgs) -> Result<(), String> {
         .map(parse_shard)
         .transpose()?
         .unwrap_or((0, 1));
+    let out = match &a.out {
+        Some(o) => o.clone(),
+        None => {
+            let stamp = crate::bookkeeping::log::utc_stamp(std::time::SystemTime::now());
+            (1..1000)
+                .map(|n| {
+                    PathBuf::from("runs").join(if n == 1 {
+                        format!("study-{stamp}")
+                    } else {
+                        format!("study-{stamp}-{n}")
+                    })
+                })
+                .find(|p| !p.exists())
+                .ok_or("no free folder name under runs/")?
+        }
+    };
     let expert = LearnedModel::load(&a.expert_model)?;
     expert.check_tick(scene.physics.dt, &a.expert_model.display().to_string())?;
     let protocol = scene.protocol.clone();
@@ -329,7 +346,7 @@ pub fn study(a: &StudyArgs) -> Result<(), String> {
         participants: a.participants,
         variants,
         seed: a.seed,
-        out: a.out.clone(),
+        out: out.clone(),
         shard,
         expert_model: expert,
         expert_origin: a.expert_model.display().to_string(),
@@ -350,7 +367,7 @@ pub fn study(a: &StudyArgs) -> Result<(), String> {
         },
         spec.variants.len(),
         t0.elapsed().as_secs_f64(),
-        a.out.display()
+        out.display()
     );
     Ok(())
 }
