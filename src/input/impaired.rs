@@ -6,7 +6,8 @@
 //!
 //! Both wrap [`Human`], the expert seen through a human's reaction delay and motor noise (see
 //! [`HumanParams`]); the plain expert under either corruption still lands almost every trial,
-//! which would make the corruption meaningless for a shared-control comparison.
+//! which would make the corruption meaningless for a shared-control comparison. The same
+//! [`Human`], with gain errors, lapses and practice, is the simulated study participant.
 
 use super::pilot::{Expert, Pilot};
 use crate::config::SceneConfig;
@@ -14,6 +15,7 @@ use crate::seed;
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
+use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 
 /// Stream purposes, so that each impairment draws its own numbers.
@@ -21,51 +23,93 @@ const NOISY_STREAM: u64 = 0x4e4f_4953;
 const LAGGY_STREAM: u64 = 0x4c41_4759;
 const HUMAN_STREAM: u64 = 0x4855_4d41;
 
-/// A human's reaction delay and motor noise on top of the expert.
+/// A human-like pilot on top of the expert: reaction delay, gain errors, motor noise, lapses,
+/// and practice. The simulated participants of `mbsc study` are these with drawn parameters.
 ///
-/// The defaults are the smallest of a scan (delay 0, 3, 5, 6, 7, 8, 9, 10, 12 ticks; noise 0,
+/// The defaults (the `human` pilot, under `noisy` and `laggy`) have no gain error, lapses or
+/// learning, and are the smallest of a scan (delay 0, 3, 5, 6, 7, 8, 9, 10, 12 ticks; noise 0,
 /// 0.1, 0.2, 0.3) at which neither `noisy` nor `laggy` lands more than half of 100 User Only
 /// trials (`mbsc simulate --pilot noisy|laggy --trials 100 --seed 3`): the plain expert lands
 /// 100 and 82; with 9 ticks of delay `noisy` still lands 57-58; with 10 ticks (0.2 s, a typical
 /// human reaction time) and noise 0.1 it lands 16 and `laggy` 0.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct HumanParams {
     /// The pilot acts on the state this many ticks old (one tick = 1/50 s of simulated time).
     pub delay_ticks: usize,
-    /// Standard deviation of Gaussian noise added to each stick axis (then clipped to [-1, 1]).
+    /// Scale of the expert's controller gains (1: the expert's).
+    pub gain: f64,
+    /// Standard deviation of Gaussian noise added to each stick axis (then clipped to [-1, 1]),
+    /// at the first trial.
     pub motor_noise: f64,
+    /// Probability that a tick's input is a uniform random one, at the first trial.
+    pub lapse: f64,
+    /// Fractional improvement of `motor_noise` and `lapse` per trial flown.
+    pub learning_rate: f64,
 }
 
 impl Default for HumanParams {
     fn default() -> Self {
         Self {
             delay_ticks: 10,
+            gain: 1.0,
             motor_noise: 0.1,
+            lapse: 0.0,
+            learning_rate: 0.0,
         }
     }
 }
 
-/// The expert through a reaction delay and motor noise.
+/// The expert through a [`HumanParams`] human.
+#[derive(Clone)]
 pub struct Human {
     expert: Expert,
     pub params: HumanParams,
+    /// Trials flown so far (practice).
+    pub trials_flown: u32,
     seen: VecDeque<[f64; 6]>,
-    noise: Normal<f64>,
     rng: ChaCha8Rng,
+    stream: u64,
     name: String,
+    noise: f64,
+    lapse: f64,
 }
 
 impl Human {
+    /// The `human` pilot.
     pub fn new(cfg: &SceneConfig, params: HumanParams) -> Self {
-        Self {
-            expert: Expert::new(cfg),
-            params,
-            seen: VecDeque::new(),
-            noise: Normal::new(0.0, params.motor_noise.max(0.0))
-                .expect("a finite standard deviation"),
-            rng: seed::stream(0, HUMAN_STREAM),
-            name: "human".into(),
+        Self::named(cfg, params, "human", HUMAN_STREAM)
+    }
+
+    /// A human called `name` drawing from its own random stream `stream`.
+    pub fn named(cfg: &SceneConfig, params: HumanParams, name: &str, stream: u64) -> Self {
+        let mut expert = Expert::new(cfg);
+        let g = &mut expert.gains;
+        for k in [
+            &mut g.kp_x,
+            &mut g.kv_x,
+            &mut g.kp_a,
+            &mut g.kw,
+            &mut g.kp_y,
+            &mut g.kv_y,
+        ] {
+            *k *= params.gain;
         }
+        Self {
+            expert,
+            params,
+            trials_flown: 0,
+            seen: VecDeque::new(),
+            rng: seed::stream(0, stream),
+            stream,
+            name: name.to_string(),
+            noise: params.motor_noise,
+            lapse: params.lapse,
+        }
+    }
+
+    /// Motor noise and lapse rate now, after `trials_flown` trials of practice.
+    pub fn current(&self) -> (f64, f64) {
+        (self.noise, self.lapse)
     }
 }
 
@@ -74,9 +118,15 @@ impl Pilot for Human {
         &self.name
     }
     fn reset(&mut self, trial_seed: u64) {
+        let keep = (1.0 - self.params.learning_rate)
+            .clamp(0.0, 1.0)
+            .powi(self.trials_flown as i32);
+        self.noise = self.params.motor_noise * keep;
+        self.lapse = self.params.lapse * keep;
+        self.trials_flown += 1;
         self.expert.reset(trial_seed);
         self.seen.clear();
-        self.rng = seed::stream(trial_seed, seed::PILOT_STREAM ^ HUMAN_STREAM);
+        self.rng = seed::stream(trial_seed, seed::PILOT_STREAM ^ self.stream);
     }
     fn command(&mut self, x: &[f64; 6]) -> [f64; 2] {
         self.seen.push_back(*x);
@@ -85,7 +135,17 @@ impl Pilot for Human {
         }
         let old = self.seen.front().copied().unwrap_or(*x);
         let u = self.expert.command(&old);
-        [0, 1].map(|i| (u[i] + self.noise.sample(&mut self.rng)).clamp(-1.0, 1.0))
+        let noise = Normal::new(0.0, self.noise.max(0.0)).expect("a finite standard deviation");
+        let u = [0, 1].map(|i| (u[i] + noise.sample(&mut self.rng)).clamp(-1.0, 1.0));
+        // No draw at all without lapses, so the stream of a lapse-free human is its noise alone.
+        if self.lapse > 0.0 && self.rng.random_range(0.0..1.0) < self.lapse {
+            [
+                self.rng.random_range(-1.0..=1.0),
+                self.rng.random_range(-1.0..=1.0),
+            ]
+        } else {
+            u
+        }
     }
 }
 

@@ -1,33 +1,37 @@
 //! Simulated participants: a human-like pilot whose parameters a researcher can read, and a
 //! seeded population of them.
 //!
-//! The pilot is the scripted expert seen through a reaction delay, with gain errors (its
-//! controller gains scaled), motor noise on each stick axis, and lapses (a tick's input replaced
-//! by a random one, as the `noisy` pilot does). With practice, lapses and motor noise shrink by
-//! `learning_rate` per trial flown.
+//! The pilot is [`Human`]: the scripted expert seen through a reaction delay, with gain errors
+//! (its controller gains scaled), motor noise on each stick axis, and lapses (a tick's input
+//! replaced by a random one, as the `noisy` pilot does). With practice, lapses and motor noise
+//! shrink by `learning_rate` per trial flown.
 
 use crate::config::SceneConfig;
-use crate::input::pilot::{Expert, Pilot};
+use crate::input::impaired::{Human, HumanParams};
 use crate::seed;
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
-use std::collections::VecDeque;
 
-/// One participant.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct ParticipantParams {
-    /// Reaction delay, ticks (one tick = 1/50 s of simulated time).
-    pub delay_ticks: usize,
-    /// Scale of the expert's controller gains (1: the expert's).
-    pub gain: f64,
-    /// Standard deviation of the noise added to each stick axis, at the first trial.
-    pub motor_noise: f64,
-    /// Probability that a tick's input is a random one, at the first trial.
-    pub lapse: f64,
-    /// Fractional improvement of `motor_noise` and `lapse` per trial flown.
-    pub learning_rate: f64,
+/// One participant's parameters: a [`HumanParams`] human.
+pub type ParticipantParams = HumanParams;
+
+/// The simulated participant as a pilot.
+pub type Participant = Human;
+
+/// Participant `index`'s pilot (its own random stream, named `participant-XX`).
+pub fn participant_pilot(
+    cfg: &SceneConfig,
+    params: ParticipantParams,
+    index: usize,
+) -> Participant {
+    Human::named(
+        cfg,
+        params,
+        &format!("participant-{index:02}"),
+        PARTICIPANT_STREAM,
+    )
 }
 
 /// The population's centre: a novice who lands alone about 1 trial in 10. Measured with
@@ -98,89 +102,10 @@ impl PopulationConfig {
 const POPULATION_STREAM: u64 = 0x504f_5055;
 const PARTICIPANT_STREAM: u64 = 0x5041_5254;
 
-/// The simulated participant as a pilot.
-#[derive(Clone)]
-pub struct Participant {
-    expert: Expert,
-    pub params: ParticipantParams,
-    /// Trials flown so far (practice).
-    pub trials_flown: u32,
-    seen: VecDeque<[f64; 6]>,
-    rng: ChaCha8Rng,
-    name: String,
-    noise: f64,
-    lapse: f64,
-}
-
-impl Participant {
-    pub fn new(cfg: &SceneConfig, params: ParticipantParams, name: &str) -> Self {
-        let mut expert = Expert::new(cfg);
-        let g = &mut expert.gains;
-        for k in [
-            &mut g.kp_x,
-            &mut g.kv_x,
-            &mut g.kp_a,
-            &mut g.kw,
-            &mut g.kp_y,
-            &mut g.kv_y,
-        ] {
-            *k *= params.gain;
-        }
-        Self {
-            expert,
-            params,
-            trials_flown: 0,
-            seen: VecDeque::new(),
-            rng: seed::stream(0, PARTICIPANT_STREAM),
-            name: name.to_string(),
-            noise: params.motor_noise,
-            lapse: params.lapse,
-        }
-    }
-
-    /// Motor noise and lapse rate now, after `trials_flown` trials of practice.
-    pub fn current(&self) -> (f64, f64) {
-        (self.noise, self.lapse)
-    }
-}
-
-impl Pilot for Participant {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn reset(&mut self, trial_seed: u64) {
-        let keep = (1.0 - self.params.learning_rate)
-            .clamp(0.0, 1.0)
-            .powi(self.trials_flown as i32);
-        self.noise = self.params.motor_noise * keep;
-        self.lapse = self.params.lapse * keep;
-        self.trials_flown += 1;
-        self.seen.clear();
-        self.rng = seed::stream(trial_seed, seed::PILOT_STREAM ^ PARTICIPANT_STREAM);
-    }
-    fn command(&mut self, x: &[f64; 6]) -> [f64; 2] {
-        self.seen.push_back(*x);
-        while self.seen.len() > self.params.delay_ticks + 1 {
-            self.seen.pop_front();
-        }
-        let old = self.seen.front().copied().unwrap_or(*x);
-        let u = self.expert.command(&old);
-        let noise = Normal::new(0.0, self.noise.max(0.0)).expect("finite sd");
-        let u = [0, 1].map(|i| (u[i] + noise.sample(&mut self.rng)).clamp(-1.0, 1.0));
-        if self.rng.random_range(0.0..1.0) < self.lapse {
-            [
-                self.rng.random_range(-1.0..=1.0),
-                self.rng.random_range(-1.0..=1.0),
-            ]
-        } else {
-            u
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::input::pilot::Pilot;
 
     #[test]
     fn the_population_is_seeded_and_centred() {
@@ -201,13 +126,13 @@ mod tests {
 
     #[test]
     fn practice_lowers_noise_and_lapses() {
-        let mut p = Participant::new(
+        let mut p = participant_pilot(
             &SceneConfig::default(),
             ParticipantParams {
                 learning_rate: 0.1,
                 ..NOVICE
             },
-            "p",
+            0,
         );
         p.reset(1);
         let first = p.current();

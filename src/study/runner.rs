@@ -11,7 +11,7 @@
 //! Layout of DIR: `participant-XX/{participant.ron, intro/, models/, nonlinear/, linear/}`; each
 //! of `intro/`, `nonlinear/`, `linear/` holds `steps.csv` and `trials.csv`.
 
-use super::participant::{Participant, ParticipantParams, PopulationConfig};
+use super::participant::{Participant, ParticipantParams, PopulationConfig, participant_pilot};
 use super::protocol::{Phase, Protocol, ProtocolConfig};
 use crate::app::{self, RunSpec};
 use crate::autonomy::planner::Variant;
@@ -152,11 +152,7 @@ fn drive(
 pub fn run_intro(spec: &StudySpec, q: usize, writer: Option<RunWriter>) -> Result<Intro, String> {
     let scene = study_scene(&spec.scene);
     let params = spec.population.participant(spec.seed, q);
-    let pilot = Arc::new(Mutex::new(Participant::new(
-        &scene,
-        params,
-        &format!("participant-{q:02}"),
-    )));
+    let pilot = Arc::new(Mutex::new(participant_pilot(&scene, params, q)));
     let mut protocol = Protocol::new(spec.protocol.clone(), q, scene.timing.ticks_per_second);
     let mut app = app::headless_app(&RunSpec::new(scene, session_seed(spec.seed, q), None));
     app::set_pilot(&mut app, Box::new(SharedPilot(pilot.clone())));
