@@ -3,14 +3,14 @@
 use crate::allocation::mda::MdaRule;
 use crate::app::{self, RunSpec};
 use crate::autonomy::planner::Variant;
-use crate::bookkeeping::log::RunWriter;
+use crate::bookkeeping::log::{RunWriter, write_new_file};
 use crate::condition::Condition;
 use crate::condition::library::{MODELS_DIR, ModelLibrary};
 use crate::config::SceneConfig;
 use crate::input::pilot::{SCRIPTED_PILOTS, scripted_pilot};
 use crate::learning::basis::Basis;
 use crate::learning::data::{Trajectory, read_trajectories};
-use crate::learning::koopman::{fit_trajectories, horizon_errors};
+use crate::learning::koopman::horizon_errors;
 use crate::learning::model_file::LearnedModel;
 use crate::physics::Scene;
 use clap::{Args, Parser, Subcommand};
@@ -163,10 +163,7 @@ impl SharedArgs {
         seed: u64,
         trials: Option<u32>,
     ) -> Result<RunSpec, String> {
-        if let Some(r) = &self.rule {
-            scene.allocation.rule =
-                MdaRule::parse(r).ok_or_else(|| format!("unknown rule `{r}`"))?;
-        }
+        set_rule(&mut scene, self.rule.as_deref())?;
         let condition = Condition::parse(&self.condition)
             .ok_or_else(|| format!("unknown condition `{}`", self.condition))?;
         let variant = Variant::parse(&self.variant)
@@ -232,6 +229,14 @@ pub struct SimulateArgs {
     pub max_ticks: u64,
     #[command(flatten)]
     pub shared: SharedArgs,
+}
+
+/// `--rule`, when given, overrides the scene's MDA rule.
+fn set_rule(scene: &mut SceneConfig, rule: Option<&str>) -> Result<(), String> {
+    if let Some(r) = rule {
+        scene.allocation.rule = MdaRule::parse(r).ok_or_else(|| format!("unknown rule `{r}`"))?;
+    }
+    Ok(())
 }
 
 /// Load the scene named on the command line, or the study's defaults.
@@ -303,9 +308,7 @@ fn parse_shard(s: &str) -> Result<(usize, usize), String> {
 pub fn study(a: &StudyArgs) -> Result<(), String> {
     use std::io::IsTerminal;
     let mut scene = load_scene(a.scene.as_ref())?;
-    if let Some(r) = &a.rule {
-        scene.allocation.rule = MdaRule::parse(r).ok_or_else(|| format!("unknown rule `{r}`"))?;
-    }
+    set_rule(&mut scene, a.rule.as_deref())?;
     if a.participants == 0 {
         return Err("--participants must be at least 1".into());
     }
@@ -393,17 +396,14 @@ pub fn fit(a: &FitArgs) -> Result<(), String> {
     }
     let data = read_data(&a.data)?;
     let jump = scene.learning.reset_jump;
-    let model = fit_trajectories(basis, &data, jump);
-    if model.samples == 0 {
+    let source = a.data.iter().map(|p| p.display().to_string()).collect();
+    let learned = LearnedModel::fit(basis, &data, jump, scene.physics.dt, source);
+    if learned.model.samples == 0 {
         return Err("the data hold no transitions to learn from".into());
     }
-    if !model.is_finite() {
+    if !learned.model.is_finite() {
         return Err("the fit gave a model with non-finite entries".into());
     }
-    let handover =
-        (basis == Basis::Nonlinear).then(|| fit_trajectories(Basis::Linear, &data, jump));
-    let source = a.data.iter().map(|p| p.display().to_string()).collect();
-    let learned = LearnedModel::new(model, handover, scene.physics.dt, source);
     let err = horizon_errors(&learned.model, &data, 1, jump);
     write_new_file(&a.out, &learned.to_ron_string())?;
     println!(
@@ -414,22 +414,6 @@ pub fn fit(a: &FitArgs) -> Result<(), String> {
         a.out.display()
     );
     Ok(())
-}
-
-/// Writes `text` to a file that must not exist yet.
-pub fn write_new_file(path: &std::path::Path, text: &str) -> Result<(), String> {
-    use std::io::Write;
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-    }
-    let mut f = std::fs::OpenOptions::new()
-        .write(true)
-        .create_new(true)
-        .open(path)
-        .map_err(|e| format!("cannot create {}: {e}", path.display()))?;
-    f.write_all(text.as_bytes())
-        .map_err(|e| format!("writing {}: {e}", path.display()))
 }
 
 /// `mbsc predict`.

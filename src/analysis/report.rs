@@ -803,7 +803,7 @@ pub fn run(input: &Path, out: &Path) -> Result<(), String> {
         );
     }
     let body = md.replacen("\n\n", &format!("\n\n{head}\n"), 1);
-    crate::cli::write_new_file(&out.join("report.md"), &body)?;
+    crate::bookkeeping::log::write_new_file(&out.join("report.md"), &body)?;
     let sf = StatsFile {
         participants: people.len(),
         variants: variants.clone(),
@@ -812,7 +812,7 @@ pub fn run(input: &Path, out: &Path) -> Result<(), String> {
         online_success_by_trial: &online_curves,
         hstep: &hstep,
     };
-    crate::cli::write_new_file(
+    crate::bookkeeping::log::write_new_file(
         &out.join("stats.json"),
         &serde_json::to_string_pretty(&sf).map_err(|e| e.to_string())?,
     )?;

@@ -4,6 +4,7 @@
 //! trajectory format reads it. A run writes into a folder it creates itself: an existing folder
 //! is refused, so no recorded data is ever overwritten.
 
+use crate::learning::data::Trajectory;
 use serde::Serialize;
 use std::fs::{self, File};
 use std::io::{self, BufWriter};
@@ -129,6 +130,37 @@ impl RunWriter {
         self.trials.serialize(trial)?;
         self.steps.flush()?;
         self.trials.flush()
+    }
+}
+
+/// Writes `text` to a file that must not exist yet (its folder is created if needed): model
+/// files, reports and participant files are never written over.
+pub fn write_new_file(path: &Path, text: &str) -> Result<(), String> {
+    use std::io::Write;
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    }
+    let mut f = fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(path)
+        .map_err(|e| format!("cannot create {}: {e}", path.display()))?;
+    f.write_all(text.as_bytes())
+        .map_err(|e| format!("writing {}: {e}", path.display()))
+}
+
+/// A trial's logged rows as a trajectory (state and human input per tick).
+pub fn trajectory(rows: &[StepRow]) -> Trajectory {
+    Trajectory {
+        trial: rows.first().map_or(0, |r| i64::from(r.trial)),
+        x: rows
+            .iter()
+            .map(|r| [r.x, r.y, r.theta, r.xdot, r.ydot, r.thetadot].map(f64::from))
+            .collect(),
+        u: rows
+            .iter()
+            .map(|r| [f64::from(r.u1), f64::from(r.u2)])
+            .collect(),
     }
 }
 

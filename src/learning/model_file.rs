@@ -1,7 +1,8 @@
 //! Koopman model files (RON): what `mbsc fit` writes and the conditions load.
 
 use super::basis::Basis;
-use super::koopman::Koopman;
+use super::data::Trajectory;
+use super::koopman::{Koopman, fit_trajectories};
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -87,6 +88,21 @@ impl LearnedModel {
             tick_seconds,
             source,
         }
+    }
+
+    /// Fits a `basis` model on `data` (skipping reset jumps); a nonlinear model carries the
+    /// linear model of the same data for the near-goal hand-over.
+    pub fn fit(
+        basis: Basis,
+        data: &[Trajectory],
+        reset_jump: f64,
+        tick_seconds: f64,
+        source: Vec<String>,
+    ) -> Self {
+        let model = fit_trajectories(basis, data, reset_jump);
+        let handover =
+            (basis == Basis::Nonlinear).then(|| fit_trajectories(Basis::Linear, data, reset_jump));
+        Self::new(model, handover, tick_seconds, source)
     }
 
     pub fn to_ron_string(&self) -> String {

@@ -242,19 +242,11 @@ fn apply_menu(
                 let m = menu.0.clone();
                 // The participant's Individual model, if saved.
                 let ind = individual_model_path(&root.root, &m.participant);
-                if ind.exists() {
-                    match LearnedModel::load(&ind).and_then(|l| {
-                        l.check_tick(scene.physics.dt, &ind.display().to_string())
-                            .map(|_| l)
-                    }) {
-                        Ok(l) => {
-                            library.insert(Condition::Individual, l, ind.display().to_string())
-                        }
-                        Err(e) => {
-                            menu.0.message = Some(e);
-                            continue;
-                        }
-                    }
+                if ind.exists()
+                    && let Err(e) = library.load(Condition::Individual, &ind, &scene)
+                {
+                    menu.0.message = Some(e);
+                    continue;
                 }
                 // Record into a new session folder.
                 if root.record && (session.dir.is_none() || session.participant != m.participant) {
@@ -467,14 +459,17 @@ fn follow_protocol(
             .map(|a| {
                 a.iter()
                     .filter(|(t, _)| t.phase == "data")
-                    .map(|(_, rows)| crate::study::runner::trajectory(rows))
+                    .map(|(_, rows)| crate::bookkeeping::log::trajectory(rows))
                     .collect()
             })
             .unwrap_or_default();
-        let model = crate::study::runner::fit_model(
+        let source = vec![format!("{participant}: data-collection trials")];
+        let model = LearnedModel::fit(
+            crate::learning::basis::Basis::Nonlinear,
             &data,
-            &scene,
-            vec![format!("{participant}: data-collection trials")],
+            scene.learning.reset_jump,
+            scene.physics.dt,
+            source,
         );
         let path = individual_model_path(&root.root, &participant);
         let path = if path.exists() {
@@ -486,7 +481,7 @@ fn follow_protocol(
             path
         };
         if root.record
-            && let Err(e) = crate::cli::write_new_file(&path, &model.to_ron_string())
+            && let Err(e) = crate::bookkeeping::log::write_new_file(&path, &model.to_ron_string())
         {
             warn!("{e}");
         }

@@ -15,7 +15,7 @@ use super::participant::{Participant, ParticipantParams, PopulationConfig, parti
 use super::protocol::{Phase, Protocol, ProtocolConfig};
 use crate::app::{self, RunSpec};
 use crate::autonomy::planner::Variant;
-use crate::bookkeeping::log::{RunWriter, StepRow};
+use crate::bookkeeping::log::{RunWriter, trajectory, write_new_file};
 use crate::bookkeeping::outcome::Outcome;
 use crate::bookkeeping::trial::{RunLog, TrialState};
 use crate::condition::library::ModelLibrary;
@@ -24,7 +24,6 @@ use crate::config::SceneConfig;
 use crate::input::pilot::Pilot;
 use crate::learning::basis::Basis;
 use crate::learning::data::Trajectory;
-use crate::learning::koopman::fit_trajectories;
 use crate::learning::model_file::LearnedModel;
 use crate::seed;
 use serde::Serialize;
@@ -90,20 +89,6 @@ fn study_scene(scene: &SceneConfig) -> SceneConfig {
         s.trial.timeout_ticks = Some(STUDY_TIMEOUT_TICKS);
     }
     s
-}
-
-pub fn trajectory(rows: &[StepRow]) -> Trajectory {
-    Trajectory {
-        trial: rows.first().map_or(0, |r| i64::from(r.trial)),
-        x: rows
-            .iter()
-            .map(|r| [r.x, r.y, r.theta, r.xdot, r.ydot, r.thetadot].map(f64::from))
-            .collect(),
-        u: rows
-            .iter()
-            .map(|r| [f64::from(r.u1), f64::from(r.u2)])
-            .collect(),
-    }
 }
 
 /// Runs trials in `app`, feeding outcomes to `protocol`, until `stop(phase)`; on every phase
@@ -192,14 +177,6 @@ pub fn run_intro(spec: &StudySpec, q: usize, writer: Option<RunWriter>) -> Resul
         next_trial,
         training_trials,
     })
-}
-
-/// Fits the nonlinear model (with its linear hand-over model) on `data`.
-pub fn fit_model(data: &[Trajectory], scene: &SceneConfig, source: Vec<String>) -> LearnedModel {
-    let jump = scene.learning.reset_jump;
-    let m = fit_trajectories(Basis::Nonlinear, data, jump);
-    let h = fit_trajectories(Basis::Linear, data, jump);
-    LearnedModel::new(m, Some(h), scene.physics.dt, source)
 }
 
 /// The participants whose data make participant `q`'s General model.
@@ -357,9 +334,17 @@ pub fn run(spec: &StudySpec) -> Result<Vec<usize>, String> {
     for &q in &mine {
         let dir = participant_dir(&spec.out, q);
         let intro = &intros[&q];
-        let individual = fit_model(
+        let fit = |data: &[Trajectory], source: Vec<String>| {
+            LearnedModel::fit(
+                Basis::Nonlinear,
+                data,
+                scene.learning.reset_jump,
+                scene.physics.dt,
+                source,
+            )
+        };
+        let individual = fit(
             &intro.data,
-            &scene,
             vec![format!("participant-{q:02}/intro data trials")],
         );
         let sources = general_sources(q, spec.participants, spec.protocol.general_novices);
@@ -370,9 +355,8 @@ pub fn run(spec: &StudySpec) -> Result<Vec<usize>, String> {
                 .iter()
                 .flat_map(|s| intros[s].data.iter().cloned())
                 .collect();
-            Some(fit_model(
+            Some(fit(
                 &data,
-                &scene,
                 sources
                     .iter()
                     .map(|s| format!("participant-{s:02}/intro data trials"))
@@ -380,13 +364,11 @@ pub fn run(spec: &StudySpec) -> Result<Vec<usize>, String> {
             ))
         };
         let models = dir.join("models");
-        std::fs::create_dir_all(&models)
-            .map_err(|e| format!("cannot create {}: {e}", models.display()))?;
-        crate::cli::write_new_file(&models.join("individual.ron"), &individual.to_ron_string())?;
+        write_new_file(&models.join("individual.ron"), &individual.to_ron_string())?;
         let mut lib = ModelLibrary::default();
         lib.insert(Condition::Individual, individual, "individual");
         if let Some(g) = general {
-            crate::cli::write_new_file(&models.join("general.ron"), &g.to_ron_string())?;
+            write_new_file(&models.join("general.ron"), &g.to_ron_string())?;
             lib.insert(Condition::General, g, "general");
         } else {
             lib.insert(
@@ -412,7 +394,7 @@ pub fn run(spec: &StudySpec) -> Result<Vec<usize>, String> {
         let text =
             ron::ser::to_string_pretty(&pf, ron::ser::PrettyConfig::default().struct_names(false))
                 .map_err(|e| e.to_string())?;
-        crate::cli::write_new_file(&dir.join("participant.ron"), &text)?;
+        write_new_file(&dir.join("participant.ron"), &text)?;
         libraries.insert(q, lib);
     }
     // Stage 2: the conditions, per variant.
