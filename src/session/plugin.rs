@@ -18,7 +18,7 @@ use crate::learning::model_file::LearnedModel;
 use crate::physics::Scene;
 use crate::physics::world::TrialStart;
 use crate::schedule::{TickGate, TickSet};
-use crate::study::protocol::{Phase, Protocol};
+use crate::study::protocol::{Fed, Phase, Protocol};
 use bevy::input::gamepad::{GamepadConnection, GamepadConnectionEvent};
 use bevy::input::keyboard::{Key, KeyboardInput};
 use bevy::prelude::*;
@@ -63,8 +63,8 @@ pub struct Session {
     /// Where this session records (None: not recording).
     pub dir: Option<PathBuf>,
     pub protocol: Option<Protocol>,
-    trials_seen: u32,
-    ticks_seen: u64,
+    /// What the protocol has been told of the run.
+    fed: Fed,
 }
 
 /// Toggles of the play screen.
@@ -276,8 +276,10 @@ fn apply_menu(
                 variant.0 = m.variant;
                 session.participant = m.participant.clone();
                 session.mode = Some(mode);
-                session.trials_seen = trial.trials_done;
-                session.ticks_seen = trial.total_ticks;
+                session.fed = Fed {
+                    trials: trial.trials_done,
+                    ticks: trial.total_ticks,
+                };
                 match mode {
                     Mode::FreePlay => {
                         session.protocol = None;
@@ -436,21 +438,20 @@ fn follow_protocol(
     mut menu: ResMut<Menu>,
     mut next: ResMut<NextState<Screen>>,
 ) {
-    if trial.trials_done == session.trials_seen {
-        return;
-    }
-    let ticks = trial.total_ticks - session.ticks_seen;
-    session.trials_seen = trial.trials_done;
-    session.ticks_seen = trial.total_ticks;
     let participant = session.participant.clone();
+    let session = &mut *session;
     let Some(p) = session.protocol.as_mut() else {
         return;
     };
-    let was = p.phase;
     let success = trial.last_outcome == Some(crate::bookkeeping::outcome::Outcome::Success);
-    if !p.record(success, ticks) {
+    let Some(was) = p.feed(
+        &mut session.fed,
+        trial.trials_done,
+        trial.total_ticks,
+        success,
+    ) else {
         return;
-    }
+    };
     log.phase = p.phase.label();
     if was == Phase::DataCollection {
         let data: Vec<_> = log

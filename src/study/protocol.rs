@@ -125,6 +125,13 @@ impl Phase {
     }
 }
 
+/// How much of a run a protocol has been told: trials and ticks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Fed {
+    pub trials: u32,
+    pub ticks: u64,
+}
+
 /// One participant's session.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Protocol {
@@ -218,6 +225,27 @@ impl Protocol {
             }
             None => false,
         }
+    }
+
+    /// Records the trial that ended if the run's `trials_done` moved past `fed` (the run's
+    /// `total_ticks` give its length); returns the phase that ended when the phase changed.
+    pub fn feed(
+        &mut self,
+        fed: &mut Fed,
+        trials_done: u32,
+        total_ticks: u64,
+        success: bool,
+    ) -> Option<Phase> {
+        if trials_done == fed.trials {
+            return None;
+        }
+        let ticks = total_ticks - fed.ticks;
+        *fed = Fed {
+            trials: trials_done,
+            ticks: total_ticks,
+        };
+        let was = self.phase;
+        self.record(success, ticks).then_some(was)
     }
 
     fn after_data(&self) -> Phase {

@@ -12,7 +12,7 @@
 //! of `intro/`, `nonlinear/`, `linear/` holds `steps.csv` and `trials.csv`.
 
 use super::participant::{Participant, ParticipantParams, PopulationConfig, participant_pilot};
-use super::protocol::{Phase, Protocol, ProtocolConfig};
+use super::protocol::{Fed, Phase, Protocol, ProtocolConfig};
 use crate::app::{self, RunSpec};
 use crate::autonomy::planner::Variant;
 use crate::bookkeeping::log::{RunWriter, trajectory, write_new_file};
@@ -92,15 +92,18 @@ fn study_scene(scene: &SceneConfig) -> SceneConfig {
 }
 
 /// Runs trials in `app`, feeding outcomes to `protocol`, until `stop(phase)`; on every phase
-/// change `on_phase` sets the next condition. Returns the trials run.
+/// change the log's phase label and the next condition are set. Returns the trials run.
 fn drive(
     app: &mut bevy::prelude::App,
     protocol: &mut Protocol,
     stop: impl Fn(Phase) -> bool,
     tick_limit: u64,
 ) -> Result<u32, String> {
-    let mut done = app.world().resource::<TrialState>().trials_done;
-    let mut ticks_at = app.world().resource::<TrialState>().total_ticks;
+    let t = app.world().resource::<TrialState>();
+    let mut fed = Fed {
+        trials: t.trials_done,
+        ticks: t.total_ticks,
+    };
     let mut trials = 0;
     app.world_mut().resource_mut::<RunLog>().phase = protocol.phase.label();
     for _ in 0..tick_limit {
@@ -109,17 +112,14 @@ fn drive(
         }
         app.update();
         let t = app.world().resource::<TrialState>();
-        if t.trials_done == done {
-            continue;
-        }
-        done = t.trials_done;
-        trials += 1;
-        let success = t.last_outcome == Some(Outcome::Success);
-        let ticks = t.total_ticks - ticks_at;
-        ticks_at = t.total_ticks;
-        if protocol.record(success, ticks) {
-            let label = protocol.phase.label();
-            app.world_mut().resource_mut::<RunLog>().phase = label;
+        let (done, ticks, success) = (
+            t.trials_done,
+            t.total_ticks,
+            t.last_outcome == Some(Outcome::Success),
+        );
+        trials += done - fed.trials;
+        if protocol.feed(&mut fed, done, ticks, success).is_some() {
+            app.world_mut().resource_mut::<RunLog>().phase = protocol.phase.label();
             if let Some(c) = protocol.condition() {
                 app.world_mut().resource_mut::<ActiveCondition>().0 = c;
             }
