@@ -6,6 +6,7 @@
 //! Only nothing runs and [`AutonomyCommand`] stays `None`.
 
 pub mod cost;
+pub mod horizon;
 pub mod lqr;
 pub mod planner;
 pub mod plugin;

@@ -7,20 +7,15 @@
 //! keep `U`; apply `U'_0`, shift the plan left and append 0.
 
 use super::cost::{AutonomyConfig, sat};
-use super::state_space::{Mat72, StateSpace, Vec7, lift};
+use super::horizon::Horizon;
+use super::state_space::{StateSpace, Vec7};
 use crate::learning::basis::NS;
 use nalgebra::Vector2;
 
 #[derive(Debug, Clone)]
 pub struct Sac {
-    plan: Vec<[f64; 2]>,
-    trial: Vec<[f64; 2]>,
+    h: Horizon,
     dir: Vec<[f64; 2]>,
-    z: Vec<Vec7>,
-    b: Vec<Mat72>,
-    q: Vec7,
-    qt: Vec7,
-    xd: Vec7,
     r_inv: [f64; 2],
     base: f64,
     steps: u32,
@@ -30,22 +25,12 @@ pub struct Sac {
     pub last_cost_before: f64,
 }
 
-fn weights(w: &[f64; NS]) -> Vec7 {
-    Vec7::from_fn(|i, _| if i < NS { w[i] } else { 0.0 })
-}
-
 impl Sac {
     pub fn new(cfg: &AutonomyConfig) -> Self {
-        let n = cfg.horizon.max(1);
+        let h = Horizon::new(cfg);
         Self {
-            plan: vec![[0.0; 2]; n],
-            trial: vec![[0.0; 2]; n],
-            dir: vec![[0.0; 2]; n],
-            z: vec![Vec7::zeros(); n],
-            b: vec![Mat72::zeros(); n],
-            q: weights(&cfg.q),
-            qt: weights(&cfg.q_terminal),
-            xd: Vec7::from_fn(|i, _| if i < NS { cfg.x_desired[i] } else { 0.0 }),
+            dir: vec![[0.0; 2]; h.len()],
+            h,
             r_inv: cfg.r.map(|r| 1.0 / r),
             base: cfg.backtrack_base,
             steps: cfg.backtrack_steps,
@@ -56,17 +41,11 @@ impl Sac {
 
     /// Forget the plan (a new trial).
     pub fn reset(&mut self) {
-        self.plan.iter_mut().for_each(|u| *u = [0.0; 2]);
+        self.h.reset();
     }
 
     pub fn plan(&self) -> &[[f64; 2]] {
-        &self.plan
-    }
-
-    #[inline]
-    fn stage(&self, z: &Vec7, w: &Vec7) -> f64 {
-        let e = z - self.xd;
-        0.5 * e.component_mul(&e).dot(w)
+        &self.h.plan
     }
 
     /// State-only cost of `plan` from `z0`.
@@ -75,36 +54,23 @@ impl Sac {
         let mut z = *z0;
         let mut j = 0.0;
         for u in &plan[..n - 1] {
-            j += self.stage(&z, &self.q);
+            j += self.h.stage(&z, &self.h.q);
             z = ss.step(&z, u).0;
         }
-        j + self.stage(&z, &self.qt)
+        j + self.h.stage(&z, &self.h.qt)
     }
 
     /// The control for state `x`; the plan advances one tick.
     pub fn control(&mut self, ss: &StateSpace, x: &[f64; NS]) -> [f64; 2] {
-        let n = self.plan.len();
-        let z0 = lift(x);
+        let n = self.h.len();
         // (1) Rollout under the plan, keeping each B(x_k).
-        self.z[0] = z0;
-        let mut j_old = 0.0;
-        for k in 0..n {
-            let (next, b) = ss.step(&self.z[k], &self.plan[k]);
-            self.b[k] = b;
-            if k + 1 < n {
-                j_old += self.stage(&self.z[k], &self.q);
-                self.z[k + 1] = next;
-            }
-        }
-        j_old += self.stage(&self.z[n - 1], &self.qt);
+        let z0 = self.h.rollout(ss, x);
+        let j_old = self.h.rollout_cost();
         // (2) Adjoint and (3) the descent direction at each tick.
-        let mut rho = (self.z[n - 1] - self.xd).component_mul(&self.qt);
-        for k in (0..n).rev() {
-            let g: Vector2<f64> = self.b[k].transpose() * rho;
+        self.h.adjoint(ss);
+        for k in 0..n {
+            let g: Vector2<f64> = self.h.b[k].transpose() * self.h.rho[k];
             self.dir[k] = [-self.r_inv[0] * g[0], -self.r_inv[1] * g[1]];
-            if k > 0 {
-                rho = (self.z[k] - self.xd).component_mul(&self.q) + ss.a.transpose() * rho;
-            }
         }
         // (4) Backtracking.
         self.last_cost_before = j_old;
@@ -113,26 +79,18 @@ impl Sac {
         for _ in 0..self.steps {
             step *= self.base;
             for k in 0..n {
-                let (u, d) = (self.plan[k], self.dir[k]);
-                self.trial[k] = sat([u[0] + step * d[0], u[1] + step * d[1]]);
+                let (u, d) = (self.h.plan[k], self.dir[k]);
+                self.h.trial[k] = sat([u[0] + step * d[0], u[1] + step * d[1]]);
             }
-            let j = self.cost(ss, &z0, &self.trial);
+            let j = self.cost(ss, &z0, &self.h.trial);
             if j.is_finite() && j <= j_old {
-                std::mem::swap(&mut self.plan, &mut self.trial);
+                std::mem::swap(&mut self.h.plan, &mut self.h.trial);
                 self.last_cost = j;
                 break;
             }
         }
         // (5) Apply the first action; shift the plan.
-        let u = self.plan[0];
-        self.plan.rotate_left(1);
-        self.plan[n - 1] = [0.0; 2];
-        if u.iter().all(|v| v.is_finite()) {
-            u
-        } else {
-            self.reset();
-            [0.0; 2]
-        }
+        self.h.pop_front()
     }
 }
 

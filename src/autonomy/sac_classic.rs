@@ -10,20 +10,14 @@
 //! below `J0`. The action is written into the nominal plan; the first tick of the plan is applied.
 
 use super::cost::{AutonomyConfig, sat};
-use super::state_space::{Mat72, StateSpace, Vec7, lift};
+use super::horizon::Horizon;
+use super::state_space::{StateSpace, Vec7};
 use crate::learning::basis::NS;
 use nalgebra::{Matrix2, Vector2};
 
 #[derive(Debug, Clone)]
 pub struct SacClassic {
-    plan: Vec<[f64; 2]>,
-    trial: Vec<[f64; 2]>,
-    z: Vec<Vec7>,
-    b: Vec<Mat72>,
-    rho: Vec<Vec7>,
-    q: Vec7,
-    qt: Vec7,
-    xd: Vec7,
+    h: Horizon,
     r: [f64; 2],
     lambda: f64,
     max_ticks: usize,
@@ -35,17 +29,8 @@ pub struct SacClassic {
 
 impl SacClassic {
     pub fn new(cfg: &AutonomyConfig, tick_seconds: f64) -> Self {
-        let n = cfg.horizon.max(1);
-        let w = |v: &[f64; NS]| Vec7::from_fn(|i, _| if i < NS { v[i] } else { 0.0 });
         Self {
-            plan: vec![[0.0; 2]; n],
-            trial: vec![[0.0; 2]; n],
-            z: vec![Vec7::zeros(); n],
-            b: vec![Mat72::zeros(); n],
-            rho: vec![Vec7::zeros(); n],
-            q: w(&cfg.q),
-            qt: w(&cfg.q_terminal),
-            xd: Vec7::from_fn(|i, _| if i < NS { cfg.x_desired[i] } else { 0.0 }),
+            h: Horizon::new(cfg),
             r: cfg.r,
             lambda: cfg.classic_lambda,
             max_ticks: ((cfg.classic_max_duration / tick_seconds).round() as usize).max(1),
@@ -56,48 +41,35 @@ impl SacClassic {
     }
 
     pub fn reset(&mut self) {
-        self.plan.iter_mut().for_each(|u| *u = [0.0; 2]);
+        self.h.reset();
     }
 
+    /// Cost of `plan` from `z0`, with the control term.
     fn cost(&self, ss: &StateSpace, z0: &Vec7, plan: &[[f64; 2]]) -> f64 {
         let n = plan.len();
         let mut z = *z0;
         let mut j = 0.0;
         for u in &plan[..n - 1] {
-            let e = z - self.xd;
-            j += 0.5 * e.component_mul(&e).dot(&self.q)
+            j += self.h.stage(&z, &self.h.q)
                 + 0.5 * (self.r[0] * u[0] * u[0] + self.r[1] * u[1] * u[1]);
             z = ss.step(&z, u).0;
         }
-        let e = z - self.xd;
-        j + 0.5 * e.component_mul(&e).dot(&self.qt)
+        j + self.h.stage(&z, &self.h.qt)
     }
 
     pub fn control(&mut self, ss: &StateSpace, x: &[f64; NS]) -> [f64; 2] {
-        let n = self.plan.len();
-        let z0 = lift(x);
-        self.z[0] = z0;
-        for k in 0..n {
-            let (next, b) = ss.step(&self.z[k], &self.plan[k]);
-            self.b[k] = b;
-            if k + 1 < n {
-                self.z[k + 1] = next;
-            }
-        }
-        let j0 = self.cost(ss, &z0, &self.plan);
+        let n = self.h.len();
+        let z0 = self.h.rollout(ss, x);
+        let j0 = self.cost(ss, &z0, &self.h.plan);
         self.last_cost_before = j0;
         self.last_cost = j0;
-        self.rho[n - 1] = (self.z[n - 1] - self.xd).component_mul(&self.qt);
-        for k in (1..n).rev() {
-            self.rho[k - 1] =
-                (self.z[k] - self.xd).component_mul(&self.q) + ss.a.transpose() * self.rho[k];
-        }
+        self.h.adjoint(ss);
         let alpha = self.lambda * j0;
         let r = Matrix2::from_diagonal(&Vector2::new(self.r[0], self.r[1]));
         let mut best: Option<(usize, f64, [f64; 2])> = None;
         for k in 0..n {
-            let g: Vector2<f64> = self.b[k].transpose() * self.rho[k];
-            let u1 = Vector2::new(self.plan[k][0], self.plan[k][1]);
+            let g: Vector2<f64> = self.h.b[k].transpose() * self.h.rho[k];
+            let u1 = Vector2::new(self.h.plan[k][0], self.h.plan[k][1]);
             let lam = g * g.transpose();
             let Some(inv) = (lam + r.transpose()).try_inverse() else {
                 continue;
@@ -113,13 +85,13 @@ impl SacClassic {
             for _ in 0..=self.halvings {
                 let start = tau.saturating_sub(ticks / 2);
                 let end = (start + ticks).min(n);
-                self.trial.copy_from_slice(&self.plan);
-                for u in &mut self.trial[start..end] {
+                self.h.trial.copy_from_slice(&self.h.plan);
+                for u in &mut self.h.trial[start..end] {
                     *u = ua;
                 }
-                let j = self.cost(ss, &z0, &self.trial);
+                let j = self.cost(ss, &z0, &self.h.trial);
                 if j.is_finite() && j < j0 {
-                    std::mem::swap(&mut self.plan, &mut self.trial);
+                    std::mem::swap(&mut self.h.plan, &mut self.h.trial);
                     self.last_cost = j;
                     break;
                 }
@@ -129,15 +101,7 @@ impl SacClassic {
                 ticks = ticks.div_ceil(2);
             }
         }
-        let u = self.plan[0];
-        self.plan.rotate_left(1);
-        self.plan[n - 1] = [0.0; 2];
-        if u.iter().all(|v| v.is_finite()) {
-            u
-        } else {
-            self.reset();
-            [0.0; 2]
-        }
+        self.h.pop_front()
     }
 }
 

@@ -1,0 +1,115 @@
+//! What both SAC planners keep and do over their horizon of N ticks: the plan, the rolled-out
+//! lifted states and input matrices, the adjoint, the state cost, and applying the plan's first
+//! action.
+
+use super::cost::AutonomyConfig;
+use super::state_space::{Mat72, StateSpace, Vec7, lift};
+use crate::learning::basis::NS;
+
+/// A state weight vector on `psi_x` (the constant entry weighs 0).
+fn weights(w: &[f64; NS]) -> Vec7 {
+    Vec7::from_fn(|i, _| if i < NS { w[i] } else { 0.0 })
+}
+
+#[derive(Debug, Clone)]
+pub struct Horizon {
+    /// The plan: one control per tick, the first applied next.
+    pub plan: Vec<[f64; 2]>,
+    /// A candidate plan (line searches).
+    pub trial: Vec<[f64; 2]>,
+    /// Lifted states `z_0..z_{N-1}` of the last rollout, and `B(z_k)`.
+    pub z: Vec<Vec7>,
+    pub b: Vec<Mat72>,
+    /// The adjoint `rho_0..rho_{N-1}`.
+    pub rho: Vec<Vec7>,
+    pub q: Vec7,
+    pub qt: Vec7,
+    pub xd: Vec7,
+}
+
+impl Horizon {
+    pub fn new(cfg: &AutonomyConfig) -> Self {
+        let n = cfg.horizon.max(1);
+        Self {
+            plan: vec![[0.0; 2]; n],
+            trial: vec![[0.0; 2]; n],
+            z: vec![Vec7::zeros(); n],
+            b: vec![Mat72::zeros(); n],
+            rho: vec![Vec7::zeros(); n],
+            q: weights(&cfg.q),
+            qt: weights(&cfg.q_terminal),
+            xd: Vec7::from_fn(|i, _| if i < NS { cfg.x_desired[i] } else { 0.0 }),
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.plan.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.plan.is_empty()
+    }
+
+    /// Forget the plan (a new trial).
+    pub fn reset(&mut self) {
+        self.plan.iter_mut().for_each(|u| *u = [0.0; 2]);
+    }
+
+    /// `1/2 (z - xd)^T W (z - xd)`.
+    #[inline]
+    pub fn stage(&self, z: &Vec7, w: &Vec7) -> f64 {
+        let e = z - self.xd;
+        0.5 * e.component_mul(&e).dot(w)
+    }
+
+    /// Rolls the model from state `x` under the plan, keeping every `z_k` and `B(z_k)`;
+    /// returns `z_0`.
+    pub fn rollout(&mut self, ss: &StateSpace, x: &[f64; NS]) -> Vec7 {
+        let n = self.len();
+        self.z[0] = lift(x);
+        for k in 0..n {
+            let (next, b) = ss.step(&self.z[k], &self.plan[k]);
+            self.b[k] = b;
+            if k + 1 < n {
+                self.z[k + 1] = next;
+            }
+        }
+        self.z[0]
+    }
+
+    /// The state cost of the last rollout: running `Q` on `z_0..z_{N-2}`, terminal `Q_T`.
+    pub fn rollout_cost(&self) -> f64 {
+        let n = self.len();
+        let mut j = 0.0;
+        for z in &self.z[..n - 1] {
+            j += self.stage(z, &self.q);
+        }
+        j + self.stage(&self.z[n - 1], &self.qt)
+    }
+
+    /// The adjoint of the last rollout: `rho_{N-1} = Q_T (z_{N-1} - xd)`,
+    /// `rho_{k-1} = Q (z_k - xd) + A^T rho_k`.
+    pub fn adjoint(&mut self, ss: &StateSpace) {
+        let n = self.len();
+        self.rho[n - 1] = (self.z[n - 1] - self.xd).component_mul(&self.qt);
+        for k in (1..n).rev() {
+            self.rho[k - 1] =
+                (self.z[k] - self.xd).component_mul(&self.q) + ss.a.transpose() * self.rho[k];
+        }
+    }
+
+    /// Takes the plan's first action, shifts the plan left and appends 0. A non-finite action
+    /// drops the whole plan and gives 0.
+    pub fn pop_front(&mut self) -> [f64; 2] {
+        let n = self.len();
+        let u = self.plan[0];
+        self.plan.rotate_left(1);
+        self.plan[n - 1] = [0.0; 2];
+        if u.iter().all(|v| v.is_finite()) {
+            u
+        } else {
+            self.reset();
+            [0.0; 2]
+        }
+    }
+}
