@@ -1,19 +1,7 @@
 //! The command line refuses bad input with a message and a non-zero exit, and never
 //! overwrites a run.
 
-use std::process::Command;
-
-fn mbsc(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_mbsc"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
-}
+use crate::common::mbsc;
 
 #[test]
 fn scene_with_a_wrong_field_is_refused_by_name() {

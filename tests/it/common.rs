@@ -60,3 +60,29 @@ impl Pilot for Constant {
 pub fn set_command(app: &mut App, u: [f64; 2]) {
     app::set_pilot(app, Box::new(Constant(u)));
 }
+
+/// Runs the `mbsc` binary: (exit code, stdout, stderr).
+pub fn mbsc(args: &[&str]) -> (i32, String, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_mbsc"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
+/// Sends a "test pad connected" event for `pad` and runs one update.
+pub fn connect_pad(app: &mut App, pad: Entity) {
+    use bevy::input::gamepad::{GamepadConnection, GamepadConnectionEvent};
+    let c = GamepadConnection::Connected {
+        name: "Test pad".into(),
+        vendor_id: None,
+        product_id: None,
+    };
+    app.world_mut()
+        .write_message(GamepadConnectionEvent::new(pad, c));
+    app.update();
+}

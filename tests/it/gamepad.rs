@@ -1,9 +1,6 @@
 //! Gamepad axes injected as Bevy gamepad events reach the pilot command.
 
-use bevy::input::gamepad::{
-    GamepadAxis, GamepadConnection, GamepadConnectionEvent, RawGamepadAxisChangedEvent,
-    RawGamepadEvent,
-};
+use bevy::input::gamepad::{GamepadAxis, RawGamepadAxisChangedEvent, RawGamepadEvent};
 use bevy::prelude::*;
 use mbsc::app::{self, RunSpec};
 use mbsc::config::{Hand, SceneConfig};
@@ -17,14 +14,7 @@ fn pad_app(hand: Hand, invert: bool) -> (App, Entity) {
     scene.input.dead_zone = 0.1;
     let mut app = app::headless_app(&RunSpec::new(scene, 1, Some(1)));
     let pad = app.world_mut().spawn_empty().id();
-    let connected = GamepadConnection::Connected {
-        name: "Test pad".into(),
-        vendor_id: None,
-        product_id: None,
-    };
-    app.world_mut()
-        .write_message(GamepadConnectionEvent::new(pad, connected));
-    app.update();
+    crate::common::connect_pad(&mut app, pad);
     (app, pad)
 }
 

@@ -17,7 +17,11 @@ use mbsc::schedule::TickGate;
 use mbsc::session::plugin::{Menu, PauseMenu, Screen, SessionPlugin, SessionRoot};
 
 fn menu_app(root: &std::path::Path) -> App {
-    let scene = SceneConfig::default();
+    menu_app_with(root, SceneConfig::default())
+}
+
+/// A headless game in its menu, with the shipped models, recording under `root`.
+fn menu_app_with(root: &std::path::Path, scene: SceneConfig) -> App {
     let mut spec = RunSpec::new(scene.clone(), 1, None);
     spec.models = ModelLibrary::shipped(&mbsc::physics::Scene(scene)).unwrap();
     let root = root.to_path_buf();
@@ -86,14 +90,7 @@ fn pad_button(a: &mut App, pad: Entity, b: GamepadButton) {
 }
 
 fn connect(a: &mut App, pad: Entity) {
-    let c = GamepadConnection::Connected {
-        name: "Test pad".into(),
-        vendor_id: None,
-        product_id: None,
-    };
-    a.world_mut()
-        .write_message(GamepadConnectionEvent::new(pad, c));
-    a.update();
+    crate::common::connect_pad(a, pad);
     a.update();
 }
 
@@ -292,20 +289,7 @@ fn the_protocol_runs_from_the_menu_and_saves_the_individual_model() {
     scene.protocol.data_collection_trials = 2;
     scene.protocol.trials_per_condition = 1;
     scene.protocol.online_trials = 1;
-    let mut spec = RunSpec::new(scene.clone(), 1, None);
-    spec.models = ModelLibrary::shipped(&mbsc::physics::Scene(scene)).unwrap();
-    let root = tmp.path().to_path_buf();
-    let mut a = app::headless_app_with(&spec, move |a| {
-        a.add_plugins(SessionPlugin {
-            start: Screen::Menu,
-            root: SessionRoot {
-                root,
-                record: true,
-                first_dir: None,
-            },
-        });
-    });
-    a.update();
+    let mut a = menu_app_with(tmp.path(), scene);
     // Nobody flies: each trial ends when the lander falls onto its legs.
     press(&mut a, KeyCode::ArrowDown, 1);
     press(&mut a, KeyCode::Enter, 1);

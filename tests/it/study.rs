@@ -1,18 +1,6 @@
 //! The study runner and the report, on a short protocol.
 
-use std::process::Command;
-
-fn mbsc(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_mbsc"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
-}
+use crate::common::mbsc;
 
 /// A short protocol: no training, 3 data trials, 2 trials per condition, 3 online trials.
 const SHORT: &str = "(protocol: (training_minutes: 0.0, data_collection_trials: 3, trials_per_condition: 2, online_trials: 3))";
