@@ -68,28 +68,10 @@ impl Plugin for TickSchedulePlugin {
                 TickSet::Learning,
                 TickSet::Bookkeeping,
             )
-                .chain(),
+                .chain()
+                // Each set, physics included, runs only while the gate is open.
+                .distributive_run_if(ticks_run),
         );
         app.init_resource::<TickGate>();
-        for set in [
-            TickSet::Condition,
-            TickSet::Reset,
-            TickSet::Input,
-            TickSet::Autonomy,
-            TickSet::Allocation,
-            TickSet::Engines,
-            TickSet::Observe,
-            TickSet::Learning,
-            TickSet::Bookkeeping,
-        ] {
-            app.configure_sets(FixedUpdate, set.run_if(ticks_run));
-        }
-        for set in [
-            PhysicsSet::SyncBackend,
-            PhysicsSet::StepSimulation,
-            PhysicsSet::Writeback,
-        ] {
-            app.configure_sets(FixedUpdate, set.run_if(ticks_run));
-        }
     }
 }

@@ -671,7 +671,6 @@ pub fn run(input: &Path, out: &Path) -> Result<(), String> {
     // H-step error: each participant's models from its data-collection trials, tested on its
     // User Only block trials.
     let mut hstep: BTreeMap<String, Vec<f64>> = BTreeMap::new();
-    let mut per_participant: BTreeMap<String, (Vec<f64>, Vec<f64>)> = BTreeMap::new();
     for basis in [Basis::Nonlinear, Basis::Linear] {
         let mut sums = vec![Vec::new(); HORIZON];
         for p in &people {
@@ -701,12 +700,6 @@ pub fn run(input: &Path, out: &Path) -> Result<(), String> {
                 if r.mean.is_finite() {
                     sums[k].push(r.mean);
                 }
-            }
-            let entry = per_participant.entry(p.name.clone()).or_default();
-            if basis == Basis::Nonlinear {
-                entry.0.push(e[0].mean)
-            } else {
-                entry.1.push(e[0].mean)
             }
         }
         hstep.insert(
@@ -816,7 +809,6 @@ pub fn run(input: &Path, out: &Path) -> Result<(), String> {
         &out.join("stats.json"),
         &serde_json::to_string_pretty(&sf).map_err(|e| e.to_string())?,
     )?;
-    let _ = per_participant;
     println!(
         "wrote {} (report.md, stats.json, {} figures)",
         out.display(),

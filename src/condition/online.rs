@@ -48,7 +48,9 @@ pub struct OnlineLearner {
     /// before learning it.
     pub last_one_step_error: Option<f64>,
     pending: Option<Pending>,
+    /// Scratch for psi(x_t, u_t) and psi(x_{t+1}, u_{t+1}): the variant's basis, then linear.
     psi: (Vec<f64>, Vec<f64>),
+    psi_linear: (Vec<f64>, Vec<f64>),
 }
 
 fn naive(basis: Basis, start: OnlineStart, seed: u64) -> Koopman {
@@ -81,6 +83,10 @@ impl OnlineLearner {
             last_one_step_error: None,
             pending: None,
             psi: (vec![0.0; n], vec![0.0; n]),
+            psi_linear: (
+                vec![0.0; Basis::Linear.len()],
+                vec![0.0; Basis::Linear.len()],
+            ),
         }
     }
 }
@@ -158,8 +164,9 @@ fn learn(
         l.last_one_step_error = Some((z[0] - x[0]).hypot(z[1] - x[1]));
         l.learner.update(&l.psi.0, &l.psi.1);
         if let Some(h) = l.handover.as_mut() {
-            let (a, b) = (Basis::Linear.psi(&p.x, &p.u), Basis::Linear.psi(&x, &u));
-            h.update(&a, &b);
+            Basis::Linear.eval(&p.x, &p.u, &mut l.psi_linear.0);
+            Basis::Linear.eval(&x, &u, &mut l.psi_linear.1);
+            h.update(&l.psi_linear.0, &l.psi_linear.1);
         }
         l.updates += 1;
         if let Some(pl) = planner.0.as_mut() {

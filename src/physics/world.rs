@@ -86,11 +86,28 @@ fn spawn_trial(
     trial.phase = TrialPhase::Kick;
 }
 
-fn spawn_terrain(commands: &mut Commands, scene: &Scene, points: &[V2]) {
-    let friction = Friction {
-        coefficient: scene.world.terrain_friction as f32,
+/// Box2D mixes friction as the geometric mean; bevy_rapier has none, so the average is used
+/// (equal for the terrain and the hull, 0.15 against 0.141 for the legs).
+fn friction(coefficient: f64) -> Friction {
+    Friction {
+        coefficient: coefficient as f32,
         combine_rule: CoefficientCombineRule::Average,
-    };
+    }
+}
+
+/// Friction and restitution of a lander part (Box2D takes the larger restitution).
+fn surface(friction_coefficient: f64, restitution: f64) -> (Friction, Restitution) {
+    (
+        friction(friction_coefficient),
+        Restitution {
+            coefficient: restitution as f32,
+            combine_rule: CoefficientCombineRule::Max,
+        },
+    )
+}
+
+fn spawn_terrain(commands: &mut Commands, scene: &Scene, points: &[V2]) {
+    let friction = friction(scene.world.terrain_friction);
     let groups = CollisionGroups::new(TERRAIN_GROUP, LANDER_GROUP);
     commands.spawn((
         TrialEntity,
@@ -135,14 +152,7 @@ fn spawn_lander(commands: &mut Commands, scene: &Scene, start: &StartDraw) {
             pose(start.position, start.angle),
             Collider::convex_polyline(verts).expect("the hull polygon is convex"),
             ColliderMassProperties::Density(l.hull_density as f32),
-            Friction {
-                coefficient: l.hull_friction as f32,
-                combine_rule: CoefficientCombineRule::Average,
-            },
-            Restitution {
-                coefficient: l.hull_restitution as f32,
-                combine_rule: CoefficientCombineRule::Max,
-            },
+            surface(l.hull_friction, l.hull_restitution),
             groups,
             Velocity::zero(),
             ReadMassProperties::default(),
@@ -186,14 +196,7 @@ fn spawn_lander(commands: &mut Commands, scene: &Scene, start: &StartDraw) {
             pose(leg.center, leg.angle),
             Collider::cuboid(scene.px(hx) as f32, scene.px(hy) as f32),
             ColliderMassProperties::Density(l.leg_density as f32),
-            Friction {
-                coefficient: l.leg_friction as f32,
-                combine_rule: CoefficientCombineRule::Average,
-            },
-            Restitution {
-                coefficient: l.leg_restitution as f32,
-                combine_rule: CoefficientCombineRule::Max,
-            },
+            surface(l.leg_friction, l.leg_restitution),
             groups,
             Velocity::zero(),
             ReadMassProperties::default(),

@@ -40,10 +40,19 @@ pub enum Timing {
 }
 
 impl Timing {
+    /// The preset's pace: the study scene's or the real-time scene's.
     pub fn ticks_per_second(self) -> f64 {
         match self {
-            Timing::Study => 10.0,
-            Timing::RealTime => 50.0,
+            Timing::Study => {
+                crate::config::SceneConfig::default()
+                    .timing
+                    .ticks_per_second
+            }
+            Timing::RealTime => {
+                crate::config::SceneConfig::realtime()
+                    .timing
+                    .ticks_per_second
+            }
         }
     }
 }
