@@ -5,7 +5,7 @@ use crate::app::{self, RunSpec};
 use crate::autonomy::planner::Variant;
 use crate::bookkeeping::log::{RunWriter, write_new_file};
 use crate::condition::Condition;
-use crate::condition::library::{MODELS_DIR, ModelLibrary};
+use crate::condition::library::ModelLibrary;
 use crate::config::SceneConfig;
 use crate::input::pilot::{SCRIPTED_PILOTS, scripted_pilot};
 use crate::learning::basis::Basis;
@@ -456,7 +456,7 @@ pub fn models_for(
             return Err("the individual condition needs --model FILE (fit one with `mbsc fit` from this pilot's user-only trials)".into());
         }
         (c, None) => {
-            let p = PathBuf::from(MODELS_DIR).join(format!("{}.ron", c.as_str()));
+            let p = ModelLibrary::shipped_path(c).unwrap_or_default();
             if !p.exists() {
                 return Err(format!(
                     "the {} condition needs a model: {} does not exist (pass --model FILE)",

@@ -39,19 +39,25 @@ impl ModelLibrary {
         Ok(())
     }
 
-    /// The shipped models: `assets/models/expert.ron` and `general.ron` when they exist.
+    /// The shipped model file of `condition` (`assets/models/general.ron`, `expert.ron`).
+    pub fn shipped_path(condition: Condition) -> Option<PathBuf> {
+        matches!(condition, Condition::General | Condition::Expert)
+            .then(|| PathBuf::from(MODELS_DIR).join(format!("{}.ron", condition.as_str())))
+    }
+
+    /// The shipped models, those whose files exist.
     pub fn shipped(scene: &Scene) -> Result<Self, String> {
-        let mut lib = Self::default();
-        for (c, file) in [
-            (Condition::Expert, "expert.ron"),
-            (Condition::General, "general.ron"),
-        ] {
-            let p = PathBuf::from(MODELS_DIR).join(file);
-            if p.exists() {
-                lib.load(c, &p, scene)?;
+        Self::default().with_shipped(scene)
+    }
+
+    /// Adds the shipped model of every condition that has none yet (and whose file exists).
+    pub fn with_shipped(mut self, scene: &Scene) -> Result<Self, String> {
+        for c in [Condition::Expert, Condition::General] {
+            if let Some(p) = Self::shipped_path(c).filter(|p| p.exists() && self.get(c).is_none()) {
+                self.load(c, &p, scene)?;
             }
         }
-        Ok(lib)
+        Ok(self)
     }
 
     /// A planner for `condition` under `variant`. The linear variant takes a linear model, or

@@ -15,7 +15,6 @@ use crate::app::{self, CorePlugin};
 use crate::bookkeeping::log::RunWriter;
 use crate::bookkeeping::trial::RunLog;
 use crate::cli::{PlayArgs, load_scene};
-use crate::condition::library::ModelLibrary;
 use crate::input::pilot::scripted_pilot;
 use crate::session::plugin::{PlayToggles, Screen, SessionPlugin, SessionRoot};
 use bevy::prelude::*;
@@ -40,22 +39,10 @@ fn parse_window(s: &str) -> Result<(u32, u32), String> {
 pub fn run(a: PlayArgs) -> Result<(), String> {
     let scene = load_scene(a.scene.as_ref())?;
     let mut spec = a.shared.spec(scene.clone(), a.seed, None)?;
-    // The menu offers every condition whose model exists: load the shipped ones.
-    let shipped = ModelLibrary::shipped(&crate::physics::Scene(scene.clone()))?;
-    for c in [
-        crate::condition::Condition::General,
-        crate::condition::Condition::Expert,
-    ] {
-        if spec.models.get(c).is_none()
-            && let Some(m) = shipped.get(c)
-        {
-            spec.models.insert(
-                c,
-                m.clone(),
-                shipped.origin(c).unwrap_or_default().to_string(),
-            );
-        }
-    }
+    // The menu offers every condition whose model exists: add the shipped ones.
+    spec.models = spec
+        .models
+        .with_shipped(&crate::physics::Scene(scene.clone()))?;
     let screen = a.screen.as_deref().unwrap_or(if a.screenshot.is_some() {
         "play"
     } else {
