@@ -7,13 +7,11 @@ pub mod mda;
 
 use crate::autonomy::AutonomyCommand;
 use crate::bookkeeping::trial::{TrialPhase, TrialState};
-use crate::condition::{ActiveCondition, Condition};
 use crate::input::PilotCommand;
 use crate::physics::Scene;
 use crate::schedule::TickSet;
 use bevy::prelude::*;
 use mda::Agreement;
-use std::collections::BTreeMap;
 
 /// The control that reaches the engines, and which axes of the human's input were let through.
 #[derive(Resource, Debug, Clone, Copy, PartialEq)]
@@ -31,11 +29,11 @@ impl Default for AppliedCommand {
     }
 }
 
-/// MDA agreement per thruster: in the current trial, and over the run per condition.
+/// MDA agreement per thruster in the current trial (the experimenter overlay shows it; the
+/// report computes agreement over sessions from the logged admitted flags).
 #[derive(Resource, Debug, Clone, Default, PartialEq)]
 pub struct AgreementCounters {
     pub trial: Agreement,
-    pub by_condition: BTreeMap<Condition, Agreement>,
 }
 
 pub struct AllocationPlugin;
@@ -52,7 +50,6 @@ impl Plugin for AllocationPlugin {
 fn allocate(
     scene: Res<Scene>,
     trial: Res<TrialState>,
-    condition: Res<ActiveCondition>,
     human: Res<PilotCommand>,
     autonomy: Res<AutonomyCommand>,
     mut applied: ResMut<AppliedCommand>,
@@ -76,11 +73,6 @@ fn allocate(
         Some(ua) => {
             let (u, admitted) = mda::allocate(scene.allocation.rule, human.u, ua);
             agreement.trial.record(admitted);
-            agreement
-                .by_condition
-                .entry(condition.0)
-                .or_default()
-                .record(admitted);
             AppliedCommand { u, admitted }
         }
     };
