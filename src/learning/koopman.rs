@@ -449,7 +449,7 @@ mod tests {
             super::super::data::for_each_transition(basis, &data, f64::INFINITY, |psi, next| {
                 online.update(psi, next);
                 batch.accumulate(psi, next);
-                if online.is_recursive() && batch.samples % 97 == 0 {
+                if online.is_recursive() && batch.samples.is_multiple_of(97) {
                     batch.fit();
                     let rel = (&online.model.k - &batch.k).norm() / batch.k.norm();
                     assert!(
