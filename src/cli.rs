@@ -2,6 +2,7 @@
 
 use crate::allocation::mda::MdaRule;
 use crate::app::{self, RunSpec};
+use crate::autonomy::alone::AutonomyPilot;
 use crate::autonomy::planner::Variant;
 use crate::bookkeeping::log::{RunWriter, write_new_file};
 use crate::condition::Condition;
@@ -64,9 +65,9 @@ pub struct StudyArgs {
     /// Scene file: physics, timing, MDA rule, and the `protocol` numbers.
     #[arg(long)]
     pub scene: Option<PathBuf>,
-    /// The Expert condition's model.
-    #[arg(long, default_value = "assets/models/expert.ron")]
-    pub expert_model: PathBuf,
+    /// The Expert condition's model (default: the shipped assets/models/expert.ron).
+    #[arg(long)]
+    pub expert_model: Option<PathBuf>,
     /// MDA rule (default: the scene's, the paper's inner product).
     #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(["inner-product", "per-axis"]))]
     pub rule: Option<String>,
@@ -209,8 +210,8 @@ pub struct PlayArgs {
 
 #[derive(Args, Debug, Clone)]
 pub struct SimulateArgs {
-    /// Scripted pilot.
-    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(SCRIPTED_PILOTS))]
+    /// Scripted pilot, or `autonomy`: the condition's planner flying by itself (a baseline).
+    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(SCRIPTED_PILOTS.iter().copied().chain([AUTONOMY_PILOT])))]
     pub pilot: String,
     /// Number of trials.
     #[arg(long, default_value_t = 10)]
@@ -218,9 +219,9 @@ pub struct SimulateArgs {
     /// Run seed: the same seed gives byte-identical files.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Output folder; it must not exist yet.
+    /// Output folder; it must not exist yet. Default: a new `runs/simulate-<UTC time>` folder.
     #[arg(long)]
-    pub out: PathBuf,
+    pub out: Option<PathBuf>,
     /// Scene file (RON); the study's values when omitted.
     #[arg(long)]
     pub scene: Option<PathBuf>,
@@ -230,6 +231,9 @@ pub struct SimulateArgs {
     #[command(flatten)]
     pub shared: SharedArgs,
 }
+
+/// `mbsc simulate --pilot autonomy`: the planner of `--condition` flies alone.
+pub const AUTONOMY_PILOT: &str = "autonomy";
 
 /// `--rule`, when given, overrides the scene's MDA rule.
 fn set_rule(scene: &mut SceneConfig, rule: Option<&str>) -> Result<(), String> {
@@ -276,18 +280,52 @@ pub fn main() -> ExitCode {
 /// `mbsc simulate`.
 pub fn simulate(a: &SimulateArgs) -> Result<(), String> {
     let scene = load_scene(a.scene.as_ref())?;
-    let pilot = scripted_pilot(&a.pilot, &scene)?;
     if a.trials == 0 {
         return Err("--trials must be at least 1".into());
     }
-    let spec = a.shared.spec(scene, a.seed, Some(a.trials))?;
-    let writer = RunWriter::create(&a.out)?;
+    let mut spec = a.shared.spec(scene, a.seed, Some(a.trials))?;
+    let pilot: Box<dyn crate::input::pilot::Pilot> = if a.pilot == AUTONOMY_PILOT {
+        // The condition's planner flies alone, under User Only.
+        let c = spec.condition;
+        if matches!(c, Condition::UserOnly | Condition::Online) {
+            return Err(format!(
+                "--pilot {AUTONOMY_PILOT} flies a condition's model by itself: pick --condition individual, general or expert (got {})",
+                c.as_str()
+            ));
+        }
+        let planner = spec
+            .models
+            .planner_for(c, spec.variant, &Scene(spec.scene.clone()))?;
+        let source = a
+            .shared
+            .model
+            .as_ref()
+            .and_then(|m| m.file_stem())
+            .map_or_else(
+                || c.as_str().to_string(),
+                |s| s.to_string_lossy().into_owned(),
+            );
+        spec.condition = Condition::UserOnly;
+        Box::new(AutonomyPilot::new(planner, &source, spec.variant))
+    } else {
+        scripted_pilot(&a.pilot, &spec.scene)?
+    };
+    let out = out_or_fresh(a.out.as_ref(), "simulate")?;
+    let writer = RunWriter::create(&out)?;
     let mut app = app::headless_app(&spec);
     app::set_pilot(&mut app, pilot);
     app::set_writer(&mut app, writer);
     let report = app::run_to_end(&mut app, a.max_ticks)?;
-    println!("{}; wrote {}", report.summary(), a.out.display());
+    println!("{}; wrote {}", report.summary(), out.display());
     Ok(())
+}
+
+/// `--out` as given, or a new folder `runs/<prefix>-<UTC time>`.
+fn out_or_fresh(out: Option<&PathBuf>, prefix: &str) -> Result<PathBuf, String> {
+    match out {
+        Some(o) => Ok(o.clone()),
+        None => crate::bookkeeping::log::fresh_dir(std::path::Path::new("runs"), prefix),
+    }
 }
 
 /// Parses `I/M`.
@@ -322,24 +360,14 @@ pub fn study(a: &StudyArgs) -> Result<(), String> {
         .map(parse_shard)
         .transpose()?
         .unwrap_or((0, 1));
-    let out = match &a.out {
-        Some(o) => o.clone(),
-        None => {
-            let stamp = crate::bookkeeping::log::utc_stamp(std::time::SystemTime::now());
-            (1..1000)
-                .map(|n| {
-                    PathBuf::from("runs").join(if n == 1 {
-                        format!("study-{stamp}")
-                    } else {
-                        format!("study-{stamp}-{n}")
-                    })
-                })
-                .find(|p| !p.exists())
-                .ok_or("no free folder name under runs/")?
-        }
-    };
-    let expert = LearnedModel::load(&a.expert_model)?;
-    expert.check_tick(scene.physics.dt, &a.expert_model.display().to_string())?;
+    let out = out_or_fresh(a.out.as_ref(), "study")?;
+    let expert_path = a
+        .expert_model
+        .clone()
+        .or_else(|| ModelLibrary::shipped_path(Condition::Expert))
+        .unwrap_or_default();
+    let expert = LearnedModel::load(&expert_path)?;
+    expert.check_tick(scene.physics.dt, &expert_path.display().to_string())?;
     let protocol = scene.protocol.clone();
     protocol.validate()?;
     let spec = crate::study::runner::StudySpec {
@@ -352,7 +380,7 @@ pub fn study(a: &StudyArgs) -> Result<(), String> {
         out: out.clone(),
         shard,
         expert_model: expert,
-        expert_origin: a.expert_model.display().to_string(),
+        expert_origin: expert_path.display().to_string(),
         threads: a
             .threads
             .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),

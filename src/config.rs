@@ -33,6 +33,8 @@ pub struct SceneConfig {
     pub protocol: crate::study::protocol::ProtocolConfig,
     /// The simulated participants of `mbsc study`.
     pub population: crate::study::participant::PopulationConfig,
+    /// The scripted `human`, `noisy` and `laggy` pilots.
+    pub pilots: crate::input::impaired::PilotsConfig,
 }
 
 /// SPEC 7: how MDA decides.
@@ -650,6 +652,11 @@ impl SceneConfig {
         if let OnlineStart::Constant(v) = l.online_start {
             c.finite("learning.online_start", v);
         }
+        let pi = &self.pilots;
+        c.human("pilots.human", &pi.human);
+        c.human("population.centre", &self.population.centre);
+        c.fraction("pilots.noisy_probability", pi.noisy_probability);
+        c.fraction("pilots.laggy_probability", pi.laggy_probability);
         c.finish()
     }
 
@@ -694,6 +701,18 @@ impl Checker {
     }
     fn fraction(&mut self, field: &str, v: f64) {
         self.check(field, (0.0..=1.0).contains(&v), "must be in [0, 1]", v);
+    }
+    fn human(&mut self, field: &str, h: &crate::input::impaired::HumanParams) {
+        self.check(
+            &format!("{field}.delay_ticks"),
+            h.delay_ticks <= 600,
+            "must be at most 600",
+            h.delay_ticks,
+        );
+        self.positive(&format!("{field}.gain"), h.gain);
+        self.fraction(&format!("{field}.motor_noise"), h.motor_noise);
+        self.fraction(&format!("{field}.lapse"), h.lapse);
+        self.fraction(&format!("{field}.learning_rate"), h.learning_rate);
     }
     fn finish(self) -> Result<(), ConfigError> {
         match self.first {

@@ -100,22 +100,9 @@ impl RunWriter {
         })
     }
 
-    /// A fresh folder under `root` named after the current UTC time (`play-20261212-063405`,
-    /// with `-2`, `-3`, ... if that exists).
+    /// A fresh folder under `root` named after the current UTC time (see [`fresh_dir`]).
     pub fn create_timestamped(root: &Path, prefix: &str) -> Result<Self, String> {
-        let stamp = utc_stamp(std::time::SystemTime::now());
-        for n in 1..1000 {
-            let name = if n == 1 {
-                format!("{prefix}-{stamp}")
-            } else {
-                format!("{prefix}-{stamp}-{n}")
-            };
-            let dir = root.join(name);
-            if !dir.exists() {
-                return Self::create(&dir);
-            }
-        }
-        Err(format!("no free folder name under {}", root.display()))
+        Self::create(&fresh_dir(root, prefix)?)
     }
 
     pub fn dir(&self) -> &Path {
@@ -162,6 +149,22 @@ pub fn trajectory(rows: &[StepRow]) -> Trajectory {
             .map(|r| [f64::from(r.u1), f64::from(r.u2)])
             .collect(),
     }
+}
+
+/// A folder name under `root` that does not exist yet, after the current UTC time:
+/// `<prefix>-20261212-063405`, with `-2`, `-3`, ... if that exists.
+pub fn fresh_dir(root: &Path, prefix: &str) -> Result<PathBuf, String> {
+    let stamp = utc_stamp(std::time::SystemTime::now());
+    (1..1000)
+        .map(|n| {
+            root.join(if n == 1 {
+                format!("{prefix}-{stamp}")
+            } else {
+                format!("{prefix}-{stamp}-{n}")
+            })
+        })
+        .find(|p| !p.exists())
+        .ok_or_else(|| format!("no free folder name under {}", root.display()))
 }
 
 /// `YYYYmmdd-HHMMSS` in UTC.

@@ -9,8 +9,20 @@ use bevy::prelude::Resource;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-/// Where the shipped models live, relative to the working directory.
+/// Where the shipped models live, relative to the working directory (or, when the working
+/// directory has none, to the source tree the program was built from).
 pub const MODELS_DIR: &str = "assets/models";
+
+/// The shipped models' folder: `assets/models` here if it exists, else the build's own.
+pub fn models_dir() -> PathBuf {
+    let here = PathBuf::from(MODELS_DIR);
+    let built = Path::new(env!("CARGO_MANIFEST_DIR")).join(MODELS_DIR);
+    if !here.is_dir() && built.is_dir() {
+        built
+    } else {
+        here
+    }
+}
 
 /// Models by condition, each with where it came from.
 #[derive(Resource, Debug, Clone, Default, PartialEq)]
@@ -42,7 +54,7 @@ impl ModelLibrary {
     /// The shipped model file of `condition` (`assets/models/general.ron`, `expert.ron`).
     pub fn shipped_path(condition: Condition) -> Option<PathBuf> {
         matches!(condition, Condition::General | Condition::Expert)
-            .then(|| PathBuf::from(MODELS_DIR).join(format!("{}.ron", condition.as_str())))
+            .then(|| models_dir().join(format!("{}.ron", condition.as_str())))
     }
 
     /// The shipped models, those whose files exist.

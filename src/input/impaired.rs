@@ -33,6 +33,7 @@ const HUMAN_STREAM: u64 = 0x4855_4d41;
 /// 100 and 82; with 9 ticks of delay `noisy` still lands 57-58; with 10 ticks (0.2 s, a typical
 /// human reaction time) and noise 0.1 it lands 16 and `laggy` 0.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct HumanParams {
     /// The pilot acts on the state this many ticks old (one tick = 1/50 s of simulated time).
     pub delay_ticks: usize,
@@ -230,6 +231,29 @@ impl Pilot for Laggy {
 pub const NOISY_P: f64 = 0.3;
 /// Probability that `laggy` repeats the previous input.
 pub const LAGGY_P: f64 = 0.8;
+
+/// The scene's `pilots` section: the `human` pilot beneath `noisy` and `laggy`, and the two
+/// corruption rates.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PilotsConfig {
+    /// The `human` pilot (and the one `noisy` and `laggy` wrap).
+    pub human: HumanParams,
+    /// `noisy`: probability that a tick's input is replaced by a uniform random one (0.3).
+    pub noisy_probability: f64,
+    /// `laggy`: probability that the previous tick's input is repeated (0.8).
+    pub laggy_probability: f64,
+}
+
+impl Default for PilotsConfig {
+    fn default() -> Self {
+        Self {
+            human: HumanParams::default(),
+            noisy_probability: NOISY_P,
+            laggy_probability: LAGGY_P,
+        }
+    }
+}
 
 #[cfg(test)]
 mod tests {

@@ -3,7 +3,7 @@
 //! They fly headless runs and tests. The `expert` inverts the SPEC's engine map: it knows the
 //! main engine's thrust per tick and the side engines' threshold, as a practised pilot does.
 
-use super::impaired::{Human, HumanParams, LAGGY_P, Laggy, NOISY_P, Noisy};
+use super::impaired::{Human, Laggy, Noisy};
 use crate::config::SceneConfig;
 use crate::physics::lander;
 
@@ -167,14 +167,14 @@ pub fn scripted_pilot(name: &str, cfg: &SceneConfig) -> Result<Box<dyn Pilot>, S
         "flip" => Box::new(Flip),
         "drift" => Box::new(Expert::with_target(cfg, "drift", [-40.0, 3.0])),
         "hover" => Box::new(Expert::with_target(cfg, "hover", [0.0, 3.0])),
-        "human" => Box::new(Human::new(cfg, HumanParams::default())),
+        "human" => Box::new(Human::new(cfg, cfg.pilots.human)),
         "noisy" => Box::new(Noisy::new(
-            Box::new(Human::new(cfg, HumanParams::default())),
-            NOISY_P,
+            Box::new(Human::new(cfg, cfg.pilots.human)),
+            cfg.pilots.noisy_probability,
         )),
         "laggy" => Box::new(Laggy::new(
-            Box::new(Human::new(cfg, HumanParams::default())),
-            LAGGY_P,
+            Box::new(Human::new(cfg, cfg.pilots.human)),
+            cfg.pilots.laggy_probability,
         )),
         other => {
             return Err(format!(

@@ -280,3 +280,49 @@ fn bench_prints_one_json_object_per_line() {
         ]
     );
 }
+
+#[test]
+fn simulate_without_out_writes_a_new_folder_and_finds_the_shipped_models_from_anywhere() {
+    // Run from a folder with no assets/: the shipped Expert model is found in the build's tree,
+    // and each run gets a fresh runs/simulate-<time> folder.
+    let tmp = tempfile::tempdir().unwrap();
+    for _ in 0..2 {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_mbsc"))
+            .args([
+                "simulate",
+                "--pilot",
+                "expert",
+                "--condition",
+                "expert",
+                "--trials",
+                "1",
+            ])
+            .current_dir(tmp.path())
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let runs: Vec<_> = std::fs::read_dir(tmp.path().join("runs"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    assert_eq!(runs.len(), 2, "{runs:?}");
+    for r in &runs {
+        assert!(r.starts_with("simulate-"), "{r}");
+        assert!(tmp.path().join("runs").join(r).join("trials.csv").exists());
+    }
+}
+
+#[test]
+fn the_autonomy_pilot_needs_a_condition_with_a_model() {
+    let (code, _, err) = mbsc(&["simulate", "--pilot", "autonomy", "--trials", "1"]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("pick --condition individual, general or expert"),
+        "{err}"
+    );
+}

@@ -74,6 +74,27 @@ pub fn mbsc(args: &[&str]) -> (i32, String, String) {
     )
 }
 
+/// Runs `mbsc simulate` with `args` (and an `--out` of its own) and counts the successful
+/// trials in its `trials.csv`: (successes, trials).
+pub fn simulate_successes(args: &[&str]) -> (usize, usize) {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("run");
+    let mut all = vec!["simulate", "--out", out.to_str().unwrap()];
+    all.extend_from_slice(args);
+    let (code, _, err) = mbsc(&all);
+    assert_eq!(code, 0, "mbsc {args:?}: {err}");
+    let trials = std::fs::read_to_string(out.join("trials.csv")).unwrap();
+    let outcomes: Vec<_> = trials
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(4).unwrap().to_string())
+        .collect();
+    (
+        outcomes.iter().filter(|o| *o == "success").count(),
+        outcomes.len(),
+    )
+}
+
 /// Sends a "test pad connected" event for `pad` and runs one update.
 pub fn connect_pad(app: &mut App, pad: Entity) {
     use bevy::input::gamepad::{GamepadConnection, GamepadConnectionEvent};

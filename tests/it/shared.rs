@@ -274,3 +274,58 @@ fn online_learns_only_from_admitted_ticks() {
         "learned {learned}, skipped {skipped}"
     );
 }
+
+#[test]
+fn the_autonomy_alone_lands_on_each_shipped_model() {
+    // A model worth shipping: its planner, flying by itself, lands (the scripted expert's own
+    // 10 trials gave one on which SAC landed 36 of 100).
+    for c in ["expert", "general"] {
+        for v in ["nonlinear", "linear"] {
+            let (ok, n) = simulate_successes(&[
+                "--pilot",
+                "autonomy",
+                "--condition",
+                c,
+                "--variant",
+                v,
+                "--trials",
+                "20",
+                "--seed",
+                "3",
+            ]);
+            assert!(ok >= 18, "{c} {v}: the autonomy alone landed {ok} of {n}");
+        }
+    }
+}
+
+#[test]
+fn under_the_codes_rule_expert_koopman_helps_the_impaired_pilots() {
+    // SPEC 7's per-axis rule (the authors' code). Under the paper's inner-product rule the same
+    // pilots are not helped: see the README ("Shared control and the impaired pilots").
+    for pilot in ["noisy", "laggy"] {
+        let run = |condition: &str| {
+            simulate_successes(&[
+                "--pilot",
+                pilot,
+                "--condition",
+                condition,
+                "--rule",
+                "per-axis",
+                "--trials",
+                "30",
+                "--seed",
+                "3",
+            ])
+        };
+        let (alone, n) = run("user-only");
+        let (shared, _) = run("expert");
+        assert!(
+            2 * alone <= n,
+            "{pilot} alone lands {alone} of {n}: not impaired"
+        );
+        assert!(
+            2 * shared >= 3 * alone && shared > alone,
+            "{pilot}: {shared} with Expert Koopman vs {alone} alone, of {n}"
+        );
+    }
+}
