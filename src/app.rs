@@ -97,15 +97,26 @@ pub fn headless_app(spec: &RunSpec) -> App {
 /// session plugin, in the menu tests).
 pub fn headless_app_with(spec: &RunSpec, extra: impl FnOnce(&mut App)) -> App {
     let mut app = App::new();
-    app.add_plugins(MinimalPlugins.build().disable::<ScheduleRunnerPlugin>())
-        .add_plugins((
-            TransformPlugin,
-            bevy::input::InputPlugin,
-            bevy::state::app::StatesPlugin,
-        ))
-        .add_plugins(CorePlugin { spec: spec.clone() })
-        .insert_resource(Time::<Fixed>::from_hz(spec.scene.timing.ticks_per_second))
-        .insert_resource(TimeUpdateStrategy::FixedTimesteps(1));
+    app.add_plugins(
+        MinimalPlugins
+            .build()
+            .disable::<ScheduleRunnerPlugin>()
+            .set(TaskPoolPlugin {
+                task_pool_options: headless_task_pools(),
+            }),
+    )
+    .add_plugins((
+        TransformPlugin,
+        bevy::input::InputPlugin,
+        bevy::state::app::StatesPlugin,
+    ))
+    .add_plugins(CorePlugin { spec: spec.clone() })
+    .insert_resource(Time::<Fixed>::from_hz(spec.scene.timing.ticks_per_second))
+    .insert_resource(TimeUpdateStrategy::FixedTimesteps(1))
+    // The headless world has no transform hierarchy; with the static-scene optimisation on,
+    // Bevy's multi-threaded build marks dirty trees through channels and worker tasks every
+    // tick, which cost a third of a headless tick (measured with `perf`).
+    .insert_resource(bevy::transform::StaticTransformOptimizations::Disabled);
     extra(&mut app);
     app.finish();
     app.cleanup();
@@ -113,6 +124,12 @@ pub fn headless_app_with(spec: &RunSpec, extra: impl FnOnce(&mut App)) -> App {
         schedule.set_executor(SingleThreadedExecutor::new());
     }
     app
+}
+
+/// One thread for the task pools: a headless run is one thread (the study runner runs one app
+/// per thread), and a parallel query on a one-thread pool runs on the calling thread.
+fn headless_task_pools() -> TaskPoolOptions {
+    TaskPoolOptions::with_num_threads(1)
 }
 
 /// Put a scripted pilot in charge.

@@ -14,36 +14,40 @@ use crate::learning::data::{Trajectory, for_each_transition, read_trajectories};
 use crate::learning::koopman::{Koopman, OnlineKoopman, fit_trajectories};
 use crate::learning::model_file::LearnedModel;
 use std::hint::black_box;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
-/// The demo data: `assets/data/box2d_novice_demo.csv` under the working directory, else the
-/// copy in the source tree this binary was built from.
+/// The demo data, `assets/data/box2d_novice_demo.csv` (see [`crate::asset_path`]).
 pub fn demo_data_path() -> PathBuf {
-    let local = PathBuf::from("assets/data/box2d_novice_demo.csv");
-    if local.exists() {
-        local
-    } else {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/data/box2d_novice_demo.csv")
-    }
+    crate::asset_path("assets/data/box2d_novice_demo.csv")
 }
 
-fn report(name: &str, ops: u64, secs: f64) {
-    let line =
-        serde_json::json!({ "name": name, "us_per_op": secs * 1e6 / ops as f64, "ops": ops });
+fn report(name: &str, ops: u64, us_per_op: f64) {
+    let line = serde_json::json!({ "name": name, "us_per_op": us_per_op, "ops": ops });
     println!("{line}");
 }
 
+/// Batches a timing is split into; the median batch is reported, so that a moment of a busy
+/// machine does not count.
+const BATCHES: u64 = 9;
+
 fn time(name: &str, ops: u64, mut f: impl FnMut(u64)) {
-    // Warm up on a tenth, then time.
+    // Warm up on a tenth, then time the batches.
     for i in 0..ops / 10 {
         f(i);
     }
-    let t0 = Instant::now();
-    for i in 0..ops {
-        f(i);
-    }
-    report(name, ops, t0.elapsed().as_secs_f64());
+    let per = (ops / BATCHES).max(1);
+    let mut secs: Vec<f64> = (0..BATCHES)
+        .map(|b| {
+            let t0 = Instant::now();
+            for i in b * per..(b + 1) * per {
+                f(i);
+            }
+            t0.elapsed().as_secs_f64()
+        })
+        .collect();
+    secs.sort_by(f64::total_cmp);
+    report(name, per * BATCHES, secs[secs.len() / 2] * 1e6 / per as f64);
 }
 
 fn states(data: &[Trajectory]) -> Vec<[f64; 6]> {

@@ -14,6 +14,7 @@ use crate::learning::data::{Trajectory, read_trajectories};
 use crate::learning::koopman::horizon_errors;
 use crate::learning::model_file::LearnedModel;
 use crate::physics::Scene;
+use crate::study::participant::{PARTICIPANT_PILOT_PREFIX, population_pilot};
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -210,8 +211,10 @@ pub struct PlayArgs {
 
 #[derive(Args, Debug, Clone)]
 pub struct SimulateArgs {
-    /// Scripted pilot, or `autonomy`: the condition's planner flying by itself (a baseline).
-    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(SCRIPTED_PILOTS.iter().copied().chain([AUTONOMY_PILOT])))]
+    /// Scripted pilot (expert, idle, flip, drift, hover, human, noisy, laggy), `participant-K`
+    /// (simulated participant K of the population drawn with --seed, as `mbsc study` draws it),
+    /// or `autonomy` (the condition's planner flying by itself, a baseline).
+    #[arg(long, value_parser = parse_simulate_pilot)]
     pub pilot: String,
     /// Number of trials.
     #[arg(long, default_value_t = 10)]
@@ -234,6 +237,34 @@ pub struct SimulateArgs {
 
 /// `mbsc simulate --pilot autonomy`: the planner of `--condition` flies alone.
 pub const AUTONOMY_PILOT: &str = "autonomy";
+
+/// A scripted pilot or `participant-K` (drawn with the run's `seed`).
+pub fn named_pilot(
+    name: &str,
+    scene: &SceneConfig,
+    seed: u64,
+) -> Result<Box<dyn crate::input::pilot::Pilot>, String> {
+    match population_pilot(name, scene, seed) {
+        Some(p) => Ok(Box::new(p)),
+        None => scripted_pilot(name, scene),
+    }
+}
+
+/// A pilot name `simulate` knows, or a message listing them.
+fn parse_simulate_pilot(name: &str) -> Result<String, String> {
+    let scene = SceneConfig::default();
+    let known = SCRIPTED_PILOTS.contains(&name)
+        || name == AUTONOMY_PILOT
+        || population_pilot(name, &scene, 0).is_some();
+    if known {
+        Ok(name.to_string())
+    } else {
+        Err(format!(
+            "unknown pilot `{name}`; choose one of: {}, {AUTONOMY_PILOT}, {PARTICIPANT_PILOT_PREFIX}K (K = 0, 1, ...)",
+            SCRIPTED_PILOTS.join(", ")
+        ))
+    }
+}
 
 /// `--rule`, when given, overrides the scene's MDA rule.
 fn set_rule(scene: &mut SceneConfig, rule: Option<&str>) -> Result<(), String> {
@@ -308,7 +339,7 @@ pub fn simulate(a: &SimulateArgs) -> Result<(), String> {
         spec.condition = Condition::UserOnly;
         Box::new(AutonomyPilot::new(planner, &source, spec.variant))
     } else {
-        scripted_pilot(&a.pilot, &spec.scene)?
+        named_pilot(&a.pilot, &spec.scene, a.seed)?
     };
     let out = out_or_fresh(a.out.as_ref(), "simulate")?;
     let writer = RunWriter::create(&out)?;

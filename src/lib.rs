@@ -25,3 +25,15 @@ pub mod session;
 pub mod study;
 #[cfg(feature = "gui")]
 pub mod view;
+
+/// A shipped file (`assets/...`): under the working directory if it is there, else in the
+/// source tree this binary was built from, so the commands work from any folder.
+pub fn asset_path(relative: &str) -> std::path::PathBuf {
+    let here = std::path::PathBuf::from(relative);
+    let built = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(relative);
+    if !here.exists() && built.exists() {
+        built
+    } else {
+        here
+    }
+}

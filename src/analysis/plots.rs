@@ -42,8 +42,26 @@ fn quantile(sorted: &[f64], q: f64) -> f64 {
     sorted[lo] + (sorted[hi] - sorted[lo]) * (pos - lo as f64)
 }
 
-/// Box plots of `groups` (quartiles, median, whiskers to the extremes, the points), with
-/// brackets `(i, j, stars)` between groups.
+/// Tukey's whiskers, as the paper draws them: the smallest and largest values within 1.5 IQR
+/// of the box (points beyond are outliers). `sorted` must be sorted and non-empty.
+fn whiskers(sorted: &[f64], q1: f64, q3: f64) -> (f64, f64) {
+    let reach = 1.5 * (q3 - q1);
+    let lo = sorted
+        .iter()
+        .copied()
+        .find(|&v| v >= q1 - reach)
+        .unwrap_or(q1);
+    let hi = sorted
+        .iter()
+        .rev()
+        .copied()
+        .find(|&v| v <= q3 + reach)
+        .unwrap_or(q3);
+    (lo.min(q1), hi.max(q3))
+}
+
+/// Box plots of `groups` (quartiles, median, whiskers to the last points within 1.5 IQR, every
+/// point), with brackets `(i, j, stars)` between groups.
 pub fn box_plot(
     path: &Path,
     title: &str,
@@ -122,7 +140,8 @@ pub fn box_plot(
                 c.stroke_width(3),
             )))
             .map_err(&e)?;
-        for (a, b) in [(s[0], q1), (q3, s[s.len() - 1])] {
+        let (w_lo, w_hi) = whiskers(&s, q1, q3);
+        for (a, b) in [(w_lo, q1), (q3, w_hi)] {
             chart
                 .draw_series(std::iter::once(PathElement::new(
                     vec![(x, a), (x, b)],
@@ -305,4 +324,26 @@ pub fn lines(
         .map_err(&e)?;
     root.present().map_err(&e)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn whiskers_stop_at_the_last_point_within_one_and_a_half_iqr() {
+        let s = [0.0, 1.0, 6.0, 8.0, 9.0, 9.0, 10.0, 10.0, 10.0];
+        let (q1, q3) = (quantile(&s, 0.25), quantile(&s, 0.75));
+        assert_eq!((q1, q3), (6.0, 10.0));
+        // IQR 4: fences 0 and 16, so nothing is out and the low whisker reaches 0.
+        assert_eq!(whiskers(&s, q1, q3), (0.0, 10.0));
+        let s = [0.0, 1.0, 8.0, 8.0, 9.0, 9.0, 10.0, 10.0, 10.0];
+        let (q1, q3) = (quantile(&s, 0.25), quantile(&s, 0.75));
+        // Quartiles 8 and 10 (IQR 2): the fences are 5 and 13, so 0 and 1 are outliers.
+        assert_eq!((q1, q3), (8.0, 10.0));
+        assert_eq!(whiskers(&s, q1, q3), (8.0, 10.0));
+        // Without outliers the whiskers reach the extremes.
+        let s = [1.0, 2.0, 3.0, 4.0, 5.0];
+        assert_eq!(whiskers(&s, 2.0, 4.0), (1.0, 5.0));
+    }
 }

@@ -256,6 +256,16 @@ fn fmt_p(p: f64) -> String {
     }
 }
 
+/// A group mean: two decimals, or three significant digits when that would show 0.00 (the
+/// ergodic metric is of order 1e-3).
+fn fmt_mean(m: f64) -> String {
+    if m != 0.0 && m.abs() < 0.05 {
+        format!("{m:.2e}")
+    } else {
+        format!("{m:.2}")
+    }
+}
+
 fn test_line(r: &TestResult) -> String {
     let stat = if r.kind == "anova" {
         format!("F({:.0}, {:.0}) = {:.2}", r.df[0], r.df[1], r.statistic)
@@ -270,7 +280,7 @@ fn test_line(r: &TestResult) -> String {
         .groups
         .iter()
         .zip(&r.means)
-        .map(|(g, m)| format!("{g} {m:.2}"))
+        .map(|(g, m)| format!("{g} {}", fmt_mean(*m)))
         .collect::<Vec<_>>()
         .join(", ");
     format!(

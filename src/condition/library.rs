@@ -13,15 +13,9 @@ use std::path::{Path, PathBuf};
 /// directory has none, to the source tree the program was built from).
 pub const MODELS_DIR: &str = "assets/models";
 
-/// The shipped models' folder: `assets/models` here if it exists, else the build's own.
+/// The shipped models' folder (see [`crate::asset_path`]).
 pub fn models_dir() -> PathBuf {
-    let here = PathBuf::from(MODELS_DIR);
-    let built = Path::new(env!("CARGO_MANIFEST_DIR")).join(MODELS_DIR);
-    if !here.is_dir() && built.is_dir() {
-        built
-    } else {
-        here
-    }
+    crate::asset_path(MODELS_DIR)
 }
 
 /// Models by condition, each with where it came from.

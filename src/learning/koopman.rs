@@ -175,7 +175,6 @@ pub struct OnlineKoopman {
     pub refresh_every: u64,
     w: Vec<f64>,
     x: Vec<f64>,
-    err: Vec<f64>,
 }
 
 /// Default exact refresh period of the online update (samples).
@@ -190,7 +189,6 @@ impl OnlineKoopman {
             refresh_every: ONLINE_REFRESH_EVERY,
             w: vec![0.0; n],
             x: vec![0.0; n],
-            err: vec![0.0; n],
         }
     }
 
@@ -241,14 +239,11 @@ impl OnlineKoopman {
             let v = w[k] - dot(&col[k + 1..], &w[k + 1..]);
             w[k] = v / col[k];
         }
-        // e = psi' - K^T psi; K[:, i] += e_i w.
+        // e_i = psi'_i - K[:, i] . psi; K[:, i] += e_i w (column by column, one pass).
         let ks = self.model.k.as_mut_slice();
-        for i in 0..n {
-            self.err[i] = next[i] - dot(&ks[i * n..(i + 1) * n], psi);
-        }
-        for i in 0..n {
-            let e = self.err[i];
-            for (kji, wj) in ks[i * n..(i + 1) * n].iter_mut().zip(w.iter()) {
+        for (col, nx) in ks.chunks_exact_mut(n).zip(next) {
+            let e = nx - dot(col, psi);
+            for (kji, wj) in col.iter_mut().zip(w.iter()) {
                 *kji += wj * e;
             }
         }

@@ -34,6 +34,21 @@ pub fn participant_pilot(
     )
 }
 
+/// `participant-K`: the simulated participant `K` of the scene's population as drawn with `seed`
+/// (the same person as participant `K` of `mbsc study --seed S`, starting unpractised). `None`
+/// when `name` is not of that form.
+pub fn population_pilot(name: &str, cfg: &SceneConfig, seed: u64) -> Option<Participant> {
+    let index: usize = name.strip_prefix(PARTICIPANT_PILOT_PREFIX)?.parse().ok()?;
+    Some(participant_pilot(
+        cfg,
+        cfg.population.participant(seed, index),
+        index,
+    ))
+}
+
+/// What names a population pilot: `participant-` and an index.
+pub const PARTICIPANT_PILOT_PREFIX: &str = "participant-";
+
 /// The population's centre: a novice who lands alone about 1 trial in 10. Measured with
 /// `mbsc study --participants 8 --variant nonlinear --seed 2`: User Only blocks 1.4 of 10 on
 /// average, 2% of the training and data-collection trials; with a 11-tick delay it was 0.25 of
@@ -105,6 +120,17 @@ const PARTICIPANT_STREAM: u64 = 0x5041_5254;
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn participant_k_is_the_populations_draw() {
+        let cfg = SceneConfig::default();
+        let p = population_pilot("participant-7", &cfg, 4).unwrap();
+        assert_eq!(p.params, cfg.population.participant(4, 7));
+        assert_eq!(crate::input::pilot::Pilot::name(&p), "participant-07");
+        for bad in ["participant-", "participant-x", "expert", "participant-1.5"] {
+            assert!(population_pilot(bad, &cfg, 4).is_none(), "{bad}");
+        }
+    }
     use crate::input::pilot::Pilot;
 
     #[test]

@@ -15,7 +15,6 @@ use crate::app::{self, CorePlugin};
 use crate::bookkeeping::log::RunWriter;
 use crate::bookkeeping::trial::RunLog;
 use crate::cli::{PlayArgs, load_scene};
-use crate::input::pilot::scripted_pilot;
 use crate::session::plugin::{PlayToggles, Screen, SessionPlugin, SessionRoot};
 use bevy::prelude::*;
 use bevy::window::WindowResolution;
@@ -64,7 +63,7 @@ pub fn run(a: PlayArgs) -> Result<(), String> {
     });
     let pilot = pilot_name
         .as_deref()
-        .map(|n| scripted_pilot(n, &scene))
+        .map(|n| crate::cli::named_pilot(n, &scene, a.seed))
         .transpose()?;
     // A scripted or direct start records right away; the menu records per participant.
     let direct = start == Screen::Playing;

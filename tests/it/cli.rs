@@ -326,3 +326,34 @@ fn the_autonomy_pilot_needs_a_condition_with_a_model() {
         "{err}"
     );
 }
+
+#[test]
+fn a_population_participant_flies_as_a_pilot() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("p2");
+    let (code, _, err) = mbsc(&[
+        "simulate",
+        "--pilot",
+        "participant-2",
+        "--trials",
+        "2",
+        "--seed",
+        "5",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let trials = std::fs::read_to_string(out.join("trials.csv")).unwrap();
+    assert!(
+        trials
+            .lines()
+            .skip(1)
+            .all(|l| l.contains(",participant-02,")),
+        "{trials}"
+    );
+    for bad in ["participant-", "participant-x", "participant--1"] {
+        let (code, _, err) = mbsc(&["simulate", "--pilot", bad, "--trials", "1"]);
+        assert_eq!(code, 2, "{bad}");
+        assert!(err.contains("participant-K"), "{bad}: {err}");
+    }
+}
