@@ -282,6 +282,20 @@ pub fn load_scene(path: Option<&PathBuf>) -> Result<SceneConfig, String> {
     }
 }
 
+/// Writes `text` to standard output. When the reader has gone (`mbsc predict ... | head -3`)
+/// the program ends quietly instead of panicking; another write error ends it with code 2.
+pub fn say(text: &str) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("mbsc: error: writing to standard output: {e}");
+        std::process::exit(2);
+    }
+}
+
 /// Parse the arguments and run; errors print one line and give exit code 2.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
@@ -347,7 +361,7 @@ pub fn simulate(a: &SimulateArgs) -> Result<(), String> {
     app::set_pilot(&mut app, pilot);
     app::set_writer(&mut app, writer);
     let report = app::run_to_end(&mut app, a.max_ticks)?;
-    println!("{}; wrote {}", report.summary(), out.display());
+    say(&format!("{}; wrote {}\n", report.summary(), out.display()));
     Ok(())
 }
 
@@ -419,8 +433,8 @@ pub fn study(a: &StudyArgs) -> Result<(), String> {
     };
     let t0 = std::time::Instant::now();
     let ran = crate::study::runner::run(&spec)?;
-    println!(
-        "ran {} participants ({}) x {} variant(s) in {:.1} s; wrote {}",
+    say(&format!(
+        "ran {} participants ({}) x {} variant(s) in {:.1} s; wrote {}\n",
         ran.len(),
         if shard.1 > 1 {
             format!("shard {}/{}", shard.0, shard.1)
@@ -430,7 +444,7 @@ pub fn study(a: &StudyArgs) -> Result<(), String> {
         spec.variants.len(),
         t0.elapsed().as_secs_f64(),
         out.display()
-    );
+    ));
     Ok(())
 }
 
@@ -465,13 +479,13 @@ pub fn fit(a: &FitArgs) -> Result<(), String> {
     }
     let err = horizon_errors(&learned.model, &data, 1, jump);
     write_new_file(&a.out, &learned.to_ron_string())?;
-    println!(
-        "fitted a {basis} model on {} transitions of {} trials; one-step (x, y) error on the data {:.2e} m; wrote {}",
+    say(&format!(
+        "fitted a {basis} model on {} transitions of {} trials; one-step (x, y) error on the data {:.2e} m; wrote {}\n",
         learned.model.samples,
         data.len(),
         err[0].mean,
         a.out.display()
-    );
+    ));
     Ok(())
 }
 
@@ -488,7 +502,7 @@ pub fn predict(a: &PredictArgs) -> Result<(), String> {
     for r in rows {
         out.push_str(&format!("{},{:e},{:e}\n", r.h, r.mean, r.var));
     }
-    print!("{out}");
+    say(&out);
     Ok(())
 }
 

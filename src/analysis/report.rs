@@ -819,14 +819,14 @@ pub fn run(input: &Path, out: &Path) -> Result<(), String> {
         &out.join("stats.json"),
         &serde_json::to_string_pretty(&sf).map_err(|e| e.to_string())?,
     )?;
-    println!(
-        "wrote {} (report.md, stats.json, {} figures)",
+    crate::cli::say(&format!(
+        "wrote {} (report.md, stats.json, {} figures)\n",
         out.display(),
         std::fs::read_dir(out).map_or(0, |d| d
             .filter(|e| e
                 .as_ref()
                 .is_ok_and(|e| e.path().extension().is_some_and(|x| x == "png")))
             .count())
-    );
+    ));
     Ok(())
 }

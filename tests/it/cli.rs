@@ -55,6 +55,9 @@ fn shipped_scenes_load() {
             "{f} holds the study's engines"
         );
     }
+    // study.ron spells out every default.
+    let study = mbsc::config::SceneConfig::load(std::path::Path::new("scenes/study.ron")).unwrap();
+    assert_eq!(study, mbsc::config::SceneConfig::default());
 }
 
 #[test]
@@ -356,4 +359,30 @@ fn a_population_participant_flies_as_a_pilot() {
         assert_eq!(code, 2, "{bad}");
         assert!(err.contains("participant-K"), "{bad}: {err}");
     }
+}
+
+#[test]
+fn a_closed_pipe_ends_output_quietly() {
+    // `mbsc predict ... | head -1`: the reader leaves before the program writes.
+    use std::process::{Command, Stdio};
+    let root = env!("CARGO_MANIFEST_DIR");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_mbsc"))
+        .args([
+            "predict",
+            "--model",
+            &format!("{root}/assets/models/expert.ron"),
+            "--data",
+            &format!("{root}/assets/data/box2d_novice_demo.csv"),
+            "--horizon",
+            "30",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(out.status.code(), Some(0), "{err}");
 }
