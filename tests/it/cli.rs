@@ -1,7 +1,7 @@
 //! The command line refuses bad input with a message and a non-zero exit, and never
 //! overwrites a run.
 
-use crate::common::mbsc;
+use crate::common::{mbsc, simulate_ok};
 
 #[test]
 fn scene_with_a_wrong_field_is_refused_by_name() {
@@ -103,18 +103,7 @@ fn unknown_pilot_is_refused() {
 fn fit_then_predict_prints_the_h_step_error() {
     let tmp = tempfile::tempdir().unwrap();
     let run = tmp.path().join("run");
-    let (code, _, err) = mbsc(&[
-        "simulate",
-        "--pilot",
-        "human",
-        "--trials",
-        "3",
-        "--seed",
-        "4",
-        "--out",
-        run.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0, "{err}");
+    simulate_ok(&run, &["--pilot", "human", "--trials", "3", "--seed", "4"]);
     let model = tmp.path().join("m.ron");
     let steps = run.join("steps.csv");
     let (code, out, err) = mbsc(&[
@@ -233,22 +222,21 @@ fn simulate_runs_each_condition_with_the_shipped_models() {
         ("online", "linear"),
     ] {
         let out = tmp.path().join(format!("{c}-{v}"));
-        let (code, stdout, err) = mbsc(&[
-            "simulate",
-            "--pilot",
-            "noisy",
-            "--trials",
-            "2",
-            "--seed",
-            "3",
-            "--condition",
-            c,
-            "--variant",
-            v,
-            "--out",
-            out.to_str().unwrap(),
-        ]);
-        assert_eq!(code, 0, "{c} {v}: {err}");
+        let stdout = simulate_ok(
+            &out,
+            &[
+                "--pilot",
+                "noisy",
+                "--trials",
+                "2",
+                "--seed",
+                "3",
+                "--condition",
+                c,
+                "--variant",
+                v,
+            ],
+        );
         assert!(stdout.contains("2 trials"), "{stdout}");
         let steps = std::fs::read_to_string(out.join("steps.csv")).unwrap();
         assert!(
@@ -334,18 +322,10 @@ fn the_autonomy_pilot_needs_a_condition_with_a_model() {
 fn a_population_participant_flies_as_a_pilot() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("p2");
-    let (code, _, err) = mbsc(&[
-        "simulate",
-        "--pilot",
-        "participant-2",
-        "--trials",
-        "2",
-        "--seed",
-        "5",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0, "{err}");
+    simulate_ok(
+        &out,
+        &["--pilot", "participant-2", "--trials", "2", "--seed", "5"],
+    );
     let trials = std::fs::read_to_string(out.join("trials.csv")).unwrap();
     assert!(
         trials

@@ -74,15 +74,21 @@ pub fn mbsc(args: &[&str]) -> (i32, String, String) {
     )
 }
 
+/// Runs `mbsc simulate --out OUT ARGS...` and asserts that it succeeded; its standard output.
+pub fn simulate_ok(out: &std::path::Path, args: &[&str]) -> String {
+    let mut all = vec!["simulate", "--out", out.to_str().unwrap()];
+    all.extend_from_slice(args);
+    let (code, stdout, err) = mbsc(&all);
+    assert_eq!(code, 0, "mbsc simulate {args:?}: {err}");
+    stdout
+}
+
 /// Runs `mbsc simulate` with `args` (and an `--out` of its own) and counts the successful
 /// trials in its `trials.csv`: (successes, trials).
 pub fn simulate_successes(args: &[&str]) -> (usize, usize) {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("run");
-    let mut all = vec!["simulate", "--out", out.to_str().unwrap()];
-    all.extend_from_slice(args);
-    let (code, _, err) = mbsc(&all);
-    assert_eq!(code, 0, "mbsc {args:?}: {err}");
+    simulate_ok(&out, args);
     let trials = std::fs::read_to_string(out.join("trials.csv")).unwrap();
     let outcomes: Vec<_> = trials
         .lines()
