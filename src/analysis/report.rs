@@ -663,10 +663,16 @@ pub fn run(input: &Path, out: &Path) -> Result<(), String> {
                     "Online reaches the offline conditions by about its seventh trial ({v})"
                 ),
                 holds: reach.is_some_and(|k| (5..=9).contains(&(k + 1))),
-                numbers: format!(
-                    "offline level {target:.2}; the 3-trial mean first reaches it at trial {}",
-                    reach.map_or("never".into(), |k| (k + 1).to_string())
-                ),
+                numbers: match reach {
+                    Some(k) => format!(
+                        "offline level {target:.2}; the 3-trial mean first reaches it at trial {}",
+                        k + 1
+                    ),
+                    None => format!(
+                        "offline level {target:.2}; the 3-trial mean never reaches it in {} trials",
+                        curve.len()
+                    ),
+                },
             });
         }
         improvement.insert(

@@ -45,7 +45,11 @@ fn scene_with_a_value_out_of_range_is_refused_by_name() {
 
 #[test]
 fn shipped_scenes_load() {
-    for f in ["scenes/study.ron", "scenes/realtime.ron"] {
+    for f in [
+        "scenes/study.ron",
+        "scenes/realtime.ron",
+        "scenes/authors-code.ron",
+    ] {
         let cfg = mbsc::config::SceneConfig::load(std::path::Path::new(f)).unwrap();
         let ticks = if f.contains("realtime") { 50.0 } else { 10.0 };
         assert_eq!(cfg.timing.ticks_per_second, ticks);
@@ -58,6 +62,15 @@ fn shipped_scenes_load() {
     // study.ron spells out every default.
     let study = mbsc::config::SceneConfig::load(std::path::Path::new("scenes/study.ron")).unwrap();
     assert_eq!(study, mbsc::config::SceneConfig::default());
+    // authors-code.ron is the study's scene with the code's choices of SPEC sections 1, 3, 5, 7.
+    let code =
+        mbsc::config::SceneConfig::load(std::path::Path::new("scenes/authors-code.ron")).unwrap();
+    let mut expected = mbsc::config::SceneConfig::default();
+    expected.start.noise = mbsc::config::StartNoise::Uniform(0.2);
+    expected.success.max_vx = 1.5;
+    expected.allocation.rule = mbsc::allocation::mda::MdaRule::PerAxis;
+    expected.learning.online_start = mbsc::config::OnlineStart::Constant(0.1);
+    assert_eq!(code, expected);
 }
 
 #[test]
