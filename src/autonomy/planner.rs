@@ -110,13 +110,18 @@ impl Planner {
             cfg: cfg.clone(),
             handed_over: false,
         };
-        p.set_model(model, handover);
+        p.set_gains(model, handover);
         p
     }
 
     /// A new model (Online, after each update): the state space and any LQR gain are recomputed.
     pub fn set_model(&mut self, model: &Koopman, handover: Option<&Koopman>) {
         self.ss = StateSpace::from_koopman(model);
+        self.set_gains(model, handover);
+    }
+
+    /// The LQR gain of the linear variant, or the hand-over gain of the nonlinear one.
+    fn set_gains(&mut self, model: &Koopman, handover: Option<&Koopman>) {
         let c = &self.cfg;
         let gain = |m: &Koopman| {
             let ss = StateSpace::from_koopman(m);
