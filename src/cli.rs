@@ -192,9 +192,10 @@ pub struct PlayArgs {
     /// Frames to run before the screenshot.
     #[arg(long, default_value_t = 90)]
     pub frames: u32,
-    /// Which screen to open (and screenshot): menu (the default without --pilot), play, or
-    /// overlay (play with the experimenter overlay and the trail on).
-    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(["menu", "play", "overlay"]))]
+    /// Which screen to open (and screenshot): menu (the default without --pilot), play,
+    /// overlay (play with the experimenter overlay and the trail on), or pause (play, then the
+    /// pause menu before the screenshot).
+    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(["menu", "play", "overlay", "pause"]))]
     pub screen: Option<String>,
     /// Window size, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x720")]

@@ -15,7 +15,7 @@ use crate::app::{self, CorePlugin};
 use crate::bookkeeping::log::RunWriter;
 use crate::bookkeeping::trial::RunLog;
 use crate::cli::{PlayArgs, load_scene};
-use crate::session::plugin::{PlayToggles, Screen, SessionPlugin, SessionRoot};
+use crate::session::plugin::{PauseMenu, PlayToggles, Screen, SessionPlugin, SessionRoot};
 use bevy::prelude::*;
 use bevy::window::WindowResolution;
 use std::path::{Path, PathBuf};
@@ -42,6 +42,13 @@ pub fn run(a: PlayArgs) -> Result<(), String> {
     spec.models = spec
         .models
         .with_shipped(&crate::physics::Scene(scene.clone()))?;
+    if let Some(p) = a.screenshot.as_ref().filter(|p| p.exists()) {
+        // The plugin knows the shot is saved when the file appears; and nothing is written over.
+        return Err(format!(
+            "{} exists; the screenshot is never written over it (remove it or pick another name)",
+            p.display()
+        ));
+    }
     let screen = a.screen.as_deref().unwrap_or(if a.screenshot.is_some() {
         "play"
     } else {
@@ -50,10 +57,10 @@ pub fn run(a: PlayArgs) -> Result<(), String> {
     let start = match (screen, &a.pilot) {
         ("menu", None) => Screen::Menu,
         ("menu", Some(_)) => return Err("--screen menu shows the menu; it takes no --pilot".into()),
-        ("play" | "overlay", _) => Screen::Playing,
+        ("play" | "overlay" | "pause", _) => Screen::Playing,
         (other, _) => {
             return Err(format!(
-                "--screen must be menu, play or overlay (got `{other}`)"
+                "--screen must be menu, play, overlay or pause (got `{other}`)"
             ));
         }
     };
@@ -107,6 +114,22 @@ pub fn run(a: PlayArgs) -> Result<(), String> {
             overlay: true,
             trail: true,
         });
+    }
+    if screen == "pause" {
+        // Fly two thirds of the frames, then open the pause menu as Esc would.
+        let at = (a.frames * 2 / 3).max(1);
+        game.add_systems(
+            Update,
+            move |mut seen: Local<u32>,
+                  mut pause: ResMut<PauseMenu>,
+                  mut next: ResMut<NextState<Screen>>| {
+                *seen += 1;
+                if *seen == at {
+                    *pause = PauseMenu::default();
+                    next.set(Screen::Paused);
+                }
+            },
+        );
     }
     if let Some(path) = &a.screenshot {
         game.add_plugins(ScreenshotPlugin {

@@ -24,6 +24,24 @@ struct BannerState {
     shown_at: Option<f32>,
 }
 
+/// The flight controls line at the bottom (shown in flight only: the menus have their own).
+#[derive(Component)]
+struct ControlsHint;
+
+fn show_controls_hint(
+    screen: Res<State<Screen>>,
+    mut hint: Query<&mut Visibility, With<ControlsHint>>,
+) {
+    let v = if *screen.get() == Screen::Playing {
+        Visibility::Inherited
+    } else {
+        Visibility::Hidden
+    };
+    for mut h in &mut hint {
+        h.set_if_neq(v);
+    }
+}
+
 /// A status panel at the top left, the outcome banner, and the controls at the bottom.
 pub struct HudPlugin;
 
@@ -31,7 +49,7 @@ impl Plugin for HudPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<BannerState>()
             .add_systems(Startup, spawn_hud)
-            .add_systems(Update, (update_status, update_banner));
+            .add_systems(Update, (update_status, update_banner, show_controls_hint));
     }
 }
 
@@ -73,6 +91,7 @@ fn spawn_hud(mut commands: Commands) {
             Visibility::Hidden,
         ));
     commands.spawn((
+        ControlsHint,
         Text::new("Esc/Start: pause   O: experimenter overlay   T: trail   Pad: dominant stick up = main, other stick sideways = side   Keys: Up/W, Left/A, Right/D"),
         TextFont { font_size: FontSize::Vh(1.9), ..default() },
         TextColor(Color::srgb(0.65, 0.67, 0.72)),

@@ -10,7 +10,7 @@ use crate::session::plugin::{
 };
 use bevy::prelude::*;
 
-const PANEL: Color = Color::srgba(0.04, 0.05, 0.09, 0.92);
+const PANEL: Color = Color::srgba(0.04, 0.05, 0.09, 1.0);
 const TEXT: Color = Color::srgb(0.85, 0.87, 0.92);
 const SELECTED: Color = Color::srgb(1.0, 0.8, 0.25);
 const NOTE: Color = Color::srgb(1.0, 0.55, 0.45);
