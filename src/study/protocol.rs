@@ -294,10 +294,10 @@ mod tests {
                 }
             }
             let want = if n % 2 == 0 { 1 } else { 2 };
-            for a in 0..n {
-                for b in 0..n {
+            for (a, row) in follows.iter().enumerate() {
+                for (b, &count) in row.iter().enumerate() {
                     if a != b {
-                        assert_eq!(follows[a][b], want, "n {n}: {a} -> {b}");
+                        assert_eq!(count, want, "n {n}: {a} -> {b}");
                     }
                 }
             }

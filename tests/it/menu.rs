@@ -71,7 +71,7 @@ fn press(a: &mut App, code: KeyCode, n: usize) {
 
 fn type_text(a: &mut App, s: &str) {
     for c in s.chars() {
-        key(a, KeyCode::KeyA, Key::Character(c.to_string().into()));
+        key(a, KeyCode::KeyA, Key::Character(std::iter::once(c).collect()));
     }
 }
 

@@ -129,8 +129,11 @@ fn a_condition_without_its_model_runs_no_autonomy_and_says_why() {
     );
 }
 
-/// Reads a run's steps.csv as (u_h, u_a, applied, admitted) per row.
-fn logged(dir: &std::path::Path) -> Vec<([f64; 2], Option<[f64; 2]>, [f64; 2], [bool; 2])> {
+/// One logged tick: (u_h, u_a, applied, admitted).
+type LoggedTick = ([f64; 2], Option<[f64; 2]>, [f64; 2], [bool; 2]);
+
+/// Reads a run's steps.csv, a [`LoggedTick`] per row.
+fn logged(dir: &std::path::Path) -> Vec<LoggedTick> {
     let mut r = csv::Reader::from_path(dir.join("steps.csv")).unwrap();
     let h = r.headers().unwrap().clone();
     let col = |n: &str| h.iter().position(|c| c == n).unwrap();
