@@ -289,10 +289,19 @@ pub fn lines(
         .y_label_area_size(70)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(&e)?;
+    // Whole-number x values (trial numbers, horizons) get whole-number labels.
+    let whole = pts.iter().all(|p| p.0.fract() == 0.0);
     chart
         .configure_mesh()
         .x_desc(x_label)
         .y_desc(y_label)
+        .x_label_formatter(&|x| {
+            if whole {
+                format!("{x:.0}")
+            } else {
+                format!("{x}")
+            }
+        })
         .label_style((FAMILY, 14))
         .draw()
         .map_err(&e)?;
@@ -319,11 +328,43 @@ pub fn lines(
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .label_font((FAMILY, 14))
-        .position(SeriesLabelPosition::UpperRight)
+        .position(legend_corner(&pts, (x0, x1), (y0, y1)))
         .draw()
         .map_err(&e)?;
     root.present().map_err(&e)?;
     Ok(())
+}
+
+/// The corner whose quarter of the plot (a third of each axis) holds the fewest points, so that
+/// the legend hides the least data.
+fn legend_corner(pts: &[(f64, f64)], x: (f64, f64), y: (f64, f64)) -> SeriesLabelPosition {
+    let fx = |v: f64| (v - x.0) / (x.1 - x.0);
+    let fy = |v: f64| (v - y.0) / (y.1 - y.0);
+    let count = |right: bool, upper: bool| {
+        pts.iter()
+            .filter(|p| {
+                let (a, b) = (fx(p.0), fy(p.1));
+                (if right {
+                    a >= 2.0 / 3.0
+                } else {
+                    a <= 1.0 / 3.0
+                }) && (if upper {
+                    b >= 2.0 / 3.0
+                } else {
+                    b <= 1.0 / 3.0
+                })
+            })
+            .count()
+    };
+    [
+        (SeriesLabelPosition::UpperRight, count(true, true)),
+        (SeriesLabelPosition::UpperLeft, count(false, true)),
+        (SeriesLabelPosition::LowerRight, count(true, false)),
+        (SeriesLabelPosition::LowerLeft, count(false, false)),
+    ]
+    .into_iter()
+    .min_by_key(|c| c.1)
+    .map_or(SeriesLabelPosition::UpperRight, |c| c.0)
 }
 
 #[cfg(test)]
@@ -345,5 +386,25 @@ mod tests {
         // Without outliers the whiskers reach the extremes.
         let s = [1.0, 2.0, 3.0, 4.0, 5.0];
         assert_eq!(whiskers(&s, 2.0, 4.0), (1.0, 5.0));
+    }
+
+    #[test]
+    fn the_legend_goes_where_the_data_is_not() {
+        // Points along the top: the legend goes to a lower corner.
+        let top: Vec<_> = (0..10).map(|i| (f64::from(i), 0.9)).collect();
+        let c = legend_corner(&top, (0.0, 9.0), (0.0, 1.0));
+        assert!(matches!(
+            c,
+            SeriesLabelPosition::LowerRight | SeriesLabelPosition::LowerLeft
+        ));
+        // Rising data: upper left and lower right are empty; upper right is full.
+        let rising: Vec<_> = (0..10)
+            .map(|i| (f64::from(i), f64::from(i) / 9.0))
+            .collect();
+        let c = legend_corner(&rising, (0.0, 9.0), (0.0, 1.0));
+        assert!(matches!(
+            c,
+            SeriesLabelPosition::UpperLeft | SeriesLabelPosition::LowerRight
+        ));
     }
 }

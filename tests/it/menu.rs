@@ -71,7 +71,11 @@ fn press(a: &mut App, code: KeyCode, n: usize) {
 
 fn type_text(a: &mut App, s: &str) {
     for c in s.chars() {
-        key(a, KeyCode::KeyA, Key::Character(std::iter::once(c).collect()));
+        key(
+            a,
+            KeyCode::KeyA,
+            Key::Character(std::iter::once(c).collect()),
+        );
     }
 }
 
