@@ -14,7 +14,7 @@ use crate::learning::data::{Trajectory, read_trajectories};
 use crate::learning::koopman::horizon_errors;
 use crate::learning::model_file::LearnedModel;
 use crate::physics::Scene;
-use crate::study::participant::{PARTICIPANT_PILOT_PREFIX, population_pilot};
+use crate::study::participant::{PARTICIPANT_PILOT_PREFIX, participant_index, population_pilot};
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -253,10 +253,9 @@ pub fn named_pilot(
 
 /// A pilot name `simulate` knows, or a message listing them.
 fn parse_simulate_pilot(name: &str) -> Result<String, String> {
-    let scene = SceneConfig::default();
     let known = SCRIPTED_PILOTS.contains(&name)
         || name == AUTONOMY_PILOT
-        || population_pilot(name, &scene, 0).is_some();
+        || participant_index(name).is_some();
     if known {
         Ok(name.to_string())
     } else {
@@ -412,8 +411,7 @@ pub fn study(a: &StudyArgs) -> Result<(), String> {
         .clone()
         .or_else(|| ModelLibrary::shipped_path(Condition::Expert))
         .unwrap_or_default();
-    let expert = LearnedModel::load(&expert_path)?;
-    expert.check_tick(scene.physics.dt, &expert_path.display().to_string())?;
+    let expert = LearnedModel::load_for_tick(&expert_path, scene.physics.dt)?;
     let protocol = scene.protocol.clone();
     protocol.validate()?;
     let spec = crate::study::runner::StudySpec {

@@ -110,21 +110,20 @@ impl Planner {
             cfg: cfg.clone(),
             handed_over: false,
         };
-        p.set_gains(model, handover);
+        p.set_gains(handover);
         p
     }
 
     /// A new model (Online, after each update): the state space and any LQR gain are recomputed.
     pub fn set_model(&mut self, model: &Koopman, handover: Option<&Koopman>) {
         self.ss = StateSpace::from_koopman(model);
-        self.set_gains(model, handover);
+        self.set_gains(handover);
     }
 
     /// The LQR gain of the linear variant, or the hand-over gain of the nonlinear one.
-    fn set_gains(&mut self, model: &Koopman, handover: Option<&Koopman>) {
+    fn set_gains(&mut self, handover: Option<&Koopman>) {
         let c = &self.cfg;
-        let gain = |m: &Koopman| {
-            let ss = StateSpace::from_koopman(m);
+        let gain = |ss: &StateSpace| {
             lqr_gain(
                 &ss.a,
                 &ss.b0,
@@ -135,13 +134,15 @@ impl Planner {
             )
         };
         match self.kind {
+            // The linear variant's gain is of the planner's own model, whose state space is
+            // already built (Online recomputes it every tick).
             PlannerKind::Lqr => {
-                self.lqr = gain(model);
+                self.lqr = gain(&self.ss);
                 self.handover_radius = None;
             }
             _ => {
                 let h = if c.handover {
-                    handover.and_then(gain)
+                    handover.and_then(|m| gain(&StateSpace::from_koopman(m)))
                 } else {
                     None
                 };

@@ -39,8 +39,7 @@ impl ModelLibrary {
 
     /// Loads `path` for `condition`, refusing a file that is corrupt or learned at another tick.
     pub fn load(&mut self, condition: Condition, path: &Path, scene: &Scene) -> Result<(), String> {
-        let m = LearnedModel::load(path)?;
-        m.check_tick(scene.physics.dt, &path.display().to_string())?;
+        let m = LearnedModel::load_for_tick(path, scene.physics.dt)?;
         self.insert(condition, m, path.display().to_string());
         Ok(())
     }

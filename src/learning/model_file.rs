@@ -176,6 +176,13 @@ impl LearnedModel {
         Self::from_ron_str(&text, &path.display().to_string())
     }
 
+    /// [`Self::load`], refusing a model learned at another tick length than `dt`.
+    pub fn load_for_tick(path: &Path, dt: f64) -> Result<Self, String> {
+        let m = Self::load(path)?;
+        m.check_tick(dt, &path.display().to_string())?;
+        Ok(m)
+    }
+
     /// Refuses a model learned at another tick length than the scene's physics step.
     pub fn check_tick(&self, dt: f64, origin: &str) -> Result<(), String> {
         if (self.tick_seconds - dt).abs() > 1e-9 {

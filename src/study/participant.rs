@@ -38,12 +38,17 @@ pub fn participant_pilot(
 /// (the same person as participant `K` of `mbsc study --seed S`, starting unpractised). `None`
 /// when `name` is not of that form.
 pub fn population_pilot(name: &str, cfg: &SceneConfig, seed: u64) -> Option<Participant> {
-    let index: usize = name.strip_prefix(PARTICIPANT_PILOT_PREFIX)?.parse().ok()?;
+    let index = participant_index(name)?;
     Some(participant_pilot(
         cfg,
         cfg.population.participant(seed, index),
         index,
     ))
+}
+
+/// `K` of a pilot name `participant-K`.
+pub fn participant_index(name: &str) -> Option<usize> {
+    name.strip_prefix(PARTICIPANT_PILOT_PREFIX)?.parse().ok()
 }
 
 /// What names a population pilot: `participant-` and an index.
