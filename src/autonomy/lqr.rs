@@ -42,6 +42,10 @@ fn diag7(q: &[f64; 7]) -> Mat7 {
     Mat7::from_diagonal(&Vec7::from_column_slice(q))
 }
 
+fn diag2(r: &[f64; 2]) -> Matrix2<f64> {
+    Matrix2::from_diagonal(&nalgebra::Vector2::new(r[0], r[1]))
+}
+
 fn max_change(a: &Mat7, b: &Mat7) -> f64 {
     let mut m = 0.0f64;
     for j in 0..NX {
@@ -72,7 +76,7 @@ pub fn lqr_gain_iterative(
     max_iterations: u32,
 ) -> Option<LqrGain> {
     let q = diag7(q);
-    let r = Matrix2::from_diagonal(&nalgebra::Vector2::new(r[0], r[1]));
+    let r = diag2(r);
     let mut p = q;
     let mut converged = false;
     let mut it = 0;
@@ -106,7 +110,7 @@ pub fn lqr_gain(
     tolerance: f64,
     max_iterations: u32,
 ) -> Option<LqrGain> {
-    let rm = Matrix2::from_diagonal(&nalgebra::Vector2::new(r[0], r[1]));
+    let rm = diag2(r);
     let r_inv = rm.try_inverse()?;
     let mut ak = *a;
     let mut gk = b * r_inv * b.transpose();

@@ -95,6 +95,10 @@ pub fn judge(cfg: &SceneConfig, x: &[f64; 6], contacts: Contacts, ticks: u32) ->
 mod tests {
     use super::*;
 
+    fn contacts(hull: bool, leg: bool) -> Contacts {
+        Contacts { hull, leg }
+    }
+
     #[test]
     fn rules() {
         let mut cfg = SceneConfig::default();
@@ -117,42 +121,15 @@ mod tests {
         );
         let far = [3.0, 3.0, 0.0, 0.0, 0.0, 0.0];
         assert_eq!(
-            judge(
-                &cfg,
-                &far,
-                Contacts {
-                    hull: true,
-                    leg: true
-                },
-                1
-            ),
+            judge(&cfg, &far, contacts(true, true), 1),
             Some(Outcome::Crash)
         );
         assert_eq!(
-            judge(
-                &cfg,
-                &far,
-                Contacts {
-                    hull: false,
-                    leg: true
-                },
-                1
-            ),
+            judge(&cfg, &far, contacts(false, true), 1),
             Some(Outcome::LegContact)
         );
         cfg.trial.leg_contact_ends_trial = false;
-        assert_eq!(
-            judge(
-                &cfg,
-                &far,
-                Contacts {
-                    hull: false,
-                    leg: true
-                },
-                1
-            ),
-            None
-        );
+        assert_eq!(judge(&cfg, &far, contacts(false, true), 1), None);
         cfg.trial.timeout_ticks = Some(5);
         assert_eq!(judge(&cfg, &far, none, 4), None);
         assert_eq!(judge(&cfg, &far, none, 5), Some(Outcome::Timeout));

@@ -83,6 +83,16 @@ fn screen(a: &App) -> Screen {
     *a.world().resource::<State<Screen>>().get()
 }
 
+/// The menu's last message ("" when there is none).
+fn menu_message(a: &App) -> String {
+    a.world()
+        .resource::<Menu>()
+        .0
+        .message
+        .clone()
+        .unwrap_or_default()
+}
+
 fn pad_button(a: &mut App, pad: Entity, b: GamepadButton) {
     for v in [1.0, 0.0] {
         a.world_mut()
@@ -113,12 +123,7 @@ fn picking_a_condition_and_starting_enters_it() {
     assert_eq!(a.world().resource::<Menu>().0.condition, Condition::Expert);
     press(&mut a, KeyCode::ArrowDown, 3);
     press(&mut a, KeyCode::Enter, 1);
-    assert_eq!(
-        screen(&a),
-        Screen::Playing,
-        "{:?}",
-        a.world().resource::<Menu>().0.message
-    );
+    assert_eq!(screen(&a), Screen::Playing, "{}", menu_message(&a));
     assert_eq!(a.world().resource::<ActiveCondition>().0, Condition::Expert);
     for _ in 0..5 {
         a.update();
@@ -242,25 +247,14 @@ fn odd_ids_and_missing_models_are_refused_with_a_message() {
     press(&mut a, KeyCode::ArrowDown, 7);
     press(&mut a, KeyCode::Enter, 1);
     assert_eq!(screen(&a), Screen::Menu);
-    assert_eq!(
-        a.world().resource::<Menu>().0.message.as_deref(),
-        Some("enter a participant ID first")
-    );
+    assert_eq!(menu_message(&a), "enter a participant ID first");
     press(&mut a, KeyCode::ArrowUp, 7);
     type_text(&mut a, "../x");
     assert_eq!(a.world().resource::<Menu>().0.participant, "../x");
     press(&mut a, KeyCode::ArrowDown, 7);
     press(&mut a, KeyCode::Enter, 1);
     assert_eq!(screen(&a), Screen::Menu);
-    assert!(
-        a.world()
-            .resource::<Menu>()
-            .0
-            .message
-            .as_deref()
-            .unwrap()
-            .contains("not a usable participant ID")
-    );
+    assert!(menu_message(&a).contains("not a usable participant ID"));
     press(&mut a, KeyCode::ArrowUp, 7);
     press(&mut a, KeyCode::Backspace, 4);
     type_text(&mut a, "P09");
@@ -270,15 +264,7 @@ fn odd_ids_and_missing_models_are_refused_with_a_message() {
     press(&mut a, KeyCode::ArrowDown, 3);
     press(&mut a, KeyCode::Enter, 1);
     assert_eq!(screen(&a), Screen::Menu);
-    assert!(
-        a.world()
-            .resource::<Menu>()
-            .0
-            .message
-            .as_deref()
-            .unwrap()
-            .contains("Individual Koopman needs a model")
-    );
+    assert!(menu_message(&a).contains("Individual Koopman needs a model"));
     assert!(
         !tmp.path().join("P09").exists(),
         "nothing recorded for a refused start"
@@ -297,12 +283,7 @@ fn the_protocol_runs_from_the_menu_and_saves_the_individual_model() {
     // Nobody flies: each trial ends when the lander falls onto its legs.
     press(&mut a, KeyCode::ArrowDown, 1);
     press(&mut a, KeyCode::Enter, 1);
-    assert_eq!(
-        screen(&a),
-        Screen::Playing,
-        "{:?}",
-        a.world().resource::<Menu>().0.message
-    );
+    assert_eq!(screen(&a), Screen::Playing, "{}", menu_message(&a));
     let mut seen = vec![];
     for _ in 0..20_000 {
         a.update();
@@ -315,15 +296,7 @@ fn the_protocol_runs_from_the_menu_and_saves_the_individual_model() {
         }
     }
     assert_eq!(screen(&a), Screen::Menu, "the protocol ends in the menu");
-    assert!(
-        a.world()
-            .resource::<Menu>()
-            .0
-            .message
-            .as_deref()
-            .unwrap_or("")
-            .contains("protocol is finished")
-    );
+    assert!(menu_message(&a).contains("protocol is finished"));
     // P01 takes row 1 of the Latin square: data collection (User Only), the four blocks, Online.
     let order =
         mbsc::study::protocol::Protocol::new(Default::default(), 1, 10.0).block_conditions();
