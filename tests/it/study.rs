@@ -19,19 +19,23 @@ fn a_study_runs_the_protocol_and_the_report_reads_it() {
     let scene = tmp.path().join("short.ron");
     std::fs::write(&scene, SHORT).unwrap();
     let out = tmp.path().join("study");
-    let (code, stdout, err) = mbsc(&[
-        "study",
-        "--participants",
-        "4",
-        "--variant",
-        "both",
-        "--seed",
-        "5",
-        "--out",
-        out.to_str().unwrap(),
-        "--scene",
-        scene.to_str().unwrap(),
-    ]);
+    // Four participants at seed 5 into `out`, with the short scene.
+    let study = |more: &[&str]| {
+        let mut args = vec![
+            "study",
+            "--participants",
+            "4",
+            "--seed",
+            "5",
+            "--out",
+            out.to_str().unwrap(),
+            "--scene",
+            scene.to_str().unwrap(),
+        ];
+        args.extend_from_slice(more);
+        mbsc(&args)
+    };
+    let (code, stdout, err) = study(&["--variant", "both"]);
     assert_eq!(code, 0, "{err}");
     assert!(stdout.contains("ran 4 participants"), "{stdout}");
     let mut first_blocks = vec![];
@@ -70,17 +74,7 @@ fn a_study_runs_the_protocol_and_the_report_reads_it() {
     first_blocks.dedup();
     assert_eq!(first_blocks.len(), 4, "{first_blocks:?}");
     // A second run into the same folder refuses instead of overwriting.
-    let (code, _, err) = mbsc(&[
-        "study",
-        "--participants",
-        "4",
-        "--seed",
-        "5",
-        "--out",
-        out.to_str().unwrap(),
-        "--scene",
-        scene.to_str().unwrap(),
-    ]);
+    let (code, _, err) = study(&[]);
     assert_eq!(code, 2);
     assert!(err.contains("never overwritten"), "{err}");
     // The report.
