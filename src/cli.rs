@@ -69,8 +69,9 @@ pub struct StudyArgs {
     /// The Expert condition's model (default: the shipped assets/models/expert.ron).
     #[arg(long)]
     pub expert_model: Option<PathBuf>,
-    /// MDA rule (default: the scene's, the paper's inner product).
-    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(["inner-product", "per-axis"]))]
+    /// MDA rule (default: the scene's, which is SPEC 7's per-axis rule of the authors' code;
+    /// `inner-product` is the paper's printed Algorithm 1).
+    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(["per-axis", "inner-product"]))]
     pub rule: Option<String>,
     /// Worker threads (default: the machine's cores).
     #[arg(long)]
@@ -141,8 +142,9 @@ pub struct SharedArgs {
     /// assets/models/general.ron for general; individual needs one).
     #[arg(long)]
     pub model: Option<PathBuf>,
-    /// MDA rule (default: the scene's, which is the paper's inner-product rule).
-    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(["inner-product", "per-axis"]))]
+    /// MDA rule (default: the scene's, which is SPEC 7's per-axis rule of the authors' code;
+    /// `inner-product` is the paper's printed Algorithm 1).
+    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(["per-axis", "inner-product"]))]
     pub rule: Option<String>,
 }
 
@@ -266,6 +268,15 @@ fn parse_simulate_pilot(name: &str) -> Result<String, String> {
     }
 }
 
+/// A line saying that the run used the paper's printed MDA rule, or nothing for the default.
+fn rule_notice(scene: &SceneConfig) -> String {
+    scene
+        .allocation
+        .rule
+        .notice()
+        .map_or_else(String::new, |n| format!("note: {n}\n"))
+}
+
 /// `--rule`, when given, overrides the scene's MDA rule.
 fn set_rule(scene: &mut SceneConfig, rule: Option<&str>) -> Result<(), String> {
     if let Some(r) = rule {
@@ -361,7 +372,12 @@ pub fn simulate(a: &SimulateArgs) -> Result<(), String> {
     app::set_pilot(&mut app, pilot);
     app::set_writer(&mut app, writer);
     let report = app::run_to_end(&mut app, a.max_ticks)?;
-    say(&format!("{}; wrote {}\n", report.summary(), out.display()));
+    say(&format!(
+        "{}; wrote {}\n{}",
+        report.summary(),
+        out.display(),
+        rule_notice(&spec.scene)
+    ));
     Ok(())
 }
 
@@ -444,6 +460,7 @@ pub fn study(a: &StudyArgs) -> Result<(), String> {
         t0.elapsed().as_secs_f64(),
         out.display()
     ));
+    say(&rule_notice(&spec.scene));
     Ok(())
 }
 

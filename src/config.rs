@@ -41,7 +41,8 @@ pub struct SceneConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(default, deny_unknown_fields)]
 pub struct AllocationConfig {
-    /// `inner-product` (the paper, default) or `per-axis` (the authors' code).
+    /// `per-axis` (the authors' code, SPEC 7's default) or `inner-product` (the paper's printed
+    /// Algorithm 1, for comparison).
     pub rule: crate::allocation::mda::MdaRule,
 }
 

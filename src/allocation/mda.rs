@@ -7,11 +7,13 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum MdaRule {
-    /// The paper: `u = u_h` if `<u_h, u_a> >= 0`, else `u = 0`.
+    /// The authors' code, which ran the study, and SPEC 7's default: each axis passes `u_h,i`
+    /// if `sign(u_h,i) == sign(u_a,i)`, else that axis alone gets 0.
     #[default]
-    InnerProduct,
-    /// The authors' code: each axis passes `u_h,i` if `sign(u_h,i) == sign(u_a,i)`, else 0.
     PerAxis,
+    /// The paper's Algorithm 1 as printed: `u = u_h` if `<u_h, u_a> >= 0`, else `u = 0`. Kept
+    /// for comparison; every output made with it says so ([`MdaRule::notice`]).
+    InnerProduct,
 }
 
 impl MdaRule {
@@ -23,9 +25,20 @@ impl MdaRule {
     }
 
     pub fn parse(s: &str) -> Option<Self> {
-        [MdaRule::InnerProduct, MdaRule::PerAxis]
+        [MdaRule::PerAxis, MdaRule::InnerProduct]
             .into_iter()
             .find(|r| r.as_str() == s)
+    }
+
+    /// What an output made with this rule must say about it: nothing for the default, a
+    /// warning for the paper's printed rule (SPEC 7: reports that use it say so).
+    pub fn notice(self) -> Option<&'static str> {
+        match self {
+            MdaRule::PerAxis => None,
+            MdaRule::InnerProduct => Some(
+                "MDA rule: inner-product (the paper's printed Algorithm 1, not the default per-axis rule of the authors' code)",
+            ),
+        }
     }
 }
 

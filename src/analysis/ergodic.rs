@@ -184,4 +184,72 @@ mod tests {
         let c = m.metric(&mid);
         assert!(a < c && c < b, "{a} < {c} < {b}");
     }
+
+    /// SPEC 9's metric worked by hand: for a Gaussian at the goal far inside the domain,
+    /// `phi_k = h_k prod_i cos(k_i pi (0 - a_i) / L_i) exp(-(k_i pi sigma / L_i)^2 / 2)`, and
+    /// `c_k` of a point is `f_k` there; of a uniform vertical pass through the goal it is
+    /// `h_k cos(k_1 pi (0 - a_1) / L_1)` for `k_2 = 0` and 0 otherwise.
+    #[test]
+    fn the_metric_matches_hand_worked_cases() {
+        let m = ErgodicMetric::new(Ergodic::default());
+        let c = m.cfg;
+        let l = [c.hi[0] - c.lo[0], c.hi[1] - c.lo[1]];
+        let pi = std::f64::consts::PI;
+        let h = |k1: usize, k2: usize| {
+            let a = |k: usize| if k == 0 { 1.0 } else { 0.5 };
+            1.0 / (l[0] * l[1] * a(k1) * a(k2)).sqrt()
+        };
+        let cos = |k: usize, i: usize, x: f64| (k as f64 * pi * (x - c.lo[i]) / l[i]).cos();
+        let phi = |k1: usize, k2: usize| {
+            let damp = |k: usize, i: usize| (-(k as f64 * pi * c.sigma / l[i]).powi(2) / 2.0).exp();
+            h(k1, k2) * cos(k1, 0, 0.0) * damp(k1, 0) * cos(k2, 1, 0.0) * damp(k2, 1)
+        };
+        let lambda = |k1: usize, k2: usize| (1.0 + (k1 * k1 + k2 * k2) as f64).powf(-1.5);
+        let by_hand = |ck: &dyn Fn(usize, usize) -> f64| {
+            let mut sum = 0.0;
+            for k1 in 0..c.k {
+                for k2 in 0..c.k {
+                    sum += lambda(k1, k2) * (ck(k1, k2) - phi(k1, k2)).powi(2);
+                }
+            }
+            sum
+        };
+        let point = |p: [f64; 2]| {
+            move |k1: usize, k2: usize| h(k1, k2) * cos(k1, 0, p[0]) * cos(k2, 1, p[1])
+        };
+        // Sitting on the goal, sitting far away (6, 5) m off, and passing through the goal
+        // top to bottom at constant speed (midpoints of 10,000 equal steps).
+        let on_goal = (m.metric(&[[0.0, 0.0]; 50]), by_hand(&point([0.0, 0.0])));
+        let far = (m.metric(&[[6.0, 5.0]; 50]), by_hand(&point([6.0, 5.0])));
+        let n = 10_000;
+        let pass: Vec<[f64; 2]> = (0..n)
+            .map(|j| [0.0, c.lo[1] + (j as f64 + 0.5) * l[1] / n as f64])
+            .collect();
+        let through = (
+            m.metric(&pass),
+            by_hand(&|k1, k2| {
+                if k2 == 0 {
+                    h(k1, 0) * cos(k1, 0, 0.0)
+                } else {
+                    0.0
+                }
+            }),
+        );
+        for (name, (got, want)) in [
+            ("on the goal", on_goal),
+            ("far", far),
+            ("passing through", through),
+        ] {
+            assert!(
+                (got - want).abs() <= 1e-6 * want,
+                "{name}: {got} vs {want} by hand"
+            );
+        }
+        // Closest to the goal's distribution when sitting on it, then passing through it,
+        // farthest when never near it.
+        assert!(
+            on_goal.0 < through.0 && through.0 < far.0,
+            "{on_goal:?} {through:?} {far:?}"
+        );
+    }
 }

@@ -25,6 +25,21 @@ impl PlannerKind {
     }
 }
 
+/// The cost SAC's backtracking line search compares (SPEC 6 step 4; state terms only, as in the
+/// authors' code).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum LineSearchCost {
+    /// The authors' code (default): `sum_{k=0}^{N-1} 1/2 e_k^T Q e_k + e_{N-1}^T Q_T e_{N-1}`,
+    /// every one of the N rolled-out states with the running weight, the last also with the
+    /// terminal weight, without the 1/2.
+    #[default]
+    Code,
+    /// The cost whose gradient the adjoint computes (`rho_{N-1} = Q_T e_{N-1}` is the gradient
+    /// of `1/2 e^T Q_T e`): `sum_{k=0}^{N-2} 1/2 e_k^T Q e_k + 1/2 e_{N-1}^T Q_T e_{N-1}`.
+    Adjoint,
+}
+
 /// SPEC 6 in full. Defaults are the SPEC's values.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -45,6 +60,8 @@ pub struct AutonomyConfig {
     /// SAC backtracking: try step 0.2^k for k = 1..=15.
     pub backtrack_base: f64,
     pub backtrack_steps: u32,
+    /// SAC backtracking: which cost a step must not raise (the authors' code by default).
+    pub line_search_cost: LineSearchCost,
     /// sac-classic: alpha_d = lambda * J0 with lambda < 0.
     pub classic_lambda: f64,
     /// sac-classic: longest action, seconds (0.2), halved at most `classic_halvings` (4) times.
@@ -73,6 +90,7 @@ impl Default for AutonomyConfig {
             x_desired: [0.0; 6],
             backtrack_base: 0.2,
             backtrack_steps: 15,
+            line_search_cost: LineSearchCost::Code,
             classic_lambda: -10.0,
             classic_max_duration: 0.2,
             classic_halvings: 4,

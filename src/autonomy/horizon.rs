@@ -2,7 +2,7 @@
 //! lifted states and input matrices, the adjoint, the state cost, and applying the plan's first
 //! action.
 
-use super::cost::AutonomyConfig;
+use super::cost::{AutonomyConfig, LineSearchCost};
 use super::state_space::{Mat72, StateSpace, Vec7, lift};
 use crate::learning::basis::NS;
 
@@ -77,14 +77,25 @@ impl Horizon {
         self.z[0]
     }
 
-    /// The state cost of the last rollout: running `Q` on `z_0..z_{N-2}`, terminal `Q_T`.
-    pub fn rollout_cost(&self) -> f64 {
+    /// The line-search cost (SPEC 6 step 4) of the last rollout.
+    pub fn rollout_cost(&self, kind: LineSearchCost) -> f64 {
         let n = self.len();
-        let mut j = 0.0;
-        for z in &self.z[..n - 1] {
-            j += self.stage(z, &self.q);
+        let running: f64 = self.z[..n - 1].iter().map(|z| self.stage(z, &self.q)).sum();
+        self.finish_cost(kind, running, &self.z[n - 1])
+    }
+
+    /// A rollout's line-search cost from `running`, the sum of `1/2 e^T Q e` over
+    /// `z_0..z_{N-2}`, and the last state `z_{N-1}`: the authors' code weighs the last state
+    /// with `Q` too and adds `e^T Q_T e` without the 1/2; the adjoint's cost adds
+    /// `1/2 e^T Q_T e`.
+    #[inline]
+    pub fn finish_cost(&self, kind: LineSearchCost, running: f64, last: &Vec7) -> f64 {
+        match kind {
+            LineSearchCost::Code => {
+                running + self.stage(last, &self.q) + 2.0 * self.stage(last, &self.qt)
+            }
+            LineSearchCost::Adjoint => running + self.stage(last, &self.qt),
         }
-        j + self.stage(&self.z[n - 1], &self.qt)
     }
 
     /// The adjoint of the last rollout: `rho_{N-1} = Q_T (z_{N-1} - xd)`,

@@ -161,21 +161,21 @@ impl Planner {
         }
     }
 
-    /// The autonomy's control for goal-relative state `x`.
+    /// The autonomy's control for goal-relative state `x`. Inside the hand-over radius the
+    /// LQR control is applied, but SAC keeps planning every tick, as in the authors' code, so
+    /// its warm start is fresh when the lander leaves the radius again.
     pub fn control(&mut self, x: &[f64; NS]) -> [f64; 2] {
         let near = self.handover_radius.is_some_and(|r| x[0].hypot(x[1]) <= r);
         self.handed_over = near;
-        let u = match (&mut self.engine, near) {
-            (Engine::Lqr, _) | (_, true) => self.lqr.map_or([0.0; 2], |g| g.control(x)),
-            (Engine::Sac(s), false) => s.control(&self.ss, x),
-            (Engine::Classic(s), false) => s.control(&self.ss, x),
+        let planned = match &mut self.engine {
+            Engine::Sac(s) => Some(s.control(&self.ss, x)),
+            Engine::Classic(s) => Some(s.control(&self.ss, x)),
+            Engine::Lqr => None,
         };
-        if near {
-            // SAC starts from a fresh plan when the lander leaves the radius again.
-            if let Engine::Sac(s) = &mut self.engine {
-                s.reset();
-            }
-        }
+        let u = match planned {
+            Some(u) if !near => u,
+            _ => self.lqr.map_or([0.0; 2], |g| g.control(x)),
+        };
         if u.iter().all(|v| v.is_finite()) {
             [u[0].clamp(-1.0, 1.0), u[1].clamp(-1.0, 1.0)]
         } else {
@@ -236,6 +236,14 @@ mod tests {
         assert!(!p.handed_over);
         p.control(&[1.0, 1.0, 0.0, 0.0, 0.0, 0.0]);
         assert!(p.handed_over);
+        // Inside the radius SAC keeps planning (the authors' code): its plan is not reset.
+        let Engine::Sac(s) = &p.engine else {
+            panic!("the nonlinear variant plans with SAC")
+        };
+        assert!(
+            s.plan().iter().any(|u| u != &[0.0, 0.0]),
+            "the plan was dropped inside the radius"
+        );
         let cfg = AutonomyConfig {
             handover: false,
             ..AutonomyConfig::default()

@@ -4,9 +4,10 @@
 //! adjoint backward `rho_{N-1} = Q_T (x_{N-1} - xd)`, `rho_{k-1} = Q (x_k - xd) + A^T rho_k`;
 //! direction `u*_k = -R^-1 B(x_k)^T rho_k`; backtrack `U' = sat(U + base^k u*)` for
 //! `k = 1..=steps` and keep the first whose (state-only) cost does not exceed the old one, else
-//! keep `U`; apply `U'_0`, shift the plan left and append 0.
+//! keep `U`; apply `U'_0`, shift the plan left and append 0. The cost compared is the authors'
+//! code's by default ([`LineSearchCost`]).
 
-use super::cost::{AutonomyConfig, sat};
+use super::cost::{AutonomyConfig, LineSearchCost, sat};
 use super::horizon::Horizon;
 use super::state_space::{StateSpace, Vec7};
 use crate::learning::basis::NS;
@@ -19,6 +20,7 @@ pub struct Sac {
     r_inv: [f64; 2],
     base: f64,
     steps: u32,
+    cost_kind: LineSearchCost,
     /// Planned cost of the plan that was applied, last tick (for tests and the overlay).
     pub last_cost: f64,
     /// Planned cost before the update, last tick.
@@ -34,6 +36,7 @@ impl Sac {
             r_inv: cfg.r.map(|r| 1.0 / r),
             base: cfg.backtrack_base,
             steps: cfg.backtrack_steps,
+            cost_kind: cfg.line_search_cost,
             last_cost: 0.0,
             last_cost_before: 0.0,
         }
@@ -48,7 +51,7 @@ impl Sac {
         &self.h.plan
     }
 
-    /// State-only cost of `plan` from `z0`.
+    /// State-only line-search cost of `plan` from `z0`.
     fn cost(&self, ss: &StateSpace, z0: &Vec7, plan: &[[f64; 2]]) -> f64 {
         let n = plan.len();
         let mut z = *z0;
@@ -57,7 +60,7 @@ impl Sac {
             j += self.h.stage(&z, &self.h.q);
             z = ss.step(&z, u).0;
         }
-        j + self.h.stage(&z, &self.h.qt)
+        self.h.finish_cost(self.cost_kind, j, &z)
     }
 
     /// The control for state `x`; the plan advances one tick.
@@ -65,7 +68,7 @@ impl Sac {
         let n = self.h.len();
         // (1) Rollout under the plan, keeping each B(x_k).
         let z0 = self.h.rollout(ss, x);
-        let j_old = self.h.rollout_cost();
+        let j_old = self.h.rollout_cost(self.cost_kind);
         // (2) Adjoint and (3) the descent direction at each tick.
         self.h.adjoint(ss);
         for k in 0..n {
@@ -137,6 +140,50 @@ pub(crate) mod tests {
             assert!(u[0] > 0.0, "{basis}: {u:?}");
             assert!(u.iter().all(|v| v.abs() <= 1.0));
         }
+    }
+
+    #[test]
+    fn the_line_search_costs_are_the_codes_and_the_adjoints() {
+        let ss = StateSpace::from_koopman(&lander_like(Basis::Nonlinear));
+        let cfg = AutonomyConfig::default();
+        let x = [1.0, 3.0, 0.1, 0.5, -2.0, 0.1];
+        // 1/2 e^T W e by hand (x_d = 0, so e is the state part of z).
+        let quad = |z: &Vec7, w: &[f64; 6]| (0..6).map(|i| 0.5 * w[i] * z[i] * z[i]).sum::<f64>();
+        for kind in [LineSearchCost::Code, LineSearchCost::Adjoint] {
+            let mut sac = Sac::new(&AutonomyConfig {
+                line_search_cost: kind,
+                ..cfg.clone()
+            });
+            sac.h.plan = (0..10).map(|k| [0.1 * k as f64 - 0.3, 0.2]).collect();
+            let z0 = sac.h.rollout(&ss, &x);
+            let z = &sac.h.z;
+            let want = match kind {
+                // All ten states with Q, the last with Q_T and no 1/2.
+                LineSearchCost::Code => {
+                    z.iter().map(|z| quad(z, &cfg.q)).sum::<f64>()
+                        + 2.0 * quad(&z[9], &cfg.q_terminal)
+                }
+                // The first nine with Q, the last with 1/2 Q_T.
+                LineSearchCost::Adjoint => {
+                    z[..9].iter().map(|z| quad(z, &cfg.q)).sum::<f64>()
+                        + quad(&z[9], &cfg.q_terminal)
+                }
+            };
+            let of_rollout = sac.h.rollout_cost(kind);
+            let of_plan = sac.cost(&ss, &z0, &sac.h.plan.clone());
+            assert!(
+                (of_rollout - want).abs() <= 1e-12 * want,
+                "{kind:?}: {of_rollout} vs {want}"
+            );
+            assert!(
+                (of_plan - want).abs() <= 1e-12 * want,
+                "{kind:?}: {of_plan} vs {want}"
+            );
+        }
+        assert_eq!(
+            AutonomyConfig::default().line_search_cost,
+            LineSearchCost::Code
+        );
     }
 
     #[test]

@@ -63,6 +63,9 @@ pub struct TrialRow {
     /// The start force of the first step, N.
     pub force_x: f32,
     pub force_y: f32,
+    /// The MDA rule the trial was flown under (SPEC 7: `per-axis`, the default, or
+    /// `inner-product`); it matters only where an autonomy runs.
+    pub mda_rule: &'static str,
 }
 
 /// Writes a run's files; rows of a trial reach the disk when the trial ends.

@@ -3,6 +3,7 @@
 use super::log::{RunWriter, StepRow, TrialRow};
 use super::outcome::{self, Outcome};
 use crate::allocation::AppliedCommand;
+use crate::allocation::mda::MdaRule;
 use crate::autonomy::AutonomyCommand;
 use crate::condition::ActiveCondition;
 use crate::input::PilotCommand;
@@ -101,6 +102,9 @@ pub struct RunLog {
     pub phase: String,
     /// When set, every finished trial is also kept here in memory (the study runner reads it).
     pub archive: Option<Vec<(TrialRow, Vec<StepRow>)>>,
+    /// The MDA rule of the trial in flight, taken from the scene when it starts (SPEC 7:
+    /// every output made with the non-default rule says so).
+    pub mda_rule: MdaRule,
 }
 
 impl Default for RunLog {
@@ -118,6 +122,7 @@ impl RunLog {
             pilot: pilot.to_string(),
             phase: "free".into(),
             archive: None,
+            mda_rule: MdaRule::default(),
         }
     }
 
@@ -151,6 +156,7 @@ impl RunLog {
             thetadot0: x0[5] as f32,
             force_x: force[0] as f32,
             force_y: force[1] as f32,
+            mda_rule: self.mda_rule.as_str(),
         };
         if let Some(w) = self.writer.as_mut()
             && let Err(e) = w.write_trial(&self.rows, &row)
@@ -199,6 +205,7 @@ fn bookkeep(
             trial.phase = TrialPhase::Flying;
             trial.step = 0;
             trial.first_state = obs.x;
+            log.mda_rule = scene.allocation.rule;
             return;
         }
         TrialPhase::Flying => {}

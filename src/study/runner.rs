@@ -239,6 +239,8 @@ struct ParticipantFile<'a> {
     training_trials: u32,
     general_sources: Vec<usize>,
     expert_model: &'a str,
+    /// SPEC 7's allocation rule of the study (`per-axis` by default).
+    mda_rule: &'static str,
 }
 
 fn parallel<T: Send>(
@@ -390,6 +392,7 @@ pub fn run(spec: &StudySpec) -> Result<Vec<usize>, String> {
             training_trials: intro.training_trials,
             general_sources: sources,
             expert_model: &spec.expert_origin,
+            mda_rule: scene.allocation.rule.as_str(),
         };
         let text =
             ron::ser::to_string_pretty(&pf, ron::ser::PrettyConfig::default().struct_names(false))

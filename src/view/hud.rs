@@ -1,9 +1,10 @@
 //! The HUD: phase, trial, condition, time, the last outcome (and, large, for a moment after a
 //! trial ends), and the controls.
 
+use crate::allocation::mda::MdaRule;
 use crate::bookkeeping::outcome::Outcome;
 use crate::bookkeeping::trial::TrialState;
-use crate::condition::ActiveCondition;
+use crate::condition::{ActiveCondition, Condition};
 use crate::input::PilotCommand;
 use crate::physics::Scene;
 use crate::session::plugin::{Screen, Session};
@@ -165,9 +166,16 @@ fn update_status(
         } else {
             Visibility::Visible
         };
+        // SPEC 7: play under the paper's printed rule says so.
+        let label = match scene.allocation.rule {
+            MdaRule::InnerProduct if condition.0 != Condition::UserOnly => {
+                format!("{} (MDA: inner product)", condition.0.label())
+            }
+            _ => condition.0.label().to_string(),
+        };
         t.0 = status_line(
             &trial,
-            condition.0.label(),
+            &label,
             &phase_text(&session),
             scene.physics.dt,
             cmd.u,

@@ -49,6 +49,7 @@ fn shipped_scenes_load() {
         "scenes/study.ron",
         "scenes/realtime.ron",
         "scenes/authors-code.ron",
+        "scenes/inner-product.ron",
     ] {
         let cfg = mbsc::config::SceneConfig::load(std::path::Path::new(f)).unwrap();
         let ticks = if f.contains("realtime") { 50.0 } else { 10.0 };
@@ -62,15 +63,21 @@ fn shipped_scenes_load() {
     // study.ron spells out every default.
     let study = mbsc::config::SceneConfig::load(std::path::Path::new("scenes/study.ron")).unwrap();
     assert_eq!(study, mbsc::config::SceneConfig::default());
-    // authors-code.ron is the study's scene with the code's choices of SPEC sections 1, 3, 5, 7.
+    // authors-code.ron is the study's scene with the code's choices of SPEC sections 1, 3, 5 (the
+    // per-axis MDA rule of section 7 is already the default).
     let code =
         mbsc::config::SceneConfig::load(std::path::Path::new("scenes/authors-code.ron")).unwrap();
     let mut expected = mbsc::config::SceneConfig::default();
     expected.start.noise = mbsc::config::StartNoise::Uniform(0.2);
     expected.success.max_vx = 1.5;
-    expected.allocation.rule = mbsc::allocation::mda::MdaRule::PerAxis;
     expected.learning.online_start = mbsc::config::OnlineStart::Constant(0.1);
     assert_eq!(code, expected);
+    // inner-product.ron changes only the MDA rule, to the paper's printed one.
+    let ip =
+        mbsc::config::SceneConfig::load(std::path::Path::new("scenes/inner-product.ron")).unwrap();
+    let mut expected = mbsc::config::SceneConfig::default();
+    expected.allocation.rule = mbsc::allocation::mda::MdaRule::InnerProduct;
+    assert_eq!(ip, expected);
 }
 
 #[test]

@@ -7,5 +7,6 @@ mod gamepad;
 mod menu;
 mod outcomes;
 mod physics;
+mod report;
 mod shared;
 mod study;

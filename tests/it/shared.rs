@@ -302,9 +302,10 @@ fn the_autonomy_alone_lands_on_each_shipped_model() {
 }
 
 #[test]
-fn under_the_codes_rule_expert_koopman_helps_the_impaired_pilots() {
-    // SPEC 7's per-axis rule (the authors' code). Under the paper's inner-product rule the same
-    // pilots are not helped: see the README ("Shared control and the impaired pilots").
+fn by_default_expert_koopman_helps_the_impaired_pilots() {
+    // SPEC 7's default, the per-axis rule of the authors' code, with no `--rule` flag. Under the
+    // paper's printed inner-product rule the same pilots are not helped: see the README
+    // ("Shared control with simulated pilots").
     for pilot in ["noisy", "laggy"] {
         let run = |condition: &str| {
             simulate_successes(&[
@@ -312,8 +313,6 @@ fn under_the_codes_rule_expert_koopman_helps_the_impaired_pilots() {
                 pilot,
                 "--condition",
                 condition,
-                "--rule",
-                "per-axis",
                 "--trials",
                 "30",
                 "--seed",

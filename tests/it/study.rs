@@ -90,9 +90,9 @@ fn a_study_runs_the_protocol_and_the_report_reads_it() {
     assert!(stdout.contains("report.md"), "{stdout}");
     let md = std::fs::read_to_string(rep.join("report.md")).unwrap();
     assert!(
-        md.contains("What the paper found")
+        md.contains("The paper's findings, test by test")
             && md.contains("## Variant: nonlinear")
-            && md.contains("## Nonlinear against linear MbSC"),
+            && md.contains("## Nonlinear against linear MbSC (beyond the paper)"),
         "{md}"
     );
     for f in [

@@ -1,0 +1,198 @@
+//! One family of the paper's tests (SPEC 9): a one-way ANOVA over some groups and the pairwise
+//! Student t-tests among them, Holm-Bonferroni adjusted within the family. The pairs are always
+//! computed and kept in `stats.json`; a finding reads them only where the ANOVA is significant,
+//! as the paper's design does.
+
+use crate::analysis::stats::{self, TestResult};
+
+/// The paper's alpha (SPEC 9).
+pub const ALPHA: f64 = 0.05;
+
+/// Mean of `x`; `None` when empty.
+pub fn mean(x: &[f64]) -> Option<f64> {
+    (!x.is_empty()).then(|| x.iter().sum::<f64>() / x.len() as f64)
+}
+
+/// A group mean for a table: two decimals, or three significant digits when that would show
+/// 0.00 (the ergodic metric is of order 1e-3); "no data" for an empty group.
+pub fn fmt_mean(m: Option<f64>) -> String {
+    match m {
+        None => "no data".into(),
+        Some(m) if m != 0.0 && m.abs() < 0.05 => format!("{m:.2e}"),
+        Some(m) => format!("{m:.2}"),
+    }
+}
+
+pub fn fmt_p(p: f64) -> String {
+    if p < 1e-4 {
+        format!("{p:.1e}")
+    } else {
+        format!("{p:.4}")
+    }
+}
+
+/// `F(3, 60) = 4.40` or `t(30) = -2.10`; a statistic that is not a number says why.
+pub fn fmt_stat(r: &TestResult) -> String {
+    let value = if r.statistic.is_nan() {
+        "undefined (every value equal)".to_string()
+    } else if r.statistic.is_infinite() {
+        "infinite (no spread within groups)".to_string()
+    } else {
+        format!("{:.2}", r.statistic)
+    };
+    if r.kind == "anova" {
+        format!("F({:.0}, {:.0}) = {value}", r.df[0], r.df[1])
+    } else {
+        format!("t({:.0}) = {value}", r.df[0])
+    }
+}
+
+/// The statistic and p of a test, with the Holm p where it has one.
+pub fn fmt_result(r: &TestResult) -> String {
+    let holm = r
+        .p_holm
+        .map(|p| {
+            format!(", Holm p = {} {}", fmt_p(p), stats::stars(p))
+                .trim_end()
+                .to_string()
+        })
+        .unwrap_or_default();
+    format!("{}, p = {}{holm}", fmt_stat(r), fmt_p(r.p))
+}
+
+/// A table row: name, result, group means.
+pub fn test_line(r: &TestResult) -> String {
+    let means = r
+        .groups
+        .iter()
+        .zip(&r.means)
+        .map(|(g, m)| format!("{g} {}", fmt_mean(Some(*m))))
+        .collect::<Vec<_>>()
+        .join(", ");
+    format!("| {} | {} | {means} |", r.name, fmt_result(r))
+}
+
+/// An ANOVA and its pairs.
+#[derive(Debug, Clone, Default)]
+pub struct Family {
+    pub groups: Vec<(String, Vec<f64>)>,
+    pub anova: Option<TestResult>,
+    pub pairs: Vec<TestResult>,
+    /// Why the ANOVA could not be computed, when it could not.
+    pub why_not: Option<String>,
+}
+
+impl Family {
+    /// The ANOVA named `name` over `groups` and all pairs among them (named `pairs_name: a vs b`).
+    pub fn compute(name: &str, pairs_name: &str, groups: Vec<(String, Vec<f64>)>) -> Self {
+        let why_not = if groups.len() < 2 {
+            Some("fewer than two groups".to_string())
+        } else if let Some((g, _)) = groups.iter().find(|g| g.1.is_empty()) {
+            Some(format!("no data for {g}"))
+        } else if groups.iter().map(|g| g.1.len()).sum::<usize>() <= groups.len() {
+            Some("one value per group: no spread within groups".to_string())
+        } else {
+            None
+        };
+        let anova = stats::anova(&groups.iter().map(|g| g.1.clone()).collect::<Vec<_>>()).map(
+            |(f, d1, d2, p)| TestResult {
+                name: name.into(),
+                kind: "anova",
+                groups: groups.iter().map(|g| g.0.clone()).collect(),
+                means: groups
+                    .iter()
+                    .map(|g| mean(&g.1).unwrap_or(f64::NAN))
+                    .collect(),
+                statistic: f,
+                df: vec![d1, d2],
+                p,
+                p_holm: None,
+            },
+        );
+        let mut pairs = Vec::new();
+        for i in 0..groups.len() {
+            for j in i + 1..groups.len() {
+                let (a, b) = (&groups[i], &groups[j]);
+                if let Some((t, df, p)) = stats::t_test(&a.1, &b.1) {
+                    pairs.push(TestResult {
+                        name: format!("{pairs_name}: {} vs {}", a.0, b.0),
+                        kind: "t",
+                        groups: vec![a.0.clone(), b.0.clone()],
+                        means: vec![
+                            mean(&a.1).unwrap_or(f64::NAN),
+                            mean(&b.1).unwrap_or(f64::NAN),
+                        ],
+                        statistic: t,
+                        df: vec![df],
+                        p,
+                        p_holm: None,
+                    });
+                }
+            }
+        }
+        let adj = stats::holm(&pairs.iter().map(|r| r.p).collect::<Vec<_>>());
+        for (r, a) in pairs.iter_mut().zip(adj) {
+            r.p_holm = Some(a);
+        }
+        Self {
+            why_not: why_not.or_else(|| {
+                anova
+                    .is_none()
+                    .then(|| "the F distribution is undefined".into())
+            }),
+            groups,
+            anova,
+            pairs,
+        }
+    }
+
+    /// Whether the ANOVA is significant at the paper's alpha.
+    pub fn significant(&self) -> bool {
+        self.anova.as_ref().is_some_and(|a| a.p < ALPHA)
+    }
+
+    pub fn mean_of(&self, group: &str) -> Option<f64> {
+        self.groups
+            .iter()
+            .find(|g| g.0 == group)
+            .and_then(|g| mean(&g.1))
+    }
+
+    /// The pair test of `a` and `b`, in either order.
+    pub fn pair(&self, a: &str, b: &str) -> Option<&TestResult> {
+        self.pairs.iter().find(|r| {
+            (r.groups[0] == a && r.groups[1] == b) || (r.groups[0] == b && r.groups[1] == a)
+        })
+    }
+
+    /// The tests in `stats.json` order: the ANOVA, then its pairs.
+    pub fn tests(&self) -> impl Iterator<Item = &TestResult> {
+        self.anova.iter().chain(&self.pairs)
+    }
+
+    /// The family as markdown table rows (pairs marked as post-hoc when the ANOVA is not
+    /// significant, so they are read as the paper would not have run them).
+    pub fn table(&self) -> String {
+        let mut s = String::from("| test | result | means |\n| --- | --- | --- |\n");
+        match &self.anova {
+            Some(a) => s += &format!("{}\n", test_line(a)),
+            None => {
+                s += &format!(
+                    "| {} | cannot be computed: {} | |\n",
+                    self.groups.first().map_or("", |g| g.0.as_str()),
+                    self.why_not.as_deref().unwrap_or("no data")
+                )
+            }
+        }
+        let note = if self.significant() {
+            ""
+        } else {
+            " (ANOVA not significant: not read)"
+        };
+        for r in &self.pairs {
+            let line = test_line(r);
+            s += &format!("{}{note} |\n", line.trim_end_matches(" |"));
+        }
+        s
+    }
+}

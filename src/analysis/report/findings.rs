@@ -1,0 +1,556 @@
+//! The paper's Results section, test by test: each row holds the paper's claim, the statistic
+//! the paper reports, ours from the same test on this data, and whether the claim holds here.
+//!
+//! A claim holds at the paper's alpha of 0.05 (SPEC 9) in the paper's direction: an ANOVA
+//! claim when its p < 0.05; a pairwise claim when the family's ANOVA is significant and the
+//! pair's Holm-adjusted p < 0.05 with the means the paper's way round (post-hoc tests are read
+//! only after a significant ANOVA, as in the paper); a "no other pair differs" claim when no
+//! such pair has Holm p < 0.05; a "no effect" claim when the ANOVA's p >= 0.05.
+
+use super::family::{ALPHA, Family, fmt_mean, fmt_p, fmt_result};
+use super::sections::{SOURCES, VariantResults};
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// One row of the findings table.
+#[derive(Debug, Clone, Serialize)]
+pub struct Finding {
+    /// The Results subsection the claim comes from.
+    pub section: &'static str,
+    pub claim: String,
+    /// The paper's statistic, as reported.
+    pub paper: String,
+    /// Ours, from the same test on this data.
+    pub ours: String,
+    /// `None` when the test cannot be computed on this data (`ours` says why).
+    pub holds: Option<bool>,
+}
+
+/// Which way a condition is better: more successes, or a lower ergodic metric.
+#[derive(Clone, Copy, PartialEq)]
+enum Better {
+    Higher,
+    Lower,
+}
+
+/// The ANOVA of a family, as a claim of an effect (`effect`) or of none.
+fn anova_row(
+    section: &'static str,
+    claim: String,
+    paper: &str,
+    f: &Family,
+    effect: bool,
+) -> Finding {
+    let (ours, holds) = match &f.anova {
+        Some(a) => (fmt_result(a), Some((a.p < ALPHA) == effect)),
+        None => (
+            format!(
+                "cannot be computed: {}",
+                f.why_not.as_deref().unwrap_or("no data")
+            ),
+            None,
+        ),
+    };
+    Finding {
+        section,
+        claim,
+        paper: paper.into(),
+        ours,
+        holds,
+    }
+}
+
+/// Whether `a` beats `b` in family `f`: its verdict and our numbers.
+fn beats(f: &Family, a: &str, b: &str, better: Better) -> (Option<bool>, String) {
+    let (Some(ma), Some(mb)) = (f.mean_of(a), f.mean_of(b)) else {
+        return (None, format!("cannot be computed: no data for {a} or {b}"));
+    };
+    let means = format!("{a} {} vs {b} {}", fmt_mean(Some(ma)), fmt_mean(Some(mb)));
+    let Some(r) = f.pair(a, b) else {
+        return (
+            None,
+            format!("{means}; the t-test cannot be computed (fewer than two values)"),
+        );
+    };
+    let right_way = match better {
+        Better::Higher => ma > mb,
+        Better::Lower => ma < mb,
+    };
+    let holm = r.p_holm.unwrap_or(1.0);
+    let gate = if f.significant() {
+        ""
+    } else {
+        " (ANOVA not significant)"
+    };
+    (
+        Some(f.significant() && right_way && holm < ALPHA),
+        format!("{means}; {}{gate}", fmt_result(r)),
+    )
+}
+
+/// A row claiming that each of `winners` beats `loser`.
+fn each_beats(
+    section: &'static str,
+    claim: String,
+    paper: &str,
+    f: &Family,
+    winners: &[&str],
+    loser: &str,
+    better: Better,
+) -> Finding {
+    let parts: Vec<(Option<bool>, String)> =
+        winners.iter().map(|w| beats(f, w, loser, better)).collect();
+    let holds = parts
+        .iter()
+        .try_fold(true, |acc, (h, _)| h.map(|h| acc && h));
+    Finding {
+        section,
+        claim,
+        paper: paper.into(),
+        ours: parts
+            .into_iter()
+            .map(|p| p.1)
+            .collect::<Vec<_>>()
+            .join("; "),
+        holds,
+    }
+}
+
+/// A row claiming that `a` and `b` do not differ.
+fn do_not_differ(
+    section: &'static str,
+    claim: String,
+    paper: &str,
+    f: &Family,
+    a: &str,
+    b: &str,
+) -> Finding {
+    let (holds, ours) = match f.pair(a, b) {
+        Some(r) => {
+            let gate = if f.significant() {
+                ""
+            } else {
+                " (ANOVA not significant)"
+            };
+            let means = format!(
+                "{a} {} vs {b} {}",
+                fmt_mean(f.mean_of(a)),
+                fmt_mean(f.mean_of(b))
+            );
+            (
+                Some(!(f.significant() && r.p_holm.unwrap_or(1.0) < ALPHA)),
+                format!("{means}; {}{gate}", fmt_result(r)),
+            )
+        }
+        None => (
+            None,
+            format!("cannot be computed: no t-test of {a} and {b}"),
+        ),
+    };
+    Finding {
+        section,
+        claim,
+        paper: paper.into(),
+        ours,
+        holds,
+    }
+}
+
+/// A row claiming that no pair other than those touching `except` differs.
+fn no_other_pair(
+    section: &'static str,
+    claim: String,
+    paper: &str,
+    f: &Family,
+    except: &[(&str, &str)],
+) -> Finding {
+    let others: Vec<_> = f
+        .pairs
+        .iter()
+        .filter(|r| {
+            !except.iter().any(|(a, b)| {
+                (r.groups[0] == *a && r.groups[1] == *b) || (r.groups[0] == *b && r.groups[1] == *a)
+            })
+        })
+        .collect();
+    let differing: Vec<String> = others
+        .iter()
+        .filter(|r| f.significant() && r.p_holm.unwrap_or(1.0) < ALPHA)
+        .map(|r| {
+            format!(
+                "{} vs {} Holm p = {}",
+                r.groups[0],
+                r.groups[1],
+                fmt_p(r.p_holm.unwrap_or(1.0))
+            )
+        })
+        .collect();
+    let ours = if f.anova.is_none() {
+        format!(
+            "cannot be computed: {}",
+            f.why_not.as_deref().unwrap_or("no data")
+        )
+    } else if !f.significant() {
+        "ANOVA not significant: no pair differs".into()
+    } else if differing.is_empty() {
+        let least = others
+            .iter()
+            .filter_map(|r| r.p_holm)
+            .fold(1.0f64, f64::min);
+        format!(
+            "none of the {} other pairs differs (smallest Holm p = {})",
+            others.len(),
+            fmt_p(least)
+        )
+    } else {
+        format!("differing: {}", differing.join("; "))
+    };
+    Finding {
+        section,
+        claim,
+        paper: paper.into(),
+        ours,
+        holds: f.anova.as_ref().map(|_| differing.is_empty()),
+    }
+}
+
+const EFFICACY: &str = "Efficacy";
+const GENERAL: &str = "Generalizability";
+const ONLINE: &str = "Online learning";
+const VARIANTS: &str = "Linear and nonlinear MbSC";
+const HSTEP: &str = "H-step error";
+
+/// The pairs of User Only with each of `others`.
+fn with_user_only<'a>(others: &[&'a str]) -> Vec<(&'a str, &'a str)> {
+    others.iter().map(|o| ("user-only", *o)).collect()
+}
+
+/// Efficacy: success and ergodicity (the paper's nonlinear study).
+fn efficacy(r: &VariantResults, out: &mut Vec<Finding>) {
+    let v = &r.name;
+    out.push(anova_row(
+        EFFICACY,
+        format!("Success: the condition has an effect ({v})"),
+        "F(3, 59) = 4.58, p < 0.01",
+        &r.success,
+        true,
+    ));
+    for c in SOURCES {
+        out.push(each_beats(
+            EFFICACY,
+            format!("Success: {c} beats User Only ({v})"),
+            "p < 0.01",
+            &r.success,
+            &[c],
+            "user-only",
+            Better::Higher,
+        ));
+    }
+    out.push(no_other_pair(
+        EFFICACY,
+        format!("Success: no other pair differs ({v})"),
+        "no other pairing significant",
+        &r.success,
+        &with_user_only(&SOURCES),
+    ));
+    let papers = [
+        (
+            "all trajectories",
+            "F(3, 640) = 12.97, p < 0.00001",
+            ["p < 0.0005", "p < 0.001", "p < 0.0005"],
+        ),
+        (
+            "unsuccessful trials",
+            "F(3, 310) = 6.60, p < 0.0005",
+            ["p < 0.005"; 3],
+        ),
+        (
+            "successful trials",
+            "F(3, 325) = 7.20, p < 0.0005",
+            ["p < 0.05"; 3],
+        ),
+    ];
+    for (f, (label, anova, each)) in r.ergodic.iter().zip(papers) {
+        out.push(anova_row(
+            EFFICACY,
+            format!("Ergodicity, {label}: the condition has an effect ({v})"),
+            anova,
+            f,
+            true,
+        ));
+        for (c, p) in SOURCES.iter().zip(each) {
+            out.push(each_beats(
+                EFFICACY,
+                format!("Ergodicity, {label}: {c} more ergodic than User Only ({v})"),
+                p,
+                f,
+                &[c],
+                "user-only",
+                Better::Lower,
+            ));
+        }
+        out.push(no_other_pair(
+            EFFICACY,
+            format!("Ergodicity, {label}: no other pair differs ({v})"),
+            "no other pairing significant",
+            f,
+            &with_user_only(&SOURCES),
+        ));
+    }
+}
+
+/// Generalizability: agreement by model source, and Online against the offline conditions.
+fn generalizability_and_online(r: &VariantResults, out: &mut Vec<Finding>) {
+    let v = &r.name;
+    for (f, (thruster, paper)) in r.agreement.iter().zip([
+        ("main", "F(2, 44) = 0.87, p = 0.43"),
+        ("side", "F(2, 44) = 0.38, p = 0.69"),
+    ]) {
+        out.push(anova_row(
+            GENERAL,
+            format!("Agreement, {thruster} thruster: no effect of the model source ({v})"),
+            paper,
+            f,
+            false,
+        ));
+    }
+    let f = &r.online_first;
+    out.push(anova_row(
+        ONLINE,
+        format!("Online's first ten trials (a block's worth): the condition has an effect ({v})"),
+        "F(4, 74) = 5.35, p < 0.001",
+        f,
+        true,
+    ));
+    out.push(each_beats(
+        ONLINE,
+        format!("First ten: every offline Koopman condition beats Online ({v})"),
+        "p < 0.05 for all",
+        f,
+        &SOURCES,
+        "online",
+        Better::Higher,
+    ));
+    out.push(each_beats(
+        ONLINE,
+        format!("First ten: every offline Koopman condition beats User Only ({v})"),
+        "p < 0.05 for all",
+        f,
+        &SOURCES,
+        "user-only",
+        Better::Higher,
+    ));
+    out.push(do_not_differ(
+        ONLINE,
+        format!("First ten: User Only and Online do not differ ({v})"),
+        "not significant",
+        f,
+        "user-only",
+        "online",
+    ));
+    let f = &r.online_last;
+    out.push(anova_row(
+        ONLINE,
+        format!("Online's last ten trials: the condition has an effect ({v})"),
+        "F(4, 74) = 3.55, p < 0.05",
+        f,
+        true,
+    ));
+    let shared = ["individual", "general", "expert", "online"];
+    out.push(each_beats(
+        ONLINE,
+        format!("Last ten: every shared condition, Online included, beats User Only ({v})"),
+        "p < 0.01 for all",
+        f,
+        &shared,
+        "user-only",
+        Better::Higher,
+    ));
+    out.push(no_other_pair(
+        ONLINE,
+        format!("Last ten: no other pair differs ({v})"),
+        "no other pairing significant",
+        f,
+        &with_user_only(&shared),
+    ));
+    out.push(learning_curve(r));
+}
+
+/// Online's learning curve reaches the offline level by about trial 7 (the paper's figure).
+fn learning_curve(r: &VariantResults) -> Finding {
+    let c = &r.online_curve;
+    let level: Vec<f64> = SOURCES
+        .iter()
+        .filter_map(|s| r.success.mean_of(s))
+        .map(|m| m / 10.0)
+        .collect();
+    let claim = format!(
+        "Online reaches the offline conditions' success by about its seventh trial ({})",
+        r.name
+    );
+    let paper = "by around trial 7 (success by trial number, figure)".to_string();
+    if level.len() < SOURCES.len() || c.len() < 3 {
+        return Finding {
+            section: ONLINE,
+            claim,
+            paper,
+            ours: "cannot be computed: no Online or offline trials".into(),
+            holds: None,
+        };
+    }
+    let target = level.iter().sum::<f64>() / level.len() as f64;
+    // The first trial at which a 3-trial window reaches the offline level.
+    let reach = (0..c.len() - 2)
+        .find(|&k| c[k..k + 3].iter().sum::<f64>() / 3.0 >= target)
+        .map(|k| k + 3);
+    let ours = match reach {
+        Some(t) => {
+            format!("offline level {target:.2}; the 3-trial mean first reaches it at trial {t}")
+        }
+        None => format!(
+            "offline level {target:.2}; the 3-trial mean never reaches it in {} trials",
+            c.len()
+        ),
+    };
+    Finding {
+        section: ONLINE,
+        claim,
+        paper,
+        ours,
+        holds: Some(reach.is_some_and(|t| (5..=9).contains(&t))),
+    }
+}
+
+/// Linear against nonlinear MbSC: the linear study shows only a trend, the nonlinear one a
+/// significant improvement.
+fn linear_and_nonlinear(
+    nl: Option<&VariantResults>,
+    li: Option<&VariantResults>,
+    out: &mut Vec<Finding>,
+) {
+    for (r, linear) in [(li, true), (nl, false)] {
+        let (claim, paper) = if linear {
+            (
+                "Linear MbSC: shared control does not beat User Only significantly",
+                "a trend, not significant",
+            )
+        } else {
+            (
+                "Nonlinear MbSC: shared control beats User Only significantly",
+                "significant (F(3, 59) = 4.58, p < 0.01)",
+            )
+        };
+        let Some(r) = r else {
+            out.push(Finding {
+                section: VARIANTS,
+                claim: claim.into(),
+                paper: paper.into(),
+                ours: "cannot be computed: the study has no such session".into(),
+                holds: None,
+            });
+            continue;
+        };
+        let mut row = each_beats(
+            VARIANTS,
+            claim.into(),
+            paper,
+            &r.success,
+            &SOURCES,
+            "user-only",
+            Better::Higher,
+        );
+        let any_beats = SOURCES
+            .iter()
+            .any(|c| beats(&r.success, c, "user-only", Better::Higher).0 == Some(true));
+        if let Some(a) = &r.success.anova {
+            row.ours = format!("ANOVA {}; {}", fmt_result(a), row.ours);
+        }
+        if linear {
+            row.holds = row.holds.map(|_| !any_beats);
+        }
+        out.push(row);
+    }
+}
+
+/// The H-step error: both bases near 1e-3 m at one step; nonlinear slightly better as H grows.
+fn hstep(hs: &BTreeMap<String, Vec<f64>>, out: &mut Vec<Finding>) {
+    let at = |b: &str, h: usize| {
+        hs.get(b)
+            .and_then(|v| v.get(h - 1))
+            .copied()
+            .filter(|e| e.is_finite())
+    };
+    let (n1, l1) = (at("nonlinear", 1), at("linear", 1));
+    let order = |e: f64| e.log10().round() as i32;
+    out.push(Finding {
+        section: HSTEP,
+        claim: "Both models' one-step error is of the order of 1e-3 m".into(),
+        paper: "on the scale of 1e-3 m".into(),
+        ours: match (n1, l1) {
+            (Some(n), Some(l)) => format!("nonlinear {n:.2e} m, linear {l:.2e} m"),
+            _ => "cannot be computed: no data-collection or User Only trials".into(),
+        },
+        holds: n1.zip(l1).map(|(n, l)| order(n) == -3 && order(l) == -3),
+    });
+    let long: Vec<(usize, Option<f64>, Option<f64>)> = [10, 20, 30]
+        .iter()
+        .map(|&h| (h, at("nonlinear", h), at("linear", h)))
+        .collect();
+    let all = long.iter().all(|(_, n, l)| n.is_some() && l.is_some());
+    out.push(Finding {
+        section: HSTEP,
+        claim: "The nonlinear model predicts slightly better as the horizon grows".into(),
+        paper: "nonlinear slightly below linear at long horizons (figure)".into(),
+        ours: if all {
+            long.iter()
+                .map(|(h, n, l)| {
+                    format!(
+                        "h = {h}: {:.2e} vs {:.2e} m",
+                        n.unwrap_or(0.0),
+                        l.unwrap_or(0.0)
+                    )
+                })
+                .collect::<Vec<_>>()
+                .join("; ")
+        } else {
+            "cannot be computed: no trial reaches h = 30".into()
+        },
+        holds: all.then(|| long.iter().all(|(_, n, l)| n < l)),
+    });
+}
+
+/// Every row, in the order of the paper's Results section.
+pub fn findings(
+    main: Option<&VariantResults>,
+    nl: Option<&VariantResults>,
+    li: Option<&VariantResults>,
+    hs: &BTreeMap<String, Vec<f64>>,
+) -> Vec<Finding> {
+    let mut out = Vec::new();
+    if let Some(r) = main {
+        efficacy(r, &mut out);
+        generalizability_and_online(r, &mut out);
+    }
+    linear_and_nonlinear(nl, li, &mut out);
+    hstep(hs, &mut out);
+    out
+}
+
+/// The table as markdown.
+pub fn table(rows: &[Finding]) -> String {
+    let mut s = String::from(
+        "| section | the paper's claim | paper | ours | holds here |\n| --- | --- | --- | --- | --- |\n",
+    );
+    for f in rows {
+        let verdict = match f.holds {
+            Some(true) => "yes",
+            Some(false) => "**no**",
+            None => "cannot be computed",
+        };
+        s += &format!(
+            "| {} | {} | {} | {} | {verdict} |\n",
+            f.section, f.claim, f.paper, f.ours
+        );
+    }
+    s
+}

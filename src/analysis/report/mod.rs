@@ -1,0 +1,159 @@
+//! `mbsc report`: reads a study folder (simulated, or people's sessions in the same layout) and
+//! writes `report.md`, `stats.json` and the figures of SPEC section 9. The findings table at the
+//! top is the paper's Results section test by test ([`findings`]); the sections below hold
+//! every test ([`sections`]).
+
+mod family;
+mod findings;
+mod read;
+mod sections;
+
+pub use findings::Finding;
+pub use read::{Participant, Trial, VARIANTS, read_run, read_study};
+pub use sections::{HORIZON, OFFLINE, SOURCES};
+
+use crate::analysis::ergodic::{Ergodic, ErgodicMetric};
+use crate::analysis::stats::TestResult;
+use sections::{VariantData, VariantResults};
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+#[derive(Serialize)]
+struct StatsFile<'a> {
+    participants: usize,
+    variants: Vec<String>,
+    /// The MDA rules of the trials flown under an autonomy.
+    mda_rules: &'a [String],
+    tests: &'a [TestResult],
+    findings: &'a [Finding],
+    online_success_by_trial: &'a BTreeMap<String, Vec<f64>>,
+    hstep: &'a BTreeMap<String, Vec<f64>>,
+}
+
+/// What the report says about the MDA rule its data was flown with (SPEC 7: a report made
+/// with the paper's printed rule says so).
+fn rule_line(rules: &[String]) -> String {
+    match rules {
+        [] => "MDA rule: none (no trial under an autonomy).".into(),
+        [r] if r == "per-axis" => "MDA rule: per-axis (the authors' code; SPEC 7's default).".into(),
+        [r] if r == "inner-product" => "**MDA rule: inner-product, the paper's printed Algorithm 1, not the default per-axis rule of the authors' code.** With it a disagreeing side input also blocks the main engine.".into(),
+        rs => format!("**MDA rules: {} (the trials were not all flown with one rule).**", rs.join(", ")),
+    }
+}
+
+/// Where our degrees of freedom differ from the paper's, from the tests this data gave.
+fn df_note(main: Option<&VariantResults>) -> String {
+    let df = |f: &family::Family| {
+        f.anova.as_ref().map_or("not computed".to_string(), |a| {
+            format!("F({:.0}, {:.0})", a.df[0], a.df[1])
+        })
+    };
+    let Some(r) = main else {
+        return String::new();
+    };
+    format!(
+        "Degrees of freedom: the tests are the paper's (one-way ANOVA, Student's two-sample t-tests post hoc, Holm-Bonferroni within each ANOVA's family), and with complete data a one-way ANOVA has N - k degrees of freedom within groups. Here: success {}, ergodicity {} (every block trajectory), agreement {}, Online {}. The paper's are one smaller for success F(3, 59), agreement F(2, 44) and Online F(4, 74), as if one participant's value were missing in each (16 x 4 = 64 values give 60), and its ergodicity F(3, 640) counts 644 trajectories where 16 participants x 4 conditions x 10 trials are 640; the paper does not say why. Our simulated studies have no missing values.\n\n",
+        df(&r.success),
+        df(&r.ergodic[0]),
+        df(&r.agreement[0]),
+        df(&r.online_first),
+    )
+}
+
+/// `mbsc report --in DIR --out DIR2`.
+pub fn run(input: &Path, out: &Path) -> Result<(), String> {
+    if out.exists() {
+        return Err(format!(
+            "{} already exists; a report is never written over an older one",
+            out.display()
+        ));
+    }
+    let people = read_study(input)?;
+    let variants: Vec<String> = VARIANTS
+        .iter()
+        .filter(|v| people.iter().any(|p| p.sessions.contains_key(**v)))
+        .map(|v| v.to_string())
+        .collect();
+    if variants.is_empty() {
+        return Err(format!(
+            "{}: no participant has a `nonlinear/` or `linear/` session",
+            input.display()
+        ));
+    }
+    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let erg = ErgodicMetric::new(Ergodic::default());
+    let mut results: Vec<VariantResults> = Vec::new();
+    for v in &variants {
+        let data = VariantData {
+            name: v.clone(),
+            sessions: people
+                .iter()
+                .filter_map(|p| p.sessions.get(v).map(Vec::as_slice))
+                .collect(),
+        };
+        results.push(sections::variant(&data, out, &erg)?);
+    }
+    let by_name = |n: &str| results.iter().find(|r| r.name == n);
+    // The paper's analyses I and II are of the nonlinear study; a study of one variant is read
+    // as that one.
+    let main = by_name("nonlinear").or(results.first());
+    let (hs, hstep_md) = sections::hstep(&people, out)?;
+    let mut tests: Vec<TestResult> = results.iter().flat_map(VariantResults::tests).collect();
+    let mut tail = hstep_md;
+    if let (Some(nl), Some(li)) = (by_name("nonlinear"), by_name("linear")) {
+        let (t, md) = sections::variants(&nl.improvement, &li.improvement, out)?;
+        tests.extend(t);
+        tail += &md;
+    }
+    let rows = findings::findings(main, by_name("nonlinear"), by_name("linear"), &hs);
+    let rules = read::rules_used(&people);
+    let mut md = format!(
+        "# Study report\n\n{} participants from `{}`; variants: {}.\n\n{}\n\n## The paper's findings, test by test\n\nEach row is a test of the paper's Results section: the paper's statistic, ours from the same test on this data, and whether the claim holds here (at alpha = 0.05 in the paper's direction; a pairwise claim only after a significant ANOVA, Holm-adjusted). Lower ergodic metric = more ergodic.\n\n{}\n{}",
+        people.len(),
+        input.display(),
+        variants.join(", "),
+        rule_line(&rules),
+        findings::table(&rows),
+        df_note(main),
+    );
+    for r in &results {
+        md += &r.markdown;
+    }
+    md += &tail;
+    let online: BTreeMap<String, Vec<f64>> = results
+        .iter()
+        .map(|r| (r.name.clone(), r.online_curve.clone()))
+        .collect();
+    crate::bookkeeping::log::write_new_file(&out.join("report.md"), &md)?;
+    let sf = StatsFile {
+        participants: people.len(),
+        variants,
+        mda_rules: &rules,
+        tests: &tests,
+        findings: &rows,
+        online_success_by_trial: &online,
+        hstep: &hs,
+    };
+    crate::bookkeeping::log::write_new_file(
+        &out.join("stats.json"),
+        &serde_json::to_string_pretty(&sf).map_err(|e| e.to_string())?,
+    )?;
+    let figures = std::fs::read_dir(out).map_or(0, |d| {
+        d.filter(|e| {
+            e.as_ref()
+                .is_ok_and(|e| e.path().extension().is_some_and(|x| x == "png"))
+        })
+        .count()
+    });
+    crate::cli::say(&format!(
+        "wrote {} (report.md, stats.json, {figures} figures)\n{}",
+        out.display(),
+        if rules.iter().any(|r| r == "inner-product") {
+            "note: the data was flown with the inner-product MDA rule (the paper's printed Algorithm 1, not the default)\n"
+        } else {
+            ""
+        }
+    ));
+    Ok(())
+}

@@ -1,0 +1,619 @@
+//! The report's sections (SPEC 9), one function each. Each returns its markdown and the
+//! families of tests it computed; [`super::findings`] reads the families.
+
+use super::family::{Family, fmt_mean, mean, test_line};
+use super::read::{Participant, Trial};
+use crate::analysis::ergodic::{Ergodic, ErgodicMetric};
+use crate::analysis::plots;
+use crate::analysis::stats::{self, TestResult};
+use crate::learning::basis::Basis;
+use crate::learning::data::Trajectory;
+use crate::learning::koopman::{fit_trajectories, horizon_errors};
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// The offline conditions in the paper's order.
+pub const OFFLINE: [&str; 4] = ["user-only", "individual", "general", "expert"];
+/// The model sources whose agreement the paper compares (Online is not among them).
+pub const SOURCES: [&str; 3] = ["individual", "general", "expert"];
+/// Horizon of the H-step error figure (SPEC 5).
+pub const HORIZON: usize = 30;
+
+/// One variant's data: each participant's trials of that variant.
+pub struct VariantData<'a> {
+    pub name: String,
+    pub sessions: Vec<&'a [Trial]>,
+}
+
+/// What a variant's sections computed.
+#[derive(Default)]
+pub struct VariantResults {
+    pub name: String,
+    pub success: Family,
+    /// All trajectories, the unsuccessful ones, the successful ones.
+    pub ergodic: [Family; 3],
+    /// Main and side thruster.
+    pub agreement: [Family; 2],
+    pub online_first: Family,
+    pub online_last: Family,
+    /// Share of participants succeeding in each Online trial.
+    pub online_curve: Vec<f64>,
+    /// Per participant: mean offline Koopman success minus User Only success (of 10).
+    pub improvement: Vec<f64>,
+    pub markdown: String,
+}
+
+impl VariantResults {
+    pub fn tests(&self) -> Vec<TestResult> {
+        let mut all: Vec<&Family> = vec![&self.success];
+        all.extend(self.ergodic.iter());
+        all.extend(self.agreement.iter());
+        all.extend([&self.online_first, &self.online_last]);
+        all.iter().flat_map(|f| f.tests().cloned()).collect()
+    }
+}
+
+fn block_trials<'a>(s: &'a [Trial], condition: &'a str) -> impl Iterator<Item = &'a Trial> {
+    s.iter()
+        .filter(move |t| t.condition == condition && t.phase.starts_with("block"))
+}
+
+fn online_trials(s: &[Trial]) -> Vec<&Trial> {
+    s.iter().filter(|t| t.phase == "online").collect()
+}
+
+fn successes<'a>(t: impl Iterator<Item = &'a Trial>) -> f64 {
+    t.filter(|t| t.success()).count() as f64
+}
+
+/// Every section of one variant.
+pub fn variant(v: &VariantData, out: &Path, erg: &ErgodicMetric) -> Result<VariantResults, String> {
+    let mut r = VariantResults {
+        name: v.name.clone(),
+        ..VariantResults::default()
+    };
+    let mut md = format!("## Variant: {}\n\n", v.name);
+    md += &success(v, out, &mut r)?;
+    md += &trajectories(v, out)?;
+    md += &ergodicity(v, out, erg, &mut r)?;
+    md += &agreement(v, out, &mut r)?;
+    md += &learning(v, out, &mut r)?;
+    md += &online(v, &mut r);
+    r.improvement = (0..v.sessions.len())
+        .map(|i| {
+            let g = |k: usize| r.success.groups[k].1[i];
+            (g(1) + g(2) + g(3)) / 3.0 - g(0)
+        })
+        .collect();
+    r.markdown = md;
+    Ok(r)
+}
+
+/// Success per participant and condition: ANOVA, pairs, box plot with the Holm stars.
+fn success(v: &VariantData, out: &Path, r: &mut VariantResults) -> Result<String, String> {
+    let groups: Vec<(String, Vec<f64>)> = OFFLINE
+        .iter()
+        .map(|c| {
+            let per = v
+                .sessions
+                .iter()
+                .map(|s| successes(block_trials(s, c)))
+                .collect();
+            (c.to_string(), per)
+        })
+        .collect();
+    let vn = &v.name;
+    r.success = Family::compute(
+        &format!("{vn}: success by condition"),
+        &format!("{vn}: success"),
+        groups,
+    );
+    let mut md = String::from(
+        "### Success (successful trials of 10, per participant)\n\n| condition | mean | min | max |\n| --- | --- | --- | --- |\n",
+    );
+    for (c, s) in &r.success.groups {
+        let lo = s.iter().copied().reduce(f64::min);
+        let hi = s.iter().copied().reduce(f64::max);
+        let _ = writeln!(
+            md,
+            "| {c} | {} | {} | {} |",
+            fmt_mean(mean(s)),
+            lo.map_or("-".into(), |x| x.to_string()),
+            hi.map_or("-".into(), |x| x.to_string())
+        );
+    }
+    let online: Vec<f64> = v
+        .sessions
+        .iter()
+        .map(|s| successes(online_trials(s).into_iter()))
+        .collect();
+    let _ = writeln!(md, "| online (of 15) | {} | | |\n", fmt_mean(mean(&online)));
+    md += &r.success.table();
+    let brackets = if r.success.significant() {
+        r.success
+            .pairs
+            .iter()
+            .filter_map(|p| {
+                let at = |g: &str| OFFLINE.iter().position(|c| *c == g);
+                let ph = p.p_holm.filter(|p| *p < 0.05)?;
+                Some((
+                    at(&p.groups[0])?,
+                    at(&p.groups[1])?,
+                    stats::stars(ph).to_string(),
+                ))
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let fig = format!("success-{vn}.png");
+    plots::box_plot(
+        &out.join(&fig),
+        &format!("Success per participant ({vn})"),
+        "successful trials of 10",
+        &r.success.groups,
+        &brackets,
+    )?;
+    let _ = writeln!(md, "\n![success]({fig})\n");
+    Ok(md)
+}
+
+/// Every trajectory at low opacity, per condition x success/failure.
+fn trajectories(v: &VariantData, out: &Path) -> Result<String, String> {
+    let mut panels = Vec::new();
+    for ok in [true, false] {
+        for c in OFFLINE.iter().chain(std::iter::once(&"online")) {
+            let trajs: Vec<Vec<[f64; 2]>> = v
+                .sessions
+                .iter()
+                .flat_map(|s| {
+                    s.iter()
+                        .filter(|t| t.condition == *c && t.success() == ok)
+                        .map(Trial::xy)
+                })
+                .collect();
+            panels.push((
+                format!("{c}, {}", if ok { "success" } else { "failure" }),
+                trajs,
+            ));
+        }
+    }
+    let fig = format!("trajectories-{}.png", v.name);
+    let e = Ergodic::default();
+    plots::trajectories(
+        &out.join(&fig),
+        &format!("Trajectories ({}; goal-relative x, y in m)", v.name),
+        &panels,
+        5,
+        (e.lo, e.hi),
+    )?;
+    Ok(format!("### Trajectories\n\n![trajectories]({fig})\n\n"))
+}
+
+/// The ergodic metric of each block trajectory of the four offline conditions: all of them,
+/// the unsuccessful and the successful ones, each with its ANOVA and pairs (the paper's
+/// F(3, 640), F(3, 310), F(3, 325)).
+fn ergodicity(
+    v: &VariantData,
+    out: &Path,
+    erg: &ErgodicMetric,
+    r: &mut VariantResults,
+) -> Result<String, String> {
+    let mut md = String::from(
+        "### Ergodicity with respect to a Gaussian at the goal\n\nDomain x in [-10, 10] m, y in [-6, 7.33] m (the world, goal-relative); 10 x 10 cosine coefficients; Gaussian sigma 1 m (the goal circle's radius); the time average runs over the trial's recorded ticks, up to its end (a success ends the trial on arrival). Lower is closer to the goal distribution (more ergodic).\n\n",
+    );
+    let vn = &v.name;
+    type Keep = fn(&Trial) -> bool;
+    let subsets: [(&str, Keep); 3] = [
+        ("all trials", |_| true),
+        ("unsuccessful trials", |t| !t.success()),
+        ("successful trials", Trial::success),
+    ];
+    for (k, (label, keep)) in subsets.iter().enumerate() {
+        let groups: Vec<(String, Vec<f64>)> = OFFLINE
+            .iter()
+            .map(|c| {
+                let vals = v
+                    .sessions
+                    .iter()
+                    .flat_map(|s| block_trials(s, c).filter(|t| keep(t) && !t.x.is_empty()))
+                    .map(|t| erg.metric(&t.xy()))
+                    .collect();
+                (c.to_string(), vals)
+            })
+            .collect();
+        let (name, pairs) = if k == 0 {
+            (
+                format!("{vn}: ergodic metric by condition"),
+                format!("{vn}: ergodic metric"),
+            )
+        } else {
+            (
+                format!("{vn}: ergodic metric by condition ({label})"),
+                format!("{vn}: ergodic metric, {label}"),
+            )
+        };
+        r.ergodic[k] = Family::compute(&name, &pairs, groups);
+        let _ = writeln!(md, "{}:\n\n{}", capitalised(label), r.ergodic[k].table());
+    }
+    md += &trajectory_contents(v, &r.ergodic[0]);
+    let fig = format!("ergodicity-{vn}.png");
+    plots::box_plot(
+        &out.join(&fig),
+        &format!("Ergodic metric per trajectory ({vn})"),
+        "metric",
+        &r.ergodic[0].groups,
+        &[],
+    )?;
+    let _ = writeln!(md, "![ergodicity]({fig})\n");
+    Ok(md)
+}
+
+/// What the block trajectories hold, per condition and outcome: their length, their share of
+/// ticks still on the descent (more than 2 m above the goal) and near the goal. The metric is
+/// a time average over a trial's ticks up to its end, so these explain which condition comes
+/// out more ergodic.
+fn trajectory_contents(v: &VariantData, all: &Family) -> String {
+    let mut md = String::from(
+        "Trajectory contents (block trials):\n\n| condition | outcome | trials | median ticks | ticks more than 2 m above the goal | within 2 m of the goal |\n| --- | --- | --- | --- | --- | --- |\n",
+    );
+    // Per condition over all its trials: (median ticks, share above 2 m, mean metric).
+    let mut summary = Vec::new();
+    for c in OFFLINE {
+        let mut every = Vec::new();
+        for ok in [true, false] {
+            let t: Vec<&Trial> = v
+                .sessions
+                .iter()
+                .flat_map(|s| block_trials(s, c))
+                .filter(|t| t.success() == ok && !t.x.is_empty())
+                .collect();
+            let k = contents(&t);
+            let _ = writeln!(
+                md,
+                "| {c} | {} | {} | {} | {} | {} |",
+                if ok { "success" } else { "failure" },
+                t.len(),
+                whole(k.median),
+                pct(k.descent),
+                pct(k.near)
+            );
+            every.extend(t);
+        }
+        let k = contents(&every);
+        summary.push((k, all.mean_of(c)));
+    }
+    // The sentence, when User Only comes out more ergodic than every shared condition.
+    let (uo, shared) = (summary[0], &summary[1..]);
+    let more_ergodic =
+        uo.1.is_some_and(|u| shared.iter().all(|s| s.1.is_some_and(|m| u < m)));
+    if more_ergodic {
+        let list = |f: &dyn Fn(&Contents) -> String| {
+            shared
+                .iter()
+                .map(|s| f(&s.0))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let _ = writeln!(
+            md,
+            "\nUser Only comes out more ergodic here (mean metric {}) because its trials last longer (median {} ticks against {}), so the descent from the start, 7.3 m above the goal, is a smaller part of them ({} of its ticks are more than 2 m above the goal, against {} under Individual, General and Expert): a success ends the trial on arrival, so an assisted landing is mostly that descent, while the simulated pilot alone hovers around the goal until it meets the success limits.",
+            fmt_mean(uo.1),
+            whole(uo.0.median),
+            list(&|s| whole(s.median)),
+            pct(uo.0.descent),
+            list(&|s| pct(s.descent)),
+        );
+    }
+    md + "\n"
+}
+
+/// What a set of trajectories holds; `None` where it has no trials or ticks.
+#[derive(Clone, Copy)]
+struct Contents {
+    median: Option<f64>,
+    /// Share of ticks more than 2 m above the goal (still on the descent from the start).
+    descent: Option<f64>,
+    /// Share of ticks within 2 m of the goal.
+    near: Option<f64>,
+}
+
+fn contents(t: &[&Trial]) -> Contents {
+    let mut len: Vec<f64> = t.iter().map(|t| t.x.len() as f64).collect();
+    len.sort_by(f64::total_cmp);
+    let median = (!len.is_empty()).then(|| {
+        let m = len.len() / 2;
+        if len.len() % 2 == 1 {
+            len[m]
+        } else {
+            (len[m - 1] + len[m]) / 2.0
+        }
+    });
+    let ticks: usize = t.iter().map(|t| t.x.len()).sum();
+    let share = |keep: &dyn Fn(&[f64; 6]) -> bool| {
+        (ticks > 0)
+            .then(|| t.iter().flat_map(|t| &t.x).filter(|x| keep(x)).count() as f64 / ticks as f64)
+    };
+    Contents {
+        median,
+        descent: share(&|x| x[1] > 2.0),
+        near: share(&|x| x[0].hypot(x[1]) < 2.0),
+    }
+}
+
+fn whole(x: Option<f64>) -> String {
+    x.map_or("-".into(), |v| format!("{v:.0}"))
+}
+
+fn pct(x: Option<f64>) -> String {
+    x.map_or("-".into(), |v| format!("{:.0}%", 100.0 * v))
+}
+
+fn capitalised(s: &str) -> String {
+    let mut c = s.chars();
+    c.next()
+        .map(|f| f.to_uppercase().chain(c).collect())
+        .unwrap_or_default()
+}
+
+/// MDA agreement per thruster by model source (Individual, General, Expert), per participant.
+fn agreement(v: &VariantData, out: &Path, r: &mut VariantResults) -> Result<String, String> {
+    let mut md = String::from(
+        "### MDA agreement per thruster by model source\n\nShare of a participant's ticks in that condition whose input MDA admitted, per thruster.\n\n",
+    );
+    let mut plotted = Vec::new();
+    for (k, thruster) in ["main", "side"].iter().enumerate() {
+        let groups: Vec<(String, Vec<f64>)> = SOURCES
+            .iter()
+            .map(|c| {
+                let vals = v
+                    .sessions
+                    .iter()
+                    .filter_map(|s| {
+                        let (adm, n) = block_trials(s, c).fold((0u64, 0usize), |(a, n), t| {
+                            (a + t.admitted[k], n + t.x.len())
+                        });
+                        (n > 0).then(|| adm as f64 / n as f64)
+                    })
+                    .collect();
+                (c.to_string(), vals)
+            })
+            .collect();
+        r.agreement[k] = Family::compute(
+            &format!("{}: {thruster} agreement by model source", v.name),
+            &format!("{}: {thruster} agreement", v.name),
+            groups,
+        );
+        let _ = writeln!(
+            md,
+            "{} thruster:\n\n{}",
+            capitalised(thruster),
+            r.agreement[k].table()
+        );
+        plotted.extend(
+            r.agreement[k]
+                .groups
+                .iter()
+                .map(|(c, vals)| (format!("{c} {thruster}"), vals.clone())),
+        );
+    }
+    let fig = format!("agreement-{}.png", v.name);
+    plots::box_plot(
+        &out.join(&fig),
+        &format!("MDA agreement ({})", v.name),
+        "share of ticks admitted",
+        &plotted,
+        &[],
+    )?;
+    let _ = writeln!(md, "![agreement]({fig})\n");
+    Ok(md)
+}
+
+/// Success by trial number within each condition (the online learning curve).
+fn learning(v: &VariantData, out: &Path, r: &mut VariantResults) -> Result<String, String> {
+    let mut curves = Vec::new();
+    for c in OFFLINE.iter().chain(std::iter::once(&"online")) {
+        let per: Vec<Vec<bool>> = v
+            .sessions
+            .iter()
+            .map(|s| {
+                s.iter()
+                    .filter(|t| t.condition == *c)
+                    .map(Trial::success)
+                    .collect()
+            })
+            .collect();
+        let n = per.iter().map(Vec::len).max().unwrap_or(0);
+        let curve: Vec<(f64, f64)> = (0..n)
+            .filter_map(|k| {
+                let vals: Vec<f64> = per
+                    .iter()
+                    .filter_map(|p| p.get(k).map(|&b| f64::from(u8::from(b))))
+                    .collect();
+                Some(((k + 1) as f64, mean(&vals)?))
+            })
+            .collect();
+        if *c == "online" {
+            r.online_curve = curve.iter().map(|p| p.1).collect();
+        }
+        curves.push((c.to_string(), curve));
+    }
+    let fig = format!("learning-{}.png", v.name);
+    plots::lines(
+        &out.join(&fig),
+        &format!("Success by trial number ({})", v.name),
+        "trial within the condition",
+        "share of participants succeeding",
+        &curves,
+    )?;
+    Ok(format!(
+        "### Success by trial number\n\n![learning]({fig})\n\n"
+    ))
+}
+
+/// Online's first and last trials, as many as a block holds (the paper: ten of fifteen), as a
+/// fifth condition beside the four offline ones (successes per participant; the paper's
+/// F(4, 74) twice).
+fn online(v: &VariantData, r: &mut VariantResults) -> String {
+    let vn = &v.name;
+    let mut md = String::from(
+        "### Online Koopman against the offline conditions\n\nSuccesses per participant; Online counted over its first trials, as many as a block of the other conditions holds (ten in the paper's protocol), then over its last as many.\n\n",
+    );
+    for (k, which) in ["first", "last"].iter().enumerate() {
+        let mut groups = r.success.groups.clone();
+        let per: Vec<f64> = v
+            .sessions
+            .iter()
+            .map(|s| {
+                let o = online_trials(s);
+                let block = block_trials(s, "user-only").count();
+                let part = if k == 0 {
+                    &o[..o.len().min(block)]
+                } else {
+                    &o[o.len().saturating_sub(block)..]
+                };
+                successes(part.iter().copied())
+            })
+            .collect();
+        groups.push(("online".into(), per));
+        let f = Family::compute(
+            &format!("{vn}: success with online's {which} trials"),
+            &format!("{vn}: success, online's {which} trials"),
+            groups,
+        );
+        let _ = writeln!(md, "Online's {which} trials:\n\n{}", f.table());
+        if k == 0 {
+            r.online_first = f;
+        } else {
+            r.online_last = f;
+        }
+    }
+    md
+}
+
+/// H-step error: each participant's models fitted on its data-collection trials and tested on
+/// its User Only block trials; the mean over participants per horizon.
+pub fn hstep(
+    people: &[Participant],
+    out: &Path,
+) -> Result<(BTreeMap<String, Vec<f64>>, String), String> {
+    let mut hs: BTreeMap<String, Vec<f64>> = BTreeMap::new();
+    for basis in [Basis::Nonlinear, Basis::Linear] {
+        let mut per_h = vec![Vec::new(); HORIZON];
+        for p in people {
+            let train: Vec<Trajectory> = p
+                .intro
+                .iter()
+                .filter(|t| t.phase == "data")
+                .map(Trial::trajectory)
+                .collect();
+            let test: Vec<Trajectory> = p
+                .sessions
+                .values()
+                .next()
+                .map(|s| {
+                    block_trials(s, "user-only")
+                        .map(Trial::trajectory)
+                        .collect()
+                })
+                .unwrap_or_default();
+            if train.is_empty() || test.is_empty() {
+                continue;
+            }
+            let m = fit_trajectories(basis, &train, 0.3);
+            for (k, e) in horizon_errors(&m, &test, HORIZON, 0.3).iter().enumerate() {
+                if e.mean.is_finite() {
+                    per_h[k].push(e.mean);
+                }
+            }
+        }
+        hs.insert(
+            basis.as_str().to_string(),
+            per_h.iter().map(|v| mean(v).unwrap_or(f64::NAN)).collect(),
+        );
+    }
+    let mut md = String::from(
+        "## H-step prediction error, linear against nonlinear\n\nEach participant's models are fitted on its 10 data-collection trials and tested on its User Only block trials.\n\n| h | nonlinear (m) | linear (m) |\n| --- | --- | --- |\n",
+    );
+    let cell = |v: f64| {
+        if v.is_finite() {
+            format!("{v:.2e}")
+        } else {
+            "no data".into()
+        }
+    };
+    for h in [1, 5, 10, 20, 30] {
+        let _ = writeln!(
+            md,
+            "| {h} | {} | {} |",
+            cell(hs["nonlinear"][h - 1]),
+            cell(hs["linear"][h - 1])
+        );
+    }
+    let series: Vec<(String, Vec<(f64, f64)>)> = hs
+        .iter()
+        .map(|(k, v)| {
+            let pts = v
+                .iter()
+                .enumerate()
+                .filter(|(_, e)| e.is_finite())
+                .map(|(i, e)| ((i + 1) as f64, *e))
+                .collect();
+            (k.clone(), pts)
+        })
+        .collect();
+    plots::lines(
+        &out.join("hstep.png"),
+        "H-step (x, y) prediction error",
+        "h (ticks of 1/50 s)",
+        "mean error (m)",
+        &series,
+    )?;
+    md += "\n![hstep](hstep.png)\n\n";
+    Ok((hs, md))
+}
+
+/// Beyond the paper: the improvement over User Only of nonlinear against linear MbSC, paired
+/// per participant (the same people flew both variants here; the paper's two studies had
+/// different participants).
+pub fn variants(
+    nl: &[f64],
+    li: &[f64],
+    out: &Path,
+) -> Result<(Option<TestResult>, String), String> {
+    let mut md = String::from(
+        "## Nonlinear against linear MbSC (beyond the paper)\n\nImprovement of the mean offline Koopman success over User Only, per participant (successes of 10); paired, since the same simulated participants flew both variants.\n\n| test | result | means |\n| --- | --- | --- |\n",
+    );
+    let r = stats::paired_t_test(nl, li).map(|(t, df, p)| TestResult {
+        name: "nonlinear vs linear: improvement over User Only".into(),
+        kind: "paired-t",
+        groups: vec!["nonlinear".into(), "linear".into()],
+        means: vec![mean(nl).unwrap_or(f64::NAN), mean(li).unwrap_or(f64::NAN)],
+        statistic: t,
+        df: vec![df],
+        p,
+        p_holm: None,
+    });
+    match &r {
+        Some(t) => {
+            let _ = writeln!(md, "{}\n", test_line(t));
+        }
+        None => {
+            md += "| paired t | cannot be computed: fewer than two participants flew both variants | |\n\n"
+        }
+    }
+    let groups = vec![
+        ("nonlinear".to_string(), nl.to_vec()),
+        ("linear".to_string(), li.to_vec()),
+    ];
+    plots::box_plot(
+        &out.join("variants.png"),
+        "Improvement over User Only",
+        "successes of 10",
+        &groups,
+        &[],
+    )?;
+    md += "![variants](variants.png)\n\n";
+    Ok((r, md))
+}
