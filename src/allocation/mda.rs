@@ -1,46 +1,7 @@
 //! Maxwell's Demon Algorithm (SPEC 7): the human's input passes only where it agrees with the
 //! autonomy; the autonomy never adds input of its own.
 
-use serde::{Deserialize, Serialize};
-
-/// Which agreement test.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum MdaRule {
-    /// The authors' code, which ran the study, and SPEC 7's default: each axis passes `u_h,i`
-    /// if `sign(u_h,i) == sign(u_a,i)`, else that axis alone gets 0.
-    #[default]
-    PerAxis,
-    /// The paper's Algorithm 1 as printed: `u = u_h` if `<u_h, u_a> >= 0`, else `u = 0`. Kept
-    /// for comparison; every output made with it says so ([`MdaRule::notice`]).
-    InnerProduct,
-}
-
-impl MdaRule {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            MdaRule::InnerProduct => "inner-product",
-            MdaRule::PerAxis => "per-axis",
-        }
-    }
-
-    pub fn parse(s: &str) -> Option<Self> {
-        [MdaRule::PerAxis, MdaRule::InnerProduct]
-            .into_iter()
-            .find(|r| r.as_str() == s)
-    }
-
-    /// What an output made with this rule must say about it: nothing for the default, a
-    /// warning for the paper's printed rule (SPEC 7: reports that use it say so).
-    pub fn notice(self) -> Option<&'static str> {
-        match self {
-            MdaRule::PerAxis => None,
-            MdaRule::InnerProduct => Some(
-                "MDA rule: inner-product (the paper's printed Algorithm 1, not the default per-axis rule of the authors' code)",
-            ),
-        }
-    }
-}
+pub use crate::config::allocation::MdaRule;
 
 /// The sign as -1, 0 or +1 (so that 0 agrees only with 0).
 fn sign(v: f64) -> i8 {

@@ -5,58 +5,9 @@ use super::lqr::{LqrGain, lqr_gain};
 use super::sac::Sac;
 use super::sac_classic::SacClassic;
 use super::state_space::StateSpace;
-use crate::learning::basis::{Basis, NS};
+pub use crate::config::protocol::Variant;
+use crate::learning::basis::NS;
 use crate::learning::koopman::Koopman;
-use serde::{Deserialize, Serialize};
-use std::fmt;
-
-/// SPEC 8's variants: which basis and which planner.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default, PartialOrd, Ord,
-)]
-#[serde(rename_all = "snake_case")]
-pub enum Variant {
-    /// 25 functions + SAC (with the LQR hand-over near the goal).
-    #[default]
-    Nonlinear,
-    /// 9 functions + LQR.
-    Linear,
-}
-
-impl Variant {
-    pub const ALL: [Variant; 2] = [Variant::Nonlinear, Variant::Linear];
-
-    pub fn basis(self) -> Basis {
-        match self {
-            Variant::Nonlinear => Basis::Nonlinear,
-            Variant::Linear => Basis::Linear,
-        }
-    }
-
-    pub fn as_str(self) -> &'static str {
-        self.basis().as_str()
-    }
-
-    pub fn label(self) -> &'static str {
-        match self {
-            Variant::Nonlinear => "nonlinear (SAC)",
-            Variant::Linear => "linear (LQR)",
-        }
-    }
-
-    pub fn parse(s: &str) -> Option<Self> {
-        Basis::parse(s).map(|b| match b {
-            Basis::Nonlinear => Variant::Nonlinear,
-            Basis::Linear => Variant::Linear,
-        })
-    }
-}
-
-impl fmt::Display for Variant {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.as_str())
-    }
-}
 
 enum Engine {
     Sac(Box<Sac>),
@@ -188,6 +139,7 @@ impl Planner {
 mod tests {
     use super::*;
     use crate::autonomy::sac::tests::lander_like;
+    use crate::learning::basis::Basis;
 
     #[test]
     fn each_planner_gives_finite_bounded_controls() {

@@ -3,56 +3,9 @@
 //! `psi_x = [x1..x6, 1]` (7 functions). `psi_u` is linear in `u` for both bases, so it is
 //! written `psi_u(x, u) = D(x) u` with `D(x) = d psi_u / du`; the planners use the same `D`.
 
-use serde::{Deserialize, Serialize};
-use std::fmt;
+pub use crate::config::learning::{Basis, NS, NX};
 
-/// Number of state functions `psi_x` (the six states and a constant).
-pub const NX: usize = 7;
-/// Number of states.
-pub const NS: usize = 6;
-
-/// Which observables: 9 (linear) or 25 (nonlinear) functions.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum Basis {
-    /// `psi_u = [u1, u2]`: 9 functions.
-    Linear,
-    /// `psi_u = [u1, u2, u1*x1..u1*x6, u2*x1..u2*x6, u1 cos x3, u1 sin x3, u2 cos x3,
-    /// u2 sin x3]`: 25 functions (the paper's equation, reordered).
-    #[default]
-    Nonlinear,
-}
-
-#[allow(clippy::len_without_is_empty)]
 impl Basis {
-    /// All functions.
-    pub const fn len(self) -> usize {
-        NX + self.input_len()
-    }
-
-    /// The input functions `psi_u`.
-    pub const fn input_len(self) -> usize {
-        match self {
-            Basis::Linear => 2,
-            Basis::Nonlinear => 18,
-        }
-    }
-
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Basis::Linear => "linear",
-            Basis::Nonlinear => "nonlinear",
-        }
-    }
-
-    pub fn parse(s: &str) -> Option<Self> {
-        match s {
-            "linear" => Some(Basis::Linear),
-            "nonlinear" => Some(Basis::Nonlinear),
-            _ => None,
-        }
-    }
-
     /// Writes `psi(x, u)` into `out` (length [`Basis::len`]).
     pub fn eval(self, x: &[f64; NS], u: &[f64; 2], out: &mut [f64]) {
         debug_assert_eq!(out.len(), self.len());
@@ -97,12 +50,6 @@ impl Basis {
             d[17] = [0.0, s];
         }
         d
-    }
-}
-
-impl fmt::Display for Basis {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.as_str())
     }
 }
 

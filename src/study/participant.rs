@@ -7,15 +7,12 @@
 //! shrink by `learning_rate` per trial flown.
 
 use crate::config::SceneConfig;
-use crate::input::impaired::{Human, HumanParams};
+pub use crate::config::pilots::{NOVICE, ParticipantParams, PopulationConfig};
+use crate::input::impaired::Human;
 use crate::seed;
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
-use serde::{Deserialize, Serialize};
-
-/// One participant's parameters: a [`HumanParams`] human.
-pub type ParticipantParams = HumanParams;
 
 /// The simulated participant as a pilot.
 pub type Participant = Human;
@@ -53,45 +50,6 @@ pub fn participant_index(name: &str) -> Option<usize> {
 
 /// What names a population pilot: `participant-` and an index.
 pub const PARTICIPANT_PILOT_PREFIX: &str = "participant-";
-
-/// The population's centre: a novice who lands alone about 1 trial in 10. Measured with
-/// `mbsc study --participants 8 --variant nonlinear --seed 2`: User Only blocks 1.4 of 10 on
-/// average, 2% of the training and data-collection trials; with a 11-tick delay it was 0.25 of
-/// 10, with lapses of 0.35 and noise 0.15 it was 2.1.
-pub const NOVICE: ParticipantParams = ParticipantParams {
-    delay_ticks: 10,
-    gain: 1.0,
-    motor_noise: 0.2,
-    lapse: 0.4,
-    learning_rate: 0.005,
-};
-
-/// Spread of the population around [`NOVICE`].
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct PopulationConfig {
-    pub centre: ParticipantParams,
-    /// Standard deviation of the delay, ticks.
-    pub delay_sd: f64,
-    /// Standard deviation of the gain scale.
-    pub gain_sd: f64,
-    /// Motor noise and lapse vary by this factor (log-normal, sd of the log).
-    pub log_sd: f64,
-    /// Learning rates are drawn from U[0, 2 x centre].
-    pub learning_spread: bool,
-}
-
-impl Default for PopulationConfig {
-    fn default() -> Self {
-        Self {
-            centre: NOVICE,
-            delay_sd: 1.0,
-            gain_sd: 0.1,
-            log_sd: 0.2,
-            learning_spread: true,
-        }
-    }
-}
 
 impl PopulationConfig {
     /// Participant `index` of a population seeded with `seed`: always the same draw.

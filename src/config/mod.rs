@@ -1,0 +1,279 @@
+//! The scene: every constant of `SPEC.md` as one RON-loadable value, the floor every other
+//! module stands on.
+//!
+//! One file per SPEC section, each with its sub-configs and their range checks: [`world`]
+//! (section 1), [`timing`] (2), [`trial`] (3), [`input`] (4), [`learning`] (5), [`autonomy`]
+//! (6), [`allocation`] (7), [`protocol`] (8), and [`pilots`] for the simulated people.
+//! `SceneConfig::default()` holds the study's values; `scenes/study.ron` spells them out and
+//! `scenes/realtime.ron` is the 50-ticks-per-second preset. Every field has a default, so a
+//! scene file needs to name only what it changes; an unknown field or a value out of range is
+//! refused with a message that names the field.
+
+pub mod allocation;
+pub mod autonomy;
+pub mod input;
+pub mod learning;
+pub mod pilots;
+pub mod protocol;
+pub mod timing;
+pub mod trial;
+pub mod world;
+
+pub use allocation::{AllocationConfig, MdaRule};
+pub use autonomy::{AutonomyConfig, LineSearchCost, PlannerKind};
+pub use input::{Hand, InputConfig};
+pub use learning::{Basis, LearningConfig, OnlineStart};
+pub use pilots::{HumanParams, PilotsConfig, PopulationConfig};
+pub use protocol::{Condition, ProtocolConfig, Variant};
+pub use timing::TimingConfig;
+pub use trial::{SuccessConfig, TrialConfig};
+pub use world::{
+    EngineConfig, GoalConfig, LanderConfig, PhysicsConfig, StartConfig, StartNoise, WorldConfig,
+};
+
+use serde::{Deserialize, Serialize};
+use std::fmt;
+use std::path::Path;
+
+/// Names an enum's variants once: for the command line (clap's `ValueEnum`), the logs and
+/// messages (`as_str`, `Display`), lookups (`ALL`, `parse`). Scene and model files keep the
+/// enum's serde form.
+macro_rules! named {
+    ($t:ident { $($v:ident => $s:literal),+ $(,)? }) => {
+        impl $t {
+            /// Every variant, in declaration order.
+            pub const ALL: &'static [$t] = &[$($t::$v),+];
+
+            /// The name on the command line and in the logs.
+            pub fn as_str(self) -> &'static str {
+                match self {
+                    $($t::$v => $s),+
+                }
+            }
+
+            /// The variant of that name.
+            pub fn parse(s: &str) -> Option<Self> {
+                Self::ALL.iter().copied().find(|v| v.as_str() == s)
+            }
+        }
+
+        impl clap::ValueEnum for $t {
+            fn value_variants<'a>() -> &'a [Self] {
+                Self::ALL
+            }
+
+            fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+                Some(clap::builder::PossibleValue::new(self.as_str()))
+            }
+        }
+
+        impl std::fmt::Display for $t {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(self.as_str())
+            }
+        }
+    };
+}
+pub(crate) use named;
+
+/// Everything the world, the lander, the trial rules, the timing and the input mapping need.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default, deny_unknown_fields)]
+pub struct SceneConfig {
+    pub world: WorldConfig,
+    pub lander: LanderConfig,
+    pub engines: EngineConfig,
+    pub physics: PhysicsConfig,
+    pub start: StartConfig,
+    pub goal: GoalConfig,
+    pub success: SuccessConfig,
+    pub trial: TrialConfig,
+    pub timing: TimingConfig,
+    pub input: InputConfig,
+    /// SPEC 6: the planners.
+    pub autonomy: AutonomyConfig,
+    /// SPEC 7: the allocation rule.
+    pub allocation: AllocationConfig,
+    /// SPEC 5: learning.
+    pub learning: LearningConfig,
+    /// SPEC 8: the study protocol.
+    pub protocol: ProtocolConfig,
+    /// The simulated participants of `mbsc study`.
+    pub population: PopulationConfig,
+    /// The scripted `human`, `noisy` and `laggy` pilots.
+    pub pilots: PilotsConfig,
+}
+
+/// A scene file that could not be used.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConfigError(pub String);
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for ConfigError {}
+
+impl SceneConfig {
+    /// The real-time preset: 50 control ticks per second of wall time.
+    pub fn realtime() -> Self {
+        Self {
+            timing: TimingConfig {
+                ticks_per_second: 50.0,
+            },
+            ..Self::default()
+        }
+    }
+
+    /// Parse RON text; `origin` names the source in messages.
+    pub fn from_ron_str(text: &str, origin: &str) -> Result<Self, ConfigError> {
+        let cfg: SceneConfig = ron::Options::default()
+            .from_str(text)
+            .map_err(|e| ConfigError(format!("{origin}: {e}")))?;
+        cfg.validate()
+            .map_err(|e| ConfigError(format!("{origin}: {e}")))?;
+        Ok(cfg)
+    }
+
+    /// The scene file named on the command line, or the study's defaults.
+    pub fn load_or_default(path: Option<&Path>) -> Result<Self, ConfigError> {
+        path.map_or_else(|| Ok(Self::default()), Self::load)
+    }
+
+    /// Load and validate a scene file.
+    pub fn load(path: &Path) -> Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ConfigError(format!("cannot read scene file {}: {e}", path.display())))?;
+        Self::from_ron_str(&text, &path.display().to_string())
+    }
+
+    /// The scene as RON text (what `scenes/study.ron` holds).
+    pub fn to_ron_string(&self) -> String {
+        ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default().struct_names(false))
+            .expect("a scene always serialises")
+    }
+
+    /// Check every value against its range, section by section; the error names the field.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let mut c = Checker::default();
+        self.world.validate(&mut c);
+        self.lander.validate(&mut c);
+        self.engines.validate(&mut c);
+        self.physics.validate(&mut c);
+        self.start.validate(&mut c, self.world.width);
+        self.goal.validate(&mut c, self.world.width);
+        self.success.validate(&mut c);
+        self.trial.validate(&mut c);
+        self.timing.validate(&mut c);
+        self.input.validate(&mut c);
+        self.autonomy.validate(&mut c);
+        if let Err(e) = self.protocol.validate() {
+            c.check("protocol", false, &e, "");
+        }
+        self.learning.validate(&mut c);
+        self.pilots.validate(&mut c);
+        self.population.validate(&mut c);
+        c.finish()
+    }
+
+    /// Pixels to metres.
+    pub fn px(&self, v: f64) -> f64 {
+        v / self.world.scale
+    }
+}
+
+/// Shoelace area of a polygon (positive when counter-clockwise).
+pub fn polygon_area(v: &[(f64, f64)]) -> f64 {
+    let n = v.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (v[i], v[(i + 1) % n]);
+            a.0 * b.1 - b.0 * a.1
+        })
+        .sum::<f64>()
+        / 2.0
+}
+
+/// Collects the first failed range check.
+#[derive(Default)]
+pub(crate) struct Checker {
+    first: Option<String>,
+}
+
+impl Checker {
+    pub(crate) fn check(&mut self, field: &str, ok: bool, rule: &str, got: impl fmt::Debug) {
+        if !ok && self.first.is_none() {
+            self.first = Some(format!("field `{field}` {rule} (got {got:?})"));
+        }
+    }
+    pub(crate) fn finite(&mut self, field: &str, v: f64) {
+        self.check(field, v.is_finite(), "must be a finite number", v);
+    }
+    pub(crate) fn positive(&mut self, field: &str, v: f64) {
+        self.check(field, v.is_finite() && v > 0.0, "must be > 0", v);
+    }
+    pub(crate) fn non_negative(&mut self, field: &str, v: f64) {
+        self.check(field, v.is_finite() && v >= 0.0, "must be >= 0", v);
+    }
+    pub(crate) fn fraction(&mut self, field: &str, v: f64) {
+        self.check(field, (0.0..=1.0).contains(&v), "must be in [0, 1]", v);
+    }
+    pub(crate) fn human(&mut self, field: &str, h: &pilots::HumanParams) {
+        self.check(
+            &format!("{field}.delay_ticks"),
+            h.delay_ticks <= 600,
+            "must be at most 600",
+            h.delay_ticks,
+        );
+        self.positive(&format!("{field}.gain"), h.gain);
+        self.fraction(&format!("{field}.motor_noise"), h.motor_noise);
+        self.fraction(&format!("{field}.lapse"), h.lapse);
+        self.fraction(&format!("{field}.learning_rate"), h.learning_rate);
+    }
+    pub(crate) fn finish(self) -> Result<(), ConfigError> {
+        match self.first {
+            None => Ok(()),
+            Some(m) => Err(ConfigError(m)),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_round_trips_through_ron() {
+        let cfg = SceneConfig::default();
+        let text = cfg.to_ron_string();
+        assert_eq!(SceneConfig::from_ron_str(&text, "mem").unwrap(), cfg);
+    }
+
+    #[test]
+    fn unknown_field_is_named() {
+        let err = SceneConfig::from_ron_str("(engines: (main_powr: 13.0))", "x.ron").unwrap_err();
+        assert!(err.0.contains("main_powr"), "{err}");
+    }
+
+    #[test]
+    fn out_of_range_is_named() {
+        let err = SceneConfig::from_ron_str("(physics: (dt: -0.5))", "x.ron").unwrap_err();
+        assert!(err.0.contains("physics.dt"), "{err}");
+        let err = SceneConfig::from_ron_str("(input: (dead_zone: 2.0))", "x.ron").unwrap_err();
+        assert!(err.0.contains("input.dead_zone"), "{err}");
+    }
+
+    #[test]
+    fn partial_file_keeps_defaults() {
+        let cfg = SceneConfig::from_ron_str("(timing: (ticks_per_second: 50.0))", "x").unwrap();
+        assert_eq!(cfg, SceneConfig::realtime());
+    }
+
+    #[test]
+    fn hull_area_matches_box2d() {
+        // 867 px^2 (a 34x10 box plus a 34..28 x 17 trapezoid).
+        assert!((polygon_area(&LanderConfig::default().hull_vertices_px) - 867.0).abs() < 1e-9);
+    }
+}
