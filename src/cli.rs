@@ -13,7 +13,7 @@ use crate::learning::basis::Basis;
 use crate::learning::data::{Trajectory, read_trajectories};
 use crate::learning::koopman::horizon_errors;
 use crate::learning::model_file::LearnedModel;
-use crate::physics::Scene;
+use crate::state::Scene;
 use crate::study::participant::{PARTICIPANT_PILOT_PREFIX, participant_index, population_pilot};
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;

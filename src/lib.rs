@@ -22,6 +22,7 @@ pub mod physics;
 pub mod schedule;
 pub mod seed;
 pub mod session;
+pub mod state;
 pub mod study;
 #[cfg(feature = "gui")]
 pub mod view;

@@ -5,29 +5,14 @@
 
 pub mod mda;
 
-use crate::autonomy::AutonomyCommand;
-use crate::bookkeeping::trial::{TrialPhase, TrialState};
-use crate::input::PilotCommand;
-use crate::physics::Scene;
 use crate::schedule::TickSet;
+use crate::state::AppliedCommand;
+use crate::state::AutonomyCommand;
+use crate::state::PilotCommand;
+use crate::state::Scene;
+use crate::state::{TrialPhase, TrialState};
 use bevy::prelude::*;
 use mda::Agreement;
-
-/// The control that reaches the engines, and which axes of the human's input were let through.
-#[derive(Resource, Debug, Clone, Copy, PartialEq)]
-pub struct AppliedCommand {
-    pub u: [f64; 2],
-    pub admitted: [bool; 2],
-}
-
-impl Default for AppliedCommand {
-    fn default() -> Self {
-        Self {
-            u: [0.0, 0.0],
-            admitted: [true, true],
-        }
-    }
-}
 
 /// MDA agreement per thruster in the current trial (the experimenter overlay shows it; the
 /// report computes agreement over sessions from the logged admitted flags).

@@ -15,9 +15,3 @@ pub mod plugin;
 pub mod sac;
 pub mod sac_classic;
 pub mod state_space;
-
-use bevy::prelude::*;
-
-/// The autonomy's control `u_a` for this tick, when an autonomy runs.
-#[derive(Resource, Debug, Clone, Copy, PartialEq, Default)]
-pub struct AutonomyCommand(pub Option<[f64; 2]>);

@@ -1,15 +1,12 @@
 //! Runs the active planner in the tick's `Autonomy` set.
 
-use super::AutonomyCommand;
-use super::planner::{Planner, Variant};
-use crate::bookkeeping::trial::{TrialPhase, TrialState};
-use crate::physics::observe::Observation;
+use super::planner::Planner;
 use crate::schedule::TickSet;
+use crate::state::ActiveVariant;
+use crate::state::AutonomyCommand;
+use crate::state::Observation;
+use crate::state::{TrialPhase, TrialState};
 use bevy::prelude::*;
-
-/// The variant the conditions install (nonlinear: 25 functions + SAC; linear: 9 + LQR).
-#[derive(Resource, Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct ActiveVariant(pub Variant);
 
 /// The planner of the active condition; `None` under User Only.
 #[derive(Resource, Default)]

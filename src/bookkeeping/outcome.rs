@@ -1,65 +1,8 @@
 //! How a trial ends (SPEC section 3), as a plain function of the observed state and contacts.
 
 use crate::config::SceneConfig;
-use serde::{Deserialize, Serialize};
-use std::fmt;
-
-/// The end of a trial.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, PartialOrd, Ord)]
-#[serde(rename_all = "snake_case")]
-pub enum Outcome {
-    /// Inside the goal, slow and upright.
-    Success,
-    /// The hull touched the terrain.
-    Crash,
-    /// A leg touched the terrain (the authors' code ends the trial on any leg contact).
-    LegContact,
-    /// The lander left the world to the left or the right.
-    OutOfBounds,
-    /// The optional tick limit ran out (not in the study).
-    Timeout,
-    /// The program stopped during the trial (the rows are kept).
-    Aborted,
-}
-
-impl Outcome {
-    pub const ALL: [Outcome; 6] = [
-        Outcome::Success,
-        Outcome::Crash,
-        Outcome::LegContact,
-        Outcome::OutOfBounds,
-        Outcome::Timeout,
-        Outcome::Aborted,
-    ];
-
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Outcome::Success => "success",
-            Outcome::Crash => "crash",
-            Outcome::LegContact => "leg_contact",
-            Outcome::OutOfBounds => "out_of_bounds",
-            Outcome::Timeout => "timeout",
-            Outcome::Aborted => "aborted",
-        }
-    }
-
-    pub fn parse(s: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|o| o.as_str() == s)
-    }
-}
-
-impl fmt::Display for Outcome {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.as_str())
-    }
-}
-
-/// Contacts with the terrain after a physics step.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct Contacts {
-    pub hull: bool,
-    pub leg: bool,
-}
+use crate::state::Contacts;
+use crate::state::Outcome;
 
 /// Is the goal-relative state `x` a success (SPEC 3)?
 pub fn is_success(cfg: &SceneConfig, x: &[f64; 6]) -> bool {
@@ -133,7 +76,7 @@ mod tests {
         cfg.trial.timeout_ticks = Some(5);
         assert_eq!(judge(&cfg, &far, none, 4), None);
         assert_eq!(judge(&cfg, &far, none, 5), Some(Outcome::Timeout));
-        for o in Outcome::ALL {
+        for &o in Outcome::ALL {
             assert_eq!(Outcome::parse(o.as_str()), Some(o));
         }
     }

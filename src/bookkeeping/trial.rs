@@ -1,91 +1,22 @@
 //! The trial cycle: spawn, start push, flight, outcome, logs, next trial.
 
 use super::log::{RunWriter, StepRow, TrialRow};
-use super::outcome::{self, Outcome};
-use crate::allocation::AppliedCommand;
 use crate::allocation::mda::MdaRule;
-use crate::autonomy::AutonomyCommand;
-use crate::condition::ActiveCondition;
-use crate::input::PilotCommand;
-use crate::physics::Scene;
-use crate::physics::observe::Observation;
-use crate::physics::world::TrialStart;
+use crate::bookkeeping::outcome;
 use crate::schedule::TickSet;
 use crate::seed;
+use crate::state::ActiveCondition;
+use crate::state::AppliedCommand;
+use crate::state::AutonomyCommand;
+use crate::state::Observation;
+use crate::state::Outcome;
+use crate::state::PilotCommand;
+use crate::state::Scene;
+use crate::state::TrialPhase;
+use crate::state::TrialStart;
+use crate::state::TrialState;
 use bevy::prelude::*;
-use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex};
-
-/// Where the current trial is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum TrialPhase {
-    /// A new world is spawned at the start of the next tick.
-    #[default]
-    Spawn,
-    /// The first tick: the start force pushes, no input, nothing recorded.
-    Kick,
-    /// Recorded ticks under the pilot's control.
-    Flying,
-    /// The run's last trial has ended.
-    Done,
-}
-
-/// The trial counter and the run's tally.
-#[derive(Resource, Debug, Clone, PartialEq)]
-pub struct TrialState {
-    pub run_seed: u64,
-    /// Index of the current trial (0-based).
-    pub index: u32,
-    /// The current trial's seed (from the run seed and the index).
-    pub seed: u64,
-    pub phase: TrialPhase,
-    /// Recorded ticks of the current trial so far.
-    pub step: u32,
-    /// Stop after this many trials (`None`: until the program stops).
-    pub max_trials: Option<u32>,
-    pub last_outcome: Option<Outcome>,
-    pub counts: BTreeMap<Outcome, u32>,
-    pub trials_done: u32,
-    /// Recorded ticks over the whole run.
-    pub total_ticks: u64,
-    /// The first recorded state of the current trial.
-    pub first_state: [f64; 6],
-}
-
-impl TrialState {
-    pub fn new(run_seed: u64, max_trials: Option<u32>) -> Self {
-        Self {
-            run_seed,
-            index: 0,
-            seed: seed::trial_seed(run_seed, 0),
-            phase: if max_trials == Some(0) {
-                TrialPhase::Done
-            } else {
-                TrialPhase::Spawn
-            },
-            step: 0,
-            max_trials,
-            last_outcome: None,
-            counts: BTreeMap::new(),
-            trials_done: 0,
-            total_ticks: 0,
-            first_state: [0.0; 6],
-        }
-    }
-
-    /// Successes so far.
-    pub fn successes(&self) -> u32 {
-        self.counts.get(&Outcome::Success).copied().unwrap_or(0)
-    }
-
-    /// Abandon the current trial and start a new one at the next tick (same index and seed).
-    pub fn restart(&mut self) {
-        if self.phase != TrialPhase::Done {
-            self.phase = TrialPhase::Spawn;
-            self.step = 0;
-        }
-    }
-}
 
 /// The run's recorder: the current trial's rows until it ends, and the writer (none when the
 /// run records nothing).

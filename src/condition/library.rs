@@ -4,7 +4,7 @@ use super::Condition;
 use crate::autonomy::planner::{Planner, Variant};
 use crate::learning::basis::Basis;
 use crate::learning::model_file::LearnedModel;
-use crate::physics::Scene;
+use crate::state::Scene;
 use bevy::prelude::Resource;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

@@ -14,17 +14,15 @@ pub mod online;
 pub mod user_only;
 
 use crate::autonomy::planner::Planner;
-use crate::autonomy::plugin::{ActivePlanner, ActiveVariant};
-use crate::physics::Scene;
+use crate::autonomy::plugin::ActivePlanner;
 use crate::schedule::TickSet;
+use crate::state::ActiveVariant;
+use crate::state::Scene;
 use bevy::prelude::*;
 use library::ModelLibrary;
 
 pub use crate::config::protocol::Condition;
-
-/// The condition the current trial runs under.
-#[derive(Resource, Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct ActiveCondition(pub Condition);
+use crate::state::ActiveCondition;
 
 /// What the condition plugins installed, and why not when they could not.
 #[derive(Resource, Debug, Clone, Default, PartialEq)]

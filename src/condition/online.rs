@@ -7,20 +7,22 @@
 //! update the planner gets the new model (and, for LQR, a new gain). The learner lives for the
 //! session: switching away and back to Online keeps what it learned (same variant).
 
-use super::{ActiveCondition, Condition, ConditionStatus, add_installer, planner_on};
-use crate::allocation::AppliedCommand;
 use crate::autonomy::planner::Variant;
-use crate::autonomy::plugin::{ActivePlanner, ActiveVariant};
-use crate::bookkeeping::trial::{TrialPhase, TrialState};
+use crate::autonomy::plugin::ActivePlanner;
+use crate::condition::{Condition, ConditionStatus, add_installer, planner_on};
 use crate::config::OnlineStart;
-use crate::input::PilotCommand;
 use crate::learning::basis::{Basis, NS};
 use crate::learning::data::is_reset;
 use crate::learning::koopman::{Koopman, OnlineKoopman};
-use crate::physics::Scene;
-use crate::physics::observe::Observation;
 use crate::schedule::TickSet;
 use crate::seed;
+use crate::state::ActiveCondition;
+use crate::state::ActiveVariant;
+use crate::state::AppliedCommand;
+use crate::state::Observation;
+use crate::state::PilotCommand;
+use crate::state::Scene;
+use crate::state::{TrialPhase, TrialState};
 use bevy::prelude::*;
 use nalgebra::DMatrix;
 

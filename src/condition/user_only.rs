@@ -1,7 +1,8 @@
 //! User Only: the pilot alone. The autonomy is removed and the human's command passes unchanged.
 
-use super::{ActiveCondition, Condition, ConditionStatus, add_installer};
 use crate::autonomy::plugin::ActivePlanner;
+use crate::condition::{Condition, ConditionStatus, add_installer};
+use crate::state::ActiveCondition;
 use bevy::prelude::*;
 
 pub struct UserOnlyPlugin;

@@ -1,9 +1,9 @@
 //! The gamepad pilot: the first connected pad's sticks, through the scene's input mapping.
 
 use super::mapping::sticks_to_command;
-use super::{InputSource, PilotCommand};
 use crate::config::InputConfig;
 use crate::schedule::TickSet;
+use crate::state::{InputSource, PilotCommand};
 use bevy::input::gamepad::{Gamepad, GamepadAxis};
 use bevy::prelude::*;
 

@@ -1,8 +1,8 @@
 //! The keyboard pilot, for people without a pad: Up/W main engine, Left/A and Right/D the side
 //! engines (Left fires the left engine, u2 = -1, which turns the lander to the left).
 
-use super::{InputSource, PilotCommand};
 use crate::schedule::TickSet;
+use crate::state::{InputSource, PilotCommand};
 use bevy::prelude::*;
 
 /// Reads the keyboard into [`PilotCommand`]; while any flight key is held it wins over the pad.

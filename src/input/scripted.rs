@@ -1,10 +1,10 @@
 //! The scripted pilot plugin: a [`Pilot`] flies, for headless runs and tests.
 
 use super::pilot::Pilot;
-use super::{InputSource, PilotCommand};
-use crate::bookkeeping::trial::{TrialPhase, TrialState};
-use crate::physics::observe::Observation;
 use crate::schedule::TickSet;
+use crate::state::Observation;
+use crate::state::{InputSource, PilotCommand};
+use crate::state::{TrialPhase, TrialState};
 use bevy::prelude::*;
 
 /// The pilot in charge of the stick.

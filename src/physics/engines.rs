@@ -1,11 +1,11 @@
 //! Engines: the applied control becomes one impulse on the hull per physics step (SPEC 1).
 
-use super::Scene;
 use super::lander::{self, Dispersion, EngineImpulse};
 use super::world::{Hull, TrialRng};
-use crate::allocation::AppliedCommand;
-use crate::bookkeeping::trial::{TrialPhase, TrialState};
 use crate::schedule::TickSet;
+use crate::state::AppliedCommand;
+use crate::state::Scene;
+use crate::state::{TrialPhase, TrialState};
 use bevy::prelude::*;
 use bevy_rapier2d::prelude::*;
 

@@ -9,8 +9,9 @@ use rand::RngExt;
 /// Guards divisions by a segment's width.
 const VEC_EPS: f64 = 1e-12;
 
+use crate::state::StartDraw;
 /// A point or vector in world metres.
-pub type V2 = [f64; 2];
+pub use crate::state::V2;
 
 /// One engine's push for one physics step: an impulse (N s) at a world point.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -223,14 +224,6 @@ pub fn terrain_height(points: &[V2], x: f64) -> f64 {
         }
     }
     points.last().map_or(0.0, |p| p[1])
-}
-
-/// How a trial starts: hull pose and the force that acts during its first step.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StartDraw {
-    pub position: V2,
-    pub angle: f64,
-    pub force: V2,
 }
 
 /// Draw the start (after the terrain, from the same trial stream): position noise on x then y,

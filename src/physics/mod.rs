@@ -5,10 +5,3 @@ pub mod lander;
 pub mod observe;
 pub mod rapier;
 pub mod world;
-
-use crate::config::SceneConfig;
-use bevy::prelude::*;
-
-/// The scene in force, as a resource.
-#[derive(Resource, Debug, Clone, Deref)]
-pub struct Scene(pub SceneConfig);

@@ -1,40 +1,13 @@
 //! Observation: the goal-relative state (SPEC 2) and the terrain contacts after each step.
 
-use super::Scene;
-use super::lander::StartDraw;
 use super::world::{Hull, Leg};
-use crate::bookkeeping::outcome::Contacts;
 use crate::schedule::TickSet;
+use crate::state::Contacts;
+use crate::state::Observation;
+use crate::state::Scene;
 use bevy::prelude::*;
 use bevy_rapier2d::prelude::*;
 use std::f64::consts::{PI, TAU};
-
-/// `x = [px - gx, py - gy, angle, vx, vy, angular velocity]` now (`x`) and one tick before
-/// (`prev`), with the contacts of the last step. The angle is continuous, as Box2D's is: it
-/// is unwrapped from Rapier's rotation tick by tick.
-#[derive(Resource, Debug, Clone, Copy, PartialEq, Default)]
-pub struct Observation {
-    pub x: [f64; 6],
-    pub prev: [f64; 6],
-    pub contacts: Contacts,
-}
-
-impl Observation {
-    /// The state of a freshly spawned lander, at rest.
-    pub fn reset_to(&mut self, scene: &Scene, start: &StartDraw) {
-        let g = scene.goal.position;
-        self.x = [
-            start.position[0] - g.0,
-            start.position[1] - g.1,
-            start.angle,
-            0.0,
-            0.0,
-            0.0,
-        ];
-        self.prev = self.x;
-        self.contacts = Contacts::default();
-    }
-}
 
 /// Reads the hull and the contacts into [`Observation`] after the physics step.
 pub struct ObservePlugin;

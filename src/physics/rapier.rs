@@ -1,6 +1,6 @@
 //! Rapier in the tick: gravity, solver iterations and exactly one step of `physics.dt` per tick.
 
-use super::Scene;
+use crate::state::Scene;
 use bevy::prelude::*;
 use bevy_rapier2d::prelude::*;
 use bevy_rapier2d::rapier::dynamics::IntegrationParameters;

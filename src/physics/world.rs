@@ -1,11 +1,13 @@
 //! The world of one trial: seeded terrain, the hull, the legs on their motorised joints.
 
-use super::Scene;
-use super::lander::{self, StartDraw, V2};
-use super::observe::Observation;
-use crate::bookkeeping::trial::{TrialPhase, TrialState};
+use crate::physics::lander::{self, V2};
 use crate::schedule::TickSet;
 use crate::seed;
+use crate::state::Observation;
+use crate::state::Scene;
+use crate::state::StartDraw;
+use crate::state::TrialStart;
+use crate::state::{TrialPhase, TrialState};
 use bevy::prelude::*;
 use bevy_rapier2d::prelude::*;
 use rand_chacha::ChaCha8Rng;
@@ -33,10 +35,6 @@ pub struct TrialEntity;
 /// The current trial's random stream: terrain, start, then per-tick engine dispersion.
 #[derive(Resource)]
 pub struct TrialRng(pub ChaCha8Rng);
-
-/// How the current trial started.
-#[derive(Resource, Debug, Clone, Copy, PartialEq)]
-pub struct TrialStart(pub StartDraw);
 
 /// The leg servo's stiffness (N m/rad) and damping (N m s/rad), force-based; the torque is
 /// capped at `lander.leg_motor_torque`.

@@ -8,16 +8,18 @@
 //! `<root>/<ID>/models/`.
 
 use super::menu::{Item, MenuAction, MenuEvent, MenuModel, Mode};
-use crate::autonomy::plugin::ActiveVariant;
 use crate::bookkeeping::log::RunWriter;
-use crate::bookkeeping::trial::{RunLog, TrialState, abort_trial};
+use crate::bookkeeping::trial::{RunLog, abort_trial};
+use crate::condition::Condition;
 use crate::condition::library::ModelLibrary;
-use crate::condition::{ActiveCondition, Condition};
 use crate::input::gamepad::InputSettings;
 use crate::learning::model_file::LearnedModel;
-use crate::physics::Scene;
-use crate::physics::world::TrialStart;
 use crate::schedule::{TickGate, TickSet};
+use crate::state::ActiveCondition;
+use crate::state::ActiveVariant;
+use crate::state::Scene;
+use crate::state::TrialStart;
+use crate::state::TrialState;
 use crate::study::protocol::{Fed, Phase, Protocol};
 use bevy::input::gamepad::{GamepadConnection, GamepadConnectionEvent};
 use bevy::input::keyboard::{Key, KeyboardInput};
@@ -443,7 +445,7 @@ fn follow_protocol(
     let Some(p) = session.protocol.as_mut() else {
         return;
     };
-    let success = trial.last_outcome == Some(crate::bookkeeping::outcome::Outcome::Success);
+    let success = trial.last_outcome == Some(crate::state::Outcome::Success);
     let Some(was) = p.feed(
         &mut session.fed,
         trial.trials_done,

@@ -2,11 +2,11 @@
 //! lander crashed, and the trail of the last seconds of flight (toggle with T).
 
 use super::scene::GoalRing;
-use crate::bookkeeping::outcome::Outcome;
-use crate::bookkeeping::trial::TrialState;
-use crate::physics::Scene;
-use crate::physics::observe::Observation;
 use crate::session::plugin::PlayToggles;
+use crate::state::Observation;
+use crate::state::Outcome;
+use crate::state::Scene;
+use crate::state::TrialState;
 use bevy::prelude::*;
 use std::collections::VecDeque;
 
@@ -52,7 +52,7 @@ fn track(
         }
         fx.trail.clear();
     }
-    if trial.phase != crate::bookkeeping::trial::TrialPhase::Flying {
+    if trial.phase != crate::state::TrialPhase::Flying {
         fx.trail.clear();
     } else if fx.trail.back() != Some(&pos) {
         fx.trail.push_back(pos);

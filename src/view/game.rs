@@ -41,7 +41,7 @@ pub fn run(a: PlayArgs) -> Result<(), String> {
     // The menu offers every condition whose model exists: add the shipped ones.
     spec.models = spec
         .models
-        .with_shipped(&crate::physics::Scene(scene.clone()))?;
+        .with_shipped(&crate::state::Scene(scene.clone()))?;
     if let Some(p) = a.screenshot.as_ref().filter(|p| p.exists()) {
         // The plugin knows the shot is saved when the file appears; and nothing is written over.
         return Err(format!(

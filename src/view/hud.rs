@@ -2,12 +2,13 @@
 //! trial ends), and the controls.
 
 use crate::allocation::mda::MdaRule;
-use crate::bookkeeping::outcome::Outcome;
-use crate::bookkeeping::trial::TrialState;
-use crate::condition::{ActiveCondition, Condition};
-use crate::input::PilotCommand;
-use crate::physics::Scene;
+use crate::condition::Condition;
 use crate::session::plugin::{Screen, Session};
+use crate::state::ActiveCondition;
+use crate::state::Outcome;
+use crate::state::PilotCommand;
+use crate::state::Scene;
+use crate::state::TrialState;
 use crate::study::protocol::Phase;
 use bevy::prelude::*;
 

@@ -2,12 +2,14 @@
 //! autonomy's control and the applied control as gauges, MDA's admitted light per thruster, the
 //! running agreement, and in Online the samples learned and the live one-step error.
 
-use crate::allocation::{AgreementCounters, AppliedCommand};
-use crate::autonomy::AutonomyCommand;
+use crate::allocation::AgreementCounters;
 use crate::condition::online::OnlineLearner;
-use crate::condition::{ActiveCondition, Condition, ConditionStatus};
-use crate::input::PilotCommand;
+use crate::condition::{Condition, ConditionStatus};
 use crate::session::plugin::PlayToggles;
+use crate::state::ActiveCondition;
+use crate::state::AppliedCommand;
+use crate::state::AutonomyCommand;
+use crate::state::PilotCommand;
 use bevy::prelude::*;
 
 #[derive(Component)]

@@ -1,10 +1,10 @@
 //! Drawing the world: camera fitted to the 20 x 13.33 m world, filled terrain, hull, legs,
 //! engine flames that follow the throttle, and the goal circle.
 
-use crate::physics::Scene;
 use crate::physics::engines::EngineFiring;
 use crate::physics::lander::{self, V2};
 use crate::physics::world::{Hull, Leg, Terrain};
+use crate::state::Scene;
 use bevy::asset::RenderAssetUsages;
 use bevy::camera::ScalingMode;
 use bevy::mesh::{Indices, PrimitiveTopology};

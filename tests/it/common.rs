@@ -2,10 +2,10 @@
 
 use bevy::prelude::*;
 use mbsc::app::{self, RunSpec};
-use mbsc::bookkeeping::trial::{TrialPhase, TrialState};
 use mbsc::config::{SceneConfig, StartNoise};
 use mbsc::input::pilot::{Pilot, scripted_pilot};
-use mbsc::physics::observe::Observation;
+use mbsc::state::Observation;
+use mbsc::state::{TrialPhase, TrialState};
 
 /// The study's scene with a calm start: no position noise, no start angle, no start force.
 pub fn calm_scene() -> SceneConfig {

@@ -4,8 +4,8 @@ use bevy::input::gamepad::{GamepadAxis, RawGamepadAxisChangedEvent, RawGamepadEv
 use bevy::prelude::*;
 use mbsc::app::{self, RunSpec};
 use mbsc::config::{Hand, SceneConfig};
-use mbsc::input::PilotCommand;
 use mbsc::input::gamepad::InputSettings;
+use mbsc::state::PilotCommand;
 
 fn pad_app(hand: Hand, invert: bool) -> (App, Entity) {
     let mut scene = SceneConfig::default();

@@ -8,13 +8,14 @@ use bevy::input::gamepad::{
 use bevy::input::keyboard::{Key, KeyboardInput};
 use bevy::prelude::*;
 use mbsc::app::{self, RunSpec};
-use mbsc::autonomy::AutonomyCommand;
-use mbsc::bookkeeping::trial::TrialState;
+use mbsc::condition::Condition;
 use mbsc::condition::library::ModelLibrary;
-use mbsc::condition::{ActiveCondition, Condition};
 use mbsc::config::SceneConfig;
 use mbsc::schedule::TickGate;
 use mbsc::session::plugin::{Menu, PauseMenu, Screen, SessionPlugin, SessionRoot};
+use mbsc::state::ActiveCondition;
+use mbsc::state::AutonomyCommand;
+use mbsc::state::TrialState;
 
 fn menu_app(root: &std::path::Path) -> App {
     menu_app_with(root, SceneConfig::default())
@@ -23,7 +24,7 @@ fn menu_app(root: &std::path::Path) -> App {
 /// A headless game in its menu, with the shipped models, recording under `root`.
 fn menu_app_with(root: &std::path::Path, scene: SceneConfig) -> App {
     let mut spec = RunSpec::new(scene.clone(), 1, None);
-    spec.models = ModelLibrary::shipped(&mbsc::physics::Scene(scene)).unwrap();
+    spec.models = ModelLibrary::shipped(&mbsc::state::Scene(scene)).unwrap();
     let root = root.to_path_buf();
     let mut a = app::headless_app_with(&spec, move |a| {
         a.add_plugins(SessionPlugin {

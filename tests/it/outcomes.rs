@@ -2,7 +2,7 @@
 
 use crate::common::*;
 use mbsc::app;
-use mbsc::bookkeeping::outcome::Outcome;
+use mbsc::state::Outcome;
 
 fn first_outcome(scene: mbsc::config::SceneConfig, pilot: &str) -> Outcome {
     let mut app = app_with_pilot(scene, 11, 1, pilot);

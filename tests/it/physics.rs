@@ -1,9 +1,9 @@
 //! The Rapier world against SPEC section 1's formulas.
 
 use crate::common::*;
-use mbsc::physics::Scene;
 use mbsc::physics::engines::EngineFiring;
 use mbsc::physics::lander;
+use mbsc::state::Scene;
 
 #[test]
 fn free_fall_matches_gravity() {
@@ -164,9 +164,7 @@ fn lander_resting_on_its_legs_neither_jitters_nor_drifts() {
             max_dp = max_dp.max((x[0] - rest[0]).hypot(x[1] - rest[1]));
             max_da = max_da.max((x[2] - rest[2]).abs());
         }
-        let trial = app
-            .world()
-            .resource::<mbsc::bookkeeping::trial::TrialState>();
+        let trial = app.world().resource::<mbsc::state::TrialState>();
         assert_eq!(
             trial.trials_done, 0,
             "seed {seed}: the trial is still running: {:?}",
@@ -174,7 +172,7 @@ fn lander_resting_on_its_legs_neither_jitters_nor_drifts() {
         );
         assert!(
             app.world()
-                .resource::<mbsc::physics::observe::Observation>()
+                .resource::<mbsc::state::Observation>()
                 .contacts
                 .leg,
             "seed {seed}: on its legs"

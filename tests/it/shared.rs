@@ -3,20 +3,21 @@
 
 use crate::common::*;
 use bevy::prelude::*;
-use mbsc::allocation::AppliedCommand;
 use mbsc::allocation::mda::MdaRule;
 use mbsc::app::{self, RunSpec};
-use mbsc::autonomy::AutonomyCommand;
 use mbsc::autonomy::planner::Variant;
-use mbsc::autonomy::plugin::ActiveVariant;
 use mbsc::bookkeeping::log::RunWriter;
-use mbsc::bookkeeping::trial::{TrialPhase, TrialState};
 use mbsc::condition::library::ModelLibrary;
 use mbsc::condition::online::OnlineLearner;
-use mbsc::condition::{ActiveCondition, Condition, ConditionStatus};
+use mbsc::condition::{Condition, ConditionStatus};
 use mbsc::config::SceneConfig;
 use mbsc::input::pilot::scripted_pilot;
-use mbsc::physics::Scene;
+use mbsc::state::ActiveCondition;
+use mbsc::state::ActiveVariant;
+use mbsc::state::AppliedCommand;
+use mbsc::state::AutonomyCommand;
+use mbsc::state::Scene;
+use mbsc::state::{TrialPhase, TrialState};
 
 fn library(scene: &SceneConfig) -> ModelLibrary {
     let mut lib = ModelLibrary::default();
@@ -250,10 +251,7 @@ fn online_learns_only_from_admitted_ticks() {
             l.learner.model.k != k0,
             "K changes exactly when a sample is learned"
         );
-        let x = a
-            .world()
-            .resource::<mbsc::physics::observe::Observation>()
-            .prev;
+        let x = a.world().resource::<mbsc::state::Observation>().prev;
         if let Some((pt, padm, px)) = prev {
             let jump = (x[0] - px[0]).abs() + (x[1] - px[1]).abs() >= 0.3;
             let should = padm && pt == trial && !jump;
