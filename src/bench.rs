@@ -24,7 +24,7 @@ pub fn demo_data_path() -> PathBuf {
 
 fn report(name: &str, ops: u64, us_per_op: f64) {
     let line = serde_json::json!({ "name": name, "us_per_op": us_per_op, "ops": ops });
-    crate::cli::say(&format!("{line}\n"));
+    crate::terminal::say(&format!("{line}\n"));
 }
 
 /// Batches a timing is split into; the median batch is reported, so that a moment of a busy

@@ -8,13 +8,16 @@ use crate::bookkeeping::log::{RunWriter, write_new_file};
 use crate::condition::Condition;
 use crate::condition::library::ModelLibrary;
 use crate::config::SceneConfig;
-use crate::input::pilot::{SCRIPTED_PILOTS, scripted_pilot};
+use crate::input::pilot::SCRIPTED_PILOTS;
 use crate::learning::basis::Basis;
 use crate::learning::data::{Trajectory, read_trajectories};
 use crate::learning::koopman::horizon_errors;
 use crate::learning::model_file::LearnedModel;
+use crate::session::options::{GameOptions, StartScreen};
 use crate::state::Scene;
-use crate::study::participant::{PARTICIPANT_PILOT_PREFIX, participant_index, population_pilot};
+use crate::study::participant::named_pilot;
+use crate::study::participant::{PARTICIPANT_PILOT_PREFIX, participant_index};
+use crate::terminal::say;
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -52,8 +55,8 @@ pub enum Command {
 pub struct StudyArgs {
     #[arg(long, default_value_t = 16)]
     pub participants: usize,
-    #[arg(long, default_value = "nonlinear", value_parser = clap::builder::PossibleValuesParser::new(["nonlinear", "linear", "both"]))]
-    pub variant: String,
+    #[arg(long, value_enum, default_value_t = StudyVariants::Nonlinear)]
+    pub variant: StudyVariants,
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Output folder (shards may share it; a participant's folder is never overwritten).
@@ -71,8 +74,8 @@ pub struct StudyArgs {
     pub expert_model: Option<PathBuf>,
     /// MDA rule (default: the scene's, which is SPEC 7's per-axis rule of the authors' code;
     /// `inner-product` is the paper's printed Algorithm 1).
-    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(["per-axis", "inner-product"]))]
-    pub rule: Option<String>,
+    #[arg(long, value_enum)]
+    pub rule: Option<MdaRule>,
     /// Worker threads (default: the machine's cores).
     #[arg(long)]
     pub threads: Option<usize>,
@@ -95,8 +98,8 @@ pub struct FitArgs {
     pub data: Vec<PathBuf>,
     /// Observables: nonlinear (25) or linear (9). A nonlinear model also carries the linear model
     /// of the same data for the near-goal LQR hand-over.
-    #[arg(long, default_value = "nonlinear", value_parser = clap::builder::PossibleValuesParser::new(["nonlinear", "linear"]))]
-    pub basis: String,
+    #[arg(long, value_enum, default_value_t = Basis::Nonlinear)]
+    pub basis: Basis,
     /// Model file to write (RON); it must not exist yet.
     #[arg(long)]
     pub out: PathBuf,
@@ -129,30 +132,48 @@ pub struct BenchArgs {
     pub scale: f64,
 }
 
+/// `mbsc study --variant`: one variant or both.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum StudyVariants {
+    Nonlinear,
+    Linear,
+    Both,
+}
+
+impl StudyVariants {
+    fn variants(self) -> Vec<Variant> {
+        match self {
+            StudyVariants::Nonlinear => vec![Variant::Nonlinear],
+            StudyVariants::Linear => vec![Variant::Linear],
+            StudyVariants::Both => vec![Variant::Nonlinear, Variant::Linear],
+        }
+    }
+}
+
 /// The shared-control choices both `play` and `simulate` take.
 #[derive(Args, Debug, Clone)]
 pub struct SharedArgs {
     /// Experimental condition.
-    #[arg(long, default_value = "user-only", value_parser = clap::builder::PossibleValuesParser::new(["user-only", "individual", "general", "expert", "online"]))]
-    pub condition: String,
+    #[arg(long, value_enum, default_value_t = Condition::UserOnly)]
+    pub condition: Condition,
     /// Variant: nonlinear (25 functions + SAC) or linear (9 functions + LQR).
-    #[arg(long, default_value = "nonlinear", value_parser = clap::builder::PossibleValuesParser::new(["nonlinear", "linear"]))]
-    pub variant: String,
+    #[arg(long, value_enum, default_value_t = Variant::Nonlinear)]
+    pub variant: Variant,
     /// Model file for the condition (default: assets/models/expert.ron for expert,
     /// assets/models/general.ron for general; individual needs one).
     #[arg(long)]
     pub model: Option<PathBuf>,
     /// MDA rule (default: the scene's, which is SPEC 7's per-axis rule of the authors' code;
     /// `inner-product` is the paper's printed Algorithm 1).
-    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(["per-axis", "inner-product"]))]
-    pub rule: Option<String>,
+    #[arg(long, value_enum)]
+    pub rule: Option<MdaRule>,
 }
 
 impl Default for SharedArgs {
     fn default() -> Self {
         Self {
-            condition: "user-only".into(),
-            variant: "nonlinear".into(),
+            condition: Condition::UserOnly,
+            variant: Variant::Nonlinear,
             model: None,
             rule: None,
         }
@@ -167,11 +188,8 @@ impl SharedArgs {
         seed: u64,
         trials: Option<u32>,
     ) -> Result<RunSpec, String> {
-        set_rule(&mut scene, self.rule.as_deref())?;
-        let condition = Condition::parse(&self.condition)
-            .ok_or_else(|| format!("unknown condition `{}`", self.condition))?;
-        let variant = Variant::parse(&self.variant)
-            .ok_or_else(|| format!("unknown variant `{}`", self.variant))?;
+        set_rule(&mut scene, self.rule);
+        let (condition, variant) = (self.condition, self.variant);
         let mut spec = RunSpec::new(scene, seed, trials);
         spec.condition = condition;
         spec.variant = variant;
@@ -197,11 +215,11 @@ pub struct PlayArgs {
     /// Which screen to open (and screenshot): menu (the default without --pilot), play,
     /// overlay (play with the experimenter overlay and the trail on), or pause (play, then the
     /// pause menu before the screenshot).
-    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(["menu", "play", "overlay", "pause"]))]
-    pub screen: Option<String>,
+    #[arg(long, value_enum)]
+    pub screen: Option<StartScreen>,
     /// Window size, WIDTHxHEIGHT.
-    #[arg(long, default_value = "1280x720")]
-    pub window: String,
+    #[arg(long, default_value = "1280x720", value_parser = parse_window)]
+    pub window: (u32, u32),
     /// Folder for this session's logs (default: a new folder under runs/).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -241,15 +259,30 @@ pub struct SimulateArgs {
 /// `mbsc simulate --pilot autonomy`: the planner of `--condition` flies alone.
 pub const AUTONOMY_PILOT: &str = "autonomy";
 
-/// A scripted pilot or `participant-K` (drawn with the run's `seed`).
-pub fn named_pilot(
-    name: &str,
-    scene: &SceneConfig,
-    seed: u64,
-) -> Result<Box<dyn crate::input::pilot::Pilot>, String> {
-    match population_pilot(name, scene, seed) {
-        Some(p) => Ok(Box::new(p)),
-        None => scripted_pilot(name, scene),
+/// `1280x720` -> (1280, 720).
+fn parse_window(s: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("--window must be WIDTHxHEIGHT, e.g. 1920x1080 (got `{s}`)");
+    let (w, h) = s.split_once('x').ok_or_else(bad)?;
+    let (w, h): (u32, u32) = (w.parse().map_err(|_| bad())?, h.parse().map_err(|_| bad())?);
+    if !(320..=7680).contains(&w) || !(240..=4320).contains(&h) {
+        return Err(bad());
+    }
+    Ok((w, h))
+}
+
+impl PlayArgs {
+    /// The typed options the game starts from.
+    pub fn options(&self) -> Result<GameOptions, String> {
+        let scene = load_scene(self.scene.as_ref())?;
+        Ok(GameOptions {
+            spec: self.shared.spec(scene, self.seed, None)?,
+            pilot: self.pilot.clone(),
+            screenshot: self.screenshot.clone(),
+            frames: self.frames,
+            screen: self.screen,
+            window: self.window,
+            out: self.out.clone(),
+        })
     }
 }
 
@@ -278,33 +311,15 @@ fn rule_notice(scene: &SceneConfig) -> String {
 }
 
 /// `--rule`, when given, overrides the scene's MDA rule.
-fn set_rule(scene: &mut SceneConfig, rule: Option<&str>) -> Result<(), String> {
+fn set_rule(scene: &mut SceneConfig, rule: Option<MdaRule>) {
     if let Some(r) = rule {
-        scene.allocation.rule = MdaRule::parse(r).ok_or_else(|| format!("unknown rule `{r}`"))?;
+        scene.allocation.rule = r;
     }
-    Ok(())
 }
 
 /// Load the scene named on the command line, or the study's defaults.
-pub fn load_scene(path: Option<&PathBuf>) -> Result<SceneConfig, String> {
-    match path {
-        Some(p) => SceneConfig::load(p).map_err(|e| e.to_string()),
-        None => Ok(SceneConfig::default()),
-    }
-}
-
-/// Writes `text` to standard output. When the reader has gone (`mbsc predict ... | head -3`)
-/// the program ends quietly instead of panicking; another write error ends it with code 2.
-pub fn say(text: &str) {
-    use std::io::Write;
-    let mut out = std::io::stdout().lock();
-    if let Err(e) = out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
-        if e.kind() == std::io::ErrorKind::BrokenPipe {
-            std::process::exit(0);
-        }
-        eprintln!("mbsc: error: writing to standard output: {e}");
-        std::process::exit(2);
-    }
+fn load_scene(path: Option<&PathBuf>) -> Result<SceneConfig, String> {
+    SceneConfig::load_or_default(path.map(PathBuf::as_path)).map_err(|e| e.to_string())
 }
 
 /// Parse the arguments and run; errors print one line and give exit code 2.
@@ -313,7 +328,7 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         None => play(PlayArgs {
             frames: 90,
-            window: "1280x720".into(),
+            window: (1280, 720),
             ..Default::default()
         }),
         Some(Command::Play(a)) => play(a),
@@ -407,14 +422,11 @@ fn parse_shard(s: &str) -> Result<(usize, usize), String> {
 pub fn study(a: &StudyArgs) -> Result<(), String> {
     use std::io::IsTerminal;
     let mut scene = load_scene(a.scene.as_ref())?;
-    set_rule(&mut scene, a.rule.as_deref())?;
+    set_rule(&mut scene, a.rule);
     if a.participants == 0 {
         return Err("--participants must be at least 1".into());
     }
-    let variants = match a.variant.as_str() {
-        "both" => vec![Variant::Nonlinear, Variant::Linear],
-        v => vec![Variant::parse(v).ok_or_else(|| format!("unknown variant `{v}`"))?],
-    };
+    let variants = a.variant.variants();
     let shard = a
         .shard
         .as_deref()
@@ -476,7 +488,7 @@ fn read_data(paths: &[PathBuf]) -> Result<Vec<Trajectory>, String> {
 /// `mbsc fit`.
 pub fn fit(a: &FitArgs) -> Result<(), String> {
     let scene = load_scene(a.scene.as_ref())?;
-    let basis = Basis::parse(&a.basis).ok_or_else(|| format!("unknown basis `{}`", a.basis))?;
+    let basis = a.basis;
     if a.out.exists() {
         return Err(format!(
             "{} exists; a model file is never overwritten",
@@ -563,7 +575,7 @@ pub fn models_for(
 /// `mbsc play`.
 #[cfg(feature = "gui")]
 pub fn play(a: PlayArgs) -> Result<(), String> {
-    crate::view::game::run(a)
+    crate::view::game::run(a.options()?)
 }
 
 #[cfg(not(feature = "gui"))]

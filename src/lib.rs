@@ -24,6 +24,7 @@ pub mod seed;
 pub mod session;
 pub mod state;
 pub mod study;
+pub mod terminal;
 #[cfg(feature = "gui")]
 pub mod view;
 

@@ -3,4 +3,5 @@
 //! too, so tests drive it with injected key and pad events); the window draws it (`view`).
 
 pub mod menu;
+pub mod options;
 pub mod plugin;

@@ -80,6 +80,18 @@ impl PopulationConfig {
 const POPULATION_STREAM: u64 = 0x504f_5055;
 const PARTICIPANT_STREAM: u64 = 0x5041_5254;
 
+/// A scripted pilot or `participant-K` (drawn with the run's `seed`).
+pub fn named_pilot(
+    name: &str,
+    scene: &SceneConfig,
+    seed: u64,
+) -> Result<Box<dyn crate::input::pilot::Pilot>, String> {
+    match population_pilot(name, scene, seed) {
+        Some(p) => Ok(Box::new(p)),
+        None => crate::input::pilot::scripted_pilot(name, scene),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

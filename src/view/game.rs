@@ -14,7 +14,7 @@ use super::screenshot::ScreenshotPlugin;
 use crate::app::{self, CorePlugin};
 use crate::bookkeeping::log::RunWriter;
 use crate::bookkeeping::trial::RunLog;
-use crate::cli::{PlayArgs, load_scene};
+use crate::session::options::{GameOptions, StartScreen};
 use crate::session::plugin::{PauseMenu, PlayToggles, Screen, SessionPlugin, SessionRoot};
 use bevy::prelude::*;
 use bevy::window::WindowResolution;
@@ -23,21 +23,10 @@ use std::path::{Path, PathBuf};
 /// Where participants' sessions are recorded.
 pub const SESSIONS_DIR: &str = "sessions";
 
-/// `1280x720` -> (1280, 720).
-fn parse_window(s: &str) -> Result<(u32, u32), String> {
-    let bad = || format!("--window must be WIDTHxHEIGHT, e.g. 1920x1080 (got `{s}`)");
-    let (w, h) = s.split_once('x').ok_or_else(bad)?;
-    let (w, h): (u32, u32) = (w.parse().map_err(|_| bad())?, h.parse().map_err(|_| bad())?);
-    if !(320..=7680).contains(&w) || !(240..=4320).contains(&h) {
-        return Err(bad());
-    }
-    Ok((w, h))
-}
-
 /// Open the window and play until it closes.
-pub fn run(a: PlayArgs) -> Result<(), String> {
-    let scene = load_scene(a.scene.as_ref())?;
-    let mut spec = a.shared.spec(scene.clone(), a.seed, None)?;
+pub fn run(a: GameOptions) -> Result<(), String> {
+    let scene = a.spec.scene.clone();
+    let mut spec = a.spec;
     // The menu offers every condition whose model exists: add the shipped ones.
     spec.models = spec
         .models
@@ -49,20 +38,17 @@ pub fn run(a: PlayArgs) -> Result<(), String> {
             p.display()
         ));
     }
-    let screen = a.screen.as_deref().unwrap_or(if a.screenshot.is_some() {
-        "play"
+    let screen = a.screen.unwrap_or(if a.screenshot.is_some() {
+        StartScreen::Play
     } else {
-        "menu"
+        StartScreen::Menu
     });
     let start = match (screen, &a.pilot) {
-        ("menu", None) => Screen::Menu,
-        ("menu", Some(_)) => return Err("--screen menu shows the menu; it takes no --pilot".into()),
-        ("play" | "overlay" | "pause", _) => Screen::Playing,
-        (other, _) => {
-            return Err(format!(
-                "--screen must be menu, play, overlay or pause (got `{other}`)"
-            ));
+        (StartScreen::Menu, None) => Screen::Menu,
+        (StartScreen::Menu, Some(_)) => {
+            return Err("--screen menu shows the menu; it takes no --pilot".into());
         }
+        _ => Screen::Playing,
     };
     // In a screenshot of play, the expert flies (for flames); a scripted pilot flies when asked.
     let pilot_name = a.pilot.clone().or_else(|| {
@@ -70,7 +56,7 @@ pub fn run(a: PlayArgs) -> Result<(), String> {
     });
     let pilot = pilot_name
         .as_deref()
-        .map(|n| crate::cli::named_pilot(n, &scene, a.seed))
+        .map(|n| crate::study::participant::named_pilot(n, &scene, spec.seed))
         .transpose()?;
     // A scripted or direct start records right away; the menu records per participant.
     let direct = start == Screen::Playing;
@@ -88,7 +74,7 @@ pub fn run(a: PlayArgs) -> Result<(), String> {
         record: a.screenshot.is_none() && !direct,
         first_dir: if direct { None } else { a.out.clone() },
     };
-    let (width, height) = parse_window(&a.window)?;
+    let (width, height) = a.window;
     let ticks_per_second = scene.timing.ticks_per_second;
     let mut game = App::new();
     game.add_plugins(DefaultPlugins.set(WindowPlugin {
@@ -109,13 +95,13 @@ pub fn run(a: PlayArgs) -> Result<(), String> {
         EffectsPlugin,
     ))
     .insert_resource(Time::<Fixed>::from_hz(ticks_per_second));
-    if screen == "overlay" {
+    if screen == StartScreen::Overlay {
         game.insert_resource(PlayToggles {
             overlay: true,
             trail: true,
         });
     }
-    if screen == "pause" {
+    if screen == StartScreen::Pause {
         // Fly two thirds of the frames, then open the pause menu as Esc would.
         let at = (a.frames * 2 / 3).max(1);
         game.add_systems(

@@ -146,7 +146,7 @@ pub fn run(input: &Path, out: &Path) -> Result<(), String> {
         })
         .count()
     });
-    crate::cli::say(&format!(
+    crate::terminal::say(&format!(
         "wrote {} (report.md, stats.json, {figures} figures)\n{}",
         out.display(),
         if rules.iter().any(|r| r == "inner-product") {
