@@ -8,7 +8,7 @@ use crate::autonomy::planner::{Planner, Variant};
 use crate::autonomy::state_space::StateSpace;
 use crate::condition::Condition;
 use crate::config::SceneConfig;
-use crate::input::pilot::scripted_pilot;
+use crate::input::roster::scripted_pilot;
 use crate::learning::basis::Basis;
 use crate::learning::data::{Trajectory, for_each_transition, read_trajectories};
 use crate::learning::koopman::{Koopman, OnlineKoopman, fit_trajectories};

@@ -8,7 +8,7 @@ use crate::bookkeeping::log::{RunWriter, write_new_file};
 use crate::condition::Condition;
 use crate::condition::library::ModelLibrary;
 use crate::config::SceneConfig;
-use crate::input::pilot::SCRIPTED_PILOTS;
+use crate::input::roster::SCRIPTED_PILOTS;
 use crate::learning::basis::Basis;
 use crate::learning::data::{Trajectory, read_trajectories};
 use crate::learning::koopman::horizon_errors;

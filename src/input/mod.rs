@@ -5,4 +5,5 @@ pub mod impaired;
 pub mod keyboard;
 pub mod mapping;
 pub mod pilot;
+pub mod roster;
 pub mod scripted;

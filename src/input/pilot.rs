@@ -3,7 +3,6 @@
 //! They fly headless runs and tests. The `expert` inverts the SPEC's engine map: it knows the
 //! main engine's thrust per tick and the side engines' threshold, as a practised pilot does.
 
-use super::impaired::{Human, Laggy, Noisy};
 use crate::config::SceneConfig;
 use crate::physics::lander;
 
@@ -151,40 +150,6 @@ impl Pilot for Flip {
     }
 }
 
-/// The scripted pilots' names.
-pub const SCRIPTED_PILOTS: [&str; 8] = [
-    "expert", "idle", "flip", "drift", "hover", "human", "noisy", "laggy",
-];
-
-/// Build a scripted pilot by name: `expert` (to the goal), `idle` (no input), `flip` (upside
-/// down), `drift` (flies out to the left), `hover` (holds 3 m above the goal), `human` (the
-/// expert with a reaction delay and motor noise), `noisy` and `laggy` (that human, corrupted; see
-/// [`super::impaired`]).
-pub fn scripted_pilot(name: &str, cfg: &SceneConfig) -> Result<Box<dyn Pilot>, String> {
-    Ok(match name {
-        "expert" => Box::new(Expert::new(cfg)),
-        "idle" => Box::new(Idle),
-        "flip" => Box::new(Flip),
-        "drift" => Box::new(Expert::with_target(cfg, "drift", [-40.0, 3.0])),
-        "hover" => Box::new(Expert::with_target(cfg, "hover", [0.0, 3.0])),
-        "human" => Box::new(Human::new(cfg, cfg.pilots.human)),
-        "noisy" => Box::new(Noisy::new(
-            Box::new(Human::new(cfg, cfg.pilots.human)),
-            cfg.pilots.noisy_probability,
-        )),
-        "laggy" => Box::new(Laggy::new(
-            Box::new(Human::new(cfg, cfg.pilots.human)),
-            cfg.pilots.laggy_probability,
-        )),
-        other => {
-            return Err(format!(
-                "unknown pilot `{other}`; choose one of: {}",
-                SCRIPTED_PILOTS.join(", ")
-            ));
-        }
-    })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -209,13 +174,5 @@ mod tests {
             let u = e.command(&s);
             assert!(u.iter().all(|v| v.is_finite() && v.abs() <= 1.0));
         }
-    }
-
-    #[test]
-    fn unknown_pilot_is_refused_with_the_list() {
-        let err = scripted_pilot("ace", &SceneConfig::default())
-            .err()
-            .unwrap();
-        assert!(err.contains("expert"));
     }
 }

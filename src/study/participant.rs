@@ -88,7 +88,7 @@ pub fn named_pilot(
 ) -> Result<Box<dyn crate::input::pilot::Pilot>, String> {
     match population_pilot(name, scene, seed) {
         Some(p) => Ok(Box::new(p)),
-        None => crate::input::pilot::scripted_pilot(name, scene),
+        None => crate::input::roster::scripted_pilot(name, scene),
     }
 }
 

@@ -3,7 +3,8 @@
 use bevy::prelude::*;
 use mbsc::app::{self, RunSpec};
 use mbsc::config::{SceneConfig, StartNoise};
-use mbsc::input::pilot::{Pilot, scripted_pilot};
+use mbsc::input::pilot::Pilot;
+use mbsc::input::roster::scripted_pilot;
 use mbsc::state::Observation;
 use mbsc::state::{TrialPhase, TrialState};
 

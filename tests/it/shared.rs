@@ -11,7 +11,7 @@ use mbsc::condition::library::ModelLibrary;
 use mbsc::condition::online::OnlineLearner;
 use mbsc::condition::{Condition, ConditionStatus};
 use mbsc::config::SceneConfig;
-use mbsc::input::pilot::scripted_pilot;
+use mbsc::input::roster::scripted_pilot;
 use mbsc::state::ActiveCondition;
 use mbsc::state::ActiveVariant;
 use mbsc::state::AppliedCommand;
