@@ -29,6 +29,9 @@ pub enum TickSet {
     Learning,
     /// Outcomes, trial counter, logs.
     Bookkeeping,
+    /// The protocol follower: after a trial ends, the protocol picks the next condition and
+    /// phase (and, after the data collection, fits the Individual model).
+    Protocol,
 }
 
 /// Whether control ticks run: the game's menu and pause screens stop them (physics included).
@@ -67,6 +70,7 @@ impl Plugin for TickSchedulePlugin {
                 TickSet::Observe,
                 TickSet::Learning,
                 TickSet::Bookkeeping,
+                TickSet::Protocol,
             )
                 .chain()
                 // Each set, physics included, runs only while the gate is open.

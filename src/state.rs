@@ -229,3 +229,67 @@ impl Default for AppliedCommand {
         }
     }
 }
+
+/// Where a protocol session is (SPEC 8): the trials of `trials.csv` belong to one of these, or
+/// to free play.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    Training,
+    DataCollection,
+    /// The k-th counterbalanced block (0-based).
+    Block(usize),
+    Online,
+    Finished,
+}
+
+impl Phase {
+    /// The name in `trials.csv`'s `phase` column.
+    pub fn label(self) -> String {
+        match self {
+            Phase::Training => "training".into(),
+            Phase::DataCollection => "data".into(),
+            Phase::Block(k) => format!("block{}", k + 1),
+            Phase::Online => "online".into(),
+            Phase::Finished => "finished".into(),
+        }
+    }
+
+    /// The phase of a `phase` column's name (`None` for anything else).
+    pub fn from_label(s: &str) -> Option<Self> {
+        Some(match s {
+            "training" => Phase::Training,
+            "data" => Phase::DataCollection,
+            "online" => Phase::Online,
+            "finished" => Phase::Finished,
+            _ => {
+                let k: usize = s.strip_prefix("block")?.parse().ok()?;
+                Phase::Block(k.checked_sub(1)?)
+            }
+        })
+    }
+}
+
+/// The `phase` column of `trials.csv`: the protocol phase, or `free` outside a protocol.
+pub mod phase_column {
+    use super::Phase;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub const FREE: &str = "free";
+
+    pub fn serialize<S: Serializer>(p: &Option<Phase>, s: S) -> Result<S::Ok, S::Error> {
+        match p {
+            Some(p) => s.serialize_str(&p.label()),
+            None => s.serialize_str(FREE),
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Phase>, D::Error> {
+        let s = String::deserialize(d)?;
+        if s == FREE {
+            return Ok(None);
+        }
+        Phase::from_label(&s)
+            .map(Some)
+            .ok_or_else(|| serde::de::Error::custom(format!("unknown phase `{s}`")))
+    }
+}

@@ -5,6 +5,7 @@
 //! is refused, so no recorded data is ever overwritten.
 
 use crate::learning::data::Trajectory;
+use crate::state::Phase;
 use serde::Serialize;
 use std::fs::{self, File};
 use std::io::{self, BufWriter};
@@ -47,7 +48,8 @@ pub struct TrialRow {
     pub trial: u32,
     pub condition: &'static str,
     /// The protocol phase (`training`, `data`, `block1`..`block4`, `online`), or `free`.
-    pub phase: String,
+    #[serde(with = "crate::state::phase_column")]
+    pub phase: Option<Phase>,
     pub pilot: String,
     pub outcome: &'static str,
     /// Recorded ticks (rows of `steps.csv`).

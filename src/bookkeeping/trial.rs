@@ -1,8 +1,8 @@
 //! The trial cycle: spawn, start push, flight, outcome, logs, next trial.
 
 use super::log::{RunWriter, StepRow, TrialRow};
-use crate::allocation::mda::MdaRule;
 use crate::bookkeeping::outcome;
+use crate::config::MdaRule;
 use crate::schedule::TickSet;
 use crate::seed;
 use crate::state::ActiveCondition;
@@ -12,9 +12,9 @@ use crate::state::Observation;
 use crate::state::Outcome;
 use crate::state::PilotCommand;
 use crate::state::Scene;
-use crate::state::TrialPhase;
 use crate::state::TrialStart;
 use crate::state::TrialState;
+use crate::state::{Phase, TrialPhase};
 use bevy::prelude::*;
 use std::sync::{Arc, Mutex};
 
@@ -30,7 +30,7 @@ pub struct RunLog {
     /// The pilot's name, for `trials.csv`.
     pub pilot: String,
     /// The protocol phase the trials belong to, for `trials.csv` (`free` outside a protocol).
-    pub phase: String,
+    pub phase: Option<Phase>,
     /// When set, every finished trial is also kept here in memory (the study runner reads it).
     pub archive: Option<Vec<(TrialRow, Vec<StepRow>)>>,
     /// The MDA rule of the trial in flight, taken from the scene when it starts (SPEC 7:
@@ -51,7 +51,7 @@ impl RunLog {
             rows: Vec::new(),
             error: Arc::default(),
             pilot: pilot.to_string(),
-            phase: "free".into(),
+            phase: None,
             archive: None,
             mda_rule: MdaRule::default(),
         }
@@ -74,7 +74,7 @@ impl RunLog {
         let row = TrialRow {
             trial: trial.index,
             condition,
-            phase: self.phase.clone(),
+            phase: self.phase,
             pilot: self.pilot.clone(),
             outcome: outcome.as_str(),
             ticks: trial.step,

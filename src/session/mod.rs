@@ -1,7 +1,78 @@
 //! The game as people use it: the main menu, free play and the protocol, pause, and the
-//! gamepad's comings and goings. [`menu`] is the plain-Rust menu; [`plugin`] runs it (headless
-//! too, so tests drive it with injected key and pad events); the window draws it (`view`).
+//! gamepad's comings and goings. [`menu`] is the plain-Rust menu; one file per screen runs it
+//! (headless too, so tests drive it with injected key and pad events): [`main_menu`], [`play`]
+//! and [`pause`]; the window draws them (`view`).
+//!
+//! `Screen::Menu` (ticks stopped) -> Start -> `Screen::Playing` (ticks run) <-> `Screen::Paused`
+//! (Esc or the pad's Start; also when the driving pad is unplugged, until one is plugged back).
+//! Every start records into a new session folder under the participant's folder; protocol mode
+//! runs the protocol follower and saves the Individual model in the participant's `models/`.
 
+pub mod main_menu;
 pub mod menu;
 pub mod options;
-pub mod plugin;
+pub mod pause;
+pub mod play;
+
+use crate::schedule::TickGate;
+use crate::study::follower::ProtocolFollowerPlugin;
+use bevy::prelude::*;
+use menu::Mode;
+use std::path::PathBuf;
+
+/// Which screen the game shows.
+#[derive(States, Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Screen {
+    #[default]
+    Menu,
+    Playing,
+    Paused,
+}
+
+/// The running session.
+#[derive(Resource, Debug, Clone, Default)]
+pub struct Session {
+    pub participant: String,
+    pub mode: Option<Mode>,
+    /// Where this session records (None: not recording).
+    pub dir: Option<PathBuf>,
+}
+
+/// Where sessions are recorded, and whether to record.
+#[derive(Resource, Debug, Clone)]
+pub struct SessionRoot {
+    pub root: PathBuf,
+    pub record: bool,
+    /// An explicit folder for the first session (`mbsc play --out`).
+    pub first_dir: Option<PathBuf>,
+}
+
+/// The screens, their resources, and the protocol follower.
+pub struct SessionPlugin {
+    pub start: Screen,
+    pub root: SessionRoot,
+}
+
+impl Plugin for SessionPlugin {
+    fn build(&self, app: &mut App) {
+        app.insert_state(self.start)
+            .init_resource::<Session>()
+            .insert_resource(self.root.clone())
+            .add_plugins((
+                main_menu::MainMenuPlugin,
+                play::PlayPlugin,
+                pause::PausePlugin,
+                ProtocolFollowerPlugin,
+            ))
+            // Ticks run only in play (the menu and pause stop them, physics included).
+            .add_systems(OnEnter(Screen::Menu), |mut g: ResMut<TickGate>| {
+                g.running = false
+            })
+            .add_systems(OnEnter(Screen::Playing), |mut g: ResMut<TickGate>| {
+                g.running = true
+            })
+            .add_systems(OnEnter(Screen::Paused), |mut g: ResMut<TickGate>| {
+                g.running = false
+            });
+    }
+}

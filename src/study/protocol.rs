@@ -9,6 +9,7 @@
 use crate::condition::Condition;
 
 pub use crate::config::protocol::ProtocolConfig;
+pub use crate::state::Phase;
 
 /// A balanced Latin square (Williams design) of order `n`: row `r` is the order for participant
 /// `r mod n`. For even `n` every condition follows every other exactly once across the rows; for
@@ -40,30 +41,6 @@ pub fn latin_square(n: usize) -> Vec<Vec<usize>> {
         rows.extend(mirrored);
     }
     rows
-}
-
-/// Where a session is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Phase {
-    Training,
-    DataCollection,
-    /// The k-th counterbalanced block (0-based).
-    Block(usize),
-    Online,
-    Finished,
-}
-
-impl Phase {
-    /// The name in `trials.csv`.
-    pub fn label(self) -> String {
-        match self {
-            Phase::Training => "training".into(),
-            Phase::DataCollection => "data".into(),
-            Phase::Block(k) => format!("block{}", k + 1),
-            Phase::Online => "online".into(),
-            Phase::Finished => "finished".into(),
-        }
-    }
 }
 
 /// How much of a run a protocol has been told: trials and ticks.

@@ -11,8 +11,9 @@
 //! Layout of DIR: `participant-XX/{participant.ron, intro/, models/, nonlinear/, linear/}`; each
 //! of `intro/`, `nonlinear/`, `linear/` holds `steps.csv` and `trials.csv`.
 
+use super::follower::{ProtocolFollowerPlugin, ProtocolRun};
 use super::participant::{Participant, ParticipantParams, PopulationConfig, participant_pilot};
-use super::protocol::{Fed, Phase, Protocol, ProtocolConfig};
+use super::protocol::{Phase, Protocol, ProtocolConfig};
 use crate::app::{self, RunSpec};
 use crate::autonomy::planner::Variant;
 use crate::bookkeeping::log::{RunWriter, trajectory, write_new_file};
@@ -25,8 +26,6 @@ use crate::learning::basis::Basis;
 use crate::learning::data::Trajectory;
 use crate::learning::model_file::LearnedModel;
 use crate::seed;
-use crate::state::ActiveCondition;
-use crate::state::Outcome;
 use crate::state::TrialState;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -93,39 +92,27 @@ fn study_scene(scene: &SceneConfig) -> SceneConfig {
     s
 }
 
-/// Runs trials in `app`, feeding outcomes to `protocol`, until `stop(phase)`; on every phase
-/// change the log's phase label and the next condition are set. Returns the trials run.
+/// A headless app for a participant's session, with the protocol follower.
+fn session_app(spec: &RunSpec) -> bevy::prelude::App {
+    app::headless_app_with(spec, |a| {
+        a.add_plugins(ProtocolFollowerPlugin);
+    })
+}
+
+/// Runs `protocol` in `app` (the follower feeds it and sets each trial's condition and phase)
+/// until `stop(phase)`.
 fn drive(
     app: &mut bevy::prelude::App,
-    protocol: &mut Protocol,
+    protocol: Protocol,
     stop: impl Fn(Phase) -> bool,
     tick_limit: u64,
-) -> Result<u32, String> {
-    let t = app.world().resource::<TrialState>();
-    let mut fed = Fed {
-        trials: t.trials_done,
-        ticks: t.total_ticks,
-    };
-    let mut trials = 0;
-    app.world_mut().resource_mut::<RunLog>().phase = protocol.phase.label();
+) -> Result<(), String> {
+    ProtocolRun::begin_in(app.world_mut(), protocol);
     for _ in 0..tick_limit {
-        if stop(protocol.phase) {
-            return Ok(trials);
+        if stop(app.world().resource::<ProtocolRun>().protocol.phase) {
+            return Ok(());
         }
         app.update();
-        let t = app.world().resource::<TrialState>();
-        let (done, ticks, success) = (
-            t.trials_done,
-            t.total_ticks,
-            t.last_outcome == Some(Outcome::Success),
-        );
-        trials += done - fed.trials;
-        if protocol.feed(&mut fed, done, ticks, success).is_some() {
-            app.world_mut().resource_mut::<RunLog>().phase = protocol.phase.label();
-            if let Some(c) = protocol.condition() {
-                app.world_mut().resource_mut::<ActiveCondition>().0 = c;
-            }
-        }
         if let Some(e) = app.world().resource::<RunLog>().first_error() {
             return Err(e);
         }
@@ -140,8 +127,8 @@ pub fn run_intro(spec: &StudySpec, q: usize, writer: Option<RunWriter>) -> Resul
     let scene = study_scene(&spec.scene);
     let params = spec.population.participant(spec.seed, q);
     let pilot = Arc::new(Mutex::new(participant_pilot(&scene, params, q)));
-    let mut protocol = Protocol::new(spec.protocol.clone(), q, scene.timing.ticks_per_second);
-    let mut app = app::headless_app(&RunSpec::new(scene, session_seed(spec.seed, q), None));
+    let protocol = Protocol::new(spec.protocol.clone(), q, scene.timing.ticks_per_second);
+    let mut app = session_app(&RunSpec::new(scene, session_seed(spec.seed, q), None));
     app::set_pilot(&mut app, Box::new(SharedPilot(pilot.clone())));
     {
         let mut log = app.world_mut().resource_mut::<RunLog>();
@@ -151,7 +138,7 @@ pub fn run_intro(spec: &StudySpec, q: usize, writer: Option<RunWriter>) -> Resul
     }
     drive(
         &mut app,
-        &mut protocol,
+        protocol,
         |p| matches!(p, Phase::Block(_) | Phase::Online | Phase::Finished),
         50_000_000,
     )?;
@@ -163,12 +150,12 @@ pub fn run_intro(spec: &StudySpec, q: usize, writer: Option<RunWriter>) -> Resul
         .unwrap_or_default();
     let data: Vec<Trajectory> = archive
         .iter()
-        .filter(|(t, _)| t.phase == "data")
+        .filter(|(t, _)| t.phase == Some(Phase::DataCollection))
         .map(|(_, rows)| trajectory(rows))
         .collect();
     let training_trials = archive
         .iter()
-        .filter(|(t, _)| t.phase == "training")
+        .filter(|(t, _)| t.phase == Some(Phase::Training))
         .count() as u32;
     let next_trial = app.world().resource::<TrialState>().index;
     let pilot = pilot.lock().expect("pilot lock").clone();
@@ -210,7 +197,7 @@ pub fn run_conditions(
     rs.condition = first;
     rs.variant = variant;
     rs.models = models.clone();
-    let mut app = app::headless_app(&rs);
+    let mut app = session_app(&rs);
     {
         let mut t = app.world_mut().resource_mut::<TrialState>();
         t.index = intro.next_trial;
@@ -223,12 +210,7 @@ pub fn run_conditions(
         log.pilot = format!("participant-{q:02}");
         log.writer = Some(writer);
     }
-    drive(
-        &mut app,
-        &mut protocol,
-        |p| p == Phase::Finished,
-        200_000_000,
-    )?;
+    drive(&mut app, protocol, |p| p == Phase::Finished, 200_000_000)?;
     Ok(())
 }
 

@@ -2,7 +2,7 @@
 //! lander crashed, and the trail of the last seconds of flight (toggle with T).
 
 use super::scene::GoalRing;
-use crate::session::plugin::PlayToggles;
+use crate::session::play::PlayToggles;
 use crate::state::Observation;
 use crate::state::Outcome;
 use crate::state::Scene;

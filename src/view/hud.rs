@@ -3,12 +3,13 @@
 
 use crate::allocation::mda::MdaRule;
 use crate::condition::Condition;
-use crate::session::plugin::{Screen, Session};
+use crate::session::Screen;
 use crate::state::ActiveCondition;
 use crate::state::Outcome;
 use crate::state::PilotCommand;
 use crate::state::Scene;
 use crate::state::TrialState;
+use crate::study::follower::ProtocolRun;
 use crate::study::protocol::Phase;
 use bevy::prelude::*;
 
@@ -127,8 +128,8 @@ pub fn status_line(
 }
 
 /// `free play`, or the protocol phase with `trial k of n`.
-pub fn phase_text(session: &Session) -> String {
-    let Some(p) = &session.protocol else {
+pub fn phase_text(run: Option<&ProtocolRun>) -> String {
+    let Some(p) = run.map(|r| &r.protocol) else {
         return "free play".into();
     };
     let (name, n) = match p.phase {
@@ -155,7 +156,7 @@ fn update_status(
     scene: Res<Scene>,
     trial: Res<TrialState>,
     condition: Res<ActiveCondition>,
-    session: Res<Session>,
+    run: Option<Res<ProtocolRun>>,
     cmd: Res<PilotCommand>,
     screen: Res<State<Screen>>,
     mut text: Query<(&mut Text, &mut Visibility), With<StatusText>>,
@@ -177,7 +178,7 @@ fn update_status(
         t.0 = status_line(
             &trial,
             &label,
-            &phase_text(&session),
+            &phase_text(run.as_deref()),
             scene.physics.dt,
             cmd.u,
         );

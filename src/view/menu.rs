@@ -1,13 +1,13 @@
 //! The main menu and the pause menu, drawn with Bevy UI. The menu itself lives in
-//! `session::menu` (plain Rust) and `session::plugin` (keys and pad); here the lines are drawn,
+//! `session::menu` (plain Rust) and `session::main_menu` (keys and pad); here the lines are drawn,
 //! the selected one highlighted, and the mouse can hover and click them.
 
 use crate::condition::Condition;
 use crate::condition::library::ModelLibrary;
+use crate::session::main_menu::{Menu, MenuInput, has_model};
 use crate::session::menu::{ITEMS, MenuAction};
-use crate::session::plugin::{
-    Menu, MenuInput, PAUSE_ITEMS, PauseMenu, Screen, SessionRoot, has_model,
-};
+use crate::session::pause::{PAUSE_ITEMS, PauseMenu};
+use crate::session::{Screen, SessionRoot};
 use bevy::prelude::*;
 
 const PANEL: Color = Color::srgba(0.04, 0.05, 0.09, 1.0);

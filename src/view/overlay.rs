@@ -5,7 +5,7 @@
 use crate::allocation::AgreementCounters;
 use crate::condition::online::OnlineLearner;
 use crate::condition::{Condition, ConditionStatus};
-use crate::session::plugin::PlayToggles;
+use crate::session::play::PlayToggles;
 use crate::state::ActiveCondition;
 use crate::state::AppliedCommand;
 use crate::state::AutonomyCommand;

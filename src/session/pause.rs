@@ -1,0 +1,125 @@
+//! The pause screen: resume, restart the trial, or back to the menu (the trial in flight is
+//! recorded as `aborted`); also where the game waits when the driving pad is unplugged.
+
+use super::Screen;
+use super::main_menu::Menu;
+use super::menu::{ITEMS, Item};
+use crate::bookkeeping::trial::{RunLog, abort_trial};
+use crate::input::gamepad::{ActivePad, pad_pressed};
+use crate::state::{ActiveCondition, TrialStart, TrialState};
+use bevy::input::gamepad::{GamepadConnection, GamepadConnectionEvent};
+use bevy::prelude::*;
+
+/// The pause menu.
+#[derive(Resource, Debug, Clone, Default)]
+pub struct PauseMenu {
+    pub cursor: usize,
+    /// Why the game paused by itself (the pad was unplugged), if it did.
+    pub reason: Option<String>,
+}
+
+pub const PAUSE_ITEMS: [&str; 3] = ["Resume", "Restart trial", "Back to menu"];
+
+pub struct PausePlugin;
+
+impl Plugin for PausePlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<PauseMenu>()
+            .add_systems(
+                PreUpdate,
+                pause_on_unplug.after(crate::input::gamepad::track_pads),
+            )
+            .add_systems(Update, pause_keys.run_if(in_state(Screen::Paused)));
+    }
+}
+
+/// Unplugging the driving pad mid-flight pauses with a message; plugging one back resumes.
+fn pause_on_unplug(
+    mut events: MessageReader<GamepadConnectionEvent>,
+    active: Res<ActivePad>,
+    screen: Res<State<Screen>>,
+    mut next: ResMut<NextState<Screen>>,
+    mut pause: ResMut<PauseMenu>,
+) {
+    for ev in events.read() {
+        match &ev.connection {
+            GamepadConnection::Connected { .. } => {
+                if *screen.get() == Screen::Paused && pause.reason.is_some() && active.0.is_some() {
+                    pause.reason = None;
+                    next.set(Screen::Playing);
+                }
+            }
+            GamepadConnection::Disconnected => {
+                if active.0.is_none() && *screen.get() == Screen::Playing {
+                    *pause = PauseMenu {
+                        cursor: 0,
+                        reason: Some("The gamepad was unplugged: plug it back in to resume".into()),
+                    };
+                    next.set(Screen::Paused);
+                }
+            }
+        }
+    }
+}
+
+/// What the pause screen's keys and buttons do.
+#[derive(bevy::ecs::system::SystemParam)]
+struct Leave<'w> {
+    trial: ResMut<'w, TrialState>,
+    log: ResMut<'w, RunLog>,
+    condition: Res<'w, ActiveCondition>,
+    start: Option<Res<'w, TrialStart>>,
+    menu: ResMut<'w, Menu>,
+}
+
+fn pause_keys(
+    keys: Res<ButtonInput<KeyCode>>,
+    pads: Query<(Entity, &Gamepad)>,
+    active: Res<ActivePad>,
+    mut pause: ResMut<PauseMenu>,
+    mut next: ResMut<NextState<Screen>>,
+    mut leave: Leave,
+) {
+    let n = PAUSE_ITEMS.len();
+    let pressed =
+        |k: KeyCode, b: GamepadButton| keys.just_pressed(k) || pad_pressed(&pads, &active, b);
+    if pressed(KeyCode::ArrowUp, GamepadButton::DPadUp) {
+        pause.cursor = (pause.cursor + n - 1) % n;
+    }
+    if pressed(KeyCode::ArrowDown, GamepadButton::DPadDown) {
+        pause.cursor = (pause.cursor + 1) % n;
+    }
+    let resume = pressed(KeyCode::Escape, GamepadButton::Start);
+    let choose = pressed(KeyCode::Enter, GamepadButton::South);
+    if resume && pause.reason.is_none() {
+        next.set(Screen::Playing);
+        return;
+    }
+    if !choose {
+        return;
+    }
+    let l = &mut leave;
+    match pause.cursor {
+        0 => {
+            if pause.reason.is_none() || active.0.is_some() || pads.is_empty() {
+                pause.reason = None;
+                next.set(Screen::Playing);
+            }
+        }
+        1 => {
+            abort_trial(&mut l.trial, &mut l.log, &l.condition, l.start.as_deref());
+            pause.reason = None;
+            next.set(Screen::Playing);
+        }
+        _ => {
+            abort_trial(&mut l.trial, &mut l.log, &l.condition, l.start.as_deref());
+            let m = &mut l.menu.0;
+            m.message = Some("Back in the menu: the trial was recorded as aborted".into());
+            m.cursor = m.cursor.min(ITEMS.len() - 1);
+            if m.item() != Item::FreePlay && m.item() != Item::Protocol {
+                m.cursor = ITEMS.iter().position(|i| *i == Item::FreePlay).unwrap_or(0);
+            }
+            next.set(Screen::Menu);
+        }
+    }
+}

@@ -1,0 +1,73 @@
+//! The play screen: its keys (pause, overlay, trail), and the end of a protocol run.
+
+use super::Screen;
+use super::main_menu::Menu;
+use super::pause::PauseMenu;
+use crate::input::gamepad::{ActivePad, pad_pressed};
+use crate::schedule::TickSet;
+use crate::study::follower::ProtocolRun;
+use bevy::prelude::*;
+
+/// Toggles of the play screen.
+#[derive(Resource, Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct PlayToggles {
+    /// The experimenter overlay (key O or F1).
+    pub overlay: bool,
+    /// The trail of the last seconds of flight (key T).
+    pub trail: bool,
+}
+
+pub struct PlayPlugin;
+
+impl Plugin for PlayPlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<PlayToggles>()
+            .add_systems(Update, play_keys.run_if(in_state(Screen::Playing)))
+            .add_systems(FixedUpdate, end_of_protocol.after(TickSet::Protocol));
+    }
+}
+
+fn play_keys(
+    keys: Res<ButtonInput<KeyCode>>,
+    pads: Query<(Entity, &Gamepad)>,
+    active: Res<ActivePad>,
+    mut toggles: ResMut<PlayToggles>,
+    mut pause: ResMut<PauseMenu>,
+    mut next: ResMut<NextState<Screen>>,
+) {
+    if keys.just_pressed(KeyCode::Escape) || pad_pressed(&pads, &active, GamepadButton::Start) {
+        *pause = PauseMenu::default();
+        next.set(Screen::Paused);
+    }
+    if keys.just_pressed(KeyCode::KeyO) || keys.just_pressed(KeyCode::F1) {
+        toggles.overlay = !toggles.overlay;
+    }
+    if keys.just_pressed(KeyCode::KeyT) {
+        toggles.trail = !toggles.trail;
+    }
+}
+
+/// A save error of the protocol's model is shown in the menu; a finished protocol returns to it.
+fn end_of_protocol(
+    run: Option<ResMut<ProtocolRun>>,
+    session: Res<super::Session>,
+    mut menu: ResMut<Menu>,
+    mut next: ResMut<NextState<Screen>>,
+    mut commands: Commands,
+) {
+    let Some(mut run) = run else {
+        return;
+    };
+    if let Some(e) = run.error.take() {
+        warn!("{e}");
+        menu.0.message = Some(e);
+    }
+    if run.finished() {
+        menu.0.message = Some(format!(
+            "The protocol is finished for {}",
+            session.participant
+        ));
+        commands.remove_resource::<ProtocolRun>();
+        next.set(Screen::Menu);
+    }
+}

@@ -1,0 +1,159 @@
+//! The protocol follower (SPEC 8): one plugin that drives a participant's protocol, for the
+//! game's "Run protocol" and for `mbsc study` alike.
+//!
+//! In the tick's `Protocol` set, after bookkeeping: when a trial has ended it feeds the
+//! protocol; on a phase change it sets the next trial's condition and the log's phase; when
+//! the data collection ends it fits the Individual model from those trials (and saves it,
+//! where asked). The run is over when the protocol's phase is `Finished`.
+
+use super::protocol::{Fed, Phase, Protocol};
+use crate::bookkeeping::log::{trajectory, utc_stamp, write_new_file};
+use crate::bookkeeping::trial::RunLog;
+use crate::condition::library::ModelLibrary;
+use crate::config::{Basis, Condition};
+use crate::learning::model_file::LearnedModel;
+use crate::schedule::TickSet;
+use crate::state::{ActiveCondition, Outcome, Scene, TrialState};
+use bevy::prelude::*;
+use std::path::PathBuf;
+
+/// Where the Individual model goes when the data collection ends.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IndividualModel {
+    /// The model's `sources` line.
+    pub source: String,
+    /// Save it here (a time-stamped name beside it if the file exists); `None`: keep it in
+    /// memory only.
+    pub save_to: Option<PathBuf>,
+}
+
+/// The protocol in force. Without this resource the follower does nothing.
+#[derive(Resource, Debug, Clone)]
+pub struct ProtocolRun {
+    pub protocol: Protocol,
+    /// What the protocol has been told of the run.
+    fed: Fed,
+    /// Fit the Individual model when the data collection ends (the game); the study runner
+    /// fits every participant's models itself, since General needs the others' data.
+    pub individual: Option<IndividualModel>,
+    /// A save that failed, for whoever shows messages.
+    pub error: Option<String>,
+}
+
+impl ProtocolRun {
+    /// `protocol` from the run's current trial on: its condition and phase take effect now.
+    pub fn begin(
+        protocol: Protocol,
+        trial: &TrialState,
+        log: &mut RunLog,
+        condition: &mut ActiveCondition,
+        individual: Option<IndividualModel>,
+    ) -> Self {
+        log.phase = Some(protocol.phase);
+        if let Some(c) = protocol.condition() {
+            condition.0 = c;
+        }
+        Self {
+            protocol,
+            fed: Fed {
+                trials: trial.trials_done,
+                ticks: trial.total_ticks,
+            },
+            individual,
+            error: None,
+        }
+    }
+
+    /// As [`ProtocolRun::begin`], on an App's world (the study runner).
+    pub fn begin_in(world: &mut World, protocol: Protocol) {
+        let trial = world.resource::<TrialState>().clone();
+        let mut condition = *world.resource::<ActiveCondition>();
+        let run = world.resource_scope(|_, mut log: Mut<RunLog>| {
+            Self::begin(protocol, &trial, &mut log, &mut condition, None)
+        });
+        world.insert_resource(condition);
+        world.insert_resource(run);
+    }
+
+    pub fn finished(&self) -> bool {
+        self.protocol.phase == Phase::Finished
+    }
+}
+
+/// Installs the follower in the tick's `Protocol` set.
+pub struct ProtocolFollowerPlugin;
+
+impl Plugin for ProtocolFollowerPlugin {
+    fn build(&self, app: &mut App) {
+        app.add_systems(FixedUpdate, follow.in_set(TickSet::Protocol));
+    }
+}
+
+fn follow(
+    run: Option<ResMut<ProtocolRun>>,
+    trial: Res<TrialState>,
+    mut log: ResMut<RunLog>,
+    mut condition: ResMut<ActiveCondition>,
+    mut library: ResMut<ModelLibrary>,
+    scene: Res<Scene>,
+) {
+    let Some(mut run) = run else {
+        return;
+    };
+    let run = &mut *run;
+    let success = trial.last_outcome == Some(Outcome::Success);
+    let Some(was) = run
+        .protocol
+        .feed(&mut run.fed, trial.trials_done, trial.total_ticks, success)
+    else {
+        return;
+    };
+    log.phase = Some(run.protocol.phase);
+    if was == Phase::DataCollection
+        && let Some(ind) = &run.individual
+    {
+        let (model, origin, error) = fit_individual(&log, &scene, ind);
+        run.error = error;
+        library.insert(Condition::Individual, model, origin);
+    }
+    if let Some(c) = run.protocol.condition() {
+        condition.0 = c;
+    }
+}
+
+/// The Individual model from the run's data-collection trials (kept in the log's archive),
+/// where it was saved, and a save error.
+fn fit_individual(
+    log: &RunLog,
+    scene: &Scene,
+    ind: &IndividualModel,
+) -> (LearnedModel, String, Option<String>) {
+    let data: Vec<_> = log
+        .archive
+        .iter()
+        .flatten()
+        .filter(|(t, _)| t.phase == Some(Phase::DataCollection))
+        .map(|(_, rows)| trajectory(rows))
+        .collect();
+    let model = LearnedModel::fit(
+        Basis::Nonlinear,
+        &data,
+        scene.learning.reset_jump,
+        scene.physics.dt,
+        vec![ind.source.clone()],
+    );
+    let Some(path) = &ind.save_to else {
+        return (model, ind.source.clone(), None);
+    };
+    // Never over an older model: a second one gets a time stamp.
+    let path = if path.exists() {
+        path.with_file_name(format!(
+            "individual-{}.ron",
+            utc_stamp(std::time::SystemTime::now())
+        ))
+    } else {
+        path.clone()
+    };
+    let error = write_new_file(&path, &model.to_ron_string()).err();
+    (model, path.display().to_string(), error)
+}
