@@ -4,70 +4,74 @@
 //! trajectory format reads it. A run writes into a folder it creates itself: an existing folder
 //! is refused, so no recorded data is ever overwritten.
 
+use crate::config::{Condition, MdaRule};
 use crate::learning::data::Trajectory;
+use crate::state::Outcome;
 use crate::state::Phase;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::fs::{self, File};
 use std::io::{self, BufWriter};
 use std::path::{Path, PathBuf};
 
-/// SPEC section 10's header, the first columns of `steps.csv`.
-pub const TRAJECTORY_HEADER: [&str; 10] = [
-    "trial", "step", "x", "y", "theta", "xdot", "ydot", "thetadot", "u1", "u2",
-];
-
 /// One tick: the goal-relative state at the tick, the human's input, then what the autonomy
-/// wanted, what was applied, which axes MDA admitted, and the condition.
-#[derive(Debug, Clone, Serialize, PartialEq)]
-pub struct StepRow {
+/// wanted, what was applied, which axes MDA admitted, and the condition. It begins with SPEC
+/// section 10's columns (`learning::data::TRAJECTORY_COLUMNS`). `F` is `f32` as written;
+/// tools read it back as `f64`, so the text's numbers are taken exactly as written.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct StepRow<F = f32> {
     pub trial: u32,
     pub step: u32,
-    pub x: f32,
-    pub y: f32,
-    pub theta: f32,
-    pub xdot: f32,
-    pub ydot: f32,
-    pub thetadot: f32,
-    pub u1: f32,
-    pub u2: f32,
+    pub x: F,
+    pub y: F,
+    pub theta: F,
+    pub xdot: F,
+    pub ydot: F,
+    pub thetadot: F,
+    pub u1: F,
+    pub u2: F,
     /// The autonomy's control (empty under User Only).
-    pub ua1: Option<f32>,
-    pub ua2: Option<f32>,
+    pub ua1: Option<F>,
+    pub ua2: Option<F>,
     /// The control that reached the engines.
-    pub applied1: f32,
-    pub applied2: f32,
+    pub applied1: F,
+    pub applied2: F,
     /// 1 when the human's input on that axis was let through.
     pub admitted1: u8,
     pub admitted2: u8,
-    pub condition: &'static str,
+    #[serde(with = "crate::config::by_name")]
+    pub condition: Condition,
 }
 
 /// One trial: how it started and how it ended.
-#[derive(Debug, Clone, Serialize, PartialEq)]
-pub struct TrialRow {
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct TrialRow<F = f32> {
     pub trial: u32,
-    pub condition: &'static str,
+    #[serde(with = "crate::config::by_name")]
+    pub condition: Condition,
     /// The protocol phase (`training`, `data`, `block1`..`block4`, `online`), or `free`.
     #[serde(with = "crate::state::phase_column")]
     pub phase: Option<Phase>,
     pub pilot: String,
-    pub outcome: &'static str,
+    #[serde(with = "crate::config::by_name")]
+    pub outcome: Outcome,
     /// Recorded ticks (rows of `steps.csv`).
     pub ticks: u32,
     pub seed: u64,
     /// The first recorded state (after the start push).
-    pub x0: f32,
-    pub y0: f32,
-    pub theta0: f32,
-    pub xdot0: f32,
-    pub ydot0: f32,
-    pub thetadot0: f32,
+    pub x0: F,
+    pub y0: F,
+    pub theta0: F,
+    pub xdot0: F,
+    pub ydot0: F,
+    pub thetadot0: F,
     /// The start force of the first step, N.
-    pub force_x: f32,
-    pub force_y: f32,
+    pub force_x: F,
+    pub force_y: F,
     /// The MDA rule the trial was flown under (SPEC 7: `per-axis`, the default, or
-    /// `inner-product`); it matters only where an autonomy runs.
-    pub mda_rule: &'static str,
+    /// `inner-product`); it matters only where an autonomy runs. Empty in logs from before
+    /// the column existed.
+    #[serde(default, with = "crate::config::by_name::option")]
+    pub mda_rule: Option<MdaRule>,
 }
 
 /// Writes a run's files; rows of a trial reach the disk when the trial ends.

@@ -2,7 +2,7 @@
 
 use super::log::{RunWriter, StepRow, TrialRow};
 use crate::bookkeeping::outcome;
-use crate::config::MdaRule;
+use crate::config::{Condition, MdaRule};
 use crate::schedule::TickSet;
 use crate::seed;
 use crate::state::ActiveCondition;
@@ -65,7 +65,7 @@ impl RunLog {
     fn finish_trial(
         &mut self,
         trial: &TrialState,
-        condition: &'static str,
+        condition: Condition,
         outcome: Outcome,
         start: Option<&TrialStart>,
     ) {
@@ -76,7 +76,7 @@ impl RunLog {
             condition,
             phase: self.phase,
             pilot: self.pilot.clone(),
-            outcome: outcome.as_str(),
+            outcome,
             ticks: trial.step,
             seed: trial.seed,
             x0: x0[0] as f32,
@@ -87,7 +87,7 @@ impl RunLog {
             thetadot0: x0[5] as f32,
             force_x: force[0] as f32,
             force_y: force[1] as f32,
-            mda_rule: self.mda_rule.as_str(),
+            mda_rule: Some(self.mda_rule),
         };
         if let Some(w) = self.writer.as_mut()
             && let Err(e) = w.write_trial(&self.rows, &row)
@@ -161,14 +161,14 @@ fn bookkeep(
         applied2: applied.u[1] as f32,
         admitted1: u8::from(applied.admitted[0]),
         admitted2: u8::from(applied.admitted[1]),
-        condition: condition.0.as_str(),
+        condition: condition.0,
     });
     trial.step += 1;
     trial.total_ticks += 1;
     let Some(outcome) = outcome::judge(&scene, &obs.x, obs.contacts, trial.step) else {
         return;
     };
-    log.finish_trial(&trial, condition.0.as_str(), outcome, start.as_deref());
+    log.finish_trial(&trial, condition.0, outcome, start.as_deref());
     end_trial(&mut trial, outcome);
 }
 
@@ -197,7 +197,7 @@ pub fn abort_trial(
 ) {
     match trial.phase {
         TrialPhase::Flying => {
-            log.finish_trial(trial, condition.0.as_str(), Outcome::Aborted, start);
+            log.finish_trial(trial, condition.0, Outcome::Aborted, start);
             end_trial(trial, Outcome::Aborted);
         }
         TrialPhase::Kick => trial.phase = TrialPhase::Spawn,
@@ -215,12 +215,7 @@ fn keep_unfinished_trial_on_exit(
     if exits.read().next().is_none() || trial.phase != TrialPhase::Flying || log.rows.is_empty() {
         return;
     }
-    log.finish_trial(
-        &trial,
-        condition.0.as_str(),
-        Outcome::Aborted,
-        start.as_deref(),
-    );
+    log.finish_trial(&trial, condition.0, Outcome::Aborted, start.as_deref());
     end_trial(&mut trial, Outcome::Aborted);
     trial.phase = TrialPhase::Done;
 }

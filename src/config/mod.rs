@@ -72,9 +72,75 @@ macro_rules! named {
                 f.write_str(self.as_str())
             }
         }
+
+        impl $crate::config::Named for $t {
+            fn name(self) -> &'static str {
+                self.as_str()
+            }
+            fn every() -> &'static [Self] {
+                Self::ALL
+            }
+        }
     };
 }
 pub(crate) use named;
+
+/// An enum named by [`named!`]: its name in CSV columns and on the command line.
+pub trait Named: Sized + Copy + 'static {
+    fn name(self) -> &'static str;
+    fn every() -> &'static [Self];
+}
+
+/// `#[serde(with = "by_name")]`: a [`Named`] enum as its name (the logs' `condition`,
+/// `outcome` and `mda_rule` columns).
+pub mod by_name {
+    use super::Named;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<T: Named, S: Serializer>(v: &T, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(v.name())
+    }
+
+    pub fn deserialize<'de, T: Named, D: Deserializer<'de>>(d: D) -> Result<T, D::Error> {
+        let s = String::deserialize(d)?;
+        T::every()
+            .iter()
+            .copied()
+            .find(|v| v.name() == s)
+            .ok_or_else(|| {
+                let names: Vec<&str> = T::every().iter().map(|v| v.name()).collect();
+                serde::de::Error::custom(format!("`{s}` is not one of {}", names.join(", ")))
+            })
+    }
+
+    /// The same for an optional column: empty or missing is `None`.
+    pub mod option {
+        use super::Named;
+        use serde::{Deserialize, Deserializer, Serializer};
+
+        pub fn serialize<T: Named, S: Serializer>(v: &Option<T>, s: S) -> Result<S::Ok, S::Error> {
+            match v {
+                Some(v) => s.serialize_str(v.name()),
+                None => s.serialize_str(""),
+            }
+        }
+
+        pub fn deserialize<'de, T: Named, D: Deserializer<'de>>(
+            d: D,
+        ) -> Result<Option<T>, D::Error> {
+            let s = Option::<String>::deserialize(d)?.unwrap_or_default();
+            if s.is_empty() {
+                return Ok(None);
+            }
+            T::every()
+                .iter()
+                .copied()
+                .find(|v| v.name() == s)
+                .map(Some)
+                .ok_or_else(|| serde::de::Error::custom(format!("unknown value `{s}`")))
+        }
+    }
+}
 
 /// Everything the world, the lander, the trial rules, the timing and the input mapping need.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]

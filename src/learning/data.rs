@@ -9,6 +9,38 @@ pub const TRAJECTORY_COLUMNS: [&str; 10] = [
     "trial", "step", "x", "y", "theta", "xdot", "ydot", "thetadot", "u1", "u2",
 ];
 
+/// SPEC 10's columns of one row (a file may have more; they are not read here).
+#[derive(Debug, serde::Deserialize)]
+struct TrajectoryRow {
+    trial: i64,
+    x: f64,
+    y: f64,
+    theta: f64,
+    xdot: f64,
+    ydot: f64,
+    thetadot: f64,
+    u1: f64,
+    u2: f64,
+}
+
+/// A row that did not parse: its line and the column.
+fn row_error(origin: &str, line: usize, header: &csv::StringRecord, e: &csv::Error) -> String {
+    if let csv::ErrorKind::Deserialize { err, .. } = e.kind()
+        && let Some(field) = err.field()
+    {
+        let name = header.get(field as usize).unwrap_or("?");
+        return if name == "trial" {
+            format!("{origin}: line {line}: `trial` is not an integer")
+        } else {
+            format!(
+                "{origin}: line {line}: column `{name}` is not a number: {}",
+                err.kind()
+            )
+        };
+    }
+    format!("{origin}: line {line}: {e}")
+}
+
 /// One trial's states and human inputs, tick by tick.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trajectory {
@@ -41,6 +73,7 @@ pub fn read_trajectories_from(
 ) -> Result<Vec<Trajectory>, String> {
     let mut rdr = csv::ReaderBuilder::new()
         .has_headers(true)
+        .trim(csv::Trim::All)
         .from_reader(reader);
     let header = rdr.headers().map_err(|e| format!("{origin}: {e}"))?.clone();
     let got: Vec<&str> = header.iter().take(TRAJECTORY_COLUMNS.len()).collect();
@@ -53,34 +86,20 @@ pub fn read_trajectories_from(
     }
     let mut out: Vec<Trajectory> = Vec::new();
     let mut seen = std::collections::HashSet::new();
-    for (row, rec) in rdr.records().enumerate() {
+    for (row, rec) in rdr.deserialize::<TrajectoryRow>().enumerate() {
         let line = row + 2;
-        let rec = rec.map_err(|e| format!("{origin}: line {line}: {e}"))?;
-        let num = |i: usize| -> Result<f64, String> {
-            let s = rec.get(i).unwrap_or("");
-            let v: f64 = s.trim().parse().map_err(|_| {
-                format!(
-                    "{origin}: line {line}: column `{}` is not a number: `{s}`",
-                    TRAJECTORY_COLUMNS[i]
-                )
-            })?;
-            if v.is_finite() {
-                Ok(v)
-            } else {
-                Err(format!(
-                    "{origin}: line {line}: column `{}` is not finite",
-                    TRAJECTORY_COLUMNS[i]
-                ))
-            }
-        };
-        let trial = rec
-            .get(0)
-            .unwrap_or("")
-            .trim()
-            .parse::<i64>()
-            .map_err(|_| format!("{origin}: line {line}: `trial` is not an integer"))?;
-        let x = [num(2)?, num(3)?, num(4)?, num(5)?, num(6)?, num(7)?];
-        let u = [num(8)?, num(9)?];
+        let r = rec.map_err(|e| row_error(origin, line, &header, &e))?;
+        let (trial, x, u) = (
+            r.trial,
+            [r.x, r.y, r.theta, r.xdot, r.ydot, r.thetadot],
+            [r.u1, r.u2],
+        );
+        if let Some(i) = x.iter().chain(&u).position(|v| !v.is_finite()) {
+            return Err(format!(
+                "{origin}: line {line}: column `{}` is not finite",
+                TRAJECTORY_COLUMNS[2 + i]
+            ));
+        }
         match out.last_mut() {
             Some(t) if t.trial == trial => {
                 t.x.push(x);

@@ -2,7 +2,8 @@
 
 use crate::common::*;
 use mbsc::app;
-use mbsc::bookkeeping::log::{RunWriter, TRAJECTORY_HEADER};
+use mbsc::bookkeeping::log::RunWriter;
+use mbsc::learning::data::TRAJECTORY_COLUMNS;
 
 fn run(seed: u64, dir: &std::path::Path) -> (Vec<u8>, Vec<u8>) {
     let mut app = app_with_pilot(mbsc::config::SceneConfig::default(), seed, 5, "expert");
@@ -25,7 +26,7 @@ fn same_seed_same_bytes() {
     assert_ne!(a.0, c.0);
     let text = String::from_utf8(a.0).unwrap();
     let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
-    assert_eq!(&header[..10], &TRAJECTORY_HEADER[..]);
+    assert_eq!(&header[..10], &TRAJECTORY_COLUMNS[..]);
     let trials = String::from_utf8(a.1).unwrap();
     assert_eq!(trials.lines().count(), 6, "header and five trials");
     // Every trial's rows are on disk, numbered from 0.

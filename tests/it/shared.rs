@@ -101,7 +101,7 @@ fn switching_condition_takes_effect_on_the_next_tick() {
             .rows;
         assert_eq!(
             rows.last().unwrap().condition,
-            c.as_str(),
+            c,
             "the logged tick carries the new condition"
         );
     }

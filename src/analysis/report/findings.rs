@@ -214,6 +214,11 @@ fn no_other_pair(
     }
 }
 
+/// The model sources' names (the families' group names).
+fn sources() -> [&'static str; 3] {
+    SOURCES.map(crate::config::Condition::as_str)
+}
+
 const EFFICACY: &str = "Efficacy";
 const GENERAL: &str = "Generalizability";
 const ONLINE: &str = "Online learning";
@@ -235,7 +240,7 @@ fn efficacy(r: &VariantResults, out: &mut Vec<Finding>) {
         &r.success,
         true,
     ));
-    for c in SOURCES {
+    for c in sources() {
         out.push(each_beats(
             EFFICACY,
             format!("Success: {c} beats User Only ({v})"),
@@ -251,7 +256,7 @@ fn efficacy(r: &VariantResults, out: &mut Vec<Finding>) {
         format!("Success: no other pair differs ({v})"),
         "no other pairing significant",
         &r.success,
-        &with_user_only(&SOURCES),
+        &with_user_only(&sources()),
     ));
     let papers = [
         (
@@ -278,7 +283,7 @@ fn efficacy(r: &VariantResults, out: &mut Vec<Finding>) {
             f,
             true,
         ));
-        for (c, p) in SOURCES.iter().zip(each) {
+        for (c, p) in sources().iter().zip(each) {
             out.push(each_beats(
                 EFFICACY,
                 format!("Ergodicity, {label}: {c} more ergodic than User Only ({v})"),
@@ -294,7 +299,7 @@ fn efficacy(r: &VariantResults, out: &mut Vec<Finding>) {
             format!("Ergodicity, {label}: no other pair differs ({v})"),
             "no other pairing significant",
             f,
-            &with_user_only(&SOURCES),
+            &with_user_only(&sources()),
         ));
     }
 }
@@ -327,7 +332,7 @@ fn generalizability_and_online(r: &VariantResults, out: &mut Vec<Finding>) {
         format!("First ten: every offline Koopman condition beats Online ({v})"),
         "p < 0.05 for all",
         f,
-        &SOURCES,
+        &sources(),
         "online",
         Better::Higher,
     ));
@@ -336,7 +341,7 @@ fn generalizability_and_online(r: &VariantResults, out: &mut Vec<Finding>) {
         format!("First ten: every offline Koopman condition beats User Only ({v})"),
         "p < 0.05 for all",
         f,
-        &SOURCES,
+        &sources(),
         "user-only",
         Better::Higher,
     ));
@@ -379,7 +384,7 @@ fn generalizability_and_online(r: &VariantResults, out: &mut Vec<Finding>) {
 /// Online's learning curve reaches the offline level by about trial 7 (the paper's figure).
 fn learning_curve(r: &VariantResults) -> Finding {
     let c = &r.online_curve;
-    let level: Vec<f64> = SOURCES
+    let level: Vec<f64> = sources()
         .iter()
         .filter_map(|s| r.success.mean_of(s))
         .map(|m| m / 10.0)
@@ -389,7 +394,7 @@ fn learning_curve(r: &VariantResults) -> Finding {
         r.name
     );
     let paper = "by around trial 7 (success by trial number, figure)".to_string();
-    if level.len() < SOURCES.len() || c.len() < 3 {
+    if level.len() < sources().len() || c.len() < 3 {
         return Finding {
             section: ONLINE,
             claim,
@@ -455,11 +460,11 @@ fn linear_and_nonlinear(
             claim.into(),
             paper,
             &r.success,
-            &SOURCES,
+            &sources(),
             "user-only",
             Better::Higher,
         );
-        let any_beats = SOURCES
+        let any_beats = sources()
             .iter()
             .any(|c| beats(&r.success, c, "user-only", Better::Higher).0 == Some(true));
         if let Some(a) = &r.success.anova {

@@ -1,6 +1,9 @@
 //! Reading a study folder: `participant-*/{intro, nonlinear, linear}/{trials.csv, steps.csv}`.
 
+use crate::bookkeeping::log::{StepRow, TrialRow};
+use crate::config::{Condition, MdaRule};
 use crate::learning::data::Trajectory;
+use crate::state::{Outcome, Phase};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -8,14 +11,14 @@ use std::path::{Path, PathBuf};
 pub const VARIANTS: [&str; 2] = ["nonlinear", "linear"];
 
 /// One recorded trial: its row of `trials.csv` and its rows of `steps.csv`.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub struct Trial {
     pub index: u32,
-    pub condition: String,
-    pub phase: String,
-    pub outcome: String,
-    /// The MDA rule the trial was flown under (empty in logs older than the column).
-    pub mda_rule: String,
+    pub condition: Condition,
+    pub phase: Option<Phase>,
+    pub outcome: Outcome,
+    /// The MDA rule the trial was flown under (`None` in logs older than the column).
+    pub mda_rule: Option<MdaRule>,
     pub x: Vec<[f64; 6]>,
     pub u: Vec<[f64; 2]>,
     pub admitted: [u64; 2],
@@ -23,7 +26,12 @@ pub struct Trial {
 
 impl Trial {
     pub fn success(&self) -> bool {
-        self.outcome == "success"
+        self.outcome == Outcome::Success
+    }
+
+    /// Whether the trial belongs to one of the counterbalanced blocks.
+    pub fn in_block(&self) -> bool {
+        matches!(self.phase, Some(Phase::Block(_)))
     }
 
     /// The trial as learning data.
@@ -49,89 +57,40 @@ pub struct Participant {
     pub sessions: BTreeMap<String, Vec<Trial>>,
 }
 
-fn col(h: &csv::StringRecord, name: &str, file: &Path) -> Result<usize, String> {
-    h.iter()
-        .position(|c| c == name)
-        .ok_or_else(|| format!("{}: no column `{name}`", file.display()))
-}
-
-/// Reads `trials.csv` of a run folder: one [`Trial`] per row, without steps.
-fn read_trials(dir: &Path) -> Result<BTreeMap<u32, Trial>, String> {
-    let tf = dir.join("trials.csv");
-    let mut r = csv::Reader::from_path(&tf).map_err(|e| format!("{}: {e}", tf.display()))?;
-    let h = r
-        .headers()
-        .map_err(|e| format!("{}: {e}", tf.display()))?
-        .clone();
-    let (ti, tc, tp, to) = (
-        col(&h, "trial", &tf)?,
-        col(&h, "condition", &tf)?,
-        col(&h, "phase", &tf)?,
-        col(&h, "outcome", &tf)?,
-    );
-    let tr = h.iter().position(|c| c == "mda_rule");
-    let mut trials = BTreeMap::new();
-    for (line, rec) in r.records().enumerate() {
-        let rec = rec.map_err(|e| format!("{}: {e}", tf.display()))?;
-        let index: u32 = rec[ti]
-            .parse()
-            .map_err(|_| format!("{}: line {}: bad trial index", tf.display(), line + 2))?;
-        trials.insert(
-            index,
-            Trial {
-                index,
-                condition: rec[tc].to_string(),
-                phase: rec[tp].to_string(),
-                outcome: rec[to].to_string(),
-                mda_rule: tr.map_or_else(String::new, |i| rec[i].to_string()),
-                ..Trial::default()
-            },
-        );
-    }
-    Ok(trials)
+/// The rows of a run file, each checked whole (a cut or damaged row is named with its line).
+fn rows<R: serde::de::DeserializeOwned>(path: &Path) -> Result<Vec<R>, String> {
+    let mut r = csv::Reader::from_path(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    r.deserialize()
+        .map(|row| row.map_err(|e| format!("{}: {e}", path.display())))
+        .collect()
 }
 
 /// Reads a run folder's `trials.csv` and `steps.csv`.
 pub fn read_run(dir: &Path) -> Result<Vec<Trial>, String> {
-    let mut trials = read_trials(dir)?;
-    let sf = dir.join("steps.csv");
-    let mut r = csv::Reader::from_path(&sf).map_err(|e| format!("{}: {e}", sf.display()))?;
-    let h = r
-        .headers()
-        .map_err(|e| format!("{}: {e}", sf.display()))?
-        .clone();
-    let names = [
-        "trial",
-        "x",
-        "y",
-        "theta",
-        "xdot",
-        "ydot",
-        "thetadot",
-        "u1",
-        "u2",
-        "admitted1",
-        "admitted2",
-    ];
-    let idx: Vec<usize> = names
-        .iter()
-        .map(|n| col(&h, n, &sf))
-        .collect::<Result<_, _>>()?;
-    for (line, rec) in r.records().enumerate() {
-        let rec = rec.map_err(|e| format!("{}: {e}", sf.display()))?;
-        let f = |k: usize| -> Result<f64, String> {
-            rec[idx[k]]
-                .parse::<f64>()
-                .map_err(|_| format!("{}: line {}: bad `{}`", sf.display(), line + 2, names[k]))
-        };
-        let index = f(0)? as u32;
-        let Some(t) = trials.get_mut(&index) else {
+    let mut trials: BTreeMap<u32, Trial> = rows::<TrialRow<f64>>(&dir.join("trials.csv"))?
+        .into_iter()
+        .map(|t| {
+            let trial = Trial {
+                index: t.trial,
+                condition: t.condition,
+                phase: t.phase,
+                outcome: t.outcome,
+                mda_rule: t.mda_rule,
+                x: Vec::new(),
+                u: Vec::new(),
+                admitted: [0; 2],
+            };
+            (t.trial, trial)
+        })
+        .collect();
+    for s in rows::<StepRow<f64>>(&dir.join("steps.csv"))? {
+        let Some(t) = trials.get_mut(&s.trial) else {
             continue;
         };
-        t.x.push([f(1)?, f(2)?, f(3)?, f(4)?, f(5)?, f(6)?]);
-        t.u.push([f(7)?, f(8)?]);
-        t.admitted[0] += u64::from(f(9)? > 0.5);
-        t.admitted[1] += u64::from(f(10)? > 0.5);
+        t.x.push([s.x, s.y, s.theta, s.xdot, s.ydot, s.thetadot]);
+        t.u.push([s.u1, s.u2]);
+        t.admitted[0] += u64::from(s.admitted1);
+        t.admitted[1] += u64::from(s.admitted2);
     }
     Ok(trials.into_values().collect())
 }
@@ -179,14 +138,8 @@ pub fn rules_used(people: &[Participant]) -> Vec<String> {
     let mut rules: Vec<String> = people
         .iter()
         .flat_map(|p| p.sessions.values().flatten())
-        .filter(|t| t.condition != "user-only")
-        .map(|t| {
-            if t.mda_rule.is_empty() {
-                "unrecorded".to_string()
-            } else {
-                t.mda_rule.clone()
-            }
-        })
+        .filter(|t| t.condition != Condition::UserOnly)
+        .map(|t| t.mda_rule.map_or("unrecorded", MdaRule::as_str).to_string())
         .collect();
     rules.sort();
     rules.dedup();

@@ -6,17 +6,32 @@ use super::read::{Participant, Trial};
 use crate::analysis::ergodic::{Ergodic, ErgodicMetric};
 use crate::analysis::plots;
 use crate::analysis::stats::{self, TestResult};
+use crate::config::Condition;
 use crate::learning::basis::Basis;
 use crate::learning::data::Trajectory;
 use crate::learning::koopman::{fit_trajectories, horizon_errors};
+use crate::state::Phase;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
 /// The offline conditions in the paper's order.
-pub const OFFLINE: [&str; 4] = ["user-only", "individual", "general", "expert"];
+pub const OFFLINE: [Condition; 4] = [
+    Condition::UserOnly,
+    Condition::Individual,
+    Condition::General,
+    Condition::Expert,
+];
 /// The model sources whose agreement the paper compares (Online is not among them).
-pub const SOURCES: [&str; 3] = ["individual", "general", "expert"];
+pub const SOURCES: [Condition; 3] = [Condition::Individual, Condition::General, Condition::Expert];
+/// Every condition of a session: the offline ones and Online.
+const ALL_FIVE: [Condition; 5] = [
+    Condition::UserOnly,
+    Condition::Individual,
+    Condition::General,
+    Condition::Expert,
+    Condition::Online,
+];
 /// Horizon of the H-step error figure (SPEC 5).
 pub const HORIZON: usize = 30;
 
@@ -54,13 +69,15 @@ impl VariantResults {
     }
 }
 
-fn block_trials<'a>(s: &'a [Trial], condition: &'a str) -> impl Iterator<Item = &'a Trial> {
+fn block_trials(s: &[Trial], condition: Condition) -> impl Iterator<Item = &Trial> {
     s.iter()
-        .filter(move |t| t.condition == condition && t.phase.starts_with("block"))
+        .filter(move |t| t.condition == condition && t.in_block())
 }
 
 fn online_trials(s: &[Trial]) -> Vec<&Trial> {
-    s.iter().filter(|t| t.phase == "online").collect()
+    s.iter()
+        .filter(|t| t.phase == Some(Phase::Online))
+        .collect()
 }
 
 fn successes<'a>(t: impl Iterator<Item = &'a Trial>) -> f64 {
@@ -98,7 +115,7 @@ fn success(v: &VariantData, out: &Path, r: &mut VariantResults) -> Result<String
             let per = v
                 .sessions
                 .iter()
-                .map(|s| successes(block_trials(s, c)))
+                .map(|s| successes(block_trials(s, *c)))
                 .collect();
             (c.to_string(), per)
         })
@@ -135,7 +152,7 @@ fn success(v: &VariantData, out: &Path, r: &mut VariantResults) -> Result<String
             .pairs
             .iter()
             .filter_map(|p| {
-                let at = |g: &str| OFFLINE.iter().position(|c| *c == g);
+                let at = |g: &str| OFFLINE.iter().position(|c| c.as_str() == g);
                 let ph = p.p_holm.filter(|p| *p < 0.05)?;
                 Some((
                     at(&p.groups[0])?,
@@ -163,13 +180,13 @@ fn success(v: &VariantData, out: &Path, r: &mut VariantResults) -> Result<String
 fn trajectories(v: &VariantData, out: &Path) -> Result<String, String> {
     let mut panels = Vec::new();
     for ok in [true, false] {
-        for c in OFFLINE.iter().chain(std::iter::once(&"online")) {
+        for c in ALL_FIVE {
             let trajs: Vec<Vec<[f64; 2]>> = v
                 .sessions
                 .iter()
                 .flat_map(|s| {
                     s.iter()
-                        .filter(|t| t.condition == *c && t.success() == ok)
+                        .filter(|t| t.condition == c && t.success() == ok)
                         .map(Trial::xy)
                 })
                 .collect();
@@ -217,7 +234,7 @@ fn ergodicity(
                 let vals = v
                     .sessions
                     .iter()
-                    .flat_map(|s| block_trials(s, c).filter(|t| keep(t) && !t.x.is_empty()))
+                    .flat_map(|s| block_trials(s, *c).filter(|t| keep(t) && !t.x.is_empty()))
                     .map(|t| erg.metric(&t.xy()))
                     .collect();
                 (c.to_string(), vals)
@@ -282,7 +299,7 @@ fn trajectory_contents(v: &VariantData, all: &Family) -> String {
             every.extend(t);
         }
         let k = contents(&every);
-        summary.push((k, all.mean_of(c)));
+        summary.push((k, all.mean_of(c.as_str())));
     }
     // The sentence, when User Only comes out more ergodic than every shared condition.
     let (uo, shared) = (summary[0], &summary[1..]);
@@ -371,7 +388,7 @@ fn agreement(v: &VariantData, out: &Path, r: &mut VariantResults) -> Result<Stri
                     .sessions
                     .iter()
                     .filter_map(|s| {
-                        let (adm, n) = block_trials(s, c).fold((0u64, 0usize), |(a, n), t| {
+                        let (adm, n) = block_trials(s, *c).fold((0u64, 0usize), |(a, n), t| {
                             (a + t.admitted[k], n + t.x.len())
                         });
                         (n > 0).then(|| adm as f64 / n as f64)
@@ -413,13 +430,13 @@ fn agreement(v: &VariantData, out: &Path, r: &mut VariantResults) -> Result<Stri
 /// Success by trial number within each condition (the online learning curve).
 fn learning(v: &VariantData, out: &Path, r: &mut VariantResults) -> Result<String, String> {
     let mut curves = Vec::new();
-    for c in OFFLINE.iter().chain(std::iter::once(&"online")) {
+    for c in ALL_FIVE {
         let per: Vec<Vec<bool>> = v
             .sessions
             .iter()
             .map(|s| {
                 s.iter()
-                    .filter(|t| t.condition == *c)
+                    .filter(|t| t.condition == c)
                     .map(Trial::success)
                     .collect()
             })
@@ -434,7 +451,7 @@ fn learning(v: &VariantData, out: &Path, r: &mut VariantResults) -> Result<Strin
                 Some(((k + 1) as f64, mean(&vals)?))
             })
             .collect();
-        if *c == "online" {
+        if c == Condition::Online {
             r.online_curve = curve.iter().map(|p| p.1).collect();
         }
         curves.push((c.to_string(), curve));
@@ -467,7 +484,7 @@ fn online(v: &VariantData, r: &mut VariantResults) -> String {
             .iter()
             .map(|s| {
                 let o = online_trials(s);
-                let block = block_trials(s, "user-only").count();
+                let block = block_trials(s, Condition::UserOnly).count();
                 let part = if k == 0 {
                     &o[..o.len().min(block)]
                 } else {
@@ -505,7 +522,7 @@ pub fn hstep(
             let train: Vec<Trajectory> = p
                 .intro
                 .iter()
-                .filter(|t| t.phase == "data")
+                .filter(|t| t.phase == Some(Phase::DataCollection))
                 .map(Trial::trajectory)
                 .collect();
             let test: Vec<Trajectory> = p
@@ -513,7 +530,7 @@ pub fn hstep(
                 .values()
                 .next()
                 .map(|s| {
-                    block_trials(s, "user-only")
+                    block_trials(s, Condition::UserOnly)
                         .map(Trial::trajectory)
                         .collect()
                 })
