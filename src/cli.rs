@@ -364,9 +364,7 @@ pub fn simulate(a: &SimulateArgs) -> Result<(), String> {
                 c.as_str()
             ));
         }
-        let planner = spec
-            .models
-            .planner_for(c, spec.variant, &Scene(spec.scene.clone()))?;
+        let planner = spec.models.planner_for(c, spec.variant, &spec.scene)?;
         let source = a
             .shared
             .model

@@ -2,9 +2,9 @@
 
 use super::Condition;
 use crate::autonomy::planner::{Planner, Variant};
+use crate::config::SceneConfig;
 use crate::learning::basis::Basis;
 use crate::learning::model_file::LearnedModel;
-use crate::state::Scene;
 use bevy::prelude::Resource;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -38,7 +38,12 @@ impl ModelLibrary {
     }
 
     /// Loads `path` for `condition`, refusing a file that is corrupt or learned at another tick.
-    pub fn load(&mut self, condition: Condition, path: &Path, scene: &Scene) -> Result<(), String> {
+    pub fn load(
+        &mut self,
+        condition: Condition,
+        path: &Path,
+        scene: &SceneConfig,
+    ) -> Result<(), String> {
         let m = LearnedModel::load_for_tick(path, scene.physics.dt)?;
         self.insert(condition, m, path.display().to_string());
         Ok(())
@@ -51,12 +56,12 @@ impl ModelLibrary {
     }
 
     /// The shipped models, those whose files exist.
-    pub fn shipped(scene: &Scene) -> Result<Self, String> {
+    pub fn shipped(scene: &SceneConfig) -> Result<Self, String> {
         Self::default().with_shipped(scene)
     }
 
     /// Adds the shipped model of every condition that has none yet (and whose file exists).
-    pub fn with_shipped(mut self, scene: &Scene) -> Result<Self, String> {
+    pub fn with_shipped(mut self, scene: &SceneConfig) -> Result<Self, String> {
         for c in [Condition::Expert, Condition::General] {
             if let Some(p) = Self::shipped_path(c).filter(|p| p.exists() && self.get(c).is_none()) {
                 self.load(c, &p, scene)?;
@@ -71,7 +76,7 @@ impl ModelLibrary {
         &self,
         condition: Condition,
         variant: Variant,
-        scene: &Scene,
+        scene: &SceneConfig,
     ) -> Result<Planner, String> {
         let Some((m, origin)) = self.models.get(&condition) else {
             return Err(format!(

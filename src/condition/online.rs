@@ -97,7 +97,7 @@ pub struct OnlineKoopmanPlugin;
 
 impl Plugin for OnlineKoopmanPlugin {
     fn build(&self, app: &mut App) {
-        add_installer(app, Condition::Online, install);
+        add_installer(app, &[Condition::Online], install);
         app.add_systems(
             FixedUpdate,
             learn

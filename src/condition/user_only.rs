@@ -9,7 +9,7 @@ pub struct UserOnlyPlugin;
 
 impl Plugin for UserOnlyPlugin {
     fn build(&self, app: &mut App) {
-        add_installer(app, Condition::UserOnly, install);
+        add_installer(app, &[Condition::UserOnly], install);
     }
 }
 

@@ -30,9 +30,7 @@ pub fn run(a: GameOptions) -> Result<(), String> {
     let scene = a.spec.scene.clone();
     let mut spec = a.spec;
     // The menu offers every condition whose model exists: add the shipped ones.
-    spec.models = spec
-        .models
-        .with_shipped(&crate::state::Scene(scene.clone()))?;
+    spec.models = spec.models.with_shipped(&scene)?;
     if let Some(p) = a.screenshot.as_ref().filter(|p| p.exists()) {
         // The plugin knows the shot is saved when the file appears; and nothing is written over.
         return Err(format!(
