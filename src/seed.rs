@@ -22,13 +22,40 @@ pub fn stream(seed: u64, purpose: u64) -> ChaCha8Rng {
     ChaCha8Rng::seed_from_u64(mix64(seed ^ mix64(purpose)))
 }
 
-/// Stream purposes.
+/// Every stream purpose of the program, in one place, so that no two draw the same numbers.
+/// The world's dispersion (terrain, start, engine dispersion), per trial.
 pub const WORLD_STREAM: u64 = 1;
+/// The scripted pilots' own draws, per trial (XORed with the pilot's stream below).
 pub const PILOT_STREAM: u64 = 2;
+/// The Online condition's naive start model (XORed with the basis size).
+pub const ONLINE_STREAM: u64 = 3;
+/// `noisy`'s replacements, `laggy`'s repeats and the human-like pilot's noise and lapses.
+pub const NOISY_STREAM: u64 = 0x4e4f_4953;
+pub const LAGGY_STREAM: u64 = 0x4c41_4759;
+pub const HUMAN_STREAM: u64 = 0x4855_4d41;
+/// A population's draw of participant parameters, and a participant's own pilot stream.
+pub const POPULATION_STREAM: u64 = 0x504f_5055;
+pub const PARTICIPANT_STREAM: u64 = 0x5041_5254;
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn stream_purposes_are_distinct() {
+        let mut all = [
+            WORLD_STREAM,
+            PILOT_STREAM,
+            ONLINE_STREAM,
+            NOISY_STREAM,
+            LAGGY_STREAM,
+            HUMAN_STREAM,
+            POPULATION_STREAM,
+            PARTICIPANT_STREAM,
+        ];
+        all.sort_unstable();
+        assert!(all.windows(2).all(|w| w[0] != w[1]));
+    }
 
     #[test]
     fn trial_seeds_differ_and_repeat() {

@@ -1,6 +1,7 @@
 //! The report's figures (PNG, plotters): box plots with significance stars, trajectory
 //! overlays, line plots.
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use std::path::Path;
 use std::sync::Once;
@@ -60,6 +61,61 @@ fn whiskers(sorted: &[f64], q1: f64, q3: f64) -> (f64, f64) {
     (lo.min(q1), hi.max(q3))
 }
 
+/// One group's box, median, whiskers and points, in colour `i`.
+fn draw_box(
+    chart: &mut ChartContext<'_, BitMapBackend<'_>, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    i: usize,
+    v: &[f64],
+    path: &Path,
+) -> Result<(), String> {
+    let e = err(path);
+    let mut s: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+    if s.is_empty() {
+        return Ok(());
+    }
+    s.sort_by(f64::total_cmp);
+    let x = i as f64;
+    let (q1, med, q3) = (quantile(&s, 0.25), quantile(&s, 0.5), quantile(&s, 0.75));
+    let c = colour(i);
+    chart
+        .draw_series(std::iter::once(Rectangle::new(
+            [(x - 0.3, q1), (x + 0.3, q3)],
+            c.mix(0.25).filled(),
+        )))
+        .map_err(&e)?;
+    chart
+        .draw_series(std::iter::once(Rectangle::new(
+            [(x - 0.3, q1), (x + 0.3, q3)],
+            c.stroke_width(2),
+        )))
+        .map_err(&e)?;
+    chart
+        .draw_series(std::iter::once(PathElement::new(
+            vec![(x - 0.3, med), (x + 0.3, med)],
+            c.stroke_width(3),
+        )))
+        .map_err(&e)?;
+    let (w_lo, w_hi) = whiskers(&s, q1, q3);
+    for (a, b) in [(w_lo, q1), (q3, w_hi)] {
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(x, a), (x, b)],
+                c.stroke_width(1),
+            )))
+            .map_err(&e)?;
+    }
+    chart
+        .draw_series(s.iter().enumerate().map(|(k, &y)| {
+            Circle::new(
+                (x - 0.2 + 0.4 * ((k * 7919) % 97) as f64 / 97.0, y),
+                3,
+                c.mix(0.7).filled(),
+            )
+        }))
+        .map_err(&e)?;
+    Ok(())
+}
+
 /// Box plots of `groups` (quartiles, median, whiskers to the last points within 1.5 IQR, every
 /// point), with brackets `(i, j, stars)` between groups.
 pub fn box_plot(
@@ -114,50 +170,7 @@ pub fn box_plot(
         .draw()
         .map_err(&e)?;
     for (i, (_, v)) in groups.iter().enumerate() {
-        let mut s: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
-        if s.is_empty() {
-            continue;
-        }
-        s.sort_by(f64::total_cmp);
-        let x = i as f64;
-        let (q1, med, q3) = (quantile(&s, 0.25), quantile(&s, 0.5), quantile(&s, 0.75));
-        let c = colour(i);
-        chart
-            .draw_series(std::iter::once(Rectangle::new(
-                [(x - 0.3, q1), (x + 0.3, q3)],
-                c.mix(0.25).filled(),
-            )))
-            .map_err(&e)?;
-        chart
-            .draw_series(std::iter::once(Rectangle::new(
-                [(x - 0.3, q1), (x + 0.3, q3)],
-                c.stroke_width(2),
-            )))
-            .map_err(&e)?;
-        chart
-            .draw_series(std::iter::once(PathElement::new(
-                vec![(x - 0.3, med), (x + 0.3, med)],
-                c.stroke_width(3),
-            )))
-            .map_err(&e)?;
-        let (w_lo, w_hi) = whiskers(&s, q1, q3);
-        for (a, b) in [(w_lo, q1), (q3, w_hi)] {
-            chart
-                .draw_series(std::iter::once(PathElement::new(
-                    vec![(x, a), (x, b)],
-                    c.stroke_width(1),
-                )))
-                .map_err(&e)?;
-        }
-        chart
-            .draw_series(s.iter().enumerate().map(|(k, &y)| {
-                Circle::new(
-                    (x - 0.2 + 0.4 * ((k * 7919) % 97) as f64 / 97.0, y),
-                    3,
-                    c.mix(0.7).filled(),
-                )
-            }))
-            .map_err(&e)?;
+        draw_box(&mut chart, i, v, path)?;
     }
     for (k, (a, b, label)) in brackets.iter().enumerate() {
         let y = hi + span * (0.06 + 0.1 * k as f64);

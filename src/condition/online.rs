@@ -26,9 +26,6 @@ use crate::state::{TrialPhase, TrialState};
 use bevy::prelude::*;
 use nalgebra::DMatrix;
 
-/// Stream purpose of the naive model's draws.
-pub const ONLINE_STREAM: u64 = 3;
-
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Pending {
     trial: u32,
@@ -59,7 +56,7 @@ fn naive(basis: Basis, start: OnlineStart, seed: u64) -> Koopman {
     match start {
         OnlineStart::Uniform => Koopman::naive(
             basis,
-            &mut seed::stream(seed, ONLINE_STREAM ^ basis.len() as u64),
+            &mut seed::stream(seed, seed::ONLINE_STREAM ^ basis.len() as u64),
         ),
         OnlineStart::Constant(v) => {
             Koopman::with_k(basis, DMatrix::from_element(basis.len(), basis.len(), v))

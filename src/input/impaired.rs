@@ -19,11 +19,6 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use std::collections::VecDeque;
 
-/// Stream purposes, so that each impairment draws its own numbers.
-const NOISY_STREAM: u64 = 0x4e4f_4953;
-const LAGGY_STREAM: u64 = 0x4c41_4759;
-const HUMAN_STREAM: u64 = 0x4855_4d41;
-
 /// The expert through a [`HumanParams`] human.
 #[derive(Clone)]
 pub struct Human {
@@ -42,7 +37,7 @@ pub struct Human {
 impl Human {
     /// The `human` pilot.
     pub fn new(cfg: &SceneConfig, params: HumanParams) -> Self {
-        Self::named(cfg, params, "human", HUMAN_STREAM)
+        Self::named(cfg, params, "human", seed::HUMAN_STREAM)
     }
 
     /// A human called `name` drawing from its own random stream `stream`.
@@ -126,7 +121,7 @@ impl Noisy {
         Self {
             inner,
             p,
-            rng: seed::stream(0, NOISY_STREAM),
+            rng: seed::stream(0, seed::NOISY_STREAM),
         }
     }
 }
@@ -137,7 +132,7 @@ impl Pilot for Noisy {
     }
     fn reset(&mut self, trial_seed: u64) {
         self.inner.reset(trial_seed);
-        self.rng = seed::stream(trial_seed, seed::PILOT_STREAM ^ NOISY_STREAM);
+        self.rng = seed::stream(trial_seed, seed::PILOT_STREAM ^ seed::NOISY_STREAM);
     }
     fn command(&mut self, x: &[f64; 6]) -> [f64; 2] {
         let u = self.inner.command(x);
@@ -166,7 +161,7 @@ impl Laggy {
             inner,
             p,
             prev: None,
-            rng: seed::stream(0, LAGGY_STREAM),
+            rng: seed::stream(0, seed::LAGGY_STREAM),
         }
     }
 }
@@ -178,7 +173,7 @@ impl Pilot for Laggy {
     fn reset(&mut self, trial_seed: u64) {
         self.inner.reset(trial_seed);
         self.prev = None;
-        self.rng = seed::stream(trial_seed, seed::PILOT_STREAM ^ LAGGY_STREAM);
+        self.rng = seed::stream(trial_seed, seed::PILOT_STREAM ^ seed::LAGGY_STREAM);
     }
     fn command(&mut self, x: &[f64; 6]) -> [f64; 2] {
         let fresh = self.inner.command(x);

@@ -1,5 +1,5 @@
-//! EDMD Koopman operator (SPEC section 5): accumulators, batch fit, O(n^2) online update,
-//! prediction and the H-step error.
+//! EDMD Koopman operator (SPEC section 5): accumulators, batch fit, O(n^2) online update and
+//! prediction (the H-step error is in [`super::hstep`]).
 //!
 //! A sample is a transition `psi_t -> psi_{t+1}`. `G = sum psi_t psi_t^T`,
 //! `A = sum psi_t psi_{t+1}^T`, `K = pinv(G) A`; prediction `psi_{t+1} ~ K^T psi_t`.
@@ -177,8 +177,7 @@ pub struct OnlineKoopman {
     x: Vec<f64>,
 }
 
-/// Default exact refresh period of the online update (samples).
-pub const ONLINE_REFRESH_EVERY: u64 = 1000;
+pub use crate::config::learning::ONLINE_REFRESH_EVERY;
 
 impl OnlineKoopman {
     pub fn new(model: Koopman) -> Self {
@@ -273,74 +272,6 @@ impl OnlineKoopman {
     }
 }
 
-/// Mean and variance of the (x, y) error `h` ticks ahead, for `h = 1..=horizon`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct HorizonError {
-    pub h: usize,
-    pub mean: f64,
-    pub var: f64,
-    pub count: usize,
-}
-
-/// SPEC 5's H-step error: from each recorded `x_t`, roll the model `h` ticks under the recorded
-/// inputs and compare (x, y) with the recorded `x_{t+h}`. Starts whose window crosses a reset
-/// (a jump of `|dx1| + |dx2| >= reset_jump`) are left out.
-#[allow(clippy::needless_range_loop)]
-pub fn horizon_errors(
-    model: &Koopman,
-    data: &[Trajectory],
-    horizon: usize,
-    reset_jump: f64,
-) -> Vec<HorizonError> {
-    let mut sum = vec![0.0; horizon];
-    let mut sum2 = vec![0.0; horizon];
-    let mut count = vec![0usize; horizon];
-    let mut scratch = vec![0.0; model.n()];
-    for tr in data {
-        let len = tr.x.len();
-        // First index at or after t where a reset jump starts.
-        let mut next_jump = vec![len; len + 1];
-        for t in (0..len.saturating_sub(1)).rev() {
-            next_jump[t] = if super::data::is_reset(&tr.x[t], &tr.x[t + 1], reset_jump) {
-                t
-            } else {
-                next_jump[t + 1]
-            };
-        }
-        for t in 0..len {
-            let mut x = tr.x[t];
-            for h in 1..=horizon {
-                let k = t + h;
-                if k >= len || next_jump[t] < k {
-                    break;
-                }
-                x = model.step(&x, &tr.u[k - 1], &mut scratch);
-                let e = (x[0] - tr.x[k][0]).hypot(x[1] - tr.x[k][1]);
-                sum[h - 1] += e;
-                sum2[h - 1] += e * e;
-                count[h - 1] += 1;
-            }
-        }
-    }
-    (0..horizon)
-        .map(|i| {
-            let c = count[i];
-            let mean = if c > 0 { sum[i] / c as f64 } else { f64::NAN };
-            let var = if c > 1 {
-                (sum2[i] - c as f64 * mean * mean) / (c - 1) as f64
-            } else {
-                f64::NAN
-            };
-            HorizonError {
-                h: i + 1,
-                mean,
-                var: var.max(0.0),
-                count: c,
-            }
-        })
-        .collect()
-}
-
 /// Fits a model of `basis` on every transition of `data` (skipping resets).
 pub fn fit_trajectories(basis: Basis, data: &[Trajectory], reset_jump: f64) -> Koopman {
     let mut m = Koopman::new(basis);
@@ -352,6 +283,7 @@ pub fn fit_trajectories(basis: Basis, data: &[Trajectory], reset_jump: f64) -> K
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::learning::hstep::horizon_errors;
     use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
@@ -483,6 +415,7 @@ mod tests {
 mod box2d_data {
     use super::*;
     use crate::learning::data::read_trajectories;
+    use crate::learning::hstep::horizon_errors;
 
     /// The shipped copy of `../shared/data/box2d_novice_demo.csv`.
     pub(crate) fn demo() -> Vec<Trajectory> {

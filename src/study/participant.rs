@@ -27,7 +27,7 @@ pub fn participant_pilot(
         cfg,
         params,
         &format!("participant-{index:02}"),
-        PARTICIPANT_STREAM,
+        seed::PARTICIPANT_STREAM,
     )
 }
 
@@ -54,7 +54,10 @@ pub const PARTICIPANT_PILOT_PREFIX: &str = "participant-";
 impl PopulationConfig {
     /// Participant `index` of a population seeded with `seed`: always the same draw.
     pub fn participant(&self, seed: u64, index: usize) -> ParticipantParams {
-        let mut rng = seed::stream(seed::trial_seed(seed, index as u32), POPULATION_STREAM);
+        let mut rng = seed::stream(
+            seed::trial_seed(seed, index as u32),
+            seed::POPULATION_STREAM,
+        );
         let n = |sd: f64, rng: &mut ChaCha8Rng| {
             Normal::new(0.0, sd.max(0.0))
                 .expect("finite sd")
@@ -76,9 +79,6 @@ impl PopulationConfig {
         }
     }
 }
-
-const POPULATION_STREAM: u64 = 0x504f_5055;
-const PARTICIPANT_STREAM: u64 = 0x5041_5254;
 
 /// A scripted pilot or `participant-K` (drawn with the run's `seed`).
 pub fn named_pilot(

@@ -260,6 +260,94 @@ fn participant_dir(out: &Path, q: usize) -> PathBuf {
     out.join(format!("participant-{q:02}"))
 }
 
+/// A progress bar of `jobs` sessions on a terminal, or a hidden one.
+fn progress_bar(shown: bool, jobs: u64) -> indicatif::ProgressBar {
+    if !shown {
+        return indicatif::ProgressBar::hidden();
+    }
+    let b = indicatif::ProgressBar::new(jobs);
+    b.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} sessions {elapsed} {msg}")
+            .expect("a valid template"),
+    );
+    b
+}
+
+/// Participant `q`'s models (Individual from its data trials, General from its sources' data,
+/// Expert shipped), written to `models/`, and its `participant.ron`; returns its library.
+fn prepare_participant(
+    spec: &StudySpec,
+    q: usize,
+    intros: &BTreeMap<usize, Intro>,
+) -> Result<ModelLibrary, String> {
+    let scene = study_scene(&spec.scene);
+    let dir = participant_dir(&spec.out, q);
+    let intro = &intros[&q];
+    let fit = |data: &[Trajectory], source: Vec<String>| {
+        LearnedModel::fit(
+            Basis::Nonlinear,
+            data,
+            scene.learning.reset_jump,
+            scene.physics.dt,
+            source,
+        )
+    };
+    let individual = fit(
+        &intro.data,
+        vec![format!("participant-{q:02}/intro data trials")],
+    );
+    let sources = general_sources(q, spec.participants, spec.protocol.general_novices);
+    let general = if sources.is_empty() {
+        None
+    } else {
+        let data: Vec<Trajectory> = sources
+            .iter()
+            .flat_map(|s| intros[s].data.iter().cloned())
+            .collect();
+        Some(fit(
+            &data,
+            sources
+                .iter()
+                .map(|s| format!("participant-{s:02}/intro data trials"))
+                .collect(),
+        ))
+    };
+    let models = dir.join("models");
+    write_new_file(&models.join("individual.ron"), &individual.to_ron_string())?;
+    let mut lib = ModelLibrary::default();
+    lib.insert(Condition::Individual, individual, "individual");
+    if let Some(g) = general {
+        write_new_file(&models.join("general.ron"), &g.to_ron_string())?;
+        lib.insert(Condition::General, g, "general");
+    } else {
+        lib.insert(
+            Condition::General,
+            spec.expert_model.clone(),
+            "general: only one participant, so the expert model",
+        );
+    }
+    lib.insert(
+        Condition::Expert,
+        spec.expert_model.clone(),
+        spec.expert_origin.clone(),
+    );
+    let protocol = Protocol::new(spec.protocol.clone(), q, scene.timing.ticks_per_second);
+    let pf = ParticipantFile {
+        index: q,
+        params: intro.params,
+        block_order: protocol.block_conditions(),
+        training_trials: intro.training_trials,
+        general_sources: sources,
+        expert_model: &spec.expert_origin,
+        mda_rule: scene.allocation.rule.as_str(),
+    };
+    let text =
+        ron::ser::to_string_pretty(&pf, ron::ser::PrettyConfig::default().struct_names(false))
+            .map_err(|e| e.to_string())?;
+    write_new_file(&dir.join("participant.ron"), &text)?;
+    Ok(lib)
+}
+
 /// Runs the study; returns the participants run.
 pub fn run(spec: &StudySpec) -> Result<Vec<usize>, String> {
     let (si, sm) = spec.shard;
@@ -286,18 +374,7 @@ pub fn run(spec: &StudySpec) -> Result<Vec<usize>, String> {
     needed.sort_unstable();
     needed.dedup();
     let jobs_total = needed.len() + mine.len() * spec.variants.len();
-    let bar = if spec.progress {
-        let b = indicatif::ProgressBar::new(jobs_total as u64);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:40} {pos}/{len} sessions {elapsed} {msg}",
-            )
-            .expect("a valid template"),
-        );
-        b
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
+    let bar = progress_bar(spec.progress, jobs_total as u64);
     // Stage 1: introductions (logged for this shard's participants).
     let intros: Mutex<BTreeMap<usize, Intro>> = Mutex::new(BTreeMap::new());
     parallel(needed.clone(), spec.threads, |q| {
@@ -315,74 +392,9 @@ pub fn run(spec: &StudySpec) -> Result<Vec<usize>, String> {
     })?;
     let intros = intros.into_inner().expect("intros");
     // Models and the participant files.
-    let scene = study_scene(&spec.scene);
     let mut libraries = BTreeMap::new();
     for &q in &mine {
-        let dir = participant_dir(&spec.out, q);
-        let intro = &intros[&q];
-        let fit = |data: &[Trajectory], source: Vec<String>| {
-            LearnedModel::fit(
-                Basis::Nonlinear,
-                data,
-                scene.learning.reset_jump,
-                scene.physics.dt,
-                source,
-            )
-        };
-        let individual = fit(
-            &intro.data,
-            vec![format!("participant-{q:02}/intro data trials")],
-        );
-        let sources = general_sources(q, spec.participants, spec.protocol.general_novices);
-        let general = if sources.is_empty() {
-            None
-        } else {
-            let data: Vec<Trajectory> = sources
-                .iter()
-                .flat_map(|s| intros[s].data.iter().cloned())
-                .collect();
-            Some(fit(
-                &data,
-                sources
-                    .iter()
-                    .map(|s| format!("participant-{s:02}/intro data trials"))
-                    .collect(),
-            ))
-        };
-        let models = dir.join("models");
-        write_new_file(&models.join("individual.ron"), &individual.to_ron_string())?;
-        let mut lib = ModelLibrary::default();
-        lib.insert(Condition::Individual, individual, "individual");
-        if let Some(g) = general {
-            write_new_file(&models.join("general.ron"), &g.to_ron_string())?;
-            lib.insert(Condition::General, g, "general");
-        } else {
-            lib.insert(
-                Condition::General,
-                spec.expert_model.clone(),
-                "general: only one participant, so the expert model",
-            );
-        }
-        lib.insert(
-            Condition::Expert,
-            spec.expert_model.clone(),
-            spec.expert_origin.clone(),
-        );
-        let protocol = Protocol::new(spec.protocol.clone(), q, scene.timing.ticks_per_second);
-        let pf = ParticipantFile {
-            index: q,
-            params: intro.params,
-            block_order: protocol.block_conditions(),
-            training_trials: intro.training_trials,
-            general_sources: sources,
-            expert_model: &spec.expert_origin,
-            mda_rule: scene.allocation.rule.as_str(),
-        };
-        let text =
-            ron::ser::to_string_pretty(&pf, ron::ser::PrettyConfig::default().struct_names(false))
-                .map_err(|e| e.to_string())?;
-        write_new_file(&dir.join("participant.ron"), &text)?;
-        libraries.insert(q, lib);
+        libraries.insert(q, prepare_participant(spec, q, &intros)?);
     }
     // Stage 2: the conditions, per variant.
     let jobs: Vec<(usize, Variant)> = mine

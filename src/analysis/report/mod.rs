@@ -3,14 +3,17 @@
 //! top is the paper's Results section test by test ([`findings`]); the sections below hold
 //! every test ([`sections`]).
 
+mod contents;
 mod family;
 mod findings;
+mod models;
 mod read;
 mod sections;
+mod verdicts;
 
-pub use findings::Finding;
 pub use read::{Participant, Trial, VARIANTS, read_run, read_study};
 pub use sections::{HORIZON, OFFLINE, SOURCES};
+pub use verdicts::Finding;
 
 use crate::analysis::ergodic::{Ergodic, ErgodicMetric};
 use crate::analysis::stats::TestResult;
@@ -98,11 +101,11 @@ pub fn run(input: &Path, out: &Path) -> Result<(), String> {
     // The paper's analyses I and II are of the nonlinear study; a study of one variant is read
     // as that one.
     let main = by_name("nonlinear").or(results.first());
-    let (hs, hstep_md) = sections::hstep(&people, out)?;
+    let (hs, hstep_md) = models::hstep(&people, out)?;
     let mut tests: Vec<TestResult> = results.iter().flat_map(VariantResults::tests).collect();
     let mut tail = hstep_md;
     if let (Some(nl), Some(li)) = (by_name("nonlinear"), by_name("linear")) {
-        let (t, md) = sections::variants(&nl.improvement, &li.improvement, out)?;
+        let (t, md) = models::variants(&nl.improvement, &li.improvement, out)?;
         tests.extend(t);
         tail += &md;
     }
@@ -114,7 +117,7 @@ pub fn run(input: &Path, out: &Path) -> Result<(), String> {
         input.display(),
         variants.join(", "),
         rule_line(&rules),
-        findings::table(&rows),
+        verdicts::table(&rows),
         df_note(main),
     );
     for r in &results {

@@ -1,17 +1,13 @@
 //! The report's sections (SPEC 9), one function each. Each returns its markdown and the
 //! families of tests it computed; [`super::findings`] reads the families.
 
-use super::family::{Family, fmt_mean, mean, test_line};
-use super::read::{Participant, Trial};
+use super::family::{Family, fmt_mean, mean};
+use super::read::Trial;
 use crate::analysis::ergodic::{Ergodic, ErgodicMetric};
 use crate::analysis::plots;
 use crate::analysis::stats::{self, TestResult};
 use crate::config::Condition;
-use crate::learning::basis::Basis;
-use crate::learning::data::Trajectory;
-use crate::learning::koopman::{fit_trajectories, horizon_errors};
 use crate::state::Phase;
-use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -69,7 +65,7 @@ impl VariantResults {
     }
 }
 
-fn block_trials(s: &[Trial], condition: Condition) -> impl Iterator<Item = &Trial> {
+pub(super) fn block_trials(s: &[Trial], condition: Condition) -> impl Iterator<Item = &Trial> {
     s.iter()
         .filter(move |t| t.condition == condition && t.in_block())
 }
@@ -254,7 +250,7 @@ fn ergodicity(
         r.ergodic[k] = Family::compute(&name, &pairs, groups);
         let _ = writeln!(md, "{}:\n\n{}", capitalised(label), r.ergodic[k].table());
     }
-    md += &trajectory_contents(v, &r.ergodic[0]);
+    md += &super::contents::trajectory_contents(v, &r.ergodic[0]);
     let fig = format!("ergodicity-{vn}.png");
     plots::box_plot(
         &out.join(&fig),
@@ -265,106 +261,6 @@ fn ergodicity(
     )?;
     let _ = writeln!(md, "![ergodicity]({fig})\n");
     Ok(md)
-}
-
-/// What the block trajectories hold, per condition and outcome: their length, their share of
-/// ticks still on the descent (more than 2 m above the goal) and near the goal. The metric is
-/// a time average over a trial's ticks up to its end, so these explain which condition comes
-/// out more ergodic.
-fn trajectory_contents(v: &VariantData, all: &Family) -> String {
-    let mut md = String::from(
-        "Trajectory contents (block trials):\n\n| condition | outcome | trials | median ticks | ticks more than 2 m above the goal | within 2 m of the goal |\n| --- | --- | --- | --- | --- | --- |\n",
-    );
-    // Per condition over all its trials: (median ticks, share above 2 m, mean metric).
-    let mut summary = Vec::new();
-    for c in OFFLINE {
-        let mut every = Vec::new();
-        for ok in [true, false] {
-            let t: Vec<&Trial> = v
-                .sessions
-                .iter()
-                .flat_map(|s| block_trials(s, c))
-                .filter(|t| t.success() == ok && !t.x.is_empty())
-                .collect();
-            let k = contents(&t);
-            let _ = writeln!(
-                md,
-                "| {c} | {} | {} | {} | {} | {} |",
-                if ok { "success" } else { "failure" },
-                t.len(),
-                whole(k.median),
-                pct(k.descent),
-                pct(k.near)
-            );
-            every.extend(t);
-        }
-        let k = contents(&every);
-        summary.push((k, all.mean_of(c.as_str())));
-    }
-    // The sentence, when User Only comes out more ergodic than every shared condition.
-    let (uo, shared) = (summary[0], &summary[1..]);
-    let more_ergodic =
-        uo.1.is_some_and(|u| shared.iter().all(|s| s.1.is_some_and(|m| u < m)));
-    if more_ergodic {
-        let list = |f: &dyn Fn(&Contents) -> String| {
-            shared
-                .iter()
-                .map(|s| f(&s.0))
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
-        let _ = writeln!(
-            md,
-            "\nUser Only comes out more ergodic here (mean metric {}) because its trials last longer (median {} ticks against {}), so the descent from the start, 7.3 m above the goal, is a smaller part of them ({} of its ticks are more than 2 m above the goal, against {} under Individual, General and Expert): a success ends the trial on arrival, so an assisted landing is mostly that descent, while the simulated pilot alone hovers around the goal until it meets the success limits.",
-            fmt_mean(uo.1),
-            whole(uo.0.median),
-            list(&|s| whole(s.median)),
-            pct(uo.0.descent),
-            list(&|s| pct(s.descent)),
-        );
-    }
-    md + "\n"
-}
-
-/// What a set of trajectories holds; `None` where it has no trials or ticks.
-#[derive(Clone, Copy)]
-struct Contents {
-    median: Option<f64>,
-    /// Share of ticks more than 2 m above the goal (still on the descent from the start).
-    descent: Option<f64>,
-    /// Share of ticks within 2 m of the goal.
-    near: Option<f64>,
-}
-
-fn contents(t: &[&Trial]) -> Contents {
-    let mut len: Vec<f64> = t.iter().map(|t| t.x.len() as f64).collect();
-    len.sort_by(f64::total_cmp);
-    let median = (!len.is_empty()).then(|| {
-        let m = len.len() / 2;
-        if len.len() % 2 == 1 {
-            len[m]
-        } else {
-            (len[m - 1] + len[m]) / 2.0
-        }
-    });
-    let ticks: usize = t.iter().map(|t| t.x.len()).sum();
-    let share = |keep: &dyn Fn(&[f64; 6]) -> bool| {
-        (ticks > 0)
-            .then(|| t.iter().flat_map(|t| &t.x).filter(|x| keep(x)).count() as f64 / ticks as f64)
-    };
-    Contents {
-        median,
-        descent: share(&|x| x[1] > 2.0),
-        near: share(&|x| x[0].hypot(x[1]) < 2.0),
-    }
-}
-
-fn whole(x: Option<f64>) -> String {
-    x.map_or("-".into(), |v| format!("{v:.0}"))
-}
-
-fn pct(x: Option<f64>) -> String {
-    x.map_or("-".into(), |v| format!("{:.0}%", 100.0 * v))
 }
 
 fn capitalised(s: &str) -> String {
@@ -507,130 +403,4 @@ fn online(v: &VariantData, r: &mut VariantResults) -> String {
         }
     }
     md
-}
-
-/// H-step error: each participant's models fitted on its data-collection trials and tested on
-/// its User Only block trials; the mean over participants per horizon.
-pub fn hstep(
-    people: &[Participant],
-    out: &Path,
-) -> Result<(BTreeMap<String, Vec<f64>>, String), String> {
-    let mut hs: BTreeMap<String, Vec<f64>> = BTreeMap::new();
-    for basis in [Basis::Nonlinear, Basis::Linear] {
-        let mut per_h = vec![Vec::new(); HORIZON];
-        for p in people {
-            let train: Vec<Trajectory> = p
-                .intro
-                .iter()
-                .filter(|t| t.phase == Some(Phase::DataCollection))
-                .map(Trial::trajectory)
-                .collect();
-            let test: Vec<Trajectory> = p
-                .sessions
-                .values()
-                .next()
-                .map(|s| {
-                    block_trials(s, Condition::UserOnly)
-                        .map(Trial::trajectory)
-                        .collect()
-                })
-                .unwrap_or_default();
-            if train.is_empty() || test.is_empty() {
-                continue;
-            }
-            let m = fit_trajectories(basis, &train, 0.3);
-            for (k, e) in horizon_errors(&m, &test, HORIZON, 0.3).iter().enumerate() {
-                if e.mean.is_finite() {
-                    per_h[k].push(e.mean);
-                }
-            }
-        }
-        hs.insert(
-            basis.as_str().to_string(),
-            per_h.iter().map(|v| mean(v).unwrap_or(f64::NAN)).collect(),
-        );
-    }
-    let mut md = String::from(
-        "## H-step prediction error, linear against nonlinear\n\nEach participant's models are fitted on its 10 data-collection trials and tested on its User Only block trials.\n\n| h | nonlinear (m) | linear (m) |\n| --- | --- | --- |\n",
-    );
-    let cell = |v: f64| {
-        if v.is_finite() {
-            format!("{v:.2e}")
-        } else {
-            "no data".into()
-        }
-    };
-    for h in [1, 5, 10, 20, 30] {
-        let _ = writeln!(
-            md,
-            "| {h} | {} | {} |",
-            cell(hs["nonlinear"][h - 1]),
-            cell(hs["linear"][h - 1])
-        );
-    }
-    let series: Vec<(String, Vec<(f64, f64)>)> = hs
-        .iter()
-        .map(|(k, v)| {
-            let pts = v
-                .iter()
-                .enumerate()
-                .filter(|(_, e)| e.is_finite())
-                .map(|(i, e)| ((i + 1) as f64, *e))
-                .collect();
-            (k.clone(), pts)
-        })
-        .collect();
-    plots::lines(
-        &out.join("hstep.png"),
-        "H-step (x, y) prediction error",
-        "h (ticks of 1/50 s)",
-        "mean error (m)",
-        &series,
-    )?;
-    md += "\n![hstep](hstep.png)\n\n";
-    Ok((hs, md))
-}
-
-/// Beyond the paper: the improvement over User Only of nonlinear against linear MbSC, paired
-/// per participant (the same people flew both variants here; the paper's two studies had
-/// different participants).
-pub fn variants(
-    nl: &[f64],
-    li: &[f64],
-    out: &Path,
-) -> Result<(Option<TestResult>, String), String> {
-    let mut md = String::from(
-        "## Nonlinear against linear MbSC (beyond the paper)\n\nImprovement of the mean offline Koopman success over User Only, per participant (successes of 10); paired, since the same simulated participants flew both variants.\n\n| test | result | means |\n| --- | --- | --- |\n",
-    );
-    let r = stats::paired_t_test(nl, li).map(|(t, df, p)| TestResult {
-        name: "nonlinear vs linear: improvement over User Only".into(),
-        kind: "paired-t",
-        groups: vec!["nonlinear".into(), "linear".into()],
-        means: vec![mean(nl).unwrap_or(f64::NAN), mean(li).unwrap_or(f64::NAN)],
-        statistic: t,
-        df: vec![df],
-        p,
-        p_holm: None,
-    });
-    match &r {
-        Some(t) => {
-            let _ = writeln!(md, "{}\n", test_line(t));
-        }
-        None => {
-            md += "| paired t | cannot be computed: fewer than two participants flew both variants | |\n\n"
-        }
-    }
-    let groups = vec![
-        ("nonlinear".to_string(), nl.to_vec()),
-        ("linear".to_string(), li.to_vec()),
-    ];
-    plots::box_plot(
-        &out.join("variants.png"),
-        "Improvement over User Only",
-        "successes of 10",
-        &groups,
-        &[],
-    )?;
-    md += "![variants](variants.png)\n\n";
-    Ok((r, md))
 }

@@ -1,0 +1,107 @@
+//! What the block trajectories hold, beside the ergodic metric: length, time on the descent,
+//! time near the goal, and the sentence that says why one condition comes out more ergodic.
+
+use super::family::{Family, fmt_mean};
+use super::read::Trial;
+use super::sections::{OFFLINE, VariantData, block_trials};
+use std::fmt::Write as _;
+
+/// What the block trajectories hold, per condition and outcome: their length, their share of
+/// ticks still on the descent (more than 2 m above the goal) and near the goal. The metric is
+/// a time average over a trial's ticks up to its end, so these explain which condition comes
+/// out more ergodic.
+pub(super) fn trajectory_contents(v: &VariantData, all: &Family) -> String {
+    let mut md = String::from(
+        "Trajectory contents (block trials):\n\n| condition | outcome | trials | median ticks | ticks more than 2 m above the goal | within 2 m of the goal |\n| --- | --- | --- | --- | --- | --- |\n",
+    );
+    // Per condition over all its trials: (median ticks, share above 2 m, mean metric).
+    let mut summary = Vec::new();
+    for c in OFFLINE {
+        let mut every = Vec::new();
+        for ok in [true, false] {
+            let t: Vec<&Trial> = v
+                .sessions
+                .iter()
+                .flat_map(|s| block_trials(s, c))
+                .filter(|t| t.success() == ok && !t.x.is_empty())
+                .collect();
+            let k = contents(&t);
+            let _ = writeln!(
+                md,
+                "| {c} | {} | {} | {} | {} | {} |",
+                if ok { "success" } else { "failure" },
+                t.len(),
+                whole(k.median),
+                pct(k.descent),
+                pct(k.near)
+            );
+            every.extend(t);
+        }
+        let k = contents(&every);
+        summary.push((k, all.mean_of(c.as_str())));
+    }
+    // The sentence, when User Only comes out more ergodic than every shared condition.
+    let (uo, shared) = (summary[0], &summary[1..]);
+    let more_ergodic =
+        uo.1.is_some_and(|u| shared.iter().all(|s| s.1.is_some_and(|m| u < m)));
+    if more_ergodic {
+        let list = |f: &dyn Fn(&Contents) -> String| {
+            shared
+                .iter()
+                .map(|s| f(&s.0))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let _ = writeln!(
+            md,
+            "\nUser Only comes out more ergodic here (mean metric {}) because its trials last longer (median {} ticks against {}), so the descent from the start, 7.3 m above the goal, is a smaller part of them ({} of its ticks are more than 2 m above the goal, against {} under Individual, General and Expert): a success ends the trial on arrival, so an assisted landing is mostly that descent, while the simulated pilot alone hovers around the goal until it meets the success limits.",
+            fmt_mean(uo.1),
+            whole(uo.0.median),
+            list(&|s| whole(s.median)),
+            pct(uo.0.descent),
+            list(&|s| pct(s.descent)),
+        );
+    }
+    md + "\n"
+}
+
+/// What a set of trajectories holds; `None` where it has no trials or ticks.
+#[derive(Clone, Copy)]
+struct Contents {
+    median: Option<f64>,
+    /// Share of ticks more than 2 m above the goal (still on the descent from the start).
+    descent: Option<f64>,
+    /// Share of ticks within 2 m of the goal.
+    near: Option<f64>,
+}
+
+fn contents(t: &[&Trial]) -> Contents {
+    let mut len: Vec<f64> = t.iter().map(|t| t.x.len() as f64).collect();
+    len.sort_by(f64::total_cmp);
+    let median = (!len.is_empty()).then(|| {
+        let m = len.len() / 2;
+        if len.len() % 2 == 1 {
+            len[m]
+        } else {
+            (len[m - 1] + len[m]) / 2.0
+        }
+    });
+    let ticks: usize = t.iter().map(|t| t.x.len()).sum();
+    let share = |keep: &dyn Fn(&[f64; 6]) -> bool| {
+        (ticks > 0)
+            .then(|| t.iter().flat_map(|t| &t.x).filter(|x| keep(x)).count() as f64 / ticks as f64)
+    };
+    Contents {
+        median,
+        descent: share(&|x| x[1] > 2.0),
+        near: share(&|x| x[0].hypot(x[1]) < 2.0),
+    }
+}
+
+fn whole(x: Option<f64>) -> String {
+    x.map_or("-".into(), |v| format!("{v:.0}"))
+}
+
+fn pct(x: Option<f64>) -> String {
+    x.map_or("-".into(), |v| format!("{:.0}%", 100.0 * v))
+}

@@ -1,0 +1,143 @@
+//! The report's sections across variants: the H-step error of the two bases, and (beyond the
+//! paper) nonlinear against linear MbSC paired per participant.
+
+use super::family::{mean, test_line};
+use super::read::{Participant, Trial};
+use super::sections::{HORIZON, block_trials};
+use crate::analysis::plots;
+use crate::analysis::stats::{self, TestResult};
+use crate::config::Condition;
+use crate::learning::basis::Basis;
+use crate::learning::data::Trajectory;
+use crate::learning::hstep::horizon_errors;
+use crate::learning::koopman::fit_trajectories;
+use crate::state::Phase;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// H-step error: each participant's models fitted on its data-collection trials and tested on
+/// its User Only block trials; the mean over participants per horizon.
+pub fn hstep(
+    people: &[Participant],
+    out: &Path,
+) -> Result<(BTreeMap<String, Vec<f64>>, String), String> {
+    let mut hs: BTreeMap<String, Vec<f64>> = BTreeMap::new();
+    for basis in [Basis::Nonlinear, Basis::Linear] {
+        let mut per_h = vec![Vec::new(); HORIZON];
+        for p in people {
+            let train: Vec<Trajectory> = p
+                .intro
+                .iter()
+                .filter(|t| t.phase == Some(Phase::DataCollection))
+                .map(Trial::trajectory)
+                .collect();
+            let test: Vec<Trajectory> = p
+                .sessions
+                .values()
+                .next()
+                .map(|s| {
+                    block_trials(s, Condition::UserOnly)
+                        .map(Trial::trajectory)
+                        .collect()
+                })
+                .unwrap_or_default();
+            if train.is_empty() || test.is_empty() {
+                continue;
+            }
+            let m = fit_trajectories(basis, &train, 0.3);
+            for (k, e) in horizon_errors(&m, &test, HORIZON, 0.3).iter().enumerate() {
+                if e.mean.is_finite() {
+                    per_h[k].push(e.mean);
+                }
+            }
+        }
+        hs.insert(
+            basis.as_str().to_string(),
+            per_h.iter().map(|v| mean(v).unwrap_or(f64::NAN)).collect(),
+        );
+    }
+    let mut md = String::from(
+        "## H-step prediction error, linear against nonlinear\n\nEach participant's models are fitted on its 10 data-collection trials and tested on its User Only block trials.\n\n| h | nonlinear (m) | linear (m) |\n| --- | --- | --- |\n",
+    );
+    let cell = |v: f64| {
+        if v.is_finite() {
+            format!("{v:.2e}")
+        } else {
+            "no data".into()
+        }
+    };
+    for h in [1, 5, 10, 20, 30] {
+        let _ = writeln!(
+            md,
+            "| {h} | {} | {} |",
+            cell(hs["nonlinear"][h - 1]),
+            cell(hs["linear"][h - 1])
+        );
+    }
+    let series: Vec<(String, Vec<(f64, f64)>)> = hs
+        .iter()
+        .map(|(k, v)| {
+            let pts = v
+                .iter()
+                .enumerate()
+                .filter(|(_, e)| e.is_finite())
+                .map(|(i, e)| ((i + 1) as f64, *e))
+                .collect();
+            (k.clone(), pts)
+        })
+        .collect();
+    plots::lines(
+        &out.join("hstep.png"),
+        "H-step (x, y) prediction error",
+        "h (ticks of 1/50 s)",
+        "mean error (m)",
+        &series,
+    )?;
+    md += "\n![hstep](hstep.png)\n\n";
+    Ok((hs, md))
+}
+
+/// Beyond the paper: the improvement over User Only of nonlinear against linear MbSC, paired
+/// per participant (the same people flew both variants here; the paper's two studies had
+/// different participants).
+pub fn variants(
+    nl: &[f64],
+    li: &[f64],
+    out: &Path,
+) -> Result<(Option<TestResult>, String), String> {
+    let mut md = String::from(
+        "## Nonlinear against linear MbSC (beyond the paper)\n\nImprovement of the mean offline Koopman success over User Only, per participant (successes of 10); paired, since the same simulated participants flew both variants.\n\n| test | result | means |\n| --- | --- | --- |\n",
+    );
+    let r = stats::paired_t_test(nl, li).map(|(t, df, p)| TestResult {
+        name: "nonlinear vs linear: improvement over User Only".into(),
+        kind: "paired-t",
+        groups: vec!["nonlinear".into(), "linear".into()],
+        means: vec![mean(nl).unwrap_or(f64::NAN), mean(li).unwrap_or(f64::NAN)],
+        statistic: t,
+        df: vec![df],
+        p,
+        p_holm: None,
+    });
+    match &r {
+        Some(t) => {
+            let _ = writeln!(md, "{}\n", test_line(t));
+        }
+        None => {
+            md += "| paired t | cannot be computed: fewer than two participants flew both variants | |\n\n"
+        }
+    }
+    let groups = vec![
+        ("nonlinear".to_string(), nl.to_vec()),
+        ("linear".to_string(), li.to_vec()),
+    ];
+    plots::box_plot(
+        &out.join("variants.png"),
+        "Improvement over User Only",
+        "successes of 10",
+        &groups,
+        &[],
+    )?;
+    md += "![variants](variants.png)\n\n";
+    Ok((r, md))
+}

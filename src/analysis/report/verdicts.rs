@@ -1,0 +1,226 @@
+//! The verdicts of the findings table: one row per claim, and the rules by which a claim holds
+//! (see [`super::findings`]).
+
+use super::family::{ALPHA, Family, fmt_mean, fmt_p, fmt_result};
+use serde::Serialize;
+
+/// One row of the findings table.
+#[derive(Debug, Clone, Serialize)]
+pub struct Finding {
+    /// The Results subsection the claim comes from.
+    pub section: &'static str,
+    pub claim: String,
+    /// The paper's statistic, as reported.
+    pub paper: String,
+    /// Ours, from the same test on this data.
+    pub ours: String,
+    /// `None` when the test cannot be computed on this data (`ours` says why).
+    pub holds: Option<bool>,
+}
+
+/// Which way a condition is better: more successes, or a lower ergodic metric.
+#[derive(Clone, Copy, PartialEq)]
+pub(super) enum Better {
+    Higher,
+    Lower,
+}
+
+/// The ANOVA of a family, as a claim of an effect (`effect`) or of none.
+pub(super) fn anova_row(
+    section: &'static str,
+    claim: String,
+    paper: &str,
+    f: &Family,
+    effect: bool,
+) -> Finding {
+    let (ours, holds) = match &f.anova {
+        Some(a) => (fmt_result(a), Some((a.p < ALPHA) == effect)),
+        None => (
+            format!(
+                "cannot be computed: {}",
+                f.why_not.as_deref().unwrap_or("no data")
+            ),
+            None,
+        ),
+    };
+    Finding {
+        section,
+        claim,
+        paper: paper.into(),
+        ours,
+        holds,
+    }
+}
+
+/// Whether `a` beats `b` in family `f`: its verdict and our numbers.
+pub(super) fn beats(f: &Family, a: &str, b: &str, better: Better) -> (Option<bool>, String) {
+    let (Some(ma), Some(mb)) = (f.mean_of(a), f.mean_of(b)) else {
+        return (None, format!("cannot be computed: no data for {a} or {b}"));
+    };
+    let means = format!("{a} {} vs {b} {}", fmt_mean(Some(ma)), fmt_mean(Some(mb)));
+    let Some(r) = f.pair(a, b) else {
+        return (
+            None,
+            format!("{means}; the t-test cannot be computed (fewer than two values)"),
+        );
+    };
+    let right_way = match better {
+        Better::Higher => ma > mb,
+        Better::Lower => ma < mb,
+    };
+    let holm = r.p_holm.unwrap_or(1.0);
+    let gate = if f.significant() {
+        ""
+    } else {
+        " (ANOVA not significant)"
+    };
+    (
+        Some(f.significant() && right_way && holm < ALPHA),
+        format!("{means}; {}{gate}", fmt_result(r)),
+    )
+}
+
+/// A row claiming that each of `winners` beats `loser`.
+pub(super) fn each_beats(
+    section: &'static str,
+    claim: String,
+    paper: &str,
+    f: &Family,
+    winners: &[&str],
+    loser: &str,
+    better: Better,
+) -> Finding {
+    let parts: Vec<(Option<bool>, String)> =
+        winners.iter().map(|w| beats(f, w, loser, better)).collect();
+    let holds = parts
+        .iter()
+        .try_fold(true, |acc, (h, _)| h.map(|h| acc && h));
+    Finding {
+        section,
+        claim,
+        paper: paper.into(),
+        ours: parts
+            .into_iter()
+            .map(|p| p.1)
+            .collect::<Vec<_>>()
+            .join("; "),
+        holds,
+    }
+}
+
+/// A row claiming that `a` and `b` do not differ.
+pub(super) fn do_not_differ(
+    section: &'static str,
+    claim: String,
+    paper: &str,
+    f: &Family,
+    a: &str,
+    b: &str,
+) -> Finding {
+    let (holds, ours) = match f.pair(a, b) {
+        Some(r) => {
+            let gate = if f.significant() {
+                ""
+            } else {
+                " (ANOVA not significant)"
+            };
+            let means = format!(
+                "{a} {} vs {b} {}",
+                fmt_mean(f.mean_of(a)),
+                fmt_mean(f.mean_of(b))
+            );
+            (
+                Some(!(f.significant() && r.p_holm.unwrap_or(1.0) < ALPHA)),
+                format!("{means}; {}{gate}", fmt_result(r)),
+            )
+        }
+        None => (
+            None,
+            format!("cannot be computed: no t-test of {a} and {b}"),
+        ),
+    };
+    Finding {
+        section,
+        claim,
+        paper: paper.into(),
+        ours,
+        holds,
+    }
+}
+
+/// A row claiming that no pair other than those touching `except` differs.
+pub(super) fn no_other_pair(
+    section: &'static str,
+    claim: String,
+    paper: &str,
+    f: &Family,
+    except: &[(&str, &str)],
+) -> Finding {
+    let others: Vec<_> = f
+        .pairs
+        .iter()
+        .filter(|r| {
+            !except.iter().any(|(a, b)| {
+                (r.groups[0] == *a && r.groups[1] == *b) || (r.groups[0] == *b && r.groups[1] == *a)
+            })
+        })
+        .collect();
+    let differing: Vec<String> = others
+        .iter()
+        .filter(|r| f.significant() && r.p_holm.unwrap_or(1.0) < ALPHA)
+        .map(|r| {
+            format!(
+                "{} vs {} Holm p = {}",
+                r.groups[0],
+                r.groups[1],
+                fmt_p(r.p_holm.unwrap_or(1.0))
+            )
+        })
+        .collect();
+    let ours = if f.anova.is_none() {
+        format!(
+            "cannot be computed: {}",
+            f.why_not.as_deref().unwrap_or("no data")
+        )
+    } else if !f.significant() {
+        "ANOVA not significant: no pair differs".into()
+    } else if differing.is_empty() {
+        let least = others
+            .iter()
+            .filter_map(|r| r.p_holm)
+            .fold(1.0f64, f64::min);
+        format!(
+            "none of the {} other pairs differs (smallest Holm p = {})",
+            others.len(),
+            fmt_p(least)
+        )
+    } else {
+        format!("differing: {}", differing.join("; "))
+    };
+    Finding {
+        section,
+        claim,
+        paper: paper.into(),
+        ours,
+        holds: f.anova.as_ref().map(|_| differing.is_empty()),
+    }
+}
+
+/// The table as markdown.
+pub fn table(rows: &[Finding]) -> String {
+    let mut s = String::from(
+        "| section | the paper's claim | paper | ours | holds here |\n| --- | --- | --- | --- | --- |\n",
+    );
+    for f in rows {
+        let verdict = match f.holds {
+            Some(true) => "yes",
+            Some(false) => "**no**",
+            None => "cannot be computed",
+        };
+        s += &format!(
+            "| {} | {} | {} | {} | {verdict} |\n",
+            f.section, f.claim, f.paper, f.ours
+        );
+    }
+    s
+}

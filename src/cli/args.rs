@@ -1,0 +1,265 @@
+//! The command line's arguments (clap), and the typed options they become.
+
+use super::commands::models_for;
+use super::{load_scene, set_rule};
+use crate::allocation::mda::MdaRule;
+use crate::app::RunSpec;
+use crate::autonomy::planner::Variant;
+use crate::condition::Condition;
+use crate::config::SceneConfig;
+use crate::input::roster::SCRIPTED_PILOTS;
+use crate::learning::basis::Basis;
+use crate::session::options::{GameOptions, StartScreen};
+use crate::study::participant::{PARTICIPANT_PILOT_PREFIX, participant_index};
+use clap::Args;
+use std::path::PathBuf;
+
+#[derive(Args, Debug, Clone)]
+pub struct StudyArgs {
+    #[arg(long, default_value_t = 16)]
+    pub participants: usize,
+    #[arg(long, value_enum, default_value_t = StudyVariants::Nonlinear)]
+    pub variant: StudyVariants,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Output folder (shards may share it; a participant's folder is never overwritten).
+    /// Default: a new `runs/study-<UTC time>` folder.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// `I/M`: run only the participants with index % M == I.
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// Scene file: physics, timing, MDA rule, and the `protocol` numbers.
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+    /// The Expert condition's model (default: the shipped assets/models/expert.ron).
+    #[arg(long)]
+    pub expert_model: Option<PathBuf>,
+    /// MDA rule (default: the scene's, which is SPEC 7's per-axis rule of the authors' code;
+    /// `inner-product` is the paper's printed Algorithm 1).
+    #[arg(long, value_enum)]
+    pub rule: Option<MdaRule>,
+    /// Worker threads (default: the machine's cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct ReportArgs {
+    /// A study folder (`mbsc study --out`), or a folder of people's sessions in the same layout.
+    #[arg(long = "in")]
+    pub input: PathBuf,
+    /// Folder for report.md, stats.json and the figures; it must not exist yet.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct FitArgs {
+    /// Trajectory CSV file(s): `steps.csv` of a run, or any file in SPEC section 10's format.
+    #[arg(long, required = true)]
+    pub data: Vec<PathBuf>,
+    /// Observables: nonlinear (25) or linear (9). A nonlinear model also carries the linear model
+    /// of the same data for the near-goal LQR hand-over.
+    #[arg(long, value_enum, default_value_t = Basis::Nonlinear)]
+    pub basis: Basis,
+    /// Model file to write (RON); it must not exist yet.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Scene file: its physics step is the tick the model is learned at.
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct PredictArgs {
+    #[arg(long)]
+    pub model: PathBuf,
+    #[arg(long, required = true)]
+    pub data: Vec<PathBuf>,
+    /// Largest horizon H (ticks).
+    #[arg(long, default_value_t = 30)]
+    pub horizon: usize,
+    /// Scene file (for the reset filter).
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct BenchArgs {
+    /// Run only the benchmarks whose name contains this.
+    #[arg(long)]
+    pub only: Option<String>,
+    /// Scale the number of operations (1.0: about a second in all).
+    #[arg(long, default_value_t = 1.0)]
+    pub scale: f64,
+}
+
+/// `mbsc study --variant`: one variant or both.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum StudyVariants {
+    Nonlinear,
+    Linear,
+    Both,
+}
+
+impl StudyVariants {
+    pub fn variants(self) -> Vec<Variant> {
+        match self {
+            StudyVariants::Nonlinear => vec![Variant::Nonlinear],
+            StudyVariants::Linear => vec![Variant::Linear],
+            StudyVariants::Both => vec![Variant::Nonlinear, Variant::Linear],
+        }
+    }
+}
+
+/// The shared-control choices both `play` and `simulate` take.
+#[derive(Args, Debug, Clone)]
+pub struct SharedArgs {
+    /// Experimental condition.
+    #[arg(long, value_enum, default_value_t = Condition::UserOnly)]
+    pub condition: Condition,
+    /// Variant: nonlinear (25 functions + SAC) or linear (9 functions + LQR).
+    #[arg(long, value_enum, default_value_t = Variant::Nonlinear)]
+    pub variant: Variant,
+    /// Model file for the condition (default: assets/models/expert.ron for expert,
+    /// assets/models/general.ron for general; individual needs one).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// MDA rule (default: the scene's, which is SPEC 7's per-axis rule of the authors' code;
+    /// `inner-product` is the paper's printed Algorithm 1).
+    #[arg(long, value_enum)]
+    pub rule: Option<MdaRule>,
+}
+
+impl Default for SharedArgs {
+    fn default() -> Self {
+        Self {
+            condition: Condition::UserOnly,
+            variant: Variant::Nonlinear,
+            model: None,
+            rule: None,
+        }
+    }
+}
+
+impl SharedArgs {
+    /// A run spec for `scene` with these choices; refuses a missing or unusable model.
+    pub fn spec(
+        &self,
+        mut scene: SceneConfig,
+        seed: u64,
+        trials: Option<u32>,
+    ) -> Result<RunSpec, String> {
+        set_rule(&mut scene, self.rule);
+        let (condition, variant) = (self.condition, self.variant);
+        let mut spec = RunSpec::new(scene, seed, trials);
+        spec.condition = condition;
+        spec.variant = variant;
+        spec.models = models_for(condition, variant, self.model.as_ref(), &spec.scene)?;
+        Ok(spec)
+    }
+}
+
+#[derive(Args, Debug, Default, Clone)]
+pub struct PlayArgs {
+    /// Scene file (RON); the study's values when omitted.
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+    /// Let a scripted pilot fly instead of the gamepad and keyboard.
+    #[arg(long)]
+    pub pilot: Option<String>,
+    /// Render a few frames, save a screenshot to this PNG file and exit.
+    #[arg(long)]
+    pub screenshot: Option<PathBuf>,
+    /// Frames to run before the screenshot.
+    #[arg(long, default_value_t = 90)]
+    pub frames: u32,
+    /// Which screen to open (and screenshot): menu (the default without --pilot), play,
+    /// overlay (play with the experimenter overlay and the trail on), or pause (play, then the
+    /// pause menu before the screenshot).
+    #[arg(long, value_enum)]
+    pub screen: Option<StartScreen>,
+    /// Window size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720", value_parser = parse_window)]
+    pub window: (u32, u32),
+    /// Folder for this session's logs (default: a new folder under runs/).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Seed of the session's trials.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    #[command(flatten)]
+    pub shared: SharedArgs,
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct SimulateArgs {
+    /// Scripted pilot (expert, idle, flip, drift, hover, human, noisy, laggy), `participant-K`
+    /// (simulated participant K of the population drawn with --seed, as `mbsc study` draws it),
+    /// or `autonomy` (the condition's planner flying by itself, a baseline).
+    #[arg(long, value_parser = parse_simulate_pilot)]
+    pub pilot: String,
+    /// Number of trials.
+    #[arg(long, default_value_t = 10)]
+    pub trials: u32,
+    /// Run seed: the same seed gives byte-identical files.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Output folder; it must not exist yet. Default: a new `runs/simulate-<UTC time>` folder.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Scene file (RON); the study's values when omitted.
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+    /// Give up after this many ticks in all.
+    #[arg(long, default_value_t = 10_000_000)]
+    pub max_ticks: u64,
+    #[command(flatten)]
+    pub shared: SharedArgs,
+}
+
+/// `mbsc simulate --pilot autonomy`: the planner of `--condition` flies alone.
+pub const AUTONOMY_PILOT: &str = "autonomy";
+
+/// `1280x720` -> (1280, 720).
+fn parse_window(s: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("--window must be WIDTHxHEIGHT, e.g. 1920x1080 (got `{s}`)");
+    let (w, h) = s.split_once('x').ok_or_else(bad)?;
+    let (w, h): (u32, u32) = (w.parse().map_err(|_| bad())?, h.parse().map_err(|_| bad())?);
+    if !(320..=7680).contains(&w) || !(240..=4320).contains(&h) {
+        return Err(bad());
+    }
+    Ok((w, h))
+}
+
+impl PlayArgs {
+    /// The typed options the game starts from.
+    pub fn options(&self) -> Result<GameOptions, String> {
+        let scene = load_scene(self.scene.as_ref())?;
+        Ok(GameOptions {
+            spec: self.shared.spec(scene, self.seed, None)?,
+            pilot: self.pilot.clone(),
+            screenshot: self.screenshot.clone(),
+            frames: self.frames,
+            screen: self.screen,
+            window: self.window,
+            out: self.out.clone(),
+        })
+    }
+}
+
+/// A pilot name `simulate` knows, or a message listing them.
+fn parse_simulate_pilot(name: &str) -> Result<String, String> {
+    let known = SCRIPTED_PILOTS.contains(&name)
+        || name == AUTONOMY_PILOT
+        || participant_index(name).is_some();
+    if known {
+        Ok(name.to_string())
+    } else {
+        Err(format!(
+            "unknown pilot `{name}`; choose one of: {}, {AUTONOMY_PILOT}, {PARTICIPANT_PILOT_PREFIX}K (K = 0, 1, ...)",
+            SCRIPTED_PILOTS.join(", ")
+        ))
+    }
+}

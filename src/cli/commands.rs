@@ -1,0 +1,246 @@
+//! What each command does, from its parsed arguments.
+
+use super::args::*;
+use super::{load_scene, out_or_fresh, rule_notice, set_rule};
+use crate::app::{self};
+use crate::autonomy::alone::AutonomyPilot;
+use crate::autonomy::planner::Variant;
+use crate::bookkeeping::log::{RunWriter, write_new_file};
+use crate::condition::Condition;
+use crate::condition::library::ModelLibrary;
+use crate::config::SceneConfig;
+use crate::learning::data::{Trajectory, read_trajectories};
+use crate::learning::hstep::horizon_errors;
+use crate::learning::model_file::LearnedModel;
+use crate::state::Scene;
+use crate::study::participant::named_pilot;
+use crate::terminal::say;
+use std::path::PathBuf;
+
+/// `mbsc simulate`.
+pub fn simulate(a: &SimulateArgs) -> Result<(), String> {
+    let scene = load_scene(a.scene.as_ref())?;
+    if a.trials == 0 {
+        return Err("--trials must be at least 1".into());
+    }
+    let mut spec = a.shared.spec(scene, a.seed, Some(a.trials))?;
+    let pilot: Box<dyn crate::input::pilot::Pilot> = if a.pilot == AUTONOMY_PILOT {
+        // The condition's planner flies alone, under User Only.
+        let c = spec.condition;
+        if matches!(c, Condition::UserOnly | Condition::Online) {
+            return Err(format!(
+                "--pilot {AUTONOMY_PILOT} flies a condition's model by itself: pick --condition individual, general or expert (got {})",
+                c.as_str()
+            ));
+        }
+        let planner = spec.models.planner_for(c, spec.variant, &spec.scene)?;
+        let source = a
+            .shared
+            .model
+            .as_ref()
+            .and_then(|m| m.file_stem())
+            .map_or_else(
+                || c.as_str().to_string(),
+                |s| s.to_string_lossy().into_owned(),
+            );
+        spec.condition = Condition::UserOnly;
+        Box::new(AutonomyPilot::new(planner, &source, spec.variant))
+    } else {
+        named_pilot(&a.pilot, &spec.scene, a.seed)?
+    };
+    let out = out_or_fresh(a.out.as_ref(), "simulate")?;
+    let writer = RunWriter::create(&out)?;
+    let mut app = app::headless_app(&spec);
+    app::set_pilot(&mut app, pilot);
+    app::set_writer(&mut app, writer);
+    let report = app::run_to_end(&mut app, a.max_ticks)?;
+    say(&format!(
+        "{}; wrote {}\n{}",
+        report.summary(),
+        out.display(),
+        rule_notice(&spec.scene)
+    ));
+    Ok(())
+}
+
+/// Parses `I/M`.
+fn parse_shard(s: &str) -> Result<(usize, usize), String> {
+    let bad = || format!("--shard must be I/M with 0 <= I < M (got `{s}`)");
+    let (i, m) = s.split_once('/').ok_or_else(bad)?;
+    let (i, m): (usize, usize) = (
+        i.trim().parse().map_err(|_| bad())?,
+        m.trim().parse().map_err(|_| bad())?,
+    );
+    if m == 0 || i >= m {
+        return Err(bad());
+    }
+    Ok((i, m))
+}
+
+/// `mbsc study`.
+pub fn study(a: &StudyArgs) -> Result<(), String> {
+    use std::io::IsTerminal;
+    let mut scene = load_scene(a.scene.as_ref())?;
+    set_rule(&mut scene, a.rule);
+    if a.participants == 0 {
+        return Err("--participants must be at least 1".into());
+    }
+    let variants = a.variant.variants();
+    let shard = a
+        .shard
+        .as_deref()
+        .map(parse_shard)
+        .transpose()?
+        .unwrap_or((0, 1));
+    let out = out_or_fresh(a.out.as_ref(), "study")?;
+    let expert_path = a
+        .expert_model
+        .clone()
+        .or_else(|| ModelLibrary::shipped_path(Condition::Expert))
+        .unwrap_or_default();
+    let expert = LearnedModel::load_for_tick(&expert_path, scene.physics.dt)?;
+    let protocol = scene.protocol.clone();
+    protocol.validate()?;
+    let spec = crate::study::runner::StudySpec {
+        population: scene.population,
+        protocol,
+        scene,
+        participants: a.participants,
+        variants,
+        seed: a.seed,
+        out: out.clone(),
+        shard,
+        expert_model: expert,
+        expert_origin: expert_path.display().to_string(),
+        threads: a
+            .threads
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
+        progress: std::io::stderr().is_terminal(),
+    };
+    let t0 = std::time::Instant::now();
+    let ran = crate::study::runner::run(&spec)?;
+    say(&format!(
+        "ran {} participants ({}) x {} variant(s) in {:.1} s; wrote {}\n",
+        ran.len(),
+        if shard.1 > 1 {
+            format!("shard {}/{}", shard.0, shard.1)
+        } else {
+            "all".into()
+        },
+        spec.variants.len(),
+        t0.elapsed().as_secs_f64(),
+        out.display()
+    ));
+    say(&rule_notice(&spec.scene));
+    Ok(())
+}
+
+/// Reads every `--data` file.
+fn read_data(paths: &[PathBuf]) -> Result<Vec<Trajectory>, String> {
+    let mut all = Vec::new();
+    for p in paths {
+        all.extend(read_trajectories(p)?);
+    }
+    Ok(all)
+}
+
+/// `mbsc fit`.
+pub fn fit(a: &FitArgs) -> Result<(), String> {
+    let scene = load_scene(a.scene.as_ref())?;
+    let basis = a.basis;
+    if a.out.exists() {
+        return Err(format!(
+            "{} exists; a model file is never overwritten",
+            a.out.display()
+        ));
+    }
+    let data = read_data(&a.data)?;
+    let jump = scene.learning.reset_jump;
+    let source = a.data.iter().map(|p| p.display().to_string()).collect();
+    let learned = LearnedModel::fit(basis, &data, jump, scene.physics.dt, source);
+    if learned.model.samples == 0 {
+        return Err("the data hold no transitions to learn from".into());
+    }
+    if !learned.model.is_finite() {
+        return Err("the fit gave a model with non-finite entries".into());
+    }
+    let err = horizon_errors(&learned.model, &data, 1, jump);
+    write_new_file(&a.out, &learned.to_ron_string())?;
+    say(&format!(
+        "fitted a {basis} model on {} transitions of {} trials; one-step (x, y) error on the data {:.2e} m; wrote {}\n",
+        learned.model.samples,
+        data.len(),
+        err[0].mean,
+        a.out.display()
+    ));
+    Ok(())
+}
+
+/// `mbsc predict`.
+pub fn predict(a: &PredictArgs) -> Result<(), String> {
+    let scene = load_scene(a.scene.as_ref())?;
+    if a.horizon == 0 {
+        return Err("--horizon must be at least 1".into());
+    }
+    let m = LearnedModel::load(&a.model)?;
+    let data = read_data(&a.data)?;
+    let rows = horizon_errors(&m.model, &data, a.horizon, scene.learning.reset_jump);
+    let mut out = String::from("h,mean_error_m,var_error_m2\n");
+    for r in rows {
+        out.push_str(&format!("{},{:e},{:e}\n", r.h, r.mean, r.var));
+    }
+    say(&out);
+    Ok(())
+}
+
+/// The model library for a run: `model` (if given) for `condition`, else the shipped model
+/// for it. Refuses, before anything runs, a condition whose model is missing or unusable.
+pub fn models_for(
+    condition: Condition,
+    variant: Variant,
+    model: Option<&PathBuf>,
+    scene: &SceneConfig,
+) -> Result<ModelLibrary, String> {
+    let scene = Scene(scene.clone());
+    let mut lib = ModelLibrary::default();
+    match (condition, model) {
+        (Condition::UserOnly | Condition::Online, Some(_)) => {
+            return Err(format!(
+                "--model is not used by the {} condition",
+                condition.as_str()
+            ));
+        }
+        (Condition::UserOnly | Condition::Online, None) => return Ok(lib),
+        (c, Some(p)) => lib.load(c, p, &scene)?,
+        (Condition::Individual, None) => {
+            return Err("the individual condition needs --model FILE (fit one with `mbsc fit` from this pilot's user-only trials)".into());
+        }
+        (c, None) => {
+            let p = ModelLibrary::shipped_path(c).unwrap_or_default();
+            if !p.exists() {
+                return Err(format!(
+                    "the {} condition needs a model: {} does not exist (pass --model FILE)",
+                    c.as_str(),
+                    p.display()
+                ));
+            }
+            lib.load(c, &p, &scene)?;
+        }
+    }
+    lib.planner_for(condition, variant, &scene)?;
+    Ok(lib)
+}
+
+/// `mbsc play`.
+#[cfg(feature = "gui")]
+pub fn play(a: PlayArgs) -> Result<(), String> {
+    crate::view::game::run(a.options()?)
+}
+
+#[cfg(not(feature = "gui"))]
+pub fn play(_a: PlayArgs) -> Result<(), String> {
+    Err(
+        "this mbsc was built without the `gui` feature; rebuild with default features to play"
+            .into(),
+    )
+}

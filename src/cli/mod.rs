@@ -1,0 +1,99 @@
+//! The command line: `mbsc [play]` opens the game, `mbsc simulate` runs headless.
+//!
+//! [`args`] holds the arguments, [`commands`] what each command does; nothing below imports
+//! this module.
+
+pub mod args;
+pub mod commands;
+
+use crate::allocation::mda::MdaRule;
+use crate::config::SceneConfig;
+use args::*;
+use clap::{Parser, Subcommand};
+use commands::*;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "mbsc",
+    version,
+    about = "Model-based shared control of a simulated lunar lander"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Open the game (the default when no command is given).
+    Play(PlayArgs),
+    /// Fly trials headless with a scripted pilot and write steps.csv and trials.csv.
+    Simulate(SimulateArgs),
+    /// Fit a Koopman model to trajectory CSV files (SPEC section 10 format).
+    Fit(FitArgs),
+    /// Print a model's H-step (x, y) prediction error on trajectory data as CSV.
+    Predict(PredictArgs),
+    /// Time the hot paths; prints one JSON object per line.
+    Bench(BenchArgs),
+    /// Run the study protocol headless with simulated participants.
+    Study(StudyArgs),
+    /// Analyse study logs (from people or simulation): report.md, stats.json, figures.
+    Report(ReportArgs),
+}
+
+/// A line saying that the run used the paper's printed MDA rule, or nothing for the default.
+fn rule_notice(scene: &SceneConfig) -> String {
+    scene
+        .allocation
+        .rule
+        .notice()
+        .map_or_else(String::new, |n| format!("note: {n}\n"))
+}
+
+/// `--rule`, when given, overrides the scene's MDA rule.
+fn set_rule(scene: &mut SceneConfig, rule: Option<MdaRule>) {
+    if let Some(r) = rule {
+        scene.allocation.rule = r;
+    }
+}
+
+/// Load the scene named on the command line, or the study's defaults.
+fn load_scene(path: Option<&PathBuf>) -> Result<SceneConfig, String> {
+    SceneConfig::load_or_default(path.map(PathBuf::as_path)).map_err(|e| e.to_string())
+}
+
+/// `--out` as given, or a new folder `runs/<prefix>-<UTC time>`.
+fn out_or_fresh(out: Option<&PathBuf>, prefix: &str) -> Result<PathBuf, String> {
+    match out {
+        Some(o) => Ok(o.clone()),
+        None => crate::bookkeeping::log::fresh_dir(std::path::Path::new("runs"), prefix),
+    }
+}
+
+/// Parse the arguments and run; errors print one line and give exit code 2.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        None => play(PlayArgs {
+            frames: 90,
+            window: (1280, 720),
+            ..Default::default()
+        }),
+        Some(Command::Play(a)) => play(a),
+        Some(Command::Simulate(a)) => simulate(&a),
+        Some(Command::Fit(a)) => fit(&a),
+        Some(Command::Predict(a)) => predict(&a),
+        Some(Command::Bench(a)) => crate::bench::run(a.only.as_deref(), a.scale),
+        Some(Command::Study(a)) => study(&a),
+        Some(Command::Report(a)) => crate::analysis::report::run(&a.input, &a.out),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("mbsc: error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
