@@ -1,11 +1,11 @@
 //! The command line's arguments (clap), and the typed options they become.
 
-use super::commands::models_for;
 use super::{load_scene, set_rule};
 use crate::allocation::mda::MdaRule;
 use crate::app::RunSpec;
 use crate::autonomy::planner::Variant;
 use crate::condition::Condition;
+use crate::condition::library::ModelLibrary;
 use crate::config::SceneConfig;
 use crate::input::roster::SCRIPTED_PILOTS;
 use crate::learning::basis::Basis;
@@ -262,4 +262,41 @@ fn parse_simulate_pilot(name: &str) -> Result<String, String> {
             SCRIPTED_PILOTS.join(", ")
         ))
     }
+}
+
+/// The model library for a run: `model` (if given) for `condition`, else the shipped model
+/// for it. Refuses, before anything runs, a condition whose model is missing or unusable.
+pub fn models_for(
+    condition: Condition,
+    variant: Variant,
+    model: Option<&PathBuf>,
+    scene: &SceneConfig,
+) -> Result<ModelLibrary, String> {
+    let mut lib = ModelLibrary::default();
+    match (condition, model) {
+        (Condition::UserOnly | Condition::Online, Some(_)) => {
+            return Err(format!(
+                "--model is not used by the {} condition",
+                condition.as_str()
+            ));
+        }
+        (Condition::UserOnly | Condition::Online, None) => return Ok(lib),
+        (c, Some(p)) => lib.load(c, p, &scene)?,
+        (Condition::Individual, None) => {
+            return Err("the individual condition needs --model FILE (fit one with `mbsc fit` from this pilot's user-only trials)".into());
+        }
+        (c, None) => {
+            let p = ModelLibrary::shipped_path(c).unwrap_or_default();
+            if !p.exists() {
+                return Err(format!(
+                    "the {} condition needs a model: {} does not exist (pass --model FILE)",
+                    c.as_str(),
+                    p.display()
+                ));
+            }
+            lib.load(c, &p, &scene)?;
+        }
+    }
+    lib.planner_for(condition, variant, &scene)?;
+    Ok(lib)
 }

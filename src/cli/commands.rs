@@ -4,15 +4,12 @@ use super::args::*;
 use super::{load_scene, out_or_fresh, rule_notice, set_rule};
 use crate::app::{self};
 use crate::autonomy::alone::AutonomyPilot;
-use crate::autonomy::planner::Variant;
 use crate::bookkeeping::log::{RunWriter, write_new_file};
 use crate::condition::Condition;
 use crate::condition::library::ModelLibrary;
-use crate::config::SceneConfig;
 use crate::learning::data::{Trajectory, read_trajectories};
 use crate::learning::hstep::horizon_errors;
 use crate::learning::model_file::LearnedModel;
-use crate::state::Scene;
 use crate::study::participant::named_pilot;
 use crate::terminal::say;
 use std::path::PathBuf;
@@ -191,44 +188,6 @@ pub fn predict(a: &PredictArgs) -> Result<(), String> {
     }
     say(&out);
     Ok(())
-}
-
-/// The model library for a run: `model` (if given) for `condition`, else the shipped model
-/// for it. Refuses, before anything runs, a condition whose model is missing or unusable.
-pub fn models_for(
-    condition: Condition,
-    variant: Variant,
-    model: Option<&PathBuf>,
-    scene: &SceneConfig,
-) -> Result<ModelLibrary, String> {
-    let scene = Scene(scene.clone());
-    let mut lib = ModelLibrary::default();
-    match (condition, model) {
-        (Condition::UserOnly | Condition::Online, Some(_)) => {
-            return Err(format!(
-                "--model is not used by the {} condition",
-                condition.as_str()
-            ));
-        }
-        (Condition::UserOnly | Condition::Online, None) => return Ok(lib),
-        (c, Some(p)) => lib.load(c, p, &scene)?,
-        (Condition::Individual, None) => {
-            return Err("the individual condition needs --model FILE (fit one with `mbsc fit` from this pilot's user-only trials)".into());
-        }
-        (c, None) => {
-            let p = ModelLibrary::shipped_path(c).unwrap_or_default();
-            if !p.exists() {
-                return Err(format!(
-                    "the {} condition needs a model: {} does not exist (pass --model FILE)",
-                    c.as_str(),
-                    p.display()
-                ));
-            }
-            lib.load(c, &p, &scene)?;
-        }
-    }
-    lib.planner_for(condition, variant, &scene)?;
-    Ok(lib)
 }
 
 /// `mbsc play`.

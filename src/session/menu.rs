@@ -202,8 +202,8 @@ impl MenuModel {
                             .clamp(0.0, 50.0)
                             / 100.0
                     }
-                    Item::Condition => self.condition = cycle(&Condition::ALL, self.condition, d),
-                    Item::Variant => self.variant = cycle(&Variant::ALL, self.variant, d),
+                    Item::Condition => self.condition = cycle(Condition::ALL, self.condition, d),
+                    Item::Variant => self.variant = cycle(Variant::ALL, self.variant, d),
                     Item::Timing => {
                         self.timing = cycle(&[Timing::Study, Timing::RealTime], self.timing, d)
                     }

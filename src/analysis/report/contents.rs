@@ -2,8 +2,7 @@
 //! time near the goal, and the sentence that says why one condition comes out more ergodic.
 
 use super::family::{Family, fmt_mean};
-use super::read::Trial;
-use super::sections::{OFFLINE, VariantData, block_trials};
+use super::read::{OFFLINE, Trial, VariantData, block_trials};
 use std::fmt::Write as _;
 
 /// What the block trajectories hold, per condition and outcome: their length, their share of

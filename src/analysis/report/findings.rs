@@ -8,7 +8,8 @@
 //! such pair has Holm p < 0.05; a "no effect" claim when the ANOVA's p >= 0.05.
 
 use super::family::fmt_result;
-use super::sections::{SOURCES, VariantResults};
+use super::read::SOURCES;
+use super::sections::VariantResults;
 use super::verdicts::{
     Better, Finding, anova_row, beats, do_not_differ, each_beats, no_other_pair,
 };

@@ -11,13 +11,15 @@ mod read;
 mod sections;
 mod verdicts;
 
+pub use models::HORIZON;
+pub use read::{OFFLINE, SOURCES};
 pub use read::{Participant, Trial, VARIANTS, read_run, read_study};
-pub use sections::{HORIZON, OFFLINE, SOURCES};
 pub use verdicts::Finding;
 
 use crate::analysis::ergodic::{Ergodic, ErgodicMetric};
 use crate::analysis::stats::TestResult;
-use sections::{VariantData, VariantResults};
+use read::VariantData;
+use sections::VariantResults;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::Path;

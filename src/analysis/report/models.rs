@@ -2,8 +2,7 @@
 //! paper) nonlinear against linear MbSC paired per participant.
 
 use super::family::{mean, test_line};
-use super::read::{Participant, Trial};
-use super::sections::{HORIZON, block_trials};
+use super::read::{Participant, Trial, block_trials};
 use crate::analysis::plots;
 use crate::analysis::stats::{self, TestResult};
 use crate::config::Condition;
@@ -15,6 +14,9 @@ use crate::state::Phase;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
+
+/// Horizon of the H-step error figure (SPEC 5).
+pub const HORIZON: usize = 30;
 
 /// H-step error: each participant's models fitted on its data-collection trials and tested on
 /// its User Only block trials; the mean over participants per horizon.

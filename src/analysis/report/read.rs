@@ -145,3 +145,33 @@ pub fn rules_used(people: &[Participant]) -> Vec<String> {
     rules.dedup();
     rules
 }
+
+/// The offline conditions in the paper's order.
+pub const OFFLINE: [Condition; 4] = [
+    Condition::UserOnly,
+    Condition::Individual,
+    Condition::General,
+    Condition::Expert,
+];
+/// The model sources whose agreement the paper compares (Online is not among them).
+pub const SOURCES: [Condition; 3] = [Condition::Individual, Condition::General, Condition::Expert];
+/// Every condition of a session: the offline ones and Online.
+pub(super) const ALL_FIVE: [Condition; 5] = [
+    Condition::UserOnly,
+    Condition::Individual,
+    Condition::General,
+    Condition::Expert,
+    Condition::Online,
+];
+
+/// One variant's data: each participant's trials of that variant.
+pub struct VariantData<'a> {
+    pub name: String,
+    pub sessions: Vec<&'a [Trial]>,
+}
+
+/// The trials of `condition` in the counterbalanced blocks.
+pub fn block_trials(s: &[Trial], condition: Condition) -> impl Iterator<Item = &Trial> {
+    s.iter()
+        .filter(move |t| t.condition == condition && t.in_block())
+}

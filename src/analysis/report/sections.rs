@@ -2,7 +2,7 @@
 //! families of tests it computed; [`super::findings`] reads the families.
 
 use super::family::{Family, fmt_mean, mean};
-use super::read::Trial;
+use super::read::{ALL_FIVE, OFFLINE, SOURCES, Trial, VariantData, block_trials};
 use crate::analysis::ergodic::{Ergodic, ErgodicMetric};
 use crate::analysis::plots;
 use crate::analysis::stats::{self, TestResult};
@@ -10,32 +10,6 @@ use crate::config::Condition;
 use crate::state::Phase;
 use std::fmt::Write as _;
 use std::path::Path;
-
-/// The offline conditions in the paper's order.
-pub const OFFLINE: [Condition; 4] = [
-    Condition::UserOnly,
-    Condition::Individual,
-    Condition::General,
-    Condition::Expert,
-];
-/// The model sources whose agreement the paper compares (Online is not among them).
-pub const SOURCES: [Condition; 3] = [Condition::Individual, Condition::General, Condition::Expert];
-/// Every condition of a session: the offline ones and Online.
-const ALL_FIVE: [Condition; 5] = [
-    Condition::UserOnly,
-    Condition::Individual,
-    Condition::General,
-    Condition::Expert,
-    Condition::Online,
-];
-/// Horizon of the H-step error figure (SPEC 5).
-pub const HORIZON: usize = 30;
-
-/// One variant's data: each participant's trials of that variant.
-pub struct VariantData<'a> {
-    pub name: String,
-    pub sessions: Vec<&'a [Trial]>,
-}
 
 /// What a variant's sections computed.
 #[derive(Default)]
@@ -63,11 +37,6 @@ impl VariantResults {
         all.extend([&self.online_first, &self.online_last]);
         all.iter().flat_map(|f| f.tests().cloned()).collect()
     }
-}
-
-pub(super) fn block_trials(s: &[Trial], condition: Condition) -> impl Iterator<Item = &Trial> {
-    s.iter()
-        .filter(move |t| t.condition == condition && t.in_block())
 }
 
 fn online_trials(s: &[Trial]) -> Vec<&Trial> {
