@@ -1,11 +1,13 @@
 //! mbsc: model-based shared control of a simulated lunar lander.
 //!
 //! The folders follow a control tick: [`input`] -> [`autonomy`] -> [`allocation`] ->
-//! [`physics`] -> [`learning`] -> [`bookkeeping`]; [`schedule`] declares that order once, and
-//! [`condition`] holds one plugin per experimental condition. Plain-Rust modules
-//! (`physics::lander`, `input::pilot`, `input::mapping`, `learning::*`, `autonomy::{sac,
-//! sac_classic, lqr, planner}`, `allocation::mda`, `bookkeeping::outcome`, `bookkeeping::log`)
-//! hold the math and are tested alone; thin Bevy plugins wrap them.
+//! [`physics`] -> [`learning`] -> [`bookkeeping`], with [`condition`] (one plugin per
+//! experimental condition) first and the protocol follower ([`study::follower`]) last;
+//! [`schedule`] declares that order once and [`state`] holds what flows between the sets. The
+//! floor is [`config`] (one file per SPEC section), [`state`], [`schedule`], [`seed`] and
+//! [`terminal`]; plain-Rust math sits above it, thin Bevy plugins above that, then the apps
+//! ([`app`], [`study`], [`analysis`], [`session`], `view`) and [`cli`] on top. Imports only go
+//! down (README, "How a tick runs").
 
 pub mod allocation;
 pub mod analysis;

@@ -83,28 +83,33 @@ fn test<'a>(tests: &'a [serde_json::Value], name: &str) -> &'a serde_json::Value
         .unwrap_or_else(|| panic!("stats.json has no test `{name}`"))
 }
 
-#[test]
-fn the_reports_statistics_equal_an_independent_computation_on_the_raw_logs() {
-    let tmp = tempfile::tempdir().unwrap();
-    let scene = tmp.path().join("short.ron");
-    std::fs::write(&scene, SHORT).unwrap();
-    let (study, rep) = (tmp.path().join("study"), tmp.path().join("report"));
-    let n = 6;
-    let (code, _, err) = mbsc(&[
+/// A short study of `n` participants flying `variant` with `scene_text`, and its report:
+/// the study and report folders and what each command printed.
+fn study_and_report(
+    tmp: &Path,
+    scene_text: &str,
+    n: usize,
+    variant: &str,
+) -> (std::path::PathBuf, std::path::PathBuf, String, String) {
+    let scene = tmp.join("short.ron");
+    std::fs::write(&scene, scene_text).unwrap();
+    let (study, rep) = (tmp.join("study"), tmp.join("report"));
+    let n = n.to_string();
+    let (code, study_out, err) = mbsc(&[
         "study",
         "--participants",
-        &n.to_string(),
+        &n,
         "--seed",
         "4",
         "--variant",
-        "nonlinear",
+        variant,
         "--out",
         study.to_str().unwrap(),
         "--scene",
         scene.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{err}");
-    let (code, stdout, err) = mbsc(&[
+    let (code, report_out, err) = mbsc(&[
         "report",
         "--in",
         study.to_str().unwrap(),
@@ -112,6 +117,14 @@ fn the_reports_statistics_equal_an_independent_computation_on_the_raw_logs() {
         rep.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{err}");
+    (study, rep, study_out, report_out)
+}
+
+#[test]
+fn the_reports_statistics_equal_an_independent_computation_on_the_raw_logs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let n = 6;
+    let (study, rep, _, stdout) = study_and_report(tmp.path(), SHORT, n, "nonlinear");
     assert!(
         !stdout.contains("inner-product"),
         "the default rule is per-axis: {stdout}"
@@ -234,42 +247,15 @@ fn the_reports_statistics_equal_an_independent_computation_on_the_raw_logs() {
 #[test]
 fn a_report_on_inner_product_data_says_so() {
     let tmp = tempfile::tempdir().unwrap();
-    let scene = tmp.path().join("short.ron");
-    std::fs::write(
-        &scene,
-        SHORT.replacen(
-            "(protocol",
-            "(allocation: (rule: inner_product), protocol",
-            1,
-        ),
-    )
-    .unwrap();
-    let (study, rep) = (tmp.path().join("study"), tmp.path().join("report"));
-    let (code, stdout, err) = mbsc(&[
-        "study",
-        "--participants",
-        "2",
-        "--seed",
-        "4",
-        "--variant",
-        "linear",
-        "--out",
-        study.to_str().unwrap(),
-        "--scene",
-        scene.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0, "{err}");
-    assert!(stdout.contains("inner-product"), "{stdout}");
+    let scene = SHORT.replacen(
+        "(protocol",
+        "(allocation: (rule: inner_product), protocol",
+        1,
+    );
+    let (study, rep, study_out, stdout) = study_and_report(tmp.path(), &scene, 2, "linear");
+    assert!(study_out.contains("inner-product"), "{study_out}");
     let trials = rows(&study.join("participant-00/linear/trials.csv"));
     assert!(trials.iter().all(|t| t["mda_rule"] == "inner-product"));
-    let (code, stdout, err) = mbsc(&[
-        "report",
-        "--in",
-        study.to_str().unwrap(),
-        "--out",
-        rep.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0, "{err}");
     assert!(stdout.contains("inner-product"), "{stdout}");
     let md = std::fs::read_to_string(rep.join("report.md")).unwrap();
     assert!(

@@ -146,6 +146,14 @@ impl Family {
         }
     }
 
+    /// "cannot be computed: " and why, for a table cell.
+    pub fn cannot(&self) -> String {
+        format!(
+            "cannot be computed: {}",
+            self.why_not.as_deref().unwrap_or("no data")
+        )
+    }
+
     /// Whether the ANOVA is significant at the paper's alpha.
     pub fn significant(&self) -> bool {
         self.anova.as_ref().is_some_and(|a| a.p < ALPHA)
@@ -178,9 +186,9 @@ impl Family {
             Some(a) => s += &format!("{}\n", test_line(a)),
             None => {
                 s += &format!(
-                    "| {} | cannot be computed: {} | |\n",
+                    "| {} | {} | |\n",
                     self.groups.first().map_or("", |g| g.0.as_str()),
-                    self.why_not.as_deref().unwrap_or("no data")
+                    self.cannot()
                 )
             }
         }

@@ -18,6 +18,24 @@ pub struct Finding {
     pub holds: Option<bool>,
 }
 
+impl Finding {
+    pub fn new(
+        section: &'static str,
+        claim: String,
+        paper: &str,
+        ours: String,
+        holds: Option<bool>,
+    ) -> Self {
+        Self {
+            section,
+            claim,
+            paper: paper.into(),
+            ours,
+            holds,
+        }
+    }
+}
+
 /// Which way a condition is better: more successes, or a lower ergodic metric.
 #[derive(Clone, Copy, PartialEq)]
 pub(super) enum Better {
@@ -35,21 +53,9 @@ pub(super) fn anova_row(
 ) -> Finding {
     let (ours, holds) = match &f.anova {
         Some(a) => (fmt_result(a), Some((a.p < ALPHA) == effect)),
-        None => (
-            format!(
-                "cannot be computed: {}",
-                f.why_not.as_deref().unwrap_or("no data")
-            ),
-            None,
-        ),
+        None => (f.cannot(), None),
     };
-    Finding {
-        section,
-        claim,
-        paper: paper.into(),
-        ours,
-        holds,
-    }
+    Finding::new(section, claim, paper, ours, holds)
 }
 
 /// Whether `a` beats `b` in family `f`: its verdict and our numbers.
@@ -139,13 +145,7 @@ pub(super) fn do_not_differ(
             format!("cannot be computed: no t-test of {a} and {b}"),
         ),
     };
-    Finding {
-        section,
-        claim,
-        paper: paper.into(),
-        ours,
-        holds,
-    }
+    Finding::new(section, claim, paper, ours, holds)
 }
 
 /// A row claiming that no pair other than those touching `except` differs.
@@ -178,10 +178,7 @@ pub(super) fn no_other_pair(
         })
         .collect();
     let ours = if f.anova.is_none() {
-        format!(
-            "cannot be computed: {}",
-            f.why_not.as_deref().unwrap_or("no data")
-        )
+        f.cannot()
     } else if !f.significant() {
         "ANOVA not significant: no pair differs".into()
     } else if differing.is_empty() {
