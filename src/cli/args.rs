@@ -281,7 +281,7 @@ pub fn models_for(
             ));
         }
         (Condition::UserOnly | Condition::Online, None) => return Ok(lib),
-        (c, Some(p)) => lib.load(c, p, &scene)?,
+        (c, Some(p)) => lib.load(c, p, scene)?,
         (Condition::Individual, None) => {
             return Err("the individual condition needs --model FILE (fit one with `mbsc fit` from this pilot's user-only trials)".into());
         }
@@ -294,9 +294,9 @@ pub fn models_for(
                     p.display()
                 ));
             }
-            lib.load(c, &p, &scene)?;
+            lib.load(c, &p, scene)?;
         }
     }
-    lib.planner_for(condition, variant, &scene)?;
+    lib.planner_for(condition, variant, scene)?;
     Ok(lib)
 }
