@@ -11,6 +11,7 @@ use crate::autonomy::planner::Variant;
 use crate::autonomy::plugin::ActivePlanner;
 use crate::condition::{Condition, ConditionStatus, add_installer, planner_on};
 use crate::config::OnlineStart;
+use crate::config::SceneConfig;
 use crate::learning::basis::{Basis, NS};
 use crate::learning::data::is_reset;
 use crate::learning::koopman::{Koopman, OnlineKoopman};
@@ -66,7 +67,7 @@ fn naive(basis: Basis, start: OnlineStart, seed: u64) -> Koopman {
 
 impl OnlineLearner {
     /// A naive learner for `variant`, its random start drawn from `seed`.
-    pub fn new(scene: &Scene, variant: Variant, seed: u64) -> Self {
+    pub fn new(scene: &SceneConfig, variant: Variant, seed: u64) -> Self {
         let start = scene.learning.online_start;
         let make = |b: Basis| {
             let mut l = OnlineKoopman::new(naive(b, start, seed));

@@ -1,6 +1,6 @@
 //! Rapier in the tick: gravity, solver iterations and exactly one step of `physics.dt` per tick.
 
-use crate::state::Scene;
+use crate::config::SceneConfig;
 use bevy::prelude::*;
 use bevy_rapier2d::prelude::*;
 use bevy_rapier2d::rapier::dynamics::IntegrationParameters;
@@ -14,7 +14,7 @@ pub struct RapierSetupPlugin {
 }
 
 impl RapierSetupPlugin {
-    pub fn from_scene(scene: &Scene) -> Self {
+    pub fn from_scene(scene: &SceneConfig) -> Self {
         Self {
             gravity: scene.world.gravity as f32,
             dt: scene.physics.dt as f32,

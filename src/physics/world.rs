@@ -1,5 +1,6 @@
 //! The world of one trial: seeded terrain, the hull, the legs on their motorised joints.
 
+use crate::config::SceneConfig;
 use crate::physics::lander::{self, V2};
 use crate::schedule::TickSet;
 use crate::seed;
@@ -104,7 +105,7 @@ fn surface(friction_coefficient: f64, restitution: f64) -> (Friction, Restitutio
     )
 }
 
-fn spawn_terrain(commands: &mut Commands, scene: &Scene, points: &[V2]) {
+fn spawn_terrain(commands: &mut Commands, scene: &SceneConfig, points: &[V2]) {
     let friction = friction(scene.world.terrain_friction);
     let groups = CollisionGroups::new(TERRAIN_GROUP, LANDER_GROUP);
     commands.spawn((
@@ -129,7 +130,7 @@ fn spawn_terrain(commands: &mut Commands, scene: &Scene, points: &[V2]) {
     ));
 }
 
-fn spawn_lander(commands: &mut Commands, scene: &Scene, start: &StartDraw) {
+fn spawn_lander(commands: &mut Commands, scene: &SceneConfig, start: &StartDraw) {
     let l = &scene.lander;
     let groups = CollisionGroups::new(LANDER_GROUP, TERRAIN_GROUP);
     let pose = |p: V2, a: f64| {

@@ -10,6 +10,7 @@ use super::protocol::{Fed, Phase, Protocol};
 use crate::bookkeeping::log::{trajectory, utc_stamp, write_new_file};
 use crate::bookkeeping::trial::RunLog;
 use crate::condition::library::ModelLibrary;
+use crate::config::SceneConfig;
 use crate::config::{Basis, Condition};
 use crate::learning::model_file::LearnedModel;
 use crate::schedule::TickSet;
@@ -125,7 +126,7 @@ fn follow(
 /// where it was saved, and a save error.
 fn fit_individual(
     log: &RunLog,
-    scene: &Scene,
+    scene: &SceneConfig,
     ind: &IndividualModel,
 ) -> (LearnedModel, String, Option<String>) {
     let data: Vec<_> = log
