@@ -54,11 +54,29 @@ fn states(data: &[Trajectory]) -> Vec<[f64; 6]> {
     data.iter().flat_map(|t| t.x.iter().copied()).collect()
 }
 
+/// Every benchmark's name, as `--only` matches them.
+pub const BENCHMARKS: [&str; 7] = [
+    "sac",
+    "sac-classic",
+    "lqr-gain",
+    "online-update",
+    "fit-5000",
+    "physics-tick",
+    "full-tick",
+];
+
 pub fn run(only: Option<&str>, scale: f64) -> Result<(), String> {
     if !(scale.is_finite() && scale > 0.0) {
         return Err(format!("--scale must be > 0 (got {scale})"));
     }
     let want = |n: &str| only.is_none_or(|o| n.contains(o));
+    if !BENCHMARKS.iter().any(|n| want(n)) {
+        return Err(format!(
+            "--only `{}` names no benchmark; the benchmarks are: {}",
+            only.unwrap_or_default(),
+            BENCHMARKS.join(", ")
+        ));
+    }
     let ops = |n: f64| ((n * scale).round() as u64).max(1);
     let path = demo_data_path();
     let data = read_trajectories(&path)?;

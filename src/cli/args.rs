@@ -39,9 +39,9 @@ pub struct StudyArgs {
     /// `inner-product` is the paper's printed Algorithm 1).
     #[arg(long, value_enum)]
     pub rule: Option<MdaRule>,
-    /// Worker threads (default: the machine's cores).
-    #[arg(long)]
-    pub threads: Option<usize>,
+    /// Worker threads, at least 1 (default: the machine's cores).
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+    pub threads: Option<u16>,
 }
 
 #[derive(Args, Debug, Clone)]
@@ -200,8 +200,9 @@ pub struct SimulateArgs {
     /// or `autonomy` (the condition's planner flying by itself, a baseline).
     #[arg(long, value_parser = parse_simulate_pilot)]
     pub pilot: String,
-    /// Number of trials.
-    #[arg(long, default_value_t = 10)]
+    /// Number of trials, 1 to 100,000 (a larger run is split into several, each with its own
+    /// seed: 100,000 trials are about 20 million ticks and 2 GB of steps.csv).
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=MAX_TRIALS as i64))]
     pub trials: u32,
     /// Run seed: the same seed gives byte-identical files.
     #[arg(long, default_value_t = 0)]
@@ -212,12 +213,15 @@ pub struct SimulateArgs {
     /// Scene file (RON); the study's values when omitted.
     #[arg(long)]
     pub scene: Option<PathBuf>,
-    /// Give up after this many ticks in all.
-    #[arg(long, default_value_t = 10_000_000)]
+    /// Give up after this many ticks in all (at least 1).
+    #[arg(long, default_value_t = 10_000_000, value_parser = clap::value_parser!(u64).range(1..))]
     pub max_ticks: u64,
     #[command(flatten)]
     pub shared: SharedArgs,
 }
+
+/// The most trials one `mbsc simulate` runs.
+pub const MAX_TRIALS: u32 = 100_000;
 
 /// `mbsc simulate --pilot autonomy`: the planner of `--condition` flies alone.
 pub const AUTONOMY_PILOT: &str = "autonomy";

@@ -21,6 +21,12 @@ pub fn simulate(a: &SimulateArgs) -> Result<(), String> {
         return Err("--trials must be at least 1".into());
     }
     let mut spec = a.shared.spec(scene, a.seed, Some(a.trials))?;
+    // The model files the run uses, with their paths.
+    for c in Condition::ALL {
+        if let Some(origin) = spec.models.origin(*c) {
+            say(&format!("models: {c} from {origin}\n"));
+        }
+    }
     let pilot: Box<dyn crate::input::pilot::Pilot> = if a.pilot == AUTONOMY_PILOT {
         // The condition's planner flies alone, under User Only.
         let c = spec.condition;
@@ -79,8 +85,11 @@ pub fn study(a: &StudyArgs) -> Result<(), String> {
     use std::io::IsTerminal;
     let mut scene = load_scene(a.scene.as_ref())?;
     set_rule(&mut scene, a.rule);
-    if a.participants == 0 {
-        return Err("--participants must be at least 1".into());
+    if a.participants < 2 {
+        return Err(format!(
+            "--participants must be at least 2 (got {}): each participant's General Koopman model is fitted on the other participants' data (SPEC 8)",
+            a.participants
+        ));
     }
     let variants = a.variant.variants();
     let shard = a
@@ -109,11 +118,23 @@ pub fn study(a: &StudyArgs) -> Result<(), String> {
         shard,
         expert_model: expert,
         expert_origin: expert_path.display().to_string(),
-        threads: a
-            .threads
-            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
+        threads: a.threads.map_or_else(
+            || std::thread::available_parallelism().map_or(1, |n| n.get()),
+            usize::from,
+        ),
         progress: std::io::stderr().is_terminal(),
     };
+    // The model files the run uses, with their paths (a file in the working folder's
+    // assets/models/ is used before the shipped one: this says which).
+    say(&format!("models: expert from {}\n", spec.expert_origin));
+    let others = (a.participants - 1).min(spec.protocol.general_novices);
+    if others < spec.protocol.general_novices {
+        say(&format!(
+            "note: each General model is fitted on {others} other participant(s)' data; the protocol asks for {} (run at least {} participants)\n",
+            spec.protocol.general_novices,
+            spec.protocol.general_novices + 1
+        ));
+    }
     let t0 = std::time::Instant::now();
     let ran = crate::study::runner::run(&spec)?;
     say(&format!(
@@ -182,6 +203,20 @@ pub fn predict(a: &PredictArgs) -> Result<(), String> {
     let m = LearnedModel::load(&a.model)?;
     let data = read_data(&a.data)?;
     let rows = horizon_errors(&m.model, &data, a.horizon, scene.learning.reset_jump);
+    // A horizon no trial reaches has no error to report: refuse it rather than print NaN.
+    let reached = rows.iter().take_while(|r| r.count > 0).count();
+    if reached == 0 {
+        return Err(format!(
+            "the data is too short to predict: no trial has two consecutive rows without a reset jump (|dx| + |dy| >= {} m)",
+            scene.learning.reset_jump
+        ));
+    }
+    if reached < a.horizon {
+        return Err(format!(
+            "--horizon {} is longer than any trial reaches: the longest prediction the data allows is {reached} ticks (choose --horizon {reached} or less)",
+            a.horizon
+        ));
+    }
     let mut out = String::from("h,mean_error_m,var_error_m2\n");
     for r in rows {
         out.push_str(&format!("{},{:e},{:e}\n", r.h, r.mean, r.var));

@@ -123,6 +123,9 @@ impl ProtocolConfig {
         if self.conditions.is_empty() || self.conditions.contains(&Condition::Online) {
             return Err("field `protocol.conditions` must list the offline conditions (Online always runs last)".into());
         }
+        if self.general_novices == 0 {
+            return Err("field `protocol.general_novices` must be at least 1 (General Koopman is fitted on other novices' data)".into());
+        }
         let mut c = self.conditions.clone();
         c.sort();
         c.dedup();

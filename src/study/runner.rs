@@ -316,16 +316,13 @@ fn prepare_participant(
     write_new_file(&models.join("individual.ron"), &individual.to_ron_string())?;
     let mut lib = ModelLibrary::default();
     lib.insert(Condition::Individual, individual, "individual");
-    if let Some(g) = general {
-        write_new_file(&models.join("general.ron"), &g.to_ron_string())?;
-        lib.insert(Condition::General, g, "general");
-    } else {
-        lib.insert(
-            Condition::General,
-            spec.expert_model.clone(),
-            "general: only one participant, so the expert model",
-        );
-    }
+    let Some(g) = general else {
+        return Err(format!(
+            "participant {q}: no other participant's data for its General model (run at least 2 participants)"
+        ));
+    };
+    write_new_file(&models.join("general.ron"), &g.to_ron_string())?;
+    lib.insert(Condition::General, g, "general");
     lib.insert(
         Condition::Expert,
         spec.expert_model.clone(),

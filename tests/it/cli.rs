@@ -176,6 +176,34 @@ fn fit_then_predict_prints_the_h_step_error() {
         errs[0] < 5e-3 && errs.windows(2).all(|w| w[1] > w[0]),
         "{errs:?}"
     );
+    // A horizon no trial reaches, and data too short to predict, are refused, never NaN.
+    let predict = |data: &std::path::Path, h: &str| {
+        mbsc(&[
+            "predict",
+            "--model",
+            model.to_str().unwrap(),
+            "--data",
+            data.to_str().unwrap(),
+            "--horizon",
+            h,
+        ])
+    };
+    let (code, out, err) = predict(&steps, "100000");
+    assert_eq!(code, 2, "{out}");
+    assert!(
+        err.contains("longer than any trial reaches") && !out.contains("NaN"),
+        "{err}"
+    );
+    let one = tmp.path().join("one.csv");
+    let text = std::fs::read_to_string(&steps).unwrap();
+    std::fs::write(
+        &one,
+        text.lines().take(2).collect::<Vec<_>>().join("\n") + "\n",
+    )
+    .unwrap();
+    let (code, out, err) = predict(&one, "1");
+    assert_eq!(code, 2, "{out}");
+    assert!(err.contains("too short to predict"), "{err}");
 }
 
 #[test]
@@ -385,4 +413,65 @@ fn a_closed_pipe_ends_output_quietly() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!err.contains("panicked"), "{err}");
     assert_eq!(out.status.code(), Some(0), "{err}");
+}
+
+#[test]
+fn what_used_to_pass_silently_is_refused_or_said() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("run");
+    let o = out.to_str().unwrap();
+    for (args, names) in [
+        (vec!["study", "--threads", "0", "--out", o], "--threads"),
+        (
+            vec!["study", "--participants", "1", "--out", o],
+            "--participants",
+        ),
+        (vec!["bench", "--only", "nosuch"], "nosuch"),
+        (
+            vec![
+                "simulate",
+                "--pilot",
+                "expert",
+                "--max-ticks",
+                "0",
+                "--out",
+                o,
+            ],
+            "--max-ticks",
+        ),
+        (
+            vec![
+                "simulate",
+                "--pilot",
+                "expert",
+                "--trials",
+                "4294967295",
+                "--out",
+                o,
+            ],
+            "--trials",
+        ),
+    ] {
+        let (code, _, err) = mbsc(&args);
+        assert_eq!(code, 2, "{args:?} was accepted");
+        assert!(err.contains(names), "{args:?}: {err}");
+        assert!(!out.exists(), "{args:?} left {}", out.display());
+    }
+    // The model files a run uses are printed with their paths.
+    let (code, stdout, err) = mbsc(&[
+        "simulate",
+        "--pilot",
+        "expert",
+        "--trials",
+        "1",
+        "--condition",
+        "expert",
+        "--out",
+        o,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        stdout.contains("models: expert from ") && stdout.contains("expert.ron"),
+        "{stdout}"
+    );
 }
