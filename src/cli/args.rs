@@ -39,6 +39,10 @@ pub struct StudyArgs {
     /// `inner-product` is the paper's printed Algorithm 1).
     #[arg(long, value_enum)]
     pub rule: Option<MdaRule>,
+    /// Finish a killed study in --out: keep its whole participants, redo the others (the same
+    /// files as an uninterrupted run).
+    #[arg(long, requires = "out")]
+    pub resume: bool,
     /// Worker threads, at least 1 (default: the machine's cores).
     #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
     pub threads: Option<u16>,
@@ -52,6 +56,9 @@ pub struct ReportArgs {
     /// Folder for report.md, stats.json and the figures; it must not exist yet.
     #[arg(long)]
     pub out: PathBuf,
+    /// Report a study that is not whole: its whole participants, with a completeness table.
+    #[arg(long)]
+    pub allow_incomplete: bool,
 }
 
 #[derive(Args, Debug, Clone)]

@@ -123,6 +123,7 @@ pub fn study(a: &StudyArgs) -> Result<(), String> {
             usize::from,
         ),
         progress: std::io::stderr().is_terminal(),
+        resume: a.resume,
     };
     // The model files the run uses, with their paths (a file in the working folder's
     // assets/models/ is used before the shipped one: this says which).

@@ -87,7 +87,9 @@ pub fn main() -> ExitCode {
         Some(Command::Predict(a)) => predict(&a),
         Some(Command::Bench(a)) => crate::bench::run(a.only.as_deref(), a.scale),
         Some(Command::Study(a)) => study(&a),
-        Some(Command::Report(a)) => crate::analysis::report::run(&a.input, &a.out),
+        Some(Command::Report(a)) => {
+            crate::analysis::report::run(&a.input, &a.out, a.allow_incomplete)
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -52,6 +52,8 @@ pub struct StudySpec {
     pub expert_origin: String,
     pub threads: usize,
     pub progress: bool,
+    /// Finish a killed study in `out`: keep whole participants, redo the others.
+    pub resume: bool,
 }
 
 /// What the introduction left: the participant (with its practice), its data-collection
@@ -225,6 +227,8 @@ struct ParticipantFile<'a> {
     expert_model: &'a str,
     /// SPEC 7's allocation rule of the study (`per-axis` by default).
     mda_rule: &'static str,
+    /// The protocol's numbers: what a whole participant folder holds (see `completeness`).
+    protocol: &'a ProtocolConfig,
 }
 
 fn parallel<T: Send>(
@@ -258,6 +262,61 @@ fn parallel<T: Send>(
 
 fn participant_dir(out: &Path, q: usize) -> PathBuf {
     out.join(format!("participant-{q:02}"))
+}
+
+/// `DIR/study.ron`: the study's parameters, so that every shard and every resume writes the
+/// same study into one folder, and a run with other parameters is refused.
+fn claim_folder(spec: &StudySpec) -> Result<(), String> {
+    #[derive(serde::Serialize)]
+    struct StudyFile<'a> {
+        participants: usize,
+        seed: u64,
+        variants: Vec<&'static str>,
+        expert_model: &'a str,
+        scene: &'a SceneConfig,
+    }
+    let file = StudyFile {
+        participants: spec.participants,
+        seed: spec.seed,
+        variants: spec.variants.iter().map(|v| v.as_str()).collect(),
+        expert_model: &spec.expert_origin,
+        scene: &spec.scene,
+    };
+    let text =
+        ron::ser::to_string_pretty(&file, ron::ser::PrettyConfig::default().struct_names(false))
+            .map_err(|e| e.to_string())?;
+    let path = spec.out.join("study.ron");
+    match std::fs::read_to_string(&path) {
+        Ok(old) if old == text => Ok(()),
+        Ok(_) => Err(format!(
+            "{} holds a study with other parameters (participants, seed, variants, model or scene), and recorded data is never overwritten: resume it with the same ones, or choose a new --out",
+            spec.out.display()
+        )),
+        Err(_) => write_new_file(&path, &text),
+    }
+}
+
+/// The participants of this shard to run: all of them, refusing any folder that exists; with
+/// `resume`, those not yet whole (a half-written folder is removed and done again, giving the
+/// same files as an uninterrupted run).
+fn to_run(spec: &StudySpec, all: &[usize]) -> Result<Vec<usize>, String> {
+    let variants: Vec<&str> = spec.variants.iter().map(|v| v.as_str()).collect();
+    let mut out = Vec::new();
+    for &q in all {
+        let d = participant_dir(&spec.out, q);
+        if !d.exists() {
+            out.push(q);
+        } else if !spec.resume {
+            return Err(format!(
+                "{} already exists; recorded data is never overwritten (finish a killed study with --resume, or choose a new --out)",
+                d.display()
+            ));
+        } else if !super::completeness::participant_problems(&d, &variants).is_empty() {
+            std::fs::remove_dir_all(&d).map_err(|e| format!("cannot redo {}: {e}", d.display()))?;
+            out.push(q);
+        }
+    }
+    Ok(out)
 }
 
 /// A progress bar of `jobs` sessions on a terminal, or a hidden one.
@@ -337,6 +396,7 @@ fn prepare_participant(
         general_sources: sources,
         expert_model: &spec.expert_origin,
         mda_rule: scene.allocation.rule.as_str(),
+        protocol: &spec.protocol,
     };
     let text =
         ron::ser::to_string_pretty(&pf, ron::ser::PrettyConfig::default().struct_names(false))
@@ -348,18 +408,11 @@ fn prepare_participant(
 /// Runs the study; returns the participants run.
 pub fn run(spec: &StudySpec) -> Result<Vec<usize>, String> {
     let (si, sm) = spec.shard;
-    let mine: Vec<usize> = (0..spec.participants).filter(|q| q % sm == si).collect();
-    for &q in &mine {
-        let d = participant_dir(&spec.out, q);
-        if d.exists() {
-            return Err(format!(
-                "{} already exists; recorded data is never overwritten, so choose a new --out",
-                d.display()
-            ));
-        }
-    }
+    let all: Vec<usize> = (0..spec.participants).filter(|q| q % sm == si).collect();
     std::fs::create_dir_all(&spec.out)
         .map_err(|e| format!("cannot create {}: {e}", spec.out.display()))?;
+    claim_folder(spec)?;
+    let mine = to_run(spec, &all)?;
     let mut needed: Vec<usize> = mine.clone();
     for &q in &mine {
         needed.extend(general_sources(

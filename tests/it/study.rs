@@ -199,3 +199,122 @@ fn shards_together_equal_one_run() {
     assert_eq!(code, 2);
     assert!(err.contains("--shard must be I/M"), "{err}");
 }
+
+/// Every file under `root`, by relative path, with its bytes.
+fn tree(root: &std::path::Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+    let mut out = std::collections::BTreeMap::new();
+    let mut stack = vec![root.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                let rel = p.strip_prefix(root).unwrap().display().to_string();
+                out.insert(rel, std::fs::read(&p).unwrap());
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn a_killed_study_is_refused_by_the_report_and_finished_by_resume() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tmp.path().join("short.ron");
+    std::fs::write(&scene, SHORT).unwrap();
+    let s = scene.to_str().unwrap();
+    let whole = tmp.path().join("whole");
+    let args = |out: &std::path::Path| {
+        vec![
+            "study".to_string(),
+            "--participants".into(),
+            "4".into(),
+            "--seed".into(),
+            "7".into(),
+            "--variant".into(),
+            "both".into(),
+            "--threads".into(),
+            "2".into(),
+            "--scene".into(),
+            s.into(),
+            "--out".into(),
+            out.display().to_string(),
+        ]
+    };
+    let a: Vec<String> = args(&whole);
+    let (code, _, err) = mbsc(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(code, 0, "{err}");
+    let want = tree(&whole);
+    // Killed at several points, then resumed (twice for the last: a resume may be killed too).
+    for (k, ms) in [120u64, 450, 900].iter().enumerate() {
+        let out = tmp.path().join(format!("killed-{k}"));
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_mbsc"))
+            .args(args(&out))
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(*ms));
+        child.kill().ok();
+        child.wait().unwrap();
+        if out.exists() && tree(&out) != want {
+            // What is there is not reported as whole.
+            let (code, _, err) = mbsc(&[
+                "report",
+                "--in",
+                out.to_str().unwrap(),
+                "--out",
+                tmp.path().join(format!("r{k}")).to_str().unwrap(),
+            ]);
+            assert_eq!(code, 2, "a killed study was reported");
+            assert!(
+                err.contains("incomplete") && err.contains("--resume"),
+                "{err}"
+            );
+            // And rerunning without --resume refuses rather than overwrite.
+            let (code, _, err) = mbsc(&args(&out).iter().map(String::as_str).collect::<Vec<_>>());
+            if out.join("participant-00").exists() {
+                assert_eq!(code, 2, "{err}");
+            }
+        }
+        let mut r = args(&out);
+        r.push("--resume".into());
+        let (code, _, err) = mbsc(&r.iter().map(String::as_str).collect::<Vec<_>>());
+        assert_eq!(code, 0, "{err}");
+        assert!(
+            tree(&out) == want,
+            "the resumed study {k} differs from an uninterrupted one"
+        );
+    }
+    // A damaged study: one participant's CSV cut mid-row; the report refuses, or with
+    // --allow-incomplete reports the others and says who is left out.
+    let cut = whole.join("participant-02/nonlinear/steps.csv");
+    let text = std::fs::read_to_string(&cut).unwrap();
+    std::fs::write(&cut, &text[..text.len() - 7]).unwrap();
+    let rep = tmp.path().join("rep");
+    let (code, _, err) = mbsc(&[
+        "report",
+        "--in",
+        whole.to_str().unwrap(),
+        "--out",
+        rep.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("participant-02"), "{err}");
+    let (code, _, err) = mbsc(&[
+        "report",
+        "--in",
+        whole.to_str().unwrap(),
+        "--out",
+        rep.to_str().unwrap(),
+        "--allow-incomplete",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let md = std::fs::read_to_string(rep.join("report.md")).unwrap();
+    assert!(
+        md.contains("Incomplete study") && md.contains("| participant-02 |") && !md.contains("NaN"),
+        "{md}"
+    );
+    assert!(md.contains("3 participants from"), "{md}");
+}

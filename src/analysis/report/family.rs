@@ -18,6 +18,7 @@ pub fn mean(x: &[f64]) -> Option<f64> {
 pub fn fmt_mean(m: Option<f64>) -> String {
     match m {
         None => "no data".into(),
+        Some(m) if !m.is_finite() => "no data".into(),
         Some(m) if m != 0.0 && m.abs() < 0.05 => format!("{m:.2e}"),
         Some(m) => format!("{m:.2}"),
     }

@@ -13,7 +13,7 @@ mod verdicts;
 
 pub use models::HORIZON;
 pub use read::{OFFLINE, SOURCES};
-pub use read::{Participant, Trial, VARIANTS, read_run, read_study};
+pub use read::{Participant, Trial, VARIANTS, participant_dirs, read_run, read_study};
 pub use verdicts::Finding;
 
 use crate::analysis::ergodic::{Ergodic, ErgodicMetric};
@@ -66,15 +66,73 @@ fn df_note(main: Option<&VariantResults>) -> String {
     )
 }
 
-/// `mbsc report --in DIR --out DIR2`.
-pub fn run(input: &Path, out: &Path) -> Result<(), String> {
+/// The participants whole enough to report, and a completeness table (empty when every
+/// participant is whole). An incomplete study is refused unless `allow_incomplete`.
+fn whole_participants(
+    input: &Path,
+    allow_incomplete: bool,
+) -> Result<(Vec<std::path::PathBuf>, String), String> {
+    let dirs = participant_dirs(input)?;
+    let variants = read::expected_variants(input, &dirs);
+    let mut whole = Vec::new();
+    let mut missing = Vec::new();
+    for d in &dirs {
+        let problems = crate::study::completeness::participant_problems(d, &variants);
+        if problems.is_empty() {
+            whole.push(d.clone());
+        } else {
+            missing.push((
+                d.file_name()
+                    .unwrap_or_default()
+                    .to_string_lossy()
+                    .to_string(),
+                problems,
+            ));
+        }
+    }
+    if missing.is_empty() {
+        return Ok((whole, String::new()));
+    }
+    let list: Vec<String> = missing
+        .iter()
+        .map(|(n, p)| format!("{n}: {}", p.join("; ")))
+        .collect();
+    if !allow_incomplete {
+        return Err(format!(
+            "the study in {} is incomplete, so it is not reported (finish it with `mbsc study --resume --out {}`, or report the whole participants with --allow-incomplete):\n  {}",
+            input.display(),
+            input.display(),
+            list.join("\n  ")
+        ));
+    }
+    if whole.is_empty() {
+        return Err(format!(
+            "no participant in {} is whole:\n  {}",
+            input.display(),
+            list.join("\n  ")
+        ));
+    }
+    let mut table = format!(
+        "## Completeness\n\n**Incomplete study**: {} of {} participants are whole and reported; these are left out:\n\n| participant | what is missing |\n| --- | --- |\n",
+        whole.len(),
+        dirs.len()
+    );
+    for (n, p) in &missing {
+        table += &format!("| {n} | {} |\n", p.join("; "));
+    }
+    Ok((whole, table + "\n"))
+}
+
+/// `mbsc report --in DIR --out DIR2 [--allow-incomplete]`.
+pub fn run(input: &Path, out: &Path, allow_incomplete: bool) -> Result<(), String> {
     if out.exists() {
         return Err(format!(
             "{} already exists; a report is never written over an older one",
             out.display()
         ));
     }
-    let people = read_study(input)?;
+    let (dirs, completeness) = whole_participants(input, allow_incomplete)?;
+    let people = read_study(&dirs)?;
     let variants: Vec<String> = VARIANTS
         .iter()
         .filter(|v| people.iter().any(|p| p.sessions.contains_key(**v)))
@@ -118,7 +176,7 @@ pub fn run(input: &Path, out: &Path) -> Result<(), String> {
         people.len(),
         input.display(),
         variants.join(", "),
-        rule_line(&rules),
+        completeness + &rule_line(&rules),
         verdicts::table(&rows),
         df_note(main),
     );

@@ -95,8 +95,8 @@ pub fn read_run(dir: &Path) -> Result<Vec<Trial>, String> {
     Ok(trials.into_values().collect())
 }
 
-/// Reads every `participant-*` folder under `root`.
-pub fn read_study(root: &Path) -> Result<Vec<Participant>, String> {
+/// Every `participant-*` folder under `root`, sorted.
+pub fn participant_dirs(root: &Path) -> Result<Vec<PathBuf>, String> {
     let mut dirs: Vec<PathBuf> = std::fs::read_dir(root)
         .map_err(|e| format!("cannot read {}: {e}", root.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
@@ -114,6 +114,11 @@ pub fn read_study(root: &Path) -> Result<Vec<Participant>, String> {
             root.display()
         ));
     }
+    Ok(dirs)
+}
+
+/// Reads the participant folders `dirs`.
+pub fn read_study(dirs: &[PathBuf]) -> Result<Vec<Participant>, String> {
     let mut out = Vec::new();
     for d in dirs {
         let mut p = Participant {
@@ -131,6 +136,25 @@ pub fn read_study(root: &Path) -> Result<Vec<Participant>, String> {
         out.push(p);
     }
     Ok(out)
+}
+
+/// The variants a study should hold: those its `study.ron` names, else every variant some
+/// participant has.
+pub fn expected_variants(root: &Path, dirs: &[PathBuf]) -> Vec<&'static str> {
+    #[derive(serde::Deserialize)]
+    struct Head {
+        variants: Vec<String>,
+    }
+    let named = std::fs::read_to_string(root.join("study.ron"))
+        .ok()
+        .and_then(|t| ron::Options::default().from_str::<Head>(&t).ok());
+    VARIANTS
+        .into_iter()
+        .filter(|v| match &named {
+            Some(h) => h.variants.iter().any(|n| n == v),
+            None => dirs.iter().any(|d| d.join(v).is_dir()),
+        })
+        .collect()
 }
 
 /// The MDA rules the study's trials under an autonomy were flown with, each once, sorted.
