@@ -193,11 +193,29 @@ impl SceneConfig {
         }
     }
 
-    /// Parse RON text; `origin` names the source in messages.
+    /// Parse RON text; `origin` names the source in messages, and every error names the
+    /// field (`physics.dt: expected a float ...`), type errors included.
     pub fn from_ron_str(text: &str, origin: &str) -> Result<Self, ConfigError> {
-        let cfg: SceneConfig = ron::Options::default()
-            .from_str(text)
+        let mut de = ron::de::Deserializer::from_str(text)
             .map_err(|e| ConfigError(format!("{origin}: {e}")))?;
+        let cfg: SceneConfig = match serde_path_to_error::deserialize(&mut de) {
+            Ok(c) => c,
+            Err(e) => {
+                let path = e.path().to_string();
+                let at = de.span_error(e.into_inner());
+                let field = if path == "." || path.is_empty() {
+                    String::new()
+                } else {
+                    format!("field `{path}`: ")
+                };
+                return Err(ConfigError(format!(
+                    "{origin}:{}:{}: {field}{}",
+                    at.span.start.line, at.span.start.col, at.code
+                )));
+            }
+        };
+        de.end()
+            .map_err(|e| ConfigError(format!("{origin}: {}", de.span_error(e))))?;
         cfg.validate()
             .map_err(|e| ConfigError(format!("{origin}: {e}")))?;
         Ok(cfg)
@@ -236,7 +254,7 @@ impl SceneConfig {
         self.input.validate(&mut c);
         self.autonomy.validate(&mut c);
         if let Err(e) = self.protocol.validate() {
-            c.check("protocol", false, &e, "");
+            c.fail(e);
         }
         self.learning.validate(&mut c);
         self.pilots.validate(&mut c);
@@ -278,10 +296,26 @@ impl Checker {
         self.check(field, v.is_finite(), "must be a finite number", v);
     }
     pub(crate) fn positive(&mut self, field: &str, v: f64) {
-        self.check(field, v.is_finite() && v > 0.0, "must be > 0", v);
+        self.check(
+            field,
+            v.is_finite() && v > 0.0,
+            "must be a finite number > 0",
+            v,
+        );
     }
     pub(crate) fn non_negative(&mut self, field: &str, v: f64) {
-        self.check(field, v.is_finite() && v >= 0.0, "must be >= 0", v);
+        self.check(
+            field,
+            v.is_finite() && v >= 0.0,
+            "must be a finite number >= 0",
+            v,
+        );
+    }
+    /// A failed check whose message is already whole (it names its field).
+    pub(crate) fn fail(&mut self, message: String) {
+        if self.first.is_none() {
+            self.first = Some(message);
+        }
     }
     pub(crate) fn fraction(&mut self, field: &str, v: f64) {
         self.check(field, (0.0..=1.0).contains(&v), "must be in [0, 1]", v);

@@ -125,5 +125,8 @@ impl PopulationConfig {
     /// Range checks of the `population` section.
     pub(super) fn validate(&self, c: &mut Checker) {
         c.human("population.centre", &self.centre);
+        c.non_negative("population.delay_sd", self.delay_sd);
+        c.non_negative("population.gain_sd", self.gain_sd);
+        c.non_negative("population.log_sd", self.log_sd);
     }
 }

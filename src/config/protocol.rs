@@ -111,9 +111,9 @@ impl Default for ProtocolConfig {
 impl ProtocolConfig {
     /// Checks the numbers; the message names the field.
     pub fn validate(&self) -> Result<(), String> {
-        if self.training_minutes.is_nan() || self.training_minutes < 0.0 {
+        if !self.training_minutes.is_finite() || self.training_minutes < 0.0 {
             return Err(format!(
-                "field `protocol.training_minutes` must be >= 0 (got {})",
+                "field `protocol.training_minutes` must be a finite number >= 0 (got {})",
                 self.training_minutes
             ));
         }

@@ -227,7 +227,12 @@ impl WorldConfig {
         c.positive("world.scale", w.scale);
         c.positive("world.width", w.width);
         c.positive("world.height", w.height);
-        c.finite("world.gravity", w.gravity);
+        c.check(
+            "world.gravity",
+            w.gravity < 0.0 && w.gravity >= -100.0,
+            "must be downward, in [-100, 0) m/s^2 (the study's -10)",
+            w.gravity,
+        );
         c.check(
             "world.terrain_chunks",
             w.terrain_chunks >= 3,

@@ -475,3 +475,104 @@ fn what_used_to_pass_silently_is_refused_or_said() {
         "{stdout}"
     );
 }
+
+/// The leaf fields of `scenes/study.ron`: (line index, dotted path, value text).
+fn scene_leaves(lines: &[&str]) -> Vec<(usize, String, String)> {
+    let mut path: Vec<String> = Vec::new();
+    let mut out = Vec::new();
+    for (i, l) in lines.iter().enumerate() {
+        let code = l.split("//").next().unwrap_or("").trim_end();
+        let depth = (code.len() - code.trim_start().len()) / 4;
+        let t = code.trim();
+        if t.starts_with(')') {
+            path.truncate(depth.saturating_sub(1));
+            continue;
+        }
+        let Some((name, value)) = t.split_once(": ") else {
+            continue;
+        };
+        path.truncate(depth.saturating_sub(1));
+        if value == "(" {
+            path.push(name.to_string());
+        } else {
+            let mut p = path.clone();
+            p.push(name.to_string());
+            out.push((i, p.join("."), value.trim_end_matches(',').to_string()));
+        }
+    }
+    out
+}
+
+#[test]
+fn every_field_of_the_study_scene_is_checked_and_named() {
+    let text = std::fs::read_to_string("scenes/study.ron").unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    let leaves = scene_leaves(&lines);
+    assert!(leaves.len() > 80, "only {} fields found", leaves.len());
+    let mut tried = 0;
+    for (i, path, value) in &leaves {
+        let name = path.rsplit('.').next().unwrap();
+        let indent = &lines[*i][..lines[*i].len() - lines[*i].trim_start().len()];
+        let is_float = value.contains('.') && value.parse::<f64>().is_ok();
+        let mut mutations = vec![("wrong type", format!("{indent}{name}: \"x\","))];
+        if is_float {
+            mutations.push(("NaN", format!("{indent}{name}: NaN,")));
+            mutations.push(("inf", format!("{indent}{name}: inf,")));
+            mutations.push(("out of range", format!("{indent}{name}: -1e300,")));
+        }
+        for (kind, line) in mutations {
+            let mut t = lines.clone();
+            t[*i] = &line;
+            let scene = t.join("\n");
+            let got = std::panic::catch_unwind(|| {
+                mbsc::config::SceneConfig::from_ron_str(&scene, "s.ron")
+            });
+            let got = got.unwrap_or_else(|_| panic!("{path} {kind}: panicked"));
+            tried += 1;
+            if kind == "out of range" {
+                // Some fields take any finite value (a position offset, a weight on x_d); the
+                // others refuse it and say which field.
+                if let Err(e) = got {
+                    assert!(e.0.contains(name), "{path} {kind}: {e}");
+                }
+                continue;
+            }
+            let e = got.expect_err(&format!("{path} {kind} was accepted"));
+            assert!(
+                e.0.contains(name),
+                "{path} {kind}: the message does not name the field: {e}"
+            );
+        }
+        // An unknown field beside it is named; a missing one takes the study's value.
+        let mut t = lines.clone();
+        let unknown = format!("{indent}{name}_typo: 1,");
+        t.insert(*i, &unknown);
+        let e = mbsc::config::SceneConfig::from_ron_str(&t.join("\n"), "s.ron").unwrap_err();
+        assert!(e.0.contains(&format!("{name}_typo")), "{path}: {e}");
+        let mut t = lines.clone();
+        t.remove(*i);
+        // A missing field takes the study's value, or (where a whole group must be given, as
+        // a participant's parameters) is refused by name.
+        match mbsc::config::SceneConfig::from_ron_str(&t.join("\n"), "s.ron") {
+            Ok(c) => assert_eq!(c, mbsc::config::SceneConfig::default(), "{path} missing"),
+            Err(e) => assert!(e.0.contains(name), "{path} missing: {e}"),
+        }
+    }
+    assert!(tried > 250, "{tried}");
+    // On the command line: one line, exit 2.
+    let tmp = tempfile::tempdir().unwrap();
+    let bad = tmp.path().join("bad.ron");
+    std::fs::write(&bad, "(physics: (dt: \"fast\"))").unwrap();
+    let (code, _, err) = mbsc(&[
+        "simulate",
+        "--pilot",
+        "idle",
+        "--scene",
+        bad.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("field `physics.dt`") && err.lines().count() == 1,
+        "{err}"
+    );
+}
