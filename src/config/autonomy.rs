@@ -129,8 +129,8 @@ impl AutonomyConfig {
         }
         c.check(
             "autonomy.x_desired",
-            a.x_desired.iter().all(|v| v.is_finite()),
-            "must be finite",
+            a.x_desired.iter().all(|v| v.abs() <= 100.0),
+            "must be finite, each within 100 of 0",
             a.x_desired,
         );
         c.check(
@@ -147,8 +147,8 @@ impl AutonomyConfig {
         );
         c.check(
             "autonomy.classic_lambda",
-            a.classic_lambda.is_finite() && a.classic_lambda < 0.0,
-            "must be < 0",
+            a.classic_lambda >= -1e6 && a.classic_lambda < 0.0,
+            "must be in [-1e6, 0)",
             a.classic_lambda,
         );
         c.positive("autonomy.classic_max_duration", a.classic_max_duration);

@@ -79,7 +79,7 @@ impl LearningConfig {
         let l = self;
         c.positive("learning.reset_jump", l.reset_jump);
         if let OnlineStart::Constant(v) = l.online_start {
-            c.finite("learning.online_start", v);
+            c.within("learning.online_start", v, -1000.0, 1000.0);
         }
     }
 }

@@ -317,6 +317,15 @@ impl Checker {
             self.first = Some(message);
         }
     }
+    /// `v` in `[lo, hi]` (so finite).
+    pub(crate) fn within(&mut self, field: &str, v: f64, lo: f64, hi: f64) {
+        self.check(
+            field,
+            (lo..=hi).contains(&v),
+            &format!("must be in [{lo}, {hi}]"),
+            v,
+        );
+    }
     pub(crate) fn fraction(&mut self, field: &str, v: f64) {
         self.check(field, (0.0..=1.0).contains(&v), "must be in [0, 1]", v);
     }

@@ -270,11 +270,11 @@ impl LanderConfig {
         c.positive("lander.leg_density", l.leg_density);
         c.non_negative("lander.leg_friction", l.leg_friction);
         c.fraction("lander.leg_restitution", l.leg_restitution);
-        c.finite("lander.leg_away_px", l.leg_away_px);
-        c.finite("lander.leg_down_px", l.leg_down_px);
-        c.finite("lander.leg_angle", l.leg_angle);
+        c.within("lander.leg_away_px", l.leg_away_px, -100.0, 100.0);
+        c.within("lander.leg_down_px", l.leg_down_px, -100.0, 100.0);
+        c.within("lander.leg_angle", l.leg_angle, -1.5, 1.5);
         c.non_negative("lander.leg_motor_torque", l.leg_motor_torque);
-        c.finite("lander.leg_motor_speed", l.leg_motor_speed);
+        c.within("lander.leg_motor_speed", l.leg_motor_speed, -100.0, 100.0);
         c.check(
             "lander.left_leg_limits",
             l.left_leg_limits.0 <= l.left_leg_limits.1,
@@ -290,10 +290,10 @@ impl EngineConfig {
         let e = self;
         c.non_negative("engines.main_power", e.main_power);
         c.non_negative("engines.side_power", e.side_power);
-        c.finite("engines.main_offset_px", e.main_offset_px);
-        c.finite("engines.side_away_px", e.side_away_px);
-        c.finite("engines.side_height_px", e.side_height_px);
-        c.finite("engines.side_tip_px", e.side_tip_px);
+        c.within("engines.main_offset_px", e.main_offset_px, -100.0, 100.0);
+        c.within("engines.side_away_px", e.side_away_px, -100.0, 100.0);
+        c.within("engines.side_height_px", e.side_height_px, -100.0, 100.0);
+        c.within("engines.side_tip_px", e.side_tip_px, -100.0, 100.0);
         c.non_negative("engines.dispersion_px", e.dispersion_px);
         c.fraction("engines.side_threshold", e.side_threshold);
     }

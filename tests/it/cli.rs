@@ -529,14 +529,6 @@ fn every_field_of_the_study_scene_is_checked_and_named() {
             });
             let got = got.unwrap_or_else(|_| panic!("{path} {kind}: panicked"));
             tried += 1;
-            if kind == "out of range" {
-                // Some fields take any finite value (a position offset, a weight on x_d); the
-                // others refuse it and say which field.
-                if let Err(e) = got {
-                    assert!(e.0.contains(name), "{path} {kind}: {e}");
-                }
-                continue;
-            }
             let e = got.expect_err(&format!("{path} {kind} was accepted"));
             assert!(
                 e.0.contains(name),
