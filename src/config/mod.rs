@@ -292,9 +292,6 @@ impl Checker {
             self.first = Some(format!("field `{field}` {rule} (got {got:?})"));
         }
     }
-    pub(crate) fn finite(&mut self, field: &str, v: f64) {
-        self.check(field, v.is_finite(), "must be a finite number", v);
-    }
     pub(crate) fn positive(&mut self, field: &str, v: f64) {
         self.check(
             field,
