@@ -161,8 +161,8 @@ impl AutonomyConfig {
         c.positive("autonomy.lqr_tolerance", a.lqr_tolerance);
         c.check(
             "autonomy.lqr_max_iterations",
-            a.lqr_max_iterations >= 1,
-            "must be at least 1",
+            (1..=1_000_000).contains(&a.lqr_max_iterations),
+            "must be in 1..=1000000",
             a.lqr_max_iterations,
         );
         c.non_negative("autonomy.handover_radius", a.handover_radius);

@@ -123,6 +123,34 @@ impl ProtocolConfig {
         if self.conditions.is_empty() || self.conditions.contains(&Condition::Online) {
             return Err("field `protocol.conditions` must list the offline conditions (Online always runs last)".into());
         }
+        for (field, v, lo, hi) in [
+            (
+                "training_successes_in_a_row",
+                self.training_successes_in_a_row,
+                1,
+                100,
+            ),
+            (
+                "data_collection_trials",
+                self.data_collection_trials,
+                1,
+                1000,
+            ),
+            ("trials_per_condition", self.trials_per_condition, 1, 1000),
+            ("online_trials", self.online_trials, 1, 1000),
+        ] {
+            if !(lo..=hi).contains(&v) {
+                return Err(format!(
+                    "field `protocol.{field}` must be in {lo}..={hi} (got {v})"
+                ));
+            }
+        }
+        if self.general_novices > 100 {
+            return Err(format!(
+                "field `protocol.general_novices` must be at most 100 (got {})",
+                self.general_novices
+            ));
+        }
         if self.general_novices == 0 {
             return Err("field `protocol.general_novices` must be at least 1 (General Koopman is fitted on other novices' data)".into());
         }

@@ -235,8 +235,8 @@ impl WorldConfig {
         );
         c.check(
             "world.terrain_chunks",
-            w.terrain_chunks >= 3,
-            "must be at least 3",
+            (3..=1000).contains(&w.terrain_chunks),
+            "must be in 3..=1000",
             w.terrain_chunks,
         );
         c.fraction("world.terrain_max_fraction", w.terrain_max_fraction);

@@ -317,4 +317,15 @@ fn a_killed_study_is_refused_by_the_report_and_finished_by_resume() {
         "{md}"
     );
     assert!(md.contains("3 participants from"), "{md}");
+    // A participant's folder removed altogether is missed too (study.ron names four).
+    std::fs::remove_dir_all(whole.join("participant-01")).unwrap();
+    let (code, _, err) = mbsc(&[
+        "report",
+        "--in",
+        whole.to_str().unwrap(),
+        "--out",
+        tmp.path().join("rep2").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("participant-01: no folder"), "{err}");
 }

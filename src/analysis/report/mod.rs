@@ -76,6 +76,13 @@ fn whole_participants(
     let variants = read::expected_variants(input, &dirs);
     let mut whole = Vec::new();
     let mut missing = Vec::new();
+    // Participants the study's parameters name but whose folder is gone.
+    for q in 0..read::expected_participants(input).unwrap_or(0) {
+        let name = format!("participant-{q:02}");
+        if !input.join(&name).is_dir() {
+            missing.push((name, vec!["no folder".to_string()]));
+        }
+    }
     for d in &dirs {
         let problems = crate::study::completeness::participant_problems(d, &variants);
         if problems.is_empty() {

@@ -138,6 +138,19 @@ pub fn read_study(dirs: &[PathBuf]) -> Result<Vec<Participant>, String> {
     Ok(out)
 }
 
+/// How many participants the study's `study.ron` names, when it has one.
+pub fn expected_participants(root: &Path) -> Option<usize> {
+    #[derive(serde::Deserialize)]
+    struct Head {
+        participants: usize,
+    }
+    let text = std::fs::read_to_string(root.join("study.ron")).ok()?;
+    ron::Options::default()
+        .from_str::<Head>(&text)
+        .ok()
+        .map(|h| h.participants)
+}
+
 /// The variants a study should hold: those its `study.ron` names, else every variant some
 /// participant has.
 pub fn expected_variants(root: &Path, dirs: &[PathBuf]) -> Vec<&'static str> {
