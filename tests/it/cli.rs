@@ -306,18 +306,7 @@ fn bench_prints_one_json_object_per_line() {
             v["name"].as_str().unwrap().to_string()
         })
         .collect();
-    assert_eq!(
-        names,
-        [
-            "sac",
-            "sac-classic",
-            "lqr-gain",
-            "online-update",
-            "fit-5000",
-            "physics-tick",
-            "full-tick"
-        ]
-    );
+    assert_eq!(names, mbsc::bench::BENCHMARKS, "every benchmark, in order");
 }
 
 #[test]

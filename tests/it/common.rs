@@ -75,6 +75,23 @@ pub fn mbsc(args: &[&str]) -> (i32, String, String) {
     )
 }
 
+/// Runs `mbsc report --in INPUT --out OUT MORE...`: exit code, stdout, stderr.
+pub fn report(
+    input: &std::path::Path,
+    out: &std::path::Path,
+    more: &[&str],
+) -> (i32, String, String) {
+    let mut args = vec![
+        "report",
+        "--in",
+        input.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(more);
+    mbsc(&args)
+}
+
 /// Runs `mbsc simulate --out OUT ARGS...` and asserts that it succeeded; its standard output.
 pub fn simulate_ok(out: &std::path::Path, args: &[&str]) -> String {
     let mut all = vec!["simulate", "--out", out.to_str().unwrap()];

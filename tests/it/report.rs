@@ -2,7 +2,7 @@
 //! one-way ANOVA (sums of squares), Student's pooled two-sample t and Holm's step-down,
 //! computed here from `trials.csv` and `steps.csv` read by column name.
 
-use crate::common::mbsc;
+use crate::common::{mbsc, report};
 use statrs::distribution::{ContinuousCDF, FisherSnedecor, StudentsT};
 use std::path::Path;
 
@@ -109,13 +109,7 @@ fn study_and_report(
         scene.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{err}");
-    let (code, report_out, err) = mbsc(&[
-        "report",
-        "--in",
-        study.to_str().unwrap(),
-        "--out",
-        rep.to_str().unwrap(),
-    ]);
+    let (code, report_out, err) = report(&study, &rep, &[]);
     assert_eq!(code, 0, "{err}");
     (study, rep, study_out, report_out)
 }

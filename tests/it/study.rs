@@ -1,6 +1,6 @@
 //! The study runner and the report, on a short protocol.
 
-use crate::common::mbsc;
+use crate::common::{mbsc, report};
 
 /// A short protocol: no training, 3 data trials, 2 trials per condition, 3 online trials.
 const SHORT: &str = "(protocol: (training_minutes: 0.0, data_collection_trials: 3, trials_per_condition: 2, online_trials: 3))";
@@ -79,13 +79,7 @@ fn a_study_runs_the_protocol_and_the_report_reads_it() {
     assert!(err.contains("never overwritten"), "{err}");
     // The report.
     let rep = tmp.path().join("report");
-    let (code, stdout, err) = mbsc(&[
-        "report",
-        "--in",
-        out.to_str().unwrap(),
-        "--out",
-        rep.to_str().unwrap(),
-    ]);
+    let (code, stdout, err) = report(&out, &rep, &[]);
     assert_eq!(code, 0, "{err}");
     assert!(stdout.contains("report.md"), "{stdout}");
     let md = std::fs::read_to_string(rep.join("report.md")).unwrap();
@@ -122,13 +116,7 @@ fn a_study_runs_the_protocol_and_the_report_reads_it() {
     assert!(anova["p"].as_f64().unwrap() >= 0.0 && anova["p"].as_f64().unwrap() <= 1.0);
     assert!(!stats["findings"].as_array().unwrap().is_empty());
     // The report refuses to write over itself.
-    let (code, _, _) = mbsc(&[
-        "report",
-        "--in",
-        out.to_str().unwrap(),
-        "--out",
-        rep.to_str().unwrap(),
-    ]);
+    let (code, _, _) = report(&out, &rep, &[]);
     assert_eq!(code, 2);
 }
 
@@ -260,13 +248,7 @@ fn a_killed_study_is_refused_by_the_report_and_finished_by_resume() {
         child.wait().unwrap();
         if out.exists() && tree(&out) != want {
             // What is there is not reported as whole.
-            let (code, _, err) = mbsc(&[
-                "report",
-                "--in",
-                out.to_str().unwrap(),
-                "--out",
-                tmp.path().join(format!("r{k}")).to_str().unwrap(),
-            ]);
+            let (code, _, err) = report(&out, &tmp.path().join(format!("r{k}")), &[]);
             assert_eq!(code, 2, "a killed study was reported");
             assert!(
                 err.contains("incomplete") && err.contains("--resume"),
@@ -293,23 +275,10 @@ fn a_killed_study_is_refused_by_the_report_and_finished_by_resume() {
     let text = std::fs::read_to_string(&cut).unwrap();
     std::fs::write(&cut, &text[..text.len() - 7]).unwrap();
     let rep = tmp.path().join("rep");
-    let (code, _, err) = mbsc(&[
-        "report",
-        "--in",
-        whole.to_str().unwrap(),
-        "--out",
-        rep.to_str().unwrap(),
-    ]);
+    let (code, _, err) = report(&whole, &rep, &[]);
     assert_eq!(code, 2);
     assert!(err.contains("participant-02"), "{err}");
-    let (code, _, err) = mbsc(&[
-        "report",
-        "--in",
-        whole.to_str().unwrap(),
-        "--out",
-        rep.to_str().unwrap(),
-        "--allow-incomplete",
-    ]);
+    let (code, _, err) = report(&whole, &rep, &["--allow-incomplete"]);
     assert_eq!(code, 0, "{err}");
     let md = std::fs::read_to_string(rep.join("report.md")).unwrap();
     assert!(
@@ -319,13 +288,7 @@ fn a_killed_study_is_refused_by_the_report_and_finished_by_resume() {
     assert!(md.contains("3 participants from"), "{md}");
     // A participant's folder removed altogether is missed too (study.ron names four).
     std::fs::remove_dir_all(whole.join("participant-01")).unwrap();
-    let (code, _, err) = mbsc(&[
-        "report",
-        "--in",
-        whole.to_str().unwrap(),
-        "--out",
-        tmp.path().join("rep2").to_str().unwrap(),
-    ]);
+    let (code, _, err) = report(&whole, &tmp.path().join("rep2"), &[]);
     assert_eq!(code, 2);
     assert!(err.contains("participant-01: no folder"), "{err}");
 }
