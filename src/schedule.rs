@@ -32,7 +32,16 @@ pub enum TickSet {
     /// The protocol follower: after a trial ends, the protocol picks the next condition and
     /// phase (and, after the data collection, fits the Individual model).
     Protocol,
+    /// The game's session: its recording follows the protocol's phases (the introduction's
+    /// folder, then the variant's), and a finished protocol returns to the menu.
+    Session,
 }
+
+/// In `Last`, after Bevy's window-exit systems: where the trial in flight is recorded as
+/// `aborted` when the program stops (a closed window's `AppExit` is written in `Last` too, and
+/// the App stops right after that frame).
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct OnExit;
 
 /// Whether control ticks run: the game's menu and pause screens stop them (physics included).
 #[derive(Resource, Debug, Clone, Copy, PartialEq, Eq)]
@@ -71,11 +80,14 @@ impl Plugin for TickSchedulePlugin {
                 TickSet::Learning,
                 TickSet::Bookkeeping,
                 TickSet::Protocol,
+                TickSet::Session,
             )
                 .chain()
                 // Each set, physics included, runs only while the gate is open.
                 .distributive_run_if(ticks_run),
         );
         app.init_resource::<TickGate>();
+        #[cfg(feature = "gui")]
+        app.configure_sets(Last, OnExit.after(bevy::window::ExitSystems));
     }
 }

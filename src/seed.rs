@@ -16,6 +16,19 @@ pub fn trial_seed(run_seed: u64, index: u32) -> u64 {
     mix64(mix64(run_seed) ^ u64::from(index).wrapping_mul(0xD1B5_4A32_D192_ED03))
 }
 
+/// The run seed of a game session: the game's `--seed`, participant `id` and, for free play,
+/// which start of that participant's it is (`None`: the protocol, whose introduction and
+/// conditions share one seed). A participant's protocol trials are the same in every run of
+/// the game with that seed.
+pub fn session_seed(game_seed: u64, id: &str, free_play_start: Option<u32>) -> u64 {
+    // FNV-1a of the ID.
+    let h = id.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    });
+    let start = free_play_start.map_or(0, |k| mix64(u64::from(k) + 1));
+    mix64(mix64(game_seed) ^ h ^ start)
+}
+
 /// A sub-stream of `seed` for a named purpose (so that, say, a pilot's noise and the world's
 /// dispersion never share draws).
 pub fn stream(seed: u64, purpose: u64) -> ChaCha8Rng {

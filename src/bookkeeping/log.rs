@@ -96,16 +96,22 @@ impl RunWriter {
         }
         fs::create_dir(dir)
             .map_err(|e| format!("cannot create output folder {}: {e}", dir.display()))?;
-        let open = |name: &str| -> Result<csv::Writer<BufWriter<File>>, String> {
+        // Each file gets its header now, so a run stopped before its first trial ends still
+        // leaves two readable (empty) tables.
+        let open = |name: &str, header: &[u8]| -> Result<csv::Writer<BufWriter<File>>, String> {
             let path = dir.join(name);
-            let f = File::create_new(&path)
+            let mut f = File::create_new(&path)
                 .map_err(|e| format!("cannot create {}: {e}", path.display()))?;
-            Ok(csv::Writer::from_writer(BufWriter::new(f)))
+            io::Write::write_all(&mut f, header)
+                .map_err(|e| format!("writing {}: {e}", path.display()))?;
+            Ok(csv::WriterBuilder::new()
+                .has_headers(false)
+                .from_writer(BufWriter::new(f)))
         };
         Ok(Self {
             dir: dir.to_path_buf(),
-            steps: open("steps.csv")?,
-            trials: open("trials.csv")?,
+            steps: open("steps.csv", &header_line(&StepRow::<f32>::blank()))?,
+            trials: open("trials.csv", &header_line(&TrialRow::<f32>::blank()))?,
         })
     }
 
@@ -126,6 +132,68 @@ impl RunWriter {
         self.trials.serialize(trial)?;
         self.steps.flush()?;
         self.trials.flush()
+    }
+}
+
+/// The CSV header line of a row type: its serde field names, as `csv` writes them before the
+/// first row.
+fn header_line<R: Serialize>(blank: &R) -> Vec<u8> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.serialize(blank).expect("a row serialises to memory");
+    let bytes = w.into_inner().expect("an in-memory writer flushes");
+    let end = bytes
+        .iter()
+        .position(|&b| b == b'\n')
+        .map_or(bytes.len(), |i| i + 1);
+    bytes[..end].to_vec()
+}
+
+impl<F: Default> StepRow<F> {
+    /// A row of zeros (for the header).
+    fn blank() -> Self {
+        Self {
+            trial: 0,
+            step: 0,
+            x: F::default(),
+            y: F::default(),
+            theta: F::default(),
+            xdot: F::default(),
+            ydot: F::default(),
+            thetadot: F::default(),
+            u1: F::default(),
+            u2: F::default(),
+            ua1: None,
+            ua2: None,
+            applied1: F::default(),
+            applied2: F::default(),
+            admitted1: 0,
+            admitted2: 0,
+            condition: Condition::UserOnly,
+        }
+    }
+}
+
+impl<F: Default> TrialRow<F> {
+    /// A row of zeros (for the header).
+    fn blank() -> Self {
+        Self {
+            trial: 0,
+            condition: Condition::UserOnly,
+            phase: None,
+            pilot: String::new(),
+            outcome: Outcome::Aborted,
+            ticks: 0,
+            seed: 0,
+            x0: F::default(),
+            y0: F::default(),
+            theta0: F::default(),
+            xdot0: F::default(),
+            ydot0: F::default(),
+            thetadot0: F::default(),
+            force_x: F::default(),
+            force_y: F::default(),
+            mda_rule: None,
+        }
     }
 }
 
@@ -217,6 +285,24 @@ mod tests {
         let err = RunWriter::create(tmp.path()).err().unwrap();
         assert!(err.contains("already exists"), "{err}");
         let w = RunWriter::create(&tmp.path().join("a/b")).unwrap();
-        assert!(w.dir().join("steps.csv").exists());
+        // Both headers are on disk before any trial, and a header-only file reads as no rows.
+        let steps = fs::read_to_string(w.dir().join("steps.csv")).unwrap();
+        assert!(
+            steps.starts_with("trial,step,x,y,theta,xdot,ydot,thetadot,u1,u2,"),
+            "{steps}"
+        );
+        assert!(steps.ends_with("condition\n"), "{steps}");
+        let trials = fs::read_to_string(w.dir().join("trials.csv")).unwrap();
+        assert!(
+            trials.starts_with("trial,condition,phase,pilot,outcome,ticks,seed,"),
+            "{trials}"
+        );
+        assert!(trials.ends_with(",mda_rule\n"), "{trials}");
+        let rows: Vec<TrialRow<f64>> = csv::Reader::from_path(w.dir().join("trials.csv"))
+            .unwrap()
+            .deserialize()
+            .collect::<Result<_, _>>()
+            .unwrap();
+        assert!(rows.is_empty());
     }
 }

@@ -177,7 +177,7 @@ pub struct PlayArgs {
     #[arg(long)]
     pub pilot: Option<String>,
     /// Render a few frames, save a screenshot to this PNG file and exit.
-    #[arg(long)]
+    #[arg(long, value_parser = parse_png)]
     pub screenshot: Option<PathBuf>,
     /// Frames to run before the screenshot.
     #[arg(long, default_value_t = 90)]
@@ -190,7 +190,9 @@ pub struct PlayArgs {
     /// Window size, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x720", value_parser = parse_window)]
     pub window: (u32, u32),
-    /// Folder for this session's logs (default: a new folder under runs/).
+    /// From the menu: the folder participants are recorded in (default: sessions/, the
+    /// layout `mbsc report --in` reads). With --pilot: the run's folder (default: a new
+    /// folder under runs/).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Seed of the session's trials.
@@ -234,6 +236,17 @@ pub const MAX_TRIALS: u32 = 100_000;
 pub const AUTONOMY_PILOT: &str = "autonomy";
 
 /// `1280x720` -> (1280, 720).
+/// A screenshot file name: it must end in `.png` (the only format written).
+pub fn parse_png(s: &str) -> Result<PathBuf, String> {
+    let p = PathBuf::from(s);
+    match p.extension().and_then(|e| e.to_str()) {
+        Some(e) if e.eq_ignore_ascii_case("png") => Ok(p),
+        _ => Err(format!(
+            "`{s}`: a screenshot is saved as PNG, so its name must end in .png"
+        )),
+    }
+}
+
 fn parse_window(s: &str) -> Result<(u32, u32), String> {
     let bad = || format!("--window must be WIDTHxHEIGHT, e.g. 1920x1080 (got `{s}`)");
     let (w, h) = s.split_once('x').ok_or_else(bad)?;

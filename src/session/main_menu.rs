@@ -2,15 +2,17 @@
 //! [`MenuModel`] applies them; "Start free play" and "Run protocol" start a session.
 
 use super::menu::{MenuAction, MenuEvent, MenuModel, Mode, Timing};
+use super::recording::{self, ProtocolStart};
 use super::{Screen, Session, SessionRoot};
 use crate::bookkeeping::log::RunWriter;
 use crate::bookkeeping::trial::RunLog;
 use crate::condition::library::ModelLibrary;
 use crate::config::Condition;
 use crate::input::gamepad::{ActivePad, InputSettings, pad_pressed};
+use crate::seed;
+use crate::state::Phase;
 use crate::state::{ActiveCondition, ActiveVariant, Scene, TrialState};
 use crate::study::follower::{IndividualModel, ProtocolRun};
-use crate::study::protocol::Protocol;
 use bevy::ecs::system::SystemParam;
 use bevy::input::keyboard::{Key, KeyboardInput};
 use bevy::prelude::*;
@@ -131,7 +133,7 @@ struct Start<'w, 's> {
     variant: ResMut<'w, ActiveVariant>,
     time: ResMut<'w, Time<Fixed>>,
     log: ResMut<'w, RunLog>,
-    trial: Res<'w, TrialState>,
+    trial: ResMut<'w, TrialState>,
     commands: Commands<'w, 's>,
 }
 
@@ -158,50 +160,88 @@ fn apply_menu(
 }
 
 /// Starts a session of `mode` with the menu's choices: the participant's Individual model if
-/// saved, a new session folder when recording, the input mapping and timing, and free play's
+/// saved, new trials (counted from the first, with this start's seeds), a new recording in the
+/// participant's folder ([`recording`]), the input mapping and timing, and free play's
 /// condition or the protocol.
 fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<(), String> {
-    let ind = individual_model_path(&s.root.root, &m.participant);
+    let id = m.participant.as_str();
+    let root = s.root.root.clone();
+    let protocol_start = match mode {
+        Mode::Protocol => Some(recording::plan_protocol(
+            &root,
+            id,
+            m.variant,
+            &s.scene.protocol,
+        )?),
+        Mode::FreePlay => None,
+    };
+    let ind = individual_model_path(&root, id);
     if ind.exists() {
         s.library.load(Condition::Individual, &ind, &s.scene)?;
     }
-    if s.root.record && (s.session.dir.is_none() || s.session.participant != m.participant) {
-        let w = match (&s.root.first_dir, s.session.dir.is_none()) {
-            (Some(d), true) => RunWriter::create(d),
-            _ => RunWriter::create_timestamped(&s.root.root.join(&m.participant), "session"),
-        }?;
-        s.session.dir = Some(w.dir().to_path_buf());
-        s.log.writer = Some(w);
-    }
+    let ticks_per_second = m.timing.ticks_per_second();
+    let rec = protocol_start
+        .as_ref()
+        .map(|p| recording::ProtocolRecording {
+            participant: id.to_string(),
+            dir: recording::participant_dir(&root, id),
+            variant: m.variant,
+            in_intro: *p == ProtocolStart::Full,
+        });
+    let writer = match (&rec, s.root.record) {
+        (_, false) => None,
+        (Some(r), true) => Some(r.first_writer()?),
+        (None, true) => Some(RunWriter::create(&recording::free_play_dir(&root, id)?)?),
+    };
+    s.session.dir = writer.as_ref().map(|w| w.dir().to_path_buf());
+    s.log.writer = writer;
+    // A new session's trials: counted from the first (or on from the introduction), with seeds
+    // of their own.
+    s.session.starts += 1;
+    let game_seed = *s.session.game_seed.get_or_insert(s.trial.run_seed);
+    let run_seed = seed::session_seed(
+        game_seed,
+        id,
+        (mode == Mode::FreePlay).then_some(s.session.starts),
+    );
+    let first = match protocol_start {
+        Some(ProtocolStart::ConditionsOnly { next_trial }) => next_trial,
+        _ => 0,
+    };
+    *s.trial = TrialState::new(run_seed, None);
+    s.trial.index = first;
+    s.trial.seed = seed::trial_seed(run_seed, first);
     s.log.pilot = m.participant.clone();
     s.settings.0.dominant_hand = m.hand;
     s.settings.0.invert_side_axis = m.invert_side_axis;
     s.settings.0.dead_zone = m.dead_zone;
-    *s.time = Time::<Fixed>::from_hz(m.timing.ticks_per_second());
+    *s.time = Time::<Fixed>::from_hz(ticks_per_second);
     s.variant.0 = m.variant;
     s.session.participant = m.participant.clone();
     s.session.mode = Some(mode);
-    match mode {
-        Mode::FreePlay => {
-            s.commands.remove_resource::<ProtocolRun>();
-            s.condition.0 = m.condition;
-            s.log.phase = None;
-            s.log.archive = None;
-        }
-        Mode::Protocol => {
-            // The participant's row of the Latin square: the digits of the ID.
-            let digits: String = m.participant.chars().filter(char::is_ascii_digit).collect();
-            let index = digits.parse::<usize>().unwrap_or(0);
-            let p = Protocol::new(s.scene.protocol.clone(), index, m.timing.ticks_per_second());
-            s.log.archive = Some(Vec::new());
-            let individual = IndividualModel {
-                source: format!("{}: data-collection trials", m.participant),
-                save_to: s.root.record.then_some(ind),
-            };
-            let run =
-                ProtocolRun::begin(p, &s.trial, &mut s.log, &mut s.condition, Some(individual));
-            s.commands.insert_resource(run);
-        }
+    s.commands.remove_resource::<ProtocolRun>();
+    s.commands.remove_resource::<recording::ProtocolRecording>();
+    let Some(rec) = rec else {
+        s.condition.0 = m.condition;
+        s.log.phase = None;
+        s.log.archive = None;
+        return Ok(());
+    };
+    let mut p = recording::participant_protocol(&s.scene, id, ticks_per_second);
+    if !rec.in_intro {
+        // The introduction is recorded: on to the first block.
+        p.phase = Phase::Block(0);
+        p.in_phase = 0;
+    }
+    s.log.archive = Some(Vec::new());
+    let individual = rec.in_intro.then(|| IndividualModel {
+        source: format!("{id}: data-collection trials"),
+        save_to: s.root.record.then_some(ind),
+    });
+    let run = ProtocolRun::begin(p, &s.trial, &mut s.log, &mut s.condition, individual);
+    s.commands.insert_resource(run);
+    if s.root.record {
+        s.commands.insert_resource(rec);
     }
     Ok(())
 }

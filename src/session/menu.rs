@@ -110,7 +110,8 @@ pub struct MenuModel {
 impl Default for MenuModel {
     fn default() -> Self {
         Self {
-            cursor: ITEMS.iter().position(|i| *i == Item::FreePlay).unwrap_or(0),
+            // The menu opens on the participant ID: the first thing an experimenter sets.
+            cursor: 0,
             participant: "P01".into(),
             hand: Hand::Right,
             invert_side_axis: true,
@@ -309,7 +310,7 @@ mod tests {
     #[test]
     fn navigation_changes_values_and_starts() {
         let mut m = MenuModel::default();
-        assert_eq!(m.item(), Item::FreePlay);
+        assert_eq!(m.item(), Item::Participant);
         m.apply(MenuAction::Select(4), &all);
         assert_eq!(m.item(), Item::Condition);
         m.apply(MenuAction::Right, &all);

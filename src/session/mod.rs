@@ -5,14 +5,16 @@
 //!
 //! `Screen::Menu` (ticks stopped) -> Start -> `Screen::Playing` (ticks run) <-> `Screen::Paused`
 //! (Esc or the pad's Start; also when the driving pad is unplugged, until one is plugged back).
-//! Every start records into a new session folder under the participant's folder; protocol mode
-//! runs the protocol follower and saves the Individual model in the participant's `models/`.
+//! Every start records under the participant's folder in the layout `mbsc study` writes
+//! ([`recording`]); protocol mode runs the protocol follower and saves the Individual model in
+//! the participant's `models/`.
 
 pub mod main_menu;
 pub mod menu;
 pub mod options;
 pub mod pause;
 pub mod play;
+pub mod recording;
 
 use crate::schedule::TickGate;
 use crate::study::follower::ProtocolFollowerPlugin;
@@ -36,15 +38,17 @@ pub struct Session {
     pub mode: Option<Mode>,
     /// Where this session records (None: not recording).
     pub dir: Option<PathBuf>,
+    /// Sessions started so far in this run of the game (each free play gets new seeds).
+    pub starts: u32,
+    /// The game's `--seed` (the run seed before the first start).
+    pub game_seed: Option<u64>,
 }
 
-/// Where sessions are recorded, and whether to record.
+/// Where sessions are recorded (`sessions/`, or `mbsc play --out`), and whether to record.
 #[derive(Resource, Debug, Clone)]
 pub struct SessionRoot {
     pub root: PathBuf,
     pub record: bool,
-    /// An explicit folder for the first session (`mbsc play --out`).
-    pub first_dir: Option<PathBuf>,
 }
 
 /// The screens, their resources, and the protocol follower.
@@ -63,6 +67,7 @@ impl Plugin for SessionPlugin {
                 play::PlayPlugin,
                 pause::PausePlugin,
                 ProtocolFollowerPlugin,
+                recording::RecordingPlugin,
             ))
             // Ticks run only in play (the menu and pause stop them, physics included).
             .add_systems(OnEnter(Screen::Menu), |mut g: ResMut<TickGate>| {

@@ -23,7 +23,7 @@ impl Plugin for PlayPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<PlayToggles>()
             .add_systems(Update, play_keys.run_if(in_state(Screen::Playing)))
-            .add_systems(FixedUpdate, end_of_protocol.after(TickSet::Protocol));
+            .add_systems(FixedUpdate, end_of_protocol.in_set(TickSet::Session));
     }
 }
 

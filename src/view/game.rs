@@ -38,11 +38,13 @@ pub fn run(a: GameOptions) -> Result<(), String> {
             p.display()
         ));
     }
-    let screen = a.screen.unwrap_or(if a.screenshot.is_some() {
-        StartScreen::Play
-    } else {
-        StartScreen::Menu
-    });
+    let screen = a
+        .screen
+        .unwrap_or(if a.screenshot.is_some() || a.pilot.is_some() {
+            StartScreen::Play
+        } else {
+            StartScreen::Menu
+        });
     let start = match (screen, &a.pilot) {
         (StartScreen::Menu, None) => Screen::Menu,
         (StartScreen::Menu, Some(_)) => {
@@ -70,9 +72,11 @@ pub fn run(a: GameOptions) -> Result<(), String> {
         println!("mbsc: recording this session in {}", w.dir().display());
     }
     let root = SessionRoot {
-        root: PathBuf::from(SESSIONS_DIR),
+        root: match (&a.out, direct) {
+            (Some(dir), false) => dir.clone(),
+            _ => PathBuf::from(SESSIONS_DIR),
+        },
         record: a.screenshot.is_none() && !direct,
-        first_dir: if direct { None } else { a.out.clone() },
     };
     let (width, height) = a.window;
     let ticks_per_second = scene.timing.ticks_per_second;

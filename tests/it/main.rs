@@ -3,7 +3,9 @@
 mod cli;
 mod common;
 mod determinism;
+mod drive;
 mod gamepad;
+mod lab;
 mod menu;
 mod outcomes;
 mod physics;

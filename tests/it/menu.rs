@@ -1,115 +1,18 @@
 //! The menu, pause and the gamepad's comings and goings, driven headless by injected key and
 //! pad events.
 
-use bevy::input::ButtonState;
-use bevy::input::gamepad::{
-    GamepadConnection, GamepadConnectionEvent, RawGamepadButtonChangedEvent, RawGamepadEvent,
-};
-use bevy::input::keyboard::{Key, KeyboardInput};
+use crate::drive::*;
+use bevy::input::gamepad::{GamepadConnection, GamepadConnectionEvent};
 use bevy::prelude::*;
-use mbsc::app::{self, RunSpec};
 use mbsc::condition::Condition;
-use mbsc::condition::library::ModelLibrary;
 use mbsc::config::SceneConfig;
 use mbsc::schedule::TickGate;
+use mbsc::session::Screen;
 use mbsc::session::main_menu::Menu;
 use mbsc::session::pause::PauseMenu;
-use mbsc::session::{Screen, SessionPlugin, SessionRoot};
 use mbsc::state::ActiveCondition;
 use mbsc::state::AutonomyCommand;
 use mbsc::state::TrialState;
-
-fn menu_app(root: &std::path::Path) -> App {
-    menu_app_with(root, SceneConfig::default())
-}
-
-/// A headless game in its menu, with the shipped models, recording under `root`.
-fn menu_app_with(root: &std::path::Path, scene: SceneConfig) -> App {
-    let mut spec = RunSpec::new(scene.clone(), 1, None);
-    spec.models = ModelLibrary::shipped(&mbsc::state::Scene(scene)).unwrap();
-    let root = root.to_path_buf();
-    let mut a = app::headless_app_with(&spec, move |a| {
-        a.add_plugins(SessionPlugin {
-            start: Screen::Menu,
-            root: SessionRoot {
-                root,
-                record: true,
-                first_dir: None,
-            },
-        });
-    });
-    a.update();
-    a
-}
-
-fn key(a: &mut App, code: KeyCode, logical: Key) {
-    for state in [ButtonState::Pressed, ButtonState::Released] {
-        a.world_mut().write_message(KeyboardInput {
-            key_code: code,
-            logical_key: logical.clone(),
-            state,
-            text: None,
-            repeat: false,
-            window: Entity::PLACEHOLDER,
-        });
-        a.update();
-    }
-}
-
-fn press(a: &mut App, code: KeyCode, n: usize) {
-    let logical = match code {
-        KeyCode::ArrowUp => Key::ArrowUp,
-        KeyCode::ArrowDown => Key::ArrowDown,
-        KeyCode::ArrowLeft => Key::ArrowLeft,
-        KeyCode::ArrowRight => Key::ArrowRight,
-        KeyCode::Enter => Key::Enter,
-        KeyCode::Escape => Key::Escape,
-        KeyCode::Backspace => Key::Backspace,
-        _ => Key::Unidentified(bevy::input::keyboard::NativeKey::Unidentified),
-    };
-    for _ in 0..n {
-        key(a, code, logical.clone());
-    }
-}
-
-fn type_text(a: &mut App, s: &str) {
-    for c in s.chars() {
-        key(
-            a,
-            KeyCode::KeyA,
-            Key::Character(std::iter::once(c).collect()),
-        );
-    }
-}
-
-fn screen(a: &App) -> Screen {
-    *a.world().resource::<State<Screen>>().get()
-}
-
-/// The menu's last message ("" when there is none).
-fn menu_message(a: &App) -> String {
-    a.world()
-        .resource::<Menu>()
-        .0
-        .message
-        .clone()
-        .unwrap_or_default()
-}
-
-fn pad_button(a: &mut App, pad: Entity, b: GamepadButton) {
-    for v in [1.0, 0.0] {
-        a.world_mut()
-            .write_message(RawGamepadEvent::Button(RawGamepadButtonChangedEvent::new(
-                pad, b, v,
-            )));
-        a.update();
-    }
-}
-
-fn connect(a: &mut App, pad: Entity) {
-    crate::common::connect_pad(a, pad);
-    a.update();
-}
 
 #[test]
 fn picking_a_condition_and_starting_enters_it() {
@@ -120,8 +23,13 @@ fn picking_a_condition_and_starting_enters_it() {
         !a.world().resource::<TickGate>().running,
         "no ticks in the menu"
     );
-    // From "Start free play" up to "Condition", three to the right: Expert.
-    press(&mut a, KeyCode::ArrowUp, 3);
+    assert_eq!(
+        a.world().resource::<Menu>().0.item(),
+        mbsc::session::menu::Item::Participant,
+        "the menu opens on the participant ID"
+    );
+    // Down from the ID to "Condition", three to the right: Expert.
+    press(&mut a, KeyCode::ArrowDown, 4);
     press(&mut a, KeyCode::ArrowRight, 3);
     assert_eq!(a.world().resource::<Menu>().0.condition, Condition::Expert);
     press(&mut a, KeyCode::ArrowDown, 3);
@@ -144,6 +52,7 @@ fn picking_a_condition_and_starting_enters_it() {
 fn pause_resume_restart_and_back_to_menu() {
     let tmp = tempfile::tempdir().unwrap();
     let mut a = menu_app(tmp.path());
+    press(&mut a, KeyCode::ArrowDown, 7);
     press(&mut a, KeyCode::Enter, 1);
     for _ in 0..20 {
         a.update();
@@ -198,9 +107,9 @@ fn the_pad_drives_the_menu_and_unplugging_pauses_until_replugged() {
     let mut a = menu_app(tmp.path());
     let pad = a.world_mut().spawn_empty().id();
     connect(&mut a, pad);
-    pad_button(&mut a, pad, GamepadButton::DPadUp);
-    pad_button(&mut a, pad, GamepadButton::DPadUp);
-    pad_button(&mut a, pad, GamepadButton::DPadUp);
+    for _ in 0..4 {
+        pad_button(&mut a, pad, GamepadButton::DPadDown);
+    }
     pad_button(&mut a, pad, GamepadButton::DPadRight);
     assert_eq!(
         a.world().resource::<Menu>().0.condition,
@@ -245,7 +154,6 @@ fn the_pad_drives_the_menu_and_unplugging_pauses_until_replugged() {
 fn odd_ids_and_missing_models_are_refused_with_a_message() {
     let tmp = tempfile::tempdir().unwrap();
     let mut a = menu_app(tmp.path());
-    press(&mut a, KeyCode::ArrowUp, 7);
     press(&mut a, KeyCode::Backspace, 3);
     press(&mut a, KeyCode::ArrowDown, 7);
     press(&mut a, KeyCode::Enter, 1);
@@ -284,7 +192,7 @@ fn the_protocol_runs_from_the_menu_and_saves_the_individual_model() {
     scene.protocol.online_trials = 1;
     let mut a = menu_app_with(tmp.path(), scene);
     // Nobody flies: each trial ends when the lander falls onto its legs.
-    press(&mut a, KeyCode::ArrowDown, 1);
+    press(&mut a, KeyCode::ArrowDown, 8);
     press(&mut a, KeyCode::Enter, 1);
     assert_eq!(screen(&a), Screen::Playing, "{}", menu_message(&a));
     let mut seen = vec![];
@@ -313,19 +221,15 @@ fn the_protocol_runs_from_the_menu_and_saves_the_individual_model() {
     assert!(tmp.path().join("P01/models/individual.ron").exists());
     mbsc::learning::model_file::LearnedModel::load(&tmp.path().join("P01/models/individual.ron"))
         .unwrap();
-    let dir = std::fs::read_dir(tmp.path().join("P01"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .find(|p| {
-            p.file_name()
-                .unwrap()
-                .to_str()
-                .unwrap()
-                .starts_with("session-")
-        })
-        .unwrap();
-    let trials = std::fs::read_to_string(dir.join("trials.csv")).unwrap();
-    for phase in [",data,", ",block1,", ",block4,", ",online,"] {
-        assert!(trials.contains(phase), "{phase} in {trials}");
+    // The layout `mbsc study` writes: the introduction, the variant's session, the models.
+    let p01 = tmp.path().join("P01");
+    let intro = std::fs::read_to_string(p01.join("intro/trials.csv")).unwrap();
+    assert!(intro.contains(",data,"), "{intro}");
+    let session = std::fs::read_to_string(p01.join("nonlinear/trials.csv")).unwrap();
+    for phase in [",block1,", ",block4,", ",online,"] {
+        assert!(session.contains(phase), "{phase} in {session}");
+        assert!(!intro.contains(phase), "{phase} in the introduction");
     }
+    assert!(p01.join("participant.ron").exists());
+    assert!(p01.join("models/general.ron").exists());
 }

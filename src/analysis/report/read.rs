@@ -1,4 +1,5 @@
-//! Reading a study folder: `participant-*/{intro, nonlinear, linear}/{trials.csv, steps.csv}`.
+//! Reading a study folder: `<participant>/{intro, nonlinear, linear}/{trials.csv, steps.csv}`,
+//! from `mbsc study` or from the game's "Run protocol".
 
 use crate::bookkeeping::log::{StepRow, TrialRow};
 use crate::config::{Condition, MdaRule};
@@ -95,22 +96,27 @@ pub fn read_run(dir: &Path) -> Result<Vec<Trial>, String> {
     Ok(trials.into_values().collect())
 }
 
-/// Every `participant-*` folder under `root`, sorted.
+/// Every participant folder under `root`, sorted: the `participant-*` folders `mbsc study`
+/// writes, and any folder holding `participant.ron` or `intro/` (people recorded by the game's
+/// "Run protocol"; a folder with free play alone is not a participant of the study).
 pub fn participant_dirs(root: &Path) -> Result<Vec<PathBuf>, String> {
     let mut dirs: Vec<PathBuf> = std::fs::read_dir(root)
         .map_err(|e| format!("cannot read {}: {e}", root.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| {
             p.is_dir()
-                && p.file_name()
+                && (p
+                    .file_name()
                     .and_then(|n| n.to_str())
                     .is_some_and(|n| n.starts_with("participant-"))
+                    || p.join("participant.ron").is_file()
+                    || p.join("intro").is_dir())
         })
         .collect();
     dirs.sort();
     if dirs.is_empty() {
         return Err(format!(
-            "{} holds no participant-* folders (the layout `mbsc study --out` writes)",
+            "{} holds no participant folders (the layout `mbsc study --out` and the game's \"Run protocol\" write: a folder per participant with participant.ron and intro/)",
             root.display()
         ));
     }

@@ -1,0 +1,281 @@
+//! Where the game records, in the layout `mbsc study` writes, so `mbsc report --in sessions`
+//! analyses people as it analyses simulated participants.
+//!
+//! Under the sessions root (`sessions/` by default), per participant ID:
+//! - `ID/participant.ron`: who, the Latin-square row, the protocol, the models used (written
+//!   when the introduction ends, once the number of training trials is known);
+//! - `ID/intro/`: training and data collection (`steps.csv`, `trials.csv`);
+//! - `ID/nonlinear/`, `ID/linear/`: the blocks and Online under that variant;
+//! - `ID/models/`: the Individual model fitted at the end of the data collection, and copies of
+//!   the General and Expert models the session used;
+//! - `ID/free-play-<time>/`: one folder per start of free play, trials counted from the first.
+//!
+//! "Run protocol" for an ID with no introduction runs the whole protocol; for an ID whose
+//! introduction is whole and who has no session of the chosen variant yet, only the conditions
+//! (as `mbsc study` runs each variant after one introduction). Anything else is refused with
+//! what the folder holds: recorded data is never overwritten.
+
+use crate::bookkeeping::log::{RunWriter, fresh_dir, write_new_file};
+use crate::bookkeeping::trial::RunLog;
+use crate::condition::library::ModelLibrary;
+use crate::config::{Condition, ProtocolConfig, SceneConfig, Variant};
+use crate::schedule::TickSet;
+use crate::state::Phase;
+use crate::study::completeness::participant_problems;
+use crate::study::follower::ProtocolRun;
+use crate::study::protocol::Protocol;
+use bevy::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// A participant's folder under the sessions root.
+pub fn participant_dir(root: &Path, id: &str) -> PathBuf {
+    root.join(id)
+}
+
+/// A new folder for one start of free play.
+pub fn free_play_dir(root: &Path, id: &str) -> Result<PathBuf, String> {
+    fresh_dir(&participant_dir(root, id), "free-play")
+}
+
+/// The participant's row of the Latin square: the number in the ID (`P07` -> 7; none: 0).
+pub fn latin_square_row(id: &str) -> usize {
+    let digits: String = id.chars().filter(char::is_ascii_digit).collect();
+    digits.parse().unwrap_or(0)
+}
+
+/// What "Run protocol" does for a participant.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ProtocolStart {
+    /// Training, data collection, then the conditions.
+    Full,
+    /// The introduction is recorded: only the conditions, numbered on from `next_trial`.
+    ConditionsOnly { next_trial: u32 },
+}
+
+/// The part of `participant.ron` that says which protocol the introduction followed.
+#[derive(Deserialize)]
+struct RecordedProtocol {
+    protocol: ProtocolConfig,
+}
+
+/// What "Run protocol" for `id` under `variant` does, or why it cannot run.
+pub fn plan_protocol(
+    root: &Path,
+    id: &str,
+    variant: Variant,
+    protocol: &ProtocolConfig,
+) -> Result<ProtocolStart, String> {
+    let dir = participant_dir(root, id);
+    let session = dir.join(variant.as_str());
+    if session.exists() {
+        return Err(format!(
+            "{id} already has a {} session in {}; recorded data is never overwritten: choose the other variant or another participant ID",
+            variant.as_str(),
+            session.display()
+        ));
+    }
+    let intro = dir.join("intro");
+    if !intro.exists() {
+        return Ok(ProtocolStart::Full);
+    }
+    if let Some(p) = participant_problems(&dir, &[]).first() {
+        return Err(format!(
+            "{} holds an unfinished introduction ({p}); recorded data is never overwritten: choose another participant ID",
+            dir.display()
+        ));
+    }
+    let recorded: RecordedProtocol = std::fs::read_to_string(dir.join("participant.ron"))
+        .map_err(|e| e.to_string())
+        .and_then(|t| {
+            ron::Options::default()
+                .from_str(&t)
+                .map_err(|e| e.to_string())
+        })
+        .map_err(|e| format!("{}: {e}", dir.join("participant.ron").display()))?;
+    if &recorded.protocol != protocol {
+        return Err(format!(
+            "{id}'s introduction in {} followed another protocol than this scene's; run the conditions with that scene, or choose another participant ID",
+            dir.display()
+        ));
+    }
+    let trials = csv::Reader::from_path(intro.join("trials.csv"))
+        .map_err(|e| format!("{}: {e}", intro.display()))?
+        .records()
+        .count() as u32;
+    Ok(ProtocolStart::ConditionsOnly { next_trial: trials })
+}
+
+/// `participant.ron` of a person: what the report's completeness check reads (the training
+/// trials and the protocol), and what the session used.
+#[derive(Serialize)]
+struct ParticipantFile<'a> {
+    participant: &'a str,
+    index: usize,
+    pilot: &'a str,
+    block_order: Vec<Condition>,
+    training_trials: u32,
+    ticks_per_second: f64,
+    general_model: &'a str,
+    expert_model: &'a str,
+    /// SPEC 7's allocation rule (`per-axis` by default).
+    mda_rule: &'static str,
+    protocol: &'a ProtocolConfig,
+}
+
+/// A protocol session's recording, while the introduction is under way: where the variant's
+/// folder goes once it ends.
+#[derive(Resource, Debug, Clone)]
+pub struct ProtocolRecording {
+    pub participant: String,
+    pub dir: PathBuf,
+    pub variant: Variant,
+    /// Whether the introduction is still being recorded in `intro/`.
+    pub in_intro: bool,
+}
+
+impl ProtocolRecording {
+    /// The writer of the session's first folder: `intro/`, or the variant's when only the
+    /// conditions run.
+    pub fn first_writer(&self) -> Result<RunWriter, String> {
+        let sub = if self.in_intro {
+            "intro"
+        } else {
+            self.variant.as_str()
+        };
+        RunWriter::create(&self.dir.join(sub))
+    }
+}
+
+/// The protocol of participant `id`: its Latin-square row comes from the ID.
+pub fn participant_protocol(cfg: &SceneConfig, id: &str, ticks_per_second: f64) -> Protocol {
+    Protocol::new(cfg.protocol.clone(), latin_square_row(id), ticks_per_second)
+}
+
+/// Follows the protocol's phases in the tick's `Session` set.
+pub struct RecordingPlugin;
+
+impl Plugin for RecordingPlugin {
+    fn build(&self, app: &mut App) {
+        app.add_systems(FixedUpdate, leave_intro.in_set(TickSet::Session));
+    }
+}
+
+/// When the introduction ends: `participant.ron` and the models are written, and the log
+/// moves to the variant's folder before the first block's trial is recorded.
+fn leave_intro(
+    rec: Option<ResMut<ProtocolRecording>>,
+    run: Option<ResMut<ProtocolRun>>,
+    mut log: ResMut<RunLog>,
+    library: Res<ModelLibrary>,
+    time: Res<Time<Fixed>>,
+    scene: Res<crate::state::Scene>,
+) {
+    let (Some(mut rec), Some(mut run)) = (rec, run) else {
+        return;
+    };
+    let intro_over = matches!(
+        log.phase,
+        Some(Phase::Block(_) | Phase::Online | Phase::Finished)
+    );
+    if !rec.in_intro || !intro_over {
+        return;
+    }
+    rec.in_intro = false;
+    let training_trials = log
+        .archive
+        .iter()
+        .flatten()
+        .filter(|(t, _)| t.phase == Some(Phase::Training))
+        .count() as u32;
+    let result = write_participant(
+        &rec,
+        &run.protocol,
+        training_trials,
+        &log,
+        &library,
+        &time,
+        &scene,
+    )
+    .and_then(|()| RunWriter::create(&rec.dir.join(rec.variant.as_str())));
+    match result {
+        Ok(w) => log.writer = Some(w),
+        Err(e) => {
+            // Nothing more is recorded; the menu shows why.
+            log.writer = None;
+            run.error = Some(e);
+        }
+    }
+}
+
+fn write_participant(
+    rec: &ProtocolRecording,
+    protocol: &Protocol,
+    training_trials: u32,
+    log: &RunLog,
+    library: &ModelLibrary,
+    time: &Time<Fixed>,
+    scene: &SceneConfig,
+) -> Result<(), String> {
+    let origin = |c: Condition| library.origin(c).unwrap_or("none").to_string();
+    let (general, expert) = (origin(Condition::General), origin(Condition::Expert));
+    let file = ParticipantFile {
+        participant: &rec.participant,
+        index: latin_square_row(&rec.participant),
+        pilot: &log.pilot,
+        block_order: protocol.block_conditions(),
+        training_trials,
+        ticks_per_second: 1.0 / time.timestep().as_secs_f64(),
+        general_model: &general,
+        expert_model: &expert,
+        mda_rule: scene.allocation.rule.as_str(),
+        protocol: &protocol.cfg,
+    };
+    let text =
+        ron::ser::to_string_pretty(&file, ron::ser::PrettyConfig::default().struct_names(false))
+            .map_err(|e| e.to_string())?;
+    write_new_file(&rec.dir.join("participant.ron"), &text)?;
+    for (c, name) in [
+        (Condition::General, "general.ron"),
+        (Condition::Expert, "expert.ron"),
+    ] {
+        let path = rec.dir.join("models").join(name);
+        if let Some(m) = library.get(c)
+            && !path.exists()
+        {
+            write_new_file(&path, &m.to_ron_string())?;
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_latin_square_row_is_the_number_in_the_id() {
+        assert_eq!(latin_square_row("P07"), 7);
+        assert_eq!(latin_square_row("lab-2_s12"), 212);
+        assert_eq!(latin_square_row("anna"), 0);
+    }
+
+    #[test]
+    fn a_participant_folder_decides_what_run_protocol_does() {
+        let tmp = tempfile::tempdir().unwrap();
+        let cfg = ProtocolConfig::default();
+        let plan = |v| plan_protocol(tmp.path(), "P01", v, &cfg);
+        assert_eq!(plan(Variant::Nonlinear), Ok(ProtocolStart::Full));
+        // Free play alone leaves the protocol to run.
+        std::fs::create_dir_all(tmp.path().join("P01/free-play-x")).unwrap();
+        assert_eq!(plan(Variant::Nonlinear), Ok(ProtocolStart::Full));
+        // An introduction cut short is refused, naming the folder.
+        RunWriter::create(&tmp.path().join("P01/intro")).unwrap();
+        let e = plan(Variant::Nonlinear).unwrap_err();
+        assert!(e.contains("unfinished introduction"), "{e}");
+        // A variant's session that exists is refused.
+        RunWriter::create(&tmp.path().join("P01/linear")).unwrap();
+        let e = plan(Variant::Linear).unwrap_err();
+        assert!(e.contains("already has a linear session"), "{e}");
+    }
+}
