@@ -9,6 +9,7 @@
 //! | [`TrialStart`] | `Reset` | `Engines` (the start push), `Bookkeeping` |
 //! | [`PilotCommand`] | `Input` | `Allocation`, `Learning`, `Bookkeeping` |
 //! | [`AutonomyCommand`] | `Autonomy` | `Allocation`, `Bookkeeping` |
+//! | [`PlanPreview`] | `Autonomy` (when the window wants it) | the window only |
 //! | [`AppliedCommand`] | `Allocation` | `Engines`, `Learning`, `Bookkeeping` |
 //! | [`Observation`] (with [`Contacts`]) | `Reset`, `Observe` | `Input`, `Autonomy`, `Learning`, `Bookkeeping` |
 
@@ -213,6 +214,15 @@ impl PilotCommand {
 /// The autonomy's control `u_a` for this tick, when an autonomy runs.
 #[derive(Resource, Debug, Clone, Copy, PartialEq, Default)]
 pub struct AutonomyCommand(pub Option<[f64; 2]>);
+
+/// The autonomy's predicted path over its horizon (goal-relative x, y and angle per tick, from
+/// its Koopman model, starting at this tick's state), for the experimenter overlay's ghost. Computed
+/// only while `wanted` (the window sets it when the overlay is on); never read by the tick.
+#[derive(Resource, Debug, Clone, Default, PartialEq)]
+pub struct PlanPreview {
+    pub wanted: bool,
+    pub path: Vec<[f64; 3]>,
+}
 
 /// The control that reaches the engines, and which axes of the human's input were let through.
 #[derive(Resource, Debug, Clone, Copy, PartialEq)]

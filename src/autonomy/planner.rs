@@ -135,6 +135,46 @@ impl Planner {
     }
 }
 
+impl Planner {
+    /// The model's predicted goal-relative (x, y, angle) over the horizon from state `x`, where the
+    /// control `first` was just applied: then the rest of SAC's plan, or the LQR law on the
+    /// predicted state. For display only (the experimenter's ghost).
+    pub fn predicted_path(&self, x: &[f64; NS], first: [f64; 2]) -> Vec<[f64; 3]> {
+        let plan: &[[f64; 2]] = match &self.engine {
+            Engine::Sac(s) => s.plan(),
+            Engine::Classic(s) => s.plan(),
+            Engine::Lqr => &[],
+        };
+        let n = self.cfg.horizon.max(1);
+        let mut z = super::state_space::lift(x);
+        let mut out = Vec::with_capacity(n + 1);
+        out.push([x[0], x[1], x[2]]);
+        for k in 0..n {
+            let u = if k == 0 {
+                first
+            } else {
+                let xs: [f64; NS] = std::array::from_fn(|i| z[i]);
+                let near = self
+                    .handover_radius
+                    .is_some_and(|r| xs[0].hypot(xs[1]) <= r);
+                match (plan.get(k - 1), self.lqr) {
+                    (Some(u), _) if !near => *u,
+                    (_, Some(g)) => g.control(&xs),
+                    (Some(u), None) => *u,
+                    (None, None) => [0.0; 2],
+                }
+            };
+            let u = [u[0].clamp(-1.0, 1.0), u[1].clamp(-1.0, 1.0)];
+            z = self.ss.step(&z, &u).0;
+            if !z.iter().all(|v| v.is_finite()) {
+                break;
+            }
+            out.push([z[0], z[1], z[2]]);
+        }
+        out
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -209,5 +249,26 @@ mod tests {
         );
         p.control(&[1.0, 1.0, 0.0, 0.0, 0.0, 0.0]);
         assert!(!p.handed_over);
+    }
+
+    #[test]
+    fn the_predicted_path_follows_the_model_over_the_horizon() {
+        let model = lander_like(Basis::Nonlinear);
+        let cfg = AutonomyConfig::default();
+        let mut p = Planner::new(&cfg, Variant::Nonlinear, 0.02, &model, None);
+        let x = [2.0, 4.0, 0.0, 0.5, -1.0, 0.0];
+        let u = p.control(&x);
+        let path = p.predicted_path(&x, u);
+        assert_eq!(path.len(), cfg.horizon + 1);
+        assert_eq!(path[0], [2.0, 4.0, 0.0]);
+        // Its first step is the model's one-step prediction under the applied control.
+        let ss = StateSpace::from_koopman(&model);
+        let z1 = ss.step(&crate::autonomy::state_space::lift(&x), &u).0;
+        assert!((path[1][0] - z1[0]).abs() < 1e-12 && (path[1][1] - z1[1]).abs() < 1e-12);
+        // The lander moves right and down along it, as its velocity says.
+        assert!(
+            path[5][0] > path[0][0] && path[5][1] < path[0][1],
+            "{path:?}"
+        );
     }
 }

@@ -5,6 +5,7 @@ use crate::schedule::TickSet;
 use crate::state::ActiveVariant;
 use crate::state::AutonomyCommand;
 use crate::state::Observation;
+use crate::state::PlanPreview;
 use crate::state::{TrialPhase, TrialState};
 use bevy::prelude::*;
 
@@ -19,6 +20,7 @@ impl Plugin for AutonomyPlugin {
         app.init_resource::<AutonomyCommand>()
             .init_resource::<ActiveVariant>()
             .init_resource::<ActivePlanner>()
+            .init_resource::<PlanPreview>()
             .add_systems(FixedUpdate, plan.in_set(TickSet::Autonomy));
     }
 }
@@ -28,6 +30,7 @@ fn plan(
     obs: Res<Observation>,
     mut planner: ResMut<ActivePlanner>,
     mut cmd: ResMut<AutonomyCommand>,
+    mut preview: ResMut<PlanPreview>,
 ) {
     cmd.0 = match planner.0.as_mut() {
         Some(p) => {
@@ -38,4 +41,11 @@ fn plan(
         }
         None => None,
     };
+    if preview.wanted {
+        let path = match (planner.0.as_ref(), cmd.0) {
+            (Some(p), Some(u)) => p.predicted_path(&obs.x, u),
+            _ => Vec::new(),
+        };
+        preview.path = path;
+    }
 }

@@ -28,6 +28,11 @@ pub struct SacClassic {
 }
 
 impl SacClassic {
+    /// The plan after this tick's action (the next tick's control first).
+    pub fn plan(&self) -> &[[f64; 2]] {
+        &self.h.plan
+    }
+
     pub fn new(cfg: &AutonomyConfig, tick_seconds: f64) -> Self {
         Self {
             h: Horizon::new(cfg),

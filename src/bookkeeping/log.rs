@@ -197,6 +197,15 @@ impl<F: Default> TrialRow<F> {
     }
 }
 
+/// Every row of a run file (`steps.csv` or `trials.csv`), each checked whole: a cut or damaged
+/// row is named with its line.
+pub fn read_rows<R: serde::de::DeserializeOwned>(path: &Path) -> Result<Vec<R>, String> {
+    let mut r = csv::Reader::from_path(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    r.deserialize()
+        .map(|row| row.map_err(|e| format!("{}: {e}", path.display())))
+        .collect()
+}
+
 /// Writes `text` to a file that must not exist yet (its folder is created if needed): model
 /// files, reports and participant files are never written over.
 pub fn write_new_file(path: &Path, text: &str) -> Result<(), String> {

@@ -203,6 +203,52 @@ pub struct PlayArgs {
 }
 
 #[derive(Args, Debug, Clone)]
+pub struct ReplayArgs {
+    /// A run folder holding steps.csv and trials.csv (a game session, a participant's
+    /// intro/, nonlinear/ or linear/, or `mbsc simulate --out`).
+    #[arg(long)]
+    pub run: PathBuf,
+    /// The trial to show first, by its number in trials.csv (default: the first).
+    #[arg(long)]
+    pub trial: Option<u32>,
+    /// Playback speed, 0.125 to 16 (1: the pace of the scene's timing).
+    #[arg(long, default_value_t = 1.0, value_parser = parse_speed)]
+    pub speed: f64,
+    /// Start this many seconds into the trial.
+    #[arg(long, default_value_t = 0.0, value_parser = parse_non_negative)]
+    pub at: f64,
+    /// Scene file (RON) the run was flown with; the study's values when omitted.
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+    /// Render a few frames, save a screenshot to this PNG file and exit.
+    #[arg(long, value_parser = parse_png)]
+    pub screenshot: Option<PathBuf>,
+    /// Frames to run before the screenshot.
+    #[arg(long, default_value_t = 90)]
+    pub frames: u32,
+    /// Window size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720", value_parser = parse_window)]
+    pub window: (u32, u32),
+}
+
+fn parse_speed(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
+    let (lo, hi) = crate::session::replay::SPEEDS;
+    if (lo..=hi).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!("the speed must be between {lo} and {hi}"))
+    }
+}
+
+fn parse_non_negative(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err(format!("`{s}` is not a number of seconds >= 0")),
+    }
+}
+
+#[derive(Args, Debug, Clone)]
 pub struct SimulateArgs {
     /// Scripted pilot (expert, idle, flip, drift, hover, human, noisy, laggy), `participant-K`
     /// (simulated participant K of the population drawn with --seed, as `mbsc study` draws it),

@@ -232,6 +232,33 @@ pub fn play(a: PlayArgs) -> Result<(), String> {
     crate::view::game::run(a.options()?)
 }
 
+/// `mbsc replay`: a recorded trial in the window.
+#[cfg(feature = "gui")]
+pub fn replay(a: &ReplayArgs) -> Result<(), String> {
+    let scene = load_scene(a.scene.as_ref())?;
+    let trials = crate::session::replay::load_run(&a.run)?;
+    let first = crate::session::replay::find_trial(&trials, a.trial)?;
+    crate::view::replay::run(crate::view::replay::ReplayOptions {
+        scene,
+        run: a.run.clone(),
+        trials,
+        first,
+        speed: a.speed,
+        at: a.at,
+        window: a.window,
+        screenshot: a.screenshot.clone(),
+        frames: a.frames,
+    })
+}
+
+#[cfg(not(feature = "gui"))]
+pub fn replay(_a: &ReplayArgs) -> Result<(), String> {
+    Err(
+        "this mbsc was built without the `gui` feature; rebuild with default features to replay"
+            .into(),
+    )
+}
+
 #[cfg(not(feature = "gui"))]
 pub fn play(_a: PlayArgs) -> Result<(), String> {
     Err(

@@ -29,6 +29,8 @@ pub struct Cli {
 pub enum Command {
     /// Open the game (the default when no command is given).
     Play(PlayArgs),
+    /// Play a recorded trial back in the window (pause, step, seek).
+    Replay(ReplayArgs),
     /// Fly trials headless with a scripted pilot and write steps.csv and trials.csv.
     Simulate(SimulateArgs),
     /// Fit a Koopman model to trajectory CSV files (SPEC section 10 format).
@@ -82,6 +84,7 @@ pub fn main() -> ExitCode {
             ..Default::default()
         }),
         Some(Command::Play(a)) => play(a),
+        Some(Command::Replay(a)) => replay(&a),
         Some(Command::Simulate(a)) => simulate(&a),
         Some(Command::Fit(a)) => fit(&a),
         Some(Command::Predict(a)) => predict(&a),

@@ -15,6 +15,7 @@ pub mod options;
 pub mod pause;
 pub mod play;
 pub mod recording;
+pub mod replay;
 
 use crate::schedule::TickGate;
 use crate::study::follower::ProtocolFollowerPlugin;

@@ -2,7 +2,7 @@
 //! its trial counts, every CSV row is whole, and the parameters file parses. `mbsc report`
 //! checks it before it computes, and `mbsc study --resume` keeps only whole participants.
 
-use crate::bookkeeping::log::{StepRow, TrialRow};
+use crate::bookkeeping::log::{StepRow, TrialRow, read_rows as rows};
 use crate::config::ProtocolConfig;
 use crate::state::Phase;
 use serde::Deserialize;
@@ -14,14 +14,6 @@ use std::path::Path;
 struct ParticipantHead {
     training_trials: u32,
     protocol: ProtocolConfig,
-}
-
-/// The rows of a run file, each whole.
-fn rows<R: serde::de::DeserializeOwned>(path: &Path) -> Result<Vec<R>, String> {
-    let mut r = csv::Reader::from_path(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    r.deserialize()
-        .map(|row| row.map_err(|e| format!("{}: {e}", path.display())))
-        .collect()
 }
 
 /// The problems of one run folder holding `want` trials per phase: rows that do not parse,

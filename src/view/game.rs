@@ -5,9 +5,14 @@
 //! flies right away, recorded under `runs/play-<stamp>/` (or `--out`). `--screenshot FILE
 //! --screen menu|play|overlay` renders a few frames of that screen, saves it and exits.
 
+use super::bars::BarsPlugin;
 use super::effects::EffectsPlugin;
+use super::flames::FlamesPlugin;
+use super::frame::FramePlugin;
 use super::hud::HudPlugin;
+use super::idle::{IdlePlugin, KeepAwake};
 use super::menu::MenuViewPlugin;
+use super::motion::MotionPlugin;
 use super::overlay::OverlayPlugin;
 use super::scene::ScenePlugin;
 use super::screenshot::ScreenshotPlugin;
@@ -24,6 +29,48 @@ use std::path::{Path, PathBuf};
 
 /// Where participants' sessions are recorded.
 pub const SESSIONS_DIR: &str = "sessions";
+
+/// What to tell someone whose machine cannot open the window.
+const HOW_TO_RUN_HEADLESS: &str = "on a machine without a display or GPU, install xvfb and mesa-vulkan-drivers (software Vulkan) and run it under a virtual display: xvfb-run -a mbsc play";
+
+/// Refuses to start without a display, and turns the renderer's and the windowing system's
+/// panics (no GPU, no Vulkan driver, a display that cannot be opened) into one line and exit
+/// code 2.
+pub fn check_display() -> Result<(), String> {
+    if cfg!(target_os = "linux") && std::env::var_os("DISPLAY").is_none_or(|d| d.is_empty()) {
+        return Err(format!(
+            "no display to open the window on (DISPLAY is not set); {HOW_TO_RUN_HEADLESS}"
+        ));
+    }
+    let previous = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let msg = info
+            .payload()
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| info.payload().downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        let what = if msg.contains("Unable to find a GPU") || msg.contains("adapter") {
+            Some("no GPU or Vulkan driver was found")
+        } else if msg.contains("display")
+            || msg.contains("Display")
+            || msg.contains("event loop")
+            || msg.contains("EventLoop")
+        {
+            Some("the display could not be opened")
+        } else {
+            None
+        };
+        match what {
+            Some(w) => {
+                eprintln!("mbsc: error: {w}; {HOW_TO_RUN_HEADLESS}");
+                std::process::exit(2);
+            }
+            None => previous(info),
+        }
+    }));
+    Ok(())
+}
 
 /// Open the window and play until it closes.
 pub fn run(a: GameOptions) -> Result<(), String> {
@@ -78,6 +125,7 @@ pub fn run(a: GameOptions) -> Result<(), String> {
         },
         record: a.screenshot.is_none() && !direct,
     };
+    check_display()?;
     let (width, height) = a.window;
     let ticks_per_second = scene.timing.ticks_per_second;
     let mut game = App::new();
@@ -85,6 +133,11 @@ pub fn run(a: GameOptions) -> Result<(), String> {
         primary_window: Some(Window {
             title: "mbsc: model-based shared control".into(),
             resolution: WindowResolution::new(width, height),
+            resize_constraints: bevy::window::WindowResizeConstraints {
+                min_width: 800.0,
+                min_height: 600.0,
+                ..default()
+            },
             ..default()
         }),
         ..default()
@@ -92,11 +145,16 @@ pub fn run(a: GameOptions) -> Result<(), String> {
     .add_plugins(CorePlugin { spec })
     .add_plugins(SessionPlugin { start, root })
     .add_plugins((
+        FramePlugin,
         ScenePlugin,
+        MotionPlugin,
+        FlamesPlugin,
+        BarsPlugin,
         HudPlugin,
         MenuViewPlugin,
         OverlayPlugin,
         EffectsPlugin,
+        IdlePlugin,
     ))
     .insert_resource(Time::<Fixed>::from_hz(ticks_per_second));
     if screen == StartScreen::Overlay {
@@ -122,6 +180,7 @@ pub fn run(a: GameOptions) -> Result<(), String> {
         );
     }
     if let Some(path) = &a.screenshot {
+        game.insert_resource(KeepAwake);
         game.add_plugins(ScreenshotPlugin {
             path: path.clone(),
             frames: a.frames,
@@ -141,6 +200,10 @@ pub fn run(a: GameOptions) -> Result<(), String> {
     }
     match exit {
         AppExit::Success => Ok(()),
+        // Ctrl-C, SIGTERM or SIGHUP: the trial in flight was recorded as aborted.
+        AppExit::Error(code) if code.get() == 130 => {
+            Err("stopped by a signal; the trial in flight was recorded as aborted".into())
+        }
         AppExit::Error(code) => Err(format!("the game stopped with code {code}")),
     }
 }

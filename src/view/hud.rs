@@ -1,6 +1,9 @@
-//! The HUD: phase, trial, condition, time, the last outcome (and, large, for a moment after a
-//! trial ends), and the controls.
+//! The HUD, in the panel left of the world: phase, trial, condition, time, the last outcome and
+//! the tally, the player's own stick as two bars, and the controls; the last outcome, large,
+//! over the world's sky for a moment after a trial ends.
 
+use super::bars::{Bar, HUMAN, spawn_bar};
+use super::frame::{Panel, PanelFont};
 use crate::allocation::mda::MdaRule;
 use crate::condition::Condition;
 use crate::session::Screen;
@@ -13,7 +16,7 @@ use crate::study::follower::ProtocolRun;
 use crate::study::protocol::Phase;
 use bevy::prelude::*;
 
-/// The status line's text.
+/// The status lines' text.
 #[derive(Component)]
 struct StatusText;
 
@@ -27,9 +30,28 @@ struct BannerState {
     shown_at: Option<f32>,
 }
 
-/// The flight controls line at the bottom (shown in flight only: the menus have their own).
+/// The flight controls at the panel's foot (shown in flight only: the menus have their own).
 #[derive(Component)]
 struct ControlsHint;
+
+/// The player's stick, per axis (0 main, 1 side).
+#[derive(Component)]
+struct StickBar(usize);
+
+/// What the HUD hides outside play.
+#[derive(Component)]
+struct PlayOnly;
+
+fn show_in_play(screen: Res<State<Screen>>, mut q: Query<&mut Visibility, With<PlayOnly>>) {
+    let v = if *screen.get() == Screen::Menu {
+        Visibility::Hidden
+    } else {
+        Visibility::Inherited
+    };
+    for mut h in &mut q {
+        h.set_if_neq(v);
+    }
+}
 
 fn show_controls_hint(
     screen: Res<State<Screen>>,
@@ -45,85 +67,121 @@ fn show_controls_hint(
     }
 }
 
-/// A status panel at the top left, the outcome banner, and the controls at the bottom.
+/// The status panel, the outcome banner, and the controls.
 pub struct HudPlugin;
 
 impl Plugin for HudPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<BannerState>()
             .add_systems(Startup, spawn_hud)
-            .add_systems(Update, (update_status, update_banner, show_controls_hint));
+            .add_systems(
+                Update,
+                (
+                    update_status,
+                    update_banner,
+                    show_controls_hint,
+                    show_in_play,
+                ),
+            );
     }
 }
 
-fn spawn_hud(mut commands: Commands) {
-    commands.spawn((
-        StatusText,
-        Text::new(""),
-        TextFont {
-            font_size: FontSize::Vh(2.7),
-            ..default()
-        },
-        TextColor(Color::srgb(0.92, 0.93, 0.96)),
-        Node {
-            position_type: PositionType::Absolute,
-            top: px(12),
-            left: px(14),
-            ..default()
-        },
-    ));
-    commands
-        .spawn((
-            Node {
-                position_type: PositionType::Absolute,
-                top: vh(30),
-                width: percent(100),
-                justify_content: JustifyContent::Center,
-                ..default()
-            },
-            GlobalZIndex(4),
-        ))
-        .with_child((
-            OutcomeBanner,
-            Text::new(""),
-            TextFont {
-                font_size: FontSize::Vh(9.0),
-                ..default()
-            },
-            TextColor(Color::srgb(1.0, 0.8, 0.25)),
-            Visibility::Hidden,
-        ));
-    commands.spawn((
-        ControlsHint,
-        Text::new("Esc/Start: pause   O: experimenter overlay   T: trail   Pad: dominant stick up = main, other stick sideways = side   Keys: Up/W, Left/A, Right/D"),
-        TextFont { font_size: FontSize::Vh(1.9), ..default() },
-        TextColor(Color::srgb(0.65, 0.67, 0.72)),
-        Node { position_type: PositionType::Absolute, bottom: px(10), left: px(14), ..default() },
-    ));
+/// The flight controls, one per line.
+pub const CONTROLS: &str = "Esc / Start   pause\nO / F1   experimenter\nT   trail\n\nPad: dominant stick up\n  = main engine;\nother stick sideways\n  = side engines\nKeys: Up/W, Left/A, Right/D";
+
+fn spawn_hud(mut commands: Commands, panels: Query<(Entity, &Panel)>) {
+    for (e, p) in &panels {
+        match p {
+            Panel::Left => {
+                commands.entity(e).with_children(|c| {
+                    c.spawn((
+                        Text::new("mbsc"),
+                        TextFont::default(),
+                        PanelFont(0.8),
+                        TextColor(Color::srgb(0.5, 0.53, 0.62)),
+                    ));
+                    c.spawn((
+                        PlayOnly,
+                        Node {
+                            flex_direction: FlexDirection::Column,
+                            row_gap: px(4),
+                            ..default()
+                        },
+                    ))
+                    .with_children(|c| {
+                        c.spawn((
+                            StatusText,
+                            Text::new(""),
+                            TextFont::default(),
+                            PanelFont(1.0),
+                            TextColor(Color::srgb(0.92, 0.93, 0.96)),
+                        ));
+                        c.spawn((
+                            Text::new("your stick"),
+                            TextFont::default(),
+                            PanelFont(0.8),
+                            TextColor(Color::srgb(0.6, 0.63, 0.7)),
+                            Node {
+                                margin: UiRect::top(px(8)),
+                                ..default()
+                            },
+                        ));
+                        spawn_bar(c, "main", HUMAN, StickBar(0));
+                        spawn_bar(c, "side", HUMAN, StickBar(1));
+                    });
+                    c.spawn(Node {
+                        flex_grow: 1.0,
+                        ..default()
+                    });
+                    c.spawn((
+                        ControlsHint,
+                        Text::new(CONTROLS),
+                        TextFont::default(),
+                        PanelFont(0.72),
+                        TextColor(Color::srgb(0.6, 0.63, 0.7)),
+                    ));
+                });
+            }
+            Panel::World => {
+                commands.entity(e).with_children(|c| {
+                    c.spawn(Node {
+                        height: percent(22),
+                        ..default()
+                    });
+                    c.spawn(Node {
+                        width: percent(100),
+                        justify_content: JustifyContent::Center,
+                        ..default()
+                    })
+                    .with_child((
+                        OutcomeBanner,
+                        Text::new(""),
+                        TextFont::default(),
+                        PanelFont(3.6),
+                        TextColor(Color::srgb(1.0, 0.8, 0.25)),
+                        Visibility::Hidden,
+                    ));
+                });
+            }
+            Panel::Right => {}
+        }
+    }
 }
 
-/// `free play | Trial 3 | User Only | 4.2 s | last: success | 2 of 3 succeeded`, then the
-/// stick values. `phase` names the protocol phase and the trial within it when there is one.
-pub fn status_line(
-    trial: &TrialState,
-    condition: &str,
-    phase: &str,
-    dt: f64,
-    command: [f64; 2],
-) -> String {
+/// `free play`, `Trial 3`, `User Only`, `4.2 s`, `last: success`, `2 of 3 landed`, a line
+/// each. `phase` names the protocol phase and the trial within it when there is one.
+pub fn status_line(trial: &TrialState, condition: &str, phase: &str, dt: f64) -> String {
     let last = trial
         .last_outcome
         .map_or("none yet".to_string(), |o| o.as_str().replace('_', " "));
     format!(
-        "{phase}  |  Trial {}  |  {}  |  {:.1} s  |  last: {}  |  {} of {} landed\nmain {:+.2}   side {:+.2}",
+        "{phase}\nTrial {}\n{}\n{:.1} s\nlast: {}\n{} of {} landed",
         trial.index + 1,
         condition,
         f64::from(trial.step) * dt,
         last,
         trial.successes(),
         trial.trials_done,
-        command[0],
-        command[1],
     )
 }
 
@@ -158,16 +216,17 @@ fn update_status(
     condition: Res<ActiveCondition>,
     run: Option<Res<ProtocolRun>>,
     cmd: Res<PilotCommand>,
-    screen: Res<State<Screen>>,
-    mut text: Query<(&mut Text, &mut Visibility), With<StatusText>>,
+    mut text: Query<&mut Text, With<StatusText>>,
+    mut bars: Query<(&StickBar, &mut Bar)>,
 ) {
-    if let Ok((mut t, mut vis)) = text.single_mut() {
-        // The menu says what the next session will be; the status line would contradict it.
-        *vis = if *screen.get() == Screen::Menu {
-            Visibility::Hidden
-        } else {
-            Visibility::Visible
-        };
+    for (k, mut b) in &mut bars {
+        b.set_if_neq(Bar {
+            value: Some(cmd.u[k.0] as f32),
+            ..*b
+        });
+    }
+    // The menu says what the next session will be (the status is hidden there).
+    if let Ok(mut t) = text.single_mut() {
         // SPEC 7: play under the paper's printed rule says so.
         let label = match scene.allocation.rule {
             MdaRule::InnerProduct if condition.0 != Condition::UserOnly => {
@@ -175,13 +234,15 @@ fn update_status(
             }
             _ => condition.0.label().to_string(),
         };
-        t.0 = status_line(
+        let line = status_line(
             &trial,
             &label,
             &phase_text(run.as_deref()),
             scene.physics.dt,
-            cmd.u,
         );
+        if t.0 != line {
+            t.0 = line;
+        }
     }
 }
 

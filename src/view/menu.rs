@@ -97,20 +97,24 @@ fn spawn_menu(mut commands: Commands) {
     });
 }
 
+/// A click picks a line; hovering moves the cursor only when the mouse moved (a pointer resting
+/// over the menu as it opens leaves the cursor on the participant ID).
 fn mouse(
     lines: Query<(&MenuLine, &Interaction), Changed<Interaction>>,
+    mut moved: MessageReader<bevy::window::CursorMoved>,
     mut out: MessageWriter<MenuInput>,
 ) {
+    let moved = moved.read().count() > 0;
     for (l, i) in &lines {
         match i {
-            Interaction::Hovered => {
+            Interaction::Hovered if moved => {
                 out.write(MenuInput(MenuAction::Select(l.0)));
             }
             Interaction::Pressed => {
                 out.write(MenuInput(MenuAction::Select(l.0)));
                 out.write(MenuInput(MenuAction::Activate));
             }
-            Interaction::None => {}
+            Interaction::Hovered | Interaction::None => {}
         }
     }
 }

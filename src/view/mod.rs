@@ -1,10 +1,19 @@
-//! The window (feature `gui`): the world drawn to scale, the HUD, the menus, the experimenter
-//! overlay, effects, screenshots, the game loop. UI: Bevy UI (see the README for why).
+//! The window (feature `gui`): the frame (cameras, side panels, [`layout`]), the world drawn to
+//! scale with smooth motion and flames, the HUD, the menus, the experimenter overlay, effects,
+//! resting when idle, screenshots, the game loop, and replay. UI: Bevy UI (see the README for
+//! why).
 
+pub mod bars;
 pub mod effects;
+pub mod flames;
+pub mod frame;
 pub mod game;
 pub mod hud;
+pub mod idle;
+pub mod layout;
 pub mod menu;
+pub mod motion;
 pub mod overlay;
+pub mod replay;
 pub mod scene;
 pub mod screenshot;

@@ -1,71 +1,159 @@
-//! The experimenter overlay (off by default; O or F1 toggles it): the human's input, the
-//! autonomy's control and the applied control as gauges, MDA's admitted light per thruster, the
-//! running agreement, and in Online the samples learned and the live one-step error.
+//! The experimenter overlay, in the panel right of the world (off by default; O or F1 toggles
+//! it; hidden in the menus): the human's input, the autonomy's control and the applied control
+//! as bars per thruster, whether MDA let the human through on each thruster this tick, the
+//! running agreement, Online's samples and one-step error, and in the world the planner's
+//! predicted path over its horizon as a faint ghost.
 
+use super::bars::{APPLIED, AUTONOMY, Bar, HUMAN, spawn_bar};
+use super::frame::{Panel, PanelFont};
 use crate::allocation::AgreementCounters;
 use crate::condition::online::OnlineLearner;
 use crate::condition::{Condition, ConditionStatus};
+use crate::session::Screen;
 use crate::session::play::PlayToggles;
 use crate::state::ActiveCondition;
 use crate::state::AppliedCommand;
 use crate::state::AutonomyCommand;
 use crate::state::PilotCommand;
+use crate::state::PlanPreview;
+use crate::state::Scene;
 use bevy::prelude::*;
 
+/// Which value a bar of the overlay shows: (source, axis).
+#[derive(Component, Debug, Clone, Copy, PartialEq, Eq)]
+enum Gauge {
+    Human(usize),
+    Autonomy(usize),
+    Applied(usize),
+}
+
+/// The overlay's content (shown when on and not in a menu).
 #[derive(Component)]
-struct OverlayText;
+struct OverlayBody;
+
+/// The hint shown in its place when it is off.
+#[derive(Component)]
+struct OverlayHint;
+
+#[derive(Component)]
+struct Title;
+
+/// MDA's verdict on thruster `0` (main) or `1` (side) this tick.
+#[derive(Component)]
+struct Verdict(usize);
+
+/// The lines under the bars: agreement, Online, errors.
+#[derive(Component)]
+struct Notes;
+
+const TEXT: Color = Color::srgb(0.9, 0.92, 0.96);
+const DIM: Color = Color::srgb(0.6, 0.63, 0.7);
+const PASSED: Color = Color::srgb(0.35, 0.85, 0.45);
+const BLOCKED: Color = Color::srgb(1.0, 0.4, 0.3);
+/// The ghost of the planned path, and of the lander where it ends.
+const GHOST: Color = Color::srgba(0.6, 0.9, 1.0, 0.75);
+const GHOST_HULL: Color = Color::srgba(0.6, 0.9, 1.0, 0.35);
 
 pub struct OverlayPlugin;
 
 impl Plugin for OverlayPlugin {
     fn build(&self, app: &mut App) {
-        app.add_systems(Startup, spawn).add_systems(Update, update);
+        app.add_systems(Startup, spawn)
+            .add_systems(Update, (show, update, draw_ghost));
     }
 }
 
-fn spawn(mut commands: Commands) {
-    commands.spawn((
-        OverlayText,
-        Text::new(""),
-        TextFont {
-            font_size: FontSize::Vh(2.4),
-            ..default()
-        },
-        TextColor(Color::srgb(0.9, 0.92, 0.96)),
-        Node {
-            position_type: PositionType::Absolute,
-            top: vh(12),
-            right: vh(2),
-            padding: UiRect::all(vh(1.2)),
-            ..default()
-        },
-        BackgroundColor(Color::srgba(0.03, 0.04, 0.08, 0.85)),
-        Visibility::Hidden,
-        GlobalZIndex(5),
-    ));
+fn text(s: &str, scale: f32, colour: Color) -> impl Bundle {
+    (
+        Text::new(s),
+        TextFont::default(),
+        PanelFont(scale),
+        TextColor(colour),
+    )
 }
 
-/// `[--------|###-----]` for a value in [-1, 1], 8 cells a side.
-pub fn gauge(v: f64) -> String {
-    let cells = 8i32;
-    let k = (v.clamp(-1.0, 1.0) * f64::from(cells)).round() as i32;
-    let mut s = String::from("[");
-    for i in -cells..cells {
-        let filled = if k >= 0 {
-            i >= 0 && i < k
+fn spawn(mut commands: Commands, panels: Query<(Entity, &Panel)>) {
+    let Some((panel, _)) = panels.iter().find(|(_, p)| **p == Panel::Right) else {
+        return;
+    };
+    commands.entity(panel).with_children(|c| {
+        c.spawn((OverlayHint, text("O / F1: experimenter overlay", 0.75, DIM)));
+        c.spawn((
+            OverlayBody,
+            Node {
+                flex_direction: FlexDirection::Column,
+                row_gap: px(4),
+                width: percent(100),
+                ..default()
+            },
+            Visibility::Hidden,
+        ))
+        .with_children(|b| {
+            b.spawn((Title, text("EXPERIMENTER", 1.0, TEXT)));
+            for (axis, name) in [(0, "main engine"), (1, "side engines")] {
+                b.spawn((
+                    text(name, 0.85, DIM),
+                    Node {
+                        margin: UiRect::top(px(6)),
+                        ..default()
+                    },
+                ));
+                spawn_bar(b, "human", HUMAN, Gauge::Human(axis));
+                spawn_bar(b, "autonomy", AUTONOMY, Gauge::Autonomy(axis));
+                spawn_bar(b, "applied", APPLIED, Gauge::Applied(axis));
+                b.spawn((Verdict(axis), text("", 0.85, DIM)));
+            }
+            b.spawn((
+                Notes,
+                text("", 0.8, TEXT),
+                Node {
+                    margin: UiRect::top(px(8)),
+                    ..default()
+                },
+            ));
+        });
+    });
+}
+
+/// The overlay shows when toggled on, in play and pause; the ghost is computed only then.
+fn show(
+    toggles: Res<PlayToggles>,
+    screen: Res<State<Screen>>,
+    mut preview: ResMut<PlanPreview>,
+    mut body: Query<&mut Visibility, (With<OverlayBody>, Without<OverlayHint>)>,
+    mut hint: Query<&mut Visibility, (With<OverlayHint>, Without<OverlayBody>)>,
+) {
+    let in_game = *screen.get() != Screen::Menu;
+    let on = toggles.overlay && in_game;
+    preview.set_if_neq(PlanPreview {
+        wanted: on,
+        path: if on { preview.path.clone() } else { Vec::new() },
+    });
+    let vis = |b: bool| {
+        if b {
+            Visibility::Inherited
         } else {
-            i < 0 && i >= k
-        };
-        s.push(if filled { '#' } else { '-' });
-        if i == -1 {
-            s.push('|');
+            Visibility::Hidden
         }
+    };
+    for mut v in &mut body {
+        v.set_if_neq(vis(on));
     }
-    s.push(']');
-    s
+    for mut v in &mut hint {
+        v.set_if_neq(vis(!on && in_game));
+    }
 }
 
-#[allow(clippy::too_many_arguments)]
+/// What MDA did to the human's input on one thruster this tick.
+pub fn verdict(name: &str, autonomy: bool, admitted: bool) -> String {
+    match (autonomy, admitted) {
+        (false, _) => format!("MDA {name}: - (no autonomy)"),
+        (true, true) => format!("MDA {name}: PASSED"),
+        (true, false) => format!("MDA {name}: BLOCKED"),
+    }
+}
+
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
 fn update(
     toggles: Res<PlayToggles>,
     human: Res<PilotCommand>,
@@ -75,56 +163,56 @@ fn update(
     condition: Res<ActiveCondition>,
     status: Res<ConditionStatus>,
     online: Option<Res<OnlineLearner>>,
-    mut q: Query<(&mut Text, &mut Visibility), With<OverlayText>>,
+    mut bars: Query<(&Gauge, &mut Bar)>,
+    mut title: Query<&mut Text, (With<Title>, Without<Verdict>, Without<Notes>)>,
+    mut verdicts: Query<(&Verdict, &mut Text, &mut TextColor), (Without<Title>, Without<Notes>)>,
+    mut notes: Query<&mut Text, (With<Notes>, Without<Title>, Without<Verdict>)>,
 ) {
-    let Ok((mut text, mut vis)) = q.single_mut() else {
-        return;
-    };
-    *vis = if toggles.overlay {
-        Visibility::Visible
-    } else {
-        Visibility::Hidden
-    };
     if !toggles.overlay {
         return;
     }
     let ua = autonomy.0;
-    let light = |ok: bool| {
-        if ua.is_none() {
-            "  -   "
-        } else if ok {
-            "PASSED"
-        } else {
-            "BLOCKED"
-        }
-    };
-    let mut s = format!(
-        "EXPERIMENTER ({})\n            main                 side\n",
-        condition.0.label()
-    );
-    s += &format!("human    {}  {}\n", gauge(human.u[0]), gauge(human.u[1]));
-    match ua {
-        Some(u) => s += &format!("autonomy {}  {}\n", gauge(u[0]), gauge(u[1])),
-        None => s += "autonomy (none under User Only)\n",
+    for (g, mut b) in &mut bars {
+        let value = match *g {
+            Gauge::Human(k) => Some(human.u[k]),
+            Gauge::Autonomy(k) => ua.map(|u| u[k]),
+            Gauge::Applied(k) => Some(applied.u[k]),
+        };
+        b.set_if_neq(Bar {
+            value: value.map(|v| v as f32),
+            ..*b
+        });
     }
-    s += &format!(
-        "applied  {}  {}\n",
-        gauge(applied.u[0]),
-        gauge(applied.u[1])
-    );
-    s += &format!(
-        "MDA      {:<21}{}\n",
-        light(applied.admitted[0]),
-        light(applied.admitted[1])
-    );
+    if let Ok(mut t) = title.single_mut() {
+        let s = format!("EXPERIMENTER\n{}", condition.0.label());
+        if t.0 != s {
+            t.0 = s;
+        }
+    }
+    for (v, mut t, mut c) in &mut verdicts {
+        let name = if v.0 == 0 { "main" } else { "side" };
+        let s = verdict(name, ua.is_some(), applied.admitted[v.0]);
+        c.0 = match (ua.is_some(), applied.admitted[v.0]) {
+            (false, _) => DIM,
+            (true, true) => PASSED,
+            (true, false) => BLOCKED,
+        };
+        if t.0 != s {
+            t.0 = s;
+        }
+    }
+    let mut s = String::new();
     let a = agreement.trial;
     if a.ticks > 0 {
         let sh = a.share();
         s += &format!(
-            "agreement this trial: main {:.0}%  side {:.0}%\n",
+            "agreement, this trial:\n  main {:.0}%   side {:.0}%\n",
             100.0 * sh[0],
             100.0 * sh[1]
         );
+    }
+    if ua.is_some() {
+        s += "ghost: the planner's\n  predicted path\n";
     }
     if let Some(e) = &status.error {
         s += &format!("{e}\n");
@@ -133,11 +221,42 @@ fn update(
         && let Some(l) = online
     {
         s += &format!(
-            "online: {} samples learned; one-step error {}",
+            "online: {} samples\none-step error {}",
             l.updates,
             l.last_one_step_error
                 .map_or("-".into(), |e| format!("{e:.2e} m"))
         );
     }
-    text.0 = s;
+    if let Ok(mut t) = notes.single_mut()
+        && t.0 != s
+    {
+        t.0 = s;
+    }
+}
+
+/// The planned path, from the lander's last state over the horizon, with a dot a tick, and a
+/// faint outline of the hull where the plan ends.
+fn draw_ghost(preview: Res<PlanPreview>, scene: Res<Scene>, mut gizmos: Gizmos) {
+    if !preview.wanted || preview.path.len() < 2 {
+        return;
+    }
+    let g = Vec2::new(scene.goal.position.0 as f32, scene.goal.position.1 as f32);
+    let at = |p: &[f64; 3]| g + Vec2::new(p[0] as f32, p[1] as f32);
+    gizmos.linestrip_2d(preview.path.iter().map(at), GHOST);
+    for p in preview.path.iter().skip(1) {
+        gizmos
+            .circle_2d(Isometry2d::from_translation(at(p)), 0.04, GHOST)
+            .resolution(8);
+    }
+    let Some(last) = preview.path.last() else {
+        return;
+    };
+    let rot = Rot2::radians(last[2] as f32);
+    let v = crate::physics::lander::hull_vertices(&scene);
+    let hull: Vec<Vec2> = v
+        .iter()
+        .chain(v.first())
+        .map(|v| at(last) + rot * Vec2::new(v[0] as f32, v[1] as f32))
+        .collect();
+    gizmos.linestrip_2d(hull, GHOST_HULL);
 }

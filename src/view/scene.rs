@@ -1,66 +1,89 @@
-//! Drawing the world: camera fitted to the 20 x 13.33 m world, filled terrain, hull, legs,
-//! engine flames that follow the throttle, and the goal circle.
+//! Drawing the world: its extent and a starfield, the filled terrain with the pad's flags, the
+//! goal circle, and the hull (SPEC 1's polygon, shaded and outlined) and legs. The engines'
+//! flames are particles ([`super::flames`]); motion between ticks is [`super::motion`]'s.
 
-use crate::physics::engines::EngineFiring;
 use crate::physics::lander::{self, V2};
 use crate::physics::world::{Hull, Leg, Terrain};
 use crate::state::Scene;
 use bevy::asset::RenderAssetUsages;
-use bevy::camera::ScalingMode;
 use bevy::mesh::{Indices, PrimitiveTopology};
 use bevy::prelude::*;
 
-pub const SKY: Color = Color::srgb(0.01, 0.01, 0.03);
 pub const WORLD_SKY: Color = Color::srgb(0.04, 0.06, 0.12);
 pub const GROUND: Color = Color::srgb(0.34, 0.33, 0.36);
 pub const GROUND_EDGE: Color = Color::srgb(0.75, 0.74, 0.78);
-pub const HULL: Color = Color::srgb(0.55, 0.42, 0.85);
-pub const LEG: Color = Color::srgb(0.42, 0.32, 0.66);
+pub const HULL_TOP: Color = Color::srgb(0.70, 0.58, 0.98);
+pub const HULL_BASE: Color = Color::srgb(0.34, 0.24, 0.62);
+pub const OUTLINE: Color = Color::srgb(0.88, 0.86, 1.0);
+pub const LEG: Color = Color::srgb(0.40, 0.31, 0.64);
+pub const FLAG_POLE: Color = Color::srgb(0.85, 0.85, 0.88);
+pub const FLAG: Color = Color::srgb(0.95, 0.80, 0.10);
 pub const GOAL: Color = Color::srgb(0.2, 0.85, 0.3);
-pub const FLAME_CORE: Color = Color::srgb(1.0, 0.92, 0.55);
-pub const FLAME_EDGE: Color = Color::srgb(1.0, 0.45, 0.1);
 
-/// Camera, goal and the meshes of whatever the tick spawns.
+/// The world's backdrop, stars and goal, and the meshes of whatever the tick spawns.
 pub struct ScenePlugin;
 
 impl Plugin for ScenePlugin {
     fn build(&self, app: &mut App) {
-        app.insert_resource(ClearColor(SKY))
-            .add_systems(Startup, (spawn_camera, spawn_goal, make_lander_look))
-            .add_systems(Update, (dress_terrain, dress_lander, draw_flames));
+        app.add_systems(Startup, (spawn_backdrop, spawn_goal, make_lander_look))
+            .add_systems(Update, (dress_terrain, dress_lander));
     }
 }
 
-/// Room above the world for the HUD, metres.
-pub const HUD_MARGIN: f32 = 1.4;
+/// Stars in the sky, seeded (the same sky every run).
+pub const STARS: usize = 260;
 
-fn spawn_camera(
+/// The world's extent (leaving it to the left or right ends a trial), a shade lighter than the
+/// space around it, and a quiet starfield over both.
+fn spawn_backdrop(
     mut commands: Commands,
     scene: Res<Scene>,
     mut meshes: ResMut<Assets<Mesh>>,
     mut materials: ResMut<Assets<ColorMaterial>>,
 ) {
     let (w, h) = (scene.world.width as f32, scene.world.height as f32);
-    let view_h = h + HUD_MARGIN;
-    commands.spawn((
-        Camera2d,
-        Projection::from(OrthographicProjection {
-            scaling_mode: ScalingMode::AutoMin {
-                min_width: w,
-                min_height: view_h,
-            },
-            ..OrthographicProjection::default_2d()
-        }),
-        Transform::from_xyz(w / 2.0, view_h / 2.0, 0.0),
-    ));
-    // The world's extent (leaving it to the left or right ends a trial), a shade lighter than
-    // the space around it.
+    let m = super::frame::WORLD_MARGIN;
     commands.spawn((
         Name::new("World"),
-        Mesh2d(meshes.add(Rectangle::new(w, view_h))),
+        Mesh2d(meshes.add(Rectangle::new(w, h + m))),
         MeshMaterial2d(materials.add(WORLD_SKY)),
-        Transform::from_xyz(w / 2.0, view_h / 2.0, -1.0),
+        Transform::from_xyz(w / 2.0, (h + m) / 2.0, -2.0),
     ));
+    commands.spawn((
+        Name::new("Stars"),
+        Mesh2d(meshes.add(star_mesh(w + 2.0 * m, h + 2.0 * m, -m, -m))),
+        MeshMaterial2d(materials.add(Color::WHITE)),
+        Transform::from_xyz(0.0, 0.0, -1.5),
+    ));
+}
+
+/// Small squares of varied brightness over `w` x `h` metres from `(x0, y0)`: the stars.
+fn star_mesh(w: f32, h: f32, x0: f32, y0: f32) -> Mesh {
+    // A fixed xorshift: decoration, not one of the program's seeded streams.
+    let mut s: u32 = 0x9E37_79B9;
+    let mut next = move || {
+        s ^= s << 13;
+        s ^= s >> 17;
+        s ^= s << 5;
+        s as f32 / u32::MAX as f32
+    };
+    let (mut pos, mut col, mut idx) = (Vec::new(), Vec::new(), Vec::new());
+    for _ in 0..STARS {
+        let (x, y) = (x0 + next() * w, y0 + next() * h);
+        let r = 0.015 + 0.03 * next() * next();
+        let b = 0.25 + 0.55 * next();
+        let c = [b * 0.9, b * 0.93, b, 1.0];
+        let base = pos.len() as u32;
+        pos.extend([
+            [x - r, y - r, 0.0],
+            [x + r, y - r, 0.0],
+            [x + r, y + r, 0.0],
+            [x - r, y + r, 0.0],
+        ]);
+        col.extend([c; 4]);
+        idx.extend([base, base + 1, base + 2, base, base + 2, base + 3]);
+    }
+    mesh_2d(pos, idx).with_inserted_attribute(Mesh::ATTRIBUTE_COLOR, col)
 }
 
 /// The goal circle (it turns gold for a moment after a success).
@@ -128,6 +151,7 @@ pub fn convex_mesh(vertices: &[V2]) -> Mesh {
 
 fn dress_terrain(
     mut commands: Commands,
+    scene: Res<Scene>,
     new: Query<(Entity, &Terrain), Added<Terrain>>,
     mut meshes: ResMut<Assets<Mesh>>,
     mut materials: ResMut<Assets<ColorMaterial>>,
@@ -148,14 +172,55 @@ fn dress_terrain(
             MeshMaterial2d(materials.add(GROUND_EDGE)),
             Transform::from_xyz(0.0, 0.0, 0.1),
         ));
+        // The pad's two flags, where the flat helipad begins and ends (as the Box2D demo
+        // draws them: a pole 50 px tall and a pennant 25 px long).
+        let px = |v: f64| scene.px(v) as f32;
+        let pole = meshes.add(Rectangle::new(0.05, px(50.0)));
+        let pennant = meshes.add(Triangle2d::new(
+            Vec2::new(0.0, 0.0),
+            Vec2::new(0.0, -px(10.0)),
+            Vec2::new(px(25.0), -px(5.0)),
+        ));
+        let (pole_c, flag_c) = (materials.add(FLAG_POLE), materials.add(FLAG));
+        let w = &scene.world;
+        for k in [w.helipad_first + 1, w.helipad_last - 1] {
+            let Some(p) = t.points.get(k) else { continue };
+            let (x, y) = (p[0] as f32, p[1] as f32);
+            commands.entity(e).with_children(|c| {
+                c.spawn((
+                    Mesh2d(pole.clone()),
+                    MeshMaterial2d(pole_c.clone()),
+                    Transform::from_xyz(x, y + px(25.0), 0.2),
+                ));
+                c.spawn((
+                    Mesh2d(pennant.clone()),
+                    MeshMaterial2d(flag_c.clone()),
+                    Transform::from_xyz(x + 0.025, y + px(50.0), 0.2),
+                ));
+            });
+        }
     }
 }
 
 /// The lander's meshes and colours, made once and shared by every trial's bodies.
 #[derive(Resource)]
 struct LanderLook {
-    hull: (Handle<Mesh>, Handle<ColorMaterial>),
-    leg: (Handle<Mesh>, Handle<ColorMaterial>),
+    hull: Handle<Mesh>,
+    hull_outline: Handle<Mesh>,
+    leg: Handle<Mesh>,
+    leg_outline: Handle<Mesh>,
+    shaded: Handle<ColorMaterial>,
+    outline: Handle<ColorMaterial>,
+    leg_colour: Handle<ColorMaterial>,
+}
+
+/// A closed outline through `v`.
+fn outline(v: &[V2]) -> Polyline2d {
+    Polyline2d::new(
+        v.iter()
+            .chain(v.first())
+            .map(|p| Vec2::new(p[0] as f32, p[1] as f32)),
+    )
 }
 
 fn make_lander_look(
@@ -164,18 +229,35 @@ fn make_lander_look(
     mut meshes: ResMut<Assets<Mesh>>,
     mut materials: ResMut<Assets<ColorMaterial>>,
 ) {
+    // SPEC 1's hull polygon, shaded from a lit top to a darker base.
+    let v = lander::hull_vertices(&scene);
+    let (lo, hi) = v.iter().fold((f64::MAX, f64::MIN), |(lo, hi), p| {
+        (lo.min(p[1]), hi.max(p[1]))
+    });
+    let colours: Vec<[f32; 4]> = v
+        .iter()
+        .map(|p| {
+            let t = ((p[1] - lo) / (hi - lo).max(1e-9)) as f32;
+            HULL_BASE.mix(&HULL_TOP, t).to_linear().to_f32_array()
+        })
+        .collect();
+    let hull = convex_mesh(&v).with_inserted_attribute(Mesh::ATTRIBUTE_COLOR, colours);
     let (hx, hy) = scene.lander.leg_half_extents_px;
-    let leg = Rectangle::new(2.0 * scene.px(hx) as f32, 2.0 * scene.px(hy) as f32);
+    let (hx, hy) = (scene.px(hx), scene.px(hy));
+    let leg = [[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]];
     commands.insert_resource(LanderLook {
-        hull: (
-            meshes.add(convex_mesh(&lander::hull_vertices(&scene))),
-            materials.add(HULL),
-        ),
-        leg: (meshes.add(leg), materials.add(LEG)),
+        hull: meshes.add(hull),
+        hull_outline: meshes.add(outline(&v)),
+        leg: meshes.add(convex_mesh(&leg)),
+        leg_outline: meshes.add(outline(&leg)),
+        shaded: materials.add(Color::WHITE),
+        outline: materials.add(OUTLINE),
+        leg_colour: materials.add(LEG),
     });
 }
 
-/// Give each newly spawned hull and leg its mesh.
+/// Gives each newly spawned hull and leg its look, as a child drawn where
+/// [`super::motion`] puts it between the last two physics states.
 fn dress_lander(
     mut commands: Commands,
     look: Res<LanderLook>,
@@ -184,37 +266,28 @@ fn dress_lander(
 ) {
     let parts = hulls
         .iter()
-        .map(|e| (e, &look.hull))
-        .chain(legs.iter().map(|e| (e, &look.leg)));
-    for (e, (mesh, material)) in parts {
-        commands.entity(e).insert((
-            Mesh2d(mesh.clone()),
-            MeshMaterial2d(material.clone()),
-            Visibility::default(),
-        ));
-    }
-}
-
-/// Flames: a fan of lines from each firing engine's point, against its impulse, as long as the
-/// throttle is high. Decoration only: nothing here pushes the lander.
-fn draw_flames(mut gizmos: Gizmos, firing: Res<EngineFiring>) {
-    let flame = |g: &mut Gizmos, imp: &lander::EngineImpulse, power: f64, length: f32| {
-        let p = Vec2::new(imp.point[0] as f32, imp.point[1] as f32);
-        let dir = -Vec2::new(imp.impulse[0] as f32, imp.impulse[1] as f32).normalize_or_zero();
-        let len = length * power as f32;
-        let side = dir.perp();
-        for k in -3..=3 {
-            let spread = k as f32 * 0.06;
-            let tip = p
-                + (dir + side * spread).normalize_or_zero() * len * (1.0 - 0.08 * (k as f32).abs());
-            let c = if k == 0 { FLAME_CORE } else { FLAME_EDGE };
-            g.line_2d(p + side * spread * 0.5, tip, c);
-        }
-    };
-    if let Some(m) = firing.main {
-        flame(&mut gizmos, &m, firing.main_power, 1.1);
-    }
-    if let Some(s) = firing.side {
-        flame(&mut gizmos, &s, firing.side_power, 0.45);
+        .map(|e| (e, &look.hull, &look.hull_outline, &look.shaded, 0.3))
+        .chain(
+            legs.iter()
+                .map(|e| (e, &look.leg, &look.leg_outline, &look.leg_colour, 0.1)),
+        );
+    // The legs are drawn behind the hull.
+    for (e, mesh, line, fill, z) in parts {
+        commands
+            .entity(e)
+            .insert(Visibility::default())
+            .with_children(|c| {
+                c.spawn((
+                    super::motion::Smoothed { z },
+                    Mesh2d(mesh.clone()),
+                    MeshMaterial2d(fill.clone()),
+                    Transform::default(),
+                ))
+                .with_child((
+                    Mesh2d(line.clone()),
+                    MeshMaterial2d(look.outline.clone()),
+                    Transform::from_xyz(0.0, 0.0, 0.05),
+                ));
+            });
     }
 }

@@ -1,7 +1,7 @@
 //! Reading a study folder: `<participant>/{intro, nonlinear, linear}/{trials.csv, steps.csv}`,
 //! from `mbsc study` or from the game's "Run protocol".
 
-use crate::bookkeeping::log::{StepRow, TrialRow};
+use crate::bookkeeping::log::{StepRow, TrialRow, read_rows as rows};
 use crate::config::{Condition, MdaRule};
 use crate::learning::data::Trajectory;
 use crate::state::{Outcome, Phase};
@@ -56,14 +56,6 @@ pub struct Participant {
     pub name: String,
     pub intro: Vec<Trial>,
     pub sessions: BTreeMap<String, Vec<Trial>>,
-}
-
-/// The rows of a run file, each checked whole (a cut or damaged row is named with its line).
-fn rows<R: serde::de::DeserializeOwned>(path: &Path) -> Result<Vec<R>, String> {
-    let mut r = csv::Reader::from_path(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    r.deserialize()
-        .map(|row| row.map_err(|e| format!("{}: {e}", path.display())))
-        .collect()
 }
 
 /// Reads a run folder's `trials.csv` and `steps.csv`.

@@ -1,0 +1,162 @@
+//! `mbsc replay` as plain values: a run folder's recorded trials, and the playhead that pause,
+//! step and seek move. The window (`view::replay`) draws what the playhead points at.
+
+use crate::bookkeeping::log::{StepRow, TrialRow, read_rows};
+use std::path::Path;
+
+/// One recorded trial: its row of `trials.csv` and its ticks from `steps.csv`.
+#[derive(Debug, Clone)]
+pub struct RecordedTrial {
+    pub row: TrialRow<f64>,
+    pub steps: Vec<StepRow<f64>>,
+}
+
+/// The trials of a run folder that have steps, in file order.
+pub fn load_run(dir: &Path) -> Result<Vec<RecordedTrial>, String> {
+    for f in ["trials.csv", "steps.csv"] {
+        if !dir.join(f).is_file() {
+            return Err(format!(
+                "{} has no {f}: replay reads a run folder (one `mbsc simulate --out`, a game session, or a participant's intro/, nonlinear/ or linear/)",
+                dir.display()
+            ));
+        }
+    }
+    let rows: Vec<TrialRow<f64>> = read_rows(&dir.join("trials.csv"))?;
+    let mut steps: std::collections::BTreeMap<u32, Vec<StepRow<f64>>> = Default::default();
+    for s in read_rows::<StepRow<f64>>(&dir.join("steps.csv"))? {
+        steps.entry(s.trial).or_default().push(s);
+    }
+    let out: Vec<RecordedTrial> = rows
+        .into_iter()
+        .filter_map(|row| {
+            let s = steps.remove(&row.trial)?;
+            Some(RecordedTrial { row, steps: s })
+        })
+        .collect();
+    if out.is_empty() {
+        return Err(format!("{} holds no recorded trial", dir.display()));
+    }
+    Ok(out)
+}
+
+/// Which of `trials` has trial number `n` (`None`: the first).
+pub fn find_trial(trials: &[RecordedTrial], n: Option<u32>) -> Result<usize, String> {
+    let Some(n) = n else { return Ok(0) };
+    trials.iter().position(|t| t.row.trial == n).ok_or_else(|| {
+        let (a, b) = (trials[0].row.trial, trials[trials.len() - 1].row.trial);
+        format!("no trial {n} in this run (it holds trials {a} to {b})")
+    })
+}
+
+/// The slowest and fastest replay speeds.
+pub const SPEEDS: (f64, f64) = (0.125, 16.0);
+
+/// Where replay is in a trial of `len` ticks: `tick` (fractional: between two recorded ticks),
+/// the speed (1 = the pace it was flown at), and whether it is paused.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Playhead {
+    pub tick: f64,
+    pub len: usize,
+    pub speed: f64,
+    pub paused: bool,
+}
+
+impl Playhead {
+    pub fn new(len: usize, speed: f64) -> Self {
+        Self {
+            tick: 0.0,
+            len,
+            speed: speed.clamp(SPEEDS.0, SPEEDS.1),
+            paused: false,
+        }
+    }
+
+    fn last(&self) -> f64 {
+        self.len.saturating_sub(1) as f64
+    }
+
+    /// `seconds` of wall time at `ticks_per_second`; stops (paused) at the trial's last tick.
+    pub fn advance(&mut self, seconds: f64, ticks_per_second: f64) {
+        if self.paused {
+            return;
+        }
+        self.tick = (self.tick + seconds * ticks_per_second * self.speed).min(self.last());
+        if self.tick >= self.last() {
+            self.paused = true;
+        }
+    }
+
+    /// One recorded tick forward or back (pauses).
+    pub fn step(&mut self, ticks: i64) {
+        self.paused = true;
+        self.tick = (self.tick.round() + ticks as f64).clamp(0.0, self.last());
+    }
+
+    /// Jump by `ticks` (either way), staying in the trial.
+    pub fn seek(&mut self, ticks: f64) {
+        self.tick = (self.tick + ticks).clamp(0.0, self.last());
+    }
+
+    /// Halve or double the speed.
+    pub fn faster(&mut self, up: bool) {
+        let f = if up { 2.0 } else { 0.5 };
+        self.speed = (self.speed * f).clamp(SPEEDS.0, SPEEDS.1);
+    }
+
+    /// The two recorded ticks the playhead is between, and how far along (0..1).
+    pub fn between(&self) -> (usize, usize, f64) {
+        let t = self.tick.clamp(0.0, self.last());
+        let a = t.floor() as usize;
+        let b = (a + 1).min(self.len.saturating_sub(1));
+        (a, b, t - a as f64)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_playhead_plays_pauses_steps_and_seeks() {
+        let mut p = Playhead::new(50, 1.0);
+        p.advance(0.5, 10.0);
+        assert_eq!(p.tick, 5.0);
+        assert_eq!(p.between(), (5, 6, 0.0));
+        p.advance(0.05, 10.0);
+        let (a, b, f) = p.between();
+        assert_eq!((a, b), (5, 6));
+        assert!((f - 0.5).abs() < 1e-9);
+        p.step(1);
+        assert!(p.paused);
+        assert_eq!(p.tick, 7.0);
+        p.advance(10.0, 10.0);
+        assert_eq!(p.tick, 7.0, "paused: nothing moves");
+        p.step(-100);
+        assert_eq!(p.tick, 0.0);
+        p.seek(1000.0);
+        assert_eq!(p.tick, 49.0);
+        assert_eq!(p.between(), (49, 49, 0.0));
+        p.paused = false;
+        p.faster(true);
+        assert_eq!(p.speed, 2.0);
+        for _ in 0..20 {
+            p.faster(true);
+        }
+        assert_eq!(p.speed, SPEEDS.1);
+        // Playing to the end stops there.
+        let mut p = Playhead::new(10, 1.0);
+        p.advance(100.0, 10.0);
+        assert_eq!(p.tick, 9.0);
+        assert!(p.paused);
+    }
+
+    #[test]
+    fn a_run_folder_is_read_and_a_missing_trial_is_named() {
+        let tmp = tempfile::tempdir().unwrap();
+        let e = load_run(tmp.path()).unwrap_err();
+        assert!(e.contains("has no trials.csv"), "{e}");
+        crate::bookkeeping::log::RunWriter::create(&tmp.path().join("r")).unwrap();
+        let e = load_run(&tmp.path().join("r")).unwrap_err();
+        assert!(e.contains("no recorded trial"), "{e}");
+    }
+}

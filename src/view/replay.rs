@@ -1,0 +1,405 @@
+//! `mbsc replay --run DIR [--trial N] [--speed X]`: a recorded trial played back in the window
+//! from `steps.csv` (states, the human's input, the autonomy's control, the applied control and
+//! MDA's verdicts), for an experimenter reviewing a participant. The terrain is rebuilt from the
+//! trial's seed; the legs are drawn where their joints hold them (the state does not record
+//! them); the flames follow the applied control.
+//!
+//! Keys: Space pause / play, Left / Right one tick back / on (pauses), Down / Up five seconds
+//! back / on, Home the start, P / N (or Page Up / Page Down) the previous / next trial,
+//! - / + slower / faster, Esc or Q quit.
+
+use super::bars::{APPLIED, AUTONOMY, Bar, BarsPlugin, HUMAN, spawn_bar};
+use super::flames::FlamesPlugin;
+use super::frame::{FramePlugin, Panel, PanelFont};
+use super::idle::KeepAwake;
+use super::motion::MotionPlugin;
+use super::scene::ScenePlugin;
+use super::screenshot::ScreenshotPlugin;
+use crate::config::SceneConfig;
+use crate::physics::engines::EngineFiring;
+use crate::physics::lander::{self, Dispersion};
+use crate::physics::world::{Hull, Leg, Terrain};
+use crate::schedule::TickGate;
+use crate::seed;
+use crate::session::replay::{Playhead, RecordedTrial};
+use crate::state::Scene;
+use bevy::prelude::*;
+use bevy::window::WindowResolution;
+use bevy::winit::{UpdateMode, WinitSettings};
+use std::path::PathBuf;
+
+/// What `mbsc replay` was asked for.
+pub struct ReplayOptions {
+    pub scene: SceneConfig,
+    pub run: PathBuf,
+    pub trials: Vec<RecordedTrial>,
+    /// Index into `trials` of the first trial shown.
+    pub first: usize,
+    pub speed: f64,
+    /// Start this many seconds into the trial.
+    pub at: f64,
+    pub window: (u32, u32),
+    pub screenshot: Option<PathBuf>,
+    pub frames: u32,
+}
+
+#[derive(Resource)]
+struct Replay {
+    run: String,
+    trials: Vec<RecordedTrial>,
+    current: usize,
+    head: Playhead,
+    ticks_per_second: f64,
+    /// The trial whose terrain is drawn.
+    shown: Option<usize>,
+}
+
+impl Replay {
+    fn trial(&self) -> &RecordedTrial {
+        &self.trials[self.current]
+    }
+
+    fn go_to(&mut self, index: usize) {
+        self.current = index.min(self.trials.len() - 1);
+        self.head = Playhead::new(self.trial().steps.len(), self.head.speed);
+    }
+}
+
+/// Open the window and replay until it closes.
+pub fn run(o: ReplayOptions) -> Result<(), String> {
+    if let Some(p) = o.screenshot.as_ref().filter(|p| p.exists()) {
+        return Err(format!(
+            "{} exists; the screenshot is never written over it (remove it or pick another name)",
+            p.display()
+        ));
+    }
+    super::game::check_display()?;
+    let tps = o.scene.timing.ticks_per_second;
+    let mut head = Playhead::new(o.trials[o.first].steps.len(), o.speed);
+    head.seek(o.at * tps);
+    let replay = Replay {
+        run: o.run.display().to_string(),
+        trials: o.trials,
+        current: o.first,
+        head,
+        ticks_per_second: tps,
+        shown: None,
+    };
+    let (width, height) = o.window;
+    let mut app = App::new();
+    app.add_plugins(DefaultPlugins.set(WindowPlugin {
+        primary_window: Some(Window {
+            title: "mbsc replay".into(),
+            resolution: WindowResolution::new(width, height),
+            ..default()
+        }),
+        ..default()
+    }))
+    .insert_resource(Scene(o.scene))
+    .insert_resource(replay)
+    .insert_resource(TickGate { running: false })
+    .init_resource::<EngineFiring>()
+    .add_plugins((
+        FramePlugin,
+        ScenePlugin,
+        MotionPlugin,
+        FlamesPlugin,
+        BarsPlugin,
+    ))
+    .add_systems(Startup, (spawn_lander, spawn_panels))
+    .add_systems(Update, (keys, play, show_terrain, pose, panels).chain());
+    if let Some(path) = &o.screenshot {
+        app.insert_resource(KeepAwake);
+        app.add_plugins(ScreenshotPlugin {
+            path: path.clone(),
+            frames: o.frames,
+        });
+    }
+    match app.run() {
+        AppExit::Success => Ok(()),
+        AppExit::Error(code) => Err(format!("replay stopped with code {code}")),
+    }
+}
+
+fn spawn_lander(mut commands: Commands) {
+    commands.spawn((Hull, Transform::default()));
+    for i in [-1.0, 1.0] {
+        commands.spawn((Leg { i }, Transform::default()));
+    }
+}
+
+#[derive(Component)]
+struct Status;
+
+#[derive(Component, Clone, Copy)]
+enum Gauge {
+    Human(usize),
+    Autonomy(usize),
+    Applied(usize),
+}
+
+#[derive(Component)]
+struct Verdicts;
+
+/// The keys, for the panel.
+pub const KEYS: &str = "Space   pause / play\nLeft/Right   one tick\nDown/Up   5 s\nHome   start\nP / N   trial\n- / +   speed\nEsc / Q   quit";
+
+fn spawn_panels(mut commands: Commands, panels: Query<(Entity, &Panel)>) {
+    let text = |s: &str, scale: f32, c: Color| {
+        (
+            Text::new(s),
+            TextFont::default(),
+            PanelFont(scale),
+            TextColor(c),
+        )
+    };
+    let dim = Color::srgb(0.6, 0.63, 0.7);
+    let bright = Color::srgb(0.92, 0.93, 0.96);
+    for (e, p) in &panels {
+        match p {
+            Panel::Left => {
+                commands.entity(e).with_children(|c| {
+                    c.spawn(text("REPLAY", 1.0, Color::srgb(1.0, 0.8, 0.25)));
+                    c.spawn((Status, text("", 0.9, bright)));
+                    c.spawn(Node {
+                        flex_grow: 1.0,
+                        ..default()
+                    });
+                    c.spawn(text(KEYS, 0.72, dim));
+                });
+            }
+            Panel::Right => {
+                commands.entity(e).with_children(|c| {
+                    c.spawn(text("RECORDED", 1.0, bright));
+                    for (axis, name) in [(0, "main engine"), (1, "side engines")] {
+                        c.spawn((
+                            text(name, 0.85, dim),
+                            Node {
+                                margin: UiRect::top(px(6)),
+                                ..default()
+                            },
+                        ));
+                        spawn_bar(c, "human", HUMAN, Gauge::Human(axis));
+                        spawn_bar(c, "autonomy", AUTONOMY, Gauge::Autonomy(axis));
+                        spawn_bar(c, "applied", APPLIED, Gauge::Applied(axis));
+                    }
+                    c.spawn((
+                        Verdicts,
+                        text("", 0.85, bright),
+                        Node {
+                            margin: UiRect::top(px(8)),
+                            ..default()
+                        },
+                    ));
+                });
+            }
+            Panel::World => {}
+        }
+    }
+}
+
+fn keys(
+    keys: Res<ButtonInput<KeyCode>>,
+    mut replay: ResMut<Replay>,
+    mut exit: MessageWriter<AppExit>,
+) {
+    let r = &mut *replay;
+    let tps = r.ticks_per_second;
+    let pressed = |k: &[KeyCode]| k.iter().any(|k| keys.just_pressed(*k));
+    if pressed(&[KeyCode::Space]) {
+        r.head.paused = !r.head.paused;
+        if !r.head.paused && r.head.tick >= (r.head.len.saturating_sub(1)) as f64 {
+            r.head.tick = 0.0;
+        }
+    }
+    if pressed(&[KeyCode::ArrowRight]) {
+        r.head.step(1);
+    }
+    if pressed(&[KeyCode::ArrowLeft]) {
+        r.head.step(-1);
+    }
+    if pressed(&[KeyCode::ArrowUp]) {
+        r.head.seek(5.0 * tps);
+    }
+    if pressed(&[KeyCode::ArrowDown]) {
+        r.head.seek(-5.0 * tps);
+    }
+    if pressed(&[KeyCode::Home]) {
+        r.head.tick = 0.0;
+    }
+    if pressed(&[KeyCode::Equal, KeyCode::NumpadAdd]) {
+        r.head.faster(true);
+    }
+    if pressed(&[KeyCode::Minus, KeyCode::NumpadSubtract]) {
+        r.head.faster(false);
+    }
+    if pressed(&[KeyCode::KeyN, KeyCode::PageDown]) && r.current + 1 < r.trials.len() {
+        let next = r.current + 1;
+        r.go_to(next);
+    }
+    if pressed(&[KeyCode::KeyP, KeyCode::PageUp]) && r.current > 0 {
+        let prev = r.current - 1;
+        r.go_to(prev);
+    }
+    if pressed(&[KeyCode::Escape, KeyCode::KeyQ]) {
+        exit.write(AppExit::Success);
+    }
+}
+
+/// Moves the playhead; the window rests while paused.
+fn play(
+    time: Res<Time>,
+    mut replay: ResMut<Replay>,
+    mut gate: ResMut<TickGate>,
+    awake: Option<Res<KeepAwake>>,
+    mut winit: ResMut<WinitSettings>,
+) {
+    let tps = replay.ticks_per_second;
+    replay.head.advance(f64::from(time.delta_secs()), tps);
+    let running = !replay.head.paused;
+    gate.set_if_neq(TickGate { running });
+    let mode = if running || awake.is_some() {
+        UpdateMode::Continuous
+    } else {
+        UpdateMode::reactive(super::idle::MENU_WAIT)
+    };
+    if winit.focused_mode != mode {
+        winit.focused_mode = mode;
+        winit.unfocused_mode = mode;
+    }
+}
+
+/// The trial's terrain, rebuilt from its seed as the trial's start drew it.
+fn show_terrain(
+    mut commands: Commands,
+    scene: Res<Scene>,
+    mut replay: ResMut<Replay>,
+    old: Query<Entity, With<Terrain>>,
+) {
+    if replay.shown == Some(replay.current) {
+        return;
+    }
+    replay.shown = Some(replay.current);
+    for e in &old {
+        commands.entity(e).despawn();
+    }
+    let mut rng = seed::stream(replay.trial().row.seed, seed::WORLD_STREAM);
+    let points = lander::terrain_points(&scene, &mut rng);
+    commands.spawn((Terrain { points }, Transform::IDENTITY));
+}
+
+/// The recorded state between the playhead's two ticks: `(x, y, theta)` in the world.
+fn state_at(r: &Replay, scene: &SceneConfig) -> ([f64; 2], f64) {
+    let steps = &r.trial().steps;
+    let (a, b, f) = r.head.between();
+    let (sa, sb) = (&steps[a], &steps[b]);
+    let lerp = |p: f64, q: f64| p + (q - p) * f;
+    let g = scene.goal.position;
+    (
+        [lerp(sa.x, sb.x) + g.0, lerp(sa.y, sb.y) + g.1],
+        lerp(sa.theta, sb.theta),
+    )
+}
+
+fn pose(
+    scene: Res<Scene>,
+    replay: Res<Replay>,
+    mut firing: ResMut<EngineFiring>,
+    mut hull: Query<&mut Transform, (With<Hull>, Without<Leg>)>,
+    mut legs: Query<(&Leg, &mut Transform), Without<Hull>>,
+) {
+    let (pos, angle) = state_at(&replay, &scene);
+    let at = |p: [f64; 2], a: f64| {
+        Transform::from_xyz(p[0] as f32, p[1] as f32, 0.0)
+            .with_rotation(Quat::from_rotation_z(a as f32))
+    };
+    if let Ok(mut t) = hull.single_mut() {
+        *t = at(pos, angle);
+    }
+    for (leg, mut t) in &mut legs {
+        let l = lander::leg_layout(&scene, pos, angle, leg.i);
+        *t = at(l.center, l.angle);
+    }
+    let s = &replay.trial().steps[replay.head.between().0];
+    let (u1, u2) = (s.applied1, s.applied2);
+    let side = lander::side_power(u2, scene.engines.side_threshold);
+    *firing = EngineFiring {
+        main_power: lander::main_power(u1).unwrap_or(0.0),
+        side_dir: side.map_or(0.0, |p| p.0),
+        side_power: side.map_or(0.0, |p| p.1),
+        main: lander::main_engine(&scene, pos, angle, u1, Dispersion::default()),
+        side: lander::side_engine(&scene, pos, angle, u2, Dispersion::default()),
+    };
+}
+
+/// What the status panel says about the trial and the playhead.
+fn status_text(r: &Replay) -> String {
+    let t = &r.trial().row;
+    let tick = r.head.between().0;
+    format!(
+        "{}\ntrial {} ({} of {})\n{}\n{}\npilot {}\noutcome: {}\ntick {} of {}\n{:.1} s of {:.1} s\nspeed x{}{}",
+        r.run,
+        t.trial,
+        r.current + 1,
+        r.trials.len(),
+        t.condition.label(),
+        t.phase.map_or("free play".to_string(), |p| p.label()),
+        t.pilot,
+        t.outcome.as_str().replace('_', " "),
+        tick + 1,
+        r.head.len,
+        tick as f64 / r.ticks_per_second,
+        r.head.len as f64 / r.ticks_per_second,
+        r.head.speed,
+        if r.head.paused { "\nPAUSED" } else { "" }
+    )
+}
+
+#[allow(clippy::type_complexity)]
+fn panels(
+    replay: Res<Replay>,
+    mut status: Query<&mut Text, (With<Status>, Without<Verdicts>)>,
+    mut verdicts: Query<&mut Text, (With<Verdicts>, Without<Status>)>,
+    mut bars: Query<(&Gauge, &mut Bar)>,
+) {
+    let s = &replay.trial().steps[replay.head.between().0];
+    let ua = s.ua1.zip(s.ua2).map(|(a, b)| [a, b]);
+    for (g, mut b) in &mut bars {
+        let v = match *g {
+            Gauge::Human(k) => Some([s.u1, s.u2][k]),
+            Gauge::Autonomy(k) => ua.map(|u| u[k]),
+            Gauge::Applied(k) => Some([s.applied1, s.applied2][k]),
+        };
+        b.set_if_neq(Bar {
+            value: v.map(|v| v as f32),
+            ..*b
+        });
+    }
+    let line = status_text(&replay);
+    if let Ok(mut t) = status.single_mut()
+        && t.0 != line
+    {
+        t.0 = line;
+    }
+    let v = match ua {
+        None => "MDA: - (no autonomy)".to_string(),
+        Some(_) => format!(
+            "MDA main: {}\nMDA side: {}",
+            if s.admitted1 == 1 {
+                "PASSED"
+            } else {
+                "BLOCKED"
+            },
+            if s.admitted2 == 1 {
+                "PASSED"
+            } else {
+                "BLOCKED"
+            }
+        ),
+    };
+    if let Ok(mut t) = verdicts.single_mut()
+        && t.0 != v
+    {
+        t.0 = v;
+    }
+}
