@@ -70,9 +70,11 @@ fn spawn_cameras_and_panels(mut commands: Commands, scene: Res<Scene>) {
             ..default()
         },
         RenderLayers::layer(NOTHING),
+        Msaa::Off,
     ));
     commands.spawn((
         WorldCamera,
+        Msaa::Off,
         Camera2d,
         Camera {
             order: 0,
@@ -101,6 +103,7 @@ fn spawn_cameras_and_panels(mut commands: Commands, scene: Res<Scene>) {
         },
         RenderLayers::layer(NOTHING),
         IsDefaultUiCamera,
+        Msaa::Off,
     ));
     for panel in [Panel::Left, Panel::Right, Panel::World] {
         let bg = if panel == Panel::World {
