@@ -128,7 +128,7 @@ fn spawn_cameras_and_panels(mut commands: Commands, scene: Res<Scene>) {
 }
 
 /// Lays the window out again when its size changes (and on the first frame).
-#[allow(clippy::type_complexity)]
+#[allow(clippy::type_complexity, clippy::too_many_arguments)]
 fn apply_layout(
     mut resized: MessageReader<WindowResized>,
     window: Query<&Window, With<PrimaryWindow>>,

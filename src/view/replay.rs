@@ -77,8 +77,16 @@ pub fn run(o: ReplayOptions) -> Result<(), String> {
     let tps = o.scene.timing.ticks_per_second;
     let mut head = Playhead::new(o.trials[o.first].steps.len(), o.speed);
     head.seek(o.at * tps);
+    // The folder's last two parts (`P07/nonlinear`): a long path would not fit the panel.
+    let parts: Vec<String> = o
+        .run
+        .components()
+        .rev()
+        .take(2)
+        .map(|c| c.as_os_str().to_string_lossy().into_owned())
+        .collect();
     let replay = Replay {
-        run: o.run.display().to_string(),
+        run: parts.into_iter().rev().collect::<Vec<_>>().join("/"),
         trials: o.trials,
         current: o.first,
         head,
