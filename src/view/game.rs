@@ -72,6 +72,16 @@ pub fn check_display() -> Result<(), String> {
     Ok(())
 }
 
+/// Ctrl-C, SIGTERM and SIGHUP end the game through `AppExit` (Bevy's own handler), so the trial
+/// in flight is recorded as `aborted`. Installed here, over any inherited disposition: a game
+/// started in the background of a script inherits an ignored SIGINT, and Bevy's handler then
+/// refuses to install at all, SIGTERM included.
+pub fn stop_on_signals() {
+    if let Err(e) = ctrlc::set_handler(bevy::app::TerminalCtrlCHandlerPlugin::gracefully_exit) {
+        warn!("Ctrl-C and SIGTERM will stop the game without recording the trial in flight: {e}");
+    }
+}
+
 /// Open the window and play until it closes.
 pub fn run(a: GameOptions) -> Result<(), String> {
     let scene = a.spec.scene.clone();
@@ -126,6 +136,7 @@ pub fn run(a: GameOptions) -> Result<(), String> {
         record: a.screenshot.is_none() && !direct,
     };
     check_display()?;
+    stop_on_signals();
     let (width, height) = a.window;
     let ticks_per_second = scene.timing.ticks_per_second;
     let mut game = App::new();

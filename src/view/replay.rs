@@ -74,6 +74,7 @@ pub fn run(o: ReplayOptions) -> Result<(), String> {
         ));
     }
     super::game::check_display()?;
+    super::game::stop_on_signals();
     let tps = o.scene.timing.ticks_per_second;
     let mut head = Playhead::new(o.trials[o.first].steps.len(), o.speed);
     head.seek(o.at * tps);
