@@ -1,7 +1,8 @@
 //! Analysis of study logs (SPEC 9): plain-Rust statistics and the ergodic metric, the figures,
-//! and `mbsc report`.
+//! `mbsc report`, and `mbsc power`.
 
 pub mod ergodic;
 pub mod plots;
+pub mod power;
 pub mod report;
 pub mod stats;

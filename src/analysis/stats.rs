@@ -140,6 +140,47 @@ pub fn stars(p: f64) -> &'static str {
     }
 }
 
+/// Eta squared of a one-way design: the share of the total sum of squares between groups.
+/// `None` with fewer than two groups, an empty group, or no variation at all.
+pub fn eta_squared(groups: &[Vec<f64>]) -> Option<f64> {
+    let n: usize = groups.iter().map(Vec::len).sum();
+    if groups.len() < 2 || groups.iter().any(Vec::is_empty) {
+        return None;
+    }
+    let grand = groups.iter().flatten().sum::<f64>() / n as f64;
+    let sst: f64 = groups.iter().flatten().map(|v| (v - grand).powi(2)).sum();
+    let ssb: f64 = groups
+        .iter()
+        .map(|g| g.len() as f64 * (mean(g) - grand).powi(2))
+        .sum();
+    (sst > 0.0).then(|| ssb / sst)
+}
+
+/// Cohen's d of `a` against `b`: the difference of the means over the pooled standard
+/// deviation. `None` with fewer than two values in a group or no variation.
+pub fn cohens_d(a: &[f64], b: &[f64]) -> Option<f64> {
+    let (na, nb) = (a.len() as f64, b.len() as f64);
+    if a.len() < 2 || b.len() < 2 {
+        return None;
+    }
+    let pooled = (((na - 1.0) * var(a) + (nb - 1.0) * var(b)) / (na + nb - 2.0)).sqrt();
+    (pooled > 0.0).then(|| (mean(a) - mean(b)) / pooled)
+}
+
+/// The Wilson score interval of `k` successes in `n` trials at 95%: `(low, high)`.
+pub fn wilson_95(k: u32, n: u32) -> (f64, f64) {
+    if n == 0 {
+        return (0.0, 1.0);
+    }
+    let z = 1.959_963_984_540_054_f64;
+    let (k, n) = (f64::from(k), f64::from(n));
+    let p = k / n;
+    let denom = 1.0 + z * z / n;
+    let centre = (p + z * z / (2.0 * n)) / denom;
+    let half = z * ((p * (1.0 - p) / n + z * z / (4.0 * n * n)).sqrt()) / denom;
+    ((centre - half).max(0.0), (centre + half).min(1.0))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -192,5 +233,25 @@ mod tests {
         assert_eq!(stars(0.007), "**");
         assert_eq!(stars(0.03), "*");
         assert_eq!(stars(0.2), "");
+    }
+
+    #[test]
+    fn effect_sizes_and_the_wilson_interval_match_hand_values() {
+        // Two groups {1, 2, 3} and {4, 5, 6}: SSB = 13.5, SST = 17.5.
+        let g = vec![vec![1.0, 2.0, 3.0], vec![4.0, 5.0, 6.0]];
+        assert!((eta_squared(&g).unwrap() - 13.5 / 17.5).abs() < 1e-12);
+        // Means 5 and 2, pooled sd 1: d = 3.
+        assert!((cohens_d(&[4.0, 5.0, 6.0], &[1.0, 2.0, 3.0]).unwrap() - 3.0).abs() < 1e-12);
+        assert_eq!(eta_squared(&[vec![1.0, 1.0], vec![1.0]]), None);
+        assert_eq!(cohens_d(&[1.0], &[2.0, 3.0]), None);
+        // Wilson (1927): 8 of 10 at 95% is [0.490, 0.943].
+        let (lo, hi) = wilson_95(8, 10);
+        assert!(
+            (lo - 0.4902).abs() < 1e-3 && (hi - 0.9433).abs() < 1e-3,
+            "{lo} {hi}"
+        );
+        assert_eq!(wilson_95(0, 0), (0.0, 1.0));
+        let (lo, hi) = wilson_95(0, 20);
+        assert!(lo == 0.0 && (hi - 0.1611).abs() < 1e-3, "{hi}");
     }
 }

@@ -49,6 +49,38 @@ pub struct StudyArgs {
 }
 
 #[derive(Args, Debug, Clone)]
+pub struct PowerArgs {
+    /// Study sizes, comma-separated (nested within a replicate).
+    #[arg(long, value_delimiter = ',', required = true)]
+    pub participants: Vec<usize>,
+    /// Independent simulated studies per size, 1 to 10,000.
+    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u32).range(1..=10_000))]
+    pub replicates: u32,
+    #[arg(long, value_enum, default_value_t = StudyVariants::Nonlinear)]
+    pub variant: StudyVariants,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Output folder (shards may share it). Default: a new `runs/power-<UTC time>` folder.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// `I/M`: run only the replicates with index % M == I.
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// Finish a stopped run in --out (the replicate in flight is run again).
+    #[arg(long, requires = "out")]
+    pub resume: bool,
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+    #[arg(long)]
+    pub expert_model: Option<PathBuf>,
+    #[arg(long, value_enum)]
+    pub rule: Option<MdaRule>,
+    /// Worker threads per study, at least 1 (default: the machine's cores).
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+    pub threads: Option<u16>,
+}
+
+#[derive(Args, Debug, Clone)]
 pub struct ReportArgs {
     /// A study folder (`mbsc study --out`), or a folder of people's sessions in the same layout.
     #[arg(long = "in")]

@@ -80,9 +80,102 @@ fn parse_shard(s: &str) -> Result<(usize, usize), String> {
     Ok((i, m))
 }
 
+/// A study's spec from the scene, the variants, the expert model and the threads (its size,
+/// seed, folder, shard and resume are the caller's).
+fn base_study(
+    scene: crate::config::SceneConfig,
+    variants: Vec<crate::autonomy::planner::Variant>,
+    expert_model: Option<&std::path::PathBuf>,
+    threads: Option<u16>,
+) -> Result<crate::study::runner::StudySpec, String> {
+    use std::io::IsTerminal;
+    let expert_path = expert_model
+        .cloned()
+        .or_else(|| ModelLibrary::shipped_path(Condition::Expert))
+        .unwrap_or_default();
+    let expert = LearnedModel::load_for_tick(&expert_path, scene.physics.dt)?;
+    let protocol = scene.protocol.clone();
+    protocol.validate()?;
+    Ok(crate::study::runner::StudySpec {
+        population: scene.population,
+        protocol,
+        scene,
+        participants: 0,
+        variants,
+        seed: 0,
+        out: std::path::PathBuf::new(),
+        shard: (0, 1),
+        expert_model: expert,
+        expert_origin: expert_path.display().to_string(),
+        threads: threads.map_or_else(
+            || std::thread::available_parallelism().map_or(1, |n| n.get()),
+            usize::from,
+        ),
+        progress: std::io::stderr().is_terminal(),
+        resume: false,
+    })
+}
+
+/// `mbsc power`.
+pub fn power(a: &PowerArgs) -> Result<(), String> {
+    let mut scene = load_scene(a.scene.as_ref())?;
+    set_rule(&mut scene, a.rule);
+    let mut sizes = a.participants.clone();
+    sizes.sort_unstable();
+    sizes.dedup();
+    if let Some(&s) = sizes.iter().find(|&&s| s < 2) {
+        return Err(format!(
+            "--participants: every size must be at least 2 (got {s}): each participant's General model is fitted on other participants' data"
+        ));
+    }
+    let shard = a
+        .shard
+        .as_deref()
+        .map(parse_shard)
+        .transpose()?
+        .unwrap_or((0, 1));
+    let out = out_or_fresh(a.out.as_ref(), "power")?;
+    let study = base_study(
+        scene,
+        a.variant.variants(),
+        a.expert_model.as_ref(),
+        a.threads,
+    )?;
+    say(&format!("models: expert from {}\n", study.expert_origin));
+    let progress = study.progress;
+    let spec = crate::analysis::power::PowerSpec {
+        study,
+        sizes,
+        replicates: a.replicates,
+        seed: a.seed,
+        out: out.clone(),
+        shard: (shard.0 as u32, shard.1 as u32),
+        resume: a.resume,
+        progress,
+    };
+    let t0 = std::time::Instant::now();
+    let (ran, done) = crate::analysis::power::run(&spec)?;
+    let secs = t0.elapsed().as_secs_f64();
+    let state = if done == a.replicates {
+        format!(
+            "all {done} replicates done; wrote {}/power.md",
+            out.display()
+        )
+    } else {
+        format!(
+            "{done} of {} replicates done; the summary is written when the last shard finishes (or run the same command with --resume)",
+            a.replicates
+        )
+    };
+    say(&format!(
+        "ran {ran} replicate(s) in {secs:.1} s; {state}\n{}",
+        rule_notice(&spec.study.scene)
+    ));
+    Ok(())
+}
+
 /// `mbsc study`.
 pub fn study(a: &StudyArgs) -> Result<(), String> {
-    use std::io::IsTerminal;
     let mut scene = load_scene(a.scene.as_ref())?;
     set_rule(&mut scene, a.rule);
     if a.participants < 2 {
@@ -99,31 +192,13 @@ pub fn study(a: &StudyArgs) -> Result<(), String> {
         .transpose()?
         .unwrap_or((0, 1));
     let out = out_or_fresh(a.out.as_ref(), "study")?;
-    let expert_path = a
-        .expert_model
-        .clone()
-        .or_else(|| ModelLibrary::shipped_path(Condition::Expert))
-        .unwrap_or_default();
-    let expert = LearnedModel::load_for_tick(&expert_path, scene.physics.dt)?;
-    let protocol = scene.protocol.clone();
-    protocol.validate()?;
     let spec = crate::study::runner::StudySpec {
-        population: scene.population,
-        protocol,
-        scene,
         participants: a.participants,
-        variants,
         seed: a.seed,
         out: out.clone(),
         shard,
-        expert_model: expert,
-        expert_origin: expert_path.display().to_string(),
-        threads: a.threads.map_or_else(
-            || std::thread::available_parallelism().map_or(1, |n| n.get()),
-            usize::from,
-        ),
-        progress: std::io::stderr().is_terminal(),
         resume: a.resume,
+        ..base_study(scene, variants, a.expert_model.as_ref(), a.threads)?
     };
     // The model files the run uses, with their paths (a file in the working folder's
     // assets/models/ is used before the shipped one: this says which).

@@ -41,6 +41,8 @@ pub enum Command {
     Bench(BenchArgs),
     /// Run the study protocol headless with simulated participants.
     Study(StudyArgs),
+    /// How many participants a study needs: the findings' power over many simulated studies.
+    Power(PowerArgs),
     /// Analyse study logs (from people or simulation): report.md, stats.json, figures.
     Report(ReportArgs),
 }
@@ -90,6 +92,7 @@ pub fn main() -> ExitCode {
         Some(Command::Predict(a)) => predict(&a),
         Some(Command::Bench(a)) => crate::bench::run(a.only.as_deref(), a.scale),
         Some(Command::Study(a)) => study(&a),
+        Some(Command::Power(a)) => power(&a),
         Some(Command::Report(a)) => {
             crate::analysis::report::run(&a.input, &a.out, a.allow_incomplete)
         }

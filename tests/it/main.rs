@@ -9,6 +9,7 @@ mod lab;
 mod menu;
 mod outcomes;
 mod physics;
+mod power;
 mod report;
 mod shared;
 mod study;

@@ -4,11 +4,11 @@
 //! every test ([`sections`]).
 
 mod contents;
-mod family;
+pub mod family;
 mod findings;
 mod models;
 mod read;
-mod sections;
+pub mod sections;
 mod verdicts;
 
 pub use models::HORIZON;
@@ -130,6 +130,60 @@ fn whole_participants(
     Ok((whole, table + "\n"))
 }
 
+/// What the report computes from the participants' trials.
+pub struct Analysis {
+    /// Per variant, in the report's order.
+    pub results: Vec<VariantResults>,
+    /// The H-step errors per basis.
+    pub hs: BTreeMap<String, Vec<f64>>,
+    /// The H-step and variant sections' markdown.
+    pub tail: String,
+    pub tests: Vec<TestResult>,
+    /// The findings table's rows.
+    pub rows: Vec<Finding>,
+}
+
+/// Every analysis of the report on `people` for `variants`; figures go to `figures` when given
+/// (`mbsc power` computes thousands of these and draws none).
+pub fn analyse(
+    people: &[read::Participant],
+    variants: &[String],
+    figures: Option<&Path>,
+) -> Result<Analysis, String> {
+    let erg = ErgodicMetric::new(Ergodic::default());
+    let mut results: Vec<VariantResults> = Vec::new();
+    for v in variants {
+        let data = VariantData {
+            name: v.clone(),
+            sessions: people
+                .iter()
+                .filter_map(|p| p.sessions.get(v).map(Vec::as_slice))
+                .collect(),
+        };
+        results.push(sections::variant(&data, figures, &erg)?);
+    }
+    let by_name = |n: &str| results.iter().find(|r| r.name == n);
+    // The paper's analyses I and II are of the nonlinear study; a study of one variant is read
+    // as that one.
+    let main = by_name("nonlinear").or(results.first());
+    let (hs, hstep_md) = models::hstep(people, figures)?;
+    let mut tests: Vec<TestResult> = results.iter().flat_map(VariantResults::tests).collect();
+    let mut tail = hstep_md;
+    if let (Some(nl), Some(li)) = (by_name("nonlinear"), by_name("linear")) {
+        let (t, md) = models::variants(&nl.improvement, &li.improvement, figures)?;
+        tests.extend(t);
+        tail += &md;
+    }
+    let rows = findings::findings(main, by_name("nonlinear"), by_name("linear"), &hs);
+    Ok(Analysis {
+        results,
+        hs,
+        tail,
+        tests,
+        rows,
+    })
+}
+
 /// `mbsc report --in DIR --out DIR2 [--allow-incomplete]`.
 pub fn run(input: &Path, out: &Path, allow_incomplete: bool) -> Result<(), String> {
     if out.exists() {
@@ -152,31 +206,15 @@ pub fn run(input: &Path, out: &Path, allow_incomplete: bool) -> Result<(), Strin
         ));
     }
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
-    let erg = ErgodicMetric::new(Ergodic::default());
-    let mut results: Vec<VariantResults> = Vec::new();
-    for v in &variants {
-        let data = VariantData {
-            name: v.clone(),
-            sessions: people
-                .iter()
-                .filter_map(|p| p.sessions.get(v).map(Vec::as_slice))
-                .collect(),
-        };
-        results.push(sections::variant(&data, out, &erg)?);
-    }
+    let Analysis {
+        results,
+        hs,
+        tail,
+        tests,
+        rows,
+    } = analyse(&people, &variants, Some(out))?;
     let by_name = |n: &str| results.iter().find(|r| r.name == n);
-    // The paper's analyses I and II are of the nonlinear study; a study of one variant is read
-    // as that one.
     let main = by_name("nonlinear").or(results.first());
-    let (hs, hstep_md) = models::hstep(&people, out)?;
-    let mut tests: Vec<TestResult> = results.iter().flat_map(VariantResults::tests).collect();
-    let mut tail = hstep_md;
-    if let (Some(nl), Some(li)) = (by_name("nonlinear"), by_name("linear")) {
-        let (t, md) = models::variants(&nl.improvement, &li.improvement, out)?;
-        tests.extend(t);
-        tail += &md;
-    }
-    let rows = findings::findings(main, by_name("nonlinear"), by_name("linear"), &hs);
     let rules = read::rules_used(&people);
     let mut md = format!(
         "# Study report\n\n{} participants from `{}`; variants: {}.\n\n{}\n\n## The paper's findings, test by test\n\nEach row is a test of the paper's Results section: the paper's statistic, ours from the same test on this data, and whether the claim holds here (at alpha = 0.05 in the paper's direction; a pairwise claim only after a significant ANOVA, Holm-adjusted). Lower ergodic metric = more ergodic.\n\n{}\n{}",

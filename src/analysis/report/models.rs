@@ -22,7 +22,7 @@ pub const HORIZON: usize = 30;
 /// its User Only block trials; the mean over participants per horizon.
 pub fn hstep(
     people: &[Participant],
-    out: &Path,
+    out: Option<&Path>,
 ) -> Result<(BTreeMap<String, Vec<f64>>, String), String> {
     let mut hs: BTreeMap<String, Vec<f64>> = BTreeMap::new();
     for basis in [Basis::Nonlinear, Basis::Linear] {
@@ -89,13 +89,15 @@ pub fn hstep(
             (k.clone(), pts)
         })
         .collect();
-    plots::lines(
-        &out.join("hstep.png"),
-        "H-step (x, y) prediction error",
-        "h (ticks of 1/50 s)",
-        "mean error (m)",
-        &series,
-    )?;
+    if let Some(out) = out {
+        plots::lines(
+            &out.join("hstep.png"),
+            "H-step (x, y) prediction error",
+            "h (ticks of 1/50 s)",
+            "mean error (m)",
+            &series,
+        )?;
+    }
     md += "\n![hstep](hstep.png)\n\n";
     Ok((hs, md))
 }
@@ -106,7 +108,7 @@ pub fn hstep(
 pub fn variants(
     nl: &[f64],
     li: &[f64],
-    out: &Path,
+    out: Option<&Path>,
 ) -> Result<(Option<TestResult>, String), String> {
     let mut md = String::from(
         "## Nonlinear against linear MbSC (beyond the paper)\n\nImprovement of the mean offline Koopman success over User Only, per participant (successes of 10); paired, since the same simulated participants flew both variants.\n\n| test | result | means |\n| --- | --- | --- |\n",
@@ -133,13 +135,15 @@ pub fn variants(
         ("nonlinear".to_string(), nl.to_vec()),
         ("linear".to_string(), li.to_vec()),
     ];
-    plots::box_plot(
-        &out.join("variants.png"),
-        "Improvement over User Only",
-        "successes of 10",
-        &groups,
-        &[],
-    )?;
+    if let Some(out) = out {
+        plots::box_plot(
+            &out.join("variants.png"),
+            "Improvement over User Only",
+            "successes of 10",
+            &groups,
+            &[],
+        )?;
+    }
     md += "![variants](variants.png)\n\n";
     Ok((r, md))
 }

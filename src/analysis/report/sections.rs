@@ -50,7 +50,11 @@ fn successes<'a>(t: impl Iterator<Item = &'a Trial>) -> f64 {
 }
 
 /// Every section of one variant.
-pub fn variant(v: &VariantData, out: &Path, erg: &ErgodicMetric) -> Result<VariantResults, String> {
+pub fn variant(
+    v: &VariantData,
+    out: Option<&Path>,
+    erg: &ErgodicMetric,
+) -> Result<VariantResults, String> {
     let mut r = VariantResults {
         name: v.name.clone(),
         ..VariantResults::default()
@@ -73,7 +77,7 @@ pub fn variant(v: &VariantData, out: &Path, erg: &ErgodicMetric) -> Result<Varia
 }
 
 /// Success per participant and condition: ANOVA, pairs, box plot with the Holm stars.
-fn success(v: &VariantData, out: &Path, r: &mut VariantResults) -> Result<String, String> {
+fn success(v: &VariantData, out: Option<&Path>, r: &mut VariantResults) -> Result<String, String> {
     let groups: Vec<(String, Vec<f64>)> = OFFLINE
         .iter()
         .map(|c| {
@@ -130,19 +134,21 @@ fn success(v: &VariantData, out: &Path, r: &mut VariantResults) -> Result<String
         Vec::new()
     };
     let fig = format!("success-{vn}.png");
-    plots::box_plot(
-        &out.join(&fig),
-        &format!("Success per participant ({vn})"),
-        "successful trials of 10",
-        &r.success.groups,
-        &brackets,
-    )?;
+    if let Some(out) = out {
+        plots::box_plot(
+            &out.join(&fig),
+            &format!("Success per participant ({vn})"),
+            "successful trials of 10",
+            &r.success.groups,
+            &brackets,
+        )?;
+    }
     let _ = writeln!(md, "\n![success]({fig})\n");
     Ok(md)
 }
 
 /// Every trajectory at low opacity, per condition x success/failure.
-fn trajectories(v: &VariantData, out: &Path) -> Result<String, String> {
+fn trajectories(v: &VariantData, out: Option<&Path>) -> Result<String, String> {
     let mut panels = Vec::new();
     for ok in [true, false] {
         for c in ALL_FIVE {
@@ -163,13 +169,15 @@ fn trajectories(v: &VariantData, out: &Path) -> Result<String, String> {
     }
     let fig = format!("trajectories-{}.png", v.name);
     let e = Ergodic::default();
-    plots::trajectories(
-        &out.join(&fig),
-        &format!("Trajectories ({}; goal-relative x, y in m)", v.name),
-        &panels,
-        5,
-        (e.lo, e.hi),
-    )?;
+    if let Some(out) = out {
+        plots::trajectories(
+            &out.join(&fig),
+            &format!("Trajectories ({}; goal-relative x, y in m)", v.name),
+            &panels,
+            5,
+            (e.lo, e.hi),
+        )?;
+    }
     Ok(format!("### Trajectories\n\n![trajectories]({fig})\n\n"))
 }
 
@@ -178,7 +186,7 @@ fn trajectories(v: &VariantData, out: &Path) -> Result<String, String> {
 /// F(3, 640), F(3, 310), F(3, 325)).
 fn ergodicity(
     v: &VariantData,
-    out: &Path,
+    out: Option<&Path>,
     erg: &ErgodicMetric,
     r: &mut VariantResults,
 ) -> Result<String, String> {
@@ -221,13 +229,15 @@ fn ergodicity(
     }
     md += &super::contents::trajectory_contents(v, &r.ergodic[0]);
     let fig = format!("ergodicity-{vn}.png");
-    plots::box_plot(
-        &out.join(&fig),
-        &format!("Ergodic metric per trajectory ({vn})"),
-        "metric",
-        &r.ergodic[0].groups,
-        &[],
-    )?;
+    if let Some(out) = out {
+        plots::box_plot(
+            &out.join(&fig),
+            &format!("Ergodic metric per trajectory ({vn})"),
+            "metric",
+            &r.ergodic[0].groups,
+            &[],
+        )?;
+    }
     let _ = writeln!(md, "![ergodicity]({fig})\n");
     Ok(md)
 }
@@ -240,7 +250,11 @@ fn capitalised(s: &str) -> String {
 }
 
 /// MDA agreement per thruster by model source (Individual, General, Expert), per participant.
-fn agreement(v: &VariantData, out: &Path, r: &mut VariantResults) -> Result<String, String> {
+fn agreement(
+    v: &VariantData,
+    out: Option<&Path>,
+    r: &mut VariantResults,
+) -> Result<String, String> {
     let mut md = String::from(
         "### MDA agreement per thruster by model source\n\nShare of a participant's ticks in that condition whose input MDA admitted, per thruster.\n\n",
     );
@@ -281,19 +295,21 @@ fn agreement(v: &VariantData, out: &Path, r: &mut VariantResults) -> Result<Stri
         );
     }
     let fig = format!("agreement-{}.png", v.name);
-    plots::box_plot(
-        &out.join(&fig),
-        &format!("MDA agreement ({})", v.name),
-        "share of ticks admitted",
-        &plotted,
-        &[],
-    )?;
+    if let Some(out) = out {
+        plots::box_plot(
+            &out.join(&fig),
+            &format!("MDA agreement ({})", v.name),
+            "share of ticks admitted",
+            &plotted,
+            &[],
+        )?;
+    }
     let _ = writeln!(md, "![agreement]({fig})\n");
     Ok(md)
 }
 
 /// Success by trial number within each condition (the online learning curve).
-fn learning(v: &VariantData, out: &Path, r: &mut VariantResults) -> Result<String, String> {
+fn learning(v: &VariantData, out: Option<&Path>, r: &mut VariantResults) -> Result<String, String> {
     let mut curves = Vec::new();
     for c in ALL_FIVE {
         let per: Vec<Vec<bool>> = v
@@ -322,13 +338,15 @@ fn learning(v: &VariantData, out: &Path, r: &mut VariantResults) -> Result<Strin
         curves.push((c.to_string(), curve));
     }
     let fig = format!("learning-{}.png", v.name);
-    plots::lines(
-        &out.join(&fig),
-        &format!("Success by trial number ({})", v.name),
-        "trial within the condition",
-        "share of participants succeeding",
-        &curves,
-    )?;
+    if let Some(out) = out {
+        plots::lines(
+            &out.join(&fig),
+            &format!("Success by trial number ({})", v.name),
+            "trial within the condition",
+            "share of participants succeeding",
+            &curves,
+        )?;
+    }
     Ok(format!(
         "### Success by trial number\n\n![learning]({fig})\n\n"
     ))

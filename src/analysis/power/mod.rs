@@ -1,0 +1,272 @@
+//! `mbsc power`: how many participants a study needs. For each replicate, one simulated study
+//! of the largest size is run (its own population draw, from its own seed), and the report's
+//! tests are applied to its first n participants for each size n; the summary ([`summary`])
+//! counts how often each finding of the findings table held.
+//!
+//! Sizes are nested within a replicate (replicate r's first 8 participants are its first 8 of
+//! 16), and replicates are independent of each other. A participant's General model comes from
+//! the next `general_novices` participants of the largest study, who are simulated novices of
+//! the same population whether or not they are among the first n.
+//!
+//! Layout of DIR: `power.ron` (the parameters: shards and resumes must match),
+//! `replicates/replicate-XXXX.json` (one per finished replicate, written whole at its end),
+//! `work/` (the replicate in flight; removed when it ends), then `power.md`, `power.json` and
+//! the figures once every replicate is there.
+
+pub mod summary;
+
+use super::report::{Finding, analyse, participant_dirs, read_study};
+use super::stats::{cohens_d, eta_squared};
+use crate::bookkeeping::log::write_new_file;
+use crate::seed;
+use crate::study::runner::{self, StudySpec};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Everything a power run needs. `study` holds the scene, protocol, variant, threads and
+/// expert model; its `participants`, `seed` and `out` are set per replicate.
+#[derive(Debug, Clone)]
+pub struct PowerSpec {
+    pub study: StudySpec,
+    /// The sizes, ascending.
+    pub sizes: Vec<usize>,
+    pub replicates: u32,
+    pub seed: u64,
+    pub out: PathBuf,
+    /// `(i, m)`: run only the replicates with `r % m == i`.
+    pub shard: (u32, u32),
+    pub resume: bool,
+    pub progress: bool,
+}
+
+/// One finding's verdict in one replicate at one size (`None`: could not be computed).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Verdict {
+    pub section: String,
+    pub claim: String,
+    pub paper: String,
+    pub holds: Option<bool>,
+}
+
+/// An effect size in one replicate at one size (`None`: undefined on that data).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Effect {
+    pub name: String,
+    pub value: Option<f64>,
+}
+
+/// What one replicate found at one size.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct AtSize {
+    pub participants: usize,
+    pub verdicts: Vec<Verdict>,
+    pub effects: Vec<Effect>,
+}
+
+/// `replicates/replicate-XXXX.json`.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Replicate {
+    pub replicate: u32,
+    pub seed: u64,
+    pub sizes: Vec<AtSize>,
+}
+
+/// The study seed of replicate `r`.
+pub fn replicate_seed(seed: u64, r: u32) -> u64 {
+    seed::mix64(seed::mix64(seed) ^ seed::mix64(u64::from(r) + 1))
+}
+
+fn replicate_file(out: &Path, r: u32) -> PathBuf {
+    out.join("replicates")
+        .join(format!("replicate-{r:04}.json"))
+}
+
+/// The effect sizes of the main variant's families: eta squared of each ANOVA, and Cohen's d
+/// of each Koopman condition's success against User Only.
+fn effects(a: &super::report::Analysis) -> Vec<Effect> {
+    let Some(r) = a
+        .results
+        .iter()
+        .find(|r| r.name == "nonlinear")
+        .or(a.results.first())
+    else {
+        return Vec::new();
+    };
+    let eta = |name: &str, f: &super::report::family::Family| Effect {
+        name: format!("eta squared: {name}"),
+        value: eta_squared(&f.groups.iter().map(|g| g.1.clone()).collect::<Vec<_>>()),
+    };
+    let mut out = vec![
+        eta("success", &r.success),
+        eta("ergodicity, all trajectories", &r.ergodic[0]),
+        eta("ergodicity, unsuccessful", &r.ergodic[1]),
+        eta("ergodicity, successful", &r.ergodic[2]),
+        eta("agreement, main", &r.agreement[0]),
+        eta("agreement, side", &r.agreement[1]),
+        eta("Online's first ten", &r.online_first),
+        eta("Online's last ten", &r.online_last),
+    ];
+    let group = |n: &str| r.success.groups.iter().find(|g| g.0 == n).map(|g| &g.1);
+    for c in ["individual", "general", "expert"] {
+        out.push(Effect {
+            name: format!("Cohen's d: success, {c} vs user-only"),
+            value: group(c)
+                .zip(group("user-only"))
+                .and_then(|(a, b)| cohens_d(a, b)),
+        });
+    }
+    out
+}
+
+fn verdicts(rows: &[Finding]) -> Vec<Verdict> {
+    rows.iter()
+        .map(|f| Verdict {
+            section: f.section.to_string(),
+            claim: f.claim.clone(),
+            paper: f.paper.clone(),
+            holds: f.holds,
+        })
+        .collect()
+}
+
+/// Runs replicate `r` in `work` and analyses it at every size.
+fn run_replicate(spec: &PowerSpec, r: u32, work: &Path) -> Result<Replicate, String> {
+    let seed = replicate_seed(spec.seed, r);
+    let largest = *spec.sizes.last().ok_or("no sizes")?;
+    let study = StudySpec {
+        participants: largest,
+        seed,
+        out: work.to_path_buf(),
+        shard: (0, 1),
+        progress: false,
+        resume: false,
+        ..spec.study.clone()
+    };
+    runner::run(&study)?;
+    let variants: Vec<String> = study
+        .variants
+        .iter()
+        .map(|v| v.as_str().to_string())
+        .collect();
+    let dirs = participant_dirs(work)?;
+    let everyone = read_study(&dirs)?;
+    let mut sizes = Vec::new();
+    for &n in &spec.sizes {
+        let a = analyse(&everyone[..n.min(everyone.len())], &variants, None)?;
+        sizes.push(AtSize {
+            participants: n,
+            verdicts: verdicts(&a.rows),
+            effects: effects(&a),
+        });
+    }
+    Ok(Replicate {
+        replicate: r,
+        seed,
+        sizes,
+    })
+}
+
+/// `DIR/power.ron`: the run's parameters; a shard or a resume with other ones is refused.
+fn claim_folder(spec: &PowerSpec) -> Result<(), String> {
+    #[derive(Serialize)]
+    struct PowerFile<'a> {
+        sizes: &'a [usize],
+        replicates: u32,
+        seed: u64,
+        variants: Vec<&'static str>,
+        expert_model: &'a str,
+        scene: &'a crate::config::SceneConfig,
+    }
+    let file = PowerFile {
+        sizes: &spec.sizes,
+        replicates: spec.replicates,
+        seed: spec.seed,
+        variants: spec.study.variants.iter().map(|v| v.as_str()).collect(),
+        expert_model: &spec.study.expert_origin,
+        scene: &spec.study.scene,
+    };
+    let text =
+        ron::ser::to_string_pretty(&file, ron::ser::PrettyConfig::default().struct_names(false))
+            .map_err(|e| e.to_string())?;
+    let path = spec.out.join("power.ron");
+    match std::fs::read_to_string(&path) {
+        Ok(old) if old == text => Ok(()),
+        Ok(_) => Err(format!(
+            "{} holds a power run with other parameters (sizes, replicates, seed, variant, model or scene); recorded results are never overwritten: use the same ones, or a new --out",
+            spec.out.display()
+        )),
+        Err(_) => write_new_file(&path, &text),
+    }
+}
+
+/// Reads a finished replicate's file.
+pub fn read_replicate(path: &Path) -> Result<Replicate, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Runs this shard's replicates that are not done yet, then writes the summary if every
+/// replicate is there. Returns (replicates run now, replicates done in all).
+pub fn run(spec: &PowerSpec) -> Result<(u32, u32), String> {
+    std::fs::create_dir_all(spec.out.join("replicates"))
+        .map_err(|e| format!("cannot create {}: {e}", spec.out.display()))?;
+    claim_folder(spec)?;
+    let (si, sm) = spec.shard;
+    let mine: Vec<u32> = (0..spec.replicates).filter(|r| r % sm == si).collect();
+    let mut todo = Vec::new();
+    for &r in &mine {
+        if !replicate_file(&spec.out, r).exists() {
+            todo.push(r);
+        } else if !spec.resume {
+            return Err(format!(
+                "{} already exists; recorded results are never overwritten (finish a stopped run with --resume, or choose a new --out)",
+                replicate_file(&spec.out, r).display()
+            ));
+        }
+    }
+    let bar = progress_bar(spec.progress, todo.len() as u64);
+    for &r in &todo {
+        let work = spec.out.join("work").join(format!("replicate-{r:04}"));
+        // A replicate stopped in flight left its study behind: it is run again from the start.
+        if work.exists() {
+            std::fs::remove_dir_all(&work)
+                .map_err(|e| format!("cannot clear {}: {e}", work.display()))?;
+        }
+        let result = run_replicate(spec, r, &work)?;
+        let text = serde_json::to_string_pretty(&result).map_err(|e| e.to_string())?;
+        // Whole or not at all: written beside, then renamed into place.
+        let path = replicate_file(&spec.out, r);
+        let part = path.with_extension("json.part");
+        let _ = std::fs::remove_file(&part);
+        write_new_file(&part, &text)?;
+        std::fs::rename(&part, &path)
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        std::fs::remove_dir_all(&work)
+            .map_err(|e| format!("cannot remove {}: {e}", work.display()))?;
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    // The work folder is empty once no replicate is in flight (another shard may still use it).
+    let _ = std::fs::remove_dir(spec.out.join("work"));
+    let done = (0..spec.replicates)
+        .filter(|&r| replicate_file(&spec.out, r).exists())
+        .count() as u32;
+    if done == spec.replicates {
+        summary::write(&spec.out, &spec.sizes, spec.replicates)?;
+    }
+    Ok((todo.len() as u32, done))
+}
+
+fn progress_bar(shown: bool, n: u64) -> indicatif::ProgressBar {
+    if !shown {
+        return indicatif::ProgressBar::hidden();
+    }
+    let b = indicatif::ProgressBar::new(n);
+    b.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} replicates, {elapsed} so far, about {eta} left",
+        )
+        .expect("a valid template"),
+    );
+    b
+}

@@ -1,0 +1,373 @@
+//! The power tables, once every replicate is in: for each finding and size, the share of
+//! replicates in which it held (a test that could not be computed did not find the effect),
+//! with its 95% Wilson interval; the effect sizes' median and quartiles; one power curve per
+//! finding (a figure per family of tests, the 80% line drawn). It depends only on the replicates'
+//! files, so shards run in any order give byte-identical tables.
+
+use super::{Replicate, read_replicate, replicate_file};
+use crate::analysis::plots;
+use crate::analysis::stats::wilson_95;
+use crate::bookkeeping::log::write_new_file;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::fmt::Write;
+use std::path::Path;
+
+/// The power conventionally asked for.
+pub const TARGET_POWER: f64 = 0.8;
+
+/// One finding at one size.
+#[derive(Debug, Clone, Serialize)]
+pub struct PowerCell {
+    pub participants: usize,
+    /// Replicates in which the finding held, and in which its test could be computed.
+    pub held: u32,
+    pub computed: u32,
+    pub power: f64,
+    pub ci95: (f64, f64),
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct FindingPower {
+    pub section: String,
+    pub claim: String,
+    pub paper: String,
+    pub cells: Vec<PowerCell>,
+    /// The smallest size whose power reaches 80%, when one does.
+    pub sufficient_size: Option<usize>,
+}
+
+/// An effect size's spread over the replicates at one size.
+#[derive(Debug, Clone, Serialize)]
+pub struct EffectSpread {
+    pub participants: usize,
+    /// Replicates in which it was defined.
+    pub n: usize,
+    pub median: Option<f64>,
+    pub q1: Option<f64>,
+    pub q3: Option<f64>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct PowerFile {
+    pub replicates: u32,
+    pub sizes: Vec<usize>,
+    pub findings: Vec<FindingPower>,
+    pub effects: BTreeMap<String, Vec<EffectSpread>>,
+}
+
+/// The `q` quantile of sorted `v` (linear between order statistics).
+fn quantile(v: &[f64], q: f64) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    let pos = q * (v.len() - 1) as f64;
+    let (lo, hi) = (pos.floor() as usize, pos.ceil() as usize);
+    Some(v[lo] + (v[hi] - v[lo]) * (pos - lo as f64))
+}
+
+/// The power table from the replicates.
+pub fn tabulate(reps: &[Replicate], sizes: &[usize]) -> PowerFile {
+    let n = reps.len() as u32;
+    let mut findings: Vec<FindingPower> = Vec::new();
+    let mut effects: BTreeMap<String, Vec<EffectSpread>> = BTreeMap::new();
+    for (k, &size) in sizes.iter().enumerate() {
+        // The findings in the order of the first replicate's table.
+        let first = reps.first().map_or(&[][..], |r| &r.sizes[k].verdicts[..]);
+        for (i, v) in first.iter().enumerate() {
+            let (mut held, mut computed) = (0, 0);
+            for r in reps {
+                if let Some(h) = r.sizes[k].verdicts.iter().find(|w| w.claim == v.claim) {
+                    computed += u32::from(h.holds.is_some());
+                    held += u32::from(h.holds == Some(true));
+                }
+            }
+            let cell = PowerCell {
+                participants: size,
+                held,
+                computed,
+                power: if n > 0 {
+                    f64::from(held) / f64::from(n)
+                } else {
+                    0.0
+                },
+                ci95: wilson_95(held, n),
+            };
+            if k == 0 {
+                findings.push(FindingPower {
+                    section: v.section.clone(),
+                    claim: v.claim.clone(),
+                    paper: v.paper.clone(),
+                    cells: Vec::new(),
+                    sufficient_size: None,
+                });
+            }
+            if let Some(f) = findings.get_mut(i) {
+                f.cells.push(cell);
+            }
+        }
+        let names: Vec<String> = reps
+            .first()
+            .map(|r| r.sizes[k].effects.iter().map(|e| e.name.clone()).collect())
+            .unwrap_or_default();
+        for name in names {
+            let mut vals: Vec<f64> = reps
+                .iter()
+                .filter_map(|r| r.sizes[k].effects.iter().find(|e| e.name == name)?.value)
+                .filter(|v| v.is_finite())
+                .collect();
+            vals.sort_by(f64::total_cmp);
+            effects.entry(name).or_default().push(EffectSpread {
+                participants: size,
+                n: vals.len(),
+                median: quantile(&vals, 0.5),
+                q1: quantile(&vals, 0.25),
+                q3: quantile(&vals, 0.75),
+            });
+        }
+    }
+    for f in &mut findings {
+        f.sufficient_size = f
+            .cells
+            .iter()
+            .find(|c| c.power >= TARGET_POWER)
+            .map(|c| c.participants);
+    }
+    PowerFile {
+        replicates: n,
+        sizes: sizes.to_vec(),
+        findings,
+        effects,
+    }
+}
+
+fn pct(x: f64) -> String {
+    format!("{:.0}%", 100.0 * x)
+}
+
+/// `81% [72%, 87%]`, saying when the test could not be computed in some studies.
+fn cell_text(c: &PowerCell, replicates: u32) -> String {
+    if c.computed == 0 {
+        return "cannot be computed".into();
+    }
+    let mut s = format!("{} [{}, {}]", pct(c.power), pct(c.ci95.0), pct(c.ci95.1));
+    if c.computed < replicates {
+        s += &format!(" (computable in {} of {replicates})", c.computed);
+    }
+    s
+}
+
+fn fmt_opt(x: Option<f64>) -> String {
+    x.map_or("-".into(), |v| format!("{v:.3}"))
+}
+
+/// `power.md`.
+pub fn markdown(p: &PowerFile) -> String {
+    let mut md = format!(
+        "# How many participants? Power of the paper's findings\n\n{} simulated studies per size, each a new draw of the population from its own seed; sizes nested within a study (its first {} participants are also its first of the larger sizes). A finding's power is the share of studies in which it held, in the paper's direction, at alpha = 0.05, after Holm where the paper used it, and for a pairwise claim only after a significant ANOVA (the findings table of `mbsc report`). A test that could not be computed did not find the effect. Intervals: 95% Wilson. For a claim of *no* effect (\"no other pair differs\", agreement, User Only against Online) the share is how often a study agrees with the paper, which falls as the study grows if there is a small true effect; it is not a power.\n\n",
+        p.replicates,
+        p.sizes.first().copied().unwrap_or(0)
+    );
+    md += "| section | the paper's claim | paper |";
+    for s in &p.sizes {
+        let _ = write!(md, " {s} participants |");
+    }
+    md += " 80% power at |\n| --- | --- | --- |";
+    for _ in &p.sizes {
+        md += " --- |";
+    }
+    md += " --- |\n";
+    for f in &p.findings {
+        let _ = write!(md, "| {} | {} | {} |", f.section, f.claim, f.paper);
+        for c in &f.cells {
+            let _ = write!(md, " {} |", cell_text(c, p.replicates));
+        }
+        let _ = writeln!(
+            md,
+            " {} |",
+            f.sufficient_size
+                .map_or("not within these sizes".into(), |s| format!("{s}"))
+        );
+    }
+    md += "\n## In words\n\n";
+    for f in &p.findings {
+        let parts: Vec<String> = f
+            .cells
+            .iter()
+            .map(|c| {
+                format!(
+                    "with {} participants in {} of studies",
+                    c.participants,
+                    pct(c.power)
+                )
+            })
+            .collect();
+        let _ = writeln!(md, "- {}: holds {}.", f.claim, parts.join(", "));
+    }
+    md += "\n## Effect sizes (median [first quartile, third quartile] over the studies)\n\n| effect |";
+    for s in &p.sizes {
+        let _ = write!(md, " {s} participants |");
+    }
+    md += "\n| --- |";
+    for _ in &p.sizes {
+        md += " --- |";
+    }
+    md += "\n";
+    for (name, spread) in &p.effects {
+        let _ = write!(md, "| {name} |");
+        for e in spread {
+            let _ = write!(
+                md,
+                " {} [{}, {}] |",
+                fmt_opt(e.median),
+                fmt_opt(e.q1),
+                fmt_opt(e.q3)
+            );
+        }
+        md += "\n";
+    }
+    md += "\n";
+    for family in families(p) {
+        let _ = writeln!(md, "![{family}]({})\n", figure_name(&family));
+    }
+    md
+}
+
+/// The figure a finding's curve goes in: its test family (the claim before its colon, as
+/// "Success" or "Ergodicity, all trajectories"), or its section; a few curves to a figure.
+fn family_of(f: &FindingPower) -> String {
+    match f.claim.split_once(':') {
+        Some((family, _)) => family.to_string(),
+        None => f.section.clone(),
+    }
+}
+
+fn families(p: &PowerFile) -> Vec<String> {
+    let mut s: Vec<String> = Vec::new();
+    for f in &p.findings {
+        let fam = family_of(f);
+        if !s.contains(&fam) {
+            s.push(fam);
+        }
+    }
+    s
+}
+
+fn figure_name(section: &str) -> String {
+    let slug: String = section
+        .to_lowercase()
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '-' })
+        .collect();
+    format!("power-{slug}.png")
+}
+
+/// Writes `power.md`, `power.json` and the figures from the replicates in `out` (none of them
+/// over an existing file: a second shard to finish finds the summary written).
+pub fn write(out: &Path, sizes: &[usize], replicates: u32) -> Result<(), String> {
+    if out.join("power.md").exists() {
+        return Ok(());
+    }
+    let reps: Vec<Replicate> = (0..replicates)
+        .map(|r| read_replicate(&replicate_file(out, r)))
+        .collect::<Result<_, _>>()?;
+    let p = tabulate(&reps, sizes);
+    for family in families(&p) {
+        let mut series: Vec<(String, Vec<(f64, f64)>)> = p
+            .findings
+            .iter()
+            .filter(|f| family_of(f) == family)
+            .map(|f| {
+                let pts = f
+                    .cells
+                    .iter()
+                    .map(|c| (c.participants as f64, c.power))
+                    .collect();
+                (f.claim.clone(), pts)
+            })
+            .collect();
+        let (lo, hi) = (
+            *sizes.first().unwrap_or(&0) as f64,
+            *sizes.last().unwrap_or(&0) as f64,
+        );
+        series.push((
+            "80% power".into(),
+            vec![(lo, TARGET_POWER), (hi, TARGET_POWER)],
+        ));
+        plots::lines(
+            &out.join(figure_name(&family)),
+            &format!("Power: {family}"),
+            "participants",
+            "share of studies in which the finding holds",
+            &series,
+        )?;
+    }
+    write_new_file(
+        &out.join("power.json"),
+        &serde_json::to_string_pretty(&p).map_err(|e| e.to_string())?,
+    )?;
+    write_new_file(&out.join("power.md"), &markdown(&p))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{AtSize, Effect, Verdict};
+    use super::*;
+
+    fn rep(r: u32, holds: [Option<bool>; 2], d: f64) -> Replicate {
+        let v = |h| Verdict {
+            section: "Efficacy".into(),
+            claim: "Success: an effect".into(),
+            paper: "p < 0.01".into(),
+            holds: h,
+        };
+        Replicate {
+            replicate: r,
+            seed: u64::from(r),
+            sizes: holds
+                .iter()
+                .zip([8, 16])
+                .map(|(&h, n)| AtSize {
+                    participants: n,
+                    verdicts: vec![v(h)],
+                    effects: vec![Effect {
+                        name: "d".into(),
+                        value: Some(d * n as f64),
+                    }],
+                })
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn power_is_the_share_of_studies_that_found_it() {
+        let reps = vec![
+            rep(0, [Some(true), Some(true)], 1.0),
+            rep(1, [Some(false), Some(true)], 2.0),
+            rep(2, [None, Some(true)], 3.0),
+            rep(3, [Some(true), Some(false)], 4.0),
+        ];
+        let p = tabulate(&reps, &[8, 16]);
+        let c = &p.findings[0].cells;
+        assert_eq!((c[0].held, c[0].computed), (2, 3));
+        assert_eq!(
+            c[0].power, 0.5,
+            "a test that cannot be computed does not find it"
+        );
+        assert_eq!(c[1].power, 0.75);
+        assert_eq!(c[1].ci95, wilson_95(3, 4));
+        assert_eq!(p.findings[0].sufficient_size, None);
+        let e = &p.effects["d"];
+        assert_eq!(e[0].median, Some(20.0));
+        assert_eq!(e[1].q1, Some(28.0));
+        let md = markdown(&p);
+        assert!(
+            md.contains("| Efficacy | Success: an effect | p < 0.01 | 50% ["),
+            "{md}"
+        );
+        assert!(
+            md.contains("with 16 participants in 75% of studies"),
+            "{md}"
+        );
+    }
+}
