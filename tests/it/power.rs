@@ -49,7 +49,7 @@ fn shards_and_a_resumed_run_give_the_files_of_one_run() {
         "{md}"
     );
     assert!(md.contains("with 3 participants in "), "{md}");
-    assert!(one.join("power-efficacy.png").is_file());
+    assert!(one.join("power-success.png").is_file());
     assert!(!one.join("work").exists(), "no study left behind");
     // Two shards into one folder, the second first.
     let sharded = tmp.path().join("sharded");
