@@ -82,19 +82,8 @@ pub fn stop_on_signals() {
     }
 }
 
-/// Open the window and play until it closes.
-pub fn run(a: GameOptions) -> Result<(), String> {
-    let scene = a.spec.scene.clone();
-    let mut spec = a.spec;
-    // The menu offers every condition whose model exists: add the shipped ones.
-    spec.models = spec.models.with_shipped(&scene)?;
-    if let Some(p) = a.screenshot.as_ref().filter(|p| p.exists()) {
-        // The plugin knows the shot is saved when the file appears; and nothing is written over.
-        return Err(format!(
-            "{} exists; the screenshot is never written over it (remove it or pick another name)",
-            p.display()
-        ));
-    }
+/// The screen to open (and shoot), and the state the game starts in.
+fn start_screen(a: &GameOptions) -> Result<(StartScreen, Screen), String> {
     let screen = a
         .screen
         .unwrap_or(if a.screenshot.is_some() || a.pilot.is_some() {
@@ -109,17 +98,17 @@ pub fn run(a: GameOptions) -> Result<(), String> {
         }
         _ => Screen::Playing,
     };
-    // In a screenshot of play, the expert flies (for flames); a scripted pilot flies when asked.
-    let pilot_name = a.pilot.clone().or_else(|| {
-        (a.screenshot.is_some() && start == Screen::Playing).then(|| "expert".to_string())
-    });
-    let pilot = pilot_name
-        .as_deref()
-        .map(|n| crate::study::participant::named_pilot(n, &scene, spec.seed))
-        .transpose()?;
-    // A scripted or direct start records right away; the menu records per participant.
-    let direct = start == Screen::Playing;
-    let writer = match (direct, &a.out, &a.screenshot) {
+    Ok((screen, start))
+}
+
+/// Where the game records: a scripted or direct start right away (its writer), the menu per
+/// participant under the sessions root; a screenshot records nothing.
+fn recording(
+    out: &Option<PathBuf>,
+    screenshot: &Option<PathBuf>,
+    direct: bool,
+) -> Result<(Option<RunWriter>, SessionRoot), String> {
+    let writer = match (direct, out, screenshot) {
         (_, _, Some(_)) => None,
         (true, Some(dir), None) => Some(RunWriter::create(dir)?),
         (true, None, None) => Some(RunWriter::create_timestamped(Path::new("runs"), "play")?),
@@ -129,13 +118,40 @@ pub fn run(a: GameOptions) -> Result<(), String> {
         println!("mbsc: recording this session in {}", w.dir().display());
     }
     let root = SessionRoot {
-        root: match (&a.out, direct) {
+        root: match (out, direct) {
             (Some(dir), false) => dir.clone(),
             _ => PathBuf::from(SESSIONS_DIR),
         },
-        record: a.screenshot.is_none() && !direct,
+        record: screenshot.is_none() && !direct,
     };
+    Ok((writer, root))
+}
+
+/// Open the window and play until it closes.
+pub fn run(a: GameOptions) -> Result<(), String> {
+    // Before anything is recorded: a start that cannot open the window leaves no folder.
     check_display()?;
+    let (screen, start) = start_screen(&a)?;
+    let scene = a.spec.scene.clone();
+    let mut spec = a.spec;
+    // The menu offers every condition whose model exists: add the shipped ones.
+    spec.models = spec.models.with_shipped(&scene)?;
+    if let Some(p) = a.screenshot.as_ref().filter(|p| p.exists()) {
+        // The plugin knows the shot is saved when the file appears; and nothing is written over.
+        return Err(format!(
+            "{} exists; the screenshot is never written over it (remove it or pick another name)",
+            p.display()
+        ));
+    }
+    // In a screenshot of play, the expert flies (for flames); a scripted pilot flies when asked.
+    let pilot_name = a.pilot.clone().or_else(|| {
+        (a.screenshot.is_some() && start == Screen::Playing).then(|| "expert".to_string())
+    });
+    let pilot = pilot_name
+        .as_deref()
+        .map(|n| crate::study::participant::named_pilot(n, &scene, spec.seed))
+        .transpose()?;
+    let (writer, root) = recording(&a.out, &a.screenshot, start == Screen::Playing)?;
     stop_on_signals();
     let (width, height) = a.window;
     let ticks_per_second = scene.timing.ticks_per_second;
