@@ -100,13 +100,15 @@ pub fn headless_app(spec: &RunSpec) -> App {
 /// session plugin, in the menu tests).
 pub fn headless_app_with(spec: &RunSpec, extra: impl FnOnce(&mut App)) -> App {
     let mut app = App::new();
+    // The task pools without `TaskPoolPlugin`: its `Last` system ticks the main thread's three
+    // local executors 100 times each per update, for tasks a headless run never spawns (9% of
+    // a tick in `perf`).
+    headless_task_pools().create_default_pools();
     app.add_plugins(
         MinimalPlugins
             .build()
             .disable::<ScheduleRunnerPlugin>()
-            .set(TaskPoolPlugin {
-                task_pool_options: headless_task_pools(),
-            }),
+            .disable::<TaskPoolPlugin>(),
     )
     .add_plugins((
         TransformPlugin,
