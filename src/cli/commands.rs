@@ -67,6 +67,11 @@ pub fn simulate(a: &SimulateArgs) -> Result<(), String> {
 }
 
 /// Parses `I/M`.
+/// `--shard I/M`, or the whole run when it is not given.
+fn shard_of(s: Option<&str>) -> Result<(usize, usize), String> {
+    s.map_or(Ok((0, 1)), parse_shard)
+}
+
 fn parse_shard(s: &str) -> Result<(usize, usize), String> {
     let bad = || format!("--shard must be I/M with 0 <= I < M (got `{s}`)");
     let (i, m) = s.split_once('/').ok_or_else(bad)?;
@@ -128,12 +133,7 @@ pub fn power(a: &PowerArgs) -> Result<(), String> {
             "--participants: every size must be at least 2 (got {s}): each participant's General model is fitted on other participants' data"
         ));
     }
-    let shard = a
-        .shard
-        .as_deref()
-        .map(parse_shard)
-        .transpose()?
-        .unwrap_or((0, 1));
+    let shard = shard_of(a.shard.as_deref())?;
     let out = out_or_fresh(a.out.as_ref(), "power")?;
     let study = base_study(
         scene,
@@ -185,12 +185,7 @@ pub fn study(a: &StudyArgs) -> Result<(), String> {
         ));
     }
     let variants = a.variant.variants();
-    let shard = a
-        .shard
-        .as_deref()
-        .map(parse_shard)
-        .transpose()?
-        .unwrap_or((0, 1));
+    let shard = shard_of(a.shard.as_deref())?;
     let out = out_or_fresh(a.out.as_ref(), "study")?;
     let spec = crate::study::runner::StudySpec {
         participants: a.participants,

@@ -17,3 +17,4 @@ pub mod overlay;
 pub mod replay;
 pub mod scene;
 pub mod screenshot;
+pub mod window;

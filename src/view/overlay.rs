@@ -125,10 +125,10 @@ fn show(
 ) {
     let in_game = *screen.get() != Screen::Menu;
     let on = toggles.overlay && in_game;
-    preview.set_if_neq(PlanPreview {
-        wanted: on,
-        path: if on { preview.path.clone() } else { Vec::new() },
-    });
+    if preview.wanted != on {
+        preview.wanted = on;
+        preview.path.clear();
+    }
     let vis = |b: bool| {
         if b {
             Visibility::Inherited

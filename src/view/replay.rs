@@ -8,13 +8,9 @@
 //! back / on, Home the start, P / N (or Page Up / Page Down) the previous / next trial,
 //! - / + slower / faster, Esc or Q quit.
 
-use super::bars::{APPLIED, AUTONOMY, Bar, BarsPlugin, HUMAN, spawn_bar};
-use super::flames::FlamesPlugin;
-use super::frame::{FramePlugin, Panel, PanelFont};
+use super::bars::{APPLIED, AUTONOMY, Bar, HUMAN, spawn_bar};
+use super::frame::{Panel, PanelFont};
 use super::idle::KeepAwake;
-use super::motion::MotionPlugin;
-use super::scene::ScenePlugin;
-use super::screenshot::ScreenshotPlugin;
 use crate::config::SceneConfig;
 use crate::physics::engines::EngineFiring;
 use crate::physics::lander::{self, Dispersion};
@@ -24,7 +20,6 @@ use crate::seed;
 use crate::session::replay::{Playhead, RecordedTrial};
 use crate::state::Scene;
 use bevy::prelude::*;
-use bevy::window::WindowResolution;
 use bevy::winit::{UpdateMode, WinitSettings};
 use std::path::PathBuf;
 
@@ -67,14 +62,8 @@ impl Replay {
 
 /// Open the window and replay until it closes.
 pub fn run(o: ReplayOptions) -> Result<(), String> {
-    if let Some(p) = o.screenshot.as_ref().filter(|p| p.exists()) {
-        return Err(format!(
-            "{} exists; the screenshot is never written over it (remove it or pick another name)",
-            p.display()
-        ));
-    }
-    super::game::check_display()?;
-    super::game::stop_on_signals();
+    super::screenshot::refuse_existing(o.screenshot.as_ref())?;
+    super::window::ready()?;
     let tps = o.scene.timing.ticks_per_second;
     let mut head = Playhead::new(o.trials[o.first].steps.len(), o.speed);
     head.seek(o.at * tps);
@@ -94,36 +83,15 @@ pub fn run(o: ReplayOptions) -> Result<(), String> {
         ticks_per_second: tps,
         shown: None,
     };
-    let (width, height) = o.window;
-    let mut app = App::new();
-    app.add_plugins(DefaultPlugins.set(WindowPlugin {
-        primary_window: Some(Window {
-            title: "mbsc replay".into(),
-            resolution: WindowResolution::new(width, height),
-            ..default()
-        }),
-        ..default()
-    }))
-    .insert_resource(Scene(o.scene))
-    .insert_resource(replay)
-    .insert_resource(TickGate { running: false })
-    .init_resource::<EngineFiring>()
-    .add_plugins((
-        FramePlugin,
-        ScenePlugin,
-        MotionPlugin,
-        FlamesPlugin,
-        BarsPlugin,
-    ))
-    .add_systems(Startup, (spawn_lander, spawn_panels))
-    .add_systems(Update, (keys, play, show_terrain, pose, panels).chain());
-    if let Some(path) = &o.screenshot {
-        app.insert_resource(KeepAwake);
-        app.add_plugins(ScreenshotPlugin {
-            path: path.clone(),
-            frames: o.frames,
-        });
-    }
+    let mut app = super::window::window_app("mbsc replay", o.window);
+    app.insert_resource(Scene(o.scene))
+        .insert_resource(replay)
+        .insert_resource(TickGate { running: false })
+        .init_resource::<EngineFiring>()
+        .add_plugins(super::window::WorldViewPlugin)
+        .add_systems(Startup, (spawn_lander, spawn_panels))
+        .add_systems(Update, (keys, play, show_terrain, pose, panels).chain());
+    super::screenshot::shoot(&mut app, o.screenshot.as_ref(), o.frames);
     match app.run() {
         AppExit::Success => Ok(()),
         AppExit::Error(code) => Err(format!("replay stopped with code {code}")),

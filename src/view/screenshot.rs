@@ -4,6 +4,30 @@ use bevy::prelude::*;
 use bevy::render::view::screenshot::{Screenshot, save_to_disk};
 use std::path::PathBuf;
 
+/// A screenshot is never written over an existing file (the plugin also knows the shot is saved
+/// when the file appears).
+pub fn refuse_existing(path: Option<&PathBuf>) -> Result<(), String> {
+    match path.filter(|p| p.exists()) {
+        Some(p) => Err(format!(
+            "{} exists; the screenshot is never written over it (remove it or pick another name)",
+            p.display()
+        )),
+        None => Ok(()),
+    }
+}
+
+/// When asked, shoot `path` after `frames` frames, drawing every frame meanwhile (the menus
+/// would otherwise rest).
+pub fn shoot(app: &mut App, path: Option<&PathBuf>, frames: u32) {
+    if let Some(path) = path {
+        app.insert_resource(super::idle::KeepAwake);
+        app.add_plugins(ScreenshotPlugin {
+            path: path.clone(),
+            frames,
+        });
+    }
+}
+
 /// Take one screenshot after `frames` frames, then exit once it is on disk.
 pub struct ScreenshotPlugin {
     pub path: PathBuf,

@@ -3,21 +3,28 @@
 use crate::common::mbsc;
 use std::path::Path;
 
-fn power(out: &Path, more: &[&str]) -> String {
+/// `mbsc power` on sizes 3 and 2 with `replicates` replicates into `out`, then `more`:
+/// (exit code, stdout, stderr).
+fn run_power(out: &Path, replicates: &str, more: &[&str]) -> (i32, String, String) {
     let mut args = vec![
         "power",
         "--participants",
         "3,2",
         "--replicates",
-        "2",
+        replicates,
         "--seed",
         "7",
         "--out",
         out.to_str().unwrap(),
     ];
     args.extend_from_slice(more);
-    let (code, stdout, err) = mbsc(&args);
-    assert_eq!(code, 0, "{args:?}: {err}");
+    mbsc(&args)
+}
+
+/// As [`run_power`] with 2 replicates, which must succeed; its standard output.
+fn power(out: &Path, more: &[&str]) -> String {
+    let (code, stdout, err) = run_power(out, "2", more);
+    assert_eq!(code, 0, "{more:?}: {err}");
     stdout
 }
 
@@ -75,17 +82,7 @@ fn shards_and_a_resumed_run_give_the_files_of_one_run() {
         }
     }
     std::fs::create_dir_all(stopped.join("work/replicate-0001/participant-00")).unwrap();
-    let (code, _, err) = mbsc(&[
-        "power",
-        "--participants",
-        "3,2",
-        "--replicates",
-        "2",
-        "--seed",
-        "7",
-        "--out",
-        stopped.to_str().unwrap(),
-    ]);
+    let (code, _, err) = run_power(&stopped, "2", &[]);
     assert_eq!(
         code, 2,
         "a finished replicate is not run again without --resume"
@@ -94,18 +91,7 @@ fn shards_and_a_resumed_run_give_the_files_of_one_run() {
     power(&stopped, &["--resume"]);
     assert_eq!(files(&one), files(&stopped));
     // Other parameters into the same folder are refused.
-    let (code, _, err) = mbsc(&[
-        "power",
-        "--participants",
-        "3,2",
-        "--replicates",
-        "3",
-        "--seed",
-        "7",
-        "--out",
-        one.to_str().unwrap(),
-        "--resume",
-    ]);
+    let (code, _, err) = run_power(&one, "3", &["--resume"]);
     assert_eq!(code, 2);
     assert!(err.contains("other parameters"), "{err}");
 }
