@@ -206,6 +206,23 @@ pub fn read_rows<R: serde::de::DeserializeOwned>(path: &Path) -> Result<Vec<R>, 
         .collect()
 }
 
+/// A run folder's parameters file (`study.ron`, `power.ron`): `value` as pretty RON, written
+/// when the file is new, accepted when it holds the same text, refused otherwise (`other`
+/// says what differs, for the message), so every shard and resume writes one run into a folder.
+pub fn claim_parameters<T: Serialize>(path: &Path, value: &T, other: &str) -> Result<(), String> {
+    let text =
+        ron::ser::to_string_pretty(value, ron::ser::PrettyConfig::default().struct_names(false))
+            .map_err(|e| e.to_string())?;
+    match fs::read_to_string(path) {
+        Ok(old) if old == text => Ok(()),
+        Ok(_) => Err(format!(
+            "{} holds {other}, and recorded data is never overwritten: resume it with the same ones, or choose a new --out",
+            path.parent().unwrap_or(path).display()
+        )),
+        Err(_) => write_new_file(path, &text),
+    }
+}
+
 /// Writes `text` to a file that must not exist yet (its folder is created if needed): model
 /// files, reports and participant files are never written over.
 pub fn write_new_file(path: &Path, text: &str) -> Result<(), String> {

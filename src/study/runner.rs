@@ -16,7 +16,7 @@ use super::participant::{Participant, ParticipantParams, PopulationConfig, parti
 use super::protocol::{Phase, Protocol, ProtocolConfig};
 use crate::app::{self, RunSpec};
 use crate::autonomy::planner::Variant;
-use crate::bookkeeping::log::{RunWriter, trajectory, write_new_file};
+use crate::bookkeeping::log::{RunWriter, claim_parameters, trajectory, write_new_file};
 use crate::bookkeeping::trial::RunLog;
 use crate::condition::Condition;
 use crate::condition::library::ModelLibrary;
@@ -282,18 +282,11 @@ fn claim_folder(spec: &StudySpec) -> Result<(), String> {
         expert_model: &spec.expert_origin,
         scene: &spec.scene,
     };
-    let text =
-        ron::ser::to_string_pretty(&file, ron::ser::PrettyConfig::default().struct_names(false))
-            .map_err(|e| e.to_string())?;
-    let path = spec.out.join("study.ron");
-    match std::fs::read_to_string(&path) {
-        Ok(old) if old == text => Ok(()),
-        Ok(_) => Err(format!(
-            "{} holds a study with other parameters (participants, seed, variants, model or scene), and recorded data is never overwritten: resume it with the same ones, or choose a new --out",
-            spec.out.display()
-        )),
-        Err(_) => write_new_file(&path, &text),
-    }
+    claim_parameters(
+        &spec.out.join("study.ron"),
+        &file,
+        "a study with other parameters (participants, seed, variants, model or scene)",
+    )
 }
 
 /// The participants of this shard to run: all of them, refusing any folder that exists; with

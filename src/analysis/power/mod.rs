@@ -17,7 +17,7 @@ pub mod summary;
 
 use super::report::{Finding, analyse, participant_dirs, read_study};
 use super::stats::{cohens_d, eta_squared};
-use crate::bookkeeping::log::write_new_file;
+use crate::bookkeeping::log::{claim_parameters, write_new_file};
 use crate::seed;
 use crate::study::runner::{self, StudySpec};
 use serde::{Deserialize, Serialize};
@@ -185,18 +185,11 @@ fn claim_folder(spec: &PowerSpec) -> Result<(), String> {
         expert_model: &spec.study.expert_origin,
         scene: &spec.study.scene,
     };
-    let text =
-        ron::ser::to_string_pretty(&file, ron::ser::PrettyConfig::default().struct_names(false))
-            .map_err(|e| e.to_string())?;
-    let path = spec.out.join("power.ron");
-    match std::fs::read_to_string(&path) {
-        Ok(old) if old == text => Ok(()),
-        Ok(_) => Err(format!(
-            "{} holds a power run with other parameters (sizes, replicates, seed, variant, model or scene); recorded results are never overwritten: use the same ones, or a new --out",
-            spec.out.display()
-        )),
-        Err(_) => write_new_file(&path, &text),
-    }
+    claim_parameters(
+        &spec.out.join("power.ron"),
+        &file,
+        "a power run with other parameters (sizes, replicates, seed, variant, model or scene)",
+    )
 }
 
 /// Reads a finished replicate's file.
