@@ -22,7 +22,9 @@ use crate::state::ActiveVariant;
 use crate::state::Outcome;
 use crate::state::Scene;
 use crate::state::{TrialPhase, TrialState};
-use bevy::app::ScheduleRunnerPlugin;
+use bevy::app::{FixedMainScheduleOrder, MainScheduleOrder, ScheduleRunnerPlugin};
+use bevy::ecs::intern::Interned;
+use bevy::ecs::schedule::ScheduleLabel;
 use bevy::ecs::schedule::{Schedules, SingleThreadedExecutor};
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
@@ -59,6 +61,9 @@ impl RunSpec {
 /// The game's own plugins: the tick schedule, physics, pilots' slots, allocation, bookkeeping.
 pub struct CorePlugin {
     pub spec: RunSpec,
+    /// The gamepad and keyboard pilots (they need Bevy's `InputPlugin`); a batch run of
+    /// scripted pilots leaves them out.
+    pub devices: bool,
 }
 
 impl Plugin for CorePlugin {
@@ -76,8 +81,6 @@ impl Plugin for CorePlugin {
                 AllocationPlugin,
                 ConditionPlugins,
                 ScriptedPilotPlugin,
-                GamepadPilotPlugin,
-                KeyboardPilotPlugin,
                 TrialPlugin {
                     run_seed: self.spec.seed,
                     max_trials: self.spec.trials,
@@ -86,6 +89,9 @@ impl Plugin for CorePlugin {
             .insert_resource(ActiveCondition(self.spec.condition))
             .insert_resource(ActiveVariant(self.spec.variant))
             .insert_resource(self.spec.models.clone());
+        if self.devices {
+            app.add_plugins((GamepadPilotPlugin, KeyboardPilotPlugin));
+        }
     }
 }
 
@@ -99,6 +105,17 @@ pub fn headless_app(spec: &RunSpec) -> App {
 /// As [`headless_app`], with more plugins added by `extra` before the App is finished (the
 /// session plugin, in the menu tests).
 pub fn headless_app_with(spec: &RunSpec, extra: impl FnOnce(&mut App)) -> App {
+    build_headless(spec, true, extra)
+}
+
+/// A headless App for scripted pilots only (`simulate`, `study`, `power`, `bench`): as
+/// [`headless_app_with`] without the gamepad and keyboard pilots, whose systems would run in
+/// every tick for devices a batch run never has. The logs are the same as [`headless_app`]'s.
+pub fn batch_app_with(spec: &RunSpec, extra: impl FnOnce(&mut App)) -> App {
+    build_headless(spec, false, extra)
+}
+
+fn build_headless(spec: &RunSpec, devices: bool, extra: impl FnOnce(&mut App)) -> App {
     let mut app = App::new();
     // The task pools without `TaskPoolPlugin`: its `Last` system ticks the main thread's three
     // local executors 100 times each per update, for tasks a headless run never spawns (9% of
@@ -109,26 +126,62 @@ pub fn headless_app_with(spec: &RunSpec, extra: impl FnOnce(&mut App)) -> App {
             .build()
             .disable::<ScheduleRunnerPlugin>()
             .disable::<TaskPoolPlugin>(),
-    )
-    .add_plugins((
-        TransformPlugin,
-        bevy::input::InputPlugin,
-        bevy::state::app::StatesPlugin,
-    ))
-    .add_plugins(CorePlugin { spec: spec.clone() })
-    .insert_resource(Time::<Fixed>::from_hz(spec.scene.timing.ticks_per_second))
-    .insert_resource(TimeUpdateStrategy::FixedTimesteps(1))
-    // The headless world has no transform hierarchy; with the static-scene optimisation on,
-    // Bevy's multi-threaded build marks dirty trees through channels and worker tasks every
-    // tick, which cost a third of a headless tick (measured with `perf`).
-    .insert_resource(bevy::transform::StaticTransformOptimizations::Disabled);
+    );
+    // Bevy's input devices, in every headless App (tests inject pad and key events). Without
+    // them a few ticks in a hundred trials come out different in the last bits of the f32 state
+    // (the same flights otherwise, and the same bits run to run): some state of Bevy or Rapier
+    // that the plugin set shifts reaches the solver's rounding. Kept, so that `simulate`,
+    // `study` and the tests give the same bits.
+    app.add_plugins(bevy::input::InputPlugin);
+    // No `TransformPlugin`: the only transforms that move are the bodies', and bevy_rapier
+    // propagates them in its own set of the tick.
+    app.add_plugins(bevy::state::app::StatesPlugin)
+        .add_plugins(CorePlugin {
+            spec: spec.clone(),
+            devices,
+        })
+        .insert_resource(Time::<Fixed>::from_hz(spec.scene.timing.ticks_per_second))
+        .insert_resource(TimeUpdateStrategy::FixedTimesteps(1))
+        // The headless world has no transform hierarchy; with the static-scene optimisation
+        // on, Bevy's multi-threaded build marks dirty trees through channels and worker tasks
+        // every tick, which cost a third of a headless tick (measured with `perf`).
+        .insert_resource(bevy::transform::StaticTransformOptimizations::Disabled);
+    if !devices {
+        // The devices' systems read events a batch run never gets.
+        let _ = app.remove_systems_in_set(
+            PreUpdate,
+            bevy::input::InputSystems,
+            bevy::ecs::schedule::ScheduleCleanupPolicy::RemoveSystemsOnly,
+        );
+    }
     extra(&mut app);
     app.finish();
     app.cleanup();
     for (_, schedule) in app.world_mut().resource_mut::<Schedules>().iter_mut() {
         schedule.set_executor(SingleThreadedExecutor::new());
     }
+    skip_empty_schedules(app.world_mut());
     app
+}
+
+/// Takes the schedules that hold no system out of the main and fixed-step orders: each still
+/// costs a lookup and a move in and out of `Schedules` per update.
+fn skip_empty_schedules(world: &mut World) {
+    let has_systems = |world: &World, label: &Interned<dyn ScheduleLabel>| {
+        world
+            .resource::<Schedules>()
+            .get(*label)
+            .is_some_and(|s| s.systems_len() > 0)
+    };
+    let main: Vec<_> = world.resource::<MainScheduleOrder>().labels.clone();
+    let main = main.into_iter().filter(|l| has_systems(world, l)).collect();
+    world.resource_mut::<MainScheduleOrder>().labels = main;
+    let fixed: Vec<_> = world.resource::<FixedMainScheduleOrder>().labels.clone();
+    let fixed = fixed
+        .into_iter()
+        .filter(|l| has_systems(world, l))
+        .collect();
+    world.resource_mut::<FixedMainScheduleOrder>().labels = fixed;
 }
 
 /// One thread for the task pools: a headless run is one thread (the study runner runs one app

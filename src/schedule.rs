@@ -37,6 +37,10 @@ pub enum TickSet {
     Session,
 }
 
+/// The whole tick: every [`TickSet`] and Rapier's physics sets.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Tick;
+
 /// In `Last`, after Bevy's window-exit systems: where the trial in flight is recorded as
 /// `aborted` when the program stops (a closed window's `AppExit` is written in `Last` too, and
 /// the App stops right after that frame).
@@ -83,9 +87,11 @@ impl Plugin for TickSchedulePlugin {
                 TickSet::Session,
             )
                 .chain()
-                // Each set, physics included, runs only while the gate is open.
-                .distributive_run_if(ticks_run),
+                .in_set(Tick),
         );
+        // Every set, physics included, runs only while the gate is open: one condition on the
+        // sets' common parent, checked once per tick (not once per set).
+        app.configure_sets(FixedUpdate, Tick.run_if(ticks_run));
         app.init_resource::<TickGate>();
         #[cfg(feature = "gui")]
         app.configure_sets(Last, OnExit.after(bevy::window::ExitSystems));

@@ -53,7 +53,7 @@ pub fn simulate(a: &SimulateArgs) -> Result<(), String> {
     };
     let out = out_or_fresh(a.out.as_ref(), "simulate")?;
     let writer = RunWriter::create(&out)?;
-    let mut app = app::headless_app(&spec);
+    let mut app = app::batch_app_with(&spec, |_| {});
     app::set_pilot(&mut app, pilot);
     app::set_writer(&mut app, writer);
     let report = app::run_to_end(&mut app, a.max_ticks)?;
@@ -288,9 +288,12 @@ pub fn predict(a: &PredictArgs) -> Result<(), String> {
             a.horizon
         ));
     }
-    let mut out = String::from("h,mean_error_m,var_error_m2\n");
+    let mut out = String::from("h,mean_error_m,var_error_m2,mean_velocity_error_m_s\n");
     for r in rows {
-        out.push_str(&format!("{},{:e},{:e}\n", r.h, r.mean, r.var));
+        out.push_str(&format!(
+            "{},{:e},{:e},{:e}\n",
+            r.h, r.mean, r.var, r.velocity_mean
+        ));
     }
     say(&out);
     Ok(())

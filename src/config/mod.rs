@@ -28,7 +28,8 @@ pub use protocol::{Condition, ProtocolConfig, Variant};
 pub use timing::TimingConfig;
 pub use trial::{SuccessConfig, TrialConfig};
 pub use world::{
-    EngineConfig, GoalConfig, LanderConfig, PhysicsConfig, StartConfig, StartNoise, WorldConfig,
+    EngineConfig, GoalConfig, LanderConfig, LegModel, PhysicsConfig, StartConfig, StartNoise,
+    WorldConfig,
 };
 
 use serde::{Deserialize, Serialize};

@@ -10,9 +10,10 @@ use serde::{Deserialize, Serialize};
 /// The defaults (the `human` pilot, under `noisy` and `laggy`) have no gain error, lapses or
 /// learning, and are the smallest of a scan (delay 0, 3, 5, 6, 7, 8, 9, 10, 12 ticks; noise 0,
 /// 0.1, 0.2, 0.3) at which neither `noisy` nor `laggy` lands more than half of 100 User Only
-/// trials (`mbsc simulate --pilot noisy|laggy --trials 100 --seed 3`): the plain expert lands
-/// 100 and 82; with 9 ticks of delay `noisy` still lands 57-58; with 10 ticks (0.2 s, a typical
-/// human reaction time) and noise 0.1 it lands 16 and `laggy` 0.
+/// trials (`mbsc simulate --pilot noisy|laggy --trials 100 --seed 3`). On today's rigid lander
+/// the plain expert lands 100 and 75; with 9 ticks of delay `noisy` still lands 53-54; with 10
+/// ticks (0.2 s, a typical human reaction time) and noise 0.1 it lands 8 and `laggy` 0. (The
+/// scan was made on the jointed lander: 100 and 82, 57-58, 16 and 0.)
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct HumanParams {

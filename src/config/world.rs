@@ -157,6 +157,27 @@ pub struct PhysicsConfig {
     /// Internal PGS iterations of each solver iteration. With 1 the lander resting on its
     /// legs creeps a few millimetres over ten seconds on some seeds; 2 holds it still.
     pub pgs_iterations: usize,
+    /// How the legs hang on the hull (see [`LegModel`]).
+    pub legs: LegModel,
+}
+
+/// The legs' model in Rapier. SPEC 1's legs are bodies on motorised revolute joints (torque at
+/// most 40 N m) that push each leg against its splayed limit. Held there, a leg moves with the
+/// hull as one rigid body; it leaves its limit only when a ground contact's torque about the
+/// joint beats the motor's 40 N m. In flight nothing does (a 0.07 kg leg under the engines'
+/// accelerations needs well under 1 N m), and under the study's rule the first leg contact
+/// ends the trial, so the two models give the same flight.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum LegModel {
+    /// One rigid body: the hull's polygon and both leg boxes (each with its own density,
+    /// friction and restitution) at the splayed limits. The default: a third of the step's
+    /// cost of `Jointed`, exact for every recorded flight of the study's rule.
+    Rigid,
+    /// Each leg its own body on a reduced-coordinate (multibody) revolute joint held at its
+    /// splayed limit by a servo capped at `lander.leg_motor_torque`: the legs give way under
+    /// hard landings, as Box2D's do. For scenes where the lander lands on its legs
+    /// (`trial.leg_contact_ends_trial: false`).
+    Jointed,
 }
 
 impl Default for PhysicsConfig {
@@ -165,6 +186,7 @@ impl Default for PhysicsConfig {
             dt: 1.0 / 50.0,
             solver_iterations: 8,
             pgs_iterations: 2,
+            legs: LegModel::Rigid,
         }
     }
 }

@@ -1,5 +1,5 @@
 //! SPEC 5's H-step error: how far the model's (x, y) prediction drifts from the recorded
-//! flight over 1..H ticks.
+//! flight over 1..H ticks (and, beside it, how far its velocity does).
 
 use super::data::Trajectory;
 use super::koopman::Koopman;
@@ -10,6 +10,8 @@ pub struct HorizonError {
     pub h: usize,
     pub mean: f64,
     pub var: f64,
+    /// Mean error of the predicted velocity (vx, vy), m/s.
+    pub velocity_mean: f64,
     pub count: usize,
 }
 
@@ -26,6 +28,7 @@ pub fn horizon_errors(
     let mut sum = vec![0.0; horizon];
     let mut sum2 = vec![0.0; horizon];
     let mut count = vec![0usize; horizon];
+    let mut sum_v = vec![0.0; horizon];
     let mut scratch = vec![0.0; model.n()];
     for tr in data {
         let len = tr.x.len();
@@ -49,6 +52,8 @@ pub fn horizon_errors(
                 let e = (x[0] - tr.x[k][0]).hypot(x[1] - tr.x[k][1]);
                 sum[h - 1] += e;
                 sum2[h - 1] += e * e;
+                let (dvx, dvy) = (x[3] - tr.x[k][3], x[4] - tr.x[k][4]);
+                sum_v[h - 1] += (dvx * dvx + dvy * dvy).sqrt();
                 count[h - 1] += 1;
             }
         }
@@ -57,6 +62,7 @@ pub fn horizon_errors(
         .map(|i| {
             let c = count[i];
             let mean = if c > 0 { sum[i] / c as f64 } else { f64::NAN };
+            let velocity_mean = if c > 0 { sum_v[i] / c as f64 } else { f64::NAN };
             let var = if c > 1 {
                 (sum2[i] - c as f64 * mean * mean) / (c - 1) as f64
             } else {
@@ -66,6 +72,7 @@ pub fn horizon_errors(
                 h: i + 1,
                 mean,
                 var: var.max(0.0),
+                velocity_mean,
                 count: c,
             }
         })

@@ -78,7 +78,7 @@ fn fire(
     // Rapier's reduced-coordinate (multibody) lander ignores direct velocity changes, so the
     // impulse J enters as the constant force J / dt over the one step of this tick, which
     // changes the momentum by exactly J. Written every tick: zero when no engine fires.
-    let c = lander::rotate(lander::hull_centroid(&scene), angle);
+    let c = lander::rotate(lander::body_center_of_mass(&scene), angle);
     let com = Vec2::new((pos[0] + c[0]) as f32, (pos[1] + c[1]) as f32);
     let per_step = 1.0 / scene.physics.dt;
     let mut total = ExternalForce::default();

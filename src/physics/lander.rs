@@ -196,6 +196,46 @@ pub fn leg_layout(cfg: &SceneConfig, pos: V2, hull_angle: f64, i: f64) -> LegLay
     }
 }
 
+/// Where leg `i` sits in the hull's body frame when its joint holds it at the splayed limit:
+/// its centre and angle.
+pub fn leg_on_hull(cfg: &SceneConfig, i: f64) -> (V2, f64) {
+    let leg = leg_layout(cfg, [0.0, 0.0], 0.0, i);
+    (leg.center, leg.angle)
+}
+
+/// The centre of mass, in the hull's body frame, of the hull and both legs held at their
+/// splayed limits (the rigid lander's, [`crate::config::LegModel::Rigid`]).
+pub fn lander_center_of_mass(cfg: &SceneConfig) -> V2 {
+    let (mh, ml) = (hull_mass(cfg), leg_mass(cfg));
+    let c = hull_centroid(cfg);
+    let (mut x, mut y) = (mh * c[0], mh * c[1]);
+    for i in [-1.0, 1.0] {
+        let (p, _) = leg_on_hull(cfg, i);
+        x += ml * p[0];
+        y += ml * p[1];
+    }
+    let m = mh + 2.0 * ml;
+    [x / m, y / m]
+}
+
+/// The centre of mass of the hull's rigid body in its body frame: the whole lander's when the
+/// legs are part of it, the hull polygon's when they are bodies of their own.
+pub fn body_center_of_mass(cfg: &SceneConfig) -> V2 {
+    match cfg.physics.legs {
+        crate::config::LegModel::Rigid => lander_center_of_mass(cfg),
+        crate::config::LegModel::Jointed => hull_centroid(cfg),
+    }
+}
+
+/// The velocity of the hull polygon's centroid (what Box2D reports as the hull's velocity),
+/// from the hull body's centre-of-mass velocity `v`, its angular velocity `w` and `angle`.
+pub fn hull_centroid_velocity(cfg: &SceneConfig, v: V2, w: f64, angle: f64) -> V2 {
+    let h = hull_centroid(cfg);
+    let b = body_center_of_mass(cfg);
+    let r = rotate([h[0] - b[0], h[1] - b[1]], angle);
+    [v[0] - w * r[1], v[1] + w * r[0]]
+}
+
 /// The terrain surface: `chunks` points `(cx[i], y[i])` (SPEC 1), drawn from `rng`.
 pub fn terrain_points(cfg: &SceneConfig, rng: &mut impl rand::Rng) -> Vec<V2> {
     let w = &cfg.world;
@@ -333,5 +373,31 @@ mod tests {
             assert!((leg.center[1] + anchor[1] - 13.3).abs() < 1e-12);
         }
         assert_eq!(leg_layout(&c, [0.0, 0.0], 0.0, 1.0).limits, (-0.9, -0.4));
+    }
+
+    #[test]
+    fn the_rigid_landers_centre_of_mass_lies_below_the_hulls_on_its_axis() {
+        let c = cfg();
+        let (h, l) = (hull_centroid(&c), lander_center_of_mass(&c));
+        // The legs are mirror images: the centre stays on the axis, pulled down towards them.
+        assert!(l[0].abs() < 1e-12 && h[0].abs() < 1e-12);
+        let (leg, _) = leg_on_hull(&c, 1.0);
+        let m = lander_mass(&c);
+        let want = (hull_mass(&c) * h[1] + 2.0 * leg_mass(&c) * leg[1]) / m;
+        assert!((l[1] - want).abs() < 1e-12 && l[1] < h[1], "{l:?} {h:?}");
+    }
+
+    #[test]
+    fn the_hull_centroid_moves_with_the_spin_about_the_bodys_centre() {
+        let c = cfg();
+        // No spin: the body's velocity. Spinning counter-clockwise about a centre below the
+        // hull's centroid moves the centroid to the left.
+        assert_eq!(hull_centroid_velocity(&c, [1.0, 2.0], 0.0, 0.3), [1.0, 2.0]);
+        let v = hull_centroid_velocity(&c, [0.0, 0.0], 1.0, 0.0);
+        let d = hull_centroid(&c)[1] - lander_center_of_mass(&c)[1];
+        assert!((v[0] + d).abs() < 1e-12 && v[1].abs() < 1e-12, "{v:?}");
+        let mut j = cfg();
+        j.physics.legs = crate::config::LegModel::Jointed;
+        assert_eq!(hull_centroid_velocity(&j, [0.0, 0.0], 1.0, 0.0), [0.0, 0.0]);
     }
 }

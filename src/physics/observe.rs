@@ -1,5 +1,6 @@
 //! Observation: the goal-relative state (SPEC 2) and the terrain contacts after each step.
 
+use super::lander;
 use super::world::{Hull, Leg};
 use crate::schedule::TickSet;
 use crate::state::Contacts;
@@ -42,14 +43,23 @@ fn observe(
     let raw = ay.atan2(ax);
     let angle = obs.x[2] + wrap_pi(raw - obs.x[2]);
     let g = scene.goal.position;
+    let w = f64::from(vel.angular);
+    // Box2D reports the hull's own centre-of-mass velocity; the rigid lander's body turns about
+    // the whole lander's centre, a little below it.
+    let v = lander::hull_centroid_velocity(
+        &scene,
+        [f64::from(vel.linear.x), f64::from(vel.linear.y)],
+        w,
+        raw,
+    );
     obs.prev = obs.x;
     obs.x = [
         f64::from(t.translation.x) - g.0,
         f64::from(t.translation.y) - g.1,
         angle,
-        f64::from(vel.linear.x),
-        f64::from(vel.linear.y),
-        f64::from(vel.angular),
+        v[0],
+        v[1],
+        w,
     ];
     let Ok(ctx) = context.single() else { return };
     let touching = |e: Entity| {

@@ -1,7 +1,10 @@
 //! Rapier in the tick: gravity, solver iterations and exactly one step of `physics.dt` per tick.
 
 use crate::config::SceneConfig;
+use bevy::ecs::schedule::ScheduleConfigs;
+use bevy::ecs::system::ScheduleSystem;
 use bevy::prelude::*;
+use bevy_rapier2d::plugin::{RapierBevyComponentApply, RapierTransformPropagateSet};
 use bevy_rapier2d::prelude::*;
 use bevy_rapier2d::rapier::dynamics::IntegrationParameters;
 
@@ -42,8 +45,10 @@ impl Plugin for RapierSetupPlugin {
                         rapier_configuration,
                     },
                 )
+                .with_default_system_setup(false)
                 .in_fixed_schedule(),
         );
+        app.add_systems(FixedUpdate, rapier_systems());
         // One step of dt per run of the physics sets, whatever the wall clock does.
         app.insert_resource(TimestepMode::Fixed {
             dt: self.dt,
@@ -56,6 +61,50 @@ impl Plugin for RapierSetupPlugin {
                 .before(PhysicsSet::Writeback),
         );
     }
+}
+
+/// bevy_rapier's systems in the order its default setup gives them, without the ones for what
+/// mbsc never uses: character controllers, several Rapier contexts, scaled colliders and
+/// `CollidingEntities` (each a system run per tick). The context's configuration is made once,
+/// at startup, by the plugin itself.
+fn rapier_systems() -> ScheduleConfigs<ScheduleSystem> {
+    use bevy_rapier2d::plugin::systems;
+    type Plugin = RapierPhysicsPlugin<NoUserData>;
+    (
+        (
+            (
+                bevy::transform::systems::sync_simple_transforms,
+                bevy::transform::systems::propagate_parent_transforms,
+            )
+                .chain()
+                .in_set(RapierTransformPropagateSet),
+            (
+                systems::sync_removals,
+                systems::init_rigid_bodies,
+                systems::init_colliders,
+                systems::init_joints,
+            )
+                .chain(),
+            (
+                systems::apply_collider_user_changes,
+                systems::apply_joint_user_changes,
+                systems::apply_initial_rigid_body_impulses,
+                systems::apply_rigid_body_user_changes,
+            )
+                .chain()
+                .in_set(RapierBevyComponentApply),
+        )
+            .chain()
+            .in_set(PhysicsSet::SyncBackend),
+        Plugin::get_systems(PhysicsSet::StepSimulation),
+        (
+            systems::writeback_rigid_bodies,
+            systems::writeback_mass_properties,
+        )
+            .chain()
+            .in_set(PhysicsSet::Writeback),
+    )
+        .into_configs()
 }
 
 /// Rapier 0.35 skips the last substep's velocity write-back for reduced-coordinate

@@ -1,6 +1,7 @@
-//! The world of one trial: seeded terrain, the hull, the legs on their motorised joints.
+//! The world of one trial: seeded terrain, the hull, and the legs: colliders of the hull's body
+//! (the default) or bodies on their motorised joints (see [`LegModel`]).
 
-use crate::config::SceneConfig;
+use crate::config::{LegModel, SceneConfig};
 use crate::physics::lander::{self, V2};
 use crate::schedule::TickSet;
 use crate::seed;
@@ -138,11 +139,18 @@ fn spawn_lander(commands: &mut Commands, scene: &SceneConfig, start: &StartDraw)
             .with_rotation(Quat::from_rotation_z(a as f32))
     };
     let verts: Vec<Vec2> = lander::hull_vertices(scene).into_iter().map(v).collect();
-    // The start force acts during the first step (the engines replace it from the next tick).
-    let kick = ExternalForce {
-        force: v(start.force),
-        torque: 0.0,
+    // The start force acts during the first step (the engines replace it from the next tick),
+    // on the hull's centre of mass as Box2D's `ApplyForceToCenter` does: for the rigid lander
+    // that is above the body's centre, so the push also turns it.
+    let at = |p: V2| {
+        let r = lander::rotate(p, start.angle);
+        v([start.position[0] + r[0], start.position[1] + r[1]])
     };
+    let kick = ExternalForce::at_point(
+        v(start.force),
+        at(lander::hull_centroid(scene)),
+        at(lander::body_center_of_mass(scene)),
+    );
     let hull = commands
         .spawn((
             TrialEntity,
@@ -160,6 +168,24 @@ fn spawn_lander(commands: &mut Commands, scene: &SceneConfig, start: &StartDraw)
         ))
         .id();
     let (hx, hy) = l.leg_half_extents_px;
+    let leg_box = || Collider::cuboid(scene.px(hx) as f32, scene.px(hy) as f32);
+    if scene.physics.legs == LegModel::Rigid {
+        // The legs are colliders of the hull's body, fixed where their joints hold them (and
+        // despawned with the hull, their parent).
+        for i in [-1.0, 1.0] {
+            let (center, angle) = lander::leg_on_hull(scene, i);
+            commands.spawn((
+                Leg { i },
+                ChildOf(hull),
+                pose(center, angle),
+                leg_box(),
+                ColliderMassProperties::Density(l.leg_density as f32),
+                surface(l.leg_friction, l.leg_restitution),
+                groups,
+            ));
+        }
+        return;
+    }
     for i in [-1.0, 1.0] {
         let leg = lander::leg_layout(scene, start.position, start.angle, i);
         // Box2D measures the joint angle from the reference angle i * 0.05 (the leg's rest
@@ -193,7 +219,7 @@ fn spawn_lander(commands: &mut Commands, scene: &SceneConfig, start: &StartDraw)
             Leg { i },
             RigidBody::Dynamic,
             pose(leg.center, leg.angle),
-            Collider::cuboid(scene.px(hx) as f32, scene.px(hy) as f32),
+            leg_box(),
             ColliderMassProperties::Density(l.leg_density as f32),
             surface(l.leg_friction, l.leg_restitution),
             groups,

@@ -96,7 +96,7 @@ fn study_scene(scene: &SceneConfig) -> SceneConfig {
 
 /// A headless app for a participant's session, with the protocol follower.
 fn session_app(spec: &RunSpec) -> bevy::prelude::App {
-    app::headless_app_with(spec, |a| {
+    app::batch_app_with(spec, |a| {
         a.add_plugins(ProtocolFollowerPlugin);
     })
 }

@@ -257,37 +257,67 @@ fn make_lander_look(
 }
 
 /// Gives each newly spawned hull and leg its look, as a child drawn where
-/// [`super::motion`] puts it between the last two physics states.
+/// [`super::motion`] puts it between the last two physics states. A leg that is a collider of
+/// the hull's body (the rigid lander) is drawn inside the hull's look, so it moves with it.
 fn dress_lander(
     mut commands: Commands,
     look: Res<LanderLook>,
     hulls: Query<Entity, Added<Hull>>,
-    legs: Query<Entity, Added<Leg>>,
+    legs: Query<(Entity, &Transform, Option<&ChildOf>), Added<Leg>>,
 ) {
-    let parts = hulls
-        .iter()
-        .map(|e| (e, &look.hull, &look.hull_outline, &look.shaded, 0.3))
-        .chain(
-            legs.iter()
-                .map(|e| (e, &look.leg, &look.leg_outline, &look.leg_colour, 0.1)),
-        );
-    // The legs are drawn behind the hull.
-    for (e, mesh, line, fill, z) in parts {
+    let on_hull = |leg: Option<&ChildOf>| leg.is_some_and(|c| hulls.contains(c.parent()));
+    let drawn = |mesh: &Handle<Mesh>, line: &Handle<Mesh>, fill: &Handle<ColorMaterial>| {
+        (
+            (Mesh2d(mesh.clone()), MeshMaterial2d(fill.clone())),
+            (
+                Mesh2d(line.clone()),
+                MeshMaterial2d(look.outline.clone()),
+                Transform::from_xyz(0.0, 0.0, 0.05),
+            ),
+        )
+    };
+    for hull in &hulls {
+        let (body, line) = drawn(&look.hull, &look.hull_outline, &look.shaded);
+        let rigid_legs: Vec<Transform> = legs
+            .iter()
+            .filter(|(_, _, parent)| parent.is_some_and(|p| p.parent() == hull))
+            .map(|(_, t, _)| *t)
+            .collect();
+        commands
+            .entity(hull)
+            .insert(Visibility::default())
+            .with_children(|c| {
+                c.spawn((
+                    super::motion::Smoothed { z: 0.3 },
+                    body,
+                    Transform::default(),
+                ))
+                .with_children(|h| {
+                    h.spawn(line);
+                    // Behind the hull (0.2 below its look).
+                    for t in rigid_legs {
+                        let (leg, leg_line) = drawn(&look.leg, &look.leg_outline, &look.leg_colour);
+                        h.spawn((leg, t.with_translation(t.translation - Vec3::Z * 0.2)))
+                            .with_child(leg_line);
+                    }
+                });
+            });
+    }
+    for (e, _, parent) in &legs {
+        if on_hull(parent) {
+            continue;
+        }
+        let (leg, line) = drawn(&look.leg, &look.leg_outline, &look.leg_colour);
         commands
             .entity(e)
             .insert(Visibility::default())
             .with_children(|c| {
                 c.spawn((
-                    super::motion::Smoothed { z },
-                    Mesh2d(mesh.clone()),
-                    MeshMaterial2d(fill.clone()),
+                    super::motion::Smoothed { z: 0.1 },
+                    leg,
                     Transform::default(),
                 ))
-                .with_child((
-                    Mesh2d(line.clone()),
-                    MeshMaterial2d(look.outline.clone()),
-                    Transform::from_xyz(0.0, 0.0, 0.05),
-                ));
+                .with_child(line);
             });
     }
 }

@@ -166,7 +166,10 @@ fn fit_then_predict_prints_the_h_step_error() {
     ]);
     assert_eq!(code, 0, "{err}");
     let lines: Vec<&str> = out.lines().collect();
-    assert_eq!(lines[0], "h,mean_error_m,var_error_m2");
+    assert_eq!(
+        lines[0],
+        "h,mean_error_m,var_error_m2,mean_velocity_error_m_s"
+    );
     assert_eq!(lines.len(), 5);
     let errs: Vec<f64> = lines[1..]
         .iter()

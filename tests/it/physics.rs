@@ -98,27 +98,57 @@ fn side_engines_turn_the_lander_as_the_spec_says() {
 fn masses_in_rapier_are_box2d_masses() {
     use bevy::prelude::*;
     use bevy_rapier2d::prelude::ReadMassProperties;
+    use mbsc::config::LegModel;
     use mbsc::physics::world::{Hull, Leg};
-    let mut app = app_with(calm_scene(), 4, 1, Box::new(Constant([0.0, 0.0])));
-    tick_until_flying(&mut app);
-    app.update();
-    let scene = app.world().resource::<Scene>().0.clone();
-    let world = app.world_mut();
-    let hull = world
-        .query_filtered::<&ReadMassProperties, With<Hull>>()
-        .single(world)
-        .unwrap()
-        .get()
-        .mass;
-    assert!(
-        (f64::from(hull) / lander::hull_mass(&scene) - 1.0).abs() < 1e-4,
-        "hull {hull}"
-    );
-    for m in world
-        .query_filtered::<&ReadMassProperties, With<Leg>>()
-        .iter(world)
-    {
-        assert!((f64::from(m.get().mass) / lander::leg_mass(&scene) - 1.0).abs() < 1e-4);
+    for legs in [LegModel::Rigid, LegModel::Jointed] {
+        let mut scene = calm_scene();
+        scene.physics.legs = legs;
+        let mut app = app_with(scene, 4, 1, Box::new(Constant([0.0, 0.0])));
+        tick_until_flying(&mut app);
+        app.update();
+        let scene = app.world().resource::<Scene>().0.clone();
+        let world = app.world_mut();
+        let hull = *world
+            .query_filtered::<&ReadMassProperties, With<Hull>>()
+            .single(world)
+            .unwrap()
+            .get();
+        let leg_bodies: Vec<f32> = world
+            .query_filtered::<&ReadMassProperties, With<Leg>>()
+            .iter(world)
+            .map(|m| m.get().mass)
+            .collect();
+        let com = [
+            f64::from(hull.local_center_of_mass.x),
+            f64::from(hull.local_center_of_mass.y),
+        ];
+        let (want_mass, want_com) = match legs {
+            // One body: the hull and both legs, its centre of mass below the hull's.
+            LegModel::Rigid => {
+                assert!(leg_bodies.is_empty(), "{legs:?}: the legs are no bodies");
+                (
+                    lander::lander_mass(&scene),
+                    lander::lander_center_of_mass(&scene),
+                )
+            }
+            LegModel::Jointed => {
+                assert_eq!(leg_bodies.len(), 2);
+                for m in leg_bodies {
+                    assert!((f64::from(m) / lander::leg_mass(&scene) - 1.0).abs() < 1e-4);
+                }
+                (lander::hull_mass(&scene), lander::hull_centroid(&scene))
+            }
+        };
+        assert!(
+            (f64::from(hull.mass) / want_mass - 1.0).abs() < 1e-4,
+            "{legs:?}: body mass {} vs {want_mass}",
+            hull.mass
+        );
+        assert!(
+            (com[0] - want_com[0]).abs() < 1e-5 && (com[1] - want_com[1]).abs() < 1e-5,
+            "{legs:?}: centre of mass {com:?} vs {want_com:?}"
+        );
+        assert_eq!(lander::body_center_of_mass(&scene), want_com);
     }
 }
 
@@ -143,8 +173,15 @@ impl mbsc::input::pilot::Pilot for SoftLanding {
 fn lander_resting_on_its_legs_neither_jitters_nor_drifts() {
     // Several seeds: the terrain beside the pad and the engine dispersion during the descent
     // differ, so the lander settles from different small motions.
-    for seed in 1..=4 {
+    for (seed, legs) in (1..=4).flat_map(|s| {
+        [
+            mbsc::config::LegModel::Rigid,
+            mbsc::config::LegModel::Jointed,
+        ]
+        .map(|l| (s, l))
+    }) {
         let mut scene = calm_scene();
+        scene.physics.legs = legs;
         scene.trial.leg_contact_ends_trial = false;
         scene.start.position = (10.0, 5.0);
         let mut expert = mbsc::input::pilot::Expert::with_target(&scene, "soft", [0.0, -4.0]);
@@ -181,11 +218,49 @@ fn lander_resting_on_its_legs_neither_jitters_nor_drifts() {
         // Still to a fraction of a millimetre and a milliradian over ten seconds.
         assert!(
             max_dp < 1e-3 && max_da < 1e-3,
-            "seed {seed}: drift {max_dp} m, turn {max_da} rad"
+            "seed {seed}, {legs:?}: drift {max_dp} m, turn {max_da} rad"
         );
         assert!(
             max_v < 2e-3 && max_w < 5e-3,
-            "seed {seed}: jitter v {max_v} m/s, w {max_w} rad/s"
+            "seed {seed}, {legs:?}: jitter v {max_v} m/s, w {max_w} rad/s"
+        );
+    }
+}
+
+#[test]
+fn rigid_and_jointed_legs_fly_the_same_trial() {
+    // In flight the motor holds each leg at its limit, so the legs move with the hull: both leg
+    // models fly the expert's trial to the same outcome, on paths a few centimetres apart (the
+    // joint's servo is not perfectly stiff, and the expert's feedback carries the difference).
+    use mbsc::config::LegModel;
+    use mbsc::state::TrialState;
+    for seed in [1, 2, 3] {
+        let mut apps: Vec<_> = [LegModel::Rigid, LegModel::Jointed]
+            .into_iter()
+            .map(|legs| {
+                let mut scene = mbsc::config::SceneConfig::default();
+                scene.physics.legs = legs;
+                app_with_pilot(scene, seed, 1, "expert")
+            })
+            .collect();
+        let (mut worst_p, mut ticks) = (0.0f64, 0);
+        let done = |a: &bevy::app::App| a.world().resource::<TrialState>().trials_done > 0;
+        while !(done(&apps[0]) && done(&apps[1])) && ticks < 2000 {
+            for a in &mut apps {
+                if !done(a) {
+                    a.update();
+                }
+            }
+            let (r, j) = (state(&apps[0]), state(&apps[1]));
+            worst_p = worst_p.max((r[0] - j[0]).hypot(r[1] - j[1]));
+            ticks += 1;
+        }
+        let outcome = |a: &bevy::app::App| a.world().resource::<TrialState>().last_outcome;
+        assert!(outcome(&apps[0]).is_some(), "seed {seed}: the trial ended");
+        assert_eq!(outcome(&apps[0]), outcome(&apps[1]), "seed {seed}");
+        assert!(
+            worst_p < 0.25,
+            "seed {seed}: the paths are {worst_p} m apart"
         );
     }
 }

@@ -221,12 +221,12 @@ fn online_learns_only_from_admitted_ticks() {
         Condition::Online,
         Variant::Nonlinear,
         "noisy",
-        3,
+        10,
     );
     let (mut learned, mut skipped) = (0, 0);
     // (trial, admitted, state) of the previous flying tick.
     let mut prev: Option<(u32, bool, [f64; 6])> = None;
-    for _ in 0..2000 {
+    for _ in 0..6000 {
         let t = a.world().resource::<TrialState>();
         let (trial, flying_tick) = (t.index, t.phase == TrialPhase::Flying);
         if t.phase == TrialPhase::Done {

@@ -15,13 +15,15 @@
 
 pub mod summary;
 
-use super::report::{Finding, analyse, participant_dirs, read_study};
+use super::report::{Finding, Participant, analyse, participant_dirs, read_study};
 use super::stats::{cohens_d, eta_squared};
 use crate::bookkeeping::log::{claim_parameters, write_new_file};
 use crate::seed;
 use crate::study::runner::{self, StudySpec};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Everything a power run needs. `study` holds the scene, protocol, variant, threads and
 /// expert model; its `participants`, `seed` and `out` are set per replicate.
@@ -150,20 +152,51 @@ fn run_replicate(spec: &PowerSpec, r: u32, work: &Path) -> Result<Replicate, Str
         .collect();
     let dirs = participant_dirs(work)?;
     let everyone = read_study(&dirs)?;
-    let mut sizes = Vec::new();
-    for &n in &spec.sizes {
-        let a = analyse(&everyone[..n.min(everyone.len())], &variants, None)?;
-        sizes.push(AtSize {
-            participants: n,
-            verdicts: verdicts(&a.rows),
-            effects: effects(&a),
-        });
-    }
+    let sizes = analyse_sizes(&everyone, &spec.sizes, &variants, spec.study.threads)?;
     Ok(Replicate {
         replicate: r,
         seed,
         sizes,
     })
+}
+
+/// The report's tests on the first `n` participants for each size `n`, on up to `threads`
+/// threads, the largest size first (it takes longest); the results in the order of `sizes`.
+fn analyse_sizes(
+    everyone: &[Participant],
+    sizes: &[usize],
+    variants: &[String],
+    threads: usize,
+) -> Result<Vec<AtSize>, String> {
+    let slots: Vec<Mutex<Option<Result<AtSize, String>>>> =
+        sizes.iter().map(|_| Mutex::new(None)).collect();
+    let next = AtomicUsize::new(0);
+    std::thread::scope(|s| {
+        for _ in 0..threads.clamp(1, sizes.len().max(1)) {
+            s.spawn(|| {
+                loop {
+                    // Largest first: the sizes are ascending.
+                    let k = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(i) = sizes.len().checked_sub(k + 1) else {
+                        break;
+                    };
+                    let n = sizes[i];
+                    let at = analyse(&everyone[..n.min(everyone.len())], variants, None).map(|a| {
+                        AtSize {
+                            participants: n,
+                            verdicts: verdicts(&a.rows),
+                            effects: effects(&a),
+                        }
+                    });
+                    *slots[i].lock().expect("slot") = Some(at);
+                }
+            });
+        }
+    });
+    slots
+        .into_iter()
+        .map(|m| m.into_inner().expect("slot").expect("every size analysed"))
+        .collect()
 }
 
 /// `DIR/power.ron`: the run's parameters; a shard or a resume with other ones is refused.
