@@ -170,8 +170,8 @@ pub struct PhysicsConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum LegModel {
     /// One rigid body: the hull's polygon and both leg boxes (each with its own density,
-    /// friction and restitution) at the splayed limits. The default: a third of the step's
-    /// cost of `Jointed`, exact for every recorded flight of the study's rule.
+    /// friction and restitution) at the splayed limits. The default: half the tick's cost of
+    /// `Jointed`, and the same flight while the legs stay at their limits.
     Rigid,
     /// Each leg its own body on a reduced-coordinate (multibody) revolute joint held at its
     /// splayed limit by a servo capped at `lander.leg_motor_torque`: the legs give way under
