@@ -61,9 +61,6 @@ impl RunSpec {
 /// The game's own plugins: the tick schedule, physics, pilots' slots, allocation, bookkeeping.
 pub struct CorePlugin {
     pub spec: RunSpec,
-    /// The gamepad and keyboard pilots (they need Bevy's `InputPlugin`); a batch run of
-    /// scripted pilots leaves them out.
-    pub devices: bool,
 }
 
 impl Plugin for CorePlugin {
@@ -81,6 +78,8 @@ impl Plugin for CorePlugin {
                 AllocationPlugin,
                 ConditionPlugins,
                 ScriptedPilotPlugin,
+                GamepadPilotPlugin,
+                KeyboardPilotPlugin,
                 TrialPlugin {
                     run_seed: self.spec.seed,
                     max_trials: self.spec.trials,
@@ -89,9 +88,6 @@ impl Plugin for CorePlugin {
             .insert_resource(ActiveCondition(self.spec.condition))
             .insert_resource(ActiveVariant(self.spec.variant))
             .insert_resource(self.spec.models.clone());
-        if self.devices {
-            app.add_plugins((GamepadPilotPlugin, KeyboardPilotPlugin));
-        }
     }
 }
 
@@ -105,17 +101,6 @@ pub fn headless_app(spec: &RunSpec) -> App {
 /// As [`headless_app`], with more plugins added by `extra` before the App is finished (the
 /// session plugin, in the menu tests).
 pub fn headless_app_with(spec: &RunSpec, extra: impl FnOnce(&mut App)) -> App {
-    build_headless(spec, true, extra)
-}
-
-/// A headless App for scripted pilots only (`simulate`, `study`, `power`, `bench`): as
-/// [`headless_app_with`] without the gamepad and keyboard pilots, whose systems would run in
-/// every tick for devices a batch run never has. The logs are the same as [`headless_app`]'s.
-pub fn batch_app_with(spec: &RunSpec, extra: impl FnOnce(&mut App)) -> App {
-    build_headless(spec, false, extra)
-}
-
-fn build_headless(spec: &RunSpec, devices: bool, extra: impl FnOnce(&mut App)) -> App {
     let mut app = App::new();
     // The task pools without `TaskPoolPlugin`: its `Last` system ticks the main thread's three
     // local executors 100 times each per update, for tasks a headless run never spawns (9% of
@@ -127,33 +112,22 @@ fn build_headless(spec: &RunSpec, devices: bool, extra: impl FnOnce(&mut App)) -
             .disable::<ScheduleRunnerPlugin>()
             .disable::<TaskPoolPlugin>(),
     );
-    // Bevy's input devices, in every headless App (tests inject pad and key events). Without
-    // them a few ticks in a hundred trials come out different in the last bits of the f32 state
-    // (the same flights otherwise, and the same bits run to run): some state of Bevy or Rapier
-    // that the plugin set shifts reaches the solver's rounding. Kept, so that `simulate`,
-    // `study` and the tests give the same bits.
+    // Bevy's input devices (tests inject pad and key events). Every headless App is the same
+    // App: leaving out the input plugin, its systems or the device pilots changes the last bits
+    // of the f32 state on some ticks (the same flights otherwise, and the same bits run to run;
+    // some state the plugin set shifts reaches Rapier's rounding), so `simulate`, `study` and
+    // the tests could no longer agree bit for bit.
     app.add_plugins(bevy::input::InputPlugin);
     // No `TransformPlugin`: the only transforms that move are the bodies', and bevy_rapier
     // propagates them in its own set of the tick.
     app.add_plugins(bevy::state::app::StatesPlugin)
-        .add_plugins(CorePlugin {
-            spec: spec.clone(),
-            devices,
-        })
+        .add_plugins(CorePlugin { spec: spec.clone() })
         .insert_resource(Time::<Fixed>::from_hz(spec.scene.timing.ticks_per_second))
         .insert_resource(TimeUpdateStrategy::FixedTimesteps(1))
         // The headless world has no transform hierarchy; with the static-scene optimisation
         // on, Bevy's multi-threaded build marks dirty trees through channels and worker tasks
         // every tick, which cost a third of a headless tick (measured with `perf`).
         .insert_resource(bevy::transform::StaticTransformOptimizations::Disabled);
-    if !devices {
-        // The devices' systems read events a batch run never gets.
-        let _ = app.remove_systems_in_set(
-            PreUpdate,
-            bevy::input::InputSystems,
-            bevy::ecs::schedule::ScheduleCleanupPolicy::RemoveSystemsOnly,
-        );
-    }
     extra(&mut app);
     app.finish();
     app.cleanup();

@@ -171,7 +171,7 @@ pub fn run(only: Option<&str>, scale: f64) -> Result<(), String> {
             ),
             "bench",
         );
-        let mut a = app::batch_app_with(&spec, |_| {});
+        let mut a = app::headless_app(&spec);
         app::set_pilot(&mut a, scripted_pilot("expert", &scene)?);
         time(name, ops(50_000.0), |_| a.update());
     }

@@ -14,21 +14,14 @@ use crate::study::participant::{PARTICIPANT_PILOT_PREFIX, participant_index};
 use clap::Args;
 use std::path::PathBuf;
 
+/// What `mbsc study` and `mbsc power` both take: the study's variants, seed, scene, models,
+/// MDA rule and threads.
 #[derive(Args, Debug, Clone)]
-pub struct StudyArgs {
-    #[arg(long, default_value_t = 16)]
-    pub participants: usize,
+pub struct StudyChoices {
     #[arg(long, value_enum, default_value_t = StudyVariants::Nonlinear)]
     pub variant: StudyVariants,
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Output folder (shards may share it; a participant's folder is never overwritten).
-    /// Default: a new `runs/study-<UTC time>` folder.
-    #[arg(long)]
-    pub out: Option<PathBuf>,
-    /// `I/M`: run only the participants with index % M == I.
-    #[arg(long)]
-    pub shard: Option<String>,
     /// Scene file: physics, timing, MDA rule, and the `protocol` numbers.
     #[arg(long)]
     pub scene: Option<PathBuf>,
@@ -39,13 +32,29 @@ pub struct StudyArgs {
     /// `inner-product` is the paper's printed Algorithm 1).
     #[arg(long, value_enum)]
     pub rule: Option<MdaRule>,
+    /// Worker threads, at least 1 (default: the machine's cores); `mbsc power` runs one study
+    /// at a time on them.
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+    pub threads: Option<u16>,
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct StudyArgs {
+    #[arg(long, default_value_t = 16)]
+    pub participants: usize,
+    #[command(flatten)]
+    pub choices: StudyChoices,
+    /// Output folder (shards may share it; a participant's folder is never overwritten).
+    /// Default: a new `runs/study-<UTC time>` folder.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// `I/M`: run only the participants with index % M == I.
+    #[arg(long)]
+    pub shard: Option<String>,
     /// Finish a killed study in --out: keep its whole participants, redo the others (the same
     /// files as an uninterrupted run).
     #[arg(long, requires = "out")]
     pub resume: bool,
-    /// Worker threads, at least 1 (default: the machine's cores).
-    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
-    pub threads: Option<u16>,
 }
 
 #[derive(Args, Debug, Clone)]
@@ -56,10 +65,8 @@ pub struct PowerArgs {
     /// Independent simulated studies per size, 1 to 10,000.
     #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u32).range(1..=10_000))]
     pub replicates: u32,
-    #[arg(long, value_enum, default_value_t = StudyVariants::Nonlinear)]
-    pub variant: StudyVariants,
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
+    #[command(flatten)]
+    pub choices: StudyChoices,
     /// Output folder (shards may share it). Default: a new `runs/power-<UTC time>` folder.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -69,15 +76,6 @@ pub struct PowerArgs {
     /// Finish a stopped run in --out (the replicate in flight is run again).
     #[arg(long, requires = "out")]
     pub resume: bool,
-    #[arg(long)]
-    pub scene: Option<PathBuf>,
-    #[arg(long)]
-    pub expert_model: Option<PathBuf>,
-    #[arg(long, value_enum)]
-    pub rule: Option<MdaRule>,
-    /// Worker threads per study, at least 1 (default: the machine's cores).
-    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
-    pub threads: Option<u16>,
 }
 
 #[derive(Args, Debug, Clone)]

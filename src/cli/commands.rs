@@ -53,7 +53,7 @@ pub fn simulate(a: &SimulateArgs) -> Result<(), String> {
     };
     let out = out_or_fresh(a.out.as_ref(), "simulate")?;
     let writer = RunWriter::create(&out)?;
-    let mut app = app::batch_app_with(&spec, |_| {});
+    let mut app = app::headless_app(&spec);
     app::set_pilot(&mut app, pilot);
     app::set_writer(&mut app, writer);
     let report = app::run_to_end(&mut app, a.max_ticks)?;
@@ -85,14 +85,14 @@ fn parse_shard(s: &str) -> Result<(usize, usize), String> {
     Ok((i, m))
 }
 
-/// A study's spec from the scene, the variants, the expert model and the threads (its size,
-/// seed, folder, shard and resume are the caller's).
-fn base_study(
-    scene: crate::config::SceneConfig,
-    variants: Vec<crate::autonomy::planner::Variant>,
-    expert_model: Option<&std::path::PathBuf>,
-    threads: Option<u16>,
-) -> Result<crate::study::runner::StudySpec, String> {
+/// A study's spec from the choices `study` and `power` share: the scene (with `--rule`), the
+/// variants, the expert model and the threads (its size, seed, folder, shard and resume are the
+/// caller's).
+fn base_study(c: &StudyChoices) -> Result<crate::study::runner::StudySpec, String> {
+    let mut scene = load_scene(c.scene.as_ref())?;
+    set_rule(&mut scene, c.rule);
+    let (variants, expert_model, threads) =
+        (c.variant.variants(), c.expert_model.as_ref(), c.threads);
     use std::io::IsTerminal;
     let expert_path = expert_model
         .cloned()
@@ -123,8 +123,6 @@ fn base_study(
 
 /// `mbsc power`.
 pub fn power(a: &PowerArgs) -> Result<(), String> {
-    let mut scene = load_scene(a.scene.as_ref())?;
-    set_rule(&mut scene, a.rule);
     let mut sizes = a.participants.clone();
     sizes.sort_unstable();
     sizes.dedup();
@@ -135,19 +133,14 @@ pub fn power(a: &PowerArgs) -> Result<(), String> {
     }
     let shard = shard_of(a.shard.as_deref())?;
     let out = out_or_fresh(a.out.as_ref(), "power")?;
-    let study = base_study(
-        scene,
-        a.variant.variants(),
-        a.expert_model.as_ref(),
-        a.threads,
-    )?;
+    let study = base_study(&a.choices)?;
     say(&format!("models: expert from {}\n", study.expert_origin));
     let progress = study.progress;
     let spec = crate::analysis::power::PowerSpec {
         study,
         sizes,
         replicates: a.replicates,
-        seed: a.seed,
+        seed: a.choices.seed,
         out: out.clone(),
         shard: (shard.0 as u32, shard.1 as u32),
         resume: a.resume,
@@ -176,24 +169,21 @@ pub fn power(a: &PowerArgs) -> Result<(), String> {
 
 /// `mbsc study`.
 pub fn study(a: &StudyArgs) -> Result<(), String> {
-    let mut scene = load_scene(a.scene.as_ref())?;
-    set_rule(&mut scene, a.rule);
     if a.participants < 2 {
         return Err(format!(
             "--participants must be at least 2 (got {}): each participant's General Koopman model is fitted on the other participants' data (SPEC 8)",
             a.participants
         ));
     }
-    let variants = a.variant.variants();
     let shard = shard_of(a.shard.as_deref())?;
     let out = out_or_fresh(a.out.as_ref(), "study")?;
     let spec = crate::study::runner::StudySpec {
         participants: a.participants,
-        seed: a.seed,
+        seed: a.choices.seed,
         out: out.clone(),
         shard,
         resume: a.resume,
-        ..base_study(scene, variants, a.expert_model.as_ref(), a.threads)?
+        ..base_study(&a.choices)?
     };
     // The model files the run uses, with their paths (a file in the working folder's
     // assets/models/ is used before the shipped one: this says which).

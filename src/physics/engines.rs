@@ -1,7 +1,7 @@
 //! Engines: the applied control becomes one impulse on the hull per physics step (SPEC 1).
 
 use super::lander::{self, Dispersion, EngineImpulse};
-use super::world::{Hull, TrialRng};
+use super::world::{Hull, HullFrame, TrialRng};
 use crate::schedule::TickSet;
 use crate::state::AppliedCommand;
 use crate::state::Scene;
@@ -48,11 +48,11 @@ fn fire(
     trial: Res<TrialState>,
     applied: Res<AppliedCommand>,
     rng: Option<ResMut<TrialRng>>,
-    mut hull: Query<(&Transform, &mut ExternalForce), With<Hull>>,
+    mut hull: Query<(&Transform, &HullFrame, &mut ExternalForce), With<Hull>>,
     mut firing: ResMut<EngineFiring>,
 ) {
     *firing = EngineFiring::default();
-    let (Some(mut rng), Ok((t, mut ext))) = (rng, hull.single_mut()) else {
+    let (Some(mut rng), Ok((t, frame, mut ext))) = (rng, hull.single_mut()) else {
         return;
     };
     // Drawn every tick, as the gym code does, so the stream does not depend on the input.
@@ -78,7 +78,7 @@ fn fire(
     // Rapier's reduced-coordinate (multibody) lander ignores direct velocity changes, so the
     // impulse J enters as the constant force J / dt over the one step of this tick, which
     // changes the momentum by exactly J. Written every tick: zero when no engine fires.
-    let c = lander::rotate(lander::body_center_of_mass(&scene), angle);
+    let c = lander::rotate(frame.0.center_of_mass, angle);
     let com = Vec2::new((pos[0] + c[0]) as f32, (pos[1] + c[1]) as f32);
     let per_step = 1.0 / scene.physics.dt;
     let mut total = ExternalForce::default();

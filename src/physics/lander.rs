@@ -227,13 +227,30 @@ pub fn body_center_of_mass(cfg: &SceneConfig) -> V2 {
     }
 }
 
-/// The velocity of the hull polygon's centroid (what Box2D reports as the hull's velocity),
-/// from the hull body's centre-of-mass velocity `v`, its angular velocity `w` and `angle`.
-pub fn hull_centroid_velocity(cfg: &SceneConfig, v: V2, w: f64, angle: f64) -> V2 {
-    let h = hull_centroid(cfg);
-    let b = body_center_of_mass(cfg);
-    let r = rotate([h[0] - b[0], h[1] - b[1]], angle);
-    [v[0] - w * r[1], v[1] + w * r[0]]
+/// The two points of the hull's rigid body that the tick needs, in its body frame: the hull
+/// polygon's centroid (where Box2D's hull body has its centre) and the body's centre of mass.
+/// Computed once per trial.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyFrame {
+    pub hull_centroid: V2,
+    pub center_of_mass: V2,
+}
+
+impl BodyFrame {
+    pub fn of(cfg: &SceneConfig) -> Self {
+        Self {
+            hull_centroid: hull_centroid(cfg),
+            center_of_mass: body_center_of_mass(cfg),
+        }
+    }
+
+    /// The velocity of the hull polygon's centroid (what Box2D reports as the hull's velocity),
+    /// from the body's centre-of-mass velocity `v`, its angular velocity `w` and `angle`.
+    pub fn hull_centroid_velocity(&self, v: V2, w: f64, angle: f64) -> V2 {
+        let (h, b) = (self.hull_centroid, self.center_of_mass);
+        let r = rotate([h[0] - b[0], h[1] - b[1]], angle);
+        [v[0] - w * r[1], v[1] + w * r[0]]
+    }
 }
 
 /// The terrain surface: `chunks` points `(cx[i], y[i])` (SPEC 1), drawn from `rng`.
@@ -392,12 +409,14 @@ mod tests {
         let c = cfg();
         // No spin: the body's velocity. Spinning counter-clockwise about a centre below the
         // hull's centroid moves the centroid to the left.
-        assert_eq!(hull_centroid_velocity(&c, [1.0, 2.0], 0.0, 0.3), [1.0, 2.0]);
-        let v = hull_centroid_velocity(&c, [0.0, 0.0], 1.0, 0.0);
+        let f = BodyFrame::of(&c);
+        assert_eq!(f.hull_centroid_velocity([1.0, 2.0], 0.0, 0.3), [1.0, 2.0]);
+        let v = f.hull_centroid_velocity([0.0, 0.0], 1.0, 0.0);
         let d = hull_centroid(&c)[1] - lander_center_of_mass(&c)[1];
         assert!((v[0] + d).abs() < 1e-12 && v[1].abs() < 1e-12, "{v:?}");
         let mut j = cfg();
         j.physics.legs = crate::config::LegModel::Jointed;
-        assert_eq!(hull_centroid_velocity(&j, [0.0, 0.0], 1.0, 0.0), [0.0, 0.0]);
+        let f = BodyFrame::of(&j);
+        assert_eq!(f.hull_centroid_velocity([0.0, 0.0], 1.0, 0.0), [0.0, 0.0]);
     }
 }

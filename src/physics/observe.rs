@@ -1,7 +1,6 @@
 //! Observation: the goal-relative state (SPEC 2) and the terrain contacts after each step.
 
-use super::lander;
-use super::world::{Hull, Leg};
+use super::world::{Hull, HullFrame, Leg};
 use crate::schedule::TickSet;
 use crate::state::Contacts;
 use crate::state::Observation;
@@ -28,12 +27,12 @@ pub fn wrap_pi(a: f64) -> f64 {
 
 fn observe(
     scene: Res<Scene>,
-    hull: Query<(Entity, &Transform, &Velocity), With<Hull>>,
+    hull: Query<(Entity, &Transform, &Velocity, &HullFrame), With<Hull>>,
     legs: Query<Entity, With<Leg>>,
     context: ReadRapierContext,
     mut obs: ResMut<Observation>,
 ) {
-    let Ok((hull_e, t, vel)) = hull.single() else {
+    let Ok((hull_e, t, vel, frame)) = hull.single() else {
         return;
     };
     let (ax, ay) = {
@@ -46,12 +45,10 @@ fn observe(
     let w = f64::from(vel.angular);
     // Box2D reports the hull's own centre-of-mass velocity; the rigid lander's body turns about
     // the whole lander's centre, a little below it.
-    let v = lander::hull_centroid_velocity(
-        &scene,
-        [f64::from(vel.linear.x), f64::from(vel.linear.y)],
-        w,
-        raw,
-    );
+    let v =
+        frame
+            .0
+            .hull_centroid_velocity([f64::from(vel.linear.x), f64::from(vel.linear.y)], w, raw);
     obs.prev = obs.x;
     obs.x = [
         f64::from(t.translation.x) - g.0,

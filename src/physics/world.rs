@@ -18,6 +18,11 @@ use rand_chacha::ChaCha8Rng;
 #[derive(Component, Debug)]
 pub struct Hull;
 
+/// The hull body's centroid and centre of mass for this trial's scene (see
+/// [`lander::BodyFrame`]), so the tick does not recompute them.
+#[derive(Component, Debug, Clone, Copy)]
+pub struct HullFrame(pub lander::BodyFrame);
+
 /// A leg; `i` is -1 or +1 as in SPEC 1.
 #[derive(Component, Debug)]
 pub struct Leg {
@@ -146,15 +151,17 @@ fn spawn_lander(commands: &mut Commands, scene: &SceneConfig, start: &StartDraw)
         let r = lander::rotate(p, start.angle);
         v([start.position[0] + r[0], start.position[1] + r[1]])
     };
+    let frame = lander::BodyFrame::of(scene);
     let kick = ExternalForce::at_point(
         v(start.force),
-        at(lander::hull_centroid(scene)),
-        at(lander::body_center_of_mass(scene)),
+        at(frame.hull_centroid),
+        at(frame.center_of_mass),
     );
     let hull = commands
         .spawn((
             TrialEntity,
             Hull,
+            HullFrame(frame),
             RigidBody::Dynamic,
             pose(start.position, start.angle),
             Collider::convex_polyline(verts).expect("the hull polygon is convex"),

@@ -96,7 +96,7 @@ fn study_scene(scene: &SceneConfig) -> SceneConfig {
 
 /// A headless app for a participant's session, with the protocol follower.
 fn session_app(spec: &RunSpec) -> bevy::prelude::App {
-    app::batch_app_with(spec, |a| {
+    app::headless_app_with(spec, |a| {
         a.add_plugins(ProtocolFollowerPlugin);
     })
 }
@@ -231,7 +231,9 @@ struct ParticipantFile<'a> {
     protocol: &'a ProtocolConfig,
 }
 
-fn parallel<T: Send>(
+/// Runs `work` on each job, on up to `threads` threads, the jobs in their order; stops at the
+/// first error and returns it.
+pub fn parallel<T: Send>(
     jobs: Vec<T>,
     threads: usize,
     work: impl Fn(T) -> Result<(), String> + Sync,

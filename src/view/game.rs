@@ -90,20 +90,17 @@ pub fn run(a: GameOptions) -> Result<(), String> {
     let (writer, root) = recording(&a.out, &a.screenshot, start == Screen::Playing)?;
     let ticks_per_second = scene.timing.ticks_per_second;
     let mut game = super::window::window_app("mbsc: model-based shared control", a.window);
-    game.add_plugins(CorePlugin {
-        spec,
-        devices: true,
-    })
-    .add_plugins(SessionPlugin { start, root })
-    .add_plugins((
-        WorldViewPlugin,
-        HudPlugin,
-        MenuViewPlugin,
-        OverlayPlugin,
-        EffectsPlugin,
-        IdlePlugin,
-    ))
-    .insert_resource(Time::<Fixed>::from_hz(ticks_per_second));
+    game.add_plugins(CorePlugin { spec })
+        .add_plugins(SessionPlugin { start, root })
+        .add_plugins((
+            WorldViewPlugin,
+            HudPlugin,
+            MenuViewPlugin,
+            OverlayPlugin,
+            EffectsPlugin,
+            IdlePlugin,
+        ))
+        .insert_resource(Time::<Fixed>::from_hz(ticks_per_second));
     if screen == StartScreen::Overlay {
         game.insert_resource(PlayToggles {
             overlay: true,

@@ -23,7 +23,6 @@ use crate::study::runner::{self, StudySpec};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Everything a power run needs. `study` holds the scene, protocol, variant, threads and
 /// expert model; its `participants`, `seed` and `out` are set per replicate.
@@ -168,35 +167,22 @@ fn analyse_sizes(
     variants: &[String],
     threads: usize,
 ) -> Result<Vec<AtSize>, String> {
-    let slots: Vec<Mutex<Option<Result<AtSize, String>>>> =
-        sizes.iter().map(|_| Mutex::new(None)).collect();
-    let next = AtomicUsize::new(0);
-    std::thread::scope(|s| {
-        for _ in 0..threads.clamp(1, sizes.len().max(1)) {
-            s.spawn(|| {
-                loop {
-                    // Largest first: the sizes are ascending.
-                    let k = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(i) = sizes.len().checked_sub(k + 1) else {
-                        break;
-                    };
-                    let n = sizes[i];
-                    let at = analyse(&everyone[..n.min(everyone.len())], variants, None).map(|a| {
-                        AtSize {
-                            participants: n,
-                            verdicts: verdicts(&a.rows),
-                            effects: effects(&a),
-                        }
-                    });
-                    *slots[i].lock().expect("slot") = Some(at);
-                }
-            });
-        }
-    });
-    slots
+    let slots: Vec<Mutex<Option<AtSize>>> = sizes.iter().map(|_| Mutex::new(None)).collect();
+    // The sizes are ascending: the queue takes them from the largest.
+    runner::parallel((0..sizes.len()).rev().collect(), threads, |i| {
+        let n = sizes[i];
+        let a = analyse(&everyone[..n.min(everyone.len())], variants, None)?;
+        *slots[i].lock().expect("slot") = Some(AtSize {
+            participants: n,
+            verdicts: verdicts(&a.rows),
+            effects: effects(&a),
+        });
+        Ok(())
+    })?;
+    Ok(slots
         .into_iter()
         .map(|m| m.into_inner().expect("slot").expect("every size analysed"))
-        .collect()
+        .collect())
 }
 
 /// `DIR/power.ron`: the run's parameters; a shard or a resume with other ones is refused.
