@@ -1,6 +1,6 @@
 //! Rapier in the tick: gravity, solver iterations and exactly one step of `physics.dt` per tick.
 
-use crate::config::SceneConfig;
+use crate::config::{LegModel, SceneConfig};
 use bevy::ecs::schedule::ScheduleConfigs;
 use bevy::ecs::system::ScheduleSystem;
 use bevy::prelude::*;
@@ -14,6 +14,8 @@ pub struct RapierSetupPlugin {
     pub dt: f32,
     pub solver_iterations: usize,
     pub pgs_iterations: usize,
+    /// The legs on joints (`physics.legs: Jointed`): the joint systems run only then.
+    pub joints: bool,
 }
 
 impl RapierSetupPlugin {
@@ -23,6 +25,7 @@ impl RapierSetupPlugin {
             dt: scene.physics.dt as f32,
             solver_iterations: scene.physics.solver_iterations,
             pgs_iterations: scene.physics.pgs_iterations,
+            joints: scene.physics.legs == LegModel::Jointed,
         }
     }
 }
@@ -49,24 +52,36 @@ impl Plugin for RapierSetupPlugin {
                 .in_fixed_schedule(),
         );
         app.add_systems(FixedUpdate, rapier_systems());
+        if self.joints {
+            use bevy_rapier2d::plugin::systems;
+            app.add_systems(
+                FixedUpdate,
+                (
+                    systems::init_joints
+                        .after(systems::init_colliders)
+                        .before(RapierBevyComponentApply),
+                    systems::apply_joint_user_changes
+                        .after(systems::apply_collider_user_changes)
+                        .before(systems::apply_initial_rigid_body_impulses),
+                    refresh_multibody_root_velocities
+                        .after(PhysicsSet::StepSimulation)
+                        .before(PhysicsSet::Writeback),
+                ),
+            );
+        }
         // One step of dt per run of the physics sets, whatever the wall clock does.
         app.insert_resource(TimestepMode::Fixed {
             dt: self.dt,
             substeps: 1,
         });
-        app.add_systems(
-            FixedUpdate,
-            refresh_multibody_root_velocities
-                .after(PhysicsSet::StepSimulation)
-                .before(PhysicsSet::Writeback),
-        );
     }
 }
 
 /// bevy_rapier's systems in the order its default setup gives them, without the ones for what
 /// mbsc never uses: character controllers, several Rapier contexts, scaled colliders and
-/// `CollidingEntities` (each a system run per tick). The context's configuration is made once,
-/// at startup, by the plugin itself.
+/// `CollidingEntities` (each a system run per tick), and without the joint systems, which the
+/// plugin adds for jointed legs only. The context's configuration is made once, at startup, by
+/// the plugin itself.
 fn rapier_systems() -> ScheduleConfigs<ScheduleSystem> {
     use bevy_rapier2d::plugin::systems;
     type Plugin = RapierPhysicsPlugin<NoUserData>;
@@ -82,12 +97,10 @@ fn rapier_systems() -> ScheduleConfigs<ScheduleSystem> {
                 systems::sync_removals,
                 systems::init_rigid_bodies,
                 systems::init_colliders,
-                systems::init_joints,
             )
                 .chain(),
             (
                 systems::apply_collider_user_changes,
-                systems::apply_joint_user_changes,
                 systems::apply_initial_rigid_body_impulses,
                 systems::apply_rigid_body_user_changes,
             )
