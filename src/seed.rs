@@ -49,6 +49,8 @@ pub const HUMAN_STREAM: u64 = 0x4855_4d41;
 /// A population's draw of participant parameters, and a participant's own pilot stream.
 pub const POPULATION_STREAM: u64 = 0x504f_5055;
 pub const PARTICIPANT_STREAM: u64 = 0x5041_5254;
+/// `mbsc calibrate`'s replicate study seeds (apart from `mbsc study` and `mbsc power`'s).
+pub const CALIBRATION_STREAM: u64 = 0x4341_4c42;
 
 #[cfg(test)]
 mod tests {
@@ -65,6 +67,7 @@ mod tests {
             HUMAN_STREAM,
             POPULATION_STREAM,
             PARTICIPANT_STREAM,
+            CALIBRATION_STREAM,
         ];
         all.sort_unstable();
         assert!(all.windows(2).all(|w| w[0] != w[1]));

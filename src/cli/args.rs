@@ -79,6 +79,52 @@ pub struct PowerArgs {
 }
 
 #[derive(Args, Debug, Clone)]
+pub struct CalibrateArgs {
+    /// Participants in each simulated study, at least 4.
+    #[arg(long, default_value_t = 16)]
+    pub participants: usize,
+    /// Replicate studies each candidate is flown on (the same seeds for every candidate).
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub replicates: u32,
+    /// CMA-ES generations (the budget is generations x candidates).
+    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u16).range(1..))]
+    pub generations: u16,
+    /// Candidates per generation, at least 4.
+    #[arg(long, default_value_t = 8)]
+    pub candidates: usize,
+    /// CMA-ES's first step, in the unit box of the fitted parameters.
+    #[arg(long, default_value_t = 0.15)]
+    pub sigma: f64,
+    /// The seed of the optimiser and of the calibration's replicate studies (a stream apart
+    /// from the seeds of `mbsc study` and `mbsc power`).
+    #[arg(long, default_value_t = 1000)]
+    pub seed: u64,
+    /// Scene file: its `population` (Operators) is the starting point.
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+    /// The Expert condition's model (default: the shipped assets/models/expert.ron).
+    #[arg(long)]
+    pub expert_model: Option<PathBuf>,
+    /// Worker threads, at least 1 (default: the machine's cores): candidates flown at once.
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+    pub threads: Option<u16>,
+    /// Output folder (shards share it). Default: a new `runs/calibrate-<UTC time>` folder.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// `I/M`: fly only the candidates with index % M == I of each generation (a job array's
+    /// task); the optimiser's state is replayed from the folder's evaluations.
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// With --shard: wait for the other shards' candidates of each generation and go on to the
+    /// end, instead of stopping after this shard's part of one generation.
+    #[arg(long, requires = "shard")]
+    pub wait: bool,
+    /// Finish a stopped calibration in --out (the candidates in flight are flown again).
+    #[arg(long, requires = "out")]
+    pub resume: bool,
+}
+
+#[derive(Args, Debug, Clone)]
 pub struct ReportArgs {
     /// A study folder (`mbsc study --out`), or a folder of people's sessions in the same layout.
     #[arg(long = "in")]

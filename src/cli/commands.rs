@@ -167,6 +167,65 @@ pub fn power(a: &PowerArgs) -> Result<(), String> {
     Ok(())
 }
 
+/// `mbsc calibrate`.
+pub fn calibrate(a: &CalibrateArgs) -> Result<(), String> {
+    if a.participants < 4 {
+        return Err(format!(
+            "--participants must be at least 4 (got {}): each General model needs three other participants (SPEC 8)",
+            a.participants
+        ));
+    }
+    if !(a.sigma.is_finite() && a.sigma > 0.0 && a.sigma <= 1.0) {
+        return Err(format!("--sigma must be in (0, 1] (got {})", a.sigma));
+    }
+    let shard = shard_of(a.shard.as_deref())?;
+    let out = out_or_fresh(a.out.as_ref(), "calibrate")?;
+    let choices = StudyChoices {
+        variant: StudyVariants::Nonlinear,
+        seed: a.seed,
+        scene: a.scene.clone(),
+        expert_model: a.expert_model.clone(),
+        rule: None,
+        threads: a.threads,
+    };
+    let study = base_study(&choices)?;
+    say(&format!("models: expert from {}\n", study.expert_origin));
+    let progress = study.progress;
+    let spec = crate::analysis::calibrate::CalibrateSpec {
+        study,
+        participants: a.participants,
+        replicates: a.replicates,
+        generations: usize::from(a.generations),
+        candidates: a.candidates,
+        sigma: a.sigma,
+        seed: a.seed,
+        out: out.clone(),
+        shard,
+        resume: a.resume,
+        wait: a.wait,
+        progress,
+    };
+    let t0 = std::time::Instant::now();
+    let ended = crate::analysis::calibrate::run(&spec)?;
+    let secs = t0.elapsed().as_secs_f64();
+    use crate::analysis::calibrate::Ended;
+    match ended {
+        Ended::Done(fit) => say(&format!(
+            "calibrated in {secs:.1} s: best distance {:.3} (generation {}, candidate {}) of {} candidates; wrote {}/calibration.md and {}/fitted-scene.ron\n",
+            fit.best.distance,
+            fit.best.generation,
+            fit.best.candidate,
+            fit.evaluations,
+            out.display(),
+            out.display()
+        )),
+        Ended::ShardDone { generation, flown } => say(&format!(
+            "flew {flown} candidate(s) of generation {generation} in {secs:.1} s; the other shards' are not all there yet: run every shard again (or with --wait) to go on\n"
+        )),
+    }
+    Ok(())
+}
+
 /// `mbsc study`.
 pub fn study(a: &StudyArgs) -> Result<(), String> {
     if a.participants < 2 {

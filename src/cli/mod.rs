@@ -43,6 +43,9 @@ pub enum Command {
     Study(StudyArgs),
     /// How many participants a study needs: the findings' power over many simulated studies.
     Power(PowerArgs),
+    /// Fit the simulated participants' population to the paper's success, Online trial length
+    /// and success effect size (CMA-ES over whole simulated studies).
+    Calibrate(CalibrateArgs),
     /// Analyse study logs (from people or simulation): report.md, stats.json, figures.
     Report(ReportArgs),
 }
@@ -93,6 +96,7 @@ pub fn main() -> ExitCode {
         Some(Command::Bench(a)) => crate::bench::run(a.only.as_deref(), a.scale),
         Some(Command::Study(a)) => study(&a),
         Some(Command::Power(a)) => power(&a),
+        Some(Command::Calibrate(a)) => calibrate(&a),
         Some(Command::Report(a)) => {
             crate::analysis::report::run(&a.input, &a.out, a.allow_incomplete)
         }

@@ -14,6 +14,7 @@ pub mod autonomy;
 pub mod input;
 pub mod learning;
 pub mod pilots;
+pub mod population;
 pub mod protocol;
 pub mod timing;
 pub mod trial;
@@ -23,7 +24,8 @@ pub use allocation::{AllocationConfig, MdaRule};
 pub use autonomy::{AutonomyConfig, LineSearchCost, PlannerKind};
 pub use input::{Hand, InputConfig};
 pub use learning::{Basis, LearningConfig, OnlineStart};
-pub use pilots::{HumanParams, PilotsConfig, PopulationConfig};
+pub use pilots::{HumanParams, PilotsConfig};
+pub use population::{OperatorParams, PopulationConfig};
 pub use protocol::{Condition, ProtocolConfig, Variant};
 pub use timing::TimingConfig;
 pub use trial::{SuccessConfig, TrialConfig};
@@ -338,6 +340,33 @@ impl Checker {
         self.fraction(&format!("{field}.motor_noise"), h.motor_noise);
         self.fraction(&format!("{field}.lapse"), h.lapse);
         self.fraction(&format!("{field}.learning_rate"), h.learning_rate);
+    }
+    pub(crate) fn operator(&mut self, field: &str, o: &population::OperatorParams) {
+        self.check(
+            &format!("{field}.delay_ticks"),
+            o.delay_ticks <= 60,
+            "must be at most 60",
+            o.delay_ticks,
+        );
+        self.check(
+            &format!("{field}.refractory_ticks"),
+            (1..=60).contains(&o.refractory_ticks),
+            "must be in [1, 60]",
+            o.refractory_ticks,
+        );
+        self.within(&format!("{field}.press"), o.press, 0.5, 1.0);
+        self.within(&format!("{field}.lead"), o.lead, 0.01, 5.0);
+        self.fraction(&format!("{field}.learning_rate"), o.learning_rate);
+        self.fraction(&format!("{field}.lapse_rate"), o.lapse_rate);
+        self.check(
+            &format!("{field}.lapse_ticks"),
+            o.lapse_ticks <= 600,
+            "must be at most 600",
+            o.lapse_ticks,
+        );
+        self.within(&format!("{field}.remnant"), o.remnant, 0.0, 1.0);
+        self.within(&format!("{field}.rest_tremor"), o.rest_tremor, 0.0, 0.4);
+        self.within(&format!("{field}.descent_speed"), o.descent_speed, 0.1, 10.0);
     }
     pub(crate) fn finish(self) -> Result<(), ConfigError> {
         match self.first {

@@ -1,5 +1,5 @@
-//! The simulated people (beyond the SPEC): the scripted `human` pilot beneath `noisy` and
-//! `laggy`, and the population of simulated study participants.
+//! The scripted `human` pilot beneath `noisy` and `laggy` (beyond the SPEC): the published
+//! shared-autonomy work's impaired pilots. The study's participants are in [`super::population`].
 
 use super::Checker;
 use serde::{Deserialize, Serialize};
@@ -70,48 +70,6 @@ impl Default for PilotsConfig {
     }
 }
 
-/// One participant's parameters: a [`HumanParams`] human.
-pub type ParticipantParams = HumanParams;
-
-/// The population's centre: a novice who lands alone about 1 trial in 10. Measured with
-/// `mbsc study --participants 8 --variant nonlinear --seed 2`: User Only blocks 1.4 of 10 on
-/// average, 2% of the training and data-collection trials; with a 11-tick delay it was 0.25 of
-/// 10, with lapses of 0.35 and noise 0.15 it was 2.1.
-pub const NOVICE: ParticipantParams = ParticipantParams {
-    delay_ticks: 10,
-    gain: 1.0,
-    motor_noise: 0.2,
-    lapse: 0.4,
-    learning_rate: 0.005,
-};
-
-/// Spread of the population around [`NOVICE`].
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct PopulationConfig {
-    pub centre: ParticipantParams,
-    /// Standard deviation of the delay, ticks.
-    pub delay_sd: f64,
-    /// Standard deviation of the gain scale.
-    pub gain_sd: f64,
-    /// Motor noise and lapse vary by this factor (log-normal, sd of the log).
-    pub log_sd: f64,
-    /// Learning rates are drawn from U[0, 2 x centre].
-    pub learning_spread: bool,
-}
-
-impl Default for PopulationConfig {
-    fn default() -> Self {
-        Self {
-            centre: NOVICE,
-            delay_sd: 1.0,
-            gain_sd: 0.1,
-            log_sd: 0.2,
-            learning_spread: true,
-        }
-    }
-}
-
 impl PilotsConfig {
     /// Range checks of the `pilots` section.
     pub(super) fn validate(&self, c: &mut Checker) {
@@ -119,15 +77,5 @@ impl PilotsConfig {
         c.human("pilots.human", &pi.human);
         c.fraction("pilots.noisy_probability", pi.noisy_probability);
         c.fraction("pilots.laggy_probability", pi.laggy_probability);
-    }
-}
-
-impl PopulationConfig {
-    /// Range checks of the `population` section.
-    pub(super) fn validate(&self, c: &mut Checker) {
-        c.human("population.centre", &self.centre);
-        c.non_negative("population.delay_sd", self.delay_sd);
-        c.non_negative("population.gain_sd", self.gain_sd);
-        c.non_negative("population.log_sd", self.log_sd);
     }
 }

@@ -7,7 +7,8 @@
 //! Both wrap [`Human`], the expert seen through a human's reaction delay and motor noise (see
 //! [`HumanParams`]); the plain expert under either corruption still lands almost every trial,
 //! which would make the corruption meaningless for a shared-control comparison. The same
-//! [`Human`], with gain errors, lapses and practice, is the simulated study participant.
+//! [`Human`], with gain errors, lapses and practice, is the participant of the noisy-expert
+//! population (`scenes/noisy-population.ron`).
 
 pub use crate::config::pilots::{HumanParams, LAGGY_P, NOISY_P, PilotsConfig};
 

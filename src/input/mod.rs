@@ -4,6 +4,7 @@ pub mod gamepad;
 pub mod impaired;
 pub mod keyboard;
 pub mod mapping;
+pub mod operator;
 pub mod pilot;
 pub mod roster;
 pub mod scripted;

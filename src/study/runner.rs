@@ -32,8 +32,10 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
-/// Trials in a study end as `timeout` after this many ticks unless the scene sets a timeout
-/// (2 minutes of simulated time): a simulated pilot may hover just outside the goal forever.
+/// A study trial has no time limit, as the authors' code ran it (`shared/PEOPLE.md`); this
+/// safety cap (2 minutes of simulated time, 10 minutes of the participant's) ends a trial as
+/// `timeout` unless the scene sets its own limit, so a simulated pilot that hovers just outside
+/// the goal cannot stall a study. The report counts the trials that reach it.
 pub const STUDY_TIMEOUT_TICKS: u32 = 6000;
 
 /// Everything a study run needs.

@@ -50,6 +50,7 @@ fn shipped_scenes_load() {
         "scenes/realtime.ron",
         "scenes/authors-code.ron",
         "scenes/inner-product.ron",
+        "scenes/noisy-population.ron",
     ] {
         let cfg = mbsc::config::SceneConfig::load(std::path::Path::new(f)).unwrap();
         let ticks = if f.contains("realtime") { 50.0 } else { 10.0 };
@@ -484,7 +485,8 @@ fn scene_leaves(lines: &[&str]) -> Vec<(usize, String, String)> {
             continue;
         };
         path.truncate(depth.saturating_sub(1));
-        if value == "(" {
+        // `(` opens a struct; `Operators((` an enum variant's struct.
+        if value.ends_with('(') {
             path.push(name.to_string());
         } else {
             let mut p = path.clone();

@@ -17,6 +17,7 @@ pub mod summary;
 
 use super::report::{Finding, Participant, analyse, participant_dirs, read_study};
 use super::stats::{cohens_d, eta_squared};
+use super::targets::{Targets, targets};
 use crate::bookkeeping::log::{claim_parameters, write_new_file};
 use crate::seed;
 use crate::study::runner::{self, StudySpec};
@@ -62,6 +63,9 @@ pub struct AtSize {
     pub participants: usize,
     pub verdicts: Vec<Verdict>,
     pub effects: Vec<Effect>,
+    /// The population numbers of the main variant (the calibration's targets).
+    #[serde(default)]
+    pub targets: Option<Targets>,
 }
 
 /// `replicates/replicate-XXXX.json`.
@@ -171,11 +175,17 @@ fn analyse_sizes(
     // The sizes are ascending: the queue takes them from the largest.
     runner::parallel((0..sizes.len()).rev().collect(), threads, |i| {
         let n = sizes[i];
-        let a = analyse(&everyone[..n.min(everyone.len())], variants, None)?;
+        let people = &everyone[..n.min(everyone.len())];
+        let a = analyse(people, variants, None)?;
+        let main = variants
+            .iter()
+            .find(|v| *v == "nonlinear")
+            .or(variants.first());
         *slots[i].lock().expect("slot") = Some(AtSize {
             participants: n,
             verdicts: verdicts(&a.rows),
             effects: effects(&a),
+            targets: main.map(|v| targets(people, v)),
         });
         Ok(())
     })?;

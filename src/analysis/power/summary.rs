@@ -6,7 +6,9 @@
 
 use super::{Replicate, read_replicate, replicate_file};
 use crate::analysis::plots;
+use crate::analysis::calibrate::summary::targets_table;
 use crate::analysis::stats::wilson_95;
+use crate::analysis::targets::Targets;
 use crate::bookkeeping::log::write_new_file;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -54,6 +56,8 @@ pub struct PowerFile {
     pub sizes: Vec<usize>,
     pub findings: Vec<FindingPower>,
     pub effects: BTreeMap<String, Vec<EffectSpread>>,
+    /// Per size, each replicate's population numbers (the calibration's targets).
+    pub population: Vec<(usize, Vec<Targets>)>,
 }
 
 /// The `q` quantile of sorted `v` (linear between order statistics).
@@ -133,11 +137,23 @@ pub fn tabulate(reps: &[Replicate], sizes: &[usize]) -> PowerFile {
             .find(|c| c.power >= TARGET_POWER)
             .map(|c| c.participants);
     }
+    let population = sizes
+        .iter()
+        .enumerate()
+        .map(|(k, &size)| {
+            let t = reps
+                .iter()
+                .filter_map(|r| r.sizes.get(k)?.targets)
+                .collect();
+            (size, t)
+        })
+        .collect();
     PowerFile {
         replicates: n,
         sizes: sizes.to_vec(),
         findings,
         effects,
+        population,
     }
 }
 
@@ -168,6 +184,19 @@ pub fn markdown(p: &PowerFile) -> String {
         p.replicates,
         p.sizes.first().copied().unwrap_or(0)
     );
+    for (k, &size) in p.sizes.iter().enumerate() {
+        let most = p
+            .findings
+            .iter()
+            .filter(|f| f.cells.get(k).is_some_and(|c| c.power > 0.5))
+            .count();
+        let _ = writeln!(
+            md,
+            "With {size} participants, {most} of the {} findings hold in more than half of the studies.",
+            p.findings.len()
+        );
+    }
+    md += "\n";
     md += "| section | the paper's claim | paper |";
     for s in &p.sizes {
         let _ = write!(md, " {s} participants |");
@@ -226,7 +255,15 @@ pub fn markdown(p: &PowerFile) -> String {
         }
         md += "\n";
     }
-    md += "\n";
+    md += "\n## The simulated population (the calibration's three numbers, and the safety cap)\n\n";
+    for (size, t) in &p.population {
+        if t.is_empty() {
+            continue;
+        }
+        let _ = writeln!(md, "{size} participants:\n");
+        md += &targets_table(t);
+        md += "\n";
+    }
     for family in families(p) {
         let _ = writeln!(md, "![{family}]({})\n", figure_name(&family));
     }
@@ -334,6 +371,7 @@ mod tests {
                         name: "d".into(),
                         value: Some(d * n as f64),
                     }],
+                    targets: None,
                 })
                 .collect(),
         }

@@ -104,3 +104,40 @@ fn whole(x: Option<f64>) -> String {
 fn pct(x: Option<f64>) -> String {
     x.map_or("-".into(), |v| format!("{:.0}%", 100.0 * v))
 }
+
+/// How the trials of each condition ended (block trials, and Online), by kind; a study trial
+/// has no time limit, so `timeout` counts trials that reached the safety cap.
+pub(super) fn outcome_counts(v: &VariantData) -> String {
+    use crate::state::Outcome;
+    let kinds = Outcome::ALL;
+    let mut md = String::from("How the trials ended:\n\n| condition | trials |");
+    for k in kinds {
+        let _ = write!(md, " {} |", k.as_str());
+    }
+    md += "\n| --- | --- |";
+    for _ in kinds {
+        md += " --- |";
+    }
+    md += "\n";
+    let conditions = OFFLINE
+        .iter()
+        .copied()
+        .chain([crate::config::Condition::Online]);
+    for c in conditions {
+        let t: Vec<&Trial> = v
+            .sessions
+            .iter()
+            .flat_map(|s| s.iter())
+            .filter(|t| {
+                t.condition == c
+                    && (t.in_block() || t.phase == Some(crate::state::Phase::Online))
+            })
+            .collect();
+        let _ = write!(md, "| {c} | {} |", t.len());
+        for k in kinds {
+            let _ = write!(md, " {} |", t.iter().filter(|t| t.outcome == *k).count());
+        }
+        md += "\n";
+    }
+    md + "\n"
+}

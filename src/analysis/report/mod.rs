@@ -184,6 +184,12 @@ pub fn analyse(
     })
 }
 
+/// Whether `input` is a simulated study of the calibrated operator population (its
+/// `study.ron` names `Operators`), whose success rows are fitted rather than predicted.
+fn fitted_population(input: &Path) -> bool {
+    std::fs::read_to_string(input.join("study.ron")).is_ok_and(|t| t.contains("Operators("))
+}
+
 /// `mbsc report --in DIR --out DIR2 [--allow-incomplete]`.
 pub fn run(input: &Path, out: &Path, allow_incomplete: bool) -> Result<(), String> {
     if out.exists() {
@@ -222,7 +228,7 @@ pub fn run(input: &Path, out: &Path, allow_incomplete: bool) -> Result<(), Strin
         input.display(),
         variants.join(", "),
         completeness + &rule_line(&rules),
-        verdicts::table(&rows),
+        verdicts::table(&rows, fitted_population(input)),
         df_note(main),
     );
     for r in &results {

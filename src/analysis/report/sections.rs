@@ -227,6 +227,7 @@ fn ergodicity(
         r.ergodic[k] = Family::compute(&name, &pairs, groups);
         let _ = writeln!(md, "{}:\n\n{}", capitalised(label), r.ergodic[k].table());
     }
+    md += &super::contents::outcome_counts(v);
     md += &super::contents::trajectory_contents(v, &r.ergodic[0]);
     let fig = format!("ergodicity-{vn}.png");
     if let Some(out) = out {

@@ -204,20 +204,41 @@ pub(super) fn no_other_pair(
 }
 
 /// The table as markdown.
-pub fn table(rows: &[Finding]) -> String {
+///
+/// With `fitted`, the rows that the calibrated population was fitted to (those of the success
+/// effect, whose size the calibration's eta squared sets: [`is_fitted`]) say `fitted (yes)` or
+/// `fitted (**no**)`, and a line after the table counts the held-out rows that hold.
+pub fn table(rows: &[Finding], fitted: bool) -> String {
     let mut s = String::from(
         "| section | the paper's claim | paper | ours | holds here |\n| --- | --- | --- | --- | --- |\n",
     );
     for f in rows {
-        let verdict = match f.holds {
-            Some(true) => "yes",
-            Some(false) => "**no**",
-            None => "cannot be computed",
+        let verdict = match (f.holds, fitted && is_fitted(&f.claim)) {
+            (Some(true), false) => "yes",
+            (Some(false), false) => "**no**",
+            (Some(true), true) => "fitted (yes)",
+            (Some(false), true) => "fitted (**no**)",
+            (None, _) => "cannot be computed",
         };
         s += &format!(
             "| {} | {} | {} | {} | {verdict} |\n",
             f.section, f.claim, f.paper, f.ours
         );
     }
+    if fitted {
+        let held_out: Vec<&Finding> = rows.iter().filter(|f| !is_fitted(&f.claim)).collect();
+        let hold = held_out.iter().filter(|f| f.holds == Some(true)).count();
+        s += &format!(
+            "\nThe simulated population was fitted (`mbsc calibrate`) to the success over the four blocks, the mean Online trial length and the success effect size; the {} rows of the success effect are marked fitted. Held out: {hold} of the other {} rows hold.\n",
+            rows.len() - held_out.len(),
+            held_out.len()
+        );
+    }
     s
+}
+
+/// Whether a findings row is one of the success effect's, which the calibration's eta squared
+/// fits: the success ANOVA, its pairwise rows, and "Nonlinear MbSC beats User Only".
+pub fn is_fitted(claim: &str) -> bool {
+    claim.starts_with("Success:") || claim.starts_with("Nonlinear MbSC:")
 }

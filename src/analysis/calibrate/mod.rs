@@ -1,0 +1,521 @@
+//! `mbsc calibrate`: fit the operator population's centre and spreads to three of the paper's
+//! numbers by simulated minimum distance over whole simulated studies (Grazzini and Richiardi
+//! 2015): success over the four blocks, the mean Online trial length, and the success ANOVA's
+//! eta squared ([`crate::analysis::targets`]). Nothing else enters the objective; every other
+//! finding stays a held-out prediction.
+//!
+//! The optimiser is CMA-ES (the `cmaes` crate) over the [`KNOBS`], each mapped to [0, 1]
+//! (log-scaled where it spans decades). Every candidate is flown on the same replicate study
+//! seeds (common random numbers), derived from `--seed` through [`calibration_seed`], a stream
+//! of its own apart from those of `mbsc study --seed S` and `mbsc power --seed S`.
+//!
+//! CMA-ES is a deterministic function of its seed and the objective values it is told, so the
+//! state is never stored: each finished candidate is a file `evaluations/gen-GGG-KK.json`
+//! (written whole, then renamed into place), and every run replays the optimiser from the
+//! start over those files until it meets a generation with candidates not yet flown. Those are
+//! flown on `--threads` threads, or, with `--shard I/M`, only the ones with `K % M == I` (a job
+//! array's task), and `--wait` makes such a task wait for the others before going on. The same
+//! seed and budget give the same fit whatever the threads, shards and resumes.
+//!
+//! Layout of DIR: `calibrate.ron` (the parameters: shards and resumes must match),
+//! `evaluations/`, `work/` (studies in flight), then `calibration.md`, `calibration.json`,
+//! `fitted-scene.ron` and `convergence.png` once the budget is spent.
+
+pub mod summary;
+
+use super::report::{participant_dirs, read_study};
+use super::targets::{PAPER_ETA_SQUARED, PAPER_ONLINE_TICKS, PAPER_SUCCESS, Targets, targets};
+use crate::bookkeeping::log::{claim_parameters, write_new_file};
+use crate::config::population::{OperatorPopulation, PopulationConfig};
+use crate::seed;
+use crate::study::runner::{self, StudySpec};
+use serde::{Deserialize, Serialize};
+use std::cell::RefCell;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// One fitted parameter of the operator population.
+pub struct Knob {
+    pub name: &'static str,
+    pub lo: f64,
+    pub hi: f64,
+    /// Searched on a log scale.
+    pub log: bool,
+    pub get: fn(&OperatorPopulation) -> f64,
+    pub set: fn(&mut OperatorPopulation, f64),
+}
+
+/// What the calibration moves: the novices' internal model (the lead), the people's spread of
+/// it, how often their attention lapses, and how fast they dare descend. The rest of each
+/// trait stays at its source's value (see `OperatorParams`).
+pub const KNOBS: [Knob; 4] = [
+    Knob {
+        name: "centre.lead",
+        lo: 0.05,
+        hi: 2.0,
+        log: true,
+        get: |p| p.centre.lead,
+        set: |p, v| p.centre.lead = v,
+    },
+    Knob {
+        name: "lead_log_sd",
+        lo: 0.0,
+        hi: 1.2,
+        log: false,
+        get: |p| p.lead_log_sd,
+        set: |p, v| p.lead_log_sd = v,
+    },
+    Knob {
+        name: "centre.lapse_rate",
+        lo: 1e-4,
+        hi: 0.05,
+        log: true,
+        get: |p| p.centre.lapse_rate,
+        set: |p, v| p.centre.lapse_rate = v,
+    },
+    Knob {
+        name: "centre.descent_speed",
+        lo: 0.3,
+        hi: 4.0,
+        log: false,
+        get: |p| p.centre.descent_speed,
+        set: |p, v| p.centre.descent_speed = v,
+    },
+];
+
+impl Knob {
+    fn to_unit(&self, v: f64) -> f64 {
+        if self.log {
+            (v.ln() - self.lo.ln()) / (self.hi.ln() - self.lo.ln())
+        } else {
+            (v - self.lo) / (self.hi - self.lo)
+        }
+    }
+    fn from_unit(&self, u: f64) -> f64 {
+        let u = u.clamp(0.0, 1.0);
+        if self.log {
+            (self.lo.ln() + u * (self.hi.ln() - self.lo.ln())).exp()
+        } else {
+            self.lo + u * (self.hi - self.lo)
+        }
+    }
+}
+
+/// The population at CMA-ES point `x` (in unit coordinates, clipped to the box).
+pub fn population_at(base: &OperatorPopulation, x: &[f64]) -> OperatorPopulation {
+    let mut p = *base;
+    for (k, &u) in KNOBS.iter().zip(x) {
+        (k.set)(&mut p, k.from_unit(u));
+    }
+    p
+}
+
+/// The weights of the distance: each target's difference in units of a tolerance that one
+/// 16-participant study cannot resolve much below.
+pub const SCALES: [f64; 3] = [0.05, 20.0, 0.05];
+
+/// Everything a calibration needs. `study` holds the scene (whose population must be
+/// `Operators`: its values are the starting point), protocol, threads and the expert model.
+#[derive(Debug, Clone)]
+pub struct CalibrateSpec {
+    pub study: StudySpec,
+    pub participants: usize,
+    pub replicates: u32,
+    pub generations: usize,
+    pub candidates: usize,
+    /// CMA-ES's first step, in unit coordinates.
+    pub sigma: f64,
+    pub seed: u64,
+    pub out: PathBuf,
+    pub shard: (usize, usize),
+    pub resume: bool,
+    pub wait: bool,
+    pub progress: bool,
+}
+
+/// `evaluations/gen-GGG-KK.json`: one candidate flown.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Evaluation {
+    pub generation: usize,
+    pub candidate: usize,
+    /// The point in unit coordinates.
+    pub x: Vec<f64>,
+    pub population: OperatorPopulation,
+    /// One per replicate study, in replicate order.
+    pub replicates: Vec<Targets>,
+    pub distance: f64,
+}
+
+/// The replicate means of the three fitted numbers (`None` when no replicate has them).
+pub fn means(reps: &[Targets]) -> [Option<f64>; 3] {
+    let m = |f: fn(&Targets) -> Option<f64>| {
+        let v: Vec<f64> = reps.iter().filter_map(f).collect();
+        (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+    };
+    [m(|t| t.success), m(|t| t.online_ticks), m(|t| t.eta_squared)]
+}
+
+/// The simulated minimum distance: the squared differences from the paper's numbers in units
+/// of [`SCALES`], plus how far `x` lies outside the unit box. A number no replicate has counts
+/// as 10 units off.
+pub fn distance(x: &[f64], reps: &[Targets]) -> f64 {
+    let paper = [PAPER_SUCCESS, PAPER_ONLINE_TICKS, PAPER_ETA_SQUARED];
+    let fit: f64 = means(reps)
+        .iter()
+        .zip(paper.iter().zip(SCALES))
+        .map(|(m, (p, s))| m.map_or(100.0, |m| ((m - p) / s).powi(2)))
+        .sum();
+    let outside: f64 = x.iter().map(|u| (u - u.clamp(0.0, 1.0)).powi(2)).sum();
+    fit + 100.0 * outside
+}
+
+/// The study seed of calibration replicate `r`: a stream apart from the seeds of `mbsc study`
+/// (the seed itself) and `mbsc power` (`replicate_seed`).
+pub fn calibration_seed(seed: u64, r: u32) -> u64 {
+    seed::mix64(seed::mix64(seed ^ seed::CALIBRATION_STREAM) ^ seed::mix64(u64::from(r) + 1))
+}
+
+fn base_population(spec: &CalibrateSpec) -> Result<OperatorPopulation, String> {
+    match spec.study.scene.population {
+        PopulationConfig::Operators(p) => Ok(p),
+        PopulationConfig::NoisyExperts(_) => Err(
+            "mbsc calibrate fits the operator population: the scene's `population` must be `Operators(...)`"
+                .into(),
+        ),
+    }
+}
+
+fn evaluation_file(out: &Path, g: usize, k: usize) -> PathBuf {
+    out.join("evaluations")
+        .join(format!("gen-{g:03}-{k:02}.json"))
+}
+
+/// Every finished evaluation in `out`, by (generation, candidate).
+fn read_evaluations(out: &Path) -> Result<BTreeMap<(usize, usize), Evaluation>, String> {
+    let dir = out.join("evaluations");
+    let mut all = BTreeMap::new();
+    let Ok(entries) = std::fs::read_dir(&dir) else {
+        return Ok(all);
+    };
+    for e in entries.filter_map(Result::ok) {
+        let path = e.path();
+        if path.extension().and_then(|x| x.to_str()) != Some("json") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let ev: Evaluation =
+            serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+        all.insert((ev.generation, ev.candidate), ev);
+    }
+    Ok(all)
+}
+
+/// Where the optimiser stands after replaying every evaluation on file.
+pub struct Replay {
+    /// Generations whose candidates are all flown, each with its candidates in order.
+    pub generations: Vec<Vec<Evaluation>>,
+    /// The first generation with candidates not yet flown: its index and every candidate's
+    /// point (flown or not).
+    pub pending: Option<(usize, Vec<Vec<f64>>)>,
+}
+
+/// The same point, to within rounding (the files hold the points in decimal).
+fn same_point(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(p, q)| (p - q).abs() <= 1e-12)
+}
+
+/// Replays CMA-ES over the evaluations on file.
+fn replay(
+    spec: &CalibrateSpec,
+    start: &[f64],
+    done: &BTreeMap<(usize, usize), Evaluation>,
+) -> Result<Replay, String> {
+    let calls = RefCell::new(0usize);
+    let missing: RefCell<Vec<(usize, Vec<f64>)>> = RefCell::new(Vec::new());
+    let clash: RefCell<Option<String>> = RefCell::new(None);
+    let lambda = spec.candidates;
+    let objective = |x: &cmaes::DVector<f64>| -> f64 {
+        let n = *calls.borrow();
+        *calls.borrow_mut() += 1;
+        let (g, k) = (n / lambda, n % lambda);
+        let x: Vec<f64> = x.iter().copied().collect();
+        match done.get(&(g, k)) {
+            Some(ev) if same_point(&ev.x, &x) => ev.distance,
+            Some(_) => {
+                clash.borrow_mut().get_or_insert(format!(
+                    "{} holds another point than this calibration's: it came from other parameters",
+                    evaluation_file(&spec.out, g, k).display()
+                ));
+                0.0
+            }
+            None => {
+                missing.borrow_mut().push((k, x));
+                0.0
+            }
+        }
+    };
+    let mut cma = cmaes::CMAESOptions::new(start.to_vec(), spec.sigma)
+        .population_size(lambda)
+        .seed(spec.seed)
+        .max_generations(spec.generations)
+        .parallel_update(false)
+        .build(objective)
+        .map_err(|e| format!("CMA-ES options: {e:?}"))?;
+    let mut generations = Vec::new();
+    for g in 0..spec.generations {
+        let before = *calls.borrow();
+        let ended = cma.next();
+        if let Some(e) = clash.borrow_mut().take() {
+            return Err(e);
+        }
+        let points = *calls.borrow() - before;
+        if !missing.borrow().is_empty() {
+            // Every point of the generation, the flown ones from their files.
+            let mut xs: Vec<Vec<f64>> = (0..points)
+                .map(|k| done.get(&(g, k)).map(|e| e.x.clone()).unwrap_or_default())
+                .collect();
+            for (k, x) in missing.borrow_mut().drain(..) {
+                xs[k] = x;
+            }
+            return Ok(Replay {
+                generations,
+                pending: Some((g, xs)),
+            });
+        }
+        generations.push((0..points).map(|k| done[&(g, k)].clone()).collect());
+        if ended.is_some() {
+            break;
+        }
+    }
+    Ok(Replay {
+        generations,
+        pending: None,
+    })
+}
+
+/// Flies candidate `x` of generation `g` on every replicate seed; writes its file.
+fn evaluate(
+    spec: &CalibrateSpec,
+    base: &OperatorPopulation,
+    g: usize,
+    k: usize,
+    x: Vec<f64>,
+) -> Result<(), String> {
+    let population = population_at(base, &x);
+    let mut scene = spec.study.scene.clone();
+    scene.population = PopulationConfig::Operators(population);
+    let mut replicates = Vec::new();
+    for r in 0..spec.replicates {
+        let work = spec
+            .out
+            .join("work")
+            .join(format!("gen-{g:03}-{k:02}-rep-{r:02}"));
+        if work.exists() {
+            std::fs::remove_dir_all(&work)
+                .map_err(|e| format!("cannot clear {}: {e}", work.display()))?;
+        }
+        let study = StudySpec {
+            scene: scene.clone(),
+            population: scene.population,
+            participants: spec.participants,
+            seed: calibration_seed(spec.seed, r),
+            out: work.clone(),
+            shard: (0, 1),
+            threads: 1,
+            progress: false,
+            resume: false,
+            ..spec.study.clone()
+        };
+        runner::run(&study)?;
+        let people = read_study(&participant_dirs(&work)?)?;
+        replicates.push(targets(&people, "nonlinear"));
+        std::fs::remove_dir_all(&work)
+            .map_err(|e| format!("cannot remove {}: {e}", work.display()))?;
+    }
+    let ev = Evaluation {
+        generation: g,
+        candidate: k,
+        distance: distance(&x, &replicates),
+        x,
+        population,
+        replicates,
+    };
+    let path = evaluation_file(&spec.out, g, k);
+    let part = path.with_extension("json.part");
+    let _ = std::fs::remove_file(&part);
+    write_new_file(
+        &part,
+        &serde_json::to_string_pretty(&ev).map_err(|e| e.to_string())?,
+    )?;
+    std::fs::rename(&part, &path).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+/// `DIR/calibrate.ron`: the run's parameters; a shard or a resume with other ones is refused.
+fn claim_folder(spec: &CalibrateSpec) -> Result<(), String> {
+    #[derive(Serialize)]
+    struct CalibrateFile<'a> {
+        participants: usize,
+        replicates: u32,
+        generations: usize,
+        candidates: usize,
+        sigma: f64,
+        seed: u64,
+        knobs: Vec<&'static str>,
+        expert_model: &'a str,
+        scene: &'a crate::config::SceneConfig,
+    }
+    claim_parameters(
+        &spec.out.join("calibrate.ron"),
+        &CalibrateFile {
+            participants: spec.participants,
+            replicates: spec.replicates,
+            generations: spec.generations,
+            candidates: spec.candidates,
+            sigma: spec.sigma,
+            seed: spec.seed,
+            knobs: KNOBS.iter().map(|k| k.name).collect(),
+            expert_model: &spec.study.expert_origin,
+            scene: &spec.study.scene,
+        },
+        "a calibration with other parameters (size, replicates, budget, seed, model or scene)",
+    )
+}
+
+/// How a call of [`run`] ended.
+pub enum Ended {
+    /// The budget is spent; the summary is written.
+    Done(summary::Fit),
+    /// This shard's part of generation `g` is flown; others' are missing.
+    ShardDone { generation: usize, flown: usize },
+}
+
+/// Runs the calibration (or this shard's part of it) as far as it can go.
+pub fn run(spec: &CalibrateSpec) -> Result<Ended, String> {
+    if spec.candidates < 4 {
+        return Err(format!(
+            "--candidates must be at least 4 (got {}): CMA-ES needs a few points a generation",
+            spec.candidates
+        ));
+    }
+    let base = base_population(spec)?;
+    let start: Vec<f64> = KNOBS
+        .iter()
+        .map(|k| k.to_unit((k.get)(&base)).clamp(0.0, 1.0))
+        .collect();
+    std::fs::create_dir_all(spec.out.join("evaluations"))
+        .map_err(|e| format!("cannot create {}: {e}", spec.out.display()))?;
+    claim_folder(spec)?;
+    let mut done = read_evaluations(&spec.out)?;
+    if !done.is_empty() && !spec.resume && spec.shard.1 == 1 {
+        return Err(format!(
+            "{} already holds evaluations; recorded results are never overwritten (finish a stopped calibration with --resume, or choose a new --out)",
+            spec.out.display()
+        ));
+    }
+    let total = (spec.generations * spec.candidates) as u64;
+    let bar = progress_bar(spec.progress, total, done.len() as u64);
+    loop {
+        let state = replay(spec, &start, &done)?;
+        let Some((g, xs)) = state.pending else {
+            bar.finish_and_clear();
+            let _ = std::fs::remove_dir(spec.out.join("work"));
+            // Shard 0 (or a run without shards) writes the summary; the others only report.
+            let fit = summary::fit(&state.generations)?;
+            if spec.shard.0 == 0 {
+                summary::write(spec, &base, &fit)?;
+            }
+            return Ok(Ended::Done(fit));
+        };
+        let (si, sm) = spec.shard;
+        let mine: Vec<(usize, Vec<f64>)> = xs
+            .into_iter()
+            .enumerate()
+            .filter(|(k, _)| k % sm == si && !done.contains_key(&(g, *k)))
+            .collect();
+        let flown = mine.len();
+        let bar_ref = &bar;
+        runner::parallel(mine, spec.study.threads, |(k, x)| {
+            evaluate(spec, &base, g, k, x)?;
+            bar_ref.inc(1);
+            Ok(())
+        })?;
+        done = read_evaluations(&spec.out)?;
+        let complete = (0..spec.candidates).all(|k| done.contains_key(&(g, k)));
+        if !complete {
+            if !spec.wait {
+                bar.finish_and_clear();
+                return Ok(Ended::ShardDone {
+                    generation: g,
+                    flown,
+                });
+            }
+            // Another shard is flying the rest of this generation.
+            while !(0..spec.candidates).all(|k| done.contains_key(&(g, k))) {
+                std::thread::sleep(std::time::Duration::from_secs(2));
+                done = read_evaluations(&spec.out)?;
+            }
+        }
+        bar.set_position(done.len() as u64);
+    }
+}
+
+fn progress_bar(shown: bool, n: u64, at: u64) -> indicatif::ProgressBar {
+    if !shown {
+        return indicatif::ProgressBar::hidden();
+    }
+    let b = indicatif::ProgressBar::new(n);
+    b.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} candidates, {elapsed} so far, about {eta} left",
+        )
+        .expect("a valid template"),
+    );
+    b.set_position(at);
+    b
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn knobs_map_to_the_unit_box_and_back() {
+        let base = OperatorPopulation::default();
+        for k in &KNOBS {
+            let v = (k.get)(&base);
+            let u = k.to_unit(v);
+            assert!((0.0..=1.0).contains(&u), "{} at {u}", k.name);
+            assert!((k.from_unit(u) - v).abs() < 1e-9 * v.abs().max(1.0), "{}", k.name);
+            assert!((k.from_unit(-3.0) - k.lo).abs() < 1e-12, "{}", k.name);
+            assert!((k.from_unit(7.0) - k.hi).abs() < 1e-12, "{}", k.name);
+        }
+        let x: Vec<f64> = KNOBS.iter().map(|k| k.to_unit((k.get)(&base))).collect();
+        assert_eq!(population_at(&base, &x).centre.lead, base.centre.lead);
+    }
+
+    #[test]
+    fn the_distance_is_zero_at_the_papers_numbers_and_grows_outside_the_box() {
+        let at = Targets {
+            success: Some(PAPER_SUCCESS),
+            online_ticks: Some(PAPER_ONLINE_TICKS),
+            eta_squared: Some(PAPER_ETA_SQUARED),
+            timeouts: 0.0,
+            trials: 100,
+        };
+        assert!(distance(&[0.5; 4], &[at]) < 1e-20);
+        let off = Targets {
+            success: Some(PAPER_SUCCESS + 0.1),
+            ..at
+        };
+        // Two replicates: the mean is 0.05 off, one unit.
+        assert!((distance(&[0.5; 4], &[at, off]) - 1.0).abs() < 1e-9);
+        assert!((distance(&[1.5, 0.5, 0.5, 0.5], &[at]) - 25.0).abs() < 1e-9);
+        let none = Targets {
+            online_ticks: None,
+            ..at
+        };
+        assert!((distance(&[0.5; 4], &[none]) - 100.0).abs() < 1e-9);
+        assert_ne!(calibration_seed(1, 0), calibration_seed(1, 1));
+        assert_ne!(calibration_seed(1, 0), crate::analysis::power::replicate_seed(1, 0));
+    }
+}

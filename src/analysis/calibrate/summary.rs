@@ -1,0 +1,221 @@
+//! What a finished calibration writes: `fitted-scene.ron` (the scene with the fitted
+//! population), `calibration.md` (the fitted parameters, the three targets against the fit
+//! with intervals over the replicate studies, convergence), `calibration.json` and
+//! `convergence.png`.
+
+use super::{CalibrateSpec, Evaluation, KNOBS, means};
+use crate::analysis::plots;
+use crate::analysis::targets::{PAPER_ETA_SQUARED, PAPER_ONLINE_TICKS, PAPER_SUCCESS, Targets};
+use crate::bookkeeping::log::write_new_file;
+use crate::config::population::{OperatorPopulation, PopulationConfig};
+use serde::Serialize;
+use statrs::distribution::{ContinuousCDF, StudentsT};
+use std::fmt::Write;
+
+/// The best candidate of a calibration.
+#[derive(Debug, Clone, Serialize)]
+pub struct Fit {
+    pub best: Evaluation,
+    pub evaluations: usize,
+    /// Per generation: the best distance so far and the generation's median.
+    pub convergence: Vec<(f64, f64)>,
+}
+
+/// Mean and 95% t-interval of `v` (`None` with fewer than two values).
+pub fn interval(v: &[f64]) -> Option<(f64, f64, f64)> {
+    let n = v.len();
+    if n < 2 {
+        return None;
+    }
+    let m = v.iter().sum::<f64>() / n as f64;
+    let sd = (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt();
+    let t = StudentsT::new(0.0, 1.0, (n - 1) as f64)
+        .ok()?
+        .inverse_cdf(0.975);
+    let h = t * sd / (n as f64).sqrt();
+    Some((m, m - h, m + h))
+}
+
+/// One row of the targets table: the replicates' values of one number.
+fn target_row(name: &str, paper: &str, vals: &[Option<f64>], digits: usize) -> String {
+    let v: Vec<f64> = vals.iter().flatten().copied().collect();
+    let each = vals
+        .iter()
+        .map(|x| x.map_or("-".to_string(), |x| format!("{x:.digits$}")))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let fit = match (interval(&v), v.first()) {
+        (Some((m, lo, hi)), _) => {
+            format!("{m:.digits$} [{lo:.digits$}, {hi:.digits$}]")
+        }
+        (None, Some(x)) => format!("{x:.digits$} (one replicate: no interval)"),
+        (None, None) => "cannot be computed: no such trials".into(),
+    };
+    format!("| {name} | {paper} | {fit} | {each} |\n")
+}
+
+/// The targets table of `reps` (shared with `mbsc power`'s summary).
+pub fn targets_table(reps: &[Targets]) -> String {
+    let mut md = String::from(
+        "| number | paper | simulated: mean [95% interval over the replicate studies] | each replicate |\n| --- | --- | --- | --- |\n",
+    );
+    let col = |f: fn(&Targets) -> Option<f64>| reps.iter().map(f).collect::<Vec<_>>();
+    md += &target_row(
+        "success over the four blocks (fitted)",
+        &format!("{PAPER_SUCCESS:.3} (329 of 643)"),
+        &col(|t| t.success),
+        3,
+    );
+    md += &target_row(
+        "mean Online trial, ticks (fitted)",
+        &format!("about {PAPER_ONLINE_TICKS:.0}"),
+        &col(|t| t.online_ticks),
+        1,
+    );
+    md += &target_row(
+        "success ANOVA eta squared (fitted)",
+        &format!("{PAPER_ETA_SQUARED:.3} (F(3, 59) = 4.58)"),
+        &col(|t| t.eta_squared),
+        3,
+    );
+    md += &target_row(
+        "trials ending at the safety cap (share)",
+        "none (no time limit)",
+        &col(|t| Some(t.timeouts)),
+        4,
+    );
+    md
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        (v[n / 2 - 1] + v[n / 2]) / 2.0
+    }
+}
+
+/// The best candidate and the convergence of a finished calibration.
+pub fn fit(generations: &[Vec<Evaluation>]) -> Result<Fit, String> {
+    let all: Vec<&Evaluation> = generations.iter().flatten().collect();
+    let best = (*all
+        .iter()
+        .min_by(|a, b| a.distance.total_cmp(&b.distance))
+        .ok_or("the calibration flew no candidate")?)
+    .clone();
+    let mut so_far = f64::INFINITY;
+    let convergence: Vec<(f64, f64)> = generations
+        .iter()
+        .map(|g| {
+            let ds: Vec<f64> = g.iter().map(|e| e.distance).collect();
+            so_far = ds.iter().copied().fold(so_far, f64::min);
+            (so_far, median(ds))
+        })
+        .collect();
+    Ok(Fit {
+        best,
+        evaluations: all.len(),
+        convergence,
+    })
+}
+
+/// Writes the summary files of a finished calibration (once: a summary already there is kept).
+pub fn write(spec: &CalibrateSpec, base: &OperatorPopulation, fit: &Fit) -> Result<(), String> {
+    let out = &spec.out;
+    if out.join("calibration.md").exists() {
+        return Ok(());
+    }
+    let best = &fit.best;
+    let mut scene = spec.study.scene.clone();
+    scene.population = PopulationConfig::Operators(best.population);
+    write_new_file(
+        &out.join("fitted-scene.ron"),
+        &format!(
+            "// The scene with the population `mbsc calibrate` fitted (seed {}, {} generations of {} candidates, {} replicate studies of {} participants each).\n{}\n",
+            spec.seed,
+            spec.generations,
+            spec.candidates,
+            spec.replicates,
+            spec.participants,
+            scene.to_ron_string()
+        ),
+    )?;
+    let mut md = String::from("# Calibration of the simulated participants\n\n");
+    let _ = writeln!(
+        md,
+        "CMA-ES (the `cmaes` crate), seed {}: {} generations of {} candidates ({} flown), each candidate flown on the same {} replicate studies of {} participants (nonlinear variant; common random numbers, on calibration seeds apart from the shipped study and power seeds). Objective: the squared differences from the paper's three numbers in units of 0.05 (success), 20 ticks (Online length) and 0.05 (eta squared). No other number enters it: every other finding is a held-out prediction.\n",
+        spec.seed,
+        spec.generations,
+        spec.candidates,
+        fit.evaluations,
+        spec.replicates,
+        spec.participants
+    );
+    md += "## The fitted parameters\n\n| parameter | start | fitted | search range |\n| --- | --- | --- | --- |\n";
+    for k in &KNOBS {
+        let _ = writeln!(
+            md,
+            "| population.{} | {:.4} | {:.4} | [{}, {}]{} |",
+            k.name,
+            (k.get)(base),
+            (k.get)(&best.population),
+            k.lo,
+            k.hi,
+            if k.log { ", log scale" } else { "" }
+        );
+    }
+    let _ = writeln!(
+        md,
+        "\nBest candidate: generation {}, candidate {}, distance {:.3}.\n\n## The targets against the fit\n",
+        best.generation, best.candidate, best.distance
+    );
+    md += &targets_table(&best.replicates);
+    md += "\n## Convergence\n\n![convergence](convergence.png)\n\n| generation | best so far | generation's median |\n| --- | --- | --- |\n";
+    for (g, (b, m)) in fit.convergence.iter().enumerate() {
+        let _ = writeln!(md, "| {g} | {b:.3} | {m:.3} |");
+    }
+    #[derive(Serialize)]
+    struct Json<'a> {
+        fit: &'a Fit,
+        fitted_means: [Option<f64>; 3],
+        knobs: Vec<&'static str>,
+    }
+    write_new_file(
+        &out.join("calibration.json"),
+        &serde_json::to_string_pretty(&Json {
+            fit,
+            fitted_means: means(&fit.best.replicates),
+            knobs: KNOBS.iter().map(|k| k.name).collect(),
+        })
+        .map_err(|e| e.to_string())?,
+    )?;
+    let series = vec![
+        (
+            "best so far".to_string(),
+            fit.convergence
+                .iter()
+                .enumerate()
+                .map(|(g, c)| (g as f64, c.0))
+                .collect(),
+        ),
+        (
+            "generation's median".to_string(),
+            fit.convergence
+                .iter()
+                .enumerate()
+                .map(|(g, c)| (g as f64, c.1))
+                .collect(),
+        ),
+    ];
+    plots::lines(
+        &out.join("convergence.png"),
+        "Calibration: distance from the paper's three numbers",
+        "generation",
+        "distance",
+        &series,
+    )?;
+    // Last, so that its presence means the summary is whole.
+    write_new_file(&out.join("calibration.md"), &md)
+}
