@@ -3,7 +3,10 @@
 //!
 //! A sample is the transition from tick t to t+1, `psi(x_t, u_t) -> psi(x_{t+1}, u_{t+1})`, so
 //! it is learned at tick t+1 once the human's input `u_{t+1}` is known, and only if tick t was
-//! admitted (every axis), both ticks are in the same trial and it is no reset jump. After each
+//! admitted, both ticks are in the same trial and it is no reset jump. A tick is admitted when
+//! MDA passed the human's input on any axis, as in the authors' code
+//! (`online_model_based_shared_control_script.py` sets `update_koopman` when the main or the
+//! side thruster agrees); under the inner-product rule both axes pass or neither does. After each
 //! update the planner gets the new model (and, for LQR, a new gain). The learner lives for the
 //! session: switching away and back to Online keeps what it learned (same variant).
 
@@ -177,6 +180,6 @@ fn learn(
         trial: trial.index,
         x,
         u,
-        admitted: applied.admitted.iter().all(|a| *a),
+        admitted: applied.admitted.iter().any(|a| *a),
     });
 }

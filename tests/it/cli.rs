@@ -51,6 +51,7 @@ fn shipped_scenes_load() {
         "scenes/authors-code.ron",
         "scenes/inner-product.ron",
         "scenes/noisy-population.ron",
+        "scenes/calibration-start.ron",
     ] {
         let cfg = mbsc::config::SceneConfig::load(std::path::Path::new(f)).unwrap();
         let ticks = if f.contains("realtime") { 50.0 } else { 10.0 };

@@ -268,7 +268,8 @@ fn online_learns_only_from_admitted_ticks() {
             assert!(!changed, "nothing to learn on a trial's first tick");
         }
         let adm = a.world().resource::<AppliedCommand>().admitted;
-        prev = Some((trial, adm[0] && adm[1], x));
+        // Any axis admitted (the authors' code).
+        prev = Some((trial, adm[0] || adm[1], x));
     }
     assert!(
         learned > 50 && skipped > 10,
