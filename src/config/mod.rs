@@ -412,4 +412,50 @@ mod tests {
         // 867 px^2 (a 34x10 box plus a 34..28 x 17 trapezoid).
         assert!((polygon_area(&LanderConfig::default().hull_vertices_px) - 867.0).abs() < 1e-9);
     }
+
+    #[test]
+    fn a_hull_box2d_could_not_build_is_refused_by_name() {
+        use world::hull_problem;
+        assert_eq!(hull_problem(&LanderConfig::default().hull_vertices_px), None);
+        let concave = [(-14.0, 17.0), (-17.0, 0.0), (-17.0, -10.0), (0.0, 5.0), (17.0, -10.0), (17.0, 0.0), (14.0, 17.0)];
+        let clockwise: Vec<(f64, f64)> = LanderConfig::default().hull_vertices_px.into_iter().rev().collect();
+        let nine: Vec<(f64, f64)> = (0..9)
+            .map(|k| {
+                let a = k as f64 * std::f64::consts::TAU / 9.0;
+                (10.0 * a.cos(), 10.0 * a.sin())
+            })
+            .collect();
+        // A pentagram: turns left at every vertex but winds twice.
+        let star: Vec<(f64, f64)> = (0..5)
+            .map(|k| {
+                let a = k as f64 * 2.0 * std::f64::consts::TAU / 5.0;
+                (10.0 * a.cos(), 10.0 * a.sin())
+            })
+            .collect();
+        let cases: Vec<(Vec<(f64, f64)>, &str)> = vec![
+            (concave.to_vec(), "not convex"),
+            (clockwise, "not convex"),
+            (vec![(0.0, 0.0), (10.0, 0.0), (20.0, 0.0), (10.0, 10.0)], "in a line"),
+            (vec![(0.0, 0.0), (10.0, 0.0), (10.0, 0.0), (0.0, 10.0)], "repeats a vertex"),
+            (vec![(0.0, 0.0), (10.0, 0.0), (20.0, 0.0)], "in a line"),
+            (vec![(0.0, 0.0), (10.0, 0.0)], "has 2 vertices"),
+            (nine, "has 9 vertices"),
+            (star, "crosses itself"),
+        ];
+        for (v, says) in cases {
+            let lander = LanderConfig {
+                hull_vertices_px: v.clone(),
+                ..LanderConfig::default()
+            };
+            let cfg = SceneConfig {
+                lander,
+                ..SceneConfig::default()
+            };
+            let e = cfg.validate().expect_err(&format!("{v:?} was accepted"));
+            assert!(
+                e.0.contains("lander.hull_vertices_px") && e.0.contains(says) && !e.0.contains('\n'),
+                "{v:?}: {e}"
+            );
+        }
+    }
 }

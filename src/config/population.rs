@@ -87,13 +87,13 @@ pub const OPERATOR: OperatorParams = OperatorParams {
     delay_ticks: 3,
     refractory_ticks: 5,
     press: 1.0,
-    lead: 0.20086030838483201,
+    lead: 0.29115410112170725,
     learning_rate: 0.01,
-    lapse_rate: 0.03886951559514774,
+    lapse_rate: 0.04400046856740462,
     lapse_ticks: 8,
     remnant: 0.05,
     rest_tremor: 0.1,
-    descent_speed: 0.3,
+    descent_speed: 0.5563733524497414,
 };
 
 /// How operators spread around the centre.
@@ -120,7 +120,7 @@ impl Default for OperatorPopulation {
             centre: OPERATOR,
             delay_sd: 0.5,
             refractory_sd: 1.0,
-            lead_log_sd: 0.6850070105048206,
+            lead_log_sd: 0.4632534270604681,
             lapse_log_sd: 0.5,
             learning_spread: true,
         }

@@ -1,6 +1,6 @@
 //! SPEC 1: the world, the lander, the engines, the physics step, the start and the goal.
 
-use super::{Checker, polygon_area};
+use super::Checker;
 use serde::{Deserialize, Serialize};
 
 /// SPEC 1: world size, gravity and terrain.
@@ -274,16 +274,58 @@ impl WorldConfig {
     }
 }
 
+/// Box2D's `b2_maxPolygonVertices`.
+pub const BOX2D_MAX_POLYGON_VERTICES: usize = 8;
+
+/// Why Box2D could not build this polygon (pixels), or `None`: it must have 3 to 8 finite,
+/// distinct vertices, turn left at every vertex (convex, counter-clockwise, no three in a
+/// line) and wind once around its inside (no self-crossing star).
+pub fn hull_problem(v: &[(f64, f64)]) -> Option<String> {
+    let n = v.len();
+    if !(3..=BOX2D_MAX_POLYGON_VERTICES).contains(&n) {
+        return Some(format!("has {n} vertices"));
+    }
+    if let Some(i) = v.iter().position(|p| !(p.0.is_finite() && p.1.is_finite())) {
+        return Some(format!("has a vertex that is not finite (vertex {i})"));
+    }
+    for i in 0..n {
+        for j in i + 1..n {
+            if (v[i].0 - v[j].0).hypot(v[i].1 - v[j].1) < 1e-9 {
+                return Some(format!("repeats a vertex (vertices {i} and {j})"));
+            }
+        }
+    }
+    let mut winding = 0.0;
+    for i in 0..n {
+        let (a, b, c) = (v[i], v[(i + 1) % n], v[(i + 2) % n]);
+        let (e1, e2) = ((b.0 - a.0, b.1 - a.1), (c.0 - b.0, c.1 - b.1));
+        let cross = e1.0 * e2.1 - e1.1 * e2.0;
+        let j = (i + 1) % n;
+        if cross.abs() <= 1e-9 * (e1.0.hypot(e1.1) * e2.0.hypot(e2.1)) {
+            return Some(format!("has three vertices in a line (around vertex {j})"));
+        }
+        if cross < 0.0 {
+            return Some(format!(
+                "is not convex and counter-clockwise (it turns clockwise at vertex {j})"
+            ));
+        }
+        winding += cross.atan2(e1.0 * e2.0 + e1.1 * e2.1);
+    }
+    if (winding - std::f64::consts::TAU).abs() > 1e-6 {
+        return Some("crosses itself (it winds round more than once)".into());
+    }
+    None
+}
+
 impl LanderConfig {
     /// Range checks of the `lander` section.
     pub(super) fn validate(&self, c: &mut Checker) {
         let l = self;
-        c.check(
-            "lander.hull_vertices_px",
-            l.hull_vertices_px.len() >= 3 && polygon_area(&l.hull_vertices_px) > 0.0,
-            "must be a counter-clockwise polygon of at least 3 vertices",
-            l.hull_vertices_px.len(),
-        );
+        if let Some(problem) = hull_problem(&l.hull_vertices_px) {
+            c.fail(format!(
+                "field `lander.hull_vertices_px` {problem}: Box2D builds only convex, counter-clockwise polygons of 3 to {BOX2D_MAX_POLYGON_VERTICES} distinct vertices, no three in a line"
+            ));
+        }
         c.positive("lander.hull_density", l.hull_density);
         c.non_negative("lander.hull_friction", l.hull_friction);
         c.fraction("lander.hull_restitution", l.hull_restitution);

@@ -21,10 +21,12 @@
 //! `evaluations/`, `work/` (studies in flight), then `calibration.md`, `calibration.json`,
 //! `fitted-scene.ron` and `convergence.png` once the budget is spent.
 
+pub mod objective;
 pub mod summary;
 
 use super::report::{participant_dirs, read_study};
-use super::targets::{PAPER_ETA_SQUARED, PAPER_ONLINE_TICKS, PAPER_SUCCESS, Targets, targets};
+use super::targets::{Targets, targets};
+pub use objective::{KNOBS, Knob, SCALES, distance, means, population_at};
 use crate::bookkeeping::log::{claim_parameters, write_new_file};
 use crate::config::population::{OperatorPopulation, PopulationConfig};
 use crate::seed;
@@ -33,86 +35,6 @@ use serde::{Deserialize, Serialize};
 use std::cell::RefCell;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-
-/// One fitted parameter of the operator population.
-pub struct Knob {
-    pub name: &'static str,
-    pub lo: f64,
-    pub hi: f64,
-    /// Searched on a log scale.
-    pub log: bool,
-    pub get: fn(&OperatorPopulation) -> f64,
-    pub set: fn(&mut OperatorPopulation, f64),
-}
-
-/// What the calibration moves: the novices' internal model (the lead), the people's spread of
-/// it, how often their attention lapses, and how fast they dare descend. The rest of each
-/// trait stays at its source's value (see `OperatorParams`).
-pub const KNOBS: [Knob; 4] = [
-    Knob {
-        name: "centre.lead",
-        lo: 0.05,
-        hi: 2.0,
-        log: true,
-        get: |p| p.centre.lead,
-        set: |p, v| p.centre.lead = v,
-    },
-    Knob {
-        name: "lead_log_sd",
-        lo: 0.0,
-        hi: 1.2,
-        log: false,
-        get: |p| p.lead_log_sd,
-        set: |p, v| p.lead_log_sd = v,
-    },
-    Knob {
-        name: "centre.lapse_rate",
-        lo: 1e-4,
-        hi: 0.05,
-        log: true,
-        get: |p| p.centre.lapse_rate,
-        set: |p, v| p.centre.lapse_rate = v,
-    },
-    Knob {
-        name: "centre.descent_speed",
-        lo: 0.3,
-        hi: 4.0,
-        log: false,
-        get: |p| p.centre.descent_speed,
-        set: |p, v| p.centre.descent_speed = v,
-    },
-];
-
-impl Knob {
-    fn to_unit(&self, v: f64) -> f64 {
-        if self.log {
-            (v.ln() - self.lo.ln()) / (self.hi.ln() - self.lo.ln())
-        } else {
-            (v - self.lo) / (self.hi - self.lo)
-        }
-    }
-    fn from_unit(&self, u: f64) -> f64 {
-        let u = u.clamp(0.0, 1.0);
-        if self.log {
-            (self.lo.ln() + u * (self.hi.ln() - self.lo.ln())).exp()
-        } else {
-            self.lo + u * (self.hi - self.lo)
-        }
-    }
-}
-
-/// The population at CMA-ES point `x` (in unit coordinates, clipped to the box).
-pub fn population_at(base: &OperatorPopulation, x: &[f64]) -> OperatorPopulation {
-    let mut p = *base;
-    for (k, &u) in KNOBS.iter().zip(x) {
-        (k.set)(&mut p, k.from_unit(u));
-    }
-    p
-}
-
-/// The weights of the distance: each target's difference in units of a tolerance that one
-/// 16-participant study cannot resolve much below.
-pub const SCALES: [f64; 3] = [0.05, 20.0, 0.05];
 
 /// Everything a calibration needs. `study` holds the scene (whose population must be
 /// `Operators`: its values are the starting point), protocol, threads and the expert model.
@@ -144,29 +66,6 @@ pub struct Evaluation {
     /// One per replicate study, in replicate order.
     pub replicates: Vec<Targets>,
     pub distance: f64,
-}
-
-/// The replicate means of the three fitted numbers (`None` when no replicate has them).
-pub fn means(reps: &[Targets]) -> [Option<f64>; 3] {
-    let m = |f: fn(&Targets) -> Option<f64>| {
-        let v: Vec<f64> = reps.iter().filter_map(f).collect();
-        (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
-    };
-    [m(|t| t.success), m(|t| t.online_ticks), m(|t| t.eta_squared)]
-}
-
-/// The simulated minimum distance: the squared differences from the paper's numbers in units
-/// of [`SCALES`], plus how far `x` lies outside the unit box. A number no replicate has counts
-/// as 10 units off.
-pub fn distance(x: &[f64], reps: &[Targets]) -> f64 {
-    let paper = [PAPER_SUCCESS, PAPER_ONLINE_TICKS, PAPER_ETA_SQUARED];
-    let fit: f64 = means(reps)
-        .iter()
-        .zip(paper.iter().zip(SCALES))
-        .map(|(m, (p, s))| m.map_or(100.0, |m| ((m - p) / s).powi(2)))
-        .sum();
-    let outside: f64 = x.iter().map(|u| (u - u.clamp(0.0, 1.0)).powi(2)).sum();
-    fit + 100.0 * outside
 }
 
 /// The study seed of calibration replicate `r`: a stream apart from the seeds of `mbsc study`
@@ -479,43 +378,9 @@ mod tests {
     use super::*;
 
     #[test]
-    fn knobs_map_to_the_unit_box_and_back() {
-        let base = OperatorPopulation::default();
-        for k in &KNOBS {
-            let v = (k.get)(&base);
-            let u = k.to_unit(v);
-            assert!((0.0..=1.0).contains(&u), "{} at {u}", k.name);
-            assert!((k.from_unit(u) - v).abs() < 1e-9 * v.abs().max(1.0), "{}", k.name);
-            assert!((k.from_unit(-3.0) - k.lo).abs() < 1e-12, "{}", k.name);
-            assert!((k.from_unit(7.0) - k.hi).abs() < 1e-12, "{}", k.name);
-        }
-        let x: Vec<f64> = KNOBS.iter().map(|k| k.to_unit((k.get)(&base))).collect();
-        assert_eq!(population_at(&base, &x).centre.lead, base.centre.lead);
-    }
-
-    #[test]
-    fn the_distance_is_zero_at_the_papers_numbers_and_grows_outside_the_box() {
-        let at = Targets {
-            success: Some(PAPER_SUCCESS),
-            online_ticks: Some(PAPER_ONLINE_TICKS),
-            eta_squared: Some(PAPER_ETA_SQUARED),
-            timeouts: 0.0,
-            trials: 100,
-        };
-        assert!(distance(&[0.5; 4], &[at]) < 1e-20);
-        let off = Targets {
-            success: Some(PAPER_SUCCESS + 0.1),
-            ..at
-        };
-        // Two replicates: the mean is 0.05 off, one unit.
-        assert!((distance(&[0.5; 4], &[at, off]) - 1.0).abs() < 1e-9);
-        assert!((distance(&[1.5, 0.5, 0.5, 0.5], &[at]) - 25.0).abs() < 1e-9);
-        let none = Targets {
-            online_ticks: None,
-            ..at
-        };
-        assert!((distance(&[0.5; 4], &[none]) - 100.0).abs() < 1e-9);
+    fn calibration_seeds_are_their_own() {
         assert_ne!(calibration_seed(1, 0), calibration_seed(1, 1));
         assert_ne!(calibration_seed(1, 0), crate::analysis::power::replicate_seed(1, 0));
+        assert_ne!(calibration_seed(1, 0), 1);
     }
 }
