@@ -36,7 +36,11 @@ pub fn targets(people: &[Participant], variant: &str) -> Targets {
         .iter()
         .filter_map(|p| p.sessions.get(variant).map(Vec::as_slice))
         .collect();
-    let blocks: Vec<_> = sessions.iter().flat_map(|s| s.iter()).filter(|t| t.in_block()).collect();
+    let blocks: Vec<_> = sessions
+        .iter()
+        .flat_map(|s| s.iter())
+        .filter(|t| t.in_block())
+        .collect();
     let success = (!blocks.is_empty())
         .then(|| blocks.iter().filter(|t| t.success()).count() as f64 / blocks.len() as f64);
     let online: Vec<usize> = sessions
@@ -119,14 +123,24 @@ mod tests {
                 .enumerate()
             {
                 for i in 0..10 {
-                    let o = if i < n { Outcome::Success } else { Outcome::Crash };
+                    let o = if i < n {
+                        Outcome::Success
+                    } else {
+                        Outcome::Crash
+                    };
                     s.push(trial(c, Phase::Block(b), o, 50));
                 }
             }
-            s.push(trial(Online, Phase::Online, Outcome::Success, 100 + 100 * k));
+            s.push(trial(
+                Online,
+                Phase::Online,
+                Outcome::Success,
+                100 + 100 * k,
+            ));
             s.push(trial(Online, Phase::Online, Outcome::Timeout, 300));
             let mut p = Participant::default();
-            p.intro.push(trial(UserOnly, Phase::Training, Outcome::Crash, 10));
+            p.intro
+                .push(trial(UserOnly, Phase::Training, Outcome::Crash, 10));
             p.sessions.insert("nonlinear".into(), s);
             people.push(p);
         }

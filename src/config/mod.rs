@@ -366,7 +366,12 @@ impl Checker {
         );
         self.within(&format!("{field}.remnant"), o.remnant, 0.0, 1.0);
         self.within(&format!("{field}.rest_tremor"), o.rest_tremor, 0.0, 0.4);
-        self.within(&format!("{field}.descent_speed"), o.descent_speed, 0.1, 10.0);
+        self.within(
+            &format!("{field}.descent_speed"),
+            o.descent_speed,
+            0.1,
+            10.0,
+        );
     }
     pub(crate) fn finish(self) -> Result<(), ConfigError> {
         match self.first {
@@ -416,9 +421,24 @@ mod tests {
     #[test]
     fn a_hull_box2d_could_not_build_is_refused_by_name() {
         use world::hull_problem;
-        assert_eq!(hull_problem(&LanderConfig::default().hull_vertices_px), None);
-        let concave = [(-14.0, 17.0), (-17.0, 0.0), (-17.0, -10.0), (0.0, 5.0), (17.0, -10.0), (17.0, 0.0), (14.0, 17.0)];
-        let clockwise: Vec<(f64, f64)> = LanderConfig::default().hull_vertices_px.into_iter().rev().collect();
+        assert_eq!(
+            hull_problem(&LanderConfig::default().hull_vertices_px),
+            None
+        );
+        let concave = [
+            (-14.0, 17.0),
+            (-17.0, 0.0),
+            (-17.0, -10.0),
+            (0.0, 5.0),
+            (17.0, -10.0),
+            (17.0, 0.0),
+            (14.0, 17.0),
+        ];
+        let clockwise: Vec<(f64, f64)> = LanderConfig::default()
+            .hull_vertices_px
+            .into_iter()
+            .rev()
+            .collect();
         let nine: Vec<(f64, f64)> = (0..9)
             .map(|k| {
                 let a = k as f64 * std::f64::consts::TAU / 9.0;
@@ -435,8 +455,14 @@ mod tests {
         let cases: Vec<(Vec<(f64, f64)>, &str)> = vec![
             (concave.to_vec(), "not convex"),
             (clockwise, "not convex"),
-            (vec![(0.0, 0.0), (10.0, 0.0), (20.0, 0.0), (10.0, 10.0)], "in a line"),
-            (vec![(0.0, 0.0), (10.0, 0.0), (10.0, 0.0), (0.0, 10.0)], "repeats a vertex"),
+            (
+                vec![(0.0, 0.0), (10.0, 0.0), (20.0, 0.0), (10.0, 10.0)],
+                "in a line",
+            ),
+            (
+                vec![(0.0, 0.0), (10.0, 0.0), (10.0, 0.0), (0.0, 10.0)],
+                "repeats a vertex",
+            ),
             (vec![(0.0, 0.0), (10.0, 0.0), (20.0, 0.0)], "in a line"),
             (vec![(0.0, 0.0), (10.0, 0.0)], "has 2 vertices"),
             (nine, "has 9 vertices"),
@@ -453,7 +479,9 @@ mod tests {
             };
             let e = cfg.validate().expect_err(&format!("{v:?} was accepted"));
             assert!(
-                e.0.contains("lander.hull_vertices_px") && e.0.contains(says) && !e.0.contains('\n'),
+                e.0.contains("lander.hull_vertices_px")
+                    && e.0.contains(says)
+                    && !e.0.contains('\n'),
                 "{v:?}: {e}"
             );
         }

@@ -89,8 +89,8 @@ impl Operator {
         let (ex, ey, a, vx, vy, w) = (x[0], x[1], x[2], x[3], x[4], x[5]);
         // Horizontal: a positive tilt accelerates to the left (the expert's cascade, lead
         // 1 / kp_x, gain kv_x kp_x / g).
-        let tilt = (g.kv_x * g.kp_x / GRAVITY * (ex + lead * vx / g.kp_x))
-            .clamp(-g.tilt_max, g.tilt_max);
+        let tilt =
+            (g.kv_x * g.kp_x / GRAVITY * (ex + lead * vx / g.kp_x)).clamp(-g.tilt_max, g.tilt_max);
         // Attitude: u2 > 0 turns clockwise (lead 1 / kp_a).
         let s_a = (a - tilt) + lead * w / g.kp_a;
         let side = if s_a > ATTITUDE_DEAD_BAND {

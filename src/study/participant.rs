@@ -5,11 +5,11 @@
 //! the default population, or [`Human`], the noisy expert of `scenes/noisy-population.ron`
 //! (the expert through a delay, gain errors, motor noise and random inputs).
 
+use crate::config::SceneConfig;
+use crate::config::pilots::HumanParams;
 pub use crate::config::population::{
     NOVICE, NoisyPopulation, OPERATOR, OperatorParams, OperatorPopulation, PopulationConfig,
 };
-use crate::config::SceneConfig;
-use crate::config::pilots::HumanParams;
 use crate::input::impaired::Human;
 use crate::input::operator::Operator;
 use crate::input::pilot::Pilot;
@@ -78,12 +78,9 @@ pub fn participant_pilot(
         ParticipantParams::Operator(p) => {
             Participant::Operator(Operator::named(p, &name, seed::PARTICIPANT_STREAM))
         }
-        ParticipantParams::NoisyExpert(p) => Participant::NoisyExpert(Human::named(
-            cfg,
-            p,
-            &name,
-            seed::PARTICIPANT_STREAM,
-        )),
+        ParticipantParams::NoisyExpert(p) => {
+            Participant::NoisyExpert(Human::named(cfg, p, &name, seed::PARTICIPANT_STREAM))
+        }
     }
 }
 
@@ -218,7 +215,11 @@ mod tests {
         assert!((r - OPERATOR.refractory_ticks as f64).abs() < 0.3, "{r}");
         let mut leads: Vec<f64> = ps.iter().map(|p| p.lead).collect();
         leads.sort_by(f64::total_cmp);
-        assert!((leads[200] / OPERATOR.lead - 1.0).abs() < 0.1, "median lead {}", leads[200]);
+        assert!(
+            (leads[200] / OPERATOR.lead - 1.0).abs() < 0.1,
+            "median lead {}",
+            leads[200]
+        );
         assert!(leads[20] < 0.7 * leads[200] && leads[380] > 1.3 * leads[200]);
         // No spread: everyone is the centre.
         let still = PopulationConfig::Operators(OperatorPopulation {
@@ -245,7 +246,11 @@ mod tests {
         assert!((mean_delay - 10.0).abs() < 0.3, "{mean_delay}");
         let mut lapses: Vec<f64> = ps.iter().map(|p| p.lapse).collect();
         lapses.sort_by(f64::total_cmp);
-        assert!((lapses[200] - NOVICE.lapse).abs() < 0.03, "median lapse {}", lapses[200]);
+        assert!(
+            (lapses[200] - NOVICE.lapse).abs() < 0.03,
+            "median lapse {}",
+            lapses[200]
+        );
         let mut h = participant_pilot(
             &SceneConfig::default(),
             ParticipantParams::NoisyExpert(HumanParams {
@@ -263,6 +268,9 @@ mod tests {
             h.reset(s);
         }
         let later = h.current();
-        assert!(later.0 < first.0 && later.1 < first.1, "{first:?} -> {later:?}");
+        assert!(
+            later.0 < first.0 && later.1 < first.1,
+            "{first:?} -> {later:?}"
+        );
     }
 }

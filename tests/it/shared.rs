@@ -297,8 +297,15 @@ fn the_autonomy_alone_lands_on_each_shipped_model() {
             ]);
             // The General model is fitted on three simulated novices' bang-bang data; its
             // linear model's LQR is the weakest alone (84 of 100 with seed 3).
-            let least = if (c, v) == ("general", "linear") { 14 } else { 18 };
-            assert!(ok >= least, "{c} {v}: the autonomy alone landed {ok} of {n}");
+            let least = if (c, v) == ("general", "linear") {
+                14
+            } else {
+                18
+            };
+            assert!(
+                ok >= least,
+                "{c} {v}: the autonomy alone landed {ok} of {n}"
+            );
         }
     }
 }

@@ -26,11 +26,11 @@ pub mod summary;
 
 use super::report::{participant_dirs, read_study};
 use super::targets::{Targets, targets};
-pub use objective::{KNOBS, Knob, SCALES, distance, means, population_at};
 use crate::bookkeeping::log::{claim_parameters, write_new_file};
 use crate::config::population::{OperatorPopulation, PopulationConfig};
 use crate::seed;
 use crate::study::runner::{self, StudySpec};
+pub use objective::{KNOBS, Knob, SCALES, distance, means, population_at};
 use serde::{Deserialize, Serialize};
 use std::cell::RefCell;
 use std::collections::BTreeMap;
@@ -101,7 +101,8 @@ fn read_evaluations(out: &Path) -> Result<BTreeMap<(usize, usize), Evaluation>, 
         if path.extension().and_then(|x| x.to_str()) != Some("json") {
             continue;
         }
-        let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let text =
+            std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
         let ev: Evaluation =
             serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
         all.insert((ev.generation, ev.candidate), ev);
@@ -283,7 +284,7 @@ fn claim_folder(spec: &CalibrateSpec) -> Result<(), String> {
 /// How a call of [`run`] ended.
 pub enum Ended {
     /// The budget is spent; the summary is written.
-    Done(summary::Fit),
+    Done(Box<summary::Fit>),
     /// This shard's part of generation `g` is flown; others' are missing.
     ShardDone { generation: usize, flown: usize },
 }
@@ -323,7 +324,7 @@ pub fn run(spec: &CalibrateSpec) -> Result<Ended, String> {
             if spec.shard.0 == 0 {
                 summary::write(spec, &base, &fit)?;
             }
-            return Ok(Ended::Done(fit));
+            return Ok(Ended::Done(Box::new(fit)));
         };
         let (si, sm) = spec.shard;
         let mine: Vec<(usize, Vec<f64>)> = xs
@@ -380,7 +381,10 @@ mod tests {
     #[test]
     fn calibration_seeds_are_their_own() {
         assert_ne!(calibration_seed(1, 0), calibration_seed(1, 1));
-        assert_ne!(calibration_seed(1, 0), crate::analysis::power::replicate_seed(1, 0));
+        assert_ne!(
+            calibration_seed(1, 0),
+            crate::analysis::power::replicate_seed(1, 0)
+        );
         assert_ne!(calibration_seed(1, 0), 1);
     }
 }

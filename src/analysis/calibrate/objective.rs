@@ -91,7 +91,11 @@ pub fn means(reps: &[Targets]) -> [Option<f64>; 3] {
         let v: Vec<f64> = reps.iter().filter_map(f).collect();
         (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
     };
-    [m(|t| t.success), m(|t| t.online_ticks), m(|t| t.eta_squared)]
+    [
+        m(|t| t.success),
+        m(|t| t.online_ticks),
+        m(|t| t.eta_squared),
+    ]
 }
 
 /// The simulated minimum distance: the squared differences from the paper's numbers in units
@@ -119,7 +123,11 @@ mod tests {
             let v = (k.get)(&base);
             let u = k.to_unit(v);
             assert!((0.0..=1.0).contains(&u), "{} at {u}", k.name);
-            assert!((k.from_unit(u) - v).abs() < 1e-9 * v.abs().max(1.0), "{}", k.name);
+            assert!(
+                (k.from_unit(u) - v).abs() < 1e-9 * v.abs().max(1.0),
+                "{}",
+                k.name
+            );
             assert!((k.from_unit(-3.0) - k.lo).abs() < 1e-12, "{}", k.name);
             assert!((k.from_unit(7.0) - k.hi).abs() < 1e-12, "{}", k.name);
         }

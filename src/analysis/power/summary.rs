@@ -5,8 +5,8 @@
 //! files, so shards run in any order give byte-identical tables.
 
 use super::{Replicate, read_replicate, replicate_file};
-use crate::analysis::plots;
 use crate::analysis::calibrate::summary::targets_table;
+use crate::analysis::plots;
 use crate::analysis::stats::wilson_95;
 use crate::analysis::targets::Targets;
 use crate::bookkeeping::log::write_new_file;

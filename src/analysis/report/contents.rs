@@ -129,8 +129,7 @@ pub(super) fn outcome_counts(v: &VariantData) -> String {
             .iter()
             .flat_map(|s| s.iter())
             .filter(|t| {
-                t.condition == c
-                    && (t.in_block() || t.phase == Some(crate::state::Phase::Online))
+                t.condition == c && (t.in_block() || t.phase == Some(crate::state::Phase::Online))
             })
             .collect();
         let _ = write!(md, "| {c} | {} |", t.len());
