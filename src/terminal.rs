@@ -13,3 +13,13 @@ pub fn say(text: &str) {
         std::process::exit(2);
     }
 }
+
+/// A progress bar of `len` steps in `template` (indicatif's) on a terminal, or a hidden one.
+pub fn progress_bar(shown: bool, len: u64, template: &str) -> indicatif::ProgressBar {
+    if !shown {
+        return indicatif::ProgressBar::hidden();
+    }
+    let b = indicatif::ProgressBar::new(len);
+    b.set_style(indicatif::ProgressStyle::with_template(template).expect("a valid template"));
+    b
+}

@@ -12,13 +12,12 @@
 
 pub use crate::config::pilots::{HumanParams, LAGGY_P, NOISY_P, PilotsConfig};
 
-use super::pilot::{Expert, Pilot};
+use super::pilot::{Delayed, Expert, Pilot};
 use crate::config::SceneConfig;
 use crate::seed;
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
-use std::collections::VecDeque;
 
 /// The expert through a [`HumanParams`] human.
 #[derive(Clone)]
@@ -27,7 +26,7 @@ pub struct Human {
     pub params: HumanParams,
     /// Trials flown so far (practice).
     pub trials_flown: u32,
-    seen: VecDeque<[f64; 6]>,
+    seen: Delayed,
     rng: ChaCha8Rng,
     stream: u64,
     name: String,
@@ -59,7 +58,7 @@ impl Human {
             expert,
             params,
             trials_flown: 0,
-            seen: VecDeque::new(),
+            seen: Delayed::default(),
             rng: seed::stream(0, stream),
             stream,
             name: name.to_string(),
@@ -90,11 +89,7 @@ impl Pilot for Human {
         self.rng = seed::stream(trial_seed, seed::PILOT_STREAM ^ self.stream);
     }
     fn command(&mut self, x: &[f64; 6]) -> [f64; 2] {
-        self.seen.push_back(*x);
-        while self.seen.len() > self.params.delay_ticks + 1 {
-            self.seen.pop_front();
-        }
-        let old = self.seen.front().copied().unwrap_or(*x);
+        let old = self.seen.see(x, self.params.delay_ticks);
         let u = self.expert.command(&old);
         let noise = Normal::new(0.0, self.noise.max(0.0)).expect("a finite standard deviation");
         let u = [0, 1].map(|i| (u[i] + noise.sample(&mut self.rng)).clamp(-1.0, 1.0));

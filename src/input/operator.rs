@@ -16,12 +16,11 @@
 
 pub use crate::config::population::OperatorParams;
 
-use super::pilot::{ExpertGains, Pilot};
+use super::pilot::{Delayed, ExpertGains, Pilot};
 use crate::seed;
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
-use std::collections::VecDeque;
 
 /// Half-width of the attitude line's dead band, rad: errors smaller than this are left alone
 /// (the side engines need |u2| > 0.5, so there is no gentle correction to make).
@@ -39,7 +38,7 @@ pub struct Operator {
     /// The lead in the trial being flown.
     lead_now: f64,
     gains: ExpertGains,
-    seen: VecDeque<[f64; 6]>,
+    seen: Delayed,
     held: [f64; 2],
     since_decision: usize,
     lapse_left: usize,
@@ -56,7 +55,7 @@ impl Operator {
             trials_flown: 0,
             lead_now: params.lead,
             gains: ExpertGains::default(),
-            seen: VecDeque::new(),
+            seen: Delayed::default(),
             held: [0.0; 2],
             since_decision: usize::MAX,
             lapse_left: 0,
@@ -141,11 +140,7 @@ impl Pilot for Operator {
     }
 
     fn command(&mut self, x: &[f64; 6]) -> [f64; 2] {
-        self.seen.push_back(*x);
-        while self.seen.len() > self.params.delay_ticks + 1 {
-            self.seen.pop_front();
-        }
-        let old = self.seen.front().copied().unwrap_or(*x);
+        let old = self.seen.see(x, self.params.delay_ticks);
         let seen = self.perceive(old);
         if self.lapse_left > 0 {
             self.lapse_left -= 1;

@@ -16,6 +16,29 @@ pub trait Pilot: Send + Sync {
     fn command(&mut self, x: &[f64; 6]) -> [f64; 2];
 }
 
+/// What a pilot with a reaction delay sees: each tick's state goes in, the one `delay` ticks old
+/// comes out (the oldest seen, early in a trial).
+#[derive(Debug, Clone, Default)]
+pub struct Delayed {
+    seen: std::collections::VecDeque<[f64; 6]>,
+}
+
+impl Delayed {
+    /// Records `x` and returns the state `delay` ticks before it.
+    pub fn see(&mut self, x: &[f64; 6], delay: usize) -> [f64; 6] {
+        self.seen.push_back(*x);
+        while self.seen.len() > delay + 1 {
+            self.seen.pop_front();
+        }
+        self.seen.front().copied().unwrap_or(*x)
+    }
+
+    /// Forgets what was seen (a new trial).
+    pub fn clear(&mut self) {
+        self.seen.clear();
+    }
+}
+
 /// Gains of the expert's cascaded PD controller.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ExpertGains {

@@ -316,19 +316,6 @@ fn to_run(spec: &StudySpec, all: &[usize]) -> Result<Vec<usize>, String> {
     Ok(out)
 }
 
-/// A progress bar of `jobs` sessions on a terminal, or a hidden one.
-fn progress_bar(shown: bool, jobs: u64) -> indicatif::ProgressBar {
-    if !shown {
-        return indicatif::ProgressBar::hidden();
-    }
-    let b = indicatif::ProgressBar::new(jobs);
-    b.set_style(
-        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} sessions {elapsed} {msg}")
-            .expect("a valid template"),
-    );
-    b
-}
-
 /// Participant `q`'s models (Individual from its data trials, General from its sources' data,
 /// Expert shipped), written to `models/`, and its `participant.ron`; returns its library.
 fn prepare_participant(
@@ -421,7 +408,11 @@ pub fn run(spec: &StudySpec) -> Result<Vec<usize>, String> {
     needed.sort_unstable();
     needed.dedup();
     let jobs_total = needed.len() + mine.len() * spec.variants.len();
-    let bar = progress_bar(spec.progress, jobs_total as u64);
+    let bar = crate::terminal::progress_bar(
+        spec.progress,
+        jobs_total as u64,
+        "{bar:40} {pos}/{len} sessions {elapsed} {msg}",
+    );
     // Stage 1: introductions (logged for this shard's participants).
     let intros: Mutex<BTreeMap<usize, Intro>> = Mutex::new(BTreeMap::new());
     parallel(needed.clone(), spec.threads, |q| {

@@ -313,7 +313,12 @@ pub fn run(spec: &CalibrateSpec) -> Result<Ended, String> {
         ));
     }
     let total = (spec.generations * spec.candidates) as u64;
-    let bar = progress_bar(spec.progress, total, done.len() as u64);
+    let bar = crate::terminal::progress_bar(
+        spec.progress,
+        total,
+        "{bar:40} {pos}/{len} candidates, {elapsed} so far, about {eta} left",
+    );
+    bar.set_position(done.len() as u64);
     loop {
         let state = replay(spec, &start, &done)?;
         let Some((g, xs)) = state.pending else {
@@ -357,21 +362,6 @@ pub fn run(spec: &CalibrateSpec) -> Result<Ended, String> {
         }
         bar.set_position(done.len() as u64);
     }
-}
-
-fn progress_bar(shown: bool, n: u64, at: u64) -> indicatif::ProgressBar {
-    if !shown {
-        return indicatif::ProgressBar::hidden();
-    }
-    let b = indicatif::ProgressBar::new(n);
-    b.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{bar:40} {pos}/{len} candidates, {elapsed} so far, about {eta} left",
-        )
-        .expect("a valid template"),
-    );
-    b.set_position(at);
-    b
 }
 
 #[cfg(test)]

@@ -246,7 +246,11 @@ pub fn run(spec: &PowerSpec) -> Result<(u32, u32), String> {
             ));
         }
     }
-    let bar = progress_bar(spec.progress, todo.len() as u64);
+    let bar = crate::terminal::progress_bar(
+        spec.progress,
+        todo.len() as u64,
+        "{bar:40} {pos}/{len} replicates, {elapsed} so far, about {eta} left",
+    );
     for &r in &todo {
         let work = spec.out.join("work").join(format!("replicate-{r:04}"));
         // A replicate stopped in flight left its study behind: it is run again from the start.
@@ -277,18 +281,4 @@ pub fn run(spec: &PowerSpec) -> Result<(u32, u32), String> {
         summary::write(&spec.out, &spec.sizes, spec.replicates)?;
     }
     Ok((todo.len() as u32, done))
-}
-
-fn progress_bar(shown: bool, n: u64) -> indicatif::ProgressBar {
-    if !shown {
-        return indicatif::ProgressBar::hidden();
-    }
-    let b = indicatif::ProgressBar::new(n);
-    b.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{bar:40} {pos}/{len} replicates, {elapsed} so far, about {eta} left",
-        )
-        .expect("a valid template"),
-    );
-    b
 }
