@@ -360,6 +360,17 @@ pub fn replay(a: &ReplayArgs) -> Result<(), String> {
     let scene = load_scene(a.scene.as_ref())?;
     let trials = crate::session::replay::load_run(&a.run)?;
     let first = crate::session::replay::find_trial(&trials, a.trial)?;
+    let tps = scene.timing.ticks_per_second;
+    let t = &trials[first];
+    let length = (t.steps.len().saturating_sub(1)) as f64 / tps;
+    if a.at > length {
+        return Err(format!(
+            "--at {} s is past the end of trial {} ({length:.1} s of {} ticks at {tps} ticks per second)",
+            a.at,
+            t.row.trial,
+            t.steps.len()
+        ));
+    }
     crate::view::replay::run(crate::view::replay::ReplayOptions {
         scene,
         run: a.run.clone(),

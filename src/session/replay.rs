@@ -11,7 +11,9 @@ pub struct RecordedTrial {
     pub steps: Vec<StepRow<f64>>,
 }
 
-/// The trials of a run folder that have steps, in file order.
+/// The trials of a run folder that have steps, in file order. `steps.csv` must hold every tick
+/// `trials.csv` counts for each trial, and no trial `trials.csv` does not list: a cut-short or
+/// damaged run is refused, naming the first trial that does not match.
 pub fn load_run(dir: &Path) -> Result<Vec<RecordedTrial>, String> {
     for f in ["trials.csv", "steps.csv"] {
         if !dir.join(f).is_file() {
@@ -26,13 +28,32 @@ pub fn load_run(dir: &Path) -> Result<Vec<RecordedTrial>, String> {
     for s in read_rows::<StepRow<f64>>(&dir.join("steps.csv"))? {
         steps.entry(s.trial).or_default().push(s);
     }
-    let out: Vec<RecordedTrial> = rows
-        .into_iter()
-        .filter_map(|row| {
-            let s = steps.remove(&row.trial)?;
-            Some(RecordedTrial { row, steps: s })
-        })
-        .collect();
+    let damaged = |what: String| {
+        format!(
+            "{}: {what}; the run is cut short or damaged, and replay shows only whole trials",
+            dir.display()
+        )
+    };
+    let mut out = Vec::new();
+    for row in rows {
+        let s = steps.remove(&row.trial).unwrap_or_default();
+        if s.len() != row.ticks as usize {
+            return Err(damaged(format!(
+                "steps.csv holds {} of the {} ticks trials.csv counts for trial {}",
+                s.len(),
+                row.ticks,
+                row.trial
+            )));
+        }
+        if !s.is_empty() {
+            out.push(RecordedTrial { row, steps: s });
+        }
+    }
+    if let Some(t) = steps.keys().next() {
+        return Err(damaged(format!(
+            "steps.csv holds trial {t}, which trials.csv does not list"
+        )));
+    }
     if out.is_empty() {
         return Err(format!("{} holds no recorded trial", dir.display()));
     }

@@ -563,3 +563,30 @@ fn every_field_of_the_study_scene_is_checked_and_named() {
         "{err}"
     );
 }
+
+#[test]
+fn replay_refuses_a_cut_short_steps_file_naming_the_trial() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = tmp.path().join("r");
+    simulate_ok(&run, &["--pilot", "expert", "--trials", "3", "--seed", "4"]);
+    assert_eq!(mbsc::session::replay::load_run(&run).unwrap().len(), 3);
+    // `head -n 400 R/steps.csv > T/steps.csv; cp R/trials.csv T/`, as the issue did.
+    let cut = tmp.path().join("t");
+    std::fs::create_dir_all(&cut).unwrap();
+    let steps = std::fs::read_to_string(run.join("steps.csv")).unwrap();
+    let first: Vec<&str> = steps.lines().take(400).collect();
+    std::fs::write(cut.join("steps.csv"), first.join("\n") + "\n").unwrap();
+    std::fs::copy(run.join("trials.csv"), cut.join("trials.csv")).unwrap();
+    let e = mbsc::session::replay::load_run(&cut).unwrap_err();
+    assert!(
+        e.contains("steps.csv holds") && e.contains("cut short or damaged"),
+        "{e}"
+    );
+    // Steps of a trial that trials.csv does not list are refused too.
+    let trials = std::fs::read_to_string(run.join("trials.csv")).unwrap();
+    let fewer: Vec<&str> = trials.lines().take(3).collect();
+    std::fs::write(cut.join("steps.csv"), &steps).unwrap();
+    std::fs::write(cut.join("trials.csv"), fewer.join("\n") + "\n").unwrap();
+    let e = mbsc::session::replay::load_run(&cut).unwrap_err();
+    assert!(e.contains("trial 2, which trials.csv does not list"), "{e}");
+}
