@@ -215,12 +215,74 @@ pub fn claim_parameters<T: Serialize>(path: &Path, value: &T, other: &str) -> Re
             .map_err(|e| e.to_string())?;
     match fs::read_to_string(path) {
         Ok(old) if old == text => Ok(()),
-        Ok(_) => Err(format!(
-            "{} holds {other}, and recorded data is never overwritten: resume it with the same ones, or choose a new --out",
-            path.parent().unwrap_or(path).display()
+        Ok(old) => Err(format!(
+            "{} holds {other}, and recorded data is never overwritten: resume it with the same ones, or choose a new --out (first difference: {})",
+            path.parent().unwrap_or(path).display(),
+            first_difference(
+                &old,
+                &text,
+                &path
+                    .file_name()
+                    .map_or(String::new(), |n| n.to_string_lossy().into_owned())
+            )
         )),
         Err(_) => write_new_file(path, &text),
     }
+}
+
+/// The first field in which two pretty-printed RON texts differ, by its dotted path, with both
+/// values: "`scene.trial.timeout_ticks` is None in study.ron, Some(600) now".
+pub fn first_difference(old: &str, new: &str, file: &str) -> String {
+    let (o, n): (Vec<&str>, Vec<&str>) = (old.lines().collect(), new.lines().collect());
+    let Some(k) = (0..o.len().max(n.len())).find(|&i| o.get(i) != n.get(i)) else {
+        return "none in the fields (the files differ in layout only)".into();
+    };
+    // The structs that enclose line k: each `name: (` above it, until its closing line.
+    let mut path: Vec<(usize, String)> = Vec::new();
+    for l in &n[..k.min(n.len())] {
+        let indent = l.len() - l.trim_start().len();
+        path.retain(|(d, _)| *d < indent);
+        if let Some((name, rest)) = l.trim().split_once(':') {
+            let rest = rest.trim();
+            if rest.ends_with('(') || rest.ends_with('[') {
+                let name = name.trim();
+                // `population: Operators((`: the variant is part of the path.
+                let variant = rest.trim_end_matches(['(', '[']);
+                let step = if variant.is_empty() {
+                    name.to_string()
+                } else {
+                    format!("{name}.{variant}")
+                };
+                path.push((indent, step));
+            }
+        }
+    }
+    let split = |l: Option<&&str>| {
+        let t = l.map_or("", |l| l.trim()).trim_end_matches(',');
+        match t.split_once(": ") {
+            Some((name, v)) => (name.to_string(), v.to_string()),
+            None => (String::new(), t.to_string()),
+        }
+    };
+    let ((name_o, was), (name_n, now)) = (split(o.get(k)), split(n.get(k)));
+    let name = if name_n.is_empty() { name_o } else { name_n };
+    let mut dotted: Vec<String> = path.into_iter().map(|(_, s)| s).collect();
+    if !name.is_empty() {
+        dotted.push(name);
+    }
+    let show = |v: String| {
+        if v.is_empty() {
+            "nothing".to_string()
+        } else {
+            v
+        }
+    };
+    format!(
+        "`{}` is {} in {file}, {} now",
+        dotted.join("."),
+        show(was),
+        show(now)
+    )
 }
 
 /// Writes `text` to a file that must not exist yet (its folder is created if needed): model
@@ -297,6 +359,23 @@ pub fn utc_stamp(t: std::time::SystemTime) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_first_difference_names_the_field_by_its_path_with_both_values() {
+        let old = "(\n    seed: 1,\n    scene: (\n        trial: (\n            timeout_ticks: None,\n        ),\n        population: Operators((\n            lead: 0.3,\n        )),\n    ),\n)";
+        let new = old.replace("timeout_ticks: None", "timeout_ticks: Some(600)");
+        assert_eq!(
+            first_difference(old, &new, "study.ron"),
+            "`scene.trial.timeout_ticks` is None in study.ron, Some(600) now"
+        );
+        let new = old.replace("lead: 0.3", "lead: 0.25");
+        assert_eq!(
+            first_difference(old, &new, "study.ron"),
+            "`scene.population.Operators.lead` is 0.3 in study.ron, 0.25 now"
+        );
+        let new = old.replace("seed: 1", "seed: 2");
+        assert!(first_difference(old, &new, "s").starts_with("`seed` is 1 in s, 2 now"));
+    }
 
     #[test]
     fn stamp_of_a_known_time() {

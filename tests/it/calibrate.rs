@@ -81,7 +81,11 @@ fn a_calibration_gives_the_same_fit_whole_or_in_shards() {
         "--resume",
     ]);
     assert_eq!(code, 2);
-    assert!(err.contains("other parameters"), "{err}");
+    assert!(
+        err.contains("other parameters")
+            && err.contains("`replicates` is 1 in calibrate.ron, 2 now"),
+        "{err}"
+    );
     // A population the calibration cannot fit is refused by name.
     let (code, _, err) = mbsc(&[
         "calibrate",
