@@ -184,10 +184,22 @@ pub fn analyse(
     })
 }
 
-/// Whether `input` is a simulated study of the calibrated operator population (its
-/// `study.ron` names `Operators`), whose success rows are fitted rather than predicted.
+/// Whether `input` is a simulated study of the operator population (the scene in its
+/// `study.ron`), whose success rows are fitted by `mbsc calibrate` rather than predicted.
 fn fitted_population(input: &Path) -> bool {
-    std::fs::read_to_string(input.join("study.ron")).is_ok_and(|t| t.contains("Operators("))
+    #[derive(serde::Deserialize)]
+    struct StudyHead {
+        scene: crate::config::SceneConfig,
+    }
+    std::fs::read_to_string(input.join("study.ron"))
+        .ok()
+        .and_then(|t| ron::from_str::<StudyHead>(&t).ok())
+        .is_some_and(|h| {
+            matches!(
+                h.scene.population,
+                crate::config::PopulationConfig::Operators(_)
+            )
+        })
 }
 
 /// `mbsc report --in DIR --out DIR2 [--allow-incomplete]`.
