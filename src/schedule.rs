@@ -37,6 +37,36 @@ pub enum TickSet {
     Session,
 }
 
+/// Inside [`TickSet::Condition`]: each condition's installer. They run under disjoint
+/// conditions (only the active condition's runs), and the order is declared all the same, so
+/// that Bevy's ambiguity detection (an error in the tests) proves the tick has no unordered
+/// pair that could run either way.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ConditionSet {
+    UserOnly,
+    Offline,
+    Online,
+}
+
+/// Inside [`TickSet::Input`]: the devices, then a scripted pilot. Each writes the human's
+/// command only when it has something to say (a connected pad, a held key, a pilot in
+/// charge); when several do, the later wins: the keyboard over the pad, a scripted pilot
+/// over both.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum InputSet {
+    Gamepad,
+    Keyboard,
+    Scripted,
+}
+
+/// Inside [`TickSet::Session`]: the recording follows the protocol's phase first (the
+/// introduction's folder closes), then a finished protocol returns to the menu.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum SessionSet {
+    Recording,
+    Play,
+}
+
 /// The whole tick: every [`TickSet`] and Rapier's physics sets.
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Tick;
@@ -88,6 +118,28 @@ impl Plugin for TickSchedulePlugin {
             )
                 .chain()
                 .in_set(Tick),
+        );
+        app.configure_sets(
+            FixedUpdate,
+            (
+                ConditionSet::UserOnly,
+                ConditionSet::Offline,
+                ConditionSet::Online,
+            )
+                .chain()
+                .in_set(TickSet::Condition),
+        )
+        .configure_sets(
+            FixedUpdate,
+            (InputSet::Gamepad, InputSet::Keyboard, InputSet::Scripted)
+                .chain()
+                .in_set(TickSet::Input),
+        )
+        .configure_sets(
+            FixedUpdate,
+            (SessionSet::Recording, SessionSet::Play)
+                .chain()
+                .in_set(TickSet::Session),
         );
         // Every set, physics included, runs only while the gate is open: one condition on the
         // sets' common parent, checked once per tick (not once per set).

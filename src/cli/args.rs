@@ -20,7 +20,7 @@ use std::path::PathBuf;
 pub struct StudyChoices {
     #[arg(long, value_enum, default_value_t = StudyVariants::Nonlinear)]
     pub variant: StudyVariants,
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0)]
     pub seed: u64,
     /// Scene file: physics, timing, MDA rule, and the `protocol` numbers.
     #[arg(long)]
@@ -34,13 +34,13 @@ pub struct StudyChoices {
     pub rule: Option<MdaRule>,
     /// Worker threads, at least 1 (default: the machine's cores); `mbsc power` runs one study
     /// at a time on them.
-    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u16).range(1..))]
     pub threads: Option<u16>,
 }
 
 #[derive(Args, Debug, Clone)]
 pub struct StudyArgs {
-    #[arg(long, default_value_t = 16)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 16)]
     pub participants: usize,
     #[command(flatten)]
     pub choices: StudyChoices,
@@ -60,10 +60,15 @@ pub struct StudyArgs {
 #[derive(Args, Debug, Clone)]
 pub struct PowerArgs {
     /// Study sizes, comma-separated (nested within a replicate).
-    #[arg(long, value_delimiter = ',', required = true)]
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        value_delimiter = ',',
+        required = true
+    )]
     pub participants: Vec<usize>,
     /// Independent simulated studies per size, 1 to 10,000.
-    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u32).range(1..=10_000))]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 100, value_parser = clap::value_parser!(u32).range(1..=10_000))]
     pub replicates: u32,
     #[command(flatten)]
     pub choices: StudyChoices,
@@ -81,23 +86,23 @@ pub struct PowerArgs {
 #[derive(Args, Debug, Clone)]
 pub struct CalibrateArgs {
     /// Participants in each simulated study, at least 4.
-    #[arg(long, default_value_t = 16)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 16)]
     pub participants: usize,
     /// Replicate studies each candidate is flown on (the same seeds for every candidate).
-    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub replicates: u32,
     /// CMA-ES generations (the budget is generations x candidates).
-    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u16).range(1..))]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 8, value_parser = clap::value_parser!(u16).range(1..))]
     pub generations: u16,
     /// Candidates per generation, at least 4.
-    #[arg(long, default_value_t = 8)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 8)]
     pub candidates: usize,
     /// CMA-ES's first step, in the unit box of the fitted parameters.
-    #[arg(long, default_value_t = 0.15)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.15)]
     pub sigma: f64,
     /// The seed of the optimiser and of the calibration's replicate studies (a stream apart
     /// from the seeds of `mbsc study` and `mbsc power`).
-    #[arg(long, default_value_t = 1000)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1000)]
     pub seed: u64,
     /// Scene file: its `population` (Operators) is the starting point.
     #[arg(long)]
@@ -106,7 +111,7 @@ pub struct CalibrateArgs {
     #[arg(long)]
     pub expert_model: Option<PathBuf>,
     /// Worker threads, at least 1 (default: the machine's cores): candidates flown at once.
-    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u16).range(1..))]
     pub threads: Option<u16>,
     /// Output folder (shards share it). Default: a new `runs/calibrate-<UTC time>` folder.
     #[arg(long)]
@@ -161,7 +166,7 @@ pub struct PredictArgs {
     #[arg(long, required = true)]
     pub data: Vec<PathBuf>,
     /// Largest horizon H (ticks).
-    #[arg(long, default_value_t = 30)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 30)]
     pub horizon: usize,
     /// Scene file (for the reset filter).
     #[arg(long)]
@@ -174,7 +179,7 @@ pub struct BenchArgs {
     #[arg(long)]
     pub only: Option<String>,
     /// Scale the number of operations (1.0: about a second in all).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1.0)]
     pub scale: f64,
 }
 
@@ -256,7 +261,7 @@ pub struct PlayArgs {
     #[arg(long, value_parser = parse_png)]
     pub screenshot: Option<PathBuf>,
     /// Frames to run before the screenshot.
-    #[arg(long, default_value_t = 90)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 90)]
     pub frames: u32,
     /// Which screen to open (and screenshot): menu (the default without --pilot), play,
     /// overlay (play with the experimenter overlay and the trail on), or pause (play, then the
@@ -272,7 +277,7 @@ pub struct PlayArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Seed of the session's trials.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0)]
     pub seed: u64,
     #[command(flatten)]
     pub shared: SharedArgs,
@@ -285,13 +290,13 @@ pub struct ReplayArgs {
     #[arg(long)]
     pub run: PathBuf,
     /// The trial to show first, by its number in trials.csv (default: the first).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub trial: Option<u32>,
     /// Playback speed, 0.125 to 16 (1: the pace of the scene's timing).
-    #[arg(long, default_value_t = 1.0, value_parser = parse_speed)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1.0, value_parser = parse_speed)]
     pub speed: f64,
     /// Start this many seconds into the trial.
-    #[arg(long, default_value_t = 0.0, value_parser = parse_non_negative)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.0, value_parser = parse_non_negative)]
     pub at: f64,
     /// Scene file (RON) the run was flown with; the study's values when omitted.
     #[arg(long)]
@@ -300,7 +305,7 @@ pub struct ReplayArgs {
     #[arg(long, value_parser = parse_png)]
     pub screenshot: Option<PathBuf>,
     /// Frames to run before the screenshot.
-    #[arg(long, default_value_t = 90)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 90)]
     pub frames: u32,
     /// Window size, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x720", value_parser = parse_window)]
@@ -333,10 +338,10 @@ pub struct SimulateArgs {
     pub pilot: String,
     /// Number of trials, 1 to 100,000 (a larger run is split into several, each with its own
     /// seed: 100,000 trials are about 20 million ticks and 2 GB of steps.csv).
-    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=MAX_TRIALS as i64))]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=MAX_TRIALS as i64))]
     pub trials: u32,
     /// Run seed: the same seed gives byte-identical files.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0)]
     pub seed: u64,
     /// Output folder; it must not exist yet. Default: a new `runs/simulate-<UTC time>` folder.
     #[arg(long)]
@@ -345,7 +350,7 @@ pub struct SimulateArgs {
     #[arg(long)]
     pub scene: Option<PathBuf>,
     /// Give up after this many ticks in all (at least 1).
-    #[arg(long, default_value_t = 10_000_000, value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 10_000_000, value_parser = clap::value_parser!(u64).range(1..))]
     pub max_ticks: u64,
     #[command(flatten)]
     pub shared: SharedArgs,
@@ -432,15 +437,14 @@ pub fn models_for(
             return Err("the individual condition needs --model FILE (fit one with `mbsc fit` from this pilot's user-only trials)".into());
         }
         (c, None) => {
-            let p = ModelLibrary::shipped_path(c).unwrap_or_default();
-            if !p.exists() {
+            let Some(shipped) = ModelLibrary::shipped_model(c, scene) else {
                 return Err(format!(
-                    "the {} condition needs a model: {} does not exist (pass --model FILE)",
-                    c.as_str(),
-                    p.display()
+                    "the {} condition needs a model (pass --model FILE)",
+                    c.as_str()
                 ));
-            }
-            lib.load(c, &p, scene)?;
+            };
+            let s = shipped?;
+            lib.insert_file(c, s.model, s.shown, s.source);
         }
     }
     lib.planner_for(condition, variant, scene)?;

@@ -94,11 +94,18 @@ fn base_study(c: &StudyChoices) -> Result<crate::study::runner::StudySpec, Strin
     let (variants, expert_model, threads) =
         (c.variant.variants(), c.expert_model.as_ref(), c.threads);
     use std::io::IsTerminal;
-    let expert_path = expert_model
-        .cloned()
-        .or_else(|| ModelLibrary::shipped_path(Condition::Expert))
-        .unwrap_or_default();
-    let expert = LearnedModel::load_for_tick(&expert_path, scene.physics.dt)?;
+    let (expert, expert_origin, expert_source) = match expert_model {
+        Some(path) => {
+            let (m, source) = LearnedModel::load_with_source(path)?;
+            m.check_tick(scene.physics.dt, &path.display().to_string())?;
+            (m, path.display().to_string(), source)
+        }
+        None => {
+            let s = ModelLibrary::shipped_model(Condition::Expert, &scene)
+                .ok_or("the expert condition ships no model")??;
+            (s.model, s.shown, s.source)
+        }
+    };
     let protocol = scene.protocol.clone();
     protocol.validate()?;
     Ok(crate::study::runner::StudySpec {
@@ -111,7 +118,8 @@ fn base_study(c: &StudyChoices) -> Result<crate::study::runner::StudySpec, Strin
         out: std::path::PathBuf::new(),
         shard: (0, 1),
         expert_model: expert,
-        expert_origin: expert_path.display().to_string(),
+        expert_origin,
+        expert_source,
         threads: threads.map_or_else(
             || std::thread::available_parallelism().map_or(1, |n| n.get()),
             usize::from,
@@ -134,7 +142,10 @@ pub fn power(a: &PowerArgs) -> Result<(), String> {
     let shard = shard_of(a.shard.as_deref())?;
     let out = out_or_fresh(a.out.as_ref(), "power")?;
     let study = base_study(&a.choices)?;
-    say(&format!("models: expert from {}\n", study.expert_origin));
+    say(&format!(
+        "models: expert from {} (blake3 {})\n",
+        study.expert_origin, study.expert_source.blake3
+    ));
     let progress = study.progress;
     let spec = crate::analysis::power::PowerSpec {
         study,
@@ -189,7 +200,10 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<(), String> {
         threads: a.threads,
     };
     let study = base_study(&choices)?;
-    say(&format!("models: expert from {}\n", study.expert_origin));
+    say(&format!(
+        "models: expert from {} (blake3 {})\n",
+        study.expert_origin, study.expert_source.blake3
+    ));
     let progress = study.progress;
     let spec = crate::analysis::calibrate::CalibrateSpec {
         study,
@@ -211,11 +225,10 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<(), String> {
     use crate::analysis::calibrate::Ended;
     match ended {
         Ended::Done(fit) => say(&format!(
-            "calibrated in {secs:.1} s: best distance {:.3} (generation {}, candidate {}) of {} candidates; wrote {}/calibration.md and {}/fitted-scene.ron\n",
+            "calibrated in {secs:.1} s: the final mean flew distance {:.3} (the best of {} candidates {:.3}); wrote {}/calibration.md and {}/fitted-scene.ron\n",
+            fit.fitted.distance,
+            fit.evaluations - 1,
             fit.best.distance,
-            fit.best.generation,
-            fit.best.candidate,
-            fit.evaluations,
             out.display(),
             out.display()
         )),
@@ -246,7 +259,10 @@ pub fn study(a: &StudyArgs) -> Result<(), String> {
     };
     // The model files the run uses, with their paths (a file in the working folder's
     // assets/models/ is used before the shipped one: this says which).
-    say(&format!("models: expert from {}\n", spec.expert_origin));
+    say(&format!(
+        "models: expert from {} (blake3 {})\n",
+        spec.expert_origin, spec.expert_source.blake3
+    ));
     let others = (a.participants - 1).min(spec.protocol.general_novices);
     if others < spec.protocol.general_novices {
         say(&format!(

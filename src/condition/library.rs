@@ -4,37 +4,93 @@ use super::Condition;
 use crate::autonomy::planner::{Planner, Variant};
 use crate::config::SceneConfig;
 use crate::learning::basis::Basis;
-use crate::learning::model_file::LearnedModel;
+use crate::learning::model_file::{LearnedModel, ModelSource};
 use bevy::prelude::Resource;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-/// Where the shipped models live, relative to the working directory (or, when the working
-/// directory has none, to the source tree the program was built from).
+/// Where a working folder's own shipped models live: `assets/models/general.ron` and
+/// `expert.ron` there win over the copies built into the binary.
 pub const MODELS_DIR: &str = "assets/models";
 
-/// The shipped models' folder (see [`crate::asset_path`]).
-pub fn models_dir() -> PathBuf {
-    crate::asset_path(MODELS_DIR)
+/// The shipped models as they were when this binary was built, so that it stands alone (an
+/// installed or copied binary, an empty working folder).
+const BUILT_IN: [(Condition, &str); 2] = [
+    (
+        Condition::General,
+        include_str!("../../assets/models/general.ron"),
+    ),
+    (
+        Condition::Expert,
+        include_str!("../../assets/models/expert.ron"),
+    ),
+];
+
+/// A shipped model: the working folder's file if there is one, else the built-in copy.
+pub struct ShippedModel {
+    pub model: LearnedModel,
+    /// Where it was read, for people: a path, or "built-in assets/models/expert.ron".
+    pub shown: String,
+    pub source: ModelSource,
+}
+
+/// A model in the library: where it came from, for people and for records.
+#[derive(Debug, Clone, PartialEq)]
+struct Entry {
+    model: LearnedModel,
+    origin: String,
+    source: Option<ModelSource>,
 }
 
 /// Models by condition, each with where it came from.
 #[derive(Resource, Debug, Clone, Default, PartialEq)]
 pub struct ModelLibrary {
-    models: BTreeMap<Condition, (LearnedModel, String)>,
+    models: BTreeMap<Condition, Entry>,
 }
 
 impl ModelLibrary {
+    /// A model learned in this run (no file behind it yet).
     pub fn insert(&mut self, condition: Condition, model: LearnedModel, origin: impl Into<String>) {
-        self.models.insert(condition, (model, origin.into()));
+        let origin = origin.into();
+        self.models.insert(
+            condition,
+            Entry {
+                model,
+                origin,
+                source: None,
+            },
+        );
+    }
+
+    /// A model read from a file, named by its content.
+    pub fn insert_file(
+        &mut self,
+        condition: Condition,
+        model: LearnedModel,
+        origin: impl Into<String>,
+        source: ModelSource,
+    ) {
+        self.models.insert(
+            condition,
+            Entry {
+                model,
+                origin: origin.into(),
+                source: Some(source),
+            },
+        );
     }
 
     pub fn get(&self, condition: Condition) -> Option<&LearnedModel> {
-        self.models.get(&condition).map(|(m, _)| m)
+        self.models.get(&condition).map(|e| &e.model)
     }
 
     pub fn origin(&self, condition: Condition) -> Option<&str> {
-        self.models.get(&condition).map(|(_, o)| o.as_str())
+        self.models.get(&condition).map(|e| e.origin.as_str())
+    }
+
+    /// The content name of `condition`'s model, when it was read from a file.
+    pub fn source(&self, condition: Condition) -> Option<&ModelSource> {
+        self.models.get(&condition).and_then(|e| e.source.as_ref())
     }
 
     /// Loads `path` for `condition`, refusing a file that is corrupt or learned at another tick.
@@ -44,27 +100,63 @@ impl ModelLibrary {
         path: &Path,
         scene: &SceneConfig,
     ) -> Result<(), String> {
-        let m = LearnedModel::load_for_tick(path, scene.physics.dt)?;
-        self.insert(condition, m, path.display().to_string());
+        let (m, source) = LearnedModel::load_with_source(path)?;
+        m.check_tick(scene.physics.dt, &path.display().to_string())?;
+        self.insert_file(condition, m, path.display().to_string(), source);
         Ok(())
     }
 
-    /// The shipped model file of `condition` (`assets/models/general.ron`, `expert.ron`).
+    /// The working folder's own copy of `condition`'s shipped model
+    /// (`assets/models/general.ron`, `expert.ron`), whether or not it exists.
     pub fn shipped_path(condition: Condition) -> Option<PathBuf> {
         matches!(condition, Condition::General | Condition::Expert)
-            .then(|| models_dir().join(format!("{}.ron", condition.as_str())))
+            .then(|| Path::new(MODELS_DIR).join(format!("{}.ron", condition.as_str())))
     }
 
-    /// The shipped models, those whose files exist.
+    /// `condition`'s shipped model: the working folder's `assets/models/` file if it exists,
+    /// else the copy built into the binary. `None` for a condition that ships none.
+    pub fn shipped_model(
+        condition: Condition,
+        scene: &SceneConfig,
+    ) -> Option<Result<ShippedModel, String>> {
+        let path = Self::shipped_path(condition)?;
+        let read = || -> Result<ShippedModel, String> {
+            let (model, source, shown) = if path.exists() {
+                let (m, s) = LearnedModel::load_with_source(&path)?;
+                (m, s, path.display().to_string())
+            } else {
+                let (_, text) = BUILT_IN
+                    .iter()
+                    .find(|(c, _)| *c == condition)
+                    .ok_or_else(|| format!("no built-in model for {}", condition.as_str()))?;
+                let shown = format!("built-in {}", path.display());
+                let m = LearnedModel::from_ron_str(text, &shown)?;
+                (m, ModelSource::of(&path, text.as_bytes()), shown)
+            };
+            model.check_tick(scene.physics.dt, &shown)?;
+            Ok(ShippedModel {
+                model,
+                shown,
+                source,
+            })
+        };
+        Some(read())
+    }
+
+    /// The shipped models.
     pub fn shipped(scene: &SceneConfig) -> Result<Self, String> {
         Self::default().with_shipped(scene)
     }
 
-    /// Adds the shipped model of every condition that has none yet (and whose file exists).
+    /// Adds the shipped model of every condition that has none yet.
     pub fn with_shipped(mut self, scene: &SceneConfig) -> Result<Self, String> {
         for c in [Condition::Expert, Condition::General] {
-            if let Some(p) = Self::shipped_path(c).filter(|p| p.exists() && self.get(c).is_none()) {
-                self.load(c, &p, scene)?;
+            if self.get(c).is_some() {
+                continue;
+            }
+            if let Some(s) = Self::shipped_model(c, scene) {
+                let s = s?;
+                self.insert_file(c, s.model, s.shown, s.source);
             }
         }
         Ok(self)
@@ -78,7 +170,10 @@ impl ModelLibrary {
         variant: Variant,
         scene: &SceneConfig,
     ) -> Result<Planner, String> {
-        let Some((m, origin)) = self.models.get(&condition) else {
+        let Some(Entry {
+            model: m, origin, ..
+        }) = self.models.get(&condition)
+        else {
             return Err(format!(
                 "{} needs a model and none is loaded",
                 condition.label()

@@ -14,7 +14,6 @@ pub mod user_only;
 
 use crate::autonomy::planner::Planner;
 use crate::config::SceneConfig;
-use crate::schedule::TickSet;
 use crate::state::ActiveVariant;
 use bevy::prelude::*;
 use library::ModelLibrary;
@@ -60,14 +59,13 @@ pub fn switched_to(
 /// Adds the installer of `conditions` to the tick's `Condition` set.
 fn add_installer<M>(
     app: &mut App,
+    set: crate::schedule::ConditionSet,
     conditions: &'static [Condition],
     system: impl IntoScheduleConfigs<bevy::ecs::system::ScheduleSystem, M>,
 ) {
     app.add_systems(
         FixedUpdate,
-        system
-            .in_set(TickSet::Condition)
-            .run_if(switched_to(conditions)),
+        system.in_set(set).run_if(switched_to(conditions)),
     );
 }
 

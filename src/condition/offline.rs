@@ -17,7 +17,12 @@ pub struct OfflineKoopmanPlugin;
 
 impl Plugin for OfflineKoopmanPlugin {
     fn build(&self, app: &mut App) {
-        add_installer(app, &OFFLINE, install);
+        add_installer(
+            app,
+            crate::schedule::ConditionSet::Offline,
+            &OFFLINE,
+            install,
+        );
     }
 }
 

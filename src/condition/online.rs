@@ -98,7 +98,12 @@ pub struct OnlineKoopmanPlugin;
 
 impl Plugin for OnlineKoopmanPlugin {
     fn build(&self, app: &mut App) {
-        add_installer(app, &[Condition::Online], install);
+        add_installer(
+            app,
+            crate::schedule::ConditionSet::Online,
+            &[Condition::Online],
+            install,
+        );
         app.add_systems(
             FixedUpdate,
             learn

@@ -9,7 +9,12 @@ pub struct UserOnlyPlugin;
 
 impl Plugin for UserOnlyPlugin {
     fn build(&self, app: &mut App) {
-        add_installer(app, &[Condition::UserOnly], install);
+        add_installer(
+            app,
+            crate::schedule::ConditionSet::UserOnly,
+            &[Condition::UserOnly],
+            install,
+        );
     }
 }
 

@@ -186,6 +186,14 @@ impl fmt::Display for ConfigError {
 impl std::error::Error for ConfigError {}
 
 impl SceneConfig {
+    /// BLAKE3 of the scene as records write it (pretty RON): the scene's content name.
+    pub fn content_hash(&self) -> String {
+        let text =
+            ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default().struct_names(false))
+                .unwrap_or_default();
+        content_hash(text.as_bytes())
+    }
+
     /// The real-time preset: 50 control ticks per second of wall time.
     pub fn realtime() -> Self {
         Self {
@@ -272,6 +280,12 @@ impl SceneConfig {
 }
 
 /// Shoelace area of a polygon (positive when counter-clockwise).
+/// BLAKE3 of `bytes`, in hex: how records name the model files and scenes they used, so
+/// that they identify them by content and not by a machine's paths.
+pub fn content_hash(bytes: &[u8]) -> String {
+    blake3::hash(bytes).to_hex().to_string()
+}
+
 pub fn polygon_area(v: &[(f64, f64)]) -> f64 {
     let n = v.len();
     (0..n)

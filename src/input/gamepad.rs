@@ -4,7 +4,6 @@
 
 use super::mapping::sticks_to_command;
 use crate::config::InputConfig;
-use crate::schedule::TickSet;
 use crate::state::{InputSource, PilotCommand};
 use bevy::input::gamepad::{Gamepad, GamepadAxis, GamepadConnection, GamepadConnectionEvent};
 use bevy::prelude::*;
@@ -26,7 +25,10 @@ impl Plugin for GamepadPilotPlugin {
             .init_resource::<PilotCommand>()
             .init_resource::<ActivePad>()
             .add_systems(PreUpdate, track_pads.after(bevy::input::InputSystems))
-            .add_systems(FixedUpdate, read_gamepad.in_set(TickSet::Input));
+            .add_systems(
+                FixedUpdate,
+                read_gamepad.in_set(crate::schedule::InputSet::Gamepad),
+            );
     }
 }
 

@@ -1,7 +1,7 @@
 //! The keyboard pilot, for people without a pad: Up/W main engine, Left/A and Right/D the side
 //! engines (Left fires the left engine, u2 = -1, which turns the lander to the left).
 
-use crate::schedule::TickSet;
+use crate::schedule::InputSet;
 use crate::state::{InputSource, PilotCommand};
 use bevy::prelude::*;
 
@@ -10,12 +10,8 @@ pub struct KeyboardPilotPlugin;
 
 impl Plugin for KeyboardPilotPlugin {
     fn build(&self, app: &mut App) {
-        app.init_resource::<PilotCommand>().add_systems(
-            FixedUpdate,
-            read_keyboard
-                .in_set(TickSet::Input)
-                .after(super::gamepad::read_gamepad),
-        );
+        app.init_resource::<PilotCommand>()
+            .add_systems(FixedUpdate, read_keyboard.in_set(InputSet::Keyboard));
     }
 }
 

@@ -1,7 +1,6 @@
 //! The scripted pilot plugin: a [`Pilot`] flies, for headless runs and tests.
 
 use super::pilot::Pilot;
-use crate::schedule::TickSet;
 use crate::state::Observation;
 use crate::state::{InputSource, PilotCommand};
 use crate::state::{TrialPhase, TrialState};
@@ -18,7 +17,7 @@ impl Plugin for ScriptedPilotPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<PilotCommand>().add_systems(
             FixedUpdate,
-            fly.in_set(TickSet::Input)
+            fly.in_set(crate::schedule::InputSet::Scripted)
                 .run_if(resource_exists::<ScriptedPilot>),
         );
     }

@@ -10,6 +10,61 @@ use std::path::Path;
 /// The file format this build reads and writes.
 pub const MODEL_FORMAT_VERSION: u32 = 1;
 
+/// A model file named by what it holds: records (`study.ron`, `power.ron`, `participant.ron`)
+/// carry this, not the path, so a study resumes or shards from any checkout or machine that
+/// holds the same file.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ModelSource {
+    /// The file's name (its folder is information only, printed, never recorded).
+    pub file: String,
+    /// BLAKE3 of the file's bytes, in hex.
+    pub blake3: String,
+}
+
+impl ModelSource {
+    pub fn of(path: &Path, bytes: &[u8]) -> Self {
+        Self {
+            file: path.file_name().map_or_else(
+                || path.display().to_string(),
+                |n| n.to_string_lossy().into_owned(),
+            ),
+            blake3: crate::config::content_hash(bytes),
+        }
+    }
+}
+
+impl std::fmt::Display for ModelSource {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} (blake3 {})", self.file, self.blake3)
+    }
+}
+
+impl ModelSource {
+    /// Refuses a run whose expert model is not the one the record at `record` (a `study.ron`,
+    /// `power.ron` or `calibrate.ron` already there) names, with both files and hashes.
+    /// Nothing to check when there is no record yet, or it names no model.
+    pub fn check_recorded(&self, record: &Path, shown: &str) -> Result<(), String> {
+        #[derive(Deserialize)]
+        struct Recorded {
+            expert_model: ModelSource,
+        }
+        let Ok(text) = std::fs::read_to_string(record) else {
+            return Ok(());
+        };
+        let Ok(old) = ron::from_str::<Recorded>(&text) else {
+            return Ok(());
+        };
+        if old.expert_model == *self {
+            return Ok(());
+        }
+        Err(format!(
+            "{} holds runs flown with the expert model {}; this run's is {shown}, {self}. Recorded data is never overwritten: resume with the same model file, or choose a new --out",
+            record.parent().unwrap_or(record).display(),
+            old.expert_model
+        ))
+    }
+}
+
 /// A learned model: the main model, and for a nonlinear model the linear one fitted on the same
 /// data for the near-goal LQR hand-over (SPEC 6).
 #[derive(Debug, Clone, PartialEq)]
@@ -171,9 +226,15 @@ impl LearnedModel {
     }
 
     pub fn load(path: &Path) -> Result<Self, String> {
+        Ok(Self::load_with_source(path)?.0)
+    }
+
+    /// [`Self::load`], with the file's [`ModelSource`].
+    pub fn load_with_source(path: &Path) -> Result<(Self, ModelSource), String> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| format!("cannot read model {}: {e}", path.display()))?;
-        Self::from_ron_str(&text, &path.display().to_string())
+        let m = Self::from_ron_str(&text, &path.display().to_string())?;
+        Ok((m, ModelSource::of(path, text.as_bytes())))
     }
 
     /// [`Self::load`], refusing a model learned at another tick length than `dt`.

@@ -4,7 +4,6 @@ use super::Screen;
 use super::main_menu::Menu;
 use super::pause::PauseMenu;
 use crate::input::gamepad::{ActivePad, pad_pressed};
-use crate::schedule::TickSet;
 use crate::study::follower::ProtocolRun;
 use bevy::prelude::*;
 
@@ -23,7 +22,10 @@ impl Plugin for PlayPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<PlayToggles>()
             .add_systems(Update, play_keys.run_if(in_state(Screen::Playing)))
-            .add_systems(FixedUpdate, end_of_protocol.in_set(TickSet::Session));
+            .add_systems(
+                FixedUpdate,
+                end_of_protocol.in_set(crate::schedule::SessionSet::Play),
+            );
     }
 }
 

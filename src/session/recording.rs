@@ -19,7 +19,7 @@ use crate::bookkeeping::log::{RunWriter, fresh_dir, write_new_file};
 use crate::bookkeeping::trial::RunLog;
 use crate::condition::library::ModelLibrary;
 use crate::config::{Condition, ProtocolConfig, SceneConfig, Variant};
-use crate::schedule::TickSet;
+use crate::learning::model_file::ModelSource;
 use crate::state::Phase;
 use crate::study::completeness::participant_problems;
 use crate::study::follower::ProtocolRun;
@@ -116,11 +116,29 @@ struct ParticipantFile<'a> {
     block_order: Vec<Condition>,
     training_trials: u32,
     ticks_per_second: f64,
-    general_model: &'a str,
-    expert_model: &'a str,
+    /// Where each offline model came from: the file it was read from (or "built-in ..."), and
+    /// its content hash.
+    general_model: ModelUsed,
+    expert_model: ModelUsed,
     /// SPEC 7's allocation rule (`per-axis` by default).
     mda_rule: &'static str,
     protocol: &'a ProtocolConfig,
+}
+
+/// A model as `participant.ron` names it.
+#[derive(Serialize)]
+struct ModelUsed {
+    from: String,
+    file: Option<ModelSource>,
+}
+
+impl ModelUsed {
+    fn of(library: &ModelLibrary, c: Condition) -> Self {
+        Self {
+            from: library.origin(c).unwrap_or("none").to_string(),
+            file: library.source(c).cloned(),
+        }
+    }
 }
 
 /// A protocol session's recording, while the introduction is under way: where the variant's
@@ -157,7 +175,10 @@ pub struct RecordingPlugin;
 
 impl Plugin for RecordingPlugin {
     fn build(&self, app: &mut App) {
-        app.add_systems(FixedUpdate, leave_intro.in_set(TickSet::Session));
+        app.add_systems(
+            FixedUpdate,
+            leave_intro.in_set(crate::schedule::SessionSet::Recording),
+        );
     }
 }
 
@@ -217,8 +238,6 @@ fn write_participant(
     time: &Time<Fixed>,
     scene: &SceneConfig,
 ) -> Result<(), String> {
-    let origin = |c: Condition| library.origin(c).unwrap_or("none").to_string();
-    let (general, expert) = (origin(Condition::General), origin(Condition::Expert));
     let file = ParticipantFile {
         participant: &rec.participant,
         index: latin_square_row(&rec.participant),
@@ -226,8 +245,8 @@ fn write_participant(
         block_order: protocol.block_conditions(),
         training_trials,
         ticks_per_second: 1.0 / time.timestep().as_secs_f64(),
-        general_model: &general,
-        expert_model: &expert,
+        general_model: ModelUsed::of(library, Condition::General),
+        expert_model: ModelUsed::of(library, Condition::Expert),
         mda_rule: scene.allocation.rule.as_str(),
         protocol: &protocol.cfg,
     };

@@ -24,7 +24,7 @@ use crate::config::SceneConfig;
 use crate::input::pilot::Pilot;
 use crate::learning::basis::Basis;
 use crate::learning::data::Trajectory;
-use crate::learning::model_file::LearnedModel;
+use crate::learning::model_file::{LearnedModel, ModelSource};
 use crate::seed;
 use crate::state::TrialState;
 use serde::Serialize;
@@ -51,7 +51,10 @@ pub struct StudySpec {
     /// `(i, m)`: run only participants with `index % m == i`.
     pub shard: (usize, usize),
     pub expert_model: LearnedModel,
+    /// Where the expert model was read, for people (never recorded: paths differ by machine).
     pub expert_origin: String,
+    /// The expert model by content, as the records name it.
+    pub expert_source: ModelSource,
     pub threads: usize,
     pub progress: bool,
     /// Finish a killed study in `out`: keep whole participants, redo the others.
@@ -226,7 +229,7 @@ struct ParticipantFile<'a> {
     block_order: Vec<Condition>,
     training_trials: u32,
     general_sources: Vec<usize>,
-    expert_model: &'a str,
+    expert_model: &'a ModelSource,
     /// SPEC 7's allocation rule of the study (`per-axis` by default).
     mda_rule: &'static str,
     /// The protocol's numbers: what a whole participant folder holds (see `completeness`).
@@ -276,21 +279,61 @@ fn claim_folder(spec: &StudySpec) -> Result<(), String> {
         participants: usize,
         seed: u64,
         variants: Vec<&'static str>,
-        expert_model: &'a str,
+        expert_model: &'a ModelSource,
+        scene_blake3: String,
         scene: &'a SceneConfig,
     }
     let file = StudyFile {
         participants: spec.participants,
         seed: spec.seed,
         variants: spec.variants.iter().map(|v| v.as_str()).collect(),
-        expert_model: &spec.expert_origin,
+        expert_model: &spec.expert_source,
+        scene_blake3: spec.scene.content_hash(),
         scene: &spec.scene,
     };
+    spec.expert_source
+        .check_recorded(&spec.out.join("study.ron"), &spec.expert_origin)?;
     claim_parameters(
         &spec.out.join("study.ron"),
         &file,
         "a study with other parameters (participants, seed, variants, model or scene)",
     )
+}
+
+/// `--resume` finishes only a study that `mbsc study` began: the folder holds its `study.ron`
+/// and nothing but its participant folders, never people's sessions (`P05`, ...), which would
+/// be mixed with simulated participants.
+fn refuse_foreign_folder(out: &Path) -> Result<(), String> {
+    let Ok(entries) = std::fs::read_dir(out) else {
+        return Ok(());
+    };
+    let mut foreign: Vec<String> = entries
+        .filter_map(Result::ok)
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| {
+            n != "study.ron"
+                && !(n.starts_with("participant-")
+                    && n["participant-".len()..].parse::<usize>().is_ok())
+        })
+        .collect();
+    foreign.sort();
+    if foreign.is_empty() && !out.join("study.ron").exists() {
+        let has_participants = std::fs::read_dir(out).is_ok_and(|mut d| d.next().is_some());
+        if has_participants {
+            return Err(format!(
+                "{} has no study.ron, so `mbsc study` did not begin it, and --resume will not add simulated participants to it",
+                out.display()
+            ));
+        }
+    }
+    if !foreign.is_empty() {
+        return Err(format!(
+            "{} holds {} that `mbsc study` did not write, so --resume will not add simulated participants to it (people's sessions are finished in the game: mbsc play, the participant's ID, Run protocol)",
+            out.display(),
+            foreign.join(", ")
+        ));
+    }
+    Ok(())
 }
 
 /// The participants of this shard to run: all of them, refusing any folder that exists; with
@@ -366,10 +409,11 @@ fn prepare_participant(
     };
     write_new_file(&models.join("general.ron"), &g.to_ron_string())?;
     lib.insert(Condition::General, g, "general");
-    lib.insert(
+    lib.insert_file(
         Condition::Expert,
         spec.expert_model.clone(),
         spec.expert_origin.clone(),
+        spec.expert_source.clone(),
     );
     let protocol = Protocol::new(spec.protocol.clone(), q, scene.timing.ticks_per_second);
     let pf = ParticipantFile {
@@ -378,7 +422,7 @@ fn prepare_participant(
         block_order: protocol.block_conditions(),
         training_trials: intro.training_trials,
         general_sources: sources,
-        expert_model: &spec.expert_origin,
+        expert_model: &spec.expert_source,
         mda_rule: scene.allocation.rule.as_str(),
         protocol: &spec.protocol,
     };
@@ -395,6 +439,9 @@ pub fn run(spec: &StudySpec) -> Result<Vec<usize>, String> {
     let all: Vec<usize> = (0..spec.participants).filter(|q| q % sm == si).collect();
     std::fs::create_dir_all(&spec.out)
         .map_err(|e| format!("cannot create {}: {e}", spec.out.display()))?;
+    if spec.resume {
+        refuse_foreign_folder(&spec.out)?;
+    }
     claim_folder(spec)?;
     let mine = to_run(spec, &all)?;
     let mut needed: Vec<usize> = mine.clone();

@@ -144,12 +144,32 @@ fn show(
     }
 }
 
-/// What MDA did to the human's input on one thruster this tick.
-pub fn verdict(name: &str, autonomy: bool, admitted: bool) -> String {
+/// What MDA did to the human's input `input` on one thruster this tick. With no input on the
+/// axis there was nothing to pass or block.
+pub fn verdict(name: &str, autonomy: bool, admitted: bool, input: f64) -> String {
+    match verdict_kind(autonomy, admitted, input) {
+        MdaVerdict::NoAutonomy => format!("MDA {name}: - (no autonomy)"),
+        MdaVerdict::NoInput => format!("MDA {name}: - (no input)"),
+        MdaVerdict::Passed => format!("MDA {name}: PASSED"),
+        MdaVerdict::Blocked => format!("MDA {name}: BLOCKED"),
+    }
+}
+
+/// The four things the overlay can say about one thruster.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MdaVerdict {
+    NoAutonomy,
+    NoInput,
+    Passed,
+    Blocked,
+}
+
+pub fn verdict_kind(autonomy: bool, admitted: bool, input: f64) -> MdaVerdict {
     match (autonomy, admitted) {
-        (false, _) => format!("MDA {name}: - (no autonomy)"),
-        (true, true) => format!("MDA {name}: PASSED"),
-        (true, false) => format!("MDA {name}: BLOCKED"),
+        (false, _) => MdaVerdict::NoAutonomy,
+        (true, _) if input == 0.0 => MdaVerdict::NoInput,
+        (true, true) => MdaVerdict::Passed,
+        (true, false) => MdaVerdict::Blocked,
     }
 }
 
@@ -191,11 +211,12 @@ fn update(
     }
     for (v, mut t, mut c) in &mut verdicts {
         let name = if v.0 == 0 { "main" } else { "side" };
-        let s = verdict(name, ua.is_some(), applied.admitted[v.0]);
-        c.0 = match (ua.is_some(), applied.admitted[v.0]) {
-            (false, _) => DIM,
-            (true, true) => PASSED,
-            (true, false) => BLOCKED,
+        let (admitted, input) = (applied.admitted[v.0], human.u[v.0]);
+        let s = verdict(name, ua.is_some(), admitted, input);
+        c.0 = match verdict_kind(ua.is_some(), admitted, input) {
+            MdaVerdict::NoAutonomy | MdaVerdict::NoInput => DIM,
+            MdaVerdict::Passed => PASSED,
+            MdaVerdict::Blocked => BLOCKED,
         };
         if t.0 != s {
             t.0 = s;
@@ -259,4 +280,20 @@ fn draw_ghost(preview: Res<PlanPreview>, scene: Res<Scene>, mut gizmos: Gizmos) 
         .map(|v| at(last) + rot * Vec2::new(v[0] as f32, v[1] as f32))
         .collect();
     gizmos.linestrip_2d(hull, GHOST_HULL);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_axis_without_input_is_neither_passed_nor_blocked() {
+        assert_eq!(verdict("side", true, false, 0.0), "MDA side: - (no input)");
+        assert_eq!(verdict("side", true, false, -0.4), "MDA side: BLOCKED");
+        assert_eq!(verdict("main", true, true, 1.0), "MDA main: PASSED");
+        assert_eq!(
+            verdict("main", false, false, 1.0),
+            "MDA main: - (no autonomy)"
+        );
+    }
 }

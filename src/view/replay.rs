@@ -361,17 +361,9 @@ fn panels(
     let v = match ua {
         None => "MDA: - (no autonomy)".to_string(),
         Some(_) => format!(
-            "MDA main: {}\nMDA side: {}",
-            if s.admitted1 == 1 {
-                "PASSED"
-            } else {
-                "BLOCKED"
-            },
-            if s.admitted2 == 1 {
-                "PASSED"
-            } else {
-                "BLOCKED"
-            }
+            "{}\n{}",
+            super::overlay::verdict("main", true, s.admitted1 == 1, f64::from(s.u1)),
+            super::overlay::verdict("side", true, s.admitted2 == 1, f64::from(s.u2))
         ),
     };
     if let Ok(mut t) = verdicts.single_mut()

@@ -315,39 +315,104 @@ fn bench_prints_one_json_object_per_line() {
 }
 
 #[test]
-fn simulate_without_out_writes_a_new_folder_and_finds_the_shipped_models_from_anywhere() {
-    // Run from a folder with no assets/: the shipped Expert model is found in the build's tree,
-    // and each run gets a fresh runs/simulate-<time> folder.
+fn a_copied_binary_stands_alone_in_an_empty_folder() {
+    // The binary copied away from its build (as `cargo install` leaves it), run from a folder
+    // with no assets/: the shipped models are the ones built into it, every model condition
+    // flies, and each run gets a fresh runs/simulate-<time> folder.
     let tmp = tempfile::tempdir().unwrap();
-    for _ in 0..2 {
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_mbsc"))
+    let bin = tmp.path().join("bin");
+    std::fs::create_dir(&bin).unwrap();
+    let exe = bin.join("mbsc");
+    std::fs::copy(env!("CARGO_BIN_EXE_mbsc"), &exe).unwrap();
+    let here = tmp.path().join("empty");
+    std::fs::create_dir(&here).unwrap();
+    for c in ["expert", "general", "online", "expert"] {
+        let out = std::process::Command::new(&exe)
             .args([
                 "simulate",
                 "--pilot",
                 "expert",
                 "--condition",
-                "expert",
+                c,
                 "--trials",
                 "1",
             ])
-            .current_dir(tmp.path())
+            .current_dir(&here)
             .output()
             .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
+        let (stdout, stderr) = (
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr),
         );
+        assert!(out.status.success(), "{c}: {stderr}");
+        if c != "online" {
+            assert!(
+                stdout.contains(&format!("built-in assets/models/{c}.ron")),
+                "{c}: {stdout}"
+            );
+        }
     }
-    let runs: Vec<_> = std::fs::read_dir(tmp.path().join("runs"))
+    let runs: Vec<_> = std::fs::read_dir(here.join("runs"))
         .unwrap()
         .map(|e| e.unwrap().file_name().into_string().unwrap())
         .collect();
-    assert_eq!(runs.len(), 2, "{runs:?}");
+    assert_eq!(runs.len(), 4, "{runs:?}");
     for r in &runs {
         assert!(r.starts_with("simulate-"), "{r}");
-        assert!(tmp.path().join("runs").join(r).join("trials.csv").exists());
+        assert!(here.join("runs").join(r).join("trials.csv").exists());
     }
+}
+
+#[test]
+fn a_study_names_its_model_by_content_and_refuses_another() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("st");
+    let study = |more: &[&str]| {
+        let mut args = vec![
+            "study",
+            "--participants",
+            "2",
+            "--seed",
+            "4",
+            "--threads",
+            "1",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(more);
+        mbsc(&args)
+    };
+    let (code, _, err) = study(&[]);
+    assert_eq!(code, 0, "{err}");
+    let shipped = std::fs::read("assets/models/expert.ron").unwrap();
+    let hash = mbsc::config::content_hash(&shipped);
+    let record = std::fs::read_to_string(out.join("study.ron")).unwrap();
+    assert!(
+        record.contains(&hash) && !record.contains(env!("CARGO_MANIFEST_DIR")),
+        "study.ron names the model by its hash, not by a path: {record}"
+    );
+    let participant =
+        std::fs::read_to_string(out.join("participant-00").join("participant.ron")).unwrap();
+    assert!(participant.contains(&hash), "{participant}");
+    // The same file in another folder (another checkout): the same model, so a resume goes on.
+    let copy = tmp.path().join("elsewhere").join("expert.ron");
+    std::fs::create_dir_all(copy.parent().unwrap()).unwrap();
+    std::fs::write(&copy, &shipped).unwrap();
+    let (code, _, err) = study(&["--resume", "--expert-model", copy.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    // Another model: refused, naming both files and both hashes.
+    let other = tmp.path().join("other.ron");
+    std::fs::write(&other, [&shipped[..], b"\n// another file\n"].concat()).unwrap();
+    let other_hash = mbsc::config::content_hash(&std::fs::read(&other).unwrap());
+    let (code, _, err) = study(&["--resume", "--expert-model", other.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("expert.ron")
+            && err.contains(&hash)
+            && err.contains("other.ron")
+            && err.contains(&other_hash),
+        "{err}"
+    );
 }
 
 #[test]
@@ -589,4 +654,64 @@ fn replay_refuses_a_cut_short_steps_file_naming_the_trial() {
     std::fs::write(cut.join("trials.csv"), fewer.join("\n") + "\n").unwrap();
     let e = mbsc::session::replay::load_run(&cut).unwrap_err();
     assert!(e.contains("trial 2, which trials.csv does not list"), "{e}");
+}
+
+#[test]
+fn study_resume_refuses_a_folder_it_did_not_begin() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sessions = tmp.path().join("sessions");
+    std::fs::create_dir_all(sessions.join("P05").join("intro")).unwrap();
+    let (code, _, err) = mbsc(&[
+        "study",
+        "--participants",
+        "4",
+        "--resume",
+        "--out",
+        sessions.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("P05") && err.contains("in the game"), "{err}");
+    assert!(!sessions.join("study.ron").exists(), "nothing is written");
+    assert!(
+        !sessions.join("participant-00").exists(),
+        "nothing is written"
+    );
+    // A folder of participant folders without the study's study.ron: not one it began either.
+    let bare = tmp.path().join("bare");
+    std::fs::create_dir_all(bare.join("participant-00")).unwrap();
+    let (code, _, err) = mbsc(&[
+        "study",
+        "--participants",
+        "4",
+        "--resume",
+        "--out",
+        bare.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("no study.ron"), "{err}");
+    // People's incomplete sessions: the report says to finish them in the game.
+    let (code, _, err) = mbsc(&[
+        "report",
+        "--in",
+        sessions.to_str().unwrap(),
+        "--out",
+        tmp.path().join("rep").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("in the game") && !err.contains("study --resume"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_negative_number_is_refused_naming_its_option() {
+    for (opt, v) in [("--trials", "-3"), ("--seed", "-1")] {
+        let (code, _, err) = mbsc(&["simulate", "--pilot", "expert", opt, v]);
+        assert_eq!(code, 2, "{err}");
+        assert!(
+            err.contains(opt) && !err.contains("unexpected argument"),
+            "{err}"
+        );
+    }
 }

@@ -12,5 +12,6 @@ mod outcomes;
 mod physics;
 mod power;
 mod report;
+mod schedule;
 mod shared;
 mod study;

@@ -117,6 +117,10 @@ pub struct Replay {
     /// The first generation with candidates not yet flown: its index and every candidate's
     /// point (flown or not).
     pub pending: Option<(usize, Vec<Vec<f64>>)>,
+    /// Once every generation is flown: CMA-ES's mean after the last one, the fit. The mean
+    /// averages over the best half of each generation, so the noise of one lucky flight (the
+    /// winner's curse of taking the best single candidate) does not choose it.
+    pub mean: Option<Vec<f64>>,
 }
 
 /// The same point, to within rounding (the files hold the points in decimal).
@@ -180,6 +184,7 @@ fn replay(
             return Ok(Replay {
                 generations,
                 pending: Some((g, xs)),
+                mean: None,
             });
         }
         generations.push((0..points).map(|k| done[&(g, k)].clone()).collect());
@@ -190,6 +195,7 @@ fn replay(
     Ok(Replay {
         generations,
         pending: None,
+        mean: Some(cma.mean().iter().copied().collect()),
     })
 }
 
@@ -261,9 +267,13 @@ fn claim_folder(spec: &CalibrateSpec) -> Result<(), String> {
         sigma: f64,
         seed: u64,
         knobs: Vec<&'static str>,
-        expert_model: &'a str,
+        expert_model: &'a crate::learning::model_file::ModelSource,
+        scene_blake3: String,
         scene: &'a crate::config::SceneConfig,
     }
+    spec.study
+        .expert_source
+        .check_recorded(&spec.out.join("calibrate.ron"), &spec.study.expert_origin)?;
     claim_parameters(
         &spec.out.join("calibrate.ron"),
         &CalibrateFile {
@@ -274,7 +284,8 @@ fn claim_folder(spec: &CalibrateSpec) -> Result<(), String> {
             sigma: spec.sigma,
             seed: spec.seed,
             knobs: KNOBS.iter().map(|k| k.name).collect(),
-            expert_model: &spec.study.expert_origin,
+            expert_model: &spec.study.expert_source,
+            scene_blake3: spec.study.scene.content_hash(),
             scene: &spec.study.scene,
         },
         "a calibration with other parameters (size, replicates, budget, seed, model or scene)",
@@ -312,7 +323,8 @@ pub fn run(spec: &CalibrateSpec) -> Result<Ended, String> {
             spec.out.display()
         ));
     }
-    let total = (spec.generations * spec.candidates) as u64;
+    // Every generation's candidates, then the final mean.
+    let total = (spec.generations * spec.candidates) as u64 + 1;
     let bar = crate::terminal::progress_bar(
         spec.progress,
         total,
@@ -322,10 +334,36 @@ pub fn run(spec: &CalibrateSpec) -> Result<Ended, String> {
     loop {
         let state = replay(spec, &start, &done)?;
         let Some((g, xs)) = state.pending else {
+            // The fit: CMA-ES's final mean, flown as "generation" G's one candidate, by shard 0.
+            let last = spec.generations;
+            if !done.contains_key(&(last, 0)) {
+                let mean = state.mean.clone().unwrap_or_default();
+                if spec.shard.0 == 0 {
+                    evaluate(spec, &base, last, 0, mean)?;
+                    bar.inc(1);
+                } else if spec.wait {
+                    std::thread::sleep(std::time::Duration::from_secs(2));
+                } else {
+                    bar.finish_and_clear();
+                    return Ok(Ended::ShardDone {
+                        generation: last,
+                        flown: 0,
+                    });
+                }
+                done = read_evaluations(&spec.out)?;
+                continue;
+            }
+            let fitted = done[&(last, 0)].clone();
+            if !same_point(&fitted.x, &state.mean.clone().unwrap_or_default()) {
+                return Err(format!(
+                    "{} holds another point than this calibration's final mean: it came from other parameters",
+                    evaluation_file(&spec.out, last, 0).display()
+                ));
+            }
             bar.finish_and_clear();
             let _ = std::fs::remove_dir(spec.out.join("work"));
             // Shard 0 (or a run without shards) writes the summary; the others only report.
-            let fit = summary::fit(&state.generations)?;
+            let fit = summary::fit(&state.generations, fitted)?;
             if spec.shard.0 == 0 {
                 summary::write(spec, &base, &fit)?;
             }

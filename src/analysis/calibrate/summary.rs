@@ -15,6 +15,10 @@ use std::fmt::Write;
 /// The best candidate of a calibration.
 #[derive(Debug, Clone, Serialize)]
 pub struct Fit {
+    /// CMA-ES's final mean, flown on the replicate seeds: the fitted population.
+    pub fitted: Evaluation,
+    /// The best single candidate flown (for the convergence; not the fit, being the luckiest
+    /// of many noisy flights).
     pub best: Evaluation,
     pub evaluations: usize,
     /// Per generation: the best distance so far and the generation's median.
@@ -98,7 +102,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 /// The best candidate and the convergence of a finished calibration.
-pub fn fit(generations: &[Vec<Evaluation>]) -> Result<Fit, String> {
+pub fn fit(generations: &[Vec<Evaluation>], fitted: Evaluation) -> Result<Fit, String> {
     let all: Vec<&Evaluation> = generations.iter().flatten().collect();
     let best = (*all
         .iter()
@@ -115,8 +119,9 @@ pub fn fit(generations: &[Vec<Evaluation>]) -> Result<Fit, String> {
         })
         .collect();
     Ok(Fit {
+        fitted,
         best,
-        evaluations: all.len(),
+        evaluations: all.len() + 1,
         convergence,
     })
 }
@@ -127,9 +132,9 @@ pub fn write(spec: &CalibrateSpec, base: &OperatorPopulation, fit: &Fit) -> Resu
     if out.join("calibration.md").exists() {
         return Ok(());
     }
-    let best = &fit.best;
+    let (best, fitted) = (&fit.best, &fit.fitted);
     let mut scene = spec.study.scene.clone();
-    scene.population = PopulationConfig::Operators(best.population);
+    scene.population = PopulationConfig::Operators(fitted.population);
     write_new_file(
         &out.join("fitted-scene.ron"),
         &format!(
@@ -160,7 +165,7 @@ pub fn write(spec: &CalibrateSpec, base: &OperatorPopulation, fit: &Fit) -> Resu
             "| population.{} | {:.4} | {:.4} | [{}, {}]{} |",
             k.name,
             (k.get)(base),
-            (k.get)(&best.population),
+            (k.get)(&fitted.population),
             k.lo,
             k.hi,
             if k.log { ", log scale" } else { "" }
@@ -168,10 +173,14 @@ pub fn write(spec: &CalibrateSpec, base: &OperatorPopulation, fit: &Fit) -> Resu
     }
     let _ = writeln!(
         md,
-        "\nBest candidate: generation {}, candidate {}, distance {:.3}.\n\n## The targets against the fit\n",
-        best.generation, best.candidate, best.distance
+        "\nThe fit is CMA-ES's mean after the last generation, flown on the same replicate studies: distance {:.3}. (The best single candidate, generation {} candidate {}, flew {:.3}; being the luckiest of {} noisy flights, it is not the fit.)\n\n## The targets against the fit\n",
+        fitted.distance,
+        best.generation,
+        best.candidate,
+        best.distance,
+        fit.evaluations - 1
     );
-    md += &targets_table(&best.replicates);
+    md += &targets_table(&fitted.replicates);
     md += "\n## Convergence\n\n![convergence](convergence.png)\n\n| generation | best so far | generation's median |\n| --- | --- | --- |\n";
     for (g, (b, m)) in fit.convergence.iter().enumerate() {
         let _ = writeln!(md, "| {g} | {b:.3} | {m:.3} |");
@@ -186,7 +195,7 @@ pub fn write(spec: &CalibrateSpec, base: &OperatorPopulation, fit: &Fit) -> Resu
         &out.join("calibration.json"),
         &serde_json::to_string_pretty(&Json {
             fit,
-            fitted_means: means(&fit.best.replicates),
+            fitted_means: means(&fit.fitted.replicates),
             knobs: KNOBS.iter().map(|k| k.name).collect(),
         })
         .map_err(|e| e.to_string())?,

@@ -203,7 +203,8 @@ fn claim_folder(spec: &PowerSpec) -> Result<(), String> {
         replicates: u32,
         seed: u64,
         variants: Vec<&'static str>,
-        expert_model: &'a str,
+        expert_model: &'a crate::learning::model_file::ModelSource,
+        scene_blake3: String,
         scene: &'a crate::config::SceneConfig,
     }
     let file = PowerFile {
@@ -211,9 +212,13 @@ fn claim_folder(spec: &PowerSpec) -> Result<(), String> {
         replicates: spec.replicates,
         seed: spec.seed,
         variants: spec.study.variants.iter().map(|v| v.as_str()).collect(),
-        expert_model: &spec.study.expert_origin,
+        expert_model: &spec.study.expert_source,
+        scene_blake3: spec.study.scene.content_hash(),
         scene: &spec.study.scene,
     };
+    spec.study
+        .expert_source
+        .check_recorded(&spec.out.join("power.ron"), &spec.study.expert_origin)?;
     claim_parameters(
         &spec.out.join("power.ron"),
         &file,

@@ -48,7 +48,13 @@ fn rule_line(rules: &[String]) -> String {
 }
 
 /// Where our degrees of freedom differ from the paper's, from the tests this data gave.
-fn df_note(main: Option<&VariantResults>) -> String {
+fn df_note(main: Option<&VariantResults>, simulated: bool) -> String {
+    // Said only of a simulated study: a lab's data may well have gaps.
+    let missing_note = if simulated {
+        " A simulated study has no missing values."
+    } else {
+        ""
+    };
     let df = |f: &family::Family| {
         f.anova.as_ref().map_or("not computed".to_string(), |a| {
             format!("F({:.0}, {:.0})", a.df[0], a.df[1])
@@ -58,11 +64,12 @@ fn df_note(main: Option<&VariantResults>) -> String {
         return String::new();
     };
     format!(
-        "Degrees of freedom: the tests are the paper's (one-way ANOVA, Student's two-sample t-tests post hoc, Holm-Bonferroni within each ANOVA's family), and with complete data a one-way ANOVA has N - k degrees of freedom within groups. Here: success {}, ergodicity {} (every block trajectory), agreement {}, Online {}. The paper's are one smaller for success F(3, 59), agreement F(2, 44) and Online F(4, 74), as if one participant's value were missing in each (16 x 4 = 64 values give 60), and its ergodicity F(3, 640) counts 644 trajectories where 16 participants x 4 conditions x 10 trials are 640; the paper does not say why. Our simulated studies have no missing values.\n\n",
+        "Degrees of freedom: the tests are the paper's (one-way ANOVA, Student's two-sample t-tests post hoc, Holm-Bonferroni within each ANOVA's family), and with complete data a one-way ANOVA has N - k degrees of freedom within groups. Here: success {}, ergodicity {} (every block trajectory), agreement {}, Online {}. The paper's are one smaller for success F(3, 59), agreement F(2, 44) and Online F(4, 74), as if one participant's value were missing in each (16 x 4 = 64 values give 60), and its ergodicity F(3, 640) counts 644 trajectories where 16 participants x 4 conditions x 10 trials are 640; the paper does not say why.{}\n\n",
         df(&r.success),
         df(&r.ergodic[0]),
         df(&r.agreement[0]),
         df(&r.online_first),
+        missing_note,
     )
 }
 
@@ -105,9 +112,18 @@ fn whole_participants(
         .map(|(n, p)| format!("{n}: {}", p.join("; ")))
         .collect();
     if !allow_incomplete {
+        // A simulated study (its study.ron) is finished by `mbsc study --resume`; people's
+        // sessions only in the game, never with simulated participants.
+        let finish = if input.join("study.ron").exists() {
+            format!(
+                "finish it with `mbsc study --resume --out {}`",
+                input.display()
+            )
+        } else {
+            "finish each participant in the game (mbsc play: the main menu, the participant's ID, Run protocol, which goes on from the trial where they stopped)".to_string()
+        };
         return Err(format!(
-            "the study in {} is incomplete, so it is not reported (finish it with `mbsc study --resume --out {}`, or report the whole participants with --allow-incomplete):\n  {}",
-            input.display(),
+            "the study in {} is incomplete, so it is not reported ({finish}, or report the whole participants with --allow-incomplete):\n  {}",
             input.display(),
             list.join("\n  ")
         ));
@@ -235,13 +251,17 @@ pub fn run(input: &Path, out: &Path, allow_incomplete: bool) -> Result<(), Strin
     let main = by_name("nonlinear").or(results.first());
     let rules = read::rules_used(&people);
     let mut md = format!(
-        "# Study report\n\n{} participants from `{}`; variants: {}.\n\n{}\n\n## The paper's findings, test by test\n\nEach row is a test of the paper's Results section: the paper's statistic, ours from the same test on this data, and whether the claim holds here (at alpha = 0.05 in the paper's direction; a pairwise claim only after a significant ANOVA, Holm-adjusted). Lower ergodic metric = more ergodic.\n\n{}\n{}",
-        people.len(),
+        "# Study report\n\n{} from `{}`; variants: {}.\n\n{}\n\n## The paper's findings, test by test\n\nEach row is a test of the paper's Results section: the paper's statistic, ours from the same test on this data, and whether the claim holds here (at alpha = 0.05 in the paper's direction; a pairwise claim only after a significant ANOVA, Holm-adjusted). Lower ergodic metric = more ergodic.\n\n{}\n{}",
+        if people.len() == 1 {
+            "1 participant".to_string()
+        } else {
+            format!("{} participants", people.len())
+        },
         input.display(),
         variants.join(", "),
         completeness + &rule_line(&rules),
         verdicts::table(&rows, fitted_population(input)),
-        df_note(main),
+        df_note(main, input.join("study.ron").exists()),
     );
     for r in &results {
         md += &r.markdown;
