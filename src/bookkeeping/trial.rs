@@ -36,6 +36,61 @@ pub struct RunLog {
     /// The MDA rule of the trial in flight, taken from the scene when it starts (SPEC 7:
     /// every output made with the non-default rule says so).
     pub mda_rule: MdaRule,
+    /// How the trial in flight began (its seed, first state and start push), so that it can be
+    /// written as `aborted` when the App is dropped with it unrecorded (see the `Drop` impl).
+    in_flight: Option<InFlight>,
+}
+
+/// What `trials.csv` needs of a trial that has begun.
+#[derive(Debug, Clone, Copy)]
+struct InFlight {
+    seed: u64,
+    first_state: [f64; 6],
+    force: [f64; 2],
+}
+
+/// The last line of defence for recorded data: when the App goes away with a trial in flight
+/// that no exit system recorded (a render error or a lost window surface quits the game after
+/// `Last` has run; a run stopped by its tick budget), its rows are written as `aborted`, as
+/// the exit systems would have written them. A killed process (SIGKILL) is the one way out
+/// that skips this.
+impl Drop for RunLog {
+    fn drop(&mut self) {
+        let (Some(f), Some(last)) = (self.in_flight.take(), self.rows.last()) else {
+            return;
+        };
+        if self.writer.is_none() {
+            return;
+        }
+        let row = TrialRow {
+            trial: last.trial,
+            condition: last.condition,
+            phase: self.phase,
+            pilot: self.pilot.clone(),
+            outcome: Outcome::Aborted,
+            ticks: self.rows.len() as u32,
+            seed: f.seed,
+            x0: f.first_state[0] as f32,
+            y0: f.first_state[1] as f32,
+            theta0: f.first_state[2] as f32,
+            xdot0: f.first_state[3] as f32,
+            ydot0: f.first_state[4] as f32,
+            thetadot0: f.first_state[5] as f32,
+            force_x: f.force[0] as f32,
+            force_y: f.force[1] as f32,
+            mda_rule: Some(self.mda_rule),
+        };
+        if let Some(w) = self.writer.as_mut()
+            && let Err(e) = w.write_trial(&self.rows, &row)
+        {
+            use std::io::Write;
+            let _ = writeln!(
+                std::io::stderr(),
+                "mbsc: could not record the trial in flight in {}: {e}",
+                w.dir().display()
+            );
+        }
+    }
 }
 
 impl Default for RunLog {
@@ -54,6 +109,7 @@ impl RunLog {
             phase: None,
             archive: None,
             mda_rule: MdaRule::default(),
+            in_flight: None,
         }
     }
 
@@ -100,6 +156,7 @@ impl RunLog {
             a.push((row, std::mem::take(&mut self.rows)));
         }
         self.rows.clear();
+        self.in_flight = None;
     }
 }
 
@@ -137,6 +194,11 @@ fn bookkeep(
             trial.step = 0;
             trial.first_state = obs.x;
             log.mda_rule = scene.allocation.rule;
+            log.in_flight = Some(InFlight {
+                seed: trial.seed,
+                first_state: obs.x,
+                force: start.as_deref().map_or([0.0, 0.0], |s| s.0.force),
+            });
             return;
         }
         TrialPhase::Flying => {}

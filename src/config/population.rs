@@ -87,13 +87,13 @@ pub const OPERATOR: OperatorParams = OperatorParams {
     delay_ticks: 3,
     refractory_ticks: 5,
     press: 1.0,
-    lead: 0.29115410112170725,
+    lead: 0.2380037464781854,
     learning_rate: 0.01,
-    lapse_rate: 0.04400046856740462,
+    lapse_rate: 0.045915161343553126,
     lapse_ticks: 8,
     remnant: 0.05,
     rest_tremor: 0.1,
-    descent_speed: 0.5563733524497414,
+    descent_speed: 0.3,
 };
 
 /// How operators spread around the centre.
@@ -120,7 +120,7 @@ impl Default for OperatorPopulation {
             centre: OPERATOR,
             delay_sd: 0.5,
             refractory_sd: 1.0,
-            lead_log_sd: 0.4632534270604681,
+            lead_log_sd: 0.5181126663106012,
             lapse_log_sd: 0.5,
             learning_spread: true,
         }

@@ -142,6 +142,10 @@ pub fn run(a: GameOptions) -> Result<(), String> {
         AppExit::Error(code) if code.get() == 130 => {
             Err("stopped by a signal; the trial in flight was recorded as aborted".into())
         }
-        AppExit::Error(code) => Err(format!("the game stopped with code {code}")),
+        // A render error (a lost window surface, a killed X client, a GPU reset) quits Bevy with
+        // code 1 after the tick's exit systems ran; the RunLog's drop recorded the trial.
+        AppExit::Error(code) => Err(format!(
+            "the game stopped with Bevy's exit code {code} (a render error: the window or its surface was lost); the trial in flight was recorded as aborted"
+        )),
     }
 }

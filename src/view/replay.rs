@@ -362,8 +362,8 @@ fn panels(
         None => "MDA: - (no autonomy)".to_string(),
         Some(_) => format!(
             "{}\n{}",
-            super::overlay::verdict("main", true, s.admitted1 == 1, f64::from(s.u1)),
-            super::overlay::verdict("side", true, s.admitted2 == 1, f64::from(s.u2))
+            super::overlay::verdict("main", true, s.admitted1 == 1, s.u1),
+            super::overlay::verdict("side", true, s.admitted2 == 1, s.u2)
         ),
     };
     if let Ok(mut t) = verdicts.single_mut()

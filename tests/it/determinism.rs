@@ -44,3 +44,33 @@ fn same_seed_same_bytes() {
         .unwrap();
     assert_eq!(rows, ticks);
 }
+
+#[test]
+fn an_app_dropped_with_a_trial_in_flight_records_it_as_aborted() {
+    // What a render error or a lost window surface leaves: the App goes away after `Last`,
+    // with no exit system run. The trial in flight is still written, as `aborted`.
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("r");
+    let mut app = app_with_pilot(mbsc::config::SceneConfig::default(), 3, 5, "expert");
+    app::set_writer(&mut app, RunWriter::create(&dir).unwrap());
+    for _ in 0..60 {
+        app.update();
+    }
+    drop(app);
+    let trials = std::fs::read_to_string(dir.join("trials.csv")).unwrap();
+    let rows: Vec<&str> = trials.lines().skip(1).collect();
+    assert_eq!(rows.len(), 1, "{trials}");
+    assert!(rows[0].contains(",aborted,"), "{trials}");
+    let steps = std::fs::read_to_string(dir.join("steps.csv")).unwrap();
+    let n = steps.lines().count() - 1;
+    assert!(n > 40, "{n} step rows");
+    let header: Vec<&str> = trials.lines().next().unwrap().split(',').collect();
+    let ticks = header.iter().position(|h| *h == "ticks").unwrap();
+    assert_eq!(rows[0].split(',').nth(ticks).unwrap(), n.to_string());
+    // A run that ended by itself leaves nothing in flight: no extra row.
+    let whole = tmp.path().join("whole");
+    let (_, trials) = run(3, &whole);
+    let trials = String::from_utf8(trials).unwrap();
+    assert_eq!(trials.lines().count(), 6, "{trials}");
+    assert!(!trials.contains("aborted"), "{trials}");
+}
