@@ -331,7 +331,7 @@ fn parse_non_negative(s: &str) -> Result<f64, String> {
 
 #[derive(Args, Debug, Clone)]
 pub struct SimulateArgs {
-    /// Scripted pilot (expert, idle, flip, drift, hover, human, noisy, laggy), `participant-K`
+    /// Scripted pilot (expert, idle, flip, drift, hover, climb, human, noisy, laggy), `participant-K`
     /// (simulated participant K of the population drawn with --seed, as `mbsc study` draws it),
     /// or `autonomy` (the condition's planner flying by itself, a baseline).
     #[arg(long, value_parser = parse_simulate_pilot)]

@@ -99,6 +99,7 @@ pub fn run(a: GameOptions) -> Result<(), String> {
             OverlayPlugin,
             EffectsPlugin,
             IdlePlugin,
+            super::edge_marker::EdgeMarkerPlugin,
         ))
         .insert_resource(Time::<Fixed>::from_hz(ticks_per_second));
     if screen == StartScreen::Overlay {

@@ -4,6 +4,7 @@
 //! why).
 
 pub mod bars;
+pub mod edge_marker;
 pub mod effects;
 pub mod flames;
 pub mod frame;
