@@ -185,6 +185,28 @@ pub fn status_line(trial: &TrialState, condition: &str, phase: &str, dt: f64) ->
     )
 }
 
+/// The task, and the success conditions live: each of SPEC 3's bounds with the lander's value
+/// now, marked `ok` when it is met (all five at once end the trial as a success). `x` is the
+/// goal-relative state.
+pub fn success_lines(x: &[f64; 6], s: &crate::config::SuccessConfig) -> String {
+    let row = |name: &str, v: f64, bound: f64| {
+        let mark = if v < bound { "ok" } else { "--" };
+        format!("{name:<5}{v:>5.2} < {bound:<4} {mark}")
+    };
+    [
+        "Hover in the circle,".to_string(),
+        "slow and upright;".to_string(),
+        "touching the ground".to_string(),
+        "ends the trial. Now:".to_string(),
+        row("dist", x[0].hypot(x[1]), s.max_distance),
+        row("|vx|", x[3].abs(), s.max_vx),
+        row("|vy|", x[4].abs(), s.max_vy),
+        row("spin", x[5].abs(), s.max_angular_velocity),
+        row("tilt", x[2].abs(), s.max_tilt),
+    ]
+    .join("\n")
+}
+
 /// `free play`, or the protocol phase with `trial k of n`.
 pub fn phase_text(run: Option<&ProtocolRun>) -> String {
     let Some(p) = run.map(|r| &r.protocol) else {
@@ -216,6 +238,7 @@ fn update_status(
     condition: Res<ActiveCondition>,
     run: Option<Res<ProtocolRun>>,
     cmd: Res<PilotCommand>,
+    obs: Res<crate::state::Observation>,
     mut text: Query<&mut Text, With<StatusText>>,
     mut bars: Query<(&StickBar, &mut Bar)>,
 ) {
@@ -234,11 +257,15 @@ fn update_status(
             }
             _ => condition.0.label().to_string(),
         };
-        let line = status_line(
-            &trial,
-            &label,
-            &phase_text(run.as_deref()),
-            scene.physics.dt,
+        let line = format!(
+            "{}\n\n{}",
+            status_line(
+                &trial,
+                &label,
+                &phase_text(run.as_deref()),
+                scene.physics.dt,
+            ),
+            success_lines(&obs.x, &scene.success)
         );
         if t.0 != line {
             t.0 = line;
@@ -274,4 +301,20 @@ fn update_banner(
     } else {
         Visibility::Hidden
     };
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_success_conditions_are_marked_one_by_one() {
+        let s = crate::config::SuccessConfig::default();
+        // 0.5 m from the goal, drifting 1.2 m/s sideways, otherwise calm and upright.
+        let text = success_lines(&[0.3, 0.4, 0.05, 1.2, 0.1, 0.0], &s);
+        assert!(text.starts_with("Hover in the circle,"), "{text}");
+        assert!(text.contains("dist  0.50 < 0.9  ok"), "{text}");
+        assert!(text.contains("|vx|  1.20 < 1    --"), "{text}");
+        assert!(text.contains("tilt  0.05 < 0.2  ok"), "{text}");
+    }
 }
