@@ -168,15 +168,20 @@ fn spawn_hud(mut commands: Commands, panels: Query<(Entity, &Panel)>) {
     }
 }
 
-/// `free play`, `Trial 3`, `User Only`, `4.2 s`, `last: success`, `2 of 3 landed`, a line
-/// each. `phase` names the protocol phase and the trial within it when there is one.
+/// `free play` and `Trial 3` (or, in the protocol, the phase and `trial k of n` on two lines, and
+/// no run-wide counter beside it), `User Only`, `4.2 s`, `last: success`, `2 of 3 landed`, a line
+/// each. `phase` is [`phase_text`]'s.
 pub fn status_line(trial: &TrialState, condition: &str, phase: &str, dt: f64) -> String {
     let last = trial
         .last_outcome
         .map_or("none yet".to_string(), |o| o.as_str().replace('_', " "));
+    let head = if phase == FREE_PLAY {
+        format!("{phase}\nTrial {}", trial.index + 1)
+    } else {
+        phase.to_string()
+    };
     format!(
-        "{phase}\nTrial {}\n{}\n{:.1} s\nlast: {}\n{} of {} landed",
-        trial.index + 1,
+        "{head}\n{}\n{:.1} s\nlast: {}\n{} of {} landed",
         condition,
         f64::from(trial.step) * dt,
         last,
@@ -184,6 +189,8 @@ pub fn status_line(trial: &TrialState, condition: &str, phase: &str, dt: f64) ->
         trial.trials_done,
     )
 }
+
+const FREE_PLAY: &str = "free play";
 
 /// The task, and the success conditions live: each of SPEC 3's bounds with the lander's value
 /// now, marked `ok` when it is met (all five at once end the trial as a success). `x` is the
@@ -210,7 +217,7 @@ pub fn success_lines(x: &[f64; 6], s: &crate::config::SuccessConfig) -> String {
 /// `free play`, or the protocol phase with `trial k of n`.
 pub fn phase_text(run: Option<&ProtocolRun>) -> String {
     let Some(p) = run.map(|r| &r.protocol) else {
-        return "free play".into();
+        return FREE_PLAY.into();
     };
     let (name, n) = match p.phase {
         Phase::Training => ("training".to_string(), None),
@@ -225,9 +232,10 @@ pub fn phase_text(run: Option<&ProtocolRun>) -> String {
         Phase::Online => ("online".to_string(), Some(p.cfg.online_trials)),
         Phase::Finished => ("finished".to_string(), None),
     };
+    // The phase and the trial on lines of their own, so that neither wraps in the panel.
     match n {
-        Some(n) => format!("{name}: trial {} of {n}", p.in_phase + 1),
-        None => format!("{name}: trial {}", p.in_phase + 1),
+        Some(n) => format!("{name}\ntrial {} of {n}", p.in_phase + 1),
+        None => format!("{name}\ntrial {}", p.in_phase + 1),
     }
 }
 
@@ -316,5 +324,18 @@ mod tests {
         assert!(text.contains("dist  0.50 < 0.9  ok"), "{text}");
         assert!(text.contains("|vx|  1.20 < 1    --"), "{text}");
         assert!(text.contains("tilt  0.05 < 0.2  ok"), "{text}");
+    }
+
+    #[test]
+    fn a_protocol_trial_has_one_counter_and_free_play_its_own() {
+        let t = TrialState::new(1, None);
+        let free = status_line(&t, "User Only", FREE_PLAY, 0.02);
+        assert!(free.starts_with("free play\nTrial 1\nUser Only"), "{free}");
+        let block = status_line(&t, "Expert", "block 2 of 4\ntrial 3 of 10", 0.02);
+        assert!(
+            block.starts_with("block 2 of 4\ntrial 3 of 10\nExpert"),
+            "{block}"
+        );
+        assert!(!block.contains("Trial 1"), "{block}");
     }
 }
