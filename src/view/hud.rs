@@ -171,7 +171,15 @@ fn spawn_hud(mut commands: Commands, panels: Query<(Entity, &Panel)>) {
 /// `free play` and `Trial 3` (or, in the protocol, the phase and `trial k of n` on two lines, and
 /// no run-wide counter beside it), `User Only`, `4.2 s`, `last: success`, `2 of 3 landed`, a line
 /// each. `phase` is [`phase_text`]'s.
-pub fn status_line(trial: &TrialState, condition: &str, phase: &str, dt: f64) -> String {
+/// The time is the trial's simulated time, with the wall time at the game's pace (`ticks_per_second`)
+/// in brackets, as replay shows both.
+pub fn status_line(
+    trial: &TrialState,
+    condition: &str,
+    phase: &str,
+    dt: f64,
+    ticks_per_second: f64,
+) -> String {
     let last = trial
         .last_outcome
         .map_or("none yet".to_string(), |o| o.as_str().replace('_', " "));
@@ -181,9 +189,10 @@ pub fn status_line(trial: &TrialState, condition: &str, phase: &str, dt: f64) ->
         phase.to_string()
     };
     format!(
-        "{head}\n{}\n{:.1} s\nlast: {}\n{} of {} landed",
+        "{head}\n{}\n{:.1} s ({:.1} s wall)\nlast: {}\n{} of {} landed",
         condition,
         f64::from(trial.step) * dt,
+        f64::from(trial.step) / ticks_per_second,
         last,
         trial.successes(),
         trial.trials_done,
@@ -272,6 +281,7 @@ fn update_status(
                 &label,
                 &phase_text(run.as_deref()),
                 scene.physics.dt,
+                scene.timing.ticks_per_second,
             ),
             success_lines(&obs.x, &scene.success)
         );
@@ -329,9 +339,10 @@ mod tests {
     #[test]
     fn a_protocol_trial_has_one_counter_and_free_play_its_own() {
         let t = TrialState::new(1, None);
-        let free = status_line(&t, "User Only", FREE_PLAY, 0.02);
+        let free = status_line(&t, "User Only", FREE_PLAY, 0.02, 10.0);
+        assert!(free.contains("0.0 s (0.0 s wall)"), "{free}");
         assert!(free.starts_with("free play\nTrial 1\nUser Only"), "{free}");
-        let block = status_line(&t, "Expert", "block 2 of 4\ntrial 3 of 10", 0.02);
+        let block = status_line(&t, "Expert", "block 2 of 4\ntrial 3 of 10", 0.02, 10.0);
         assert!(
             block.starts_with("block 2 of 4\ntrial 3 of 10\nExpert"),
             "{block}"

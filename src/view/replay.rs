@@ -45,6 +45,8 @@ struct Replay {
     current: usize,
     head: Playhead,
     ticks_per_second: f64,
+    /// Simulated seconds per tick (the physics step).
+    dt: f64,
     /// The trial whose terrain is drawn.
     shown: Option<usize>,
 }
@@ -81,6 +83,7 @@ pub fn run(o: ReplayOptions) -> Result<(), String> {
         current: o.first,
         head,
         ticks_per_second: tps,
+        dt: o.scene.physics.dt,
         shown: None,
     };
     let mut app = super::window::window_app("mbsc replay", o.window);
@@ -314,7 +317,7 @@ fn status_text(r: &Replay) -> String {
     let t = &r.trial().row;
     let tick = r.head.between().0;
     format!(
-        "{}\ntrial {} ({} of {})\n{}\n{}\npilot {}\noutcome: {}\ntick {} of {}\n{:.1} s of {:.1} s\nspeed x{}{}",
+        "{}\ntrial {} ({} of {})\n{}\n{}\npilot {}\noutcome: {}\ntick {} of {}\n{:.1} of {:.1} s simulated\n({:.1} of {:.1} s wall)\nspeed x{}{}",
         r.run,
         t.trial,
         r.current + 1,
@@ -325,6 +328,8 @@ fn status_text(r: &Replay) -> String {
         t.outcome.as_str().replace('_', " "),
         tick + 1,
         r.head.len,
+        tick as f64 * r.dt,
+        r.head.len as f64 * r.dt,
         tick as f64 / r.ticks_per_second,
         r.head.len as f64 / r.ticks_per_second,
         r.head.speed,
