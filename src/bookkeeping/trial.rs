@@ -49,6 +49,16 @@ struct InFlight {
     force: [f64; 2],
 }
 
+impl InFlight {
+    fn of(trial: &TrialState, start: Option<&TrialStart>) -> Self {
+        Self {
+            seed: trial.seed,
+            first_state: trial.first_state,
+            force: start.map_or([0.0, 0.0], |s| s.0.force),
+        }
+    }
+}
+
 /// The last line of defence for recorded data: when the App goes away with a trial in flight
 /// that no exit system recorded (a render error or a lost window surface quits the game after
 /// `Last` has run; a run stopped by its tick budget), its rows are written as `aborted`, as
@@ -62,24 +72,13 @@ impl Drop for RunLog {
         if self.writer.is_none() {
             return;
         }
-        let row = TrialRow {
-            trial: last.trial,
-            condition: last.condition,
-            phase: self.phase,
-            pilot: self.pilot.clone(),
-            outcome: Outcome::Aborted,
-            ticks: self.rows.len() as u32,
-            seed: f.seed,
-            x0: f.first_state[0] as f32,
-            y0: f.first_state[1] as f32,
-            theta0: f.first_state[2] as f32,
-            xdot0: f.first_state[3] as f32,
-            ydot0: f.first_state[4] as f32,
-            thetadot0: f.first_state[5] as f32,
-            force_x: f.force[0] as f32,
-            force_y: f.force[1] as f32,
-            mda_rule: Some(self.mda_rule),
-        };
+        let row = self.trial_row(
+            last.trial,
+            last.condition,
+            Outcome::Aborted,
+            self.rows.len() as u32,
+            f,
+        );
         if let Some(w) = self.writer.as_mut()
             && let Err(e) = w.write_trial(&self.rows, &row)
         {
@@ -118,6 +117,37 @@ impl RunLog {
         self.error.lock().ok().and_then(|e| e.clone())
     }
 
+    /// The `trials.csv` row of trial `index`, begun as `f` says, ended by `outcome` after
+    /// `ticks` recorded ticks.
+    fn trial_row(
+        &self,
+        index: u32,
+        condition: Condition,
+        outcome: Outcome,
+        ticks: u32,
+        f: InFlight,
+    ) -> TrialRow {
+        let x0 = f.first_state;
+        TrialRow {
+            trial: index,
+            condition,
+            phase: self.phase,
+            pilot: self.pilot.clone(),
+            outcome,
+            ticks,
+            seed: f.seed,
+            x0: x0[0] as f32,
+            y0: x0[1] as f32,
+            theta0: x0[2] as f32,
+            xdot0: x0[3] as f32,
+            ydot0: x0[4] as f32,
+            thetadot0: x0[5] as f32,
+            force_x: f.force[0] as f32,
+            force_y: f.force[1] as f32,
+            mda_rule: Some(self.mda_rule),
+        }
+    }
+
     fn finish_trial(
         &mut self,
         trial: &TrialState,
@@ -125,26 +155,8 @@ impl RunLog {
         outcome: Outcome,
         start: Option<&TrialStart>,
     ) {
-        let x0 = trial.first_state;
-        let force = start.map_or([0.0, 0.0], |s| s.0.force);
-        let row = TrialRow {
-            trial: trial.index,
-            condition,
-            phase: self.phase,
-            pilot: self.pilot.clone(),
-            outcome,
-            ticks: trial.step,
-            seed: trial.seed,
-            x0: x0[0] as f32,
-            y0: x0[1] as f32,
-            theta0: x0[2] as f32,
-            xdot0: x0[3] as f32,
-            ydot0: x0[4] as f32,
-            thetadot0: x0[5] as f32,
-            force_x: force[0] as f32,
-            force_y: force[1] as f32,
-            mda_rule: Some(self.mda_rule),
-        };
+        let begun = InFlight::of(trial, start);
+        let row = self.trial_row(trial.index, condition, outcome, trial.step, begun);
         if let Some(w) = self.writer.as_mut()
             && let Err(e) = w.write_trial(&self.rows, &row)
             && let Ok(mut first) = self.error.lock()
@@ -194,11 +206,7 @@ fn bookkeep(
             trial.step = 0;
             trial.first_state = obs.x;
             log.mda_rule = scene.allocation.rule;
-            log.in_flight = Some(InFlight {
-                seed: trial.seed,
-                first_state: obs.x,
-                force: start.as_deref().map_or([0.0, 0.0], |s| s.0.force),
-            });
+            log.in_flight = Some(InFlight::of(&trial, start.as_deref()));
             return;
         }
         TrialPhase::Flying => {}

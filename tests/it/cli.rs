@@ -661,14 +661,17 @@ fn study_resume_refuses_a_folder_it_did_not_begin() {
     let tmp = tempfile::tempdir().unwrap();
     let sessions = tmp.path().join("sessions");
     std::fs::create_dir_all(sessions.join("P05").join("intro")).unwrap();
-    let (code, _, err) = mbsc(&[
-        "study",
-        "--participants",
-        "4",
-        "--resume",
-        "--out",
-        sessions.to_str().unwrap(),
-    ]);
+    let resume = |out: &std::path::Path| {
+        mbsc(&[
+            "study",
+            "--participants",
+            "4",
+            "--resume",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
+    let (code, _, err) = resume(&sessions);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("P05") && err.contains("in the game"), "{err}");
     assert!(!sessions.join("study.ron").exists(), "nothing is written");
@@ -679,14 +682,7 @@ fn study_resume_refuses_a_folder_it_did_not_begin() {
     // A folder of participant folders without the study's study.ron: not one it began either.
     let bare = tmp.path().join("bare");
     std::fs::create_dir_all(bare.join("participant-00")).unwrap();
-    let (code, _, err) = mbsc(&[
-        "study",
-        "--participants",
-        "4",
-        "--resume",
-        "--out",
-        bare.to_str().unwrap(),
-    ]);
+    let (code, _, err) = resume(&bare);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("no study.ron"), "{err}");
     // People's incomplete sessions: the report says to finish them in the game.
