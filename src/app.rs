@@ -112,11 +112,9 @@ pub fn headless_app_with(spec: &RunSpec, extra: impl FnOnce(&mut App)) -> App {
             .disable::<ScheduleRunnerPlugin>()
             .disable::<TaskPoolPlugin>(),
     );
-    // Bevy's input devices (tests inject pad and key events). Every headless App is the same
-    // App: leaving out the input plugin, its systems or the device pilots changes the last bits
-    // of the f32 state on some ticks (the same flights otherwise, and the same bits run to run;
-    // some state the plugin set shifts reaches Rapier's rounding), so `simulate`, `study` and
-    // the tests could no longer agree bit for bit.
+    // Bevy's input devices (tests inject pad and key events; `simulate`, `study` and the tests
+    // fly the same App). What else an App holds does not reach the bits: a trial's parts are
+    // handed to Rapier in a fixed order (`physics::rapier::Staged`).
     app.add_plugins(bevy::input::InputPlugin);
     // No `TransformPlugin`: the only transforms that move are the bodies', and bevy_rapier
     // propagates them in its own set of the tick.

@@ -8,6 +8,51 @@ use bevy_rapier2d::plugin::{RapierBevyComponentApply, RapierTransformPropagateSe
 use bevy_rapier2d::prelude::*;
 use bevy_rapier2d::rapier::dynamics::IntegrationParameters;
 
+/// A part of a trial's world waiting to be handed to Rapier, and the rank it is handed at.
+///
+/// Rapier numbers bodies and colliders in the order it receives them, and that numbering
+/// orders its sums (a body's centre of mass over its colliders) and its contact solver. bevy_rapier's
+/// init systems hand over new parts in the order their query meets them: by archetype, and the
+/// archetypes' order depends on what else the App holds (the game build's plugins change it).
+/// So a part is spawned without its body and collider, and [`rapier_systems`] hands them over one
+/// rank at a time (terrain, floor, hull, legs): the same numbering in every build and App.
+#[derive(Component, Debug, Clone)]
+pub struct Staged {
+    /// The hand-over rank, one of [`rank`]; parts of one rank share an archetype, so they go
+    /// in their spawn order.
+    pub rank: u8,
+    pub body: Option<RigidBody>,
+    pub collider: Collider,
+}
+
+/// The hand-over ranks of [`Staged`] parts, in order.
+pub mod rank {
+    pub const TERRAIN: u8 = 0;
+    pub const FLOOR: u8 = 1;
+    pub const HULL: u8 = 2;
+    pub const LEGS: u8 = 3;
+}
+
+/// The hand-over passes of [`Staged`] parts, inside `PhysicsSet::SyncBackend`.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct StagedInit;
+
+/// Gives the parts of one rank their body and collider, for the init systems that follow.
+fn hand_over(rank: u8) -> impl FnMut(Commands, Query<(Entity, &Staged)>) {
+    move |mut commands, staged| {
+        for (e, part) in &staged {
+            if part.rank != rank {
+                continue;
+            }
+            let mut entity = commands.entity(e);
+            entity.insert(part.collider.clone()).remove::<Staged>();
+            if let Some(body) = part.body {
+                entity.insert(body);
+            }
+        }
+    }
+}
+
 /// Adds Rapier to `FixedUpdate` (where the tick runs) configured from the scene.
 pub struct RapierSetupPlugin {
     pub gravity: f32,
@@ -58,7 +103,7 @@ impl Plugin for RapierSetupPlugin {
                 FixedUpdate,
                 (
                     systems::init_joints
-                        .after(systems::init_colliders)
+                        .after(StagedInit)
                         .before(RapierBevyComponentApply),
                     systems::apply_joint_user_changes
                         .after(systems::apply_collider_user_changes)
@@ -77,7 +122,8 @@ impl Plugin for RapierSetupPlugin {
     }
 }
 
-/// bevy_rapier's systems in the order its default setup gives them, without the ones for what
+/// bevy_rapier's systems in the order its default setup gives them (the init systems once per
+/// [`Staged`] rank, then once more for anything not staged), without the ones for what
 /// mbsc never uses: character controllers, several Rapier contexts, scaled colliders and
 /// `CollidingEntities` (each a system run per tick), and without the joint systems, which the
 /// plugin adds for jointed legs only. The context's configuration is made once, at startup, by
@@ -95,8 +141,15 @@ fn rapier_systems() -> ScheduleConfigs<ScheduleSystem> {
                 .in_set(RapierTransformPropagateSet),
             (
                 systems::sync_removals,
-                systems::init_rigid_bodies,
-                systems::init_colliders,
+                (
+                    staged_pass(rank::TERRAIN),
+                    staged_pass(rank::FLOOR),
+                    staged_pass(rank::HULL),
+                    staged_pass(rank::LEGS),
+                    (systems::init_rigid_bodies, systems::init_colliders).chain(),
+                )
+                    .chain()
+                    .in_set(StagedInit),
             )
                 .chain(),
             (
@@ -117,6 +170,18 @@ fn rapier_systems() -> ScheduleConfigs<ScheduleSystem> {
             .chain()
             .in_set(PhysicsSet::Writeback),
     )
+        .into_configs()
+}
+
+/// One rank's hand-over: its parts get their body and collider, then bevy_rapier's init
+/// systems give them to Rapier (commands applied between, by the chain).
+fn staged_pass(rank: u8) -> ScheduleConfigs<ScheduleSystem> {
+    (
+        hand_over(rank),
+        systems::init_rigid_bodies,
+        systems::init_colliders,
+    )
+        .chain()
         .into_configs()
 }
 

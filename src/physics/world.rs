@@ -3,6 +3,7 @@
 
 use crate::config::{LegModel, SceneConfig};
 use crate::physics::lander::{self, V2};
+use crate::physics::rapier::{Staged, rank};
 use crate::schedule::TickSet;
 use crate::seed;
 use crate::state::Observation;
@@ -35,9 +36,11 @@ pub struct Terrain {
     pub points: Vec<V2>,
 }
 
-/// Everything despawned when the next trial starts.
+/// Everything despawned when the next trial starts, with its [`rank`]: parts leave Rapier in
+/// that order, so Rapier's freed slots, and the numbers the next trial's parts get, are the same
+/// in every build and App (see [`Staged`]).
 #[derive(Component, Debug)]
-pub struct TrialEntity;
+pub struct TrialEntity(pub u8);
 
 /// The current trial's random stream: terrain, start, then per-tick engine dispersion.
 #[derive(Resource)]
@@ -75,9 +78,14 @@ fn spawn_trial(
     scene: Res<Scene>,
     mut trial: ResMut<TrialState>,
     mut obs: ResMut<Observation>,
-    old: Query<Entity, With<TrialEntity>>,
+    old: Query<(Entity, &TrialEntity, Option<&Leg>)>,
 ) {
-    for e in &old {
+    let mut old: Vec<_> = old
+        .iter()
+        .map(|(e, part, leg)| (part.0, leg.map_or(0.0, |l| l.i), e))
+        .collect();
+    old.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    for (_, _, e) in old {
         commands.entity(e).despawn();
     }
     let mut rng = seed::stream(trial.seed, seed::WORLD_STREAM);
@@ -115,21 +123,27 @@ fn spawn_terrain(commands: &mut Commands, scene: &SceneConfig, points: &[V2]) {
     let friction = friction(scene.world.terrain_friction);
     let groups = CollisionGroups::new(TERRAIN_GROUP, LANDER_GROUP);
     commands.spawn((
-        TrialEntity,
+        TrialEntity(rank::TERRAIN),
         Terrain {
             points: points.to_vec(),
         },
-        RigidBody::Fixed,
-        Collider::polyline(points.iter().map(|&p| v(p)).collect(), None),
+        Staged {
+            rank: rank::TERRAIN,
+            body: Some(RigidBody::Fixed),
+            collider: Collider::polyline(points.iter().map(|&p| v(p)).collect(), None),
+        },
         friction,
         groups,
         Transform::IDENTITY,
     ));
     // The floor edge (0, 0)-(W, 0).
     commands.spawn((
-        TrialEntity,
-        RigidBody::Fixed,
-        Collider::segment(Vec2::ZERO, Vec2::new(scene.world.width as f32, 0.0)),
+        TrialEntity(rank::FLOOR),
+        Staged {
+            rank: rank::FLOOR,
+            body: Some(RigidBody::Fixed),
+            collider: Collider::segment(Vec2::ZERO, Vec2::new(scene.world.width as f32, 0.0)),
+        },
         friction,
         groups,
         Transform::IDENTITY,
@@ -159,12 +173,15 @@ fn spawn_lander(commands: &mut Commands, scene: &SceneConfig, start: &StartDraw)
     );
     let hull = commands
         .spawn((
-            TrialEntity,
+            TrialEntity(rank::HULL),
             Hull,
             HullFrame(frame),
-            RigidBody::Dynamic,
             pose(start.position, start.angle),
-            Collider::convex_polyline(verts).expect("the hull polygon is convex"),
+            Staged {
+                rank: rank::HULL,
+                body: Some(RigidBody::Dynamic),
+                collider: Collider::convex_polyline(verts).expect("the hull polygon is convex"),
+            },
             ColliderMassProperties::Density(l.hull_density as f32),
             surface(l.hull_friction, l.hull_restitution),
             groups,
@@ -185,7 +202,11 @@ fn spawn_lander(commands: &mut Commands, scene: &SceneConfig, start: &StartDraw)
                 Leg { i },
                 ChildOf(hull),
                 pose(center, angle),
-                leg_box(),
+                Staged {
+                    rank: rank::LEGS,
+                    body: None,
+                    collider: leg_box(),
+                },
                 ColliderMassProperties::Density(l.leg_density as f32),
                 surface(l.leg_friction, l.leg_restitution),
                 groups,
@@ -222,11 +243,14 @@ fn spawn_lander(commands: &mut Commands, scene: &SceneConfig, start: &StartDraw)
         // legs sank under load by an amount that depended on the solver iterations, and the
         // resting lander crept sideways by centimetres.
         commands.spawn((
-            TrialEntity,
+            TrialEntity(rank::LEGS),
             Leg { i },
-            RigidBody::Dynamic,
             pose(leg.center, leg.angle),
-            leg_box(),
+            Staged {
+                rank: rank::LEGS,
+                body: Some(RigidBody::Dynamic),
+                collider: leg_box(),
+            },
             ColliderMassProperties::Density(l.leg_density as f32),
             surface(l.leg_friction, l.leg_restitution),
             groups,

@@ -74,3 +74,67 @@ fn an_app_dropped_with_a_trial_in_flight_records_it_as_aborted() {
     assert_eq!(trials.lines().count(), 6, "{trials}");
     assert!(!trials.contains("aborted"), "{trials}");
 }
+
+/// Rapier numbers a trial's parts terrain, floor, hull, then the legs in spawn order, whatever
+/// else the App holds: the numbering orders Rapier's mass sums and contact solver, so an App
+/// whose archetypes come in another order (another build's plugins) would write other bits.
+#[test]
+fn rapier_numbers_the_parts_in_one_order_whatever_else_the_app_holds() {
+    use bevy::prelude::*;
+    use bevy_rapier2d::prelude::*;
+    use mbsc::physics::world::{Hull, Leg, Terrain};
+    // Entities whose archetypes resemble the parts', spawned before the first trial, change the
+    // order in which Bevy's queries meet the parts' archetypes.
+    fn decoys(mut commands: Commands) {
+        let parent = commands.spawn(Transform::IDENTITY).id();
+        commands.spawn((ChildOf(parent), Transform::IDENTITY, Friction::default()));
+        commands.spawn((
+            Transform::IDENTITY,
+            Friction::default(),
+            CollisionGroups::default(),
+        ));
+        commands.spawn((Transform::IDENTITY, Velocity::zero(), Sleeping::disabled()));
+    }
+    let order = |with_decoys: bool| {
+        let scene = mbsc::config::SceneConfig::default();
+        let spec = mbsc::app::RunSpec::new(scene.clone(), 3, Some(2));
+        let mut app = mbsc::app::headless_app_with(&spec, |app| {
+            if with_decoys {
+                app.add_systems(Startup, decoys);
+            }
+        });
+        mbsc::app::set_pilot(
+            &mut app,
+            mbsc::input::roster::scripted_pilot("human", &scene).unwrap(),
+        );
+        tick_until_flying(&mut app);
+        let world = app.world_mut();
+        let parts: Vec<Entity> = {
+            let mut q = world.query::<&RapierContextColliders>();
+            let colliders = q.single(world).unwrap();
+            colliders
+                .colliders
+                .iter()
+                .map(|(h, _)| colliders.collider_entity(h).unwrap())
+                .collect()
+        };
+        parts
+            .into_iter()
+            .map(|e| {
+                let e = world.entity(e);
+                if e.contains::<Terrain>() {
+                    "terrain".to_string()
+                } else if e.contains::<Hull>() {
+                    "hull".to_string()
+                } else if let Some(leg) = e.get::<Leg>() {
+                    format!("leg {}", leg.i)
+                } else {
+                    "floor".to_string()
+                }
+            })
+            .collect::<Vec<_>>()
+    };
+    let expected = ["terrain", "floor", "hull", "leg -1", "leg 1"];
+    assert_eq!(order(false), expected);
+    assert_eq!(order(true), expected);
+}
