@@ -9,6 +9,7 @@
 //! | [`TrialStart`] | `Reset` | `Engines` (the start push), `Bookkeeping` |
 //! | [`PilotCommand`] | `Input` | `Allocation`, `Learning`, `Bookkeeping` |
 //! | [`AutonomyCommand`] | `Autonomy` | `Allocation`, `Bookkeeping` |
+//! | [`ArbitrationCandidates`] | `Autonomy` (under the `arbitration` rule) | `Allocation` |
 //! | [`PlanPreview`] | `Autonomy` (when the window wants it) | the window only |
 //! | [`AppliedCommand`] | `Allocation` | `Engines`, `Learning`, `Bookkeeping` |
 //! | [`Observation`] (with [`Contacts`]) | `Reset`, `Observe` | `Input`, `Autonomy`, `Learning`, `Bookkeeping` |
@@ -214,6 +215,18 @@ impl PilotCommand {
 /// The autonomy's control `u_a` for this tick, when an autonomy runs.
 #[derive(Resource, Debug, Clone, Copy, PartialEq, Default)]
 pub struct AutonomyCommand(pub Option<[f64; 2]>);
+
+/// `arbitration`'s candidate controls with the cost over the planner's horizon that the
+/// Koopman model predicts for each, computed by the autonomy only under that rule.
+#[derive(Resource, Debug, Clone, Default, PartialEq)]
+pub struct ArbitrationCandidates(pub Vec<Candidate>);
+
+/// A control and its cost over the planner's horizon, as the Koopman model predicts it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Candidate {
+    pub u: [f64; 2],
+    pub cost: f64,
+}
 
 /// The autonomy's predicted path over its horizon (goal-relative x, y and angle per tick, from
 /// its Koopman model, starting at this tick's state), for the experimenter overlay's ghost. Computed

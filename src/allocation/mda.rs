@@ -1,7 +1,7 @@
 //! Maxwell's Demon Algorithm (SPEC 7): the human's input passes only where it agrees with the
 //! autonomy; the autonomy never adds input of its own.
 
-pub use crate::config::allocation::MdaRule;
+pub use crate::config::allocation::AllocationRule;
 
 /// The sign as -1, 0 or +1 (so that 0 agrees only with 0).
 fn sign(v: f64) -> i8 {
@@ -14,18 +14,20 @@ fn sign(v: f64) -> i8 {
     }
 }
 
-/// The applied control and which axes of the human's input were admitted.
-pub fn allocate(rule: MdaRule, human: [f64; 2], autonomy: [f64; 2]) -> ([f64; 2], [bool; 2]) {
+/// MDA's applied control and which axes of the human's input were admitted. `rule` must be
+/// one of MDA's two rules; the others are not MDA's (see [`super::rules`]).
+pub fn allocate(
+    rule: AllocationRule,
+    human: [f64; 2],
+    autonomy: [f64; 2],
+) -> ([f64; 2], [bool; 2]) {
     match rule {
-        MdaRule::InnerProduct => {
+        AllocationRule::InnerProduct => {
             let ok = human[0] * autonomy[0] + human[1] * autonomy[1] >= 0.0;
             (if ok { human } else { [0.0; 2] }, [ok; 2])
         }
-        MdaRule::PerAxis => {
-            let ok = [
-                sign(human[0]) == sign(autonomy[0]),
-                sign(human[1]) == sign(autonomy[1]),
-            ];
+        _ => {
+            let ok = agree(human, autonomy);
             (
                 [
                     if ok[0] { human[0] } else { 0.0 },
@@ -35,6 +37,16 @@ pub fn allocate(rule: MdaRule, human: [f64; 2], autonomy: [f64; 2]) -> ([f64; 2]
             )
         }
     }
+}
+
+/// The per-axis agreement test: the signs are equal (0 agrees only with 0). MDA's per-axis rule
+/// admits exactly these axes; for the rules that are not MDA it is what the logs' `admitted`
+/// columns and the agreement statistics record.
+pub fn agree(human: [f64; 2], autonomy: [f64; 2]) -> [bool; 2] {
+    [
+        sign(human[0]) == sign(autonomy[0]),
+        sign(human[1]) == sign(autonomy[1]),
+    ]
 }
 
 /// Agreement counters: ticks seen and ticks admitted, per thruster (main, side).
@@ -64,7 +76,7 @@ mod tests {
 
     #[test]
     fn inner_product_truth_table() {
-        let r = MdaRule::InnerProduct;
+        let r = AllocationRule::InnerProduct;
         // Agreeing, orthogonal and opposed inputs.
         assert_eq!(
             allocate(r, [0.8, 0.0], [0.5, 0.0]),
@@ -97,7 +109,7 @@ mod tests {
 
     #[test]
     fn per_axis_truth_table() {
-        let r = MdaRule::PerAxis;
+        let r = AllocationRule::PerAxis;
         assert_eq!(
             allocate(r, [0.8, -0.6], [0.1, -1.0]),
             ([0.8, -0.6], [true, true])
@@ -123,7 +135,7 @@ mod tests {
 
     #[test]
     fn the_autonomy_never_adds_input() {
-        for rule in [MdaRule::InnerProduct, MdaRule::PerAxis] {
+        for rule in [AllocationRule::InnerProduct, AllocationRule::PerAxis] {
             for h in [[0.3, -0.7], [-1.0, 1.0], [0.0, 0.5]] {
                 for a in [[1.0, 1.0], [-1.0, 0.2], [0.0, 0.0]] {
                     let (u, _) = allocate(rule, h, a);

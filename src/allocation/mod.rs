@@ -1,13 +1,17 @@
 //! Allocation: how the human's command and the autonomy's combine into the applied control.
 //!
-//! [`mda`] is the plain-Rust rule (SPEC 7). The plugin applies it whenever an autonomy runs and
-//! passes the human's command through unchanged when none does (User Only).
+//! [`mda`] is SPEC 7's rule and [`rules`] every rule as a plain function; the plugin applies the
+//! scene's rule whenever an autonomy runs and passes the human's command through unchanged when
+//! none does (User Only).
 
 pub mod mda;
+pub mod rules;
 
 use crate::schedule::TickSet;
 use crate::state::AppliedCommand;
+use crate::state::ArbitrationCandidates;
 use crate::state::AutonomyCommand;
+use crate::state::Observation;
 use crate::state::PilotCommand;
 use crate::state::Scene;
 use crate::state::{TrialPhase, TrialState};
@@ -28,15 +32,19 @@ impl Plugin for AllocationPlugin {
         app.init_resource::<AppliedCommand>()
             .init_resource::<AutonomyCommand>()
             .init_resource::<AgreementCounters>()
+            .init_resource::<ArbitrationCandidates>()
             .add_systems(FixedUpdate, allocate.in_set(TickSet::Allocation));
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn allocate(
     scene: Res<Scene>,
     trial: Res<TrialState>,
     human: Res<PilotCommand>,
     autonomy: Res<AutonomyCommand>,
+    obs: Res<Observation>,
+    candidates: Res<ArbitrationCandidates>,
     mut applied: ResMut<AppliedCommand>,
     mut agreement: ResMut<AgreementCounters>,
 ) {
@@ -56,9 +64,16 @@ fn allocate(
             admitted: [true, true],
         },
         Some(ua) => {
-            let (u, admitted) = mda::allocate(scene.allocation.rule, human.u, ua);
-            agreement.trial.record(admitted);
-            AppliedCommand { u, admitted }
+            let ctx = rules::Context {
+                goal_distance: obs.x[0].hypot(obs.x[1]),
+                candidates: &candidates.0,
+            };
+            let a = rules::allocate(&scene.allocation, human.u, ua, ctx);
+            agreement.trial.record(a.admitted);
+            AppliedCommand {
+                u: a.u,
+                admitted: a.admitted,
+            }
         }
     };
 }

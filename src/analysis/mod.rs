@@ -1,7 +1,8 @@
 //! Analysis of study logs (SPEC 9): plain-Rust statistics and the ergodic metric, the figures,
-//! `mbsc report`, and `mbsc power`.
+//! `mbsc report`, `mbsc power`, and `mbsc compare`'s table.
 
 pub mod calibrate;
+pub mod compare;
 pub mod ergodic;
 pub mod plots;
 pub mod power;

@@ -19,7 +19,8 @@ pub struct TestResult {
     pub p_holm: Option<f64>,
 }
 
-fn mean(x: &[f64]) -> f64 {
+/// The arithmetic mean (NaN when empty).
+pub fn mean(x: &[f64]) -> f64 {
     x.iter().sum::<f64>() / x.len() as f64
 }
 

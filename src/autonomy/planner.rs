@@ -1,10 +1,11 @@
 //! The autonomy as one value: a Koopman model, the planner on it, and the near-goal hand-over.
 
 use super::cost::{AutonomyConfig, PlannerKind};
+use super::horizon::Horizon;
 use super::lqr::{LqrGain, lqr_gain};
 use super::sac::Sac;
 use super::sac_classic::SacClassic;
-use super::state_space::StateSpace;
+use super::state_space::{StateSpace, Vec7, lift};
 pub use crate::config::protocol::Variant;
 use crate::learning::basis::NS;
 use crate::learning::koopman::Koopman;
@@ -26,6 +27,8 @@ pub struct Planner {
     cfg: AutonomyConfig,
     /// Whether the last control came from the hand-over LQR.
     pub handed_over: bool,
+    /// The state cost's weights and goal, for [`Planner::predicted_cost`].
+    costs: Horizon,
 }
 
 impl Planner {
@@ -60,6 +63,7 @@ impl Planner {
             handover_radius: None,
             cfg: cfg.clone(),
             handed_over: false,
+            costs: Horizon::new(cfg),
         };
         p.set_gains(handover);
         p
@@ -136,19 +140,19 @@ impl Planner {
 }
 
 impl Planner {
-    /// The model's predicted goal-relative (x, y, angle) over the horizon from state `x`, where the
-    /// control `first` was just applied: then the rest of SAC's plan, or the LQR law on the
-    /// predicted state. For display only (the experimenter's ghost).
-    pub fn predicted_path(&self, x: &[f64; NS], first: [f64; 2]) -> Vec<[f64; 3]> {
+    /// Rolls the model over the horizon from state `x`, where the control `first` is applied
+    /// now: then the rest of SAC's plan, or the LQR law on the predicted state (inside the
+    /// hand-over radius too). Calls `each` with every lifted state from `x` on; stops early if
+    /// the model leaves the finite numbers.
+    fn roll(&self, x: &[f64; NS], first: [f64; 2], mut each: impl FnMut(&Vec7)) {
         let plan: &[[f64; 2]] = match &self.engine {
             Engine::Sac(s) => s.plan(),
             Engine::Classic(s) => s.plan(),
             Engine::Lqr => &[],
         };
         let n = self.cfg.horizon.max(1);
-        let mut z = super::state_space::lift(x);
-        let mut out = Vec::with_capacity(n + 1);
-        out.push([x[0], x[1], x[2]]);
+        let mut z = lift(x);
+        each(&z);
         for k in 0..n {
             let u = if k == 0 {
                 first
@@ -169,9 +173,37 @@ impl Planner {
             if !z.iter().all(|v| v.is_finite()) {
                 break;
             }
-            out.push([z[0], z[1], z[2]]);
+            each(&z);
         }
+    }
+
+    /// The model's predicted goal-relative (x, y, angle) over the horizon from state `x`, where
+    /// the control `first` was just applied (see [`Planner::roll`]). For display only (the
+    /// experimenter's ghost).
+    pub fn predicted_path(&self, x: &[f64; NS], first: [f64; 2]) -> Vec<[f64; 3]> {
+        let mut out = Vec::with_capacity(self.cfg.horizon.max(1) + 1);
+        self.roll(x, first, |z| out.push([z[0], z[1], z[2]]));
         out
+    }
+
+    /// The planner's cost of applying `first` now and then following its plan: SAC's state cost
+    /// (SPEC 6, the authors' line-search form: `1/2 e^T Q e` over the states, the last also
+    /// `e^T Q_T e`) of the rollout of [`Planner::roll`]. Infinite if the model's prediction
+    /// leaves the finite numbers. `arbitration` ranks its candidates by it.
+    pub fn predicted_cost(&self, x: &[f64; NS], first: [f64; 2]) -> f64 {
+        let n = self.cfg.horizon.max(1) + 1;
+        let mut states = 0;
+        let mut running = 0.0;
+        let mut last = Vec7::zeros();
+        self.roll(x, first, |z| {
+            running += self.costs.stage(z, &self.costs.q);
+            last = *z;
+            states += 1;
+        });
+        if states < n {
+            return f64::INFINITY;
+        }
+        running + 2.0 * self.costs.stage(&last, &self.costs.qt)
     }
 }
 

@@ -1,11 +1,16 @@
 //! Runs the active planner in the tick's `Autonomy` set.
 
 use super::planner::Planner;
+use crate::allocation::rules::{Candidate, candidate_grid};
+use crate::config::AllocationRule;
 use crate::schedule::TickSet;
 use crate::state::ActiveVariant;
+use crate::state::ArbitrationCandidates;
 use crate::state::AutonomyCommand;
 use crate::state::Observation;
+use crate::state::PilotCommand;
 use crate::state::PlanPreview;
+use crate::state::Scene;
 use crate::state::{TrialPhase, TrialState};
 use bevy::prelude::*;
 
@@ -21,16 +26,21 @@ impl Plugin for AutonomyPlugin {
             .init_resource::<ActiveVariant>()
             .init_resource::<ActivePlanner>()
             .init_resource::<PlanPreview>()
+            .init_resource::<ArbitrationCandidates>()
             .add_systems(FixedUpdate, plan.in_set(TickSet::Autonomy));
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn plan(
+    scene: Res<Scene>,
     trial: Res<TrialState>,
     obs: Res<Observation>,
+    human: Res<PilotCommand>,
     mut planner: ResMut<ActivePlanner>,
     mut cmd: ResMut<AutonomyCommand>,
     mut preview: ResMut<PlanPreview>,
+    mut candidates: ResMut<ArbitrationCandidates>,
 ) {
     cmd.0 = match planner.0.as_mut() {
         Some(p) => {
@@ -41,6 +51,20 @@ fn plan(
         }
         None => None,
     };
+    candidates.0.clear();
+    if let (Some(p), Some(ua)) = (planner.0.as_ref(), cmd.0)
+        && scene.allocation.rule == AllocationRule::Arbitration
+    {
+        // The grid, then the human's and the autonomy's own controls (so the human's passes
+        // unchanged when it is good enough, and the planner's choice is always there).
+        let mut us = candidate_grid(scene.allocation.arbitration_levels);
+        us.push(human.u);
+        us.push(ua);
+        candidates.0.extend(us.into_iter().map(|u| Candidate {
+            u,
+            cost: p.predicted_cost(&obs.x, u),
+        }));
+    }
     if preview.wanted {
         let path = match (planner.0.as_ref(), cmd.0) {
             (Some(p), Some(u)) => p.predicted_path(&obs.x, u),

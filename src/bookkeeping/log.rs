@@ -4,7 +4,7 @@
 //! trajectory format reads it. A run writes into a folder it creates itself: an existing folder
 //! is refused, so no recorded data is ever overwritten.
 
-use crate::config::{Condition, MdaRule};
+use crate::config::{AllocationRule, Condition};
 use crate::learning::data::Trajectory;
 use crate::state::Outcome;
 use crate::state::Phase;
@@ -71,7 +71,7 @@ pub struct TrialRow<F = f32> {
     /// `inner-product`); it matters only where an autonomy runs. Empty in logs from before
     /// the column existed.
     #[serde(default, with = "crate::config::by_name::option")]
-    pub mda_rule: Option<MdaRule>,
+    pub mda_rule: Option<AllocationRule>,
 }
 
 /// Writes a run's files; rows of a trial reach the disk when the trial ends.

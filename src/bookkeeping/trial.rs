@@ -2,7 +2,7 @@
 
 use super::log::{RunWriter, StepRow, TrialRow};
 use crate::bookkeeping::outcome;
-use crate::config::{Condition, MdaRule};
+use crate::config::{AllocationRule, Condition};
 use crate::schedule::{OnExit, TickSet};
 use crate::seed;
 use crate::state::ActiveCondition;
@@ -35,7 +35,7 @@ pub struct RunLog {
     pub archive: Option<Vec<(TrialRow, Vec<StepRow>)>>,
     /// The MDA rule of the trial in flight, taken from the scene when it starts (SPEC 7:
     /// every output made with the non-default rule says so).
-    pub mda_rule: MdaRule,
+    pub mda_rule: AllocationRule,
     /// How the trial in flight began (its seed, first state and start push), so that it can be
     /// written as `aborted` when the App is dropped with it unrecorded (see the `Drop` impl).
     in_flight: Option<InFlight>,
@@ -107,7 +107,7 @@ impl RunLog {
             pilot: pilot.to_string(),
             phase: None,
             archive: None,
-            mda_rule: MdaRule::default(),
+            mda_rule: AllocationRule::default(),
             in_flight: None,
         }
     }

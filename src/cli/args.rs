@@ -1,11 +1,11 @@
 //! The command line's arguments (clap), and the typed options they become.
 
 use super::{load_scene, set_rule};
-use crate::allocation::mda::MdaRule;
 use crate::app::RunSpec;
 use crate::autonomy::planner::Variant;
 use crate::condition::Condition;
 use crate::condition::library::ModelLibrary;
+use crate::config::AllocationRule;
 use crate::config::SceneConfig;
 use crate::input::roster::SCRIPTED_PILOTS;
 use crate::learning::basis::Basis;
@@ -28,10 +28,11 @@ pub struct StudyChoices {
     /// The Expert condition's model (default: the shipped assets/models/expert.ron).
     #[arg(long)]
     pub expert_model: Option<PathBuf>,
-    /// MDA rule (default: the scene's, which is SPEC 7's per-axis rule of the authors' code;
-    /// `inner-product` is the paper's printed Algorithm 1).
+    /// Allocation rule (default: the scene's, which is SPEC 7's per-axis MDA rule of the
+    /// authors' code; `inner-product` is the paper's printed Algorithm 1; the others are not MDA,
+    /// for comparison: see `mbsc compare`).
     #[arg(long, value_enum)]
-    pub rule: Option<MdaRule>,
+    pub rule: Option<AllocationRule>,
     /// Worker threads, at least 1 (default: the machine's cores); `mbsc power` runs one study
     /// at a time on them.
     #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u16).range(1..))]
@@ -79,6 +80,38 @@ pub struct PowerArgs {
     #[arg(long)]
     pub shard: Option<String>,
     /// Finish a stopped run in --out (the replicate in flight is run again).
+    #[arg(long, requires = "out")]
+    pub resume: bool,
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct CompareArgs {
+    /// Allocation rules to compare, comma-separated (default: every rule).
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub rules: Vec<AllocationRule>,
+    /// Simulated participants, at least 2 (each General model is fitted on others' data).
+    #[arg(long, allow_negative_numbers = true, default_value_t = 16)]
+    pub participants: usize,
+    /// The condition every rule flies: its model and planner (not user-only, which has no
+    /// autonomy to share with).
+    #[arg(long, value_enum, default_value_t = Condition::Individual)]
+    pub condition: Condition,
+    /// Trials per rule and pilot, 1 to 1000.
+    #[arg(long, allow_negative_numbers = true, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub trials: u32,
+    /// The peers' pilots flown beside the participants, comma-separated (default: noisy,
+    /// laggy); `--peers none` for none.
+    #[arg(long, value_delimiter = ',')]
+    pub peers: Vec<String>,
+    #[command(flatten)]
+    pub choices: StudyChoices,
+    /// Output folder (shards may share it). Default: a new `runs/compare-<UTC time>` folder.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// `I/M`: fly only the pilots with index % M == I (the participants, then the peers).
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// Finish a stopped comparison in --out: keep its whole pilots, redo the others.
     #[arg(long, requires = "out")]
     pub resume: bool,
 }
@@ -214,10 +247,11 @@ pub struct SharedArgs {
     /// assets/models/general.ron for general; individual needs one).
     #[arg(long)]
     pub model: Option<PathBuf>,
-    /// MDA rule (default: the scene's, which is SPEC 7's per-axis rule of the authors' code;
-    /// `inner-product` is the paper's printed Algorithm 1).
+    /// Allocation rule (default: the scene's, which is SPEC 7's per-axis MDA rule of the
+    /// authors' code; `inner-product` is the paper's printed Algorithm 1; the others are not MDA,
+    /// for comparison: see `mbsc compare`).
     #[arg(long, value_enum)]
-    pub rule: Option<MdaRule>,
+    pub rule: Option<AllocationRule>,
 }
 
 impl Default for SharedArgs {

@@ -129,6 +129,119 @@ fn base_study(c: &StudyChoices) -> Result<crate::study::runner::StudySpec, Strin
     })
 }
 
+/// `mbsc compare`.
+pub fn compare(a: &CompareArgs) -> Result<(), String> {
+    use crate::study::compare::{self, CompareSpec, PEERS};
+    if a.participants < 2 {
+        return Err(format!(
+            "--participants must be at least 2 (got {}): each General model is fitted on the other participants' data (SPEC 8)",
+            a.participants
+        ));
+    }
+    if a.condition == Condition::UserOnly {
+        return Err(
+            "--condition user-only has no autonomy to share the control with: choose individual, general, expert or online"
+                .into(),
+        );
+    }
+    if a.choices.rule.is_some() {
+        return Err("mbsc compare takes --rules (a list), not --rule".into());
+    }
+    let rules = if a.rules.is_empty() {
+        crate::analysis::compare::all_rules()
+    } else {
+        let mut seen = Vec::new();
+        for r in &a.rules {
+            if seen.contains(r) {
+                return Err(format!("--rules names {} twice", r.as_str()));
+            }
+            seen.push(*r);
+        }
+        seen
+    };
+    let peers: Vec<String> = match a.peers.as_slice() {
+        [] => PEERS.iter().map(|p| p.to_string()).collect(),
+        [none] if none == "none" => Vec::new(),
+        given => given.to_vec(),
+    };
+    let shard = shard_of(a.shard.as_deref())?;
+    let mut study = base_study(&a.choices)?;
+    for p in &peers {
+        crate::input::roster::scripted_pilot(p, &study.scene)
+            .map_err(|e| format!("--peers: {e}"))?;
+    }
+    if study.variants.len() != 1 {
+        return Err("mbsc compare flies one variant: --variant nonlinear or linear".into());
+    }
+    let out = out_or_fresh(a.out.as_ref(), "compare")?;
+    study.participants = a.participants;
+    study.seed = a.choices.seed;
+    study.out = out.clone();
+    study.shard = shard;
+    study.resume = a.resume;
+    let spec = CompareSpec {
+        study,
+        rules,
+        condition: a.condition,
+        trials: a.trials,
+        peers,
+    };
+    say(&format!(
+        "models: expert from {} (blake3 {})\n",
+        spec.study.expert_origin, spec.study.expert_source.blake3
+    ));
+    let t0 = std::time::Instant::now();
+    let ran = compare::run(&spec)?;
+    say(&format!(
+        "flew {} pilot(s) x {} rule(s) in {:.1} s\n",
+        ran.len(),
+        spec.rules.len(),
+        t0.elapsed().as_secs_f64()
+    ));
+    let missing: Vec<String> = compare::units(&spec)
+        .iter()
+        .filter(|u| !compare::unit_done(&spec, u))
+        .map(compare::Unit::folder)
+        .collect();
+    if !missing.is_empty() {
+        say(&format!(
+            "the report waits for {} pilot(s) of other shards ({}); when they are done, run this command again with --resume\n",
+            missing.len(),
+            missing.join(", ")
+        ));
+        return Ok(());
+    }
+    let command = compare_command(a, &spec);
+    let c = crate::analysis::compare::analyse(&spec)?;
+    crate::analysis::compare::write(&c, &out, &command)?;
+    say(&format!("wrote {}", out.join("compare.md").display()));
+    say("\n");
+    Ok(())
+}
+
+/// The command that makes a comparison, as its report names it (without shards or resume,
+/// which do not change the files).
+fn compare_command(a: &CompareArgs, spec: &crate::study::compare::CompareSpec) -> String {
+    let rules: Vec<&str> = spec.rules.iter().map(|r| r.as_str()).collect();
+    let mut c = format!(
+        "mbsc compare --rules {} --participants {} --condition {} --trials {} --seed {}",
+        rules.join(","),
+        a.participants,
+        a.condition.as_str(),
+        a.trials,
+        a.choices.seed
+    );
+    if spec.peers.is_empty() {
+        c += " --peers none";
+    } else {
+        c += &format!(" --peers {}", spec.peers.join(","));
+    }
+    if let Some(s) = &a.choices.scene {
+        c += &format!(" --scene {}", s.display());
+    }
+    c
+}
+
 /// `mbsc power`.
 pub fn power(a: &PowerArgs) -> Result<(), String> {
     let mut sizes = a.participants.clone();

@@ -6,7 +6,7 @@
 pub mod args;
 pub mod commands;
 
-use crate::allocation::mda::MdaRule;
+use crate::config::AllocationRule;
 use crate::config::SceneConfig;
 use args::*;
 use clap::{Parser, Subcommand};
@@ -46,6 +46,9 @@ pub enum Command {
     /// Fit the simulated participants' population to the paper's success, Online trial length
     /// and success effect size (CMA-ES over whole simulated studies).
     Calibrate(CalibrateArgs),
+    /// Every allocation rule (MDA's two, blending, arbitration, the bounds) flown by the same
+    /// simulated participants and the peers' pilots: compare.md, compare.json, a figure.
+    Compare(CompareArgs),
     /// Analyse study logs (from people or simulation): report.md, stats.json, figures.
     Report(ReportArgs),
 }
@@ -59,8 +62,8 @@ fn rule_notice(scene: &SceneConfig) -> String {
         .map_or_else(String::new, |n| format!("note: {n}\n"))
 }
 
-/// `--rule`, when given, overrides the scene's MDA rule.
-fn set_rule(scene: &mut SceneConfig, rule: Option<MdaRule>) {
+/// `--rule`, when given, overrides the scene's allocation rule.
+fn set_rule(scene: &mut SceneConfig, rule: Option<AllocationRule>) {
     if let Some(r) = rule {
         scene.allocation.rule = r;
     }
@@ -97,6 +100,7 @@ pub fn main() -> ExitCode {
         Some(Command::Study(a)) => study(&a),
         Some(Command::Power(a)) => power(&a),
         Some(Command::Calibrate(a)) => calibrate(&a),
+        Some(Command::Compare(a)) => compare(&a),
         Some(Command::Report(a)) => {
             crate::analysis::report::run(&a.input, &a.out, a.allow_incomplete)
         }

@@ -20,7 +20,7 @@ pub mod timing;
 pub mod trial;
 pub mod world;
 
-pub use allocation::{AllocationConfig, MdaRule};
+pub use allocation::{AllocationConfig, AllocationRule};
 pub use autonomy::{AutonomyConfig, LineSearchCost, PlannerKind};
 pub use input::{Hand, InputConfig};
 pub use learning::{Basis, LearningConfig, OnlineStart};
@@ -264,6 +264,7 @@ impl SceneConfig {
         self.timing.validate(&mut c);
         self.input.validate(&mut c);
         self.autonomy.validate(&mut c);
+        self.allocation.validate(&mut c);
         if let Err(e) = self.protocol.validate() {
             c.fail(e);
         }

@@ -49,8 +49,10 @@ fn menu_from_settings(
     condition: Res<ActiveCondition>,
     variant: Res<ActiveVariant>,
     time: Res<Time<Fixed>>,
+    scene: Res<Scene>,
 ) {
     let m = &mut menu.0;
+    m.rule = scene.allocation.rule;
     m.hand = settings.0.dominant_hand;
     m.invert_side_axis = settings.0.invert_side_axis;
     m.dead_zone = settings.0.dead_zone;
@@ -127,7 +129,7 @@ struct Start<'w, 's> {
     library: ResMut<'w, ModelLibrary>,
     root: Res<'w, SessionRoot>,
     session: ResMut<'w, Session>,
-    scene: Res<'w, Scene>,
+    scene: ResMut<'w, Scene>,
     settings: ResMut<'w, InputSettings>,
     condition: ResMut<'w, ActiveCondition>,
     variant: ResMut<'w, ActiveVariant>,
@@ -217,6 +219,7 @@ fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<(), String>
     s.settings.0.dead_zone = m.dead_zone;
     *s.time = Time::<Fixed>::from_hz(ticks_per_second);
     s.variant.0 = m.variant;
+    s.scene.0.allocation.rule = m.rule;
     s.session.participant = m.participant.clone();
     s.session.mode = Some(mode);
     s.commands.remove_resource::<ProtocolRun>();

@@ -3,6 +3,7 @@
 
 use crate::autonomy::planner::Variant;
 use crate::condition::Condition;
+use crate::config::AllocationRule;
 use crate::config::Hand;
 
 /// What the player or experimenter asked for, from any device.
@@ -66,19 +67,21 @@ pub enum Item {
     DeadZone,
     Condition,
     Variant,
+    Allocation,
     Timing,
     FreePlay,
     Protocol,
     Quit,
 }
 
-pub const ITEMS: [Item; 10] = [
+pub const ITEMS: [Item; 11] = [
     Item::Participant,
     Item::Hand,
     Item::Invert,
     Item::DeadZone,
     Item::Condition,
     Item::Variant,
+    Item::Allocation,
     Item::Timing,
     Item::FreePlay,
     Item::Protocol,
@@ -102,6 +105,8 @@ pub struct MenuModel {
     pub dead_zone: f64,
     pub condition: Condition,
     pub variant: Variant,
+    /// How the controls combine (SPEC 7's per-axis MDA by default).
+    pub rule: AllocationRule,
     pub timing: Timing,
     /// The last refusal or notice, shown under the menu.
     pub message: Option<String>,
@@ -118,6 +123,7 @@ impl Default for MenuModel {
             dead_zone: 0.05,
             condition: Condition::UserOnly,
             variant: Variant::Nonlinear,
+            rule: AllocationRule::PerAxis,
             timing: Timing::Study,
             message: None,
         }
@@ -205,6 +211,7 @@ impl MenuModel {
                     }
                     Item::Condition => self.condition = cycle(Condition::ALL, self.condition, d),
                     Item::Variant => self.variant = cycle(Variant::ALL, self.variant, d),
+                    Item::Allocation => self.rule = cycle(AllocationRule::ALL, self.rule, d),
                     Item::Timing => {
                         self.timing = cycle(&[Timing::Study, Timing::RealTime], self.timing, d)
                     }
@@ -283,6 +290,7 @@ impl MenuModel {
                 Item::DeadZone => format!("Dead zone        {:.2}", self.dead_zone),
                 Item::Condition => format!("Condition        {}", self.condition.label()),
                 Item::Variant => format!("Variant          {}", self.variant.label()),
+                Item::Allocation => format!("Allocation       {}", self.rule.display()),
                 Item::Timing => format!(
                     "Timing           {}",
                     if self.timing == Timing::Study {

@@ -1,6 +1,7 @@
 //! The study: the protocol as a state machine, simulated participants, and the headless runner
-//! that replays the paper's protocol with them (`mbsc study`).
+//! that replays the paper's protocol with them (`mbsc study`), and the comparison of allocation rules on them (`mbsc compare`).
 
+pub mod compare;
 pub mod completeness;
 pub mod follower;
 pub mod participant;

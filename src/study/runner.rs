@@ -87,7 +87,8 @@ impl Pilot for SharedPilot {
     }
 }
 
-fn session_seed(study_seed: u64, index: usize) -> u64 {
+/// A participant's session seed: the introduction's and the conditions' trials draw from it.
+pub fn session_seed(study_seed: u64, index: usize) -> u64 {
     seed::mix64(seed::trial_seed(study_seed, index as u32) ^ 0x5345_5353)
 }
 

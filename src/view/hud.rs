@@ -4,8 +4,8 @@
 
 use super::bars::{Bar, HUMAN, spawn_bar};
 use super::frame::{Panel, PanelFont};
-use crate::allocation::mda::MdaRule;
 use crate::condition::Condition;
+use crate::config::AllocationRule;
 use crate::session::Screen;
 use crate::state::ActiveCondition;
 use crate::state::Outcome;
@@ -267,12 +267,11 @@ fn update_status(
     }
     // The menu says what the next session will be (the status is hidden there).
     if let Ok(mut t) = text.single_mut() {
-        // SPEC 7: play under the paper's printed rule says so.
+        // SPEC 7: play under any rule but the default per-axis MDA says which.
         let label = match scene.allocation.rule {
-            MdaRule::InnerProduct if condition.0 != Condition::UserOnly => {
-                format!("{} (MDA: inner product)", condition.0.label())
-            }
-            _ => condition.0.label().to_string(),
+            AllocationRule::PerAxis => condition.0.label().to_string(),
+            _ if condition.0 == Condition::UserOnly => condition.0.label().to_string(),
+            rule => format!("{} ({})", condition.0.label(), rule.display()),
         };
         let line = format!(
             "{}\n\n{}",

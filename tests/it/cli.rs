@@ -78,7 +78,7 @@ fn shipped_scenes_load() {
     let ip =
         mbsc::config::SceneConfig::load(std::path::Path::new("scenes/inner-product.ron")).unwrap();
     let mut expected = mbsc::config::SceneConfig::default();
-    expected.allocation.rule = mbsc::allocation::mda::MdaRule::InnerProduct;
+    expected.allocation.rule = mbsc::allocation::mda::AllocationRule::InnerProduct;
     assert_eq!(ip, expected);
 }
 

@@ -3,6 +3,7 @@
 mod calibrate;
 mod cli;
 mod common;
+mod compare;
 mod determinism;
 mod drive;
 mod gamepad;

@@ -5,10 +5,12 @@ use crate::drive::*;
 use bevy::input::gamepad::{GamepadConnection, GamepadConnectionEvent};
 use bevy::prelude::*;
 use mbsc::condition::Condition;
+use mbsc::config::AllocationRule;
 use mbsc::config::SceneConfig;
 use mbsc::schedule::TickGate;
 use mbsc::session::Screen;
 use mbsc::session::main_menu::Menu;
+use mbsc::session::menu::Item;
 use mbsc::session::pause::PauseMenu;
 use mbsc::state::ActiveCondition;
 use mbsc::state::AutonomyCommand;
@@ -32,10 +34,18 @@ fn picking_a_condition_and_starting_enters_it() {
     press(&mut a, KeyCode::ArrowDown, 4);
     press(&mut a, KeyCode::ArrowRight, 3);
     assert_eq!(a.world().resource::<Menu>().0.condition, Condition::Expert);
-    press(&mut a, KeyCode::ArrowDown, 3);
+    // Two to the right on "Allocation": linear blending, for this session.
+    go_to(&mut a, Item::Allocation);
+    press(&mut a, KeyCode::ArrowRight, 2);
+    assert_eq!(a.world().resource::<Menu>().0.rule, AllocationRule::Blend);
+    go_to(&mut a, Item::FreePlay);
     press(&mut a, KeyCode::Enter, 1);
     assert_eq!(screen(&a), Screen::Playing, "{}", menu_message(&a));
     assert_eq!(a.world().resource::<ActiveCondition>().0, Condition::Expert);
+    assert_eq!(
+        a.world().resource::<mbsc::state::Scene>().allocation.rule,
+        AllocationRule::Blend
+    );
     for _ in 0..5 {
         a.update();
     }
@@ -52,7 +62,7 @@ fn picking_a_condition_and_starting_enters_it() {
 fn pause_resume_restart_and_back_to_menu() {
     let tmp = tempfile::tempdir().unwrap();
     let mut a = menu_app(tmp.path());
-    press(&mut a, KeyCode::ArrowDown, 7);
+    go_to(&mut a, Item::FreePlay);
     press(&mut a, KeyCode::Enter, 1);
     for _ in 0..20 {
         a.update();
@@ -119,6 +129,7 @@ fn the_pad_drives_the_menu_and_unplugging_pauses_until_replugged() {
     pad_button(&mut a, pad, GamepadButton::DPadDown);
     pad_button(&mut a, pad, GamepadButton::DPadDown);
     pad_button(&mut a, pad, GamepadButton::DPadDown);
+    pad_button(&mut a, pad, GamepadButton::DPadDown);
     pad_button(&mut a, pad, GamepadButton::South);
     assert_eq!(screen(&a), Screen::Playing);
     assert_eq!(
@@ -155,24 +166,24 @@ fn odd_ids_and_missing_models_are_refused_with_a_message() {
     let tmp = tempfile::tempdir().unwrap();
     let mut a = menu_app(tmp.path());
     press(&mut a, KeyCode::Backspace, 3);
-    press(&mut a, KeyCode::ArrowDown, 7);
+    go_to(&mut a, Item::FreePlay);
     press(&mut a, KeyCode::Enter, 1);
     assert_eq!(screen(&a), Screen::Menu);
     assert_eq!(menu_message(&a), "enter a participant ID first");
-    press(&mut a, KeyCode::ArrowUp, 7);
+    go_to(&mut a, Item::Participant);
     type_text(&mut a, "../x");
     assert_eq!(a.world().resource::<Menu>().0.participant, "../x");
-    press(&mut a, KeyCode::ArrowDown, 7);
+    go_to(&mut a, Item::FreePlay);
     press(&mut a, KeyCode::Enter, 1);
     assert_eq!(screen(&a), Screen::Menu);
     assert!(menu_message(&a).contains("not a usable participant ID"));
-    press(&mut a, KeyCode::ArrowUp, 7);
+    go_to(&mut a, Item::Participant);
     press(&mut a, KeyCode::Backspace, 4);
     type_text(&mut a, "P09");
     // Individual before any data collection: refused.
     press(&mut a, KeyCode::ArrowDown, 4);
     press(&mut a, KeyCode::ArrowRight, 1);
-    press(&mut a, KeyCode::ArrowDown, 3);
+    go_to(&mut a, Item::FreePlay);
     press(&mut a, KeyCode::Enter, 1);
     assert_eq!(screen(&a), Screen::Menu);
     assert!(menu_message(&a).contains("Individual Koopman needs a model"));
@@ -192,7 +203,7 @@ fn the_protocol_runs_from_the_menu_and_saves_the_individual_model() {
     scene.protocol.online_trials = 1;
     let mut a = menu_app_with(tmp.path(), scene);
     // Nobody flies: each trial ends when the lander falls onto its legs.
-    press(&mut a, KeyCode::ArrowDown, 8);
+    go_to(&mut a, Item::Protocol);
     press(&mut a, KeyCode::Enter, 1);
     assert_eq!(screen(&a), Screen::Playing, "{}", menu_message(&a));
     let mut seen = vec![];

@@ -3,7 +3,7 @@
 
 use crate::common::*;
 use bevy::prelude::*;
-use mbsc::allocation::mda::MdaRule;
+use mbsc::allocation::mda::AllocationRule;
 use mbsc::app::{self, RunSpec};
 use mbsc::autonomy::planner::Variant;
 use mbsc::bookkeeping::log::RunWriter;
@@ -169,7 +169,7 @@ fn logged(dir: &std::path::Path) -> Vec<LoggedTick> {
 
 #[test]
 fn the_applied_control_is_the_humans_input_or_zero_as_the_rule_says() {
-    for rule in [MdaRule::InnerProduct, MdaRule::PerAxis] {
+    for rule in [AllocationRule::InnerProduct, AllocationRule::PerAxis] {
         for condition in [Condition::Expert, Condition::General, Condition::Online] {
             let mut scene = SceneConfig::default();
             scene.allocation.rule = rule;
@@ -192,16 +192,17 @@ fn the_applied_control_is_the_humans_input_or_zero_as_the_rule_says() {
                     );
                 }
                 let expect = match rule {
-                    MdaRule::InnerProduct => {
+                    AllocationRule::InnerProduct => {
                         let ok = h[0] * ua[0] + h[1] * ua[1] >= 0.0;
                         [ok, ok]
                     }
-                    MdaRule::PerAxis => [0, 1]
+                    AllocationRule::PerAxis => [0, 1]
                         .map(|i| (h[i] > 0.0) == (ua[i] > 0.0) && (h[i] < 0.0) == (ua[i] < 0.0)),
+                    other => unreachable!("{other:?} is not one of MDA's rules"),
                 };
                 // f32 rounding can flip a product that is 0 to within a hair; skip those.
                 let marginal = (h[0] * ua[0] + h[1] * ua[1]).abs() < 1e-5;
-                if !marginal || rule == MdaRule::PerAxis {
+                if !marginal || rule == AllocationRule::PerAxis {
                     assert_eq!(adm, expect, "{rule:?}: human {h:?} autonomy {ua:?}");
                 }
                 blocked += usize::from(!adm[0] || !adm[1]);
@@ -338,5 +339,43 @@ fn by_default_expert_koopman_helps_the_impaired_pilots() {
             2 * shared >= 3 * alone && shared > alone,
             "{pilot}: {shared} with Expert Koopman vs {alone} alone, of {n}"
         );
+    }
+}
+
+/// Arbitration in the tick: the applied control is always one of its candidates (the grid, the
+/// human's, the autonomy's), it overrides the noisy pilot on some ticks, and with a margin of 1
+/// it passes the human's control on every tick.
+#[test]
+fn arbitration_applies_one_of_its_candidates() {
+    let grid = [-1.0, -0.5, 0.0, 0.5, 1.0];
+    let near = |a: f64, b: f64| (a - b).abs() <= 1e-6 * (1.0 + b.abs());
+    for margin in [0.2, 1.0] {
+        let mut scene = SceneConfig::default();
+        scene.allocation.rule = AllocationRule::Arbitration;
+        scene.allocation.arbitration_margin = margin;
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path().join("run");
+        let mut a = shared_app(scene, Condition::Expert, Variant::Nonlinear, "noisy", 3);
+        app::set_writer(&mut a, RunWriter::create(&dir).unwrap());
+        app::run_to_end(&mut a, 100_000).unwrap();
+        let rows = logged(&dir);
+        assert!(rows.len() > 50);
+        let mut overridden = 0;
+        for (h, ua, u, _) in rows {
+            let ua = ua.expect("the autonomy's control is logged");
+            let is = |c: [f64; 2]| near(u[0], c[0]) && near(u[1], c[1]);
+            let on_grid =
+                grid.iter().any(|&g| near(u[0], g)) && grid.iter().any(|&g| near(u[1], g));
+            assert!(
+                is(h) || is(ua) || on_grid,
+                "margin {margin}: applied {u:?} is no candidate (human {h:?}, autonomy {ua:?})"
+            );
+            overridden += usize::from(!is(h));
+        }
+        if margin == 1.0 {
+            assert_eq!(overridden, 0, "a margin of 1 passes the human's control");
+        } else {
+            assert!(overridden > 0, "arbitration never overrode the noisy pilot");
+        }
     }
 }

@@ -2,7 +2,7 @@
 //! from `mbsc study` or from the game's "Run protocol".
 
 use crate::bookkeeping::log::{StepRow, TrialRow, read_rows as rows};
-use crate::config::{Condition, MdaRule};
+use crate::config::{AllocationRule, Condition};
 use crate::learning::data::Trajectory;
 use crate::state::{Outcome, Phase};
 use std::collections::BTreeMap;
@@ -19,7 +19,7 @@ pub struct Trial {
     pub phase: Option<Phase>,
     pub outcome: Outcome,
     /// The MDA rule the trial was flown under (`None` in logs older than the column).
-    pub mda_rule: Option<MdaRule>,
+    pub mda_rule: Option<AllocationRule>,
     pub x: Vec<[f64; 6]>,
     pub u: Vec<[f64; 2]>,
     pub admitted: [u64; 2],
@@ -174,7 +174,11 @@ pub fn rules_used(people: &[Participant]) -> Vec<String> {
         .iter()
         .flat_map(|p| p.sessions.values().flatten())
         .filter(|t| t.condition != Condition::UserOnly)
-        .map(|t| t.mda_rule.map_or("unrecorded", MdaRule::as_str).to_string())
+        .map(|t| {
+            t.mda_rule
+                .map_or("unrecorded", AllocationRule::as_str)
+                .to_string()
+        })
         .collect();
     rules.sort();
     rules.dedup();

@@ -1,0 +1,358 @@
+//! `mbsc compare`: every allocation rule flown by the same pilots.
+//!
+//! The simulated participants go through the study's introduction (training and data
+//! collection, User Only), which depends only on the seed and the participant's index, exactly
+//! as `mbsc study` runs it. Then each rule flies `trials` trials of one condition, each from the
+//! same post-introduction participant (the same practice, the same trial seeds), so the rules
+//! are compared within participants. The peers' pilots (`noisy`, `laggy`) fly the same trials
+//! under every rule too.
+//!
+//! Layout of DIR: `compare.ron` (the parameters), `participant-XX/<rule>/` and
+//! `peer-<pilot>/<rule>/`, each with `steps.csv` and `trials.csv`; then the report,
+//! `compare.md`, `compare.json` and the figures (`analysis::compare`).
+
+use super::runner::{Intro, StudySpec, general_sources, parallel, run_intro};
+use crate::app::{self, RunSpec};
+use crate::autonomy::planner::Variant;
+use crate::bookkeeping::log::{RunWriter, TrialRow, claim_parameters, read_rows};
+use crate::bookkeeping::trial::RunLog;
+use crate::condition::Condition;
+use crate::condition::library::ModelLibrary;
+use crate::config::{AllocationRule, SceneConfig};
+use crate::input::pilot::Pilot;
+use crate::input::roster::scripted_pilot;
+use crate::learning::basis::Basis;
+use crate::learning::data::Trajectory;
+use crate::learning::model_file::{LearnedModel, ModelSource};
+use crate::seed;
+use crate::state::TrialState;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// The peers' pilots (the published shared-autonomy work's), flown beside the participants.
+pub const PEERS: [&str; 2] = ["noisy", "laggy"];
+
+/// Everything a comparison needs.
+#[derive(Debug, Clone)]
+pub struct CompareSpec {
+    /// The study's settings: scene, protocol, population, participants, seed, variant (the
+    /// first of `variants`), the Expert model, threads, progress, `out`, `shard`, `resume`.
+    pub study: StudySpec,
+    pub rules: Vec<AllocationRule>,
+    /// The condition every rule flies (its model and planner).
+    pub condition: Condition,
+    /// Trials per rule and pilot.
+    pub trials: u32,
+    /// The peers flown beside the participants.
+    pub peers: Vec<String>,
+}
+
+/// One pilot's runs: participant `q`, or a peer.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Unit {
+    Participant(usize),
+    Peer(String),
+}
+
+impl Unit {
+    /// The unit's folder name.
+    pub fn folder(&self) -> String {
+        match self {
+            Unit::Participant(q) => format!("participant-{q:02}"),
+            Unit::Peer(p) => format!("peer-{p}"),
+        }
+    }
+}
+
+/// Every unit of the comparison, in order: the participants, then the peers.
+pub fn units(spec: &CompareSpec) -> Vec<Unit> {
+    (0..spec.study.participants)
+        .map(Unit::Participant)
+        .chain(spec.peers.iter().cloned().map(Unit::Peer))
+        .collect()
+}
+
+fn variant(spec: &CompareSpec) -> Variant {
+    spec.study
+        .variants
+        .first()
+        .copied()
+        .unwrap_or(Variant::Nonlinear)
+}
+
+/// The scene a rule's trials fly: the study's (with its trial cap) under `rule`.
+fn rule_scene(spec: &CompareSpec, rule: AllocationRule) -> SceneConfig {
+    let mut s = spec.study.scene.clone();
+    if s.trial.timeout_ticks.is_none() {
+        s.trial.timeout_ticks = Some(super::runner::STUDY_TIMEOUT_TICKS);
+    }
+    s.allocation.rule = rule;
+    s
+}
+
+/// `DIR/compare.ron`: the comparison's parameters; every shard and resume must match them.
+fn claim_folder(spec: &CompareSpec) -> Result<(), String> {
+    #[derive(Serialize)]
+    struct CompareFile<'a> {
+        participants: usize,
+        seed: u64,
+        variant: &'static str,
+        condition: &'static str,
+        trials: u32,
+        rules: Vec<&'static str>,
+        peers: &'a [String],
+        expert_model: &'a ModelSource,
+        scene_blake3: String,
+        scene: &'a SceneConfig,
+    }
+    let s = &spec.study;
+    let file = CompareFile {
+        participants: s.participants,
+        seed: s.seed,
+        variant: variant(spec).as_str(),
+        condition: spec.condition.as_str(),
+        trials: spec.trials,
+        rules: spec.rules.iter().map(|r| r.as_str()).collect(),
+        peers: &spec.peers,
+        expert_model: &s.expert_source,
+        scene_blake3: s.scene.content_hash(),
+        scene: &s.scene,
+    };
+    let path = s.out.join("compare.ron");
+    s.expert_source.check_recorded(&path, &s.expert_origin)?;
+    claim_parameters(
+        &path,
+        &file,
+        "a comparison with other parameters (participants, seed, rules, condition, trials, peers, model or scene)",
+    )
+}
+
+/// Whether a rule's folder holds all its trials (trials.csv has `trials` rows).
+pub fn rule_done(dir: &Path, trials: u32) -> bool {
+    read_rows::<TrialRow<f64>>(&dir.join("trials.csv")).is_ok_and(|r| r.len() == trials as usize)
+}
+
+/// Whether every rule of `unit` is whole.
+pub fn unit_done(spec: &CompareSpec, unit: &Unit) -> bool {
+    let dir = spec.study.out.join(unit.folder());
+    spec.rules
+        .iter()
+        .all(|r| rule_done(&dir.join(r.as_str()), spec.trials))
+}
+
+/// This shard's units to run: none may exist unless `resume`, which redoes half-written ones.
+fn to_run(spec: &CompareSpec) -> Result<Vec<Unit>, String> {
+    let (si, sm) = spec.study.shard;
+    let mut out = Vec::new();
+    for (k, unit) in units(spec).into_iter().enumerate() {
+        if k % sm != si {
+            continue;
+        }
+        let d = spec.study.out.join(unit.folder());
+        if !d.exists() {
+            out.push(unit);
+        } else if !spec.study.resume {
+            return Err(format!(
+                "{} already exists; recorded data is never overwritten (finish a stopped comparison with --resume, or choose a new --out)",
+                d.display()
+            ));
+        } else if !unit_done(spec, &unit) {
+            std::fs::remove_dir_all(&d).map_err(|e| format!("cannot redo {}: {e}", d.display()))?;
+            out.push(unit);
+        }
+    }
+    Ok(out)
+}
+
+/// The library a participant's trials fly with: its Individual model (its own data), General
+/// (the next novices' data, as in the study), Expert (shipped).
+fn participant_models(
+    spec: &CompareSpec,
+    q: usize,
+    intros: &BTreeMap<usize, Intro>,
+) -> ModelLibrary {
+    let s = &spec.study;
+    let fit = |data: &[Trajectory]| {
+        LearnedModel::fit(
+            Basis::Nonlinear,
+            data,
+            s.scene.learning.reset_jump,
+            s.scene.physics.dt,
+            vec![],
+        )
+    };
+    let mut lib = ModelLibrary::default();
+    lib.insert(Condition::Individual, fit(&intros[&q].data), "individual");
+    let sources = general_sources(q, s.participants, s.protocol.general_novices);
+    let data: Vec<Trajectory> = sources
+        .iter()
+        .flat_map(|k| intros[k].data.iter().cloned())
+        .collect();
+    if !data.is_empty() {
+        lib.insert(Condition::General, fit(&data), "general");
+    }
+    lib.insert_file(
+        Condition::Expert,
+        s.expert_model.clone(),
+        s.expert_origin.clone(),
+        s.expert_source.clone(),
+    );
+    lib
+}
+
+/// Flies `trials` trials of `condition` under `rule` with `pilot`, from trial `first` of the
+/// run seeded `run_seed`, logged to `dir`.
+#[allow(clippy::too_many_arguments)]
+fn fly(
+    spec: &CompareSpec,
+    rule: AllocationRule,
+    condition: Condition,
+    models: &ModelLibrary,
+    pilot: Box<dyn Pilot>,
+    name: &str,
+    run_seed: u64,
+    first: u32,
+    dir: &Path,
+) -> Result<(), String> {
+    let mut rs = RunSpec::new(rule_scene(spec, rule), run_seed, Some(spec.trials));
+    rs.condition = condition;
+    rs.variant = variant(spec);
+    rs.models = models.clone();
+    let mut app = app::headless_app(&rs);
+    {
+        let mut t = app.world_mut().resource_mut::<TrialState>();
+        t.index = first;
+        t.seed = seed::trial_seed(t.run_seed, t.index);
+    }
+    app::set_pilot(&mut app, pilot);
+    {
+        let mut log = app.world_mut().resource_mut::<RunLog>();
+        log.pilot = name.to_string();
+        log.writer = Some(RunWriter::create(dir)?);
+    }
+    let cap = u64::from(spec.trials) * 7000;
+    app::run_to_end(&mut app, cap)?;
+    Ok(())
+}
+
+/// A peer's run seed: from the comparison's seed and the pilot's name.
+fn peer_seed(seed: u64, name: &str) -> u64 {
+    name.bytes().fold(seed::mix64(seed ^ 0x5045_4552), |h, b| {
+        seed::mix64(h ^ u64::from(b))
+    })
+}
+
+/// The peers' condition: the participants' when it needs no participant's data, else Expert.
+pub fn peer_condition(condition: Condition) -> Condition {
+    match condition {
+        Condition::Individual | Condition::General => Condition::Expert,
+        c => c,
+    }
+}
+
+/// Runs this shard's units; returns them.
+pub fn run(spec: &CompareSpec) -> Result<Vec<Unit>, String> {
+    let s = &spec.study;
+    std::fs::create_dir_all(&s.out)
+        .map_err(|e| format!("cannot create {}: {e}", s.out.display()))?;
+    claim_folder(spec)?;
+    let mine = to_run(spec)?;
+    // The introductions this shard needs: its participants', and their General sources'.
+    let mut needed: Vec<usize> = Vec::new();
+    for u in &mine {
+        if let Unit::Participant(q) = u {
+            needed.push(*q);
+            needed.extend(general_sources(
+                *q,
+                s.participants,
+                s.protocol.general_novices,
+            ));
+        }
+    }
+    needed.sort_unstable();
+    needed.dedup();
+    let jobs: Vec<(Unit, AllocationRule)> = mine
+        .iter()
+        .flat_map(|u| spec.rules.iter().map(move |&r| (u.clone(), r)))
+        .collect();
+    let bar = crate::terminal::progress_bar(
+        s.progress,
+        (needed.len() + jobs.len()) as u64,
+        "{bar:40} {pos}/{len} sessions {elapsed} {msg}",
+    );
+    let intros: Mutex<BTreeMap<usize, Intro>> = Mutex::new(BTreeMap::new());
+    parallel(needed, s.threads, |q| {
+        let intro = run_intro(s, q, None)?;
+        intros.lock().expect("intros").insert(q, intro);
+        bar.inc(1);
+        Ok(())
+    })?;
+    let intros = intros.into_inner().expect("intros");
+    let mut libraries = BTreeMap::new();
+    for u in &mine {
+        if let Unit::Participant(q) = u {
+            libraries.insert(*q, participant_models(spec, *q, &intros));
+        }
+    }
+    let peer_models = {
+        let mut lib = ModelLibrary::default();
+        lib.insert_file(
+            Condition::Expert,
+            s.expert_model.clone(),
+            s.expert_origin.clone(),
+            s.expert_source.clone(),
+        );
+        lib
+    };
+    parallel(jobs, s.threads, |(unit, rule)| {
+        let dir = s.out.join(unit.folder()).join(rule.as_str());
+        match &unit {
+            Unit::Participant(q) => {
+                let intro = &intros[q];
+                let models = &libraries[q];
+                if models.get(spec.condition).is_none() && spec.condition != Condition::Online {
+                    return Err(format!(
+                        "the {} condition has no model for participant {q} (run at least 2 participants)",
+                        spec.condition.as_str()
+                    ));
+                }
+                fly(
+                    spec,
+                    rule,
+                    spec.condition,
+                    models,
+                    Box::new(intro.pilot.clone()),
+                    &unit.folder(),
+                    super::runner::session_seed(s.seed, *q),
+                    intro.next_trial,
+                    &dir,
+                )?;
+            }
+            Unit::Peer(p) => {
+                let pilot = scripted_pilot(p, &s.scene)?;
+                fly(
+                    spec,
+                    rule,
+                    peer_condition(spec.condition),
+                    &peer_models,
+                    pilot,
+                    &unit.folder(),
+                    peer_seed(s.seed, p),
+                    0,
+                    &dir,
+                )?;
+            }
+        }
+        bar.inc(1);
+        Ok(())
+    })?;
+    bar.finish_and_clear();
+    Ok(mine)
+}
+
+/// The folder a unit's rule was flown into.
+pub fn rule_dir(out: &Path, unit: &Unit, rule: AllocationRule) -> PathBuf {
+    out.join(unit.folder()).join(rule.as_str())
+}
