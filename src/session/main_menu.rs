@@ -169,12 +169,19 @@ fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<(), String>
     let id = m.participant.as_str();
     let root = s.root.root.clone();
     let protocol_start = match mode {
-        Mode::Protocol => Some(recording::plan_protocol(
-            &root,
-            id,
-            m.variant,
-            &s.scene.protocol,
-        )?),
+        Mode::Protocol => {
+            // A second "Run protocol" for the same ID and variant, right after being told the
+            // recording was interrupted, restarts it.
+            let asked = (id.to_string(), m.variant);
+            let restart = s.session.restart_offered.take() == Some(asked.clone());
+            match recording::plan_protocol(&root, id, m.variant, &s.scene.protocol, restart)? {
+                ProtocolStart::Interrupted { message } => {
+                    s.session.restart_offered = Some(asked);
+                    return Err(message);
+                }
+                start => Some(start),
+            }
+        }
         Mode::FreePlay => None,
     };
     let ind = individual_model_path(&root, id);

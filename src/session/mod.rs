@@ -43,6 +43,9 @@ pub struct Session {
     pub starts: u32,
     /// The game's `--seed` (the run seed before the first start).
     pub game_seed: Option<u64>,
+    /// The participant and variant whose interrupted recording the menu just offered to
+    /// restart: "Run protocol" again for them restarts it.
+    pub restart_offered: Option<(String, crate::config::Variant)>,
 }
 
 /// Where sessions are recorded (`sessions/`, or `mbsc play --out`), and whether to record.

@@ -12,8 +12,12 @@
 //!
 //! "Run protocol" for an ID with no introduction runs the whole protocol; for an ID whose
 //! introduction is whole and who has no session of the chosen variant yet, only the conditions
-//! (as `mbsc study` runs each variant after one introduction). Anything else is refused with
-//! what the folder holds: recorded data is never overwritten.
+//! (as `mbsc study` runs each variant after one introduction). An interrupted introduction or
+//! session (the game closed, "Back to menu") is restarted when "Run protocol" is chosen a
+//! second time: what was recorded moves aside to `ID/intro-interrupted-N/` (with the
+//! participant's `models/` and `participant.ron`) or `ID/<variant>-interrupted-N/`, which the
+//! report does not read, and nothing is lost. A whole session is refused: recorded data is
+//! never overwritten.
 
 use crate::bookkeeping::log::{RunWriter, fresh_dir, write_new_file};
 use crate::bookkeeping::trial::RunLog;
@@ -51,6 +55,49 @@ pub enum ProtocolStart {
     Full,
     /// The introduction is recorded: only the conditions, numbered on from `next_trial`.
     ConditionsOnly { next_trial: u32 },
+    /// An interrupted introduction or session: "Run protocol" again restarts it (this says
+    /// how), keeping what was recorded aside.
+    Interrupted { message: String },
+}
+
+/// Moves `dir/part` (and, for the introduction, the participant's `models/` and
+/// `participant.ron`) into the first free `dir/part-interrupted-N/`; returns that folder.
+pub fn set_aside(dir: &Path, part: &str) -> Result<PathBuf, String> {
+    let to = (1..)
+        .map(|n| dir.join(format!("{part}-interrupted-{n}")))
+        .find(|d| !d.exists())
+        .expect("a free name");
+    let moved = |from: PathBuf, name: &str| {
+        std::fs::rename(&from, to.join(name)).map_err(|e| {
+            format!(
+                "cannot move {} aside to {}: {e}",
+                from.display(),
+                to.display()
+            )
+        })
+    };
+    std::fs::create_dir_all(&to).map_err(|e| format!("cannot create {}: {e}", to.display()))?;
+    moved(dir.join(part), part)?;
+    if part == "intro" {
+        for extra in ["models", "participant.ron"] {
+            if dir.join(extra).exists() {
+                moved(dir.join(extra), extra)?;
+            }
+        }
+    }
+    Ok(to)
+}
+
+/// How many trials a recorded run folder holds, for people ("7 trials").
+fn trials_in(run: &Path) -> String {
+    let n = csv::Reader::from_path(run.join("trials.csv"))
+        .map(|mut r| r.records().count())
+        .unwrap_or(0);
+    if n == 1 {
+        "1 trial".into()
+    } else {
+        format!("{n} trials")
+    }
 }
 
 /// The part of `participant.ron` that says which protocol the introduction followed.
@@ -59,31 +106,34 @@ struct RecordedProtocol {
     protocol: ProtocolConfig,
 }
 
-/// What "Run protocol" for `id` under `variant` does, or why it cannot run.
+/// What "Run protocol" for `id` under `variant` does, or why it cannot run. With `restart`
+/// (the experimenter chose "Run protocol" again after being told), an interrupted introduction
+/// or session is set aside and run again.
 pub fn plan_protocol(
     root: &Path,
     id: &str,
     variant: Variant,
     protocol: &ProtocolConfig,
+    restart: bool,
 ) -> Result<ProtocolStart, String> {
     let dir = participant_dir(root, id);
-    let session = dir.join(variant.as_str());
-    if session.exists() {
-        return Err(format!(
-            "{id} already has a {} session in {}; recorded data is never overwritten: choose the other variant or another participant ID",
-            variant.as_str(),
-            session.display()
-        ));
-    }
     let intro = dir.join("intro");
     if !intro.exists() {
         return Ok(ProtocolStart::Full);
     }
-    if let Some(p) = participant_problems(&dir, &[]).first() {
-        return Err(format!(
-            "{} holds an unfinished introduction ({p}); recorded data is never overwritten: choose another participant ID",
-            dir.display()
-        ));
+    if !participant_problems(&dir, &[]).is_empty() {
+        if !restart {
+            return Ok(ProtocolStart::Interrupted {
+                message: format!(
+                    "{id}'s introduction was interrupted ({} recorded in {}). Choose Run protocol again to restart it from the first training trial; what was recorded moves to {}/intro-interrupted-N/ and is kept",
+                    trials_in(&intro),
+                    intro.display(),
+                    dir.display()
+                ),
+            });
+        }
+        set_aside(&dir, "intro")?;
+        return Ok(ProtocolStart::Full);
     }
     let recorded: RecordedProtocol = std::fs::read_to_string(dir.join("participant.ron"))
         .map_err(|e| e.to_string())
@@ -92,12 +142,40 @@ pub fn plan_protocol(
                 .from_str(&t)
                 .map_err(|e| e.to_string())
         })
-        .map_err(|e| format!("{}: {e}", dir.join("participant.ron").display()))?;
+        .map_err(|e| {
+            format!(
+                "{} cannot be read ({e}); it names the protocol the introduction followed",
+                dir.join("participant.ron").display()
+            )
+        })?;
     if &recorded.protocol != protocol {
         return Err(format!(
             "{id}'s introduction in {} followed another protocol than this scene's; run the conditions with that scene, or choose another participant ID",
             dir.display()
         ));
+    }
+    let session = dir.join(variant.as_str());
+    if session.exists() {
+        if participant_problems(&dir, &[variant.as_str()]).is_empty() {
+            return Err(format!(
+                "{id} already has a whole {} session in {}; recorded data is never overwritten: choose the other variant or another participant ID",
+                variant.as_str(),
+                session.display()
+            ));
+        }
+        if !restart {
+            return Ok(ProtocolStart::Interrupted {
+                message: format!(
+                    "{id}'s {} session was interrupted ({} recorded in {}). Choose Run protocol again to restart its conditions from the first block; what was recorded moves to {}/{}-interrupted-N/ and is kept",
+                    variant.as_str(),
+                    trials_in(&session),
+                    session.display(),
+                    dir.display(),
+                    variant.as_str()
+                ),
+            });
+        }
+        set_aside(&dir, variant.as_str())?;
     }
     let trials = csv::Reader::from_path(intro.join("trials.csv"))
         .map_err(|e| format!("{}: {e}", intro.display()))?
@@ -283,18 +361,29 @@ mod tests {
     fn a_participant_folder_decides_what_run_protocol_does() {
         let tmp = tempfile::tempdir().unwrap();
         let cfg = ProtocolConfig::default();
-        let plan = |v| plan_protocol(tmp.path(), "P01", v, &cfg);
-        assert_eq!(plan(Variant::Nonlinear), Ok(ProtocolStart::Full));
+        let plan = |v, restart| plan_protocol(tmp.path(), "P01", v, &cfg, restart);
+        assert_eq!(plan(Variant::Nonlinear, false), Ok(ProtocolStart::Full));
         // Free play alone leaves the protocol to run.
         std::fs::create_dir_all(tmp.path().join("P01/free-play-x")).unwrap();
-        assert_eq!(plan(Variant::Nonlinear), Ok(ProtocolStart::Full));
-        // An introduction cut short is refused, naming the folder.
+        assert_eq!(plan(Variant::Nonlinear, false), Ok(ProtocolStart::Full));
+        // An introduction cut short: offered for a restart, naming the folder, no OS error.
         RunWriter::create(&tmp.path().join("P01/intro")).unwrap();
-        let e = plan(Variant::Nonlinear).unwrap_err();
-        assert!(e.contains("unfinished introduction"), "{e}");
-        // A variant's session that exists is refused.
-        RunWriter::create(&tmp.path().join("P01/linear")).unwrap();
-        let e = plan(Variant::Linear).unwrap_err();
-        assert!(e.contains("already has a linear session"), "{e}");
+        let Ok(ProtocolStart::Interrupted { message }) = plan(Variant::Nonlinear, false) else {
+            panic!("an interrupted introduction is offered for a restart");
+        };
+        assert!(
+            message.contains("P01's introduction was interrupted (0 trials recorded"),
+            "{message}"
+        );
+        assert!(message.contains("intro-interrupted-N"), "{message}");
+        assert!(!message.contains("os error"), "{message}");
+        // Restarted: the recording moves aside, whole, and the protocol runs from the start.
+        assert_eq!(plan(Variant::Nonlinear, true), Ok(ProtocolStart::Full));
+        let aside = tmp.path().join("P01/intro-interrupted-1");
+        assert!(aside.join("intro/trials.csv").exists() && !tmp.path().join("P01/intro").exists());
+        // A second interruption goes beside the first.
+        RunWriter::create(&tmp.path().join("P01/intro")).unwrap();
+        assert_eq!(plan(Variant::Nonlinear, true), Ok(ProtocolStart::Full));
+        assert!(tmp.path().join("P01/intro-interrupted-2/intro").exists());
     }
 }

@@ -158,7 +158,7 @@ fn a_second_variant_runs_the_conditions_only_and_a_repeat_is_refused() {
     press(&mut a, KeyCode::Enter, 1);
     assert_eq!(screen(&a), Screen::Menu);
     assert!(
-        menu_message(&a).contains("already has a linear session"),
+        menu_message(&a).contains("already has a whole linear session"),
         "{}",
         menu_message(&a)
     );
@@ -276,4 +276,54 @@ fn each_start_of_free_play_records_a_new_folder_counted_from_the_first_trial() {
         .map(|e| e.unwrap().path())
         .collect();
     assert_eq!(dirs.len(), 3, "{dirs:?}");
+}
+
+/// "Back to menu" during training leaves an interrupted introduction: "Run protocol" says so
+/// and how to go on; a second "Run protocol" restarts it, the old recording kept aside whole,
+/// and the participant's ID (and so their Latin-square row) stays theirs.
+#[test]
+fn an_interrupted_introduction_is_restarted_and_kept_aside() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = short_protocol();
+    let mut a = menu_app_with(tmp.path(), scene.clone());
+    set_participant(&mut a, "P05");
+    go_to(&mut a, Item::Protocol);
+    press(&mut a, KeyCode::Enter, 1);
+    assert_eq!(screen(&a), Screen::Playing, "{}", menu_message(&a));
+    for _ in 0..300 {
+        a.update();
+    }
+    // Pause, "Back to menu".
+    press(&mut a, KeyCode::Escape, 1);
+    press(&mut a, KeyCode::ArrowDown, 2);
+    press(&mut a, KeyCode::Enter, 1);
+    assert_eq!(screen(&a), Screen::Menu);
+    let recorded = std::fs::read(tmp.path().join("P05/intro/trials.csv")).unwrap();
+    assert!(csv_rows(&tmp.path().join("P05/intro/trials.csv")).len() >= 2);
+    go_to(&mut a, Item::Protocol);
+    press(&mut a, KeyCode::Enter, 1);
+    assert_eq!(
+        screen(&a),
+        Screen::Menu,
+        "not restarted without being asked"
+    );
+    let said = menu_message(&a);
+    assert!(
+        said.contains("P05's introduction was interrupted") && said.contains("Run protocol again"),
+        "{said}"
+    );
+    assert!(!said.contains("os error"), "{said}");
+    run_protocol(&mut a, &scene, "P05", "expert");
+    let aside = tmp.path().join("P05/intro-interrupted-1/intro/trials.csv");
+    assert_eq!(
+        std::fs::read(&aside).unwrap(),
+        recorded,
+        "the interrupted recording is kept whole"
+    );
+    // The new introduction and session are whole, and the report reads P05 as one participant.
+    let out = tmp.path().join("report");
+    let (code, stdout, err) = crate::common::report(tmp.path(), &out, &[]);
+    assert_eq!(code, 0, "{stdout}\n{err}");
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("1 participant"), "{md}");
 }
