@@ -2,6 +2,7 @@
 //! [`MenuModel`] applies them; "Start free play" and "Run protocol" start a session.
 
 use super::menu::{MenuAction, MenuEvent, MenuModel, Mode, Timing};
+use super::notice::{HeldAcross, Notice};
 use super::recording::{self, ProtocolStart};
 use super::{Screen, Session, SessionRoot};
 use crate::bookkeeping::log::RunWriter;
@@ -37,7 +38,8 @@ impl Plugin for MainMenuPlugin {
                 Update,
                 (menu_devices, apply_menu)
                     .chain()
-                    .run_if(in_state(Screen::Menu)),
+                    .run_if(in_state(Screen::Menu))
+                    .in_set(super::ScreenInput::Read),
             );
     }
 }
@@ -68,6 +70,7 @@ fn menu_from_settings(
 /// Keys and pad buttons become menu actions.
 fn menu_devices(
     keys: Res<ButtonInput<KeyCode>>,
+    held: Res<HeldAcross>,
     mut typed: MessageReader<KeyboardInput>,
     pads: Query<(Entity, &Gamepad)>,
     active: Res<ActivePad>,
@@ -82,12 +85,14 @@ fn menu_devices(
         (KeyCode::NumpadEnter, MenuAction::Activate),
         (KeyCode::Backspace, MenuAction::Backspace),
     ] {
-        if keys.just_pressed(k) {
+        if held.fresh(&keys, k) {
             out.write(MenuInput(a));
         }
     }
     for ev in typed.read() {
         if ev.state.is_pressed()
+            && !ev.repeat
+            && !held.0.contains(&ev.key_code)
             && let Key::Character(s) = &ev.logical_key
         {
             for c in s.chars().filter(|c| !c.is_control()) {
@@ -148,13 +153,22 @@ fn apply_menu(
 ) {
     for MenuInput(a) in input.read() {
         let check = |id: &str, c: Condition| has_model(&start.library, &start.root.root, id, c);
-        match menu.0.apply(a.clone(), &check) {
+        let event = menu.0.apply(a.clone(), &check);
+        // An offer to restart holds only while its message is shown (a start clears the
+        // message itself, and is what the offer is for).
+        if *a != MenuAction::Activate && menu.0.message.is_none() {
+            start.session.restart_offered = None;
+        }
+        match event {
             None => {}
             Some(MenuEvent::Quit) => {
                 exit.write(AppExit::Success);
             }
             Some(MenuEvent::Start(mode)) => match start_session(&menu.0, mode, &mut start) {
-                Ok(()) => next.set(Screen::Playing),
+                Ok(screen) => {
+                    menu.0.message = None;
+                    next.set(screen)
+                }
                 Err(e) => menu.0.message = Some(e),
             },
         }
@@ -165,7 +179,7 @@ fn apply_menu(
 /// saved, new trials (counted from the first, with this start's seeds), a new recording in the
 /// participant's folder ([`recording`]), the input mapping and timing, and free play's
 /// condition or the protocol.
-fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<(), String> {
+fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<Screen, String> {
     let id = m.participant.as_str();
     let root = s.root.root.clone();
     let protocol_start = match mode {
@@ -235,7 +249,7 @@ fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<(), String>
         s.condition.0 = m.condition;
         s.log.phase = None;
         s.log.archive = None;
-        return Ok(());
+        return Ok(Screen::Playing);
     };
     let mut p = recording::participant_protocol(&s.scene, id, ticks_per_second);
     if !rec.in_intro {
@@ -250,8 +264,15 @@ fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<(), String>
     });
     let run = ProtocolRun::begin(p, &s.trial, &mut s.log, &mut s.condition, individual);
     s.commands.insert_resource(run);
+    let first_time = rec.in_intro;
     if s.root.record {
         s.commands.insert_resource(rec);
     }
-    Ok(())
+    // A participant's first training trial comes after the task's instructions.
+    if first_time {
+        s.commands
+            .insert_resource(Notice::instructions(id, &s.scene.success, Screen::Playing));
+        return Ok(Screen::Notice);
+    }
+    Ok(Screen::Playing)
 }

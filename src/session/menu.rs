@@ -187,6 +187,13 @@ impl MenuModel {
         has_model: &dyn Fn(&str, Condition) -> bool,
     ) -> Option<MenuEvent> {
         let n = ITEMS.len();
+        // A refusal or notice is about the settings it was given: changing one clears it.
+        if matches!(
+            action,
+            MenuAction::Left | MenuAction::Right | MenuAction::Type(_) | MenuAction::Backspace
+        ) {
+            self.message = None;
+        }
         match action {
             MenuAction::Up => self.cursor = (self.cursor + n - 1) % n,
             MenuAction::Down => self.cursor = (self.cursor + 1) % n,

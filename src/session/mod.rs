@@ -11,6 +11,7 @@
 
 pub mod main_menu;
 pub mod menu;
+pub mod notice;
 pub mod options;
 pub mod pause;
 pub mod play;
@@ -30,6 +31,16 @@ pub enum Screen {
     Menu,
     Playing,
     Paused,
+    /// A notice between screens (the task before training, the end of a protocol).
+    Notice,
+}
+
+/// `Update`'s order for the screens' input: the held keys are forgotten once released before
+/// any screen reads the keys.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ScreenInput {
+    Held,
+    Read,
 }
 
 /// The running session.
@@ -63,7 +74,8 @@ pub struct SessionPlugin {
 
 impl Plugin for SessionPlugin {
     fn build(&self, app: &mut App) {
-        app.insert_state(self.start)
+        app.configure_sets(Update, (ScreenInput::Held, ScreenInput::Read).chain())
+            .insert_state(self.start)
             .init_resource::<Session>()
             .insert_resource(self.root.clone())
             .add_plugins((
@@ -72,7 +84,17 @@ impl Plugin for SessionPlugin {
                 pause::PausePlugin,
                 ProtocolFollowerPlugin,
                 recording::RecordingPlugin,
+                notice::NoticePlugin,
             ))
+            .init_resource::<notice::HeldAcross>()
+            .add_systems(Update, notice::forget_released.in_set(ScreenInput::Held))
+            // Keys held as a menu, pause or notice opens are ignored there until released.
+            .add_systems(OnEnter(Screen::Menu), notice::note_held)
+            .add_systems(OnEnter(Screen::Paused), notice::note_held)
+            .add_systems(OnEnter(Screen::Notice), notice::note_held)
+            .add_systems(OnEnter(Screen::Notice), |mut g: ResMut<TickGate>| {
+                g.running = false
+            })
             // Ticks run only in play (the menu and pause stop them, physics included).
             .add_systems(OnEnter(Screen::Menu), |mut g: ResMut<TickGate>| {
                 g.running = false

@@ -29,7 +29,12 @@ impl Plugin for PausePlugin {
                 PreUpdate,
                 pause_on_unplug.after(crate::input::gamepad::track_pads),
             )
-            .add_systems(Update, pause_keys.run_if(in_state(Screen::Paused)));
+            .add_systems(
+                Update,
+                pause_keys
+                    .run_if(in_state(Screen::Paused))
+                    .in_set(super::ScreenInput::Read),
+            );
     }
 }
 
@@ -74,6 +79,7 @@ struct Leave<'w> {
 
 fn pause_keys(
     keys: Res<ButtonInput<KeyCode>>,
+    held: Res<super::notice::HeldAcross>,
     pads: Query<(Entity, &Gamepad)>,
     active: Res<ActivePad>,
     mut pause: ResMut<PauseMenu>,
@@ -82,7 +88,7 @@ fn pause_keys(
 ) {
     let n = PAUSE_ITEMS.len();
     let pressed =
-        |k: KeyCode, b: GamepadButton| keys.just_pressed(k) || pad_pressed(&pads, &active, b);
+        |k: KeyCode, b: GamepadButton| held.fresh(&keys, k) || pad_pressed(&pads, &active, b);
     if pressed(KeyCode::ArrowUp, GamepadButton::DPadUp) {
         pause.cursor = (pause.cursor + n - 1) % n;
     }

@@ -49,7 +49,8 @@ fn play_keys(
     }
 }
 
-/// A save error of the protocol's model is shown in the menu; a finished protocol returns to it.
+/// A save error of the protocol's model is shown in the menu; a finished protocol gets its own
+/// screen, which returns to the menu.
 fn end_of_protocol(
     run: Option<ResMut<ProtocolRun>>,
     session: Res<super::Session>,
@@ -65,11 +66,9 @@ fn end_of_protocol(
         menu.0.message = Some(e);
     }
     if run.finished() {
-        menu.0.message = Some(format!(
-            "The protocol is finished for {}",
-            session.participant
-        ));
+        let dir = session.dir.as_ref().and_then(|d| d.parent());
+        commands.insert_resource(super::notice::Notice::finished(&session.participant, dir));
         commands.remove_resource::<ProtocolRun>();
-        next.set(Screen::Menu);
+        next.set(Screen::Notice);
     }
 }

@@ -9,6 +9,7 @@ use super::effects::EffectsPlugin;
 use super::hud::HudPlugin;
 use super::idle::IdlePlugin;
 use super::menu::MenuViewPlugin;
+use super::notice::NoticeViewPlugin;
 use super::overlay::OverlayPlugin;
 use super::window::WorldViewPlugin;
 use crate::app::{self, CorePlugin};
@@ -96,6 +97,7 @@ pub fn run(a: GameOptions) -> Result<(), String> {
             WorldViewPlugin,
             HudPlugin,
             MenuViewPlugin,
+            NoticeViewPlugin,
             OverlayPlugin,
             EffectsPlugin,
             IdlePlugin,

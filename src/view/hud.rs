@@ -43,7 +43,7 @@ struct StickBar(usize);
 struct PlayOnly;
 
 fn show_in_play(screen: Res<State<Screen>>, mut q: Query<&mut Visibility, With<PlayOnly>>) {
-    let v = if *screen.get() == Screen::Menu {
+    let v = if matches!(*screen.get(), Screen::Menu | Screen::Notice) {
         Visibility::Hidden
     } else {
         Visibility::Inherited
@@ -292,6 +292,7 @@ fn update_status(
 
 fn update_banner(
     time: Res<Time>,
+    screen: Res<State<Screen>>,
     trial: Res<TrialState>,
     mut state: ResMut<BannerState>,
     mut banner: Query<(&mut Text, &mut Visibility, &mut TextColor), With<OutcomeBanner>>,
@@ -310,9 +311,11 @@ fn update_banner(
             Color::srgb(1.0, 0.45, 0.35)
         };
     }
-    let on = state
-        .shown_at
-        .is_some_and(|s| time.elapsed_secs() - s < super::effects::EFFECT_SECONDS);
+    // Only in flight: the pause and notice panels take the middle of the screen.
+    let on = *screen.get() == Screen::Playing
+        && state
+            .shown_at
+            .is_some_and(|s| time.elapsed_secs() - s < super::effects::EFFECT_SECONDS);
     *vis = if on {
         Visibility::Visible
     } else {

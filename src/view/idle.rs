@@ -60,7 +60,7 @@ fn wake_on_pad_buttons(proxy: Option<Res<bevy::winit::EventLoopProxyWrapper>>) {
 pub fn modes(screen: Screen) -> (UpdateMode, UpdateMode) {
     match screen {
         Screen::Playing => (UpdateMode::Continuous, UpdateMode::Continuous),
-        Screen::Menu | Screen::Paused => (
+        Screen::Menu | Screen::Paused | Screen::Notice => (
             UpdateMode::reactive(MENU_WAIT),
             UpdateMode::reactive_low_power(MENU_WAIT * 2),
         ),

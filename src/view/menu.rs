@@ -75,6 +75,8 @@ fn column() -> impl Bundle {
             padding: UiRect::all(vh(3)),
             row_gap: vh(0.8),
             min_width: vh(80),
+            // A long message wraps inside the panel instead of widening it over the side panels.
+            max_width: vh(100),
             border_radius: BorderRadius::all(vh(1.5)),
             ..default()
         },

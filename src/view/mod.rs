@@ -14,6 +14,7 @@ pub mod idle;
 pub mod layout;
 pub mod menu;
 pub mod motion;
+pub mod notice;
 pub mod overlay;
 pub mod replay;
 pub mod scene;

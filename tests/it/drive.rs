@@ -56,6 +56,35 @@ pub fn key(a: &mut App, code: KeyCode, logical: Key) {
     }
 }
 
+fn key_event(a: &mut App, code: KeyCode, logical: Key, state: ButtonState, repeat: bool) {
+    a.world_mut().write_message(KeyboardInput {
+        key_code: code,
+        logical_key: logical,
+        state,
+        text: None,
+        repeat,
+        window: Entity::PLACEHOLDER,
+    });
+    a.update();
+}
+
+/// Presses `code` and keeps it held.
+pub fn hold(a: &mut App, code: KeyCode, logical: Key) {
+    key_event(a, code, logical, ButtonState::Pressed, false);
+}
+
+/// The key repeat of a held key.
+pub fn repeat(a: &mut App, code: KeyCode, logical: Key) {
+    for _ in 0..3 {
+        key_event(a, code, logical.clone(), ButtonState::Pressed, true);
+    }
+}
+
+/// Releases a held key.
+pub fn release(a: &mut App, code: KeyCode, logical: Key) {
+    key_event(a, code, logical, ButtonState::Released, false);
+}
+
 pub fn press(a: &mut App, code: KeyCode, n: usize) {
     let logical = match code {
         KeyCode::ArrowUp => Key::ArrowUp,

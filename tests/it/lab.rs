@@ -8,6 +8,7 @@ use mbsc::config::{SceneConfig, Variant};
 use mbsc::session::Screen;
 use mbsc::session::main_menu::Menu;
 use mbsc::session::menu::Item;
+use mbsc::session::notice::Notice;
 use mbsc::state::{TrialPhase, TrialState};
 use std::path::Path;
 
@@ -21,30 +22,43 @@ fn short_protocol() -> SceneConfig {
     s
 }
 
-/// Runs "Run protocol" for `id` under the menu's variant, flown by `pilot`, to its end.
+/// Runs "Run protocol" for `id` under the menu's variant, flown by `pilot`, to its end: past
+/// the task's instructions (a new participant), then the end-of-protocol screen, to the menu.
 fn run_protocol(a: &mut App, scene: &SceneConfig, id: &str, pilot: &str) {
     set_participant(a, id);
+    finish_protocol(a, scene, id, pilot);
+}
+
+/// "Run protocol" for the menu's participant `id`, as [`run_protocol`].
+fn finish_protocol(a: &mut App, scene: &SceneConfig, id: &str, pilot: &str) {
     let p = mbsc::study::participant::named_pilot(pilot, scene, 5).unwrap();
     app::set_pilot(a, p);
     go_to(a, Item::Protocol);
     press(a, KeyCode::Enter, 1);
+    if screen(a) == Screen::Notice {
+        let n = a.world().resource::<Notice>().clone();
+        assert!(n.title.contains("the task"), "{n:?}");
+        assert!(n.lines.iter().any(|l| l.contains("0.9 m")), "{n:?}");
+        press(a, KeyCode::Enter, 1);
+    }
     assert_eq!(screen(a), Screen::Playing, "{id}: {}", menu_message(a));
     for _ in 0..400_000 {
         a.update();
-        if screen(a) == Screen::Menu {
+        if screen(a) != Screen::Playing {
             break;
         }
     }
     assert_eq!(
         screen(a),
-        Screen::Menu,
-        "{id}: the protocol ends in the menu"
+        Screen::Notice,
+        "{id}: the protocol ends on its own screen"
     );
-    assert!(
-        menu_message(a).contains("protocol is finished"),
-        "{id}: {}",
-        menu_message(a)
-    );
+    let n = a.world().resource::<Notice>().clone();
+    assert_eq!(n.title, "The protocol is finished", "{id}: {n:?}");
+    assert!(n.lines[0].contains(id), "{n:?}");
+    press(a, KeyCode::Enter, 1);
+    assert_eq!(screen(a), Screen::Menu, "{id}: back to the menu");
+    assert_eq!(menu_message(a), "", "{id}: no stale message in the menu");
 }
 
 fn csv_rows(path: &Path) -> Vec<csv::StringRecord> {
@@ -289,6 +303,8 @@ fn an_interrupted_introduction_is_restarted_and_kept_aside() {
     set_participant(&mut a, "P05");
     go_to(&mut a, Item::Protocol);
     press(&mut a, KeyCode::Enter, 1);
+    assert_eq!(screen(&a), Screen::Notice, "{}", menu_message(&a));
+    press(&mut a, KeyCode::Enter, 1);
     assert_eq!(screen(&a), Screen::Playing, "{}", menu_message(&a));
     for _ in 0..300 {
         a.update();
@@ -313,7 +329,7 @@ fn an_interrupted_introduction_is_restarted_and_kept_aside() {
         "{said}"
     );
     assert!(!said.contains("os error"), "{said}");
-    run_protocol(&mut a, &scene, "P05", "expert");
+    finish_protocol(&mut a, &scene, "P05", "expert");
     let aside = tmp.path().join("P05/intro-interrupted-1/intro/trials.csv");
     assert_eq!(
         std::fs::read(&aside).unwrap(),

@@ -3,6 +3,7 @@
 
 use crate::drive::*;
 use bevy::input::gamepad::{GamepadConnection, GamepadConnectionEvent};
+use bevy::input::keyboard::Key;
 use bevy::prelude::*;
 use mbsc::condition::Condition;
 use mbsc::config::AllocationRule;
@@ -205,20 +206,59 @@ fn the_protocol_runs_from_the_menu_and_saves_the_individual_model() {
     // Nobody flies: each trial ends when the lander falls onto its legs.
     go_to(&mut a, Item::Protocol);
     press(&mut a, KeyCode::Enter, 1);
+    assert_eq!(
+        screen(&a),
+        Screen::Notice,
+        "the task's instructions come first"
+    );
+    assert!(
+        !a.world().resource::<TickGate>().running,
+        "no ticks on a notice"
+    );
+    press(&mut a, KeyCode::Enter, 1);
     assert_eq!(screen(&a), Screen::Playing, "{}", menu_message(&a));
     let mut seen = vec![];
-    for _ in 0..20_000 {
+    for k in 0..20_000 {
         a.update();
         let c = a.world().resource::<ActiveCondition>().0;
         if seen.last() != Some(&c) {
             seen.push(c);
         }
-        if screen(&a) == Screen::Menu {
+        // The player holds Left (a flight key, and the menu's "change") from the Online block.
+        if k == 0 {
+            hold(&mut a, KeyCode::ArrowLeft, Key::ArrowLeft);
+        }
+        if screen(&a) != Screen::Playing {
             break;
         }
     }
-    assert_eq!(screen(&a), Screen::Menu, "the protocol ends in the menu");
-    assert!(menu_message(&a).contains("protocol is finished"));
+    assert_eq!(
+        screen(&a),
+        Screen::Notice,
+        "the protocol ends on its own screen"
+    );
+    // Held keys, and their repeats, do nothing on the notice or in the menu after it.
+    repeat(&mut a, KeyCode::ArrowLeft, Key::ArrowLeft);
+    assert_eq!(screen(&a), Screen::Notice);
+    press(&mut a, KeyCode::Enter, 1);
+    assert_eq!(screen(&a), Screen::Menu, "Enter returns to the menu");
+    let before = a.world().resource::<Menu>().0.clone();
+    repeat(&mut a, KeyCode::ArrowLeft, Key::ArrowLeft);
+    assert_eq!(
+        a.world().resource::<Menu>().0,
+        before,
+        "a held key changed the menu"
+    );
+    assert_eq!(
+        menu_message(&a),
+        "",
+        "the end of the protocol is no error in the menu"
+    );
+    // Released and pressed again, the key works.
+    release(&mut a, KeyCode::ArrowLeft, Key::ArrowLeft);
+    go_to(&mut a, Item::Participant);
+    press(&mut a, KeyCode::ArrowLeft, 1);
+    assert_eq!(a.world().resource::<Menu>().0.participant, "P00");
     // P01 takes row 1 of the Latin square: data collection (User Only), the four blocks, Online.
     let order =
         mbsc::study::protocol::Protocol::new(Default::default(), 1, 10.0).block_conditions();
