@@ -3,7 +3,7 @@
 //! participants' success (Holm-adjusted), and the figure of success against the human's share.
 
 use super::ergodic::{Ergodic, ErgodicMetric};
-use super::plots::{self, Point};
+use super::plots;
 use super::stats::{holm, mean, paired_t_test};
 use crate::allocation::mda::agree;
 use crate::allocation::rules::human_share;
@@ -11,6 +11,7 @@ use crate::bookkeeping::log::{StepRow, TrialRow, read_rows};
 use crate::config::AllocationRule;
 use crate::state::Outcome;
 use crate::study::compare::{CompareSpec, Unit, rule_dir, units};
+use plotters::prelude::*;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -315,7 +316,7 @@ pub fn markdown(c: &Comparison, command: &str) -> String {
             num(p.p_holm, &|v| format!("{v:.4}")),
         );
     }
-    s += "\n![success against the human's share](success-vs-share.png)\n";
+    s += "\n![success against the human's share](success-vs-share.png)\n\nThe figure: one point per rule and pilot group, the participants' labelled; each group's front filled and joined.\n";
     s
 }
 
@@ -341,13 +342,99 @@ pub fn write(c: &Comparison, out: &Path, command: &str) -> Result<(), String> {
             front: r.undominated,
         });
     }
-    plots::scatter(
+    scatter(
         &out.join("success-vs-share.png"),
-        "Success against the human's share of the control (filled: no rule beats it on both)",
+        "Success against the human's share (filled: undominated; labelled: participants)",
         "human's share of the applied control",
         "success",
         &groups,
     )
+}
+
+/// One labelled point of [`scatter`]; `front` points are drawn filled and joined.
+pub struct Point {
+    pub label: String,
+    pub x: f64,
+    pub y: f64,
+    pub front: bool,
+}
+
+/// Points, one series per group (a colour each), on axes from 0 to 1: each group's `front`
+/// points filled and joined in x order, the others hollow; the first group's points labelled
+/// (the others' would crowd them).
+fn scatter(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    groups: &[(String, Vec<Point>)],
+) -> Result<(), String> {
+    plots::font();
+    let e = plots::err(path);
+    let root = BitMapBackend::new(path, (1000, 640)).into_drawing_area();
+    root.fill(&WHITE).map_err(&e)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, (plots::FAMILY, 22))
+        .margin(18)
+        .x_label_area_size(44)
+        .y_label_area_size(70)
+        .build_cartesian_2d(-0.02f64..1.08, -0.02f64..1.05)
+        .map_err(&e)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .label_style((plots::FAMILY, 14))
+        .draw()
+        .map_err(&e)?;
+    for (i, (name, points)) in groups.iter().enumerate() {
+        let c = plots::colour(i + 1);
+        let finite: Vec<&Point> = points
+            .iter()
+            .filter(|p| p.x.is_finite() && p.y.is_finite())
+            .collect();
+        let mut front: Vec<(f64, f64)> = finite
+            .iter()
+            .filter(|p| p.front)
+            .map(|p| (p.x, p.y))
+            .collect();
+        front.sort_by(|a, b| a.0.total_cmp(&b.0));
+        chart
+            .draw_series(LineSeries::new(front, c.mix(0.6).stroke_width(2)))
+            .map_err(&e)?
+            .label(name.clone())
+            .legend(move |(x, y)| Circle::new((x + 10, y), 5, c.filled()));
+        for p in finite {
+            let style = if p.front {
+                c.filled()
+            } else {
+                c.stroke_width(2)
+            };
+            chart
+                .draw_series(std::iter::once(Circle::new((p.x, p.y), 6, style)))
+                .map_err(&e)?;
+            if i > 0 {
+                continue;
+            }
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    p.label.clone(),
+                    (p.x + 0.012, p.y + 0.012),
+                    (plots::FAMILY, 13).into_font().color(&c),
+                )))
+                .map_err(&e)?;
+        }
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK.mix(0.4))
+        .label_font((plots::FAMILY, 14))
+        .position(SeriesLabelPosition::LowerLeft)
+        .draw()
+        .map_err(&e)?;
+    root.present().map_err(&e)?;
+    Ok(())
 }
 
 /// Every rule, in the order `--rules` lists them by default.

@@ -8,15 +8,15 @@ use std::sync::Once;
 
 static FONT: Once = Once::new();
 const FONT_BYTES: &[u8] = include_bytes!("../../assets/fonts/FiraMono-subset.ttf");
-const FAMILY: &str = "sans-serif";
+pub(crate) const FAMILY: &str = "sans-serif";
 
-fn font() {
+pub(crate) fn font() {
     FONT.call_once(|| {
         let _ = plotters::style::register_font(FAMILY, FontStyle::Normal, FONT_BYTES);
     });
 }
 
-fn err<E: std::fmt::Debug>(path: &Path) -> impl Fn(E) -> String + '_ {
+pub(crate) fn err<E: std::fmt::Debug>(path: &Path) -> impl Fn(E) -> String + '_ {
     move |e| format!("drawing {}: {e:?}", path.display())
 }
 
@@ -378,88 +378,6 @@ fn legend_corner(pts: &[(f64, f64)], x: (f64, f64), y: (f64, f64)) -> SeriesLabe
     .into_iter()
     .min_by_key(|c| c.1)
     .map_or(SeriesLabelPosition::UpperRight, |c| c.0)
-}
-
-/// One labelled point of [`scatter`]; `front` points are drawn filled and joined.
-pub struct Point {
-    pub label: String,
-    pub x: f64,
-    pub y: f64,
-    pub front: bool,
-}
-
-/// Labelled points, one series per group (a colour each), on axes from 0 to 1: each group's
-/// `front` points filled and joined in x order, the others hollow.
-pub fn scatter(
-    path: &Path,
-    title: &str,
-    x_label: &str,
-    y_label: &str,
-    groups: &[(String, Vec<Point>)],
-) -> Result<(), String> {
-    font();
-    let e = err(path);
-    let root = BitMapBackend::new(path, (1000, 640)).into_drawing_area();
-    root.fill(&WHITE).map_err(&e)?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, (FAMILY, 22))
-        .margin(18)
-        .x_label_area_size(44)
-        .y_label_area_size(70)
-        .build_cartesian_2d(-0.02f64..1.08, -0.02f64..1.05)
-        .map_err(&e)?;
-    chart
-        .configure_mesh()
-        .x_desc(x_label)
-        .y_desc(y_label)
-        .label_style((FAMILY, 14))
-        .draw()
-        .map_err(&e)?;
-    for (i, (name, points)) in groups.iter().enumerate() {
-        let c = colour(i + 1);
-        let finite: Vec<&Point> = points
-            .iter()
-            .filter(|p| p.x.is_finite() && p.y.is_finite())
-            .collect();
-        let mut front: Vec<(f64, f64)> = finite
-            .iter()
-            .filter(|p| p.front)
-            .map(|p| (p.x, p.y))
-            .collect();
-        front.sort_by(|a, b| a.0.total_cmp(&b.0));
-        chart
-            .draw_series(LineSeries::new(front, c.mix(0.6).stroke_width(2)))
-            .map_err(&e)?
-            .label(name.clone())
-            .legend(move |(x, y)| Circle::new((x + 10, y), 5, c.filled()));
-        for p in finite {
-            let style = if p.front {
-                c.filled()
-            } else {
-                c.stroke_width(2)
-            };
-            chart
-                .draw_series(std::iter::once(Circle::new((p.x, p.y), 6, style)))
-                .map_err(&e)?;
-            chart
-                .draw_series(std::iter::once(Text::new(
-                    p.label.clone(),
-                    (p.x + 0.012, p.y + 0.012),
-                    (FAMILY, 13).into_font().color(&c),
-                )))
-                .map_err(&e)?;
-        }
-    }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK.mix(0.4))
-        .label_font((FAMILY, 14))
-        .position(SeriesLabelPosition::LowerLeft)
-        .draw()
-        .map_err(&e)?;
-    root.present().map_err(&e)?;
-    Ok(())
 }
 
 #[cfg(test)]

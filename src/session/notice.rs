@@ -40,7 +40,7 @@ impl Notice {
                     "A trial succeeds when the lander is within {} m of the circle's centre, moving slower than {} m/s sideways and {} m/s up or down, turning slower than {} rad/s and tilted less than {} rad.",
                     s.max_distance, s.max_vx, s.max_vy, s.max_angular_velocity, s.max_tilt
                 ),
-                "A trial fails when the lander touches the ground (legs or body) or leaves the world to the side. Land on nothing: hovering is the goal.".into(),
+                "A trial fails when the lander touches the ground (legs or body) or leaves the world to the side. Do not land: hovering is the goal.".into(),
                 "Main engine: your dominant hand's stick up (or Up / W). Side engines: the other stick left or right (or Left / A, Right / D). The panel on the left shows each condition live.".into(),
                 "First a training phase, then trials to record, then blocks with the computer's help. Esc pauses.".into(),
             ],

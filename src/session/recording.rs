@@ -60,13 +60,18 @@ pub enum ProtocolStart {
     Interrupted { message: String },
 }
 
+/// The first free `dir/part-interrupted-N/`.
+fn aside_dir(dir: &Path, part: &str) -> PathBuf {
+    (1..)
+        .map(|n| dir.join(format!("{part}-interrupted-{n}")))
+        .find(|d| !d.exists())
+        .expect("a free name")
+}
+
 /// Moves `dir/part` (and, for the introduction, the participant's `models/` and
 /// `participant.ron`) into the first free `dir/part-interrupted-N/`; returns that folder.
 pub fn set_aside(dir: &Path, part: &str) -> Result<PathBuf, String> {
-    let to = (1..)
-        .map(|n| dir.join(format!("{part}-interrupted-{n}")))
-        .find(|d| !d.exists())
-        .expect("a free name");
+    let to = aside_dir(dir, part);
     let moved = |from: PathBuf, name: &str| {
         std::fs::rename(&from, to.join(name)).map_err(|e| {
             format!(
@@ -125,10 +130,10 @@ pub fn plan_protocol(
         if !restart {
             return Ok(ProtocolStart::Interrupted {
                 message: format!(
-                    "{id}'s introduction was interrupted ({} recorded in {}). Choose Run protocol again to restart it from the first training trial; what was recorded moves to {}/intro-interrupted-N/ and is kept",
+                    "{id}'s introduction was interrupted ({} in {}). Run protocol again restarts it from the first training trial, and moves what was recorded to {}",
                     trials_in(&intro),
                     intro.display(),
-                    dir.display()
+                    aside_dir(&dir, "intro").display()
                 ),
             });
         }
@@ -166,12 +171,11 @@ pub fn plan_protocol(
         if !restart {
             return Ok(ProtocolStart::Interrupted {
                 message: format!(
-                    "{id}'s {} session was interrupted ({} recorded in {}). Choose Run protocol again to restart its conditions from the first block; what was recorded moves to {}/{}-interrupted-N/ and is kept",
+                    "{id}'s {} session was interrupted ({} in {}). Run protocol again restarts its conditions from the first block, and moves what was recorded to {}",
                     variant.as_str(),
                     trials_in(&session),
                     session.display(),
-                    dir.display(),
-                    variant.as_str()
+                    aside_dir(&dir, variant.as_str()).display()
                 ),
             });
         }

@@ -102,6 +102,7 @@ pub fn run(a: GameOptions) -> Result<(), String> {
             EffectsPlugin,
             IdlePlugin,
             super::edge_marker::EdgeMarkerPlugin,
+            super::screenshot::ScreenshotKeyPlugin,
         ))
         .insert_resource(Time::<Fixed>::from_hz(ticks_per_second));
     if screen == StartScreen::Overlay {

@@ -72,11 +72,11 @@ fn column() -> impl Bundle {
     (
         Node {
             flex_direction: FlexDirection::Column,
-            padding: UiRect::all(vh(3)),
-            row_gap: vh(0.8),
-            min_width: vh(80),
-            // A long message wraps inside the panel instead of widening it over the side panels.
-            max_width: vh(100),
+            padding: UiRect::all(vh(2.5)),
+            row_gap: vh(0.5),
+            // A fixed width: a long message wraps inside the panel (and is measured at that width)
+            // instead of widening it over the side panels.
+            width: vh(96),
             border_radius: BorderRadius::all(vh(1.5)),
             ..default()
         },
@@ -87,11 +87,27 @@ fn column() -> impl Bundle {
 fn spawn_menu(mut commands: Commands) {
     commands.spawn(panel(Screen::Menu)).with_children(|p| {
         p.spawn(column()).with_children(|c| {
-            c.spawn((Text::new("mbsc: model-based shared control"), font(4.2), TextColor(TEXT)));
-            c.spawn((Text::new("Up/Down or D-pad: choose   Left/Right: change   Enter or A: select   type the ID"), font(2.0), TextColor(DIM)));
+            c.spawn((
+                Text::new("mbsc: model-based shared control"),
+                font(4.2),
+                TextColor(TEXT),
+            ));
+            c.spawn((
+                Text::new("Up/Down: choose   Left/Right: change   Enter or A: select"),
+                font(2.0),
+                TextColor(DIM),
+            ));
             for i in 0..ITEMS.len() {
-                c.spawn((MenuLine(i), Button, Node { padding: UiRect::axes(vh(1), vh(0.3)), ..default() }, BackgroundColor(Color::NONE)))
-                    .with_child((Text::new(""), font(3.0), TextColor(TEXT)));
+                c.spawn((
+                    MenuLine(i),
+                    Button,
+                    Node {
+                        padding: UiRect::axes(vh(1), vh(0.3)),
+                        ..default()
+                    },
+                    BackgroundColor(Color::NONE),
+                ))
+                .with_child((Text::new(""), font(2.8), TextColor(TEXT)));
             }
             c.spawn((ModelsLine, Text::new(""), font(2.2), TextColor(DIM)));
             c.spawn((MenuMessage, Text::new(""), font(2.4), TextColor(NOTE)));
@@ -162,7 +178,7 @@ fn update_menu(
             }
         };
         t.0 = format!(
-            "Models for {}:  Individual {}   General {}   Expert {}   (Online learns live)",
+            "Models for {}: Individual {}, General {}, Expert {}",
             if m.participant.is_empty() {
                 "-"
             } else {

@@ -51,7 +51,7 @@ fn spawn_notice(mut commands: Commands, notice: Res<Notice>) {
                     flex_direction: FlexDirection::Column,
                     padding: UiRect::all(vh(3.5)),
                     row_gap: vh(1.6),
-                    width: vh(120),
+                    width: vh(110),
                     max_width: percent(90),
                     border_radius: BorderRadius::all(vh(1.5)),
                     ..default()

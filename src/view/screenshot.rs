@@ -68,3 +68,35 @@ fn take(mut commands: Commands, mut plan: ResMut<Plan>, mut exit: MessageWriter<
         exit.write(AppExit::error());
     }
 }
+
+/// F12 saves the window as it is to `screenshots/mbsc-N.png` in the working folder (the next
+/// free N): for the docs, a lab's notes, a bug report.
+pub struct ScreenshotKeyPlugin;
+
+impl Plugin for ScreenshotKeyPlugin {
+    fn build(&self, app: &mut App) {
+        app.add_systems(Update, on_key);
+    }
+}
+
+fn on_key(keys: Res<ButtonInput<KeyCode>>, mut commands: Commands) {
+    if !keys.just_pressed(KeyCode::F12) {
+        return;
+    }
+    let dir = PathBuf::from("screenshots");
+    if let Err(e) = std::fs::create_dir_all(&dir) {
+        warn!("no screenshot: cannot create {}: {e}", dir.display());
+        return;
+    }
+    let Some(path) = (1..10_000)
+        .map(|n| dir.join(format!("mbsc-{n}.png")))
+        .find(|p| !p.exists())
+    else {
+        warn!("no screenshot: {} is full", dir.display());
+        return;
+    };
+    info!("screenshot: {}", path.display());
+    commands
+        .spawn(Screenshot::primary_window())
+        .observe(save_to_disk(path));
+}

@@ -172,7 +172,17 @@ fn odd_ids_and_missing_models_are_refused_with_a_message() {
     assert_eq!(screen(&a), Screen::Menu);
     assert_eq!(menu_message(&a), "enter a participant ID first");
     go_to(&mut a, Item::Participant);
+    assert_eq!(
+        menu_message(&a),
+        "enter a participant ID first",
+        "moving the cursor keeps the message"
+    );
     type_text(&mut a, "../x");
+    assert_eq!(
+        menu_message(&a),
+        "",
+        "changing the ID clears the stale message"
+    );
     assert_eq!(a.world().resource::<Menu>().0.participant, "../x");
     go_to(&mut a, Item::FreePlay);
     press(&mut a, KeyCode::Enter, 1);
