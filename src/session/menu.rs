@@ -318,6 +318,11 @@ impl MenuModel {
 mod tests {
     use super::*;
 
+    /// The menu line of `item`.
+    fn at(item: Item) -> usize {
+        ITEMS.iter().position(|i| *i == item).unwrap()
+    }
+
     fn all(_: &str, _: Condition) -> bool {
         true
     }
@@ -340,7 +345,7 @@ mod tests {
         m.apply(MenuAction::Up, &all);
         assert_eq!(m.item(), Item::Quit);
         assert_eq!(m.apply(MenuAction::Activate, &all), Some(MenuEvent::Quit));
-        m.apply(MenuAction::Select(7), &all);
+        m.apply(MenuAction::Select(at(Item::FreePlay)), &all);
         assert_eq!(
             m.apply(MenuAction::Activate, &all),
             Some(MenuEvent::Start(Mode::FreePlay))
@@ -357,7 +362,7 @@ mod tests {
             m.apply(MenuAction::Backspace, &all);
         }
         assert_eq!(m.participant, "");
-        m.cursor = 7;
+        m.cursor = at(Item::FreePlay);
         assert_eq!(m.apply(MenuAction::Activate, &all), None);
         assert_eq!(m.message.as_deref(), Some("enter a participant ID first"));
         for id in ["../x", "a b", "-x", "é"] {
@@ -377,7 +382,7 @@ mod tests {
             m.message
         );
         // The protocol makes the model itself: it starts.
-        m.cursor = 8;
+        m.cursor = at(Item::Protocol);
         assert_eq!(
             m.apply(MenuAction::Activate, &none),
             Some(MenuEvent::Start(Mode::Protocol))

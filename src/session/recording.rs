@@ -376,10 +376,10 @@ mod tests {
             panic!("an interrupted introduction is offered for a restart");
         };
         assert!(
-            message.contains("P01's introduction was interrupted (0 trials recorded"),
+            message.contains("P01's introduction was interrupted (0 trials in"),
             "{message}"
         );
-        assert!(message.contains("intro-interrupted-N"), "{message}");
+        assert!(message.contains("intro-interrupted-1"), "{message}");
         assert!(!message.contains("os error"), "{message}");
         // Restarted: the recording moves aside, whole, and the protocol runs from the start.
         assert_eq!(plan(Variant::Nonlinear, true), Ok(ProtocolStart::Full));
