@@ -196,10 +196,13 @@ mod tests {
     }
 
     #[test]
-    fn a_singular_or_broken_model_gives_no_gain_or_a_finite_one() {
+    fn a_singular_or_broken_model_gives_no_gain() {
+        // A NaN in A: no gain, never a NaN control.
         let mut a = Mat7::identity();
         a[(0, 0)] = f64::NAN;
-        let g = lqr_gain(&a, &Mat72::zeros(), &[1.0; 7], &[1.0, 1.0], 1e-3, 2000);
-        assert!(g.is_none() || g.unwrap().control(&[1.0; 6]).iter().all(|v| v.is_finite()));
+        assert!(lqr_gain(&a, &Mat72::zeros(), &[1.0; 7], &[1.0, 1.0], 1e-3, 2000).is_none());
+        assert!(
+            lqr_gain_iterative(&a, &Mat72::zeros(), &[1.0; 7], &[1.0, 1.0], 1e-3, 2000).is_none()
+        );
     }
 }

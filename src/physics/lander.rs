@@ -6,9 +6,6 @@
 use crate::config::{SceneConfig, polygon_area};
 use rand::RngExt;
 
-/// Guards divisions by a segment's width.
-const VEC_EPS: f64 = 1e-12;
-
 use crate::state::StartDraw;
 /// A point or vector in world metres.
 pub use crate::state::V2;
@@ -270,17 +267,6 @@ pub fn terrain_points(cfg: &SceneConfig, rng: &mut impl rand::Rng) -> Vec<V2> {
             [x, w.terrain_smoothing * (prev + h[i] + h[i + 1])]
         })
         .collect()
-}
-
-/// Height of the terrain surface at `x` (linear between chunk points).
-pub fn terrain_height(points: &[V2], x: f64) -> f64 {
-    for s in points.windows(2) {
-        if x >= s[0][0] && x <= s[1][0] {
-            let t = (x - s[0][0]) / (s[1][0] - s[0][0]).max(VEC_EPS);
-            return s[0][1] + t * (s[1][1] - s[0][1]);
-        }
-    }
-    points.last().map_or(0.0, |p| p[1])
 }
 
 /// Draw the start (after the terrain, from the same trial stream): position noise on x then y,

@@ -2,7 +2,7 @@
 
 use crate::common::*;
 use mbsc::app;
-use mbsc::bookkeeping::log::RunWriter;
+use mbsc::bookkeeping::log::{RunWriter, StepRow, TrialRow, read_rows};
 use mbsc::learning::data::TRAJECTORY_COLUMNS;
 
 fn run(seed: u64, dir: &std::path::Path) -> (Vec<u8>, Vec<u8>) {
@@ -27,22 +27,24 @@ fn same_seed_same_bytes() {
     let text = String::from_utf8(a.0).unwrap();
     let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
     assert_eq!(&header[..10], &TRAJECTORY_COLUMNS[..]);
-    let trials = String::from_utf8(a.1).unwrap();
-    assert_eq!(trials.lines().count(), 6, "header and five trials");
-    // Every trial's rows are on disk, numbered from 0.
-    let rows = text.lines().skip(1).filter(|l| l.starts_with("4,")).count();
-    let header: Vec<&str> = trials.lines().next().unwrap().split(',').collect();
-    let col = header.iter().position(|c| *c == "ticks").unwrap();
-    let ticks: usize = trials
-        .lines()
-        .last()
-        .unwrap()
-        .split(',')
-        .nth(col)
-        .unwrap()
-        .parse()
-        .unwrap();
-    assert_eq!(rows, ticks);
+    // Every trial's rows are on disk, numbered from 0, as many as trials.csv counts.
+    let dir = tmp.path().join("a");
+    let trials: Vec<TrialRow<f64>> = read_rows(&dir.join("trials.csv")).unwrap();
+    let steps: Vec<StepRow<f64>> = read_rows(&dir.join("steps.csv")).unwrap();
+    assert_eq!(trials.len(), 5, "five trials");
+    for t in &trials {
+        let rows: Vec<u32> = steps
+            .iter()
+            .filter(|s| s.trial == t.trial)
+            .map(|s| s.step)
+            .collect();
+        assert_eq!(rows.len(), t.ticks as usize, "trial {}", t.trial);
+        assert!(
+            rows.iter().enumerate().all(|(k, &s)| s as usize == k),
+            "trial {}",
+            t.trial
+        );
+    }
 }
 
 #[test]

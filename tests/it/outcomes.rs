@@ -50,8 +50,9 @@ fn hovering_above_the_goal_times_out() {
 }
 
 #[test]
-fn expert_succeeds_in_most_trials() {
+fn the_expert_lands_every_one_of_fifty_trials() {
+    // The README's claim: 50 of 50 at seed 1.
     let mut app = app_with_pilot(mbsc::config::SceneConfig::default(), 1, 50, "expert");
     let report = app::run_to_end(&mut app, 1_000_000).unwrap();
-    assert!(report.count(Outcome::Success) >= 35, "{}", report.summary());
+    assert_eq!(report.count(Outcome::Success), 50, "{}", report.summary());
 }
