@@ -299,9 +299,13 @@ pub fn markdown(c: &Comparison, command: &str) -> String {
         );
     }
     s += "\n## Paired tests on the participants' success\n\n";
-    s += "Paired t-tests on each participant's share of successful trials, Holm-adjusted over all pairs.\n\n";
-    s += "| rule a | rule b | mean difference (a - b) | t | p | p (Holm) |\n";
-    s += "| --- | --- | --- | --- | --- | --- |\n";
+    if c.pairs.is_empty() {
+        s += "One rule was flown: there is no pair of rules to test.\n";
+    } else {
+        s += "Paired t-tests on each participant's share of successful trials, Holm-adjusted over all pairs.\n\n";
+        s += "| rule a | rule b | mean difference (a - b) | t | p | p (Holm) |\n";
+        s += "| --- | --- | --- | --- | --- | --- |\n";
+    }
     for p in &c.pairs {
         let num = |v: Option<f64>, f: &dyn Fn(f64) -> String| v.map_or("-".into(), f);
         s += &format!(
