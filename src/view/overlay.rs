@@ -145,13 +145,19 @@ fn show(
 }
 
 /// What MDA did to the human's input `input` on one thruster this tick. With no input on the
-/// axis there was nothing to pass or block.
-pub fn verdict(name: &str, autonomy: bool, admitted: bool, input: f64) -> String {
-    match verdict_kind(autonomy, admitted, input) {
-        MdaVerdict::NoAutonomy => format!("MDA {name}: - (no autonomy)"),
-        MdaVerdict::NoInput => format!("MDA {name}: - (no input)"),
-        MdaVerdict::Passed => format!("MDA {name}: PASSED"),
-        MdaVerdict::Blocked => format!("MDA {name}: BLOCKED"),
+/// axis there was nothing to pass or block. Under a rule that is not MDA's (`mda` false) nothing
+/// is passed or blocked: the line says whether the two controls agree in sign, which is what the
+/// logs record for those rules.
+pub fn verdict(name: &str, autonomy: bool, admitted: bool, input: f64, mda: bool) -> String {
+    match (verdict_kind(autonomy, admitted, input), mda) {
+        (MdaVerdict::NoAutonomy, true) => format!("MDA {name}: - (no autonomy)"),
+        (MdaVerdict::NoAutonomy, false) => format!("sign {name}: - (no autonomy)"),
+        (MdaVerdict::NoInput, true) => format!("MDA {name}: - (no input)"),
+        (MdaVerdict::NoInput, false) => format!("sign {name}: - (no input)"),
+        (MdaVerdict::Passed, true) => format!("MDA {name}: PASSED"),
+        (MdaVerdict::Passed, false) => format!("sign {name}: agrees"),
+        (MdaVerdict::Blocked, true) => format!("MDA {name}: BLOCKED"),
+        (MdaVerdict::Blocked, false) => format!("sign {name}: differs"),
     }
 }
 
@@ -183,6 +189,7 @@ fn update(
     condition: Res<ActiveCondition>,
     status: Res<ConditionStatus>,
     online: Option<Res<OnlineLearner>>,
+    scene: Res<Scene>,
     mut bars: Query<(&Gauge, &mut Bar)>,
     mut title: Query<&mut Text, (With<Title>, Without<Verdict>, Without<Notes>)>,
     mut verdicts: Query<(&Verdict, &mut Text, &mut TextColor), (Without<Title>, Without<Notes>)>,
@@ -212,7 +219,13 @@ fn update(
     for (v, mut t, mut c) in &mut verdicts {
         let name = if v.0 == 0 { "main" } else { "side" };
         let (admitted, input) = (applied.admitted[v.0], human.u[v.0]);
-        let s = verdict(name, ua.is_some(), admitted, input);
+        let s = verdict(
+            name,
+            ua.is_some(),
+            admitted,
+            input,
+            scene.allocation.rule.is_mda(),
+        );
         c.0 = match verdict_kind(ua.is_some(), admitted, input) {
             MdaVerdict::NoAutonomy | MdaVerdict::NoInput => DIM,
             MdaVerdict::Passed => PASSED,
@@ -288,11 +301,23 @@ mod tests {
 
     #[test]
     fn an_axis_without_input_is_neither_passed_nor_blocked() {
-        assert_eq!(verdict("side", true, false, 0.0), "MDA side: - (no input)");
-        assert_eq!(verdict("side", true, false, -0.4), "MDA side: BLOCKED");
-        assert_eq!(verdict("main", true, true, 1.0), "MDA main: PASSED");
         assert_eq!(
-            verdict("main", false, false, 1.0),
+            verdict("side", true, false, 0.0, true),
+            "MDA side: - (no input)"
+        );
+        assert_eq!(
+            verdict("side", true, false, -0.4, true),
+            "MDA side: BLOCKED"
+        );
+        assert_eq!(verdict("main", true, true, 1.0, true), "MDA main: PASSED");
+        // Under a blend nothing is blocked: the line says whether the signs agree.
+        assert_eq!(
+            verdict("side", true, false, -0.4, false),
+            "sign side: differs"
+        );
+        assert_eq!(verdict("main", true, true, 1.0, false), "sign main: agrees");
+        assert_eq!(
+            verdict("main", false, false, 1.0, true),
             "MDA main: - (no autonomy)"
         );
     }

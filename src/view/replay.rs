@@ -363,12 +363,14 @@ fn panels(
     {
         t.0 = line;
     }
+    // Logs from before the rule column were flown under MDA.
+    let mda = replay.trial().row.mda_rule.is_none_or(|r| r.is_mda());
     let v = match ua {
         None => "MDA: - (no autonomy)".to_string(),
         Some(_) => format!(
             "{}\n{}",
-            super::overlay::verdict("main", true, s.admitted1 == 1, s.u1),
-            super::overlay::verdict("side", true, s.admitted2 == 1, s.u2)
+            super::overlay::verdict("main", true, s.admitted1 == 1, s.u1, mda),
+            super::overlay::verdict("side", true, s.admitted2 == 1, s.u2, mda)
         ),
     };
     if let Ok(mut t) = verdicts.single_mut()
