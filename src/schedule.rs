@@ -75,7 +75,7 @@ pub struct Tick;
 /// `aborted` when the program stops (a closed window's `AppExit` is written in `Last` too, and
 /// the App stops right after that frame).
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub struct OnExit;
+pub struct RecordOnExit;
 
 /// Whether control ticks run: the game's menu and pause screens stop them (physics included).
 #[derive(Resource, Debug, Clone, Copy, PartialEq, Eq)]
@@ -146,6 +146,6 @@ impl Plugin for TickSchedulePlugin {
         app.configure_sets(FixedUpdate, Tick.run_if(ticks_run));
         app.init_resource::<TickGate>();
         #[cfg(feature = "gui")]
-        app.configure_sets(Last, OnExit.after(bevy::window::ExitSystems));
+        app.configure_sets(Last, RecordOnExit.after(bevy::window::ExitSystems));
     }
 }

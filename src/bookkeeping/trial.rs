@@ -3,7 +3,7 @@
 use super::log::{RunWriter, StepRow, TrialRow};
 use crate::bookkeeping::outcome;
 use crate::config::{AllocationRule, Condition};
-use crate::schedule::{OnExit, TickSet};
+use crate::schedule::{RecordOnExit, TickSet};
 use crate::seed;
 use crate::state::ActiveCondition;
 use crate::state::AppliedCommand;
@@ -184,7 +184,7 @@ impl Plugin for TrialPlugin {
             .init_resource::<RunLog>()
             .init_resource::<ActiveCondition>()
             .add_systems(FixedUpdate, bookkeep.in_set(TickSet::Bookkeeping))
-            .add_systems(Last, keep_unfinished_trial_on_exit.in_set(OnExit));
+            .add_systems(Last, keep_unfinished_trial_on_exit.in_set(RecordOnExit));
     }
 }
 
