@@ -11,7 +11,9 @@
 //! `peer-<pilot>/<rule>/`, each with `steps.csv` and `trials.csv`; then the report,
 //! `compare.md`, `compare.json` and the figures (`analysis::compare`).
 
-use super::runner::{Intro, StudySpec, general_sources, parallel, run_intro};
+use super::runner::{
+    Intro, StudySpec, fit_models, general_sources, parallel, run_intros, study_scene,
+};
 use crate::app::{self, RunSpec};
 use crate::autonomy::planner::Variant;
 use crate::bookkeeping::log::{RunWriter, TrialRow, claim_parameters, read_rows};
@@ -21,15 +23,12 @@ use crate::condition::library::ModelLibrary;
 use crate::config::{AllocationRule, SceneConfig};
 use crate::input::pilot::Pilot;
 use crate::input::roster::scripted_pilot;
-use crate::learning::basis::Basis;
-use crate::learning::data::Trajectory;
-use crate::learning::model_file::{LearnedModel, ModelSource};
+use crate::learning::model_file::ModelSource;
 use crate::seed;
 use crate::state::TrialState;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
 
 /// The peers' pilots (the published shared-autonomy work's), flown beside the participants.
 pub const PEERS: [&str; 2] = ["noisy", "laggy"];
@@ -84,10 +83,7 @@ fn variant(spec: &CompareSpec) -> Variant {
 
 /// The scene a rule's trials fly: the study's (with its trial cap) under `rule`.
 fn rule_scene(spec: &CompareSpec, rule: AllocationRule) -> SceneConfig {
-    let mut s = spec.study.scene.clone();
-    if s.trial.timeout_ticks.is_none() {
-        s.trial.timeout_ticks = Some(super::runner::STUDY_TIMEOUT_TICKS);
-    }
+    let mut s = study_scene(&spec.study.scene);
     s.allocation.rule = rule;
     s
 }
@@ -167,38 +163,18 @@ fn to_run(spec: &CompareSpec) -> Result<Vec<Unit>, String> {
 }
 
 /// The library a participant's trials fly with: its Individual model (its own data), General
-/// (the next novices' data, as in the study), Expert (shipped).
+/// (the next novices' data), Expert (shipped), fitted as the study fits them.
 fn participant_models(
     spec: &CompareSpec,
     q: usize,
     intros: &BTreeMap<usize, Intro>,
 ) -> ModelLibrary {
-    let s = &spec.study;
-    let fit = |data: &[Trajectory]| {
-        LearnedModel::fit(
-            Basis::Nonlinear,
-            data,
-            s.scene.learning.reset_jump,
-            s.scene.physics.dt,
-            vec![],
-        )
-    };
-    let mut lib = ModelLibrary::default();
-    lib.insert(Condition::Individual, fit(&intros[&q].data), "individual");
-    let sources = general_sources(q, s.participants, s.protocol.general_novices);
-    let data: Vec<Trajectory> = sources
-        .iter()
-        .flat_map(|k| intros[k].data.iter().cloned())
-        .collect();
-    if !data.is_empty() {
-        lib.insert(Condition::General, fit(&data), "general");
+    let (individual, general, _) = fit_models(&spec.study, q, intros);
+    let mut lib = spec.study.expert_library();
+    lib.insert(Condition::Individual, individual, "individual");
+    if let Some(g) = general {
+        lib.insert(Condition::General, g, "general");
     }
-    lib.insert_file(
-        Condition::Expert,
-        s.expert_model.clone(),
-        s.expert_origin.clone(),
-        s.expert_source.clone(),
-    );
     lib
 }
 
@@ -282,30 +258,14 @@ pub fn run(spec: &CompareSpec) -> Result<Vec<Unit>, String> {
         (needed.len() + jobs.len()) as u64,
         "{bar:40} {pos}/{len} sessions {elapsed} {msg}",
     );
-    let intros: Mutex<BTreeMap<usize, Intro>> = Mutex::new(BTreeMap::new());
-    parallel(needed, s.threads, |q| {
-        let intro = run_intro(s, q, None)?;
-        intros.lock().expect("intros").insert(q, intro);
-        bar.inc(1);
-        Ok(())
-    })?;
-    let intros = intros.into_inner().expect("intros");
+    let intros = run_intros(s, needed, |_| Ok(None), &bar)?;
     let mut libraries = BTreeMap::new();
     for u in &mine {
         if let Unit::Participant(q) = u {
             libraries.insert(*q, participant_models(spec, *q, &intros));
         }
     }
-    let peer_models = {
-        let mut lib = ModelLibrary::default();
-        lib.insert_file(
-            Condition::Expert,
-            s.expert_model.clone(),
-            s.expert_origin.clone(),
-            s.expert_source.clone(),
-        );
-        lib
-    };
+    let peer_models = s.expert_library();
     parallel(jobs, s.threads, |(unit, rule)| {
         let dir = s.out.join(unit.folder()).join(rule.as_str());
         match &unit {

@@ -92,7 +92,9 @@ pub fn session_seed(study_seed: u64, index: usize) -> u64 {
     seed::mix64(seed::trial_seed(study_seed, index as u32) ^ 0x5345_5353)
 }
 
-fn study_scene(scene: &SceneConfig) -> SceneConfig {
+/// The scene a study's trials fly: the given one, with [`STUDY_TIMEOUT_TICKS`] as the cap
+/// unless it sets its own.
+pub fn study_scene(scene: &SceneConfig) -> SceneConfig {
     let mut s = scene.clone();
     if s.trial.timeout_ticks.is_none() {
         s.trial.timeout_ticks = Some(STUDY_TIMEOUT_TICKS);
@@ -360,16 +362,14 @@ fn to_run(spec: &StudySpec, all: &[usize]) -> Result<Vec<usize>, String> {
     Ok(out)
 }
 
-/// Participant `q`'s models (Individual from its data trials, General from its sources' data,
-/// Expert shipped), written to `models/`, and its `participant.ron`; returns its library.
-fn prepare_participant(
+/// Participant `q`'s fitted models: Individual from its data trials, General from the next
+/// novices' (its sources, also returned; `None` with no other participant).
+pub fn fit_models(
     spec: &StudySpec,
     q: usize,
     intros: &BTreeMap<usize, Intro>,
-) -> Result<ModelLibrary, String> {
-    let scene = study_scene(&spec.scene);
-    let dir = participant_dir(&spec.out, q);
-    let intro = &intros[&q];
+) -> (LearnedModel, Option<LearnedModel>, Vec<usize>) {
+    let scene = &spec.scene;
     let fit = |data: &[Trajectory], source: Vec<String>| {
         LearnedModel::fit(
             Basis::Nonlinear,
@@ -380,28 +380,72 @@ fn prepare_participant(
         )
     };
     let individual = fit(
-        &intro.data,
+        &intros[&q].data,
         vec![format!("participant-{q:02}/intro data trials")],
     );
     let sources = general_sources(q, spec.participants, spec.protocol.general_novices);
-    let general = if sources.is_empty() {
-        None
-    } else {
+    let general = (!sources.is_empty()).then(|| {
         let data: Vec<Trajectory> = sources
             .iter()
             .flat_map(|s| intros[s].data.iter().cloned())
             .collect();
-        Some(fit(
+        fit(
             &data,
             sources
                 .iter()
                 .map(|s| format!("participant-{s:02}/intro data trials"))
                 .collect(),
-        ))
-    };
+        )
+    });
+    (individual, general, sources)
+}
+
+impl StudySpec {
+    /// A model library holding the study's Expert model (by its file and content hash).
+    pub fn expert_library(&self) -> ModelLibrary {
+        let mut lib = ModelLibrary::default();
+        lib.insert_file(
+            Condition::Expert,
+            self.expert_model.clone(),
+            self.expert_origin.clone(),
+            self.expert_source.clone(),
+        );
+        lib
+    }
+}
+
+/// The introductions of participants `qs`, on the spec's threads, each logged to what
+/// `writer(q)` gives (nothing for `None`).
+pub fn run_intros(
+    spec: &StudySpec,
+    qs: Vec<usize>,
+    writer: impl Fn(usize) -> Result<Option<RunWriter>, String> + Sync,
+    bar: &indicatif::ProgressBar,
+) -> Result<BTreeMap<usize, Intro>, String> {
+    let intros: Mutex<BTreeMap<usize, Intro>> = Mutex::new(BTreeMap::new());
+    parallel(qs, spec.threads, |q| {
+        let intro = run_intro(spec, q, writer(q)?)?;
+        intros.lock().expect("intros").insert(q, intro);
+        bar.inc(1);
+        Ok(())
+    })?;
+    Ok(intros.into_inner().expect("intros"))
+}
+
+/// Participant `q`'s models (Individual from its data trials, General from its sources' data,
+/// Expert shipped), written to `models/`, and its `participant.ron`; returns its library.
+fn prepare_participant(
+    spec: &StudySpec,
+    q: usize,
+    intros: &BTreeMap<usize, Intro>,
+) -> Result<ModelLibrary, String> {
+    let scene = study_scene(&spec.scene);
+    let dir = participant_dir(&spec.out, q);
+    let intro = &intros[&q];
+    let (individual, general, sources) = fit_models(spec, q, intros);
     let models = dir.join("models");
     write_new_file(&models.join("individual.ron"), &individual.to_ron_string())?;
-    let mut lib = ModelLibrary::default();
+    let mut lib = spec.expert_library();
     lib.insert(Condition::Individual, individual, "individual");
     let Some(g) = general else {
         return Err(format!(
@@ -410,12 +454,6 @@ fn prepare_participant(
     };
     write_new_file(&models.join("general.ron"), &g.to_ron_string())?;
     lib.insert(Condition::General, g, "general");
-    lib.insert_file(
-        Condition::Expert,
-        spec.expert_model.clone(),
-        spec.expert_origin.clone(),
-        spec.expert_source.clone(),
-    );
     let protocol = Protocol::new(spec.protocol.clone(), q, scene.timing.ticks_per_second);
     let pf = ParticipantFile {
         index: q,
@@ -462,21 +500,18 @@ pub fn run(spec: &StudySpec) -> Result<Vec<usize>, String> {
         "{bar:40} {pos}/{len} sessions {elapsed} {msg}",
     );
     // Stage 1: introductions (logged for this shard's participants).
-    let intros: Mutex<BTreeMap<usize, Intro>> = Mutex::new(BTreeMap::new());
-    parallel(needed.clone(), spec.threads, |q| {
-        let writer = if mine.contains(&q) {
-            Some(RunWriter::create(
-                &participant_dir(&spec.out, q).join("intro"),
-            )?)
-        } else {
-            None
-        };
-        let intro = run_intro(spec, q, writer)?;
-        intros.lock().expect("intros").insert(q, intro);
-        bar.inc(1);
-        Ok(())
-    })?;
-    let intros = intros.into_inner().expect("intros");
+    let intros = run_intros(
+        spec,
+        needed.clone(),
+        |q| {
+            if mine.contains(&q) {
+                RunWriter::create(&participant_dir(&spec.out, q).join("intro")).map(Some)
+            } else {
+                Ok(None)
+            }
+        },
+        &bar,
+    )?;
     // Models and the participant files.
     let mut libraries = BTreeMap::new();
     for &q in &mine {
