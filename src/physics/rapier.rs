@@ -33,9 +33,14 @@ pub mod rank {
     pub const LEGS: u8 = 3;
 }
 
-/// The hand-over passes of [`Staged`] parts, inside `PhysicsSet::SyncBackend`.
+/// The hand-over passes of [`Staged`] parts, inside `PhysicsSet::SyncBackend`; they run only on
+/// the ticks that have a staged part (a trial's first), so the other ticks pay one check.
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct StagedInit;
+
+/// Every pass of bevy_rapier's init systems: the staged ones, then one for anything not staged.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct PartsInit;
 
 /// Gives the parts of one rank their body and collider, for the init systems that follow.
 fn hand_over(rank: u8) -> impl FnMut(Commands, Query<(Entity, &Staged)>) {
@@ -96,14 +101,15 @@ impl Plugin for RapierSetupPlugin {
                 .with_default_system_setup(false)
                 .in_fixed_schedule(),
         );
-        app.add_systems(FixedUpdate, rapier_systems());
+        app.add_systems(FixedUpdate, rapier_systems())
+            .configure_sets(FixedUpdate, StagedInit.run_if(any_with_component::<Staged>));
         if self.joints {
             use bevy_rapier2d::plugin::systems;
             app.add_systems(
                 FixedUpdate,
                 (
                     systems::init_joints
-                        .after(StagedInit)
+                        .after(PartsInit)
                         .before(RapierBevyComponentApply),
                     systems::apply_joint_user_changes
                         .after(systems::apply_collider_user_changes)
@@ -142,14 +148,18 @@ fn rapier_systems() -> ScheduleConfigs<ScheduleSystem> {
             (
                 systems::sync_removals,
                 (
-                    staged_pass(rank::TERRAIN),
-                    staged_pass(rank::FLOOR),
-                    staged_pass(rank::HULL),
-                    staged_pass(rank::LEGS),
+                    (
+                        staged_pass(rank::TERRAIN),
+                        staged_pass(rank::FLOOR),
+                        staged_pass(rank::HULL),
+                        staged_pass(rank::LEGS),
+                    )
+                        .chain()
+                        .in_set(StagedInit),
                     (systems::init_rigid_bodies, systems::init_colliders).chain(),
                 )
                     .chain()
-                    .in_set(StagedInit),
+                    .in_set(PartsInit),
             )
                 .chain(),
             (
