@@ -1,8 +1,9 @@
 //! The main menu screen: keys, pad buttons and the mouse become [`MenuInput`]s; the plain
 //! [`MenuModel`] applies them; "Start free play" and "Run protocol" start a session.
 
+use super::held::HeldAcross;
 use super::menu::{MenuAction, MenuEvent, MenuModel, Mode, Timing};
-use super::notice::{HeldAcross, Notice};
+use super::notice::Notice;
 use super::recording::{self, ProtocolStart};
 use super::{Screen, Session, SessionRoot};
 use crate::bookkeeping::log::RunWriter;

@@ -9,6 +9,7 @@
 //! ([`recording`]); protocol mode runs the protocol follower and saves the Individual model in
 //! the participant's `models/`.
 
+pub mod held;
 pub mod main_menu;
 pub mod menu;
 pub mod notice;
@@ -86,12 +87,12 @@ impl Plugin for SessionPlugin {
                 recording::RecordingPlugin,
                 notice::NoticePlugin,
             ))
-            .init_resource::<notice::HeldAcross>()
-            .add_systems(Update, notice::forget_released.in_set(ScreenInput::Held))
+            .init_resource::<held::HeldAcross>()
+            .add_systems(Update, held::forget_released.in_set(ScreenInput::Held))
             // Keys held as a menu, pause or notice opens are ignored there until released.
-            .add_systems(OnEnter(Screen::Menu), notice::note_held)
-            .add_systems(OnEnter(Screen::Paused), notice::note_held)
-            .add_systems(OnEnter(Screen::Notice), notice::note_held)
+            .add_systems(OnEnter(Screen::Menu), held::note_held)
+            .add_systems(OnEnter(Screen::Paused), held::note_held)
+            .add_systems(OnEnter(Screen::Notice), held::note_held)
             .add_systems(OnEnter(Screen::Notice), |mut g: ResMut<TickGate>| {
                 g.running = false
             })

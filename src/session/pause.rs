@@ -79,7 +79,7 @@ struct Leave<'w> {
 
 fn pause_keys(
     keys: Res<ButtonInput<KeyCode>>,
-    held: Res<super::notice::HeldAcross>,
+    held: Res<super::held::HeldAcross>,
     pads: Query<(Entity, &Gamepad)>,
     active: Res<ActivePad>,
     mut pause: ResMut<PauseMenu>,

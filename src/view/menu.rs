@@ -10,11 +10,11 @@ use crate::session::pause::{PAUSE_ITEMS, PauseMenu};
 use crate::session::{Screen, SessionRoot};
 use bevy::prelude::*;
 
-const PANEL: Color = Color::srgba(0.04, 0.05, 0.09, 1.0);
-const TEXT: Color = Color::srgb(0.85, 0.87, 0.92);
-const SELECTED: Color = Color::srgb(1.0, 0.8, 0.25);
+pub(super) const PANEL: Color = Color::srgba(0.04, 0.05, 0.09, 1.0);
+pub(super) const TEXT: Color = Color::srgb(0.85, 0.87, 0.92);
+pub(super) const SELECTED: Color = Color::srgb(1.0, 0.8, 0.25);
 const NOTE: Color = Color::srgb(1.0, 0.55, 0.45);
-const DIM: Color = Color::srgb(0.6, 0.63, 0.7);
+pub(super) const DIM: Color = Color::srgb(0.6, 0.63, 0.7);
 
 #[derive(Component)]
 struct MenuLine(usize);
@@ -45,14 +45,15 @@ impl Plugin for MenuViewPlugin {
     }
 }
 
-fn font(vh: f32) -> TextFont {
+pub(super) fn font(vh: f32) -> TextFont {
     TextFont {
         font_size: FontSize::Vh(vh),
         ..default()
     }
 }
 
-fn panel(state: Screen) -> impl Bundle {
+/// The dimmed full-window backdrop a screen's panel sits on, gone when `state` ends.
+pub(super) fn panel(state: Screen) -> impl Bundle {
     (
         DespawnOnExit(state),
         Node {
