@@ -1,29 +1,11 @@
 //! `mbsc compare`: every rule on the same pilots and trials; shards and resumes give one run's
 //! files.
 
-use crate::common::mbsc;
+use crate::common::{mbsc, tree};
 use std::path::Path;
 
 /// A short protocol: no training, 3 data trials.
 const SHORT: &str = "(protocol: (training_minutes: 0.0, data_collection_trials: 3))";
-
-fn files(root: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut out = Vec::new();
-    let mut stack = vec![root.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                stack.push(p);
-            } else {
-                let rel = p.strip_prefix(root).unwrap().display().to_string();
-                out.push((rel, std::fs::read(&p).unwrap()));
-            }
-        }
-    }
-    out.sort();
-    out
-}
 
 fn rows(path: &Path) -> Vec<csv::StringRecord> {
     csv::Reader::from_path(path)
@@ -38,7 +20,8 @@ fn every_rule_flies_the_same_trials_and_shards_give_one_run() {
     let tmp = tempfile::tempdir().unwrap();
     let scene = tmp.path().join("short.ron");
     std::fs::write(&scene, SHORT).unwrap();
-    let run = |out: &Path, more: &[&str]| {
+    // The comparison every step here runs, into `out`, with `more` arguments.
+    let compare = |out: &Path, more: &[&str]| {
         let mut args = vec![
             "compare",
             "--rules",
@@ -59,7 +42,10 @@ fn every_rule_flies_the_same_trials_and_shards_give_one_run() {
             out.to_str().unwrap(),
         ];
         args.extend_from_slice(more);
-        let (code, stdout, err) = mbsc(&args);
+        mbsc(&args)
+    };
+    let run = |out: &Path, more: &[&str]| {
+        let (code, stdout, err) = compare(out, more);
         assert_eq!(code, 0, "{err}");
         stdout
     };
@@ -106,28 +92,12 @@ fn every_rule_flies_the_same_trials_and_shards_give_one_run() {
     run(&sharded, &["--shard", "1/2"]);
     run(&sharded, &["--resume"]);
     assert!(
-        files(&whole) == files(&sharded),
+        tree(&whole) == tree(&sharded),
         "the shards differ from one run"
     );
     // A half-written pilot is redone by --resume, to the same files.
     std::fs::remove_file(sharded.join("participant-02/blend/trials.csv")).unwrap();
-    let (code, _, err) = mbsc(&[
-        "compare",
-        "--rules",
-        "per-axis,blend,human-only",
-        "--participants",
-        "3",
-        "--trials",
-        "2",
-        "--peers",
-        "noisy",
-        "--seed",
-        "5",
-        "--scene",
-        scene.to_str().unwrap(),
-        "--out",
-        sharded.to_str().unwrap(),
-    ]);
+    let (code, _, err) = compare(&sharded, &[]);
     assert_eq!(
         code, 2,
         "an existing pilot folder is refused without --resume"
@@ -135,7 +105,7 @@ fn every_rule_flies_the_same_trials_and_shards_give_one_run() {
     assert!(err.contains("never overwritten"), "{err}");
     run(&sharded, &["--resume"]);
     assert!(
-        files(&whole) == files(&sharded),
+        tree(&whole) == tree(&sharded),
         "the resume differs from one run"
     );
 }

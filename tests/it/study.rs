@@ -1,6 +1,6 @@
 //! The study runner and the report, on a short protocol.
 
-use crate::common::{mbsc, report};
+use crate::common::{mbsc, report, tree};
 
 /// A short protocol: no training, 3 data trials, 2 trials per condition, 3 online trials.
 const SHORT: &str = "(protocol: (training_minutes: 0.0, data_collection_trials: 3, trials_per_condition: 2, online_trials: 3))";
@@ -186,24 +186,6 @@ fn shards_together_equal_one_run() {
     ]);
     assert_eq!(code, 2);
     assert!(err.contains("--shard must be I/M"), "{err}");
-}
-
-/// Every file under `root`, by relative path, with its bytes.
-fn tree(root: &std::path::Path) -> std::collections::BTreeMap<String, Vec<u8>> {
-    let mut out = std::collections::BTreeMap::new();
-    let mut stack = vec![root.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                stack.push(p);
-            } else {
-                let rel = p.strip_prefix(root).unwrap().display().to_string();
-                out.insert(rel, std::fs::read(&p).unwrap());
-            }
-        }
-    }
-    out
 }
 
 #[test]
