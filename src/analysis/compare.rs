@@ -78,6 +78,13 @@ struct PilotRun {
     ergodic: Vec<f64>,
 }
 
+impl PilotRun {
+    /// The pilot's share of successful trials.
+    fn success(&self) -> f64 {
+        self.successes as f64 / self.trials.max(1) as f64
+    }
+}
+
 fn read_pilot(dir: &Path, metric: &ErgodicMetric) -> Result<PilotRun, String> {
     let trials = read_rows::<TrialRow<f64>>(&dir.join("trials.csv"))?;
     let steps = read_rows::<StepRow<f64>>(&dir.join("steps.csv"))?;
@@ -153,10 +160,7 @@ pub fn analyse(spec: &CompareSpec) -> Result<Comparison, String> {
             let shares: Vec<f64> = rs.iter().flat_map(|r| r.shares.iter().copied()).collect();
             let ticks: usize = rs.iter().map(|r| r.ticks).sum();
             let erg: Vec<f64> = rs.iter().flat_map(|r| r.ergodic.iter().copied()).collect();
-            let success: Vec<f64> = rs
-                .iter()
-                .map(|r| r.successes as f64 / r.trials.max(1) as f64)
-                .collect();
+            let success: Vec<f64> = rs.iter().map(PilotRun::success).collect();
             rows.push(Row {
                 group: g.clone(),
                 rule: rule.as_str(),
@@ -208,11 +212,7 @@ fn mark_front(rows: &mut [Row]) {
 fn pairs(spec: &CompareSpec, runs: &BTreeMap<(String, usize), Vec<PilotRun>>) -> Vec<Pair> {
     let success = |k: usize| -> Vec<f64> {
         runs.get(&("participants".to_string(), k))
-            .map(|rs| {
-                rs.iter()
-                    .map(|r| r.successes as f64 / r.trials.max(1) as f64)
-                    .collect()
-            })
+            .map(|rs| rs.iter().map(PilotRun::success).collect())
             .unwrap_or_default()
     };
     let mut out = Vec::new();
