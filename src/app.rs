@@ -30,6 +30,7 @@ use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
+use strum::VariantArray;
 
 /// What a run is: the scene, the seed, how many trials, under which condition and variant,
 /// with which models.
@@ -190,7 +191,7 @@ impl RunReport {
 
     /// `50 trials: 41 success, 3 crash, ... (82% success); 9123 ticks in 0.41 s (22000 ticks/s)`
     pub fn summary(&self) -> String {
-        let parts: Vec<String> = Outcome::ALL
+        let parts: Vec<String> = Outcome::VARIANTS
             .iter()
             .filter(|&&o| o != Outcome::Aborted || self.count(o) > 0)
             .map(|&o| format!("{} {}", self.count(o), o))

@@ -8,7 +8,7 @@ use crate::autonomy::planner::{Planner, Variant};
 use crate::autonomy::state_space::StateSpace;
 use crate::condition::Condition;
 use crate::config::SceneConfig;
-use crate::input::roster::scripted_pilot;
+use crate::input::roster::{ScriptedPilot, scripted_pilot};
 use crate::learning::basis::Basis;
 use crate::learning::data::{Trajectory, for_each_transition, read_trajectories};
 use crate::learning::koopman::{Koopman, OnlineKoopman, fit_trajectories};
@@ -172,7 +172,7 @@ pub fn run(only: Option<&str>, scale: f64) -> Result<(), String> {
             "bench",
         );
         let mut a = app::headless_app(&spec);
-        app::set_pilot(&mut a, scripted_pilot("expert", &scene)?);
+        app::set_pilot(&mut a, scripted_pilot(ScriptedPilot::Expert, &scene));
         time(name, ops(50_000.0), |_| a.update());
     }
     Ok(())

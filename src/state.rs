@@ -14,7 +14,6 @@
 //! | [`AppliedCommand`] | `Allocation` | `Engines`, `Learning`, `Bookkeeping` |
 //! | [`Observation`] (with [`Contacts`]) | `Reset`, `Observe` | `Input`, `Autonomy`, `Learning`, `Bookkeeping` |
 
-use crate::config::named;
 use crate::config::{Condition, SceneConfig, Variant};
 use crate::seed;
 use bevy::prelude::*;
@@ -108,6 +107,8 @@ impl TrialState {
 }
 
 /// The end of a trial.
+#[derive(strum::IntoStaticStr, strum::EnumString, strum::VariantArray, strum::Display)]
+#[strum(serialize_all = "snake_case")]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, PartialOrd, Ord)]
 #[serde(rename_all = "snake_case")]
 pub enum Outcome {
@@ -125,14 +126,7 @@ pub enum Outcome {
     Aborted,
 }
 
-named!(Outcome {
-    Success => "success",
-    Crash => "crash",
-    LegContact => "leg_contact",
-    OutOfBounds => "out_of_bounds",
-    Timeout => "timeout",
-    Aborted => "aborted",
-});
+impl crate::config::Named for Outcome {}
 
 /// Contacts with the terrain after a physics step.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]

@@ -9,12 +9,14 @@ use crate::allocation::mda::agree;
 use crate::allocation::rules::human_share;
 use crate::bookkeeping::log::{StepRow, TrialRow, read_rows};
 use crate::config::AllocationRule;
+use crate::config::Named;
 use crate::state::Outcome;
 use crate::study::compare::{CompareSpec, Unit, rule_dir, units};
 use plotters::prelude::*;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::Path;
+use strum::VariantArray;
 
 /// One rule's numbers for one pilot group.
 #[derive(Debug, Clone, Serialize)]
@@ -126,7 +128,7 @@ fn read_pilot(dir: &Path, metric: &ErgodicMetric) -> Result<PilotRun, String> {
 fn group_of(unit: &Unit) -> String {
     match unit {
         Unit::Participant(_) => "participants".into(),
-        Unit::Peer(p) => p.clone(),
+        Unit::Peer(p) => p.to_string(),
     }
 }
 
@@ -443,7 +445,7 @@ fn scatter(
 
 /// Every rule, in the order `--rules` lists them by default.
 pub fn all_rules() -> Vec<AllocationRule> {
-    AllocationRule::ALL.to_vec()
+    AllocationRule::VARIANTS.to_vec()
 }
 
 #[cfg(test)]

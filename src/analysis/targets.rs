@@ -4,7 +4,7 @@
 
 use super::report::Participant;
 use super::stats::eta_squared;
-use crate::config::Condition;
+use crate::config::{Condition, Variant};
 use crate::state::{Outcome, Phase};
 use serde::{Deserialize, Serialize};
 
@@ -31,10 +31,10 @@ pub struct Targets {
 }
 
 /// The numbers of `variant`'s sessions (the introduction counts toward timeouts).
-pub fn targets(people: &[Participant], variant: &str) -> Targets {
+pub fn targets(people: &[Participant], variant: Variant) -> Targets {
     let sessions: Vec<&[crate::analysis::report::Trial]> = people
         .iter()
-        .filter_map(|p| p.sessions.get(variant).map(Vec::as_slice))
+        .filter_map(|p| p.sessions.get(&variant).map(Vec::as_slice))
         .collect();
     let blocks: Vec<_> = sessions
         .iter()
@@ -141,10 +141,10 @@ mod tests {
             let mut p = Participant::default();
             p.intro
                 .push(trial(UserOnly, Phase::Training, Outcome::Crash, 10));
-            p.sessions.insert("nonlinear".into(), s);
+            p.sessions.insert(Variant::Nonlinear, s);
             people.push(p);
         }
-        let t = targets(&people, "nonlinear");
+        let t = targets(&people, Variant::Nonlinear);
         assert_eq!(t.success, Some(28.0 / 80.0));
         assert_eq!(t.online_ticks, Some((100.0 + 300.0 + 200.0 + 300.0) / 4.0));
         assert_eq!(t.trials, 2 * (40 + 2 + 1));
@@ -153,7 +153,7 @@ mod tests {
         // means 2, 4, 4, 4; SSB = 2 (1.5^2 + 3 x 0.5^2) = 6; SST = SSB + 4 groups x 2 = 14.
         let eta = t.eta_squared.unwrap();
         assert!((eta - 6.0 / 14.0).abs() < 1e-12, "{eta}");
-        assert_eq!(targets(&people, "linear").success, None);
+        assert_eq!(targets(&people, Variant::Linear).success, None);
         assert!((PAPER_ETA_SQUARED - 0.1889).abs() < 1e-3);
     }
 }

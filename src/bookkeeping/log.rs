@@ -38,7 +38,7 @@ pub struct StepRow<F = f32> {
     /// 1 when the human's input on that axis was let through.
     pub admitted1: u8,
     pub admitted2: u8,
-    #[serde(with = "crate::config::by_name")]
+    #[serde(with = "crate::config::log_name")]
     pub condition: Condition,
 }
 
@@ -46,13 +46,12 @@ pub struct StepRow<F = f32> {
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct TrialRow<F = f32> {
     pub trial: u32,
-    #[serde(with = "crate::config::by_name")]
+    #[serde(with = "crate::config::log_name")]
     pub condition: Condition,
     /// The protocol phase (`training`, `data`, `block1`..`block4`, `online`), or `free`.
     #[serde(with = "crate::state::phase_column")]
     pub phase: Option<Phase>,
     pub pilot: String,
-    #[serde(with = "crate::config::by_name")]
     pub outcome: Outcome,
     /// Recorded ticks (rows of `steps.csv`).
     pub ticks: u32,
@@ -70,7 +69,7 @@ pub struct TrialRow<F = f32> {
     /// The MDA rule the trial was flown under (SPEC 7: `per-axis`, the default, or
     /// `inner-product`); it matters only where an autonomy runs. Empty in logs from before
     /// the column existed.
-    #[serde(default, with = "crate::config::by_name::option")]
+    #[serde(default, with = "crate::config::log_name::option")]
     pub mda_rule: Option<AllocationRule>,
 }
 

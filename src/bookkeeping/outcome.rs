@@ -37,6 +37,8 @@ pub fn judge(cfg: &SceneConfig, x: &[f64; 6], contacts: Contacts, ticks: u32) ->
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::config::Named;
+    use strum::VariantArray;
 
     fn contacts(hull: bool, leg: bool) -> Contacts {
         Contacts { hull, leg }
@@ -76,7 +78,7 @@ mod tests {
         cfg.trial.timeout_ticks = Some(5);
         assert_eq!(judge(&cfg, &far, none, 4), None);
         assert_eq!(judge(&cfg, &far, none, 5), Some(Outcome::Timeout));
-        for &o in Outcome::ALL {
+        for &o in Outcome::VARIANTS {
             assert_eq!(Outcome::parse(o.as_str()), Some(o));
         }
     }

@@ -6,11 +6,11 @@ use crate::autonomy::planner::Variant;
 use crate::condition::Condition;
 use crate::condition::library::ModelLibrary;
 use crate::config::AllocationRule;
+use crate::config::Named;
 use crate::config::SceneConfig;
-use crate::input::roster::SCRIPTED_PILOTS;
+use crate::input::roster::PilotChoice;
 use crate::learning::basis::Basis;
 use crate::session::options::{GameOptions, StartScreen};
-use crate::study::participant::{PARTICIPANT_PILOT_PREFIX, participant_index};
 use clap::Args;
 use std::path::PathBuf;
 
@@ -18,8 +18,11 @@ use std::path::PathBuf;
 /// MDA rule and threads.
 #[derive(Args, Debug, Clone)]
 pub struct StudyChoices {
-    #[arg(long, value_enum, default_value_t = StudyVariants::Nonlinear)]
-    pub variant: StudyVariants,
+    /// Which of the paper's two studies to fly (default: `both` for `mbsc power`, which
+    /// estimates the power of every finding, the linear study's included; `nonlinear` for
+    /// `mbsc study` and `mbsc compare`).
+    #[arg(long, value_enum)]
+    pub variant: Option<StudyVariants>,
     #[arg(long, allow_negative_numbers = true, default_value_t = 0)]
     pub seed: u64,
     /// Scene file: physics, timing, MDA rule, and the `protocol` numbers.
@@ -288,9 +291,9 @@ pub struct PlayArgs {
     /// Scene file (RON); the study's values when omitted.
     #[arg(long)]
     pub scene: Option<PathBuf>,
-    /// Let a scripted pilot fly instead of the gamepad and keyboard.
+    /// Let a scripted pilot (or `participant-K`) fly instead of the gamepad and keyboard.
     #[arg(long)]
-    pub pilot: Option<String>,
+    pub pilot: Option<PilotChoice>,
     /// Render a few frames, save a screenshot to this PNG file and exit.
     #[arg(long, value_parser = parse_png)]
     pub screenshot: Option<PathBuf>,
@@ -368,8 +371,8 @@ pub struct SimulateArgs {
     /// Scripted pilot (expert, idle, flip, drift, hover, climb, human, noisy, laggy), `participant-K`
     /// (simulated participant K of the population drawn with --seed, as `mbsc study` draws it),
     /// or `autonomy` (the condition's planner flying by itself, a baseline).
-    #[arg(long, value_parser = parse_simulate_pilot)]
-    pub pilot: String,
+    #[arg(long)]
+    pub pilot: PilotChoice,
     /// Number of trials, 1 to 100,000 (a larger run is split into several, each with its own
     /// seed: 100,000 trials are about 20 million ticks and 2 GB of steps.csv).
     #[arg(long, allow_negative_numbers = true, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=MAX_TRIALS as i64))]
@@ -392,9 +395,6 @@ pub struct SimulateArgs {
 
 /// The most trials one `mbsc simulate` runs.
 pub const MAX_TRIALS: u32 = 100_000;
-
-/// `mbsc simulate --pilot autonomy`: the planner of `--condition` flies alone.
-pub const AUTONOMY_PILOT: &str = "autonomy";
 
 /// `1280x720` -> (1280, 720).
 /// A screenshot file name: it must end in `.png` (the only format written).
@@ -424,28 +424,13 @@ impl PlayArgs {
         let scene = load_scene(self.scene.as_ref())?;
         Ok(GameOptions {
             spec: self.shared.spec(scene, self.seed, None)?,
-            pilot: self.pilot.clone(),
+            pilot: self.pilot,
             screenshot: self.screenshot.clone(),
             frames: self.frames,
             screen: self.screen,
             window: self.window,
             out: self.out.clone(),
         })
-    }
-}
-
-/// A pilot name `simulate` knows, or a message listing them.
-fn parse_simulate_pilot(name: &str) -> Result<String, String> {
-    let known = SCRIPTED_PILOTS.contains(&name)
-        || name == AUTONOMY_PILOT
-        || participant_index(name).is_some();
-    if known {
-        Ok(name.to_string())
-    } else {
-        Err(format!(
-            "unknown pilot `{name}`; choose one of: {}, {AUTONOMY_PILOT}, {PARTICIPANT_PILOT_PREFIX}K (K = 0, 1, ...)",
-            SCRIPTED_PILOTS.join(", ")
-        ))
     }
 }
 

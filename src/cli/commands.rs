@@ -7,12 +7,15 @@ use crate::autonomy::alone::AutonomyPilot;
 use crate::bookkeeping::log::{RunWriter, write_new_file};
 use crate::condition::Condition;
 use crate::condition::library::ModelLibrary;
+use crate::config::Named;
+use crate::input::roster::{PilotChoice, ScriptedPilot};
 use crate::learning::data::{Trajectory, read_trajectories};
 use crate::learning::hstep::horizon_errors;
 use crate::learning::model_file::LearnedModel;
-use crate::study::participant::named_pilot;
+use crate::study::participant::chosen_pilot;
 use crate::terminal::say;
 use std::path::PathBuf;
+use strum::VariantArray;
 
 /// `mbsc simulate`.
 pub fn simulate(a: &SimulateArgs) -> Result<(), String> {
@@ -22,17 +25,18 @@ pub fn simulate(a: &SimulateArgs) -> Result<(), String> {
     }
     let mut spec = a.shared.spec(scene, a.seed, Some(a.trials))?;
     // The model files the run uses, with their paths.
-    for c in Condition::ALL {
+    for c in Condition::VARIANTS {
         if let Some(origin) = spec.models.origin(*c) {
             say(&format!("models: {c} from {origin}\n"));
         }
     }
-    let pilot: Box<dyn crate::input::pilot::Pilot> = if a.pilot == AUTONOMY_PILOT {
+    let pilot: Box<dyn crate::input::pilot::Pilot> = if a.pilot == PilotChoice::Autonomy {
         // The condition's planner flies alone, under User Only.
         let c = spec.condition;
         if matches!(c, Condition::UserOnly | Condition::Online) {
             return Err(format!(
-                "--pilot {AUTONOMY_PILOT} flies a condition's model by itself: pick --condition individual, general or expert (got {})",
+                "--pilot {} flies a condition's model by itself: pick --condition individual, general or expert (got {})",
+                PilotChoice::AUTONOMY,
                 c.as_str()
             ));
         }
@@ -49,7 +53,7 @@ pub fn simulate(a: &SimulateArgs) -> Result<(), String> {
         spec.condition = Condition::UserOnly;
         Box::new(AutonomyPilot::new(planner, &source, spec.variant))
     } else {
-        named_pilot(&a.pilot, &spec.scene, a.seed)?
+        chosen_pilot(a.pilot, &spec.scene, a.seed)?
     };
     let out = out_or_fresh(a.out.as_ref(), "simulate")?;
     let writer = RunWriter::create(&out)?;
@@ -88,11 +92,17 @@ fn parse_shard(s: &str) -> Result<(usize, usize), String> {
 /// A study's spec from the choices `study` and `power` share: the scene (with `--rule`), the
 /// variants, the expert model and the threads (its size, seed, folder, shard and resume are the
 /// caller's).
-fn base_study(c: &StudyChoices) -> Result<crate::study::runner::StudySpec, String> {
+fn base_study(
+    c: &StudyChoices,
+    default_variants: StudyVariants,
+) -> Result<crate::study::runner::StudySpec, String> {
     let mut scene = load_scene(c.scene.as_ref())?;
     set_rule(&mut scene, c.rule);
-    let (variants, expert_model, threads) =
-        (c.variant.variants(), c.expert_model.as_ref(), c.threads);
+    let (variants, expert_model, threads) = (
+        c.variant.unwrap_or(default_variants).variants(),
+        c.expert_model.as_ref(),
+        c.threads,
+    );
     use std::io::IsTerminal;
     let (expert, expert_origin, expert_source) = match expert_model {
         Some(path) => {
@@ -159,17 +169,25 @@ pub fn compare(a: &CompareArgs) -> Result<(), String> {
         }
         seen
     };
-    let peers: Vec<String> = match a.peers.as_slice() {
-        [] => PEERS.iter().map(|p| p.to_string()).collect(),
+    let peers: Vec<ScriptedPilot> = match a.peers.as_slice() {
+        [] => PEERS.to_vec(),
         [none] if none == "none" => Vec::new(),
-        given => given.to_vec(),
+        given => given
+            .iter()
+            .map(|p| {
+                ScriptedPilot::parse(p).ok_or_else(|| {
+                    let names: Vec<&str> =
+                        ScriptedPilot::VARIANTS.iter().map(|p| p.as_str()).collect();
+                    format!(
+                        "--peers: unknown pilot `{p}`; choose scripted pilots of: {}, or none",
+                        names.join(", ")
+                    )
+                })
+            })
+            .collect::<Result<_, _>>()?,
     };
     let shard = shard_of(a.shard.as_deref())?;
-    let mut study = base_study(&a.choices)?;
-    for p in &peers {
-        crate::input::roster::scripted_pilot(p, &study.scene)
-            .map_err(|e| format!("--peers: {e}"))?;
-    }
+    let mut study = base_study(&a.choices, StudyVariants::Nonlinear)?;
     if study.variants.len() != 1 {
         return Err("mbsc compare flies one variant: --variant nonlinear or linear".into());
     }
@@ -234,7 +252,8 @@ fn compare_command(a: &CompareArgs, spec: &crate::study::compare::CompareSpec) -
     if spec.peers.is_empty() {
         c += " --peers none";
     } else {
-        c += &format!(" --peers {}", spec.peers.join(","));
+        let names: Vec<&str> = spec.peers.iter().map(|p| p.as_str()).collect();
+        c += &format!(" --peers {}", names.join(","));
     }
     if let Some(s) = &a.choices.scene {
         c += &format!(" --scene {}", s.display());
@@ -254,7 +273,7 @@ pub fn power(a: &PowerArgs) -> Result<(), String> {
     }
     let shard = shard_of(a.shard.as_deref())?;
     let out = out_or_fresh(a.out.as_ref(), "power")?;
-    let study = base_study(&a.choices)?;
+    let study = base_study(&a.choices, StudyVariants::Both)?;
     say(&format!(
         "models: expert from {} (blake3 {})\n",
         study.expert_origin, study.expert_source.blake3
@@ -305,14 +324,14 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<(), String> {
     let shard = shard_of(a.shard.as_deref())?;
     let out = out_or_fresh(a.out.as_ref(), "calibrate")?;
     let choices = StudyChoices {
-        variant: StudyVariants::Nonlinear,
+        variant: Some(StudyVariants::Nonlinear),
         seed: a.seed,
         scene: a.scene.clone(),
         expert_model: a.expert_model.clone(),
         rule: None,
         threads: a.threads,
     };
-    let study = base_study(&choices)?;
+    let study = base_study(&choices, StudyVariants::Nonlinear)?;
     say(&format!(
         "models: expert from {} (blake3 {})\n",
         study.expert_origin, study.expert_source.blake3
@@ -368,7 +387,7 @@ pub fn study(a: &StudyArgs) -> Result<(), String> {
         out: out.clone(),
         shard,
         resume: a.resume,
-        ..base_study(&a.choices)?
+        ..base_study(&a.choices, StudyVariants::Nonlinear)?
     };
     // The model files the run uses, with their paths (a file in the working folder's
     // assets/models/ is used before the shipped one: this says which).

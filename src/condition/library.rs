@@ -2,6 +2,7 @@
 
 use super::Condition;
 use crate::autonomy::planner::{Planner, Variant};
+use crate::config::Named;
 use crate::config::SceneConfig;
 use crate::learning::basis::Basis;
 use crate::learning::model_file::{LearnedModel, ModelSource};

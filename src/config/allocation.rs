@@ -5,6 +5,10 @@ use super::Checker;
 use serde::{Deserialize, Serialize};
 
 /// How the human's and the autonomy's controls combine into the applied control.
+#[derive(
+    clap::ValueEnum, strum::IntoStaticStr, strum::EnumString, strum::VariantArray, strum::Display,
+)]
+#[strum(serialize_all = "kebab-case")]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum AllocationRule {
@@ -37,15 +41,7 @@ pub enum AllocationRule {
     HumanOnly,
 }
 
-super::named!(AllocationRule {
-    PerAxis => "per-axis",
-    InnerProduct => "inner-product",
-    Blend => "blend",
-    ConfidenceBlend => "confidence-blend",
-    Arbitration => "arbitration",
-    AutonomyOnly => "autonomy-only",
-    HumanOnly => "human-only",
-});
+impl super::Named for AllocationRule {}
 
 impl AllocationRule {
     /// What an output made with this rule must say about it: nothing for the default, a

@@ -4,6 +4,10 @@ use super::Checker;
 use serde::{Deserialize, Serialize};
 
 /// Which planner computes the autonomy's control.
+#[derive(
+    clap::ValueEnum, strum::IntoStaticStr, strum::EnumString, strum::VariantArray, strum::Display,
+)]
+#[strum(serialize_all = "kebab-case")]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum PlannerKind {
@@ -16,7 +20,7 @@ pub enum PlannerKind {
     Lqr,
 }
 
-super::named!(PlannerKind { Sac => "sac", SacClassic => "sac-classic", Lqr => "lqr" });
+impl super::Named for PlannerKind {}
 
 /// The cost SAC's backtracking line search compares (SPEC 6 step 4; state terms only, as in the
 /// authors' code).

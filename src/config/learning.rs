@@ -13,7 +13,13 @@ pub const NS: usize = 6;
 pub const ONLINE_REFRESH_EVERY: u64 = 1000;
 
 /// Which observables: 9 (linear) or 25 (nonlinear) functions.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[derive(
+    clap::ValueEnum, strum::IntoStaticStr, strum::EnumString, strum::VariantArray, strum::Display,
+)]
+#[strum(serialize_all = "kebab-case")]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default, PartialOrd, Ord,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum Basis {
     /// `psi_u = [u1, u2]`: 9 functions.
@@ -24,7 +30,7 @@ pub enum Basis {
     Nonlinear,
 }
 
-super::named!(Basis { Linear => "linear", Nonlinear => "nonlinear" });
+impl super::Named for Basis {}
 
 #[allow(clippy::len_without_is_empty)]
 impl Basis {

@@ -38,82 +38,43 @@ use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::path::Path;
 
-/// Names an enum's variants once: for the command line (clap's `ValueEnum`), the logs and
-/// messages (`as_str`, `Display`), lookups (`ALL`, `parse`). Scene and model files keep the
-/// enum's serde form.
-macro_rules! named {
-    ($t:ident { $($v:ident => $s:literal),+ $(,)? }) => {
-        impl $t {
-            /// Every variant, in declaration order.
-            pub const ALL: &'static [$t] = &[$($t::$v),+];
+/// An enum whose names come from its derives, one rule per format: the command line's and the
+/// logs' kebab-case from clap's `ValueEnum` and strum's `serialize_all` (the two agree by rule,
+/// checked by a test), scene and model files from serde's own derive (`UserOnly`, as Bevy's
+/// scenes spell variants, or `rename_all`), the screen from each enum's `label`.
+pub trait Named:
+    Copy + Into<&'static str> + strum::VariantArray + std::str::FromStr + 'static
+{
+    /// The name on the command line and in the logs.
+    fn as_str(self) -> &'static str {
+        self.into()
+    }
 
-            /// The name on the command line and in the logs.
-            pub fn as_str(self) -> &'static str {
-                match self {
-                    $($t::$v => $s),+
-                }
-            }
-
-            /// The variant of that name.
-            pub fn parse(s: &str) -> Option<Self> {
-                Self::ALL.iter().copied().find(|v| v.as_str() == s)
-            }
-        }
-
-        impl clap::ValueEnum for $t {
-            fn value_variants<'a>() -> &'a [Self] {
-                Self::ALL
-            }
-
-            fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
-                Some(clap::builder::PossibleValue::new(self.as_str()))
-            }
-        }
-
-        impl std::fmt::Display for $t {
-            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-                f.write_str(self.as_str())
-            }
-        }
-
-        impl $crate::config::Named for $t {
-            fn name(self) -> &'static str {
-                self.as_str()
-            }
-            fn every() -> &'static [Self] {
-                Self::ALL
-            }
-        }
-    };
-}
-pub(crate) use named;
-
-/// An enum named by [`named!`]: its name in CSV columns and on the command line.
-pub trait Named: Sized + Copy + 'static {
-    fn name(self) -> &'static str;
-    fn every() -> &'static [Self];
+    /// The variant of that name.
+    fn parse(s: &str) -> Option<Self> {
+        s.parse().ok()
+    }
 }
 
-/// `#[serde(with = "by_name")]`: a [`Named`] enum as its name (the logs' `condition`,
-/// `outcome` and `mda_rule` columns).
-pub mod by_name {
+/// `#[serde(with = "log_name")]`: a [`Named`] enum in a CSV column under its kebab-case name,
+/// where its serde form is the scene files' (the logs' `condition` and `mda_rule` columns).
+pub mod log_name {
     use super::Named;
     use serde::{Deserialize, Deserializer, Serializer};
 
     pub fn serialize<T: Named, S: Serializer>(v: &T, s: S) -> Result<S::Ok, S::Error> {
-        s.serialize_str(v.name())
+        s.serialize_str(v.as_str())
+    }
+
+    fn from_name<T: Named, E: serde::de::Error>(s: &str) -> Result<T, E> {
+        T::parse(s).ok_or_else(|| {
+            let names: Vec<&str> = T::VARIANTS.iter().map(|v| v.as_str()).collect();
+            E::custom(format!("`{s}` is not one of {}", names.join(", ")))
+        })
     }
 
     pub fn deserialize<'de, T: Named, D: Deserializer<'de>>(d: D) -> Result<T, D::Error> {
-        let s = String::deserialize(d)?;
-        T::every()
-            .iter()
-            .copied()
-            .find(|v| v.name() == s)
-            .ok_or_else(|| {
-                let names: Vec<&str> = T::every().iter().map(|v| v.name()).collect();
-                serde::de::Error::custom(format!("`{s}` is not one of {}", names.join(", ")))
-            })
+        from_name(&String::deserialize(d)?)
     }
 
     /// The same for an optional column: empty or missing is `None`.
@@ -122,10 +83,7 @@ pub mod by_name {
         use serde::{Deserialize, Deserializer, Serializer};
 
         pub fn serialize<T: Named, S: Serializer>(v: &Option<T>, s: S) -> Result<S::Ok, S::Error> {
-            match v {
-                Some(v) => s.serialize_str(v.name()),
-                None => s.serialize_str(""),
-            }
+            s.serialize_str(v.map_or("", |v| v.as_str()))
         }
 
         pub fn deserialize<'de, T: Named, D: Deserializer<'de>>(
@@ -135,12 +93,7 @@ pub mod by_name {
             if s.is_empty() {
                 return Ok(None);
             }
-            T::every()
-                .iter()
-                .copied()
-                .find(|v| v.name() == s)
-                .map(Some)
-                .ok_or_else(|| serde::de::Error::custom(format!("unknown value `{s}`")))
+            super::from_name(&s).map(Some)
         }
     }
 }
@@ -399,6 +352,29 @@ impl Checker {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use clap::ValueEnum;
+
+    /// clap's `ValueEnum` and strum's `serialize_all` name each variant by the same rule, so
+    /// the command line takes what the logs write; and each name reads back.
+    fn names_agree<T: Named + ValueEnum + std::fmt::Debug + PartialEq>() {
+        for &v in T::VARIANTS {
+            let clap_name = v.to_possible_value().expect("no variant is skipped");
+            assert_eq!(clap_name.get_name(), v.as_str(), "{v:?}");
+            assert_eq!(T::parse(v.as_str()), Some(v));
+        }
+    }
+
+    #[test]
+    fn the_command_line_and_the_logs_name_every_variant_alike() {
+        names_agree::<Condition>();
+        names_agree::<Variant>();
+        names_agree::<AllocationRule>();
+        names_agree::<PlannerKind>();
+        names_agree::<Basis>();
+        assert_eq!(Condition::UserOnly.as_str(), "user-only");
+        assert_eq!(PlannerKind::SacClassic.as_str(), "sac-classic");
+        assert_eq!(AllocationRule::ConfidenceBlend.as_str(), "confidence-blend");
+    }
 
     #[test]
     fn default_round_trips_through_ron() {

@@ -5,6 +5,10 @@ use serde::{Deserialize, Serialize};
 
 /// Who helps the pilot, and with which model.
 #[derive(
+    clap::ValueEnum, strum::IntoStaticStr, strum::EnumString, strum::VariantArray, strum::Display,
+)]
+#[strum(serialize_all = "kebab-case")]
+#[derive(
     Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default, PartialOrd, Ord,
 )]
 pub enum Condition {
@@ -21,13 +25,7 @@ pub enum Condition {
     Online,
 }
 
-super::named!(Condition {
-    UserOnly => "user-only",
-    Individual => "individual",
-    General => "general",
-    Expert => "expert",
-    Online => "online",
-});
+impl super::Named for Condition {}
 
 impl Condition {
     /// The name shown to people.
@@ -44,6 +42,10 @@ impl Condition {
 
 /// SPEC 8's variants: which basis and which planner.
 #[derive(
+    clap::ValueEnum, strum::IntoStaticStr, strum::EnumString, strum::VariantArray, strum::Display,
+)]
+#[strum(serialize_all = "kebab-case")]
+#[derive(
     Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default, PartialOrd, Ord,
 )]
 #[serde(rename_all = "snake_case")]
@@ -55,7 +57,7 @@ pub enum Variant {
     Linear,
 }
 
-super::named!(Variant { Nonlinear => "nonlinear", Linear => "linear" });
+impl super::Named for Variant {}
 
 impl Variant {
     pub fn basis(self) -> Basis {

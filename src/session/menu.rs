@@ -5,6 +5,7 @@ use crate::autonomy::planner::Variant;
 use crate::condition::Condition;
 use crate::config::AllocationRule;
 use crate::config::Hand;
+use strum::VariantArray;
 
 /// What the player or experimenter asked for, from any device.
 #[derive(Debug, Clone, PartialEq)]
@@ -216,9 +217,11 @@ impl MenuModel {
                             .clamp(0.0, 50.0)
                             / 100.0
                     }
-                    Item::Condition => self.condition = cycle(Condition::ALL, self.condition, d),
-                    Item::Variant => self.variant = cycle(Variant::ALL, self.variant, d),
-                    Item::Allocation => self.rule = cycle(AllocationRule::ALL, self.rule, d),
+                    Item::Condition => {
+                        self.condition = cycle(Condition::VARIANTS, self.condition, d)
+                    }
+                    Item::Variant => self.variant = cycle(Variant::VARIANTS, self.variant, d),
+                    Item::Allocation => self.rule = cycle(AllocationRule::VARIANTS, self.rule, d),
                     Item::Timing => {
                         self.timing = cycle(&[Timing::Study, Timing::RealTime], self.timing, d)
                     }

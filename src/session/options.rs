@@ -22,7 +22,7 @@ pub struct GameOptions {
     /// Scene, seed, condition, variant and models.
     pub spec: RunSpec,
     /// A scripted pilot flies instead of the pad and keys (`expert`, `participant-K`, ...).
-    pub pilot: Option<String>,
+    pub pilot: Option<crate::input::roster::PilotChoice>,
     /// Render `frames` frames, save the screenshot here and exit.
     pub screenshot: Option<PathBuf>,
     pub frames: u32,

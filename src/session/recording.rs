@@ -22,6 +22,7 @@
 use crate::bookkeeping::log::{RunWriter, fresh_dir, write_new_file};
 use crate::bookkeeping::trial::RunLog;
 use crate::condition::library::ModelLibrary;
+use crate::config::Named;
 use crate::config::{Condition, ProtocolConfig, SceneConfig, Variant};
 use crate::learning::model_file::ModelSource;
 use crate::state::Phase;
@@ -161,7 +162,7 @@ pub fn plan_protocol(
     }
     let session = dir.join(variant.as_str());
     if session.exists() {
-        if participant_problems(&dir, &[variant.as_str()]).is_empty() {
+        if participant_problems(&dir, &[variant]).is_empty() {
             return Err(format!(
                 "{id} already has a whole {} session in {}; recorded data is never overwritten: choose the other variant or another participant ID",
                 variant.as_str(),

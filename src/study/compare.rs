@@ -20,9 +20,10 @@ use crate::bookkeeping::log::{RunWriter, TrialRow, claim_parameters, read_rows};
 use crate::bookkeeping::trial::RunLog;
 use crate::condition::Condition;
 use crate::condition::library::ModelLibrary;
+use crate::config::Named;
 use crate::config::{AllocationRule, SceneConfig};
 use crate::input::pilot::Pilot;
-use crate::input::roster::scripted_pilot;
+use crate::input::roster::{ScriptedPilot, scripted_pilot};
 use crate::learning::model_file::ModelSource;
 use crate::seed;
 use crate::state::TrialState;
@@ -31,7 +32,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// The peers' pilots (the published shared-autonomy work's), flown beside the participants.
-pub const PEERS: [&str; 2] = ["noisy", "laggy"];
+pub const PEERS: [ScriptedPilot; 2] = [ScriptedPilot::Noisy, ScriptedPilot::Laggy];
 
 /// Everything a comparison needs.
 #[derive(Debug, Clone)]
@@ -45,14 +46,14 @@ pub struct CompareSpec {
     /// Trials per rule and pilot.
     pub trials: u32,
     /// The peers flown beside the participants.
-    pub peers: Vec<String>,
+    pub peers: Vec<ScriptedPilot>,
 }
 
 /// One pilot's runs: participant `q`, or a peer.
 #[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Unit {
     Participant(usize),
-    Peer(String),
+    Peer(ScriptedPilot),
 }
 
 impl Unit {
@@ -69,7 +70,7 @@ impl Unit {
 pub fn units(spec: &CompareSpec) -> Vec<Unit> {
     (0..spec.study.participants)
         .map(Unit::Participant)
-        .chain(spec.peers.iter().cloned().map(Unit::Peer))
+        .chain(spec.peers.iter().copied().map(Unit::Peer))
         .collect()
 }
 
@@ -98,7 +99,7 @@ fn claim_folder(spec: &CompareSpec) -> Result<(), String> {
         condition: &'static str,
         trials: u32,
         rules: Vec<&'static str>,
-        peers: &'a [String],
+        peers: Vec<&'static str>,
         expert_model: &'a ModelSource,
         scene_blake3: String,
         scene: &'a SceneConfig,
@@ -111,7 +112,7 @@ fn claim_folder(spec: &CompareSpec) -> Result<(), String> {
         condition: spec.condition.as_str(),
         trials: spec.trials,
         rules: spec.rules.iter().map(|r| r.as_str()).collect(),
-        peers: &spec.peers,
+        peers: spec.peers.iter().map(|p| p.as_str()).collect(),
         expert_model: &s.expert_source,
         scene_blake3: s.scene.content_hash(),
         scene: &s.scene,
@@ -214,10 +215,12 @@ fn fly(
 }
 
 /// A peer's run seed: from the comparison's seed and the pilot's name.
-fn peer_seed(seed: u64, name: &str) -> u64 {
-    name.bytes().fold(seed::mix64(seed ^ 0x5045_4552), |h, b| {
-        seed::mix64(h ^ u64::from(b))
-    })
+fn peer_seed(seed: u64, peer: ScriptedPilot) -> u64 {
+    peer.as_str()
+        .bytes()
+        .fold(seed::mix64(seed ^ 0x5045_4552), |h, b| {
+            seed::mix64(h ^ u64::from(b))
+        })
 }
 
 /// The peers' condition: the participants' when it needs no participant's data, else Expert.
@@ -291,7 +294,7 @@ pub fn run(spec: &CompareSpec) -> Result<Vec<Unit>, String> {
                 )?;
             }
             Unit::Peer(p) => {
-                let pilot = scripted_pilot(p, &s.scene)?;
+                let pilot = scripted_pilot(*p, &s.scene);
                 fly(
                     spec,
                     rule,
@@ -299,7 +302,7 @@ pub fn run(spec: &CompareSpec) -> Result<Vec<Unit>, String> {
                     &peer_models,
                     pilot,
                     &unit.folder(),
-                    peer_seed(s.seed, p),
+                    peer_seed(s.seed, *p),
                     0,
                     &dir,
                 )?;

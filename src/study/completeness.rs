@@ -3,7 +3,7 @@
 //! checks it before it computes, and `mbsc study --resume` keeps only whole participants.
 
 use crate::bookkeeping::log::{StepRow, TrialRow, read_rows as rows};
-use crate::config::ProtocolConfig;
+use crate::config::{Named, ProtocolConfig, Variant};
 use crate::state::Phase;
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -66,7 +66,7 @@ fn phase_name(p: Option<Phase>) -> String {
 }
 
 /// What is missing or damaged in participant folder `dir` for the `variants` (empty: whole).
-pub fn participant_problems(dir: &Path, variants: &[&str]) -> Vec<String> {
+pub fn participant_problems(dir: &Path, variants: &[Variant]) -> Vec<String> {
     let file = dir.join("participant.ron");
     let head: ParticipantHead = match std::fs::read_to_string(&file)
         .map_err(|e| e.to_string())
@@ -91,7 +91,7 @@ pub fn participant_problems(dir: &Path, variants: &[&str]) -> Vec<String> {
         .collect();
     want.push((Some(Phase::Online), p.online_trials));
     for v in variants {
-        let d = dir.join(v);
+        let d = dir.join(v.as_str());
         if d.is_dir() {
             out.extend(run_problems(&d, &want));
         } else {

@@ -13,6 +13,7 @@ pub use crate::config::population::{
 use crate::input::impaired::Human;
 use crate::input::operator::Operator;
 use crate::input::pilot::Pilot;
+use crate::input::roster::{PilotChoice, scripted_pilot};
 use crate::seed;
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
@@ -85,24 +86,10 @@ pub fn participant_pilot(
 }
 
 /// `participant-K`: the simulated participant `K` of the scene's population as drawn with `seed`
-/// (the same person as participant `K` of `mbsc study --seed S`, starting unpractised). `None`
-/// when `name` is not of that form.
-pub fn population_pilot(name: &str, cfg: &SceneConfig, seed: u64) -> Option<Participant> {
-    let index = participant_index(name)?;
-    Some(participant_pilot(
-        cfg,
-        cfg.population.participant(seed, index),
-        index,
-    ))
+/// (the same person as participant `K` of `mbsc study --seed S`, starting unpractised).
+pub fn population_pilot(index: usize, cfg: &SceneConfig, seed: u64) -> Participant {
+    participant_pilot(cfg, cfg.population.participant(seed, index), index)
 }
-
-/// `K` of a pilot name `participant-K`.
-pub fn participant_index(name: &str) -> Option<usize> {
-    name.strip_prefix(PARTICIPANT_PILOT_PREFIX)?.parse().ok()
-}
-
-/// What names a population pilot: `participant-` and an index.
-pub const PARTICIPANT_PILOT_PREFIX: &str = "participant-";
 
 /// A normal draw of standard deviation `sd` (0 when `sd` is 0).
 fn normal(sd: f64, rng: &mut ChaCha8Rng) -> f64 {
@@ -166,15 +153,20 @@ impl NoisyPopulation {
     }
 }
 
-/// A scripted pilot or `participant-K` (drawn with the run's `seed`).
-pub fn named_pilot(
-    name: &str,
+/// A scripted pilot or `participant-K` (drawn with the run's `seed`); `autonomy` is refused
+/// (only `mbsc simulate` flies a condition's planner by itself).
+pub fn chosen_pilot(
+    choice: PilotChoice,
     scene: &SceneConfig,
     seed: u64,
 ) -> Result<Box<dyn crate::input::pilot::Pilot>, String> {
-    match population_pilot(name, scene, seed) {
-        Some(p) => Ok(Box::new(p)),
-        None => crate::input::roster::scripted_pilot(name, scene),
+    match choice {
+        PilotChoice::Scripted(p) => Ok(scripted_pilot(p, scene)),
+        PilotChoice::Participant(k) => Ok(Box::new(population_pilot(k, scene, seed))),
+        PilotChoice::Autonomy => Err(format!(
+            "--pilot {} flies a condition's planner by itself in `mbsc simulate` only",
+            PilotChoice::AUTONOMY
+        )),
     }
 }
 
@@ -185,12 +177,16 @@ mod tests {
     #[test]
     fn participant_k_is_the_populations_draw() {
         let cfg = SceneConfig::default();
-        let p = population_pilot("participant-7", &cfg, 4).unwrap();
+        let PilotChoice::Participant(k) = "participant-7".parse().unwrap() else {
+            panic!("participant-7 is a participant");
+        };
+        let p = population_pilot(k, &cfg, 4);
         assert_eq!(p.params(), cfg.population.participant(4, 7));
         assert_eq!(p.name(), "participant-07");
-        for bad in ["participant-", "participant-x", "expert", "participant-1.5"] {
-            assert!(population_pilot(bad, &cfg, 4).is_none(), "{bad}");
+        for bad in ["participant-", "participant-x", "participant-1.5"] {
+            assert!(bad.parse::<PilotChoice>().is_err(), "{bad}");
         }
+        assert!(matches!("expert".parse(), Ok(PilotChoice::Scripted(_))));
     }
 
     fn operators(pop: &PopulationConfig, n: usize) -> Vec<OperatorParams> {

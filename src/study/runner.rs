@@ -20,6 +20,7 @@ use crate::bookkeeping::log::{RunWriter, claim_parameters, trajectory, write_new
 use crate::bookkeeping::trial::RunLog;
 use crate::condition::Condition;
 use crate::condition::library::ModelLibrary;
+use crate::config::Named;
 use crate::config::SceneConfig;
 use crate::input::pilot::Pilot;
 use crate::learning::basis::Basis;
@@ -343,7 +344,6 @@ fn refuse_foreign_folder(out: &Path) -> Result<(), String> {
 /// `resume`, those not yet whole (a half-written folder is removed and done again, giving the
 /// same files as an uninterrupted run).
 fn to_run(spec: &StudySpec, all: &[usize]) -> Result<Vec<usize>, String> {
-    let variants: Vec<&str> = spec.variants.iter().map(|v| v.as_str()).collect();
     let mut out = Vec::new();
     for &q in all {
         let d = participant_dir(&spec.out, q);
@@ -354,7 +354,7 @@ fn to_run(spec: &StudySpec, all: &[usize]) -> Result<Vec<usize>, String> {
                 "{} already exists; recorded data is never overwritten (finish a killed study with --resume, or choose a new --out)",
                 d.display()
             ));
-        } else if !super::completeness::participant_problems(&d, &variants).is_empty() {
+        } else if !super::completeness::participant_problems(&d, &spec.variants).is_empty() {
             std::fs::remove_dir_all(&d).map_err(|e| format!("cannot redo {}: {e}", d.display()))?;
             out.push(q);
         }

@@ -15,6 +15,7 @@ use super::window::WorldViewPlugin;
 use crate::app::{self, CorePlugin};
 use crate::bookkeeping::log::RunWriter;
 use crate::bookkeeping::trial::RunLog;
+use crate::input::roster::{PilotChoice, ScriptedPilot};
 use crate::session::options::{GameOptions, StartScreen};
 use crate::session::pause::PauseMenu;
 use crate::session::play::PlayToggles;
@@ -81,12 +82,12 @@ pub fn run(a: GameOptions) -> Result<(), String> {
     // The menu offers every condition whose model exists: add the shipped ones.
     spec.models = spec.models.with_shipped(&scene)?;
     // In a screenshot of play, the expert flies (for flames); a scripted pilot flies when asked.
-    let pilot_name = a.pilot.clone().or_else(|| {
-        (a.screenshot.is_some() && start == Screen::Playing).then(|| "expert".to_string())
+    let pilot_choice = a.pilot.or_else(|| {
+        (a.screenshot.is_some() && start == Screen::Playing)
+            .then_some(PilotChoice::Scripted(ScriptedPilot::Expert))
     });
-    let pilot = pilot_name
-        .as_deref()
-        .map(|n| crate::study::participant::named_pilot(n, &scene, spec.seed))
+    let pilot = pilot_choice
+        .map(|c| crate::study::participant::chosen_pilot(c, &scene, spec.seed))
         .transpose()?;
     let (writer, root) = recording(&a.out, &a.screenshot, start == Screen::Playing)?;
     let ticks_per_second = scene.timing.ticks_per_second;

@@ -6,6 +6,7 @@ use super::bars::{Bar, HUMAN, spawn_bar};
 use super::frame::{Panel, PanelFont};
 use crate::condition::Condition;
 use crate::config::AllocationRule;
+use crate::config::Named;
 use crate::session::Screen;
 use crate::state::ActiveCondition;
 use crate::state::Outcome;

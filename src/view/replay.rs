@@ -11,6 +11,7 @@
 use super::bars::{APPLIED, AUTONOMY, Bar, HUMAN, spawn_bar};
 use super::frame::{Panel, PanelFont};
 use super::idle::KeepAwake;
+use crate::config::Named;
 use crate::config::SceneConfig;
 use crate::physics::engines::EngineFiring;
 use crate::physics::lander::{self, Dispersion};

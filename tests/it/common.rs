@@ -4,6 +4,7 @@ use bevy::prelude::*;
 use mbsc::app::{self, RunSpec};
 use mbsc::config::{SceneConfig, StartNoise};
 use mbsc::input::pilot::Pilot;
+pub use mbsc::input::roster::ScriptedPilot;
 use mbsc::input::roster::scripted_pilot;
 use mbsc::state::Observation;
 use mbsc::state::{TrialPhase, TrialState};
@@ -24,8 +25,8 @@ pub fn app_with(scene: SceneConfig, seed: u64, trials: u32, pilot: Box<dyn Pilot
     app
 }
 
-pub fn app_with_pilot(scene: SceneConfig, seed: u64, trials: u32, pilot: &str) -> App {
-    let p = scripted_pilot(pilot, &scene).unwrap();
+pub fn app_with_pilot(scene: SceneConfig, seed: u64, trials: u32, pilot: ScriptedPilot) -> App {
+    let p = scripted_pilot(pilot, &scene);
     app_with(scene, seed, trials, p)
 }
 

@@ -6,7 +6,12 @@ use mbsc::bookkeeping::log::{RunWriter, StepRow, TrialRow, read_rows};
 use mbsc::learning::data::TRAJECTORY_COLUMNS;
 
 fn run(seed: u64, dir: &std::path::Path) -> (Vec<u8>, Vec<u8>) {
-    let mut app = app_with_pilot(mbsc::config::SceneConfig::default(), seed, 5, "expert");
+    let mut app = app_with_pilot(
+        mbsc::config::SceneConfig::default(),
+        seed,
+        5,
+        ScriptedPilot::Expert,
+    );
     app::set_writer(&mut app, RunWriter::create(dir).unwrap());
     app::run_to_end(&mut app, 100_000).unwrap();
     drop(app);
@@ -53,7 +58,12 @@ fn an_app_dropped_with_a_trial_in_flight_records_it_as_aborted() {
     // with no exit system run. The trial in flight is still written, as `aborted`.
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("r");
-    let mut app = app_with_pilot(mbsc::config::SceneConfig::default(), 3, 5, "expert");
+    let mut app = app_with_pilot(
+        mbsc::config::SceneConfig::default(),
+        3,
+        5,
+        ScriptedPilot::Expert,
+    );
     app::set_writer(&mut app, RunWriter::create(&dir).unwrap());
     for _ in 0..60 {
         app.update();
@@ -107,7 +117,7 @@ fn rapier_numbers_the_parts_in_one_order_whatever_else_the_app_holds() {
         });
         mbsc::app::set_pilot(
             &mut app,
-            mbsc::input::roster::scripted_pilot("human", &scene).unwrap(),
+            mbsc::input::roster::scripted_pilot(mbsc::input::roster::ScriptedPilot::Human, &scene),
         );
         tick_until_flying(&mut app);
         let world = app.world_mut();

@@ -5,6 +5,7 @@ use crate::drive::*;
 use bevy::prelude::*;
 use mbsc::app;
 use mbsc::config::{SceneConfig, Variant};
+use mbsc::input::roster::{PilotChoice, ScriptedPilot};
 use mbsc::session::Screen;
 use mbsc::session::main_menu::Menu;
 use mbsc::session::menu::Item;
@@ -24,14 +25,14 @@ fn short_protocol() -> SceneConfig {
 
 /// Runs "Run protocol" for `id` under the menu's variant, flown by `pilot`, to its end: past
 /// the task's instructions (a new participant), then the end-of-protocol screen, to the menu.
-fn run_protocol(a: &mut App, scene: &SceneConfig, id: &str, pilot: &str) {
+fn run_protocol(a: &mut App, scene: &SceneConfig, id: &str, pilot: PilotChoice) {
     set_participant(a, id);
     finish_protocol(a, scene, id, pilot);
 }
 
 /// "Run protocol" for the menu's participant `id`, as [`run_protocol`].
-fn finish_protocol(a: &mut App, scene: &SceneConfig, id: &str, pilot: &str) {
-    let p = mbsc::study::participant::named_pilot(pilot, scene, 5).unwrap();
+fn finish_protocol(a: &mut App, scene: &SceneConfig, id: &str, pilot: PilotChoice) {
+    let p = mbsc::study::participant::chosen_pilot(pilot, scene, 5).unwrap();
     app::set_pilot(a, p);
     go_to(a, Item::Protocol);
     press(a, KeyCode::Enter, 1);
@@ -76,9 +77,9 @@ fn three_people_run_the_protocol_from_the_menu_and_the_report_analyses_them() {
     let scene = short_protocol();
     let mut a = menu_app_with(&root, scene.clone());
     for (id, pilot) in [
-        ("P01", "participant-1"),
-        ("P02", "participant-2"),
-        ("P03", "participant-3"),
+        ("P01", PilotChoice::Participant(1)),
+        ("P02", PilotChoice::Participant(2)),
+        ("P03", PilotChoice::Participant(3)),
     ] {
         run_protocol(&mut a, &scene, id, pilot);
         let dir = root.join(id);
@@ -147,13 +148,23 @@ fn a_second_variant_runs_the_conditions_only_and_a_repeat_is_refused() {
     let tmp = tempfile::tempdir().unwrap();
     let scene = short_protocol();
     let mut a = menu_app_with(tmp.path(), scene.clone());
-    run_protocol(&mut a, &scene, "P04", "expert");
+    run_protocol(
+        &mut a,
+        &scene,
+        "P04",
+        PilotChoice::Scripted(ScriptedPilot::Expert),
+    );
     let intro_before = std::fs::read(tmp.path().join("P04/intro/trials.csv")).unwrap();
     // The same participant, the other variant: only the blocks and Online.
     go_to(&mut a, Item::Variant);
     press(&mut a, KeyCode::ArrowRight, 1);
     assert_eq!(a.world().resource::<Menu>().0.variant, Variant::Linear);
-    run_protocol(&mut a, &scene, "P04", "expert");
+    run_protocol(
+        &mut a,
+        &scene,
+        "P04",
+        PilotChoice::Scripted(ScriptedPilot::Expert),
+    );
     let linear = csv_rows(&tmp.path().join("P04/linear/trials.csv"));
     assert!(
         linear
@@ -329,7 +340,12 @@ fn an_interrupted_introduction_is_restarted_and_kept_aside() {
         "{said}"
     );
     assert!(!said.contains("os error"), "{said}");
-    finish_protocol(&mut a, &scene, "P05", "expert");
+    finish_protocol(
+        &mut a,
+        &scene,
+        "P05",
+        PilotChoice::Scripted(ScriptedPilot::Expert),
+    );
     let aside = tmp.path().join("P05/intro-interrupted-1/intro/trials.csv");
     assert_eq!(
         std::fs::read(&aside).unwrap(),

@@ -240,7 +240,7 @@ fn rigid_and_jointed_legs_fly_the_same_trial() {
             .map(|legs| {
                 let mut scene = mbsc::config::SceneConfig::default();
                 scene.physics.legs = legs;
-                app_with_pilot(scene, seed, 1, "expert")
+                app_with_pilot(scene, seed, 1, ScriptedPilot::Expert)
             })
             .collect();
         let (mut worst_p, mut ticks) = (0.0f64, 0);

@@ -43,7 +43,7 @@ fn shared_app(
     scene: SceneConfig,
     condition: Condition,
     variant: Variant,
-    pilot: &str,
+    pilot: ScriptedPilot,
     trials: u32,
 ) -> App {
     let mut spec = RunSpec::new(scene.clone(), 7, Some(trials));
@@ -51,7 +51,7 @@ fn shared_app(
     spec.variant = variant;
     spec.models = library(&scene);
     let mut a = app::headless_app(&spec);
-    app::set_pilot(&mut a, scripted_pilot(pilot, &scene).unwrap());
+    app::set_pilot(&mut a, scripted_pilot(pilot, &scene));
     a
 }
 
@@ -61,7 +61,7 @@ fn switching_condition_takes_effect_on_the_next_tick() {
         SceneConfig::default(),
         Condition::UserOnly,
         Variant::Nonlinear,
-        "expert",
+        ScriptedPilot::Expert,
         3,
     );
     tick_until_flying(&mut a);
@@ -114,7 +114,7 @@ fn a_condition_without_its_model_runs_no_autonomy_and_says_why() {
     let mut a = app::headless_app(&spec);
     app::set_pilot(
         &mut a,
-        scripted_pilot("expert", &SceneConfig::default()).unwrap(),
+        scripted_pilot(ScriptedPilot::Expert, &SceneConfig::default()),
     );
     tick_until_flying(&mut a);
     a.update();
@@ -175,7 +175,13 @@ fn the_applied_control_is_the_humans_input_or_zero_as_the_rule_says() {
             scene.allocation.rule = rule;
             let tmp = tempfile::tempdir().unwrap();
             let dir = tmp.path().join("run");
-            let mut a = shared_app(scene, condition, Variant::Nonlinear, "noisy", 3);
+            let mut a = shared_app(
+                scene,
+                condition,
+                Variant::Nonlinear,
+                ScriptedPilot::Noisy,
+                3,
+            );
             app::set_writer(&mut a, RunWriter::create(&dir).unwrap());
             app::run_to_end(&mut a, 100_000).unwrap();
             let rows = logged(&dir);
@@ -221,7 +227,7 @@ fn online_learns_only_from_admitted_ticks() {
         SceneConfig::default(),
         Condition::Online,
         Variant::Nonlinear,
-        "noisy",
+        ScriptedPilot::Noisy,
         10,
     );
     let (mut learned, mut skipped) = (0, 0);
@@ -355,7 +361,13 @@ fn arbitration_applies_one_of_its_candidates() {
         scene.allocation.arbitration_margin = margin;
         let tmp = tempfile::tempdir().unwrap();
         let dir = tmp.path().join("run");
-        let mut a = shared_app(scene, Condition::Expert, Variant::Nonlinear, "noisy", 3);
+        let mut a = shared_app(
+            scene,
+            Condition::Expert,
+            Variant::Nonlinear,
+            ScriptedPilot::Noisy,
+            3,
+        );
         app::set_writer(&mut a, RunWriter::create(&dir).unwrap());
         app::run_to_end(&mut a, 100_000).unwrap();
         let rows = logged(&dir);

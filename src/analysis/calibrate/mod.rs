@@ -234,7 +234,7 @@ fn evaluate(
         };
         runner::run(&study)?;
         let people = read_study(&participant_dirs(&work)?)?;
-        replicates.push(targets(&people, "nonlinear"));
+        replicates.push(targets(&people, crate::config::Variant::Nonlinear));
         std::fs::remove_dir_all(&work)
             .map_err(|e| format!("cannot remove {}: {e}", work.display()))?;
     }

@@ -39,14 +39,14 @@ pub const KNOBS: [Knob; 4] = [
     Knob {
         name: "centre.lapse_rate",
         lo: 1e-4,
-        hi: 0.05,
+        hi: 0.1,
         log: true,
         get: |p| p.centre.lapse_rate,
         set: |p, v| p.centre.lapse_rate = v,
     },
     Knob {
         name: "centre.descent_speed",
-        lo: 0.3,
+        lo: 0.1,
         hi: 4.0,
         log: false,
         get: |p| p.centre.descent_speed,

@@ -13,6 +13,7 @@
 //! `work/` (the replicate in flight; removed when it ends), then `power.md`, `power.json` and
 //! the figures once every replicate is there.
 
+use crate::config::Named;
 pub mod summary;
 
 use super::report::{Finding, Participant, analyse, participant_dirs, read_study};
@@ -92,7 +93,7 @@ fn effects(a: &super::report::Analysis) -> Vec<Effect> {
     let Some(r) = a
         .results
         .iter()
-        .find(|r| r.name == "nonlinear")
+        .find(|r| r.variant == crate::config::Variant::Nonlinear)
         .or(a.results.first())
     else {
         return Vec::new();
@@ -148,14 +149,9 @@ fn run_replicate(spec: &PowerSpec, r: u32, work: &Path) -> Result<Replicate, Str
         ..spec.study.clone()
     };
     runner::run(&study)?;
-    let variants: Vec<String> = study
-        .variants
-        .iter()
-        .map(|v| v.as_str().to_string())
-        .collect();
     let dirs = participant_dirs(work)?;
     let everyone = read_study(&dirs)?;
-    let sizes = analyse_sizes(&everyone, &spec.sizes, &variants, spec.study.threads)?;
+    let sizes = analyse_sizes(&everyone, &spec.sizes, &study.variants, spec.study.threads)?;
     Ok(Replicate {
         replicate: r,
         seed,
@@ -168,7 +164,7 @@ fn run_replicate(spec: &PowerSpec, r: u32, work: &Path) -> Result<Replicate, Str
 fn analyse_sizes(
     everyone: &[Participant],
     sizes: &[usize],
-    variants: &[String],
+    variants: &[crate::config::Variant],
     threads: usize,
 ) -> Result<Vec<AtSize>, String> {
     let slots: Vec<Mutex<Option<AtSize>>> = sizes.iter().map(|_| Mutex::new(None)).collect();
@@ -179,13 +175,13 @@ fn analyse_sizes(
         let a = analyse(people, variants, None)?;
         let main = variants
             .iter()
-            .find(|v| *v == "nonlinear")
+            .find(|v| **v == crate::config::Variant::Nonlinear)
             .or(variants.first());
         *slots[i].lock().expect("slot") = Some(AtSize {
             participants: n,
             verdicts: verdicts(&a.rows),
             effects: effects(&a),
-            targets: main.map(|v| targets(people, v)),
+            targets: main.map(|&v| targets(people, v)),
         });
         Ok(())
     })?;

@@ -3,7 +3,9 @@
 
 use super::family::{Family, fmt_mean};
 use super::read::{OFFLINE, Trial, VariantData, block_trials};
+use crate::config::Named;
 use std::fmt::Write as _;
+use strum::VariantArray;
 
 /// What the block trajectories hold, per condition and outcome: their length, their share of
 /// ticks still on the descent (more than 2 m above the goal) and near the goal. The metric is
@@ -109,7 +111,7 @@ fn pct(x: Option<f64>) -> String {
 /// has no time limit, so `timeout` counts trials that reached the safety cap.
 pub(super) fn outcome_counts(v: &VariantData) -> String {
     use crate::state::Outcome;
-    let kinds = Outcome::ALL;
+    let kinds = Outcome::VARIANTS;
     let mut md = String::from("How the trials ended:\n\n| condition | trials |");
     for k in kinds {
         let _ = write!(md, " {} |", k.as_str());

@@ -13,6 +13,7 @@ use super::sections::VariantResults;
 use super::verdicts::{
     Better, Finding, anova_row, beats, do_not_differ, each_beats, no_other_pair,
 };
+use crate::config::{Basis, Named};
 use std::collections::BTreeMap;
 
 /// The model sources' names (the families' group names).
@@ -33,7 +34,7 @@ fn with_user_only<'a>(others: &[&'a str]) -> Vec<(&'a str, &'a str)> {
 
 /// Efficacy: success and ergodicity (the paper's nonlinear study).
 fn efficacy(r: &VariantResults, out: &mut Vec<Finding>) {
-    let v = &r.name;
+    let v = &r.variant;
     out.push(anova_row(
         EFFICACY,
         format!("Success: the condition has an effect ({v})"),
@@ -107,7 +108,7 @@ fn efficacy(r: &VariantResults, out: &mut Vec<Finding>) {
 
 /// Generalizability: agreement by model source, and Online against the offline conditions.
 fn generalizability_and_online(r: &VariantResults, out: &mut Vec<Finding>) {
-    let v = &r.name;
+    let v = &r.variant;
     for (f, (thruster, paper)) in r.agreement.iter().zip([
         ("main", "F(2, 44) = 0.87, p = 0.43"),
         ("side", "F(2, 44) = 0.38, p = 0.69"),
@@ -192,7 +193,7 @@ fn learning_curve(r: &VariantResults) -> Finding {
         .collect();
     let claim = format!(
         "Online reaches the offline conditions' success by about its seventh trial ({})",
-        r.name
+        r.variant
     );
     let paper = "by around trial 7 (success by trial number, figure)".to_string();
     if level.len() < sources().len() || c.len() < 3 {
@@ -279,14 +280,14 @@ fn linear_and_nonlinear(
 }
 
 /// The H-step error: both bases near 1e-3 m at one step; nonlinear slightly better as H grows.
-fn hstep(hs: &BTreeMap<String, Vec<f64>>, out: &mut Vec<Finding>) {
-    let at = |b: &str, h: usize| {
-        hs.get(b)
+fn hstep(hs: &BTreeMap<Basis, Vec<f64>>, out: &mut Vec<Finding>) {
+    let at = |b: Basis, h: usize| {
+        hs.get(&b)
             .and_then(|v| v.get(h - 1))
             .copied()
             .filter(|e| e.is_finite())
     };
-    let (n1, l1) = (at("nonlinear", 1), at("linear", 1));
+    let (n1, l1) = (at(Basis::Nonlinear, 1), at(Basis::Linear, 1));
     let order = |e: f64| e.log10().round() as i32;
     out.push(Finding {
         section: HSTEP,
@@ -300,7 +301,7 @@ fn hstep(hs: &BTreeMap<String, Vec<f64>>, out: &mut Vec<Finding>) {
     });
     let long: Vec<(usize, Option<f64>, Option<f64>)> = [10, 20, 30]
         .iter()
-        .map(|&h| (h, at("nonlinear", h), at("linear", h)))
+        .map(|&h| (h, at(Basis::Nonlinear, h), at(Basis::Linear, h)))
         .collect();
     let all = long.iter().all(|(_, n, l)| n.is_some() && l.is_some());
     out.push(Finding {
@@ -330,7 +331,7 @@ pub fn findings(
     main: Option<&VariantResults>,
     nl: Option<&VariantResults>,
     li: Option<&VariantResults>,
-    hs: &BTreeMap<String, Vec<f64>>,
+    hs: &BTreeMap<Basis, Vec<f64>>,
 ) -> Vec<Finding> {
     let mut out = Vec::new();
     if let Some(r) = main {

@@ -13,16 +13,18 @@ mod verdicts;
 
 pub use models::HORIZON;
 pub use read::{OFFLINE, SOURCES};
-pub use read::{Participant, Trial, VARIANTS, participant_dirs, read_run, read_study};
+pub use read::{Participant, Trial, participant_dirs, read_run, read_study};
 pub use verdicts::Finding;
 
 use crate::analysis::ergodic::{Ergodic, ErgodicMetric};
 use crate::analysis::stats::TestResult;
+use crate::config::{Basis, Named, Variant};
 use read::VariantData;
 use sections::VariantResults;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::Path;
+use strum::VariantArray;
 
 #[derive(Serialize)]
 struct StatsFile<'a> {
@@ -33,7 +35,7 @@ struct StatsFile<'a> {
     tests: &'a [TestResult],
     findings: &'a [Finding],
     online_success_by_trial: &'a BTreeMap<String, Vec<f64>>,
-    hstep: &'a BTreeMap<String, Vec<f64>>,
+    hstep: &'a BTreeMap<Basis, Vec<f64>>,
 }
 
 /// What the report says about the MDA rule its data was flown with (SPEC 7: a report made
@@ -146,12 +148,17 @@ fn whole_participants(
     Ok((whole, table + "\n"))
 }
 
+/// The variants' names, as the report and `stats.json` write them.
+fn names(variants: &[Variant]) -> Vec<String> {
+    variants.iter().map(|v| v.as_str().to_string()).collect()
+}
+
 /// What the report computes from the participants' trials.
 pub struct Analysis {
     /// Per variant, in the report's order.
     pub results: Vec<VariantResults>,
     /// The H-step errors per basis.
-    pub hs: BTreeMap<String, Vec<f64>>,
+    pub hs: BTreeMap<Basis, Vec<f64>>,
     /// The H-step and variant sections' markdown.
     pub tail: String,
     pub tests: Vec<TestResult>,
@@ -163,34 +170,34 @@ pub struct Analysis {
 /// (`mbsc power` computes thousands of these and draws none).
 pub fn analyse(
     people: &[read::Participant],
-    variants: &[String],
+    variants: &[Variant],
     figures: Option<&Path>,
 ) -> Result<Analysis, String> {
     let erg = ErgodicMetric::new(Ergodic::default());
     let mut results: Vec<VariantResults> = Vec::new();
-    for v in variants {
+    for &v in variants {
         let data = VariantData {
-            name: v.clone(),
+            variant: v,
             sessions: people
                 .iter()
-                .filter_map(|p| p.sessions.get(v).map(Vec::as_slice))
+                .filter_map(|p| p.sessions.get(&v).map(Vec::as_slice))
                 .collect(),
         };
         results.push(sections::variant(&data, figures, &erg)?);
     }
-    let by_name = |n: &str| results.iter().find(|r| r.name == n);
+    let of = |v: Variant| results.iter().find(|r| r.variant == v);
     // The paper's analyses I and II are of the nonlinear study; a study of one variant is read
     // as that one.
-    let main = by_name("nonlinear").or(results.first());
+    let main = of(Variant::Nonlinear).or(results.first());
     let (hs, hstep_md) = models::hstep(people, figures)?;
     let mut tests: Vec<TestResult> = results.iter().flat_map(VariantResults::tests).collect();
     let mut tail = hstep_md;
-    if let (Some(nl), Some(li)) = (by_name("nonlinear"), by_name("linear")) {
+    if let (Some(nl), Some(li)) = (of(Variant::Nonlinear), of(Variant::Linear)) {
         let (t, md) = models::variants(&nl.improvement, &li.improvement, figures)?;
         tests.extend(t);
         tail += &md;
     }
-    let rows = findings::findings(main, by_name("nonlinear"), by_name("linear"), &hs);
+    let rows = findings::findings(main, of(Variant::Nonlinear), of(Variant::Linear), &hs);
     Ok(Analysis {
         results,
         hs,
@@ -228,10 +235,10 @@ pub fn run(input: &Path, out: &Path, allow_incomplete: bool) -> Result<(), Strin
     }
     let (dirs, completeness) = whole_participants(input, allow_incomplete)?;
     let people = read_study(&dirs)?;
-    let variants: Vec<String> = VARIANTS
+    let variants: Vec<Variant> = Variant::VARIANTS
         .iter()
-        .filter(|v| people.iter().any(|p| p.sessions.contains_key(**v)))
-        .map(|v| v.to_string())
+        .copied()
+        .filter(|v| people.iter().any(|p| p.sessions.contains_key(v)))
         .collect();
     if variants.is_empty() {
         return Err(format!(
@@ -247,8 +254,10 @@ pub fn run(input: &Path, out: &Path, allow_incomplete: bool) -> Result<(), Strin
         tests,
         rows,
     } = analyse(&people, &variants, Some(out))?;
-    let by_name = |n: &str| results.iter().find(|r| r.name == n);
-    let main = by_name("nonlinear").or(results.first());
+    let main = results
+        .iter()
+        .find(|r| r.variant == Variant::Nonlinear)
+        .or(results.first());
     let rules = read::rules_used(&people);
     let mut md = format!(
         "# Study report\n\n{} from `{}`; variants: {}.\n\n{}\n\n## The paper's findings, test by test\n\nEach row is a test of the paper's Results section: the paper's statistic, ours from the same test on this data, and whether the claim holds here (at alpha = 0.05 in the paper's direction; a pairwise claim only after a significant ANOVA, Holm-adjusted). Lower ergodic metric = more ergodic.\n\n{}\n{}",
@@ -258,7 +267,7 @@ pub fn run(input: &Path, out: &Path, allow_incomplete: bool) -> Result<(), Strin
             format!("{} participants", people.len())
         },
         input.display(),
-        variants.join(", "),
+        names(&variants).join(", "),
         completeness + &rule_line(&rules),
         verdicts::table(&rows, fitted_population(input)),
         df_note(main, input.join("study.ron").exists()),
@@ -269,12 +278,12 @@ pub fn run(input: &Path, out: &Path, allow_incomplete: bool) -> Result<(), Strin
     md += &tail;
     let online: BTreeMap<String, Vec<f64>> = results
         .iter()
-        .map(|r| (r.name.clone(), r.online_curve.clone()))
+        .map(|r| (r.variant.to_string(), r.online_curve.clone()))
         .collect();
     crate::bookkeeping::log::write_new_file(&out.join("report.md"), &md)?;
     let sf = StatsFile {
         participants: people.len(),
-        variants,
+        variants: names(&variants),
         mda_rules: &rules,
         tests: &tests,
         findings: &rows,

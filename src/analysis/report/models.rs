@@ -5,7 +5,7 @@ use super::family::{mean, test_line};
 use super::read::{Participant, Trial, block_trials};
 use crate::analysis::plots;
 use crate::analysis::stats::{self, TestResult};
-use crate::config::Condition;
+use crate::config::{Condition, Variant};
 use crate::learning::basis::Basis;
 use crate::learning::data::Trajectory;
 use crate::learning::hstep::horizon_errors;
@@ -23,8 +23,8 @@ pub const HORIZON: usize = 30;
 pub fn hstep(
     people: &[Participant],
     out: Option<&Path>,
-) -> Result<(BTreeMap<String, Vec<f64>>, String), String> {
-    let mut hs: BTreeMap<String, Vec<f64>> = BTreeMap::new();
+) -> Result<(BTreeMap<Basis, Vec<f64>>, String), String> {
+    let mut hs: BTreeMap<Basis, Vec<f64>> = BTreeMap::new();
     for basis in [Basis::Nonlinear, Basis::Linear] {
         let mut per_h = vec![Vec::new(); HORIZON];
         for p in people {
@@ -34,10 +34,12 @@ pub fn hstep(
                 .filter(|t| t.phase == Some(Phase::DataCollection))
                 .map(Trial::trajectory)
                 .collect();
+            // The User Only block is the same flights in both sessions (the same person, the
+            // same trial seeds); the linear session's is read when there is one.
             let test: Vec<Trajectory> = p
                 .sessions
-                .values()
-                .next()
+                .get(&Variant::Linear)
+                .or_else(|| p.sessions.get(&Variant::Nonlinear))
                 .map(|s| {
                     block_trials(s, Condition::UserOnly)
                         .map(Trial::trajectory)
@@ -55,7 +57,7 @@ pub fn hstep(
             }
         }
         hs.insert(
-            basis.as_str().to_string(),
+            basis,
             per_h.iter().map(|v| mean(v).unwrap_or(f64::NAN)).collect(),
         );
     }
@@ -73,8 +75,8 @@ pub fn hstep(
         let _ = writeln!(
             md,
             "| {h} | {} | {} |",
-            cell(hs["nonlinear"][h - 1]),
-            cell(hs["linear"][h - 1])
+            cell(hs[&Basis::Nonlinear][h - 1]),
+            cell(hs[&Basis::Linear][h - 1])
         );
     }
     let series: Vec<(String, Vec<(f64, f64)>)> = hs
@@ -86,7 +88,7 @@ pub fn hstep(
                 .filter(|(_, e)| e.is_finite())
                 .map(|(i, e)| ((i + 1) as f64, *e))
                 .collect();
-            (k.clone(), pts)
+            (k.to_string(), pts)
         })
         .collect();
     if let Some(out) = out {

@@ -2,14 +2,13 @@
 //! from `mbsc study` or from the game's "Run protocol".
 
 use crate::bookkeeping::log::{StepRow, TrialRow, read_rows as rows};
-use crate::config::{AllocationRule, Condition};
+use crate::config::Named;
+use crate::config::{AllocationRule, Condition, Variant};
 use crate::learning::data::Trajectory;
 use crate::state::{Outcome, Phase};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-
-/// The variants a participant folder may hold, in the report's order.
-pub const VARIANTS: [&str; 2] = ["nonlinear", "linear"];
+use strum::VariantArray;
 
 /// One recorded trial: its row of `trials.csv` and its rows of `steps.csv`.
 #[derive(Debug, Clone)]
@@ -55,7 +54,7 @@ impl Trial {
 pub struct Participant {
     pub name: String,
     pub intro: Vec<Trial>,
-    pub sessions: BTreeMap<String, Vec<Trial>>,
+    pub sessions: BTreeMap<Variant, Vec<Trial>>,
 }
 
 /// Reads a run folder's `trials.csv` and `steps.csv`.
@@ -126,9 +125,9 @@ pub fn read_study(dirs: &[PathBuf]) -> Result<Vec<Participant>, String> {
         if d.join("intro").is_dir() {
             p.intro = read_run(&d.join("intro"))?;
         }
-        for v in VARIANTS {
-            if d.join(v).is_dir() {
-                p.sessions.insert(v.to_string(), read_run(&d.join(v))?);
+        for &v in Variant::VARIANTS {
+            if d.join(v.as_str()).is_dir() {
+                p.sessions.insert(v, read_run(&d.join(v.as_str()))?);
             }
         }
         out.push(p);
@@ -151,7 +150,7 @@ pub fn expected_participants(root: &Path) -> Option<usize> {
 
 /// The variants a study should hold: those its `study.ron` names, else every variant some
 /// participant has.
-pub fn expected_variants(root: &Path, dirs: &[PathBuf]) -> Vec<&'static str> {
+pub fn expected_variants(root: &Path, dirs: &[PathBuf]) -> Vec<Variant> {
     #[derive(serde::Deserialize)]
     struct Head {
         variants: Vec<String>,
@@ -159,11 +158,12 @@ pub fn expected_variants(root: &Path, dirs: &[PathBuf]) -> Vec<&'static str> {
     let named = std::fs::read_to_string(root.join("study.ron"))
         .ok()
         .and_then(|t| ron::Options::default().from_str::<Head>(&t).ok());
-    VARIANTS
-        .into_iter()
+    Variant::VARIANTS
+        .iter()
+        .copied()
         .filter(|v| match &named {
-            Some(h) => h.variants.iter().any(|n| n == v),
-            None => dirs.iter().any(|d| d.join(v).is_dir()),
+            Some(h) => h.variants.iter().any(|n| n == v.as_str()),
+            None => dirs.iter().any(|d| d.join(v.as_str()).is_dir()),
         })
         .collect()
 }
@@ -205,7 +205,7 @@ pub(super) const ALL_FIVE: [Condition; 5] = [
 
 /// One variant's data: each participant's trials of that variant.
 pub struct VariantData<'a> {
-    pub name: String,
+    pub variant: Variant,
     pub sessions: Vec<&'a [Trial]>,
 }
 

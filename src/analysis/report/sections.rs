@@ -6,7 +6,8 @@ use super::read::{ALL_FIVE, OFFLINE, SOURCES, Trial, VariantData, block_trials};
 use crate::analysis::ergodic::{Ergodic, ErgodicMetric};
 use crate::analysis::plots;
 use crate::analysis::stats::{self, TestResult};
-use crate::config::Condition;
+use crate::config::Named;
+use crate::config::{Condition, Variant};
 use crate::state::Phase;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -14,7 +15,7 @@ use std::path::Path;
 /// What a variant's sections computed.
 #[derive(Default)]
 pub struct VariantResults {
-    pub name: String,
+    pub variant: Variant,
     pub success: Family,
     /// All trajectories, the unsuccessful ones, the successful ones.
     pub ergodic: [Family; 3],
@@ -56,10 +57,10 @@ pub fn variant(
     erg: &ErgodicMetric,
 ) -> Result<VariantResults, String> {
     let mut r = VariantResults {
-        name: v.name.clone(),
+        variant: v.variant,
         ..VariantResults::default()
     };
-    let mut md = format!("## Variant: {}\n\n", v.name);
+    let mut md = format!("## Variant: {}\n\n", v.variant);
     md += &success(v, out, &mut r)?;
     md += &trajectories(v, out)?;
     md += &ergodicity(v, out, erg, &mut r)?;
@@ -89,7 +90,7 @@ fn success(v: &VariantData, out: Option<&Path>, r: &mut VariantResults) -> Resul
             (c.to_string(), per)
         })
         .collect();
-    let vn = &v.name;
+    let vn = &v.variant;
     r.success = Family::compute(
         &format!("{vn}: success by condition"),
         &format!("{vn}: success"),
@@ -167,12 +168,12 @@ fn trajectories(v: &VariantData, out: Option<&Path>) -> Result<String, String> {
             ));
         }
     }
-    let fig = format!("trajectories-{}.png", v.name);
+    let fig = format!("trajectories-{}.png", v.variant);
     let e = Ergodic::default();
     if let Some(out) = out {
         plots::trajectories(
             &out.join(&fig),
-            &format!("Trajectories ({}; goal-relative x, y in m)", v.name),
+            &format!("Trajectories ({}; goal-relative x, y in m)", v.variant),
             &panels,
             5,
             (e.lo, e.hi),
@@ -193,7 +194,7 @@ fn ergodicity(
     let mut md = String::from(
         "### Ergodicity with respect to a Gaussian at the goal\n\nDomain x in [-10, 10] m, y in [-6, 7.33] m (the world, goal-relative); 10 x 10 cosine coefficients; Gaussian sigma 1 m (the goal circle's radius); the time average runs over the trial's recorded ticks, up to its end (a success ends the trial on arrival). Lower is closer to the goal distribution (more ergodic).\n\n",
     );
-    let vn = &v.name;
+    let vn = &v.variant;
     type Keep = fn(&Trial) -> bool;
     let subsets: [(&str, Keep); 3] = [
         ("all trials", |_| true),
@@ -278,8 +279,8 @@ fn agreement(
             })
             .collect();
         r.agreement[k] = Family::compute(
-            &format!("{}: {thruster} agreement by model source", v.name),
-            &format!("{}: {thruster} agreement", v.name),
+            &format!("{}: {thruster} agreement by model source", v.variant),
+            &format!("{}: {thruster} agreement", v.variant),
             groups,
         );
         let _ = writeln!(
@@ -295,11 +296,11 @@ fn agreement(
                 .map(|(c, vals)| (format!("{c} {thruster}"), vals.clone())),
         );
     }
-    let fig = format!("agreement-{}.png", v.name);
+    let fig = format!("agreement-{}.png", v.variant);
     if let Some(out) = out {
         plots::box_plot(
             &out.join(&fig),
-            &format!("MDA agreement ({})", v.name),
+            &format!("MDA agreement ({})", v.variant),
             "share of ticks admitted",
             &plotted,
             &[],
@@ -338,11 +339,11 @@ fn learning(v: &VariantData, out: Option<&Path>, r: &mut VariantResults) -> Resu
         }
         curves.push((c.to_string(), curve));
     }
-    let fig = format!("learning-{}.png", v.name);
+    let fig = format!("learning-{}.png", v.variant);
     if let Some(out) = out {
         plots::lines(
             &out.join(&fig),
-            &format!("Success by trial number ({})", v.name),
+            &format!("Success by trial number ({})", v.variant),
             "trial within the condition",
             "share of participants succeeding",
             &curves,
@@ -357,7 +358,7 @@ fn learning(v: &VariantData, out: Option<&Path>, r: &mut VariantResults) -> Resu
 /// fifth condition beside the four offline ones (successes per participant; the paper's
 /// F(4, 74) twice).
 fn online(v: &VariantData, r: &mut VariantResults) -> String {
-    let vn = &v.name;
+    let vn = &v.variant;
     let mut md = String::from(
         "### Online Koopman against the offline conditions\n\nSuccesses per participant; Online counted over its first trials, as many as a block of the other conditions holds (ten in the paper's protocol), then over its last as many.\n\n",
     );
