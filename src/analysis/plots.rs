@@ -118,11 +118,11 @@ fn draw_box(
 
 /// Box plots of `groups` (quartiles, median, whiskers to the last points within 1.5 IQR, every
 /// point), with brackets `(i, j, stars)` between groups.
-pub fn box_plot(
+pub fn box_plot<G: std::fmt::Display>(
     path: &Path,
     title: &str,
     y_label: &str,
-    groups: &[(String, Vec<f64>)],
+    groups: &[(G, Vec<f64>)],
     brackets: &[(usize, usize, String)],
 ) -> Result<(), String> {
     font();
@@ -152,7 +152,7 @@ pub fn box_plot(
         .y_label_area_size(64)
         .build_cartesian_2d(-0.5f64..n - 0.5, (lo - span * 0.05)..top)
         .map_err(&e)?;
-    let names: Vec<String> = groups.iter().map(|g| g.0.clone()).collect();
+    let names: Vec<String> = groups.iter().map(|g| g.0.to_string()).collect();
     chart
         .configure_mesh()
         .disable_x_mesh()

@@ -13,7 +13,7 @@
 //! `work/` (the replicate in flight; removed when it ends), then `power.md`, `power.json` and
 //! the figures once every replicate is there.
 
-use crate::config::Named;
+use crate::config::{Condition, Named};
 pub mod summary;
 
 use super::report::{Finding, Participant, analyse, participant_dirs, read_study};
@@ -112,12 +112,12 @@ fn effects(a: &super::report::Analysis) -> Vec<Effect> {
         eta("Online's first ten", &r.online_first),
         eta("Online's last ten", &r.online_last),
     ];
-    let group = |n: &str| r.success.groups.iter().find(|g| g.0 == n).map(|g| &g.1);
-    for c in ["individual", "general", "expert"] {
+    let group = |c: Condition| r.success.groups.iter().find(|g| g.0 == c).map(|g| &g.1);
+    for c in super::report::SOURCES {
         out.push(Effect {
             name: format!("Cohen's d: success, {c} vs user-only"),
             value: group(c)
-                .zip(group("user-only"))
+                .zip(group(Condition::UserOnly))
                 .and_then(|(a, b)| cohens_d(a, b)),
         });
     }

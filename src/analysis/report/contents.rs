@@ -39,7 +39,7 @@ pub(super) fn trajectory_contents(v: &VariantData, all: &Family) -> String {
             every.extend(t);
         }
         let k = contents(&every);
-        summary.push((k, all.mean_of(c.as_str())));
+        summary.push((k, all.mean_of(c)));
     }
     // The sentence, when User Only comes out more ergodic than every shared condition.
     let (uo, shared) = (summary[0], &summary[1..]);

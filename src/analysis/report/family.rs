@@ -4,6 +4,7 @@
 //! as the paper's design does.
 
 use crate::analysis::stats::{self, TestResult};
+use crate::config::{Condition, Named};
 
 /// The paper's alpha (SPEC 9).
 pub const ALPHA: f64 = 0.05;
@@ -73,10 +74,16 @@ pub fn test_line(r: &TestResult) -> String {
     format!("| {} | {} | {means} |", r.name, fmt_result(r))
 }
 
-/// An ANOVA and its pairs.
+/// Whether pair test `r` is of `a` and `b`, in either order.
+pub fn is_pair(r: &TestResult, a: Condition, b: Condition) -> bool {
+    let (a, b) = (a.as_str(), b.as_str());
+    (r.groups[0] == a && r.groups[1] == b) || (r.groups[0] == b && r.groups[1] == a)
+}
+
+/// An ANOVA over conditions and its pairs.
 #[derive(Debug, Clone, Default)]
 pub struct Family {
-    pub groups: Vec<(String, Vec<f64>)>,
+    pub groups: Vec<(Condition, Vec<f64>)>,
     pub anova: Option<TestResult>,
     pub pairs: Vec<TestResult>,
     /// Why the ANOVA could not be computed, when it could not.
@@ -85,7 +92,7 @@ pub struct Family {
 
 impl Family {
     /// The ANOVA named `name` over `groups` and all pairs among them (named `pairs_name: a vs b`).
-    pub fn compute(name: &str, pairs_name: &str, groups: Vec<(String, Vec<f64>)>) -> Self {
+    pub fn compute(name: &str, pairs_name: &str, groups: Vec<(Condition, Vec<f64>)>) -> Self {
         let why_not = if groups.len() < 2 {
             Some("fewer than two groups".to_string())
         } else if let Some((g, _)) = groups.iter().find(|g| g.1.is_empty()) {
@@ -99,7 +106,7 @@ impl Family {
             |(f, d1, d2, p)| TestResult {
                 name: name.into(),
                 kind: "anova",
-                groups: groups.iter().map(|g| g.0.clone()).collect(),
+                groups: groups.iter().map(|g| g.0.to_string()).collect(),
                 means: groups
                     .iter()
                     .map(|g| mean(&g.1).unwrap_or(f64::NAN))
@@ -118,7 +125,7 @@ impl Family {
                     pairs.push(TestResult {
                         name: format!("{pairs_name}: {} vs {}", a.0, b.0),
                         kind: "t",
-                        groups: vec![a.0.clone(), b.0.clone()],
+                        groups: vec![a.0.to_string(), b.0.to_string()],
                         means: vec![
                             mean(&a.1).unwrap_or(f64::NAN),
                             mean(&b.1).unwrap_or(f64::NAN),
@@ -160,7 +167,7 @@ impl Family {
         self.anova.as_ref().is_some_and(|a| a.p < ALPHA)
     }
 
-    pub fn mean_of(&self, group: &str) -> Option<f64> {
+    pub fn mean_of(&self, group: Condition) -> Option<f64> {
         self.groups
             .iter()
             .find(|g| g.0 == group)
@@ -168,10 +175,8 @@ impl Family {
     }
 
     /// The pair test of `a` and `b`, in either order.
-    pub fn pair(&self, a: &str, b: &str) -> Option<&TestResult> {
-        self.pairs.iter().find(|r| {
-            (r.groups[0] == a && r.groups[1] == b) || (r.groups[0] == b && r.groups[1] == a)
-        })
+    pub fn pair(&self, a: Condition, b: Condition) -> Option<&TestResult> {
+        self.pairs.iter().find(|r| is_pair(r, a, b))
     }
 
     /// The tests in `stats.json` order: the ANOVA, then its pairs.

@@ -13,13 +13,8 @@ use super::sections::VariantResults;
 use super::verdicts::{
     Better, Finding, anova_row, beats, do_not_differ, each_beats, no_other_pair,
 };
-use crate::config::{Basis, Named};
+use crate::config::{Basis, Condition};
 use std::collections::BTreeMap;
-
-/// The model sources' names (the families' group names).
-fn sources() -> [&'static str; 3] {
-    SOURCES.map(crate::config::Condition::as_str)
-}
 
 const EFFICACY: &str = "Efficacy";
 const GENERAL: &str = "Generalizability";
@@ -28,8 +23,8 @@ const VARIANTS: &str = "Linear and nonlinear MbSC";
 const HSTEP: &str = "H-step error";
 
 /// The pairs of User Only with each of `others`.
-fn with_user_only<'a>(others: &[&'a str]) -> Vec<(&'a str, &'a str)> {
-    others.iter().map(|o| ("user-only", *o)).collect()
+fn with_user_only(others: &[Condition]) -> Vec<(Condition, Condition)> {
+    others.iter().map(|&o| (Condition::UserOnly, o)).collect()
 }
 
 /// Efficacy: success and ergodicity (the paper's nonlinear study).
@@ -42,14 +37,14 @@ fn efficacy(r: &VariantResults, out: &mut Vec<Finding>) {
         &r.success,
         true,
     ));
-    for c in sources() {
+    for c in SOURCES {
         out.push(each_beats(
             EFFICACY,
             format!("Success: {c} beats User Only ({v})"),
             "p < 0.01",
             &r.success,
             &[c],
-            "user-only",
+            Condition::UserOnly,
             Better::Higher,
         ));
     }
@@ -58,7 +53,7 @@ fn efficacy(r: &VariantResults, out: &mut Vec<Finding>) {
         format!("Success: no other pair differs ({v})"),
         "no other pairing significant",
         &r.success,
-        &with_user_only(&sources()),
+        &with_user_only(&SOURCES),
     ));
     let papers = [
         (
@@ -85,14 +80,14 @@ fn efficacy(r: &VariantResults, out: &mut Vec<Finding>) {
             f,
             true,
         ));
-        for (c, p) in sources().iter().zip(each) {
+        for (&c, p) in SOURCES.iter().zip(each) {
             out.push(each_beats(
                 EFFICACY,
                 format!("Ergodicity, {label}: {c} more ergodic than User Only ({v})"),
                 p,
                 f,
                 &[c],
-                "user-only",
+                Condition::UserOnly,
                 Better::Lower,
             ));
         }
@@ -101,7 +96,7 @@ fn efficacy(r: &VariantResults, out: &mut Vec<Finding>) {
             format!("Ergodicity, {label}: no other pair differs ({v})"),
             "no other pairing significant",
             f,
-            &with_user_only(&sources()),
+            &with_user_only(&SOURCES),
         ));
     }
 }
@@ -134,8 +129,8 @@ fn generalizability_and_online(r: &VariantResults, out: &mut Vec<Finding>) {
         format!("First ten: every offline Koopman condition beats Online ({v})"),
         "p < 0.05 for all",
         f,
-        &sources(),
-        "online",
+        &SOURCES,
+        Condition::Online,
         Better::Higher,
     ));
     out.push(each_beats(
@@ -143,8 +138,8 @@ fn generalizability_and_online(r: &VariantResults, out: &mut Vec<Finding>) {
         format!("First ten: every offline Koopman condition beats User Only ({v})"),
         "p < 0.05 for all",
         f,
-        &sources(),
-        "user-only",
+        &SOURCES,
+        Condition::UserOnly,
         Better::Higher,
     ));
     out.push(do_not_differ(
@@ -152,8 +147,8 @@ fn generalizability_and_online(r: &VariantResults, out: &mut Vec<Finding>) {
         format!("First ten: User Only and Online do not differ ({v})"),
         "not significant",
         f,
-        "user-only",
-        "online",
+        Condition::UserOnly,
+        Condition::Online,
     ));
     let f = &r.online_last;
     out.push(anova_row(
@@ -163,14 +158,19 @@ fn generalizability_and_online(r: &VariantResults, out: &mut Vec<Finding>) {
         f,
         true,
     ));
-    let shared = ["individual", "general", "expert", "online"];
+    let shared = [
+        Condition::Individual,
+        Condition::General,
+        Condition::Expert,
+        Condition::Online,
+    ];
     out.push(each_beats(
         ONLINE,
         format!("Last ten: every shared condition, Online included, beats User Only ({v})"),
         "p < 0.01 for all",
         f,
         &shared,
-        "user-only",
+        Condition::UserOnly,
         Better::Higher,
     ));
     out.push(no_other_pair(
@@ -186,9 +186,9 @@ fn generalizability_and_online(r: &VariantResults, out: &mut Vec<Finding>) {
 /// Online's learning curve reaches the offline level by about trial 7 (the paper's figure).
 fn learning_curve(r: &VariantResults) -> Finding {
     let c = &r.online_curve;
-    let level: Vec<f64> = sources()
+    let level: Vec<f64> = SOURCES
         .iter()
-        .filter_map(|s| r.success.mean_of(s))
+        .filter_map(|&s| r.success.mean_of(s))
         .map(|m| m / 10.0)
         .collect();
     let claim = format!(
@@ -196,7 +196,7 @@ fn learning_curve(r: &VariantResults) -> Finding {
         r.variant
     );
     let paper = "by around trial 7 (success by trial number, figure)".to_string();
-    if level.len() < sources().len() || c.len() < 3 {
+    if level.len() < SOURCES.len() || c.len() < 3 {
         return Finding {
             section: ONLINE,
             claim,
@@ -262,13 +262,13 @@ fn linear_and_nonlinear(
             claim.into(),
             paper,
             &r.success,
-            &sources(),
-            "user-only",
+            &SOURCES,
+            Condition::UserOnly,
             Better::Higher,
         );
-        let any_beats = sources()
+        let any_beats = SOURCES
             .iter()
-            .any(|c| beats(&r.success, c, "user-only", Better::Higher).0 == Some(true));
+            .any(|&c| beats(&r.success, c, Condition::UserOnly, Better::Higher).0 == Some(true));
         if let Some(a) = &r.success.anova {
             row.ours = format!("ANOVA {}; {}", fmt_result(a), row.ours);
         }

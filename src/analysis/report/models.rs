@@ -134,8 +134,8 @@ pub fn variants(
         }
     }
     let groups = vec![
-        ("nonlinear".to_string(), nl.to_vec()),
-        ("linear".to_string(), li.to_vec()),
+        (Variant::Nonlinear, nl.to_vec()),
+        (Variant::Linear, li.to_vec()),
     ];
     if let Some(out) = out {
         plots::box_plot(

@@ -79,7 +79,7 @@ pub fn variant(
 
 /// Success per participant and condition: ANOVA, pairs, box plot with the Holm stars.
 fn success(v: &VariantData, out: Option<&Path>, r: &mut VariantResults) -> Result<String, String> {
-    let groups: Vec<(String, Vec<f64>)> = OFFLINE
+    let groups: Vec<(Condition, Vec<f64>)> = OFFLINE
         .iter()
         .map(|c| {
             let per = v
@@ -87,7 +87,7 @@ fn success(v: &VariantData, out: Option<&Path>, r: &mut VariantResults) -> Resul
                 .iter()
                 .map(|s| successes(block_trials(s, *c)))
                 .collect();
-            (c.to_string(), per)
+            (*c, per)
         })
         .collect();
     let vn = &v.variant;
@@ -202,7 +202,7 @@ fn ergodicity(
         ("successful trials", Trial::success),
     ];
     for (k, (label, keep)) in subsets.iter().enumerate() {
-        let groups: Vec<(String, Vec<f64>)> = OFFLINE
+        let groups: Vec<(Condition, Vec<f64>)> = OFFLINE
             .iter()
             .map(|c| {
                 let vals = v
@@ -211,7 +211,7 @@ fn ergodicity(
                     .flat_map(|s| block_trials(s, *c).filter(|t| keep(t) && !t.x.is_empty()))
                     .map(|t| erg.metric(&t.xy()))
                     .collect();
-                (c.to_string(), vals)
+                (*c, vals)
             })
             .collect();
         let (name, pairs) = if k == 0 {
@@ -262,7 +262,7 @@ fn agreement(
     );
     let mut plotted = Vec::new();
     for (k, thruster) in ["main", "side"].iter().enumerate() {
-        let groups: Vec<(String, Vec<f64>)> = SOURCES
+        let groups: Vec<(Condition, Vec<f64>)> = SOURCES
             .iter()
             .map(|c| {
                 let vals = v
@@ -275,7 +275,7 @@ fn agreement(
                         (n > 0).then(|| adm as f64 / n as f64)
                     })
                     .collect();
-                (c.to_string(), vals)
+                (*c, vals)
             })
             .collect();
         r.agreement[k] = Family::compute(
@@ -378,7 +378,7 @@ fn online(v: &VariantData, r: &mut VariantResults) -> String {
                 successes(part.iter().copied())
             })
             .collect();
-        groups.push(("online".into(), per));
+        groups.push((Condition::Online, per));
         let f = Family::compute(
             &format!("{vn}: success with online's {which} trials"),
             &format!("{vn}: success, online's {which} trials"),

@@ -1,7 +1,8 @@
 //! The verdicts of the findings table: one row per claim, and the rules by which a claim holds
 //! (see [`super::findings`]).
 
-use super::family::{ALPHA, Family, fmt_mean, fmt_p, fmt_result};
+use super::family::{ALPHA, Family, fmt_mean, fmt_p, fmt_result, is_pair};
+use crate::config::Condition;
 use serde::Serialize;
 
 /// One row of the findings table.
@@ -59,7 +60,12 @@ pub(super) fn anova_row(
 }
 
 /// Whether `a` beats `b` in family `f`: its verdict and our numbers.
-pub(super) fn beats(f: &Family, a: &str, b: &str, better: Better) -> (Option<bool>, String) {
+pub(super) fn beats(
+    f: &Family,
+    a: Condition,
+    b: Condition,
+    better: Better,
+) -> (Option<bool>, String) {
     let (Some(ma), Some(mb)) = (f.mean_of(a), f.mean_of(b)) else {
         return (None, format!("cannot be computed: no data for {a} or {b}"));
     };
@@ -92,12 +98,14 @@ pub(super) fn each_beats(
     claim: String,
     paper: &str,
     f: &Family,
-    winners: &[&str],
-    loser: &str,
+    winners: &[Condition],
+    loser: Condition,
     better: Better,
 ) -> Finding {
-    let parts: Vec<(Option<bool>, String)> =
-        winners.iter().map(|w| beats(f, w, loser, better)).collect();
+    let parts: Vec<(Option<bool>, String)> = winners
+        .iter()
+        .map(|&w| beats(f, w, loser, better))
+        .collect();
     let holds = parts
         .iter()
         .try_fold(true, |acc, (h, _)| h.map(|h| acc && h));
@@ -120,8 +128,8 @@ pub(super) fn do_not_differ(
     claim: String,
     paper: &str,
     f: &Family,
-    a: &str,
-    b: &str,
+    a: Condition,
+    b: Condition,
 ) -> Finding {
     let (holds, ours) = match f.pair(a, b) {
         Some(r) => {
@@ -154,16 +162,12 @@ pub(super) fn no_other_pair(
     claim: String,
     paper: &str,
     f: &Family,
-    except: &[(&str, &str)],
+    except: &[(Condition, Condition)],
 ) -> Finding {
     let others: Vec<_> = f
         .pairs
         .iter()
-        .filter(|r| {
-            !except.iter().any(|(a, b)| {
-                (r.groups[0] == *a && r.groups[1] == *b) || (r.groups[0] == *b && r.groups[1] == *a)
-            })
-        })
+        .filter(|r| !except.iter().any(|&(a, b)| is_pair(r, a, b)))
         .collect();
     let differing: Vec<String> = others
         .iter()
