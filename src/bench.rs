@@ -7,7 +7,7 @@ use crate::autonomy::lqr::lqr_gain;
 use crate::autonomy::planner::{Planner, Variant};
 use crate::autonomy::state_space::StateSpace;
 use crate::condition::Condition;
-use crate::config::SceneConfig;
+use crate::config::{Named, SceneConfig};
 use crate::input::roster::{ScriptedPilot, scripted_pilot};
 use crate::learning::basis::Basis;
 use crate::learning::data::{Trajectory, for_each_transition, read_trajectories};
@@ -16,6 +16,7 @@ use crate::learning::model_file::LearnedModel;
 use std::hint::black_box;
 use std::path::PathBuf;
 use std::time::Instant;
+use strum::VariantArray;
 
 /// The demo data, `assets/data/box2d_novice_demo.csv` (see [`crate::asset_path`]).
 pub fn demo_data_path() -> PathBuf {
@@ -54,126 +55,199 @@ fn states(data: &[Trajectory]) -> Vec<[f64; 6]> {
     data.iter().flat_map(|t| t.x.iter().copied()).collect()
 }
 
-/// Every benchmark's name, as `--only` matches them.
-pub const BENCHMARKS: [&str; 7] = [
-    "sac",
-    "sac-classic",
-    "lqr-gain",
-    "online-update",
-    "fit-5000",
-    "physics-tick",
-    "full-tick",
-];
+/// The benchmarks, in the order `mbsc bench` runs them; `--only` matches their names.
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    strum::IntoStaticStr,
+    strum::EnumString,
+    strum::VariantArray,
+    strum::Display,
+)]
+#[strum(serialize_all = "kebab-case")]
+pub enum Benchmark {
+    /// One control of the study's SAC.
+    Sac,
+    /// One control of Ansari and Murphey's SAC.
+    SacClassic,
+    /// The LQR gain of the linear model.
+    LqrGain,
+    /// One recursive least-squares step of the Online learner.
+    OnlineUpdate,
+    /// A fit of the nonlinear model on 5,000 transitions.
+    #[strum(serialize = "fit-5000")]
+    Fit5000,
+    /// One tick of the headless app under User Only.
+    PhysicsTick,
+    /// One tick under Expert Koopman: physics, SAC, MDA, bookkeeping.
+    FullTick,
+}
 
+impl crate::config::Named for Benchmark {}
+
+/// What the benchmarks run on: the Box2D demo data and the models fitted on it.
+pub struct Fixtures {
+    path: PathBuf,
+    data: Vec<Trajectory>,
+    xs: Vec<[f64; 6]>,
+    cfg: AutonomyConfig,
+    nonlinear: Koopman,
+    linear: Koopman,
+    dt: f64,
+}
+
+impl Fixtures {
+    pub fn load() -> Result<Self, String> {
+        let path = demo_data_path();
+        let data = read_trajectories(&path)?;
+        Ok(Self {
+            xs: states(&data),
+            cfg: AutonomyConfig::default(),
+            nonlinear: fit_trajectories(Basis::Nonlinear, &data, 0.3),
+            linear: fit_trajectories(Basis::Linear, &data, 0.3),
+            dt: SceneConfig::default().physics.dt,
+            path,
+            data,
+        })
+    }
+
+    fn samples(&self, basis: Basis) -> Vec<(Vec<f64>, Vec<f64>)> {
+        let mut samples = Vec::new();
+        for_each_transition(basis, &self.data, 0.3, |a, b| {
+            samples.push((a.to_vec(), b.to_vec()))
+        });
+        samples
+    }
+}
+
+/// One benchmark ready to run: `step(i)` is its operation `i`, and `ops` how many `mbsc bench`
+/// times at `--scale 1`.
+pub struct Workload {
+    pub ops: f64,
+    pub step: Box<dyn FnMut(u64)>,
+}
+
+/// Benchmark `b` set up on `fx` (the setup is not timed).
+pub fn workload(b: Benchmark, fx: &Fixtures) -> Workload {
+    let work = |ops: f64, step: Box<dyn FnMut(u64)>| Workload { ops, step };
+    match b {
+        Benchmark::Sac | Benchmark::SacClassic => {
+            let c = AutonomyConfig {
+                nonlinear_planner: if b == Benchmark::Sac {
+                    PlannerKind::Sac
+                } else {
+                    PlannerKind::SacClassic
+                },
+                handover: false,
+                ..fx.cfg.clone()
+            };
+            let mut p = Planner::new(&c, Variant::Nonlinear, fx.dt, &fx.nonlinear, None);
+            let xs = fx.xs.clone();
+            work(
+                200_000.0,
+                Box::new(move |i| {
+                    black_box(p.control(black_box(&xs[i as usize % xs.len()])));
+                }),
+            )
+        }
+        Benchmark::LqrGain => {
+            let ss = StateSpace::from_koopman(&fx.linear);
+            let cfg = fx.cfg.clone();
+            work(
+                20_000.0,
+                Box::new(move |_| {
+                    black_box(lqr_gain(
+                        black_box(&ss.a),
+                        &ss.b0,
+                        &cfg.lqr_q,
+                        &cfg.lqr_r,
+                        cfg.lqr_tolerance,
+                        cfg.lqr_max_iterations,
+                    ));
+                }),
+            )
+        }
+        Benchmark::OnlineUpdate => {
+            let samples = fx.samples(Basis::Nonlinear);
+            let mut online = OnlineKoopman::new(Koopman::new(Basis::Nonlinear));
+            let mut i = 0;
+            while !online.is_recursive() && i < samples.len() {
+                online.update(&samples[i].0, &samples[i].1);
+                i += 1;
+            }
+            work(
+                500_000.0,
+                Box::new(move |k| {
+                    let (a, b) = &samples[k as usize % samples.len()];
+                    online.update(black_box(a), black_box(b));
+                }),
+            )
+        }
+        Benchmark::Fit5000 => {
+            let mut samples = fx.samples(Basis::Nonlinear);
+            samples.truncate(5000);
+            work(
+                200.0,
+                Box::new(move |_| {
+                    let mut m = Koopman::new(Basis::Nonlinear);
+                    for (a, b) in &samples {
+                        m.accumulate(a, b);
+                    }
+                    m.fit();
+                    black_box(&m);
+                }),
+            )
+        }
+        Benchmark::PhysicsTick | Benchmark::FullTick => {
+            let scene = SceneConfig::default();
+            let mut spec = RunSpec::new(scene.clone(), 1, None);
+            spec.condition = if b == Benchmark::PhysicsTick {
+                Condition::UserOnly
+            } else {
+                Condition::Expert
+            };
+            spec.models.insert(
+                Condition::Expert,
+                LearnedModel::new(
+                    fx.nonlinear.clone(),
+                    Some(fx.linear.clone()),
+                    fx.dt,
+                    vec![fx.path.display().to_string()],
+                ),
+                "bench",
+            );
+            let mut a = app::headless_app(&spec);
+            app::set_pilot(&mut a, scripted_pilot(ScriptedPilot::Expert, &scene));
+            work(50_000.0, Box::new(move |_| a.update()))
+        }
+    }
+}
+
+/// `mbsc bench`: every benchmark whose name contains `only`, `scale` times its operations.
 pub fn run(only: Option<&str>, scale: f64) -> Result<(), String> {
     if !(scale.is_finite() && scale > 0.0) {
         return Err(format!("--scale must be > 0 (got {scale})"));
     }
-    let want = |n: &str| only.is_none_or(|o| n.contains(o));
-    if !BENCHMARKS.iter().any(|n| want(n)) {
+    let chosen: Vec<Benchmark> = Benchmark::VARIANTS
+        .iter()
+        .copied()
+        .filter(|b| only.is_none_or(|o| b.as_str().contains(o)))
+        .collect();
+    if chosen.is_empty() {
+        let names: Vec<&str> = Benchmark::VARIANTS.iter().map(|b| b.as_str()).collect();
         return Err(format!(
             "--only `{}` names no benchmark; the benchmarks are: {}",
             only.unwrap_or_default(),
-            BENCHMARKS.join(", ")
+            names.join(", ")
         ));
     }
-    let ops = |n: f64| ((n * scale).round() as u64).max(1);
-    let path = demo_data_path();
-    let data = read_trajectories(&path)?;
-    let xs = states(&data);
-    let cfg = AutonomyConfig::default();
-    let nonlinear = fit_trajectories(Basis::Nonlinear, &data, 0.3);
-    let linear = fit_trajectories(Basis::Linear, &data, 0.3);
-    let dt = SceneConfig::default().physics.dt;
-
-    if want("sac") {
-        for (name, kind) in [
-            ("sac", PlannerKind::Sac),
-            ("sac-classic", PlannerKind::SacClassic),
-        ] {
-            if !want(name) {
-                continue;
-            }
-            let c = AutonomyConfig {
-                nonlinear_planner: kind,
-                handover: false,
-                ..cfg.clone()
-            };
-            let mut p = Planner::new(&c, Variant::Nonlinear, dt, &nonlinear, None);
-            time(name, ops(200_000.0), |i| {
-                black_box(p.control(black_box(&xs[i as usize % xs.len()])));
-            });
-        }
-    }
-    if want("lqr-gain") {
-        let ss = StateSpace::from_koopman(&linear);
-        time("lqr-gain", ops(20_000.0), |_| {
-            black_box(lqr_gain(
-                black_box(&ss.a),
-                &ss.b0,
-                &cfg.lqr_q,
-                &cfg.lqr_r,
-                cfg.lqr_tolerance,
-                cfg.lqr_max_iterations,
-            ));
-        });
-    }
-    if want("online-update") {
-        let basis = Basis::Nonlinear;
-        let mut samples = Vec::new();
-        for_each_transition(basis, &data, 0.3, |a, b| {
-            samples.push((a.to_vec(), b.to_vec()))
-        });
-        let mut online = OnlineKoopman::new(Koopman::new(basis));
-        let mut i = 0;
-        while !online.is_recursive() && i < samples.len() {
-            online.update(&samples[i].0, &samples[i].1);
-            i += 1;
-        }
-        time("online-update", ops(500_000.0), |k| {
-            let (a, b) = &samples[k as usize % samples.len()];
-            online.update(black_box(a), black_box(b));
-        });
-    }
-    if want("fit-5000") {
-        let basis = Basis::Nonlinear;
-        let mut samples = Vec::new();
-        for_each_transition(basis, &data, 0.3, |a, b| {
-            samples.push((a.to_vec(), b.to_vec()))
-        });
-        samples.truncate(5000);
-        time("fit-5000", ops(200.0), |_| {
-            let mut m = Koopman::new(basis);
-            for (a, b) in &samples {
-                m.accumulate(a, b);
-            }
-            m.fit();
-            black_box(&m);
-        });
-    }
-    for (name, condition) in [
-        ("physics-tick", Condition::UserOnly),
-        ("full-tick", Condition::Expert),
-    ] {
-        if !want(name) {
-            continue;
-        }
-        let scene = SceneConfig::default();
-        let mut spec = RunSpec::new(scene.clone(), 1, None);
-        spec.condition = condition;
-        spec.models.insert(
-            Condition::Expert,
-            LearnedModel::new(
-                nonlinear.clone(),
-                Some(linear.clone()),
-                dt,
-                vec![path.display().to_string()],
-            ),
-            "bench",
-        );
-        let mut a = app::headless_app(&spec);
-        app::set_pilot(&mut a, scripted_pilot(ScriptedPilot::Expert, &scene));
-        time(name, ops(50_000.0), |_| a.update());
+    let fx = Fixtures::load()?;
+    for b in chosen {
+        let w = workload(b, &fx);
+        time(b.as_str(), ((w.ops * scale).round() as u64).max(1), w.step);
     }
     Ok(())
 }

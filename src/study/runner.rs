@@ -240,35 +240,20 @@ struct ParticipantFile<'a> {
     protocol: &'a ProtocolConfig,
 }
 
-/// Runs `work` on each job, on up to `threads` threads, the jobs in their order; stops at the
-/// first error and returns it.
+/// Runs `work` on each job on a pool of `threads` threads (rayon's work stealing, one job at a
+/// time per thread); stops starting jobs after an error and returns one. Every job writes its
+/// own files, so the order they run in changes no byte of the output.
 pub fn parallel<T: Send>(
     jobs: Vec<T>,
     threads: usize,
     work: impl Fn(T) -> Result<(), String> + Sync,
 ) -> Result<(), String> {
-    let queue = Mutex::new(jobs.into_iter());
-    let first_error: Mutex<Option<String>> = Mutex::new(None);
-    std::thread::scope(|s| {
-        for _ in 0..threads.max(1) {
-            s.spawn(|| {
-                loop {
-                    let job = queue.lock().expect("queue").next();
-                    let Some(job) = job else { break };
-                    if first_error.lock().expect("error").is_some() {
-                        break;
-                    }
-                    if let Err(e) = work(job) {
-                        first_error.lock().expect("error").get_or_insert(e);
-                    }
-                }
-            });
-        }
-    });
-    match first_error.into_inner().expect("error") {
-        Some(e) => Err(e),
-        None => Ok(()),
-    }
+    use rayon::prelude::*;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.max(1))
+        .build()
+        .map_err(|e| format!("cannot start {threads} worker threads: {e}"))?;
+    pool.install(|| jobs.into_par_iter().with_max_len(1).try_for_each(&work))
 }
 
 fn participant_dir(out: &Path, q: usize) -> PathBuf {

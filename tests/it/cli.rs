@@ -311,7 +311,12 @@ fn bench_prints_one_json_object_per_line() {
             v["name"].as_str().unwrap().to_string()
         })
         .collect();
-    assert_eq!(names, mbsc::bench::BENCHMARKS, "every benchmark, in order");
+    let every: Vec<String> = <mbsc::bench::Benchmark as strum::VariantArray>::VARIANTS
+        .iter()
+        .map(|b| b.to_string())
+        .collect();
+    assert_eq!(names, every, "every benchmark, in order");
+    assert_eq!(every[4], "fit-5000");
 }
 
 #[test]

@@ -89,7 +89,7 @@ pub const SCALES: [f64; 3] = [0.05, 20.0, 0.05];
 pub fn means(reps: &[Targets]) -> [Option<f64>; 3] {
     let m = |f: fn(&Targets) -> Option<f64>| {
         let v: Vec<f64> = reps.iter().filter_map(f).collect();
-        (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+        (!v.is_empty()).then(|| crate::analysis::stats::mean(&v))
     };
     [
         m(|t| t.success),

@@ -31,7 +31,7 @@ pub fn interval(v: &[f64]) -> Option<(f64, f64, f64)> {
     if n < 2 {
         return None;
     }
-    let m = v.iter().sum::<f64>() / n as f64;
+    let m = crate::analysis::stats::mean(v);
     let sd = (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt();
     let t = StudentsT::new(0.0, 1.0, (n - 1) as f64)
         .ok()?

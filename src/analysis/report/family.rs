@@ -9,9 +9,9 @@ use crate::config::{Condition, Named};
 /// The paper's alpha (SPEC 9).
 pub const ALPHA: f64 = 0.05;
 
-/// Mean of `x`; `None` when empty.
+/// Mean of `x` ([`stats::mean`]); `None` when empty.
 pub fn mean(x: &[f64]) -> Option<f64> {
-    (!x.is_empty()).then(|| x.iter().sum::<f64>() / x.len() as f64)
+    (!x.is_empty()).then(|| stats::mean(x))
 }
 
 /// A group mean for a table: two decimals, or three significant digits when that would show

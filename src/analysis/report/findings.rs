@@ -205,7 +205,7 @@ fn learning_curve(r: &VariantResults) -> Finding {
             holds: None,
         };
     }
-    let target = level.iter().sum::<f64>() / level.len() as f64;
+    let target = crate::analysis::stats::mean(&level);
     // The first trial at which a 3-trial window reaches the offline level.
     let reach = (0..c.len() - 2)
         .find(|&k| c[k..k + 3].iter().sum::<f64>() / 3.0 >= target)
