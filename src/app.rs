@@ -1,13 +1,14 @@
 //! Building the App: the core plugins shared by the game and the headless runner.
 
 use crate::allocation::AllocationPlugin;
-use crate::autonomy::planner::Variant;
-use crate::autonomy::plugin::AutonomyPlugin;
+use crate::autonomy::planning::AutonomyPlugin;
 use crate::bookkeeping::log::RunWriter;
 use crate::bookkeeping::trial::{RunLog, TrialPlugin};
+use crate::condition::ConditionPlugins;
 use crate::condition::library::ModelLibrary;
-use crate::condition::{Condition, ConditionPlugins};
+use crate::config::Condition;
 use crate::config::SceneConfig;
+use crate::config::Variant;
 use crate::input::gamepad::{GamepadPilotPlugin, InputSettings};
 use crate::input::keyboard::KeyboardPilotPlugin;
 use crate::input::pilot::Pilot;

@@ -2,14 +2,16 @@
 //! line, `{"name": ..., "us_per_op": ..., "ops": ...}`.
 
 use crate::app::{self, RunSpec};
-use crate::autonomy::cost::{AutonomyConfig, PlannerKind};
 use crate::autonomy::lqr::lqr_gain;
-use crate::autonomy::planner::{Planner, Variant};
+use crate::autonomy::planner::Planner;
 use crate::autonomy::state_space::StateSpace;
-use crate::condition::Condition;
+use crate::config::AutonomyConfig;
+use crate::config::Basis;
+use crate::config::Condition;
+use crate::config::PlannerKind;
+use crate::config::Variant;
 use crate::config::{Named, SceneConfig};
 use crate::input::roster::{ScriptedPilot, scripted_pilot};
-use crate::learning::basis::Basis;
 use crate::learning::data::{Trajectory, for_each_transition, read_trajectories};
 use crate::learning::koopman::{Koopman, OnlineKoopman, fit_trajectories};
 use crate::learning::model_file::LearnedModel;

@@ -67,6 +67,19 @@ pub enum SessionSet {
     Play,
 }
 
+/// `Update`'s order, once a frame in the game (and in headless tests of the screens): keys held
+/// as a screen opened are forgotten once released, then the window's pointer becomes menu
+/// input, then the screens read their input, then the window shows the result, then a
+/// screenshot of it is taken.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum FrameSet {
+    HeldKeys,
+    Pointer,
+    Screens,
+    View,
+    Capture,
+}
+
 /// The whole tick: every [`TickSet`] and Rapier's physics sets.
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Tick;
@@ -144,6 +157,17 @@ impl Plugin for TickSchedulePlugin {
         // Every set, physics included, runs only while the gate is open: one condition on the
         // sets' common parent, checked once per tick (not once per set).
         app.configure_sets(FixedUpdate, Tick.run_if(ticks_run));
+        app.configure_sets(
+            Update,
+            (
+                FrameSet::HeldKeys,
+                FrameSet::Pointer,
+                FrameSet::Screens,
+                FrameSet::View,
+                FrameSet::Capture,
+            )
+                .chain(),
+        );
         app.init_resource::<TickGate>();
         #[cfg(feature = "gui")]
         app.configure_sets(Last, RecordOnExit.after(bevy::window::ExitSystems));

@@ -1,7 +1,7 @@
 //! Maxwell's Demon Algorithm (SPEC 7): the human's input passes only where it agrees with the
 //! autonomy; the autonomy never adds input of its own.
 
-pub use crate::config::allocation::AllocationRule;
+use crate::config::allocation::AllocationRule;
 
 /// The sign as -1, 0 or +1 (so that 0 agrees only with 0).
 fn sign(v: f64) -> i8 {

@@ -2,8 +2,9 @@
 //! `mbsc compare` sets beside it; each rule's formula is documented on
 //! [`AllocationRule`]'s variants).
 
-use super::mda::{self, AllocationRule};
+use super::mda;
 use crate::config::AllocationConfig;
+use crate::config::AllocationRule;
 
 /// What the rules may look at besides the two controls.
 #[derive(Debug, Clone, Copy, Default)]

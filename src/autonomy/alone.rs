@@ -5,7 +5,8 @@
 //! and a check of a model file. `mbsc simulate --pilot autonomy --condition expert` flies the
 //! Expert condition's planner on its own under User Only.
 
-use super::planner::{Planner, Variant};
+use super::planner::Planner;
+use crate::config::Variant;
 use crate::input::pilot::Pilot;
 
 /// A [`Planner`] whose control is the pilot's input.

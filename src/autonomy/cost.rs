@@ -1,7 +1,5 @@
 //! The planners' settings (SPEC section 6), loadable from the scene's `autonomy` section.
 
-pub use crate::config::autonomy::{AutonomyConfig, LineSearchCost, PlannerKind};
-
 /// SPEC 6's `sat`: if any axis leaves its limit |u_i| <= 1, the vector is scaled to unit length
 /// (`u / |u|`), which keeps its direction; a vector with a NaN becomes 0.
 #[inline]

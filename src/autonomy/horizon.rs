@@ -2,9 +2,10 @@
 //! lifted states and input matrices, the adjoint, the state cost, and applying the plan's first
 //! action.
 
-use super::cost::{AutonomyConfig, LineSearchCost};
 use super::state_space::{Mat72, StateSpace, Vec7, lift};
-use crate::learning::basis::NS;
+use crate::config::AutonomyConfig;
+use crate::config::LineSearchCost;
+use crate::config::learning::NS;
 
 /// A state weight vector on `psi_x` (the constant entry weighs 0).
 fn weights(w: &[f64; NS]) -> Vec7 {

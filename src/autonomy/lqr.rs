@@ -12,7 +12,8 @@
 //! gives the Riccati iterate after `2^(k+1) - 1` steps, so about 11 steps cover the SPEC's 2000.
 
 use super::state_space::{Mat7, Mat72, Vec7, lift};
-use crate::learning::basis::{NS, NX};
+use crate::config::learning::NS;
+use crate::config::learning::NX;
 use nalgebra::{Matrix2, SMatrix};
 
 pub type Gain = SMatrix<f64, 2, NX>;
@@ -145,7 +146,7 @@ mod tests {
     use super::*;
     use crate::autonomy::sac::tests::lander_like;
     use crate::autonomy::state_space::StateSpace;
-    use crate::learning::basis::Basis;
+    use crate::config::Basis;
 
     fn spectral_radius_of_states(a: &Mat7) -> f64 {
         let m = a.fixed_view::<6, 6>(0, 0).into_owned();

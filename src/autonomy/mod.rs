@@ -11,7 +11,7 @@ pub mod cost;
 pub mod horizon;
 pub mod lqr;
 pub mod planner;
-pub mod plugin;
+pub mod planning;
 pub mod sac;
 pub mod sac_classic;
 pub mod state_space;

@@ -1,13 +1,14 @@
 //! The autonomy as one value: a Koopman model, the planner on it, and the near-goal hand-over.
 
-use super::cost::{AutonomyConfig, PlannerKind};
 use super::horizon::Horizon;
 use super::lqr::{LqrGain, lqr_gain};
 use super::sac::Sac;
 use super::sac_classic::SacClassic;
 use super::state_space::{StateSpace, Vec7, lift};
-pub use crate::config::protocol::Variant;
-use crate::learning::basis::NS;
+use crate::config::AutonomyConfig;
+use crate::config::PlannerKind;
+use crate::config::learning::NS;
+use crate::config::protocol::Variant;
 use crate::learning::koopman::Koopman;
 
 enum Engine {
@@ -211,7 +212,7 @@ impl Planner {
 mod tests {
     use super::*;
     use crate::autonomy::sac::tests::lander_like;
-    use crate::learning::basis::Basis;
+    use crate::config::Basis;
 
     #[test]
     fn each_planner_gives_finite_bounded_controls() {

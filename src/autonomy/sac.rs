@@ -7,10 +7,12 @@
 //! keep `U`; apply `U'_0`, shift the plan left and append 0. The cost compared is the authors'
 //! code's by default ([`LineSearchCost`]).
 
-use super::cost::{AutonomyConfig, LineSearchCost, sat};
+use super::cost::sat;
 use super::horizon::Horizon;
 use super::state_space::{StateSpace, Vec7};
-use crate::learning::basis::NS;
+use crate::config::AutonomyConfig;
+use crate::config::LineSearchCost;
+use crate::config::learning::NS;
 use nalgebra::Vector2;
 
 #[derive(Debug, Clone)]
@@ -100,7 +102,7 @@ impl Sac {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::learning::basis::Basis;
+    use crate::config::Basis;
     use crate::learning::koopman::Koopman;
     use nalgebra::DMatrix;
 

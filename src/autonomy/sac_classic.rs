@@ -9,10 +9,11 @@
 //! duration from `max_duration` (at most `halvings` times) until the cost with the action falls
 //! below `J0`. The action is written into the nominal plan; the first tick of the plan is applied.
 
-use super::cost::{AutonomyConfig, sat};
+use super::cost::sat;
 use super::horizon::Horizon;
 use super::state_space::{StateSpace, Vec7};
-use crate::learning::basis::NS;
+use crate::config::AutonomyConfig;
+use crate::config::learning::NS;
 use nalgebra::{Matrix2, Vector2};
 
 #[derive(Debug, Clone)]
@@ -114,7 +115,7 @@ impl SacClassic {
 mod tests {
     use super::*;
     use crate::autonomy::sac::tests::lander_like;
-    use crate::learning::basis::Basis;
+    use crate::config::Basis;
 
     #[test]
     fn classic_sac_lowers_the_cost_and_fires_the_main_engine_when_falling() {

@@ -5,7 +5,9 @@
 //! `B(x) = Ku D(x) = B0 + sum_i x_i Bx_i + cos(x3) Bc + sin(x3) Bs`; the linear basis has only
 //! `B0`. Fixed-size matrices keep one planner step allocation-free.
 
-use crate::learning::basis::{Basis, NS, NX};
+use crate::config::Basis;
+use crate::config::learning::NS;
+use crate::config::learning::NX;
 use crate::learning::koopman::Koopman;
 use nalgebra::{SMatrix, SVector};
 

@@ -2,14 +2,14 @@
 
 use super::{load_scene, set_rule};
 use crate::app::RunSpec;
-use crate::autonomy::planner::Variant;
-use crate::condition::Condition;
 use crate::condition::library::ModelLibrary;
 use crate::config::AllocationRule;
+use crate::config::Basis;
+use crate::config::Condition;
 use crate::config::Named;
 use crate::config::SceneConfig;
+use crate::config::Variant;
 use crate::input::roster::PilotChoice;
-use crate::learning::basis::Basis;
 use crate::session::options::{GameOptions, StartScreen};
 use clap::Args;
 use std::path::PathBuf;
@@ -351,7 +351,7 @@ pub struct ReplayArgs {
 
 fn parse_speed(s: &str) -> Result<f64, String> {
     let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
-    let (lo, hi) = crate::session::replay::SPEEDS;
+    let (lo, hi) = crate::session::playhead::SPEEDS;
     if (lo..=hi).contains(&v) {
         Ok(v)
     } else {

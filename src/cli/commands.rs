@@ -5,8 +5,8 @@ use super::{load_scene, out_or_fresh, rule_notice, set_rule};
 use crate::app::{self};
 use crate::autonomy::alone::AutonomyPilot;
 use crate::bookkeeping::log::{RunWriter, write_new_file};
-use crate::condition::Condition;
 use crate::condition::library::ModelLibrary;
+use crate::config::Condition;
 use crate::config::Named;
 use crate::input::roster::{PilotChoice, ScriptedPilot};
 use crate::learning::data::{Trajectory, read_trajectories};
@@ -499,15 +499,15 @@ pub fn predict(a: &PredictArgs) -> Result<(), String> {
 /// `mbsc play`.
 #[cfg(feature = "gui")]
 pub fn play(a: PlayArgs) -> Result<(), String> {
-    crate::view::game::run(a.options()?)
+    crate::view::play_app::run(a.options()?)
 }
 
 /// `mbsc replay`: a recorded trial in the window.
 #[cfg(feature = "gui")]
 pub fn replay(a: &ReplayArgs) -> Result<(), String> {
     let scene = load_scene(a.scene.as_ref())?;
-    let trials = crate::session::replay::load_run(&a.run)?;
-    let first = crate::session::replay::find_trial(&trials, a.trial)?;
+    let trials = crate::session::playhead::load_run(&a.run)?;
+    let first = crate::session::playhead::find_trial(&trials, a.trial)?;
     let tps = scene.timing.ticks_per_second;
     let t = &trials[first];
     let length = (t.steps.len().saturating_sub(1)) as f64 / tps;

@@ -1,10 +1,11 @@
 //! The offline conditions' models: which model file each of Individual, General and Expert uses.
 
 use super::Condition;
-use crate::autonomy::planner::{Planner, Variant};
+use crate::autonomy::planner::Planner;
+use crate::config::Basis;
 use crate::config::Named;
 use crate::config::SceneConfig;
-use crate::learning::basis::Basis;
+use crate::config::Variant;
 use crate::learning::model_file::{LearnedModel, ModelSource};
 use bevy::prelude::Resource;
 use std::collections::BTreeMap;

@@ -18,13 +18,13 @@ use crate::state::ActiveVariant;
 use bevy::prelude::*;
 use library::ModelLibrary;
 
-pub use crate::config::protocol::Condition;
+use crate::config::protocol::Condition;
 use crate::state::ActiveCondition;
 
 /// What the condition plugins installed, and why not when they could not.
 #[derive(Resource, Debug, Clone, Default, PartialEq)]
 pub struct ConditionStatus {
-    pub installed: Option<(Condition, crate::autonomy::planner::Variant)>,
+    pub installed: Option<(Condition, crate::config::Variant)>,
     /// Why the active condition runs without autonomy (its model is missing or unusable).
     pub error: Option<String>,
 }
@@ -72,7 +72,7 @@ fn add_installer<M>(
 /// A planner for `variant` on `model` with the scene's settings.
 pub fn planner_on(
     scene: &SceneConfig,
-    variant: crate::autonomy::planner::Variant,
+    variant: crate::config::Variant,
     model: &crate::learning::koopman::Koopman,
     handover: Option<&crate::learning::koopman::Koopman>,
 ) -> Planner {

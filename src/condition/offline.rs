@@ -6,7 +6,7 @@
 
 use super::library::ModelLibrary;
 use super::{Condition, ConditionStatus, add_installer};
-use crate::autonomy::plugin::ActivePlanner;
+use crate::autonomy::planning::ActivePlanner;
 use crate::state::{ActiveCondition, ActiveVariant, Scene};
 use bevy::prelude::*;
 

@@ -10,12 +10,13 @@
 //! update the planner gets the new model (and, for LQR, a new gain). The learner lives for the
 //! session: switching away and back to Online keeps what it learned (same variant).
 
-use crate::autonomy::planner::Variant;
-use crate::autonomy::plugin::ActivePlanner;
+use crate::autonomy::planning::ActivePlanner;
 use crate::condition::{Condition, ConditionStatus, add_installer, planner_on};
+use crate::config::Basis;
 use crate::config::OnlineStart;
 use crate::config::SceneConfig;
-use crate::learning::basis::{Basis, NS};
+use crate::config::Variant;
+use crate::config::learning::NS;
 use crate::learning::data::is_reset;
 use crate::learning::koopman::{Koopman, OnlineKoopman};
 use crate::schedule::TickSet;

@@ -1,6 +1,6 @@
 //! User Only: the pilot alone. The autonomy is removed and the human's command passes unchanged.
 
-use crate::autonomy::plugin::ActivePlanner;
+use crate::autonomy::planning::ActivePlanner;
 use crate::condition::{Condition, ConditionStatus, add_installer};
 use crate::state::ActiveCondition;
 use bevy::prelude::*;

@@ -10,7 +10,7 @@
 //! [`Human`], with gain errors, lapses and practice, is the participant of the noisy-expert
 //! population (`scenes/noisy-population.ron`).
 
-pub use crate::config::pilots::{HumanParams, LAGGY_P, NOISY_P, PilotsConfig};
+use crate::config::pilots::HumanParams;
 
 use super::pilot::{Delayed, Expert, Pilot};
 use crate::config::SceneConfig;
@@ -185,6 +185,7 @@ impl Pilot for Laggy {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::config::pilots::{LAGGY_P, NOISY_P};
 
     #[test]
     fn laggy_repeats_and_noisy_replaces_at_their_rates() {

@@ -14,7 +14,7 @@
 //! vertical line `s_y = e_y + lead tau_y v_y`, with the descent limited to `descent_speed`,
 //! fired below it.
 
-pub use crate::config::population::OperatorParams;
+use crate::config::population::OperatorParams;
 
 use super::pilot::{Delayed, ExpertGains, Pilot};
 use crate::seed;

@@ -3,7 +3,7 @@
 //! `psi_x = [x1..x6, 1]` (7 functions). `psi_u` is linear in `u` for both bases, so it is
 //! written `psi_u(x, u) = D(x) u` with `D(x) = d psi_u / du`; the planners use the same `D`.
 
-pub use crate::config::learning::{Basis, NS, NX};
+use crate::config::learning::{Basis, NS, NX};
 
 impl Basis {
     /// Writes `psi(x, u)` into `out` (length [`Basis::len`]).

@@ -1,7 +1,8 @@
 //! Flight data in SPEC section 10's trajectory CSV: `trial,step,x,y,theta,xdot,ydot,thetadot,u1,u2`
 //! (more columns may follow), one row per tick.
 
-use super::basis::{Basis, NS};
+use crate::config::Basis;
+use crate::config::learning::NS;
 use std::path::Path;
 
 /// The first columns every trajectory file must have, in this order.

@@ -4,8 +4,10 @@
 //! A sample is a transition `psi_t -> psi_{t+1}`. `G = sum psi_t psi_t^T`,
 //! `A = sum psi_t psi_{t+1}^T`, `K = pinv(G) A`; prediction `psi_{t+1} ~ K^T psi_t`.
 
-use super::basis::{Basis, NS, NX};
 use super::data::Trajectory;
+use crate::config::Basis;
+use crate::config::learning::NS;
+use crate::config::learning::NX;
 use nalgebra::DMatrix;
 use rand::RngExt;
 
@@ -177,7 +179,7 @@ pub struct OnlineKoopman {
     x: Vec<f64>,
 }
 
-pub use crate::config::learning::ONLINE_REFRESH_EVERY;
+use crate::config::learning::ONLINE_REFRESH_EVERY;
 
 impl OnlineKoopman {
     pub fn new(model: Koopman) -> Self {

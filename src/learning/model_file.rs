@@ -1,8 +1,8 @@
 //! Koopman model files (RON): what `mbsc fit` writes and the conditions load.
 
-use super::basis::Basis;
 use super::data::Trajectory;
 use super::koopman::{Koopman, fit_trajectories};
+use crate::config::Basis;
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 use std::path::Path;

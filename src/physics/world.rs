@@ -123,6 +123,7 @@ fn spawn_terrain(commands: &mut Commands, scene: &SceneConfig, points: &[V2]) {
     let friction = friction(scene.world.terrain_friction);
     let groups = CollisionGroups::new(TERRAIN_GROUP, LANDER_GROUP);
     commands.spawn((
+        Name::new("Terrain"),
         TrialEntity(rank::TERRAIN),
         Terrain {
             points: points.to_vec(),
@@ -138,6 +139,7 @@ fn spawn_terrain(commands: &mut Commands, scene: &SceneConfig, points: &[V2]) {
     ));
     // The floor edge (0, 0)-(W, 0).
     commands.spawn((
+        Name::new("Floor"),
         TrialEntity(rank::FLOOR),
         Staged {
             rank: rank::FLOOR,
@@ -173,6 +175,7 @@ fn spawn_lander(commands: &mut Commands, scene: &SceneConfig, start: &StartDraw)
     );
     let hull = commands
         .spawn((
+            Name::new("Hull"),
             TrialEntity(rank::HULL),
             Hull,
             HullFrame(frame),
@@ -199,6 +202,7 @@ fn spawn_lander(commands: &mut Commands, scene: &SceneConfig, start: &StartDraw)
         for i in [-1.0, 1.0] {
             let (center, angle) = lander::leg_on_hull(scene, i);
             commands.spawn((
+                Name::new("Leg"),
                 Leg { i },
                 ChildOf(hull),
                 pose(center, angle),
@@ -243,6 +247,7 @@ fn spawn_lander(commands: &mut Commands, scene: &SceneConfig, start: &StartDraw)
         // legs sank under load by an amount that depended on the solver iterations, and the
         // resting lander crept sideways by centimetres.
         commands.spawn((
+            Name::new("Leg"),
             TrialEntity(rank::LEGS),
             Leg { i },
             pose(leg.center, leg.angle),

@@ -2,7 +2,7 @@
 //! [`MenuModel`] applies them; "Start free play" and "Run protocol" start a session.
 
 use super::held::HeldAcross;
-use super::menu::{MenuAction, MenuEvent, MenuModel, Mode, Timing};
+use super::menu_model::{MenuAction, MenuEvent, MenuModel, Mode, Timing};
 use super::notice::Notice;
 use super::recording::{self, ProtocolStart};
 use super::{Screen, Session, SessionRoot};
@@ -40,7 +40,7 @@ impl Plugin for MainMenuPlugin {
                 (menu_devices, apply_menu)
                     .chain()
                     .run_if(in_state(Screen::Menu))
-                    .in_set(super::ScreenInput::Read),
+                    .in_set(crate::schedule::FrameSet::Screens),
             );
     }
 }

@@ -1,5 +1,5 @@
 //! The game as people use it: the main menu, free play and the protocol, pause, and the
-//! gamepad's comings and goings. [`menu`] is the plain-Rust menu; one file per screen runs it
+//! gamepad's comings and goings. [`menu_model`] is the plain-Rust menu; one file per screen runs it
 //! (headless too, so tests drive it with injected key and pad events): [`main_menu`], [`play`]
 //! and [`pause`]; the window draws them (`view`).
 //!
@@ -11,18 +11,18 @@
 
 pub mod held;
 pub mod main_menu;
-pub mod menu;
+pub mod menu_model;
 pub mod notice;
 pub mod options;
 pub mod pause;
 pub mod play;
+pub mod playhead;
 pub mod recording;
-pub mod replay;
 
-use crate::schedule::TickGate;
+use crate::schedule::{FrameSet, Tick};
 use crate::study::follower::ProtocolFollowerPlugin;
 use bevy::prelude::*;
-use menu::Mode;
+use menu_model::Mode;
 use std::path::PathBuf;
 
 /// Which screen the game shows.
@@ -34,14 +34,6 @@ pub enum Screen {
     Paused,
     /// A notice between screens (the task before training, the end of a protocol).
     Notice,
-}
-
-/// `Update`'s order for the screens' input: the held keys are forgotten once released before
-/// any screen reads the keys.
-#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum ScreenInput {
-    Held,
-    Read,
 }
 
 /// The running session.
@@ -75,8 +67,7 @@ pub struct SessionPlugin {
 
 impl Plugin for SessionPlugin {
     fn build(&self, app: &mut App) {
-        app.configure_sets(Update, (ScreenInput::Held, ScreenInput::Read).chain())
-            .insert_state(self.start)
+        app.insert_state(self.start)
             .init_resource::<Session>()
             .insert_resource(self.root.clone())
             .add_plugins((
@@ -88,23 +79,12 @@ impl Plugin for SessionPlugin {
                 notice::NoticePlugin,
             ))
             .init_resource::<held::HeldAcross>()
-            .add_systems(Update, held::forget_released.in_set(ScreenInput::Held))
+            .add_systems(Update, held::forget_released.in_set(FrameSet::HeldKeys))
             // Keys held as a menu, pause or notice opens are ignored there until released.
             .add_systems(OnEnter(Screen::Menu), held::note_held)
             .add_systems(OnEnter(Screen::Paused), held::note_held)
             .add_systems(OnEnter(Screen::Notice), held::note_held)
-            .add_systems(OnEnter(Screen::Notice), |mut g: ResMut<TickGate>| {
-                g.running = false
-            })
-            // Ticks run only in play (the menu and pause stop them, physics included).
-            .add_systems(OnEnter(Screen::Menu), |mut g: ResMut<TickGate>| {
-                g.running = false
-            })
-            .add_systems(OnEnter(Screen::Playing), |mut g: ResMut<TickGate>| {
-                g.running = true
-            })
-            .add_systems(OnEnter(Screen::Paused), |mut g: ResMut<TickGate>| {
-                g.running = false
-            });
+            // Ticks run only in play (the menu, pause and notices stop them, physics included).
+            .configure_sets(FixedUpdate, Tick.run_if(in_state(Screen::Playing)));
     }
 }

@@ -73,7 +73,7 @@ impl Plugin for NoticePlugin {
             Update,
             go_on
                 .run_if(in_state(Screen::Notice))
-                .in_set(super::ScreenInput::Read),
+                .in_set(crate::schedule::FrameSet::Screens),
         );
     }
 }

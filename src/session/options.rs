@@ -1,5 +1,5 @@
 //! What `mbsc play` was asked for, as a typed value: the command line builds it, the window
-//! (`view::game`) runs it.
+//! (`view::play_app`) runs it.
 
 use crate::app::RunSpec;
 use std::path::PathBuf;

@@ -3,7 +3,7 @@
 
 use super::Screen;
 use super::main_menu::Menu;
-use super::menu::{ITEMS, Item};
+use super::menu_model::{ITEMS, Item};
 use crate::bookkeeping::trial::{RunLog, abort_trial};
 use crate::input::gamepad::{ActivePad, pad_pressed};
 use crate::state::{ActiveCondition, TrialStart, TrialState};
@@ -33,7 +33,7 @@ impl Plugin for PausePlugin {
                 Update,
                 pause_keys
                     .run_if(in_state(Screen::Paused))
-                    .in_set(super::ScreenInput::Read),
+                    .in_set(crate::schedule::FrameSet::Screens),
             );
     }
 }

@@ -21,7 +21,12 @@ pub struct PlayPlugin;
 impl Plugin for PlayPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<PlayToggles>()
-            .add_systems(Update, play_keys.run_if(in_state(Screen::Playing)))
+            .add_systems(
+                Update,
+                play_keys
+                    .run_if(in_state(Screen::Playing))
+                    .in_set(crate::schedule::FrameSet::Screens),
+            )
             .add_systems(
                 FixedUpdate,
                 end_of_protocol.in_set(crate::schedule::SessionSet::Play),

@@ -15,12 +15,12 @@ use super::runner::{
     Intro, StudySpec, fit_models, general_sources, parallel, run_intros, study_scene,
 };
 use crate::app::{self, RunSpec};
-use crate::autonomy::planner::Variant;
 use crate::bookkeeping::log::{RunWriter, TrialRow, claim_parameters, read_rows};
 use crate::bookkeeping::trial::RunLog;
-use crate::condition::Condition;
 use crate::condition::library::ModelLibrary;
+use crate::config::Condition;
 use crate::config::Named;
+use crate::config::Variant;
 use crate::config::{AllocationRule, SceneConfig};
 use crate::input::pilot::Pilot;
 use crate::input::roster::{ScriptedPilot, scripted_pilot};

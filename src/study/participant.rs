@@ -7,8 +7,8 @@
 
 use crate::config::SceneConfig;
 use crate::config::pilots::HumanParams;
-pub use crate::config::population::{
-    NOVICE, NoisyPopulation, OPERATOR, OperatorParams, OperatorPopulation, PopulationConfig,
+use crate::config::population::{
+    NoisyPopulation, OperatorParams, OperatorPopulation, PopulationConfig,
 };
 use crate::input::impaired::Human;
 use crate::input::operator::Operator;
@@ -173,6 +173,7 @@ pub fn chosen_pilot(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::config::population::{NOVICE, OPERATOR};
 
     #[test]
     fn participant_k_is_the_populations_draw() {

@@ -6,9 +6,9 @@
 //! `trials_per_condition` each, in the order of the participant's row of a balanced Latin square;
 //! then Online x `online_trials`.
 
-use crate::condition::Condition;
+use crate::config::Condition;
 
-pub use crate::config::protocol::ProtocolConfig;
+use crate::config::protocol::ProtocolConfig;
 pub use crate::state::Phase;
 
 /// A balanced Latin square (Williams design) of order `n`: row `r` is the order for participant

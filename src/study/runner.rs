@@ -12,18 +12,20 @@
 //! of `intro/`, `nonlinear/`, `linear/` holds `steps.csv` and `trials.csv`.
 
 use super::follower::{ProtocolFollowerPlugin, ProtocolRun};
-use super::participant::{Participant, ParticipantParams, PopulationConfig, participant_pilot};
-use super::protocol::{Phase, Protocol, ProtocolConfig};
+use super::participant::{Participant, ParticipantParams, participant_pilot};
+use super::protocol::{Phase, Protocol};
 use crate::app::{self, RunSpec};
-use crate::autonomy::planner::Variant;
 use crate::bookkeeping::log::{RunWriter, claim_parameters, trajectory, write_new_file};
 use crate::bookkeeping::trial::RunLog;
-use crate::condition::Condition;
 use crate::condition::library::ModelLibrary;
+use crate::config::Basis;
+use crate::config::Condition;
 use crate::config::Named;
+use crate::config::PopulationConfig;
+use crate::config::ProtocolConfig;
 use crate::config::SceneConfig;
+use crate::config::Variant;
 use crate::input::pilot::Pilot;
-use crate::learning::basis::Basis;
 use crate::learning::data::Trajectory;
 use crate::learning::model_file::{LearnedModel, ModelSource};
 use crate::seed;

@@ -52,6 +52,7 @@ pub fn spawn_bar(parent: &mut ChildSpawnerCommands, label: &str, colour: Color, 
                 },
             ));
             row.spawn((
+                Name::new("Bar"),
                 Bar {
                     value: None,
                     colour,
@@ -66,6 +67,7 @@ pub fn spawn_bar(parent: &mut ChildSpawnerCommands, label: &str, colour: Color, 
             ))
             .with_children(|track| {
                 track.spawn((
+                    Name::new("Fill"),
                     Fill,
                     Node {
                         position_type: PositionType::Absolute,

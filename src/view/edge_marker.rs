@@ -4,6 +4,7 @@
 
 use super::frame::WORLD_MARGIN;
 use crate::physics::world::Hull;
+use crate::schedule::FrameSet;
 use crate::state::Scene;
 use bevy::prelude::*;
 
@@ -20,7 +21,7 @@ pub struct EdgeMarkerPlugin;
 impl Plugin for EdgeMarkerPlugin {
     fn build(&self, app: &mut App) {
         app.add_systems(Startup, spawn_marker)
-            .add_systems(Update, place_marker);
+            .add_systems(Update, place_marker.in_set(FrameSet::View));
     }
 }
 

@@ -2,6 +2,7 @@
 //! lander crashed, and the trail of the last seconds of flight (toggle with T).
 
 use super::scene::GoalRing;
+use crate::schedule::FrameSet;
 use crate::session::play::PlayToggles;
 use crate::state::Observation;
 use crate::state::Outcome;
@@ -31,7 +32,7 @@ pub struct EffectsPlugin;
 impl Plugin for EffectsPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<Effects>()
-            .add_systems(Update, (track, goal_colour, draw));
+            .add_systems(Update, (track, goal_colour, draw).in_set(FrameSet::View));
     }
 }
 

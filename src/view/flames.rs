@@ -2,11 +2,11 @@
 //! its thrust, at a rate and speed that follow its throttle; they cool from white-yellow to red
 //! and fade. Decoration only: nothing here pushes the lander.
 
-use super::motion::{PoseHistory, alpha};
+use super::motion::{PoseHistory, TicksRunning, alpha};
 use crate::physics::engines::EngineFiring;
 use crate::physics::lander::EngineImpulse;
 use crate::physics::world::Hull;
-use crate::schedule::TickGate;
+use crate::schedule::FrameSet;
 use bevy::prelude::*;
 
 /// Sparks per second at full throttle: main engine, side engine.
@@ -58,7 +58,7 @@ pub struct FlamesPlugin;
 impl Plugin for FlamesPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<Sparks>()
-            .add_systems(Update, (shed, draw).chain());
+            .add_systems(Update, (shed, draw).chain().in_set(FrameSet::View));
     }
 }
 
@@ -66,7 +66,7 @@ impl Plugin for FlamesPlugin {
 fn shed(
     time: Res<Time>,
     fixed: Res<Time<Fixed>>,
-    gate: Res<TickGate>,
+    running: TicksRunning,
     firing: Res<EngineFiring>,
     hull: Query<&PoseHistory, With<Hull>>,
     mut sparks: ResMut<Sparks>,
@@ -81,10 +81,10 @@ fn shed(
     let Ok(h) = hull.single() else {
         return;
     };
-    if !gate.running {
+    if !running.get() {
         return;
     }
-    let a = alpha(&fixed, &gate);
+    let a = alpha(&fixed, running.get());
     let engines: [(Option<EngineImpulse>, f64, f32, f32, f32); 2] = [
         (
             firing.main,

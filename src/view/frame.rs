@@ -64,6 +64,7 @@ pub fn world_box(scene: &Scene) -> (f32, f32) {
 fn spawn_cameras_and_panels(mut commands: Commands, scene: Res<Scene>) {
     let (bw, bh) = world_box(&scene);
     commands.spawn((
+        Name::new("Backdrop camera"),
         Camera2d,
         Camera {
             order: -1,
@@ -73,6 +74,7 @@ fn spawn_cameras_and_panels(mut commands: Commands, scene: Res<Scene>) {
         Msaa::Off,
     ));
     commands.spawn((
+        Name::new("World camera"),
         WorldCamera,
         Msaa::Off,
         Camera2d,
@@ -95,6 +97,7 @@ fn spawn_cameras_and_panels(mut commands: Commands, scene: Res<Scene>) {
         ),
     ));
     commands.spawn((
+        Name::new("Panels camera"),
         Camera2d,
         Camera {
             order: 1,
@@ -112,6 +115,7 @@ fn spawn_cameras_and_panels(mut commands: Commands, scene: Res<Scene>) {
             PANEL_BG
         };
         commands.spawn((
+            Name::new(format!("{panel:?} panel")),
             panel,
             Node {
                 position_type: PositionType::Absolute,

@@ -4,9 +4,10 @@
 
 use super::bars::{Bar, HUMAN, spawn_bar};
 use super::frame::{Panel, PanelFont};
-use crate::condition::Condition;
 use crate::config::AllocationRule;
+use crate::config::Condition;
 use crate::config::Named;
+use crate::schedule::FrameSet;
 use crate::session::Screen;
 use crate::state::ActiveCondition;
 use crate::state::Outcome;
@@ -82,7 +83,8 @@ impl Plugin for HudPlugin {
                     update_banner,
                     show_controls_hint,
                     show_in_play,
-                ),
+                )
+                    .in_set(FrameSet::View),
             );
     }
 }
@@ -102,6 +104,7 @@ fn spawn_hud(mut commands: Commands, panels: Query<(Entity, &Panel)>) {
                         TextColor(Color::srgb(0.5, 0.53, 0.62)),
                     ));
                     c.spawn((
+                        Name::new("Flight readout"),
                         PlayOnly,
                         Node {
                             flex_direction: FlexDirection::Column,
@@ -111,6 +114,7 @@ fn spawn_hud(mut commands: Commands, panels: Query<(Entity, &Panel)>) {
                     ))
                     .with_children(|c| {
                         c.spawn((
+                            Name::new("Status text"),
                             StatusText,
                             Text::new(""),
                             TextFont::default(),
@@ -135,6 +139,7 @@ fn spawn_hud(mut commands: Commands, panels: Query<(Entity, &Panel)>) {
                         ..default()
                     });
                     c.spawn((
+                        Name::new("Controls hint"),
                         ControlsHint,
                         Text::new(CONTROLS),
                         TextFont::default(),

@@ -3,6 +3,7 @@
 //! rate. Winit wakes for keys and the mouse but not for gamepads, so a thread with its own
 //! gamepad reader wakes the loop when a pad button is pressed or a pad comes or goes.
 
+use crate::schedule::FrameSet;
 use crate::session::Screen;
 use bevy::prelude::*;
 use bevy::winit::{UpdateMode, WinitSettings};
@@ -19,7 +20,7 @@ pub struct IdlePlugin;
 
 impl Plugin for IdlePlugin {
     fn build(&self, app: &mut App) {
-        app.add_systems(Update, pace)
+        app.add_systems(Update, pace.in_set(FrameSet::View))
             .add_systems(Startup, wake_on_pad_buttons);
     }
 }

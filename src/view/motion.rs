@@ -5,6 +5,7 @@
 
 use crate::physics::world::{Hull, Leg};
 use crate::schedule::{TickGate, TickSet};
+use crate::session::Screen;
 use bevy::prelude::*;
 
 /// A body's pose after the previous tick and after the last one.
@@ -48,9 +49,27 @@ impl Plugin for MotionPlugin {
     }
 }
 
+/// Whether control ticks run: in the game, while the screen is play; in the replay (which has
+/// no screens), while its [`TickGate`] is open.
+#[derive(bevy::ecs::system::SystemParam)]
+pub struct TicksRunning<'w> {
+    gate: Res<'w, TickGate>,
+    screen: Option<Res<'w, State<Screen>>>,
+}
+
+impl TicksRunning<'_> {
+    pub fn get(&self) -> bool {
+        self.gate.running
+            && self
+                .screen
+                .as_ref()
+                .is_none_or(|s| *s.get() == Screen::Playing)
+    }
+}
+
 /// The share of the next tick already elapsed; 1 (the last tick's pose) while ticks are stopped.
-pub fn alpha(time: &Time<Fixed>, gate: &TickGate) -> f32 {
-    if gate.running {
+pub fn alpha(time: &Time<Fixed>, running: bool) -> f32 {
+    if running {
         time.overstep_fraction().clamp(0.0, 1.0)
     } else {
         1.0
@@ -80,11 +99,11 @@ fn record_poses(
 /// Each look's local transform puts it at its body's interpolated pose.
 fn place_looks(
     time: Res<Time<Fixed>>,
-    gate: Res<TickGate>,
+    running: TicksRunning,
     bodies: Query<(&Transform, Option<&PoseHistory>), Without<Smoothed>>,
     mut looks: Query<(&ChildOf, &Smoothed, &mut Transform)>,
 ) {
-    let a = alpha(&time, &gate);
+    let a = alpha(&time, running.get());
     for (parent, s, mut local) in &mut looks {
         let Ok((body, hist)) = bodies.get(parent.parent()) else {
             continue;

@@ -1,7 +1,7 @@
 //! The notice screen (`session::notice`): a title, the lines, and how to go on, in a panel in
 //! the middle of the window.
 
-use super::menu::{DIM, PANEL, SELECTED, TEXT, font, panel};
+use super::screens::{DIM, PANEL, SELECTED, TEXT, font, panel};
 use crate::session::Screen;
 use crate::session::notice::Notice;
 use bevy::prelude::*;
@@ -19,31 +19,29 @@ fn spawn_notice(mut commands: Commands, notice: Res<Notice>) {
         Screen::Playing => "Enter, Space or A: begin",
         _ => "Enter, Space or A: back to the menu",
     };
-    commands
-        .spawn((Name::new("Notice"), panel(Screen::Notice)))
-        .with_children(|p| {
-            p.spawn((
-                Node {
-                    flex_direction: FlexDirection::Column,
-                    padding: UiRect::all(vh(3.5)),
-                    row_gap: vh(1.6),
-                    width: vh(110),
-                    max_width: percent(90),
-                    border_radius: BorderRadius::all(vh(1.5)),
-                    ..default()
-                },
-                BackgroundColor(PANEL),
-            ))
-            .with_children(|c| {
-                c.spawn((
-                    Text::new(notice.title.clone()),
-                    font(4.4),
-                    TextColor(SELECTED),
-                ));
-                for line in &notice.lines {
-                    c.spawn((Text::new(line.clone()), font(2.7), TextColor(TEXT)));
-                }
-                c.spawn((Text::new(go_on), font(2.4), TextColor(DIM)));
-            });
+    commands.spawn(panel(Screen::Notice)).with_children(|p| {
+        p.spawn((
+            Node {
+                flex_direction: FlexDirection::Column,
+                padding: UiRect::all(vh(3.5)),
+                row_gap: vh(1.6),
+                width: vh(110),
+                max_width: percent(90),
+                border_radius: BorderRadius::all(vh(1.5)),
+                ..default()
+            },
+            BackgroundColor(PANEL),
+        ))
+        .with_children(|c| {
+            c.spawn((
+                Text::new(notice.title.clone()),
+                font(4.4),
+                TextColor(SELECTED),
+            ));
+            for line in &notice.lines {
+                c.spawn((Text::new(line.clone()), font(2.7), TextColor(TEXT)));
+            }
+            c.spawn((Text::new(go_on), font(2.4), TextColor(DIM)));
         });
+    });
 }

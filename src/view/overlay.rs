@@ -7,8 +7,10 @@
 use super::bars::{APPLIED, AUTONOMY, Bar, HUMAN, spawn_bar};
 use super::frame::{Panel, PanelFont};
 use crate::allocation::AgreementCounters;
+use crate::condition::ConditionStatus;
 use crate::condition::online::OnlineLearner;
-use crate::condition::{Condition, ConditionStatus};
+use crate::config::Condition;
+use crate::schedule::FrameSet;
 use crate::session::Screen;
 use crate::session::play::PlayToggles;
 use crate::state::ActiveCondition;
@@ -59,7 +61,7 @@ pub struct OverlayPlugin;
 impl Plugin for OverlayPlugin {
     fn build(&self, app: &mut App) {
         app.add_systems(Startup, spawn)
-            .add_systems(Update, (show, update, draw_ghost));
+            .add_systems(Update, (show, update, draw_ghost).in_set(FrameSet::View));
     }
 }
 
@@ -77,8 +79,13 @@ fn spawn(mut commands: Commands, panels: Query<(Entity, &Panel)>) {
         return;
     };
     commands.entity(panel).with_children(|c| {
-        c.spawn((OverlayHint, text("O / F1: experimenter overlay", 0.75, DIM)));
         c.spawn((
+            Name::new("Overlay hint"),
+            OverlayHint,
+            text("O / F1: experimenter overlay", 0.75, DIM),
+        ));
+        c.spawn((
+            Name::new("Overlay body"),
             OverlayBody,
             Node {
                 flex_direction: FlexDirection::Column,
@@ -104,6 +111,7 @@ fn spawn(mut commands: Commands, panels: Query<(Entity, &Panel)>) {
                 b.spawn((Verdict(axis), text("", 0.85, DIM)));
             }
             b.spawn((
+                Name::new("Notes"),
                 Notes,
                 text("", 0.8, TEXT),
                 Node {

@@ -16,9 +16,9 @@ use crate::config::SceneConfig;
 use crate::physics::engines::EngineFiring;
 use crate::physics::lander::{self, Dispersion};
 use crate::physics::world::{Hull, Leg, Terrain};
-use crate::schedule::TickGate;
+use crate::schedule::{FrameSet, TickGate};
 use crate::seed;
-use crate::session::replay::{Playhead, RecordedTrial};
+use crate::session::playhead::{Playhead, RecordedTrial};
 use crate::state::Scene;
 use bevy::prelude::*;
 use bevy::winit::{UpdateMode, WinitSettings};
@@ -94,7 +94,15 @@ pub fn run(o: ReplayOptions) -> Result<(), String> {
         .init_resource::<EngineFiring>()
         .add_plugins(super::window::WorldViewPlugin)
         .add_systems(Startup, (spawn_lander, spawn_panels))
-        .add_systems(Update, (keys, play, show_terrain, pose, panels).chain());
+        .add_systems(
+            Update,
+            (
+                keys.in_set(FrameSet::Screens),
+                (play, show_terrain, pose, panels)
+                    .chain()
+                    .in_set(FrameSet::View),
+            ),
+        );
     super::screenshot::shoot(&mut app, o.screenshot.as_ref(), o.frames);
     match app.run() {
         AppExit::Success => Ok(()),
@@ -103,9 +111,9 @@ pub fn run(o: ReplayOptions) -> Result<(), String> {
 }
 
 fn spawn_lander(mut commands: Commands) {
-    commands.spawn((Hull, Transform::default()));
+    commands.spawn((Name::new("Hull"), Hull, Transform::default()));
     for i in [-1.0, 1.0] {
-        commands.spawn((Leg { i }, Transform::default()));
+        commands.spawn((Name::new("Leg"), Leg { i }, Transform::default()));
     }
 }
 
@@ -165,6 +173,7 @@ fn spawn_panels(mut commands: Commands, panels: Query<(Entity, &Panel)>) {
                         spawn_bar(c, "applied", APPLIED, Gauge::Applied(axis));
                     }
                     c.spawn((
+                        Name::new("Verdicts"),
                         Verdicts,
                         text("", 0.85, bright),
                         Node {

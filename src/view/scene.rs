@@ -4,6 +4,7 @@
 
 use crate::physics::lander::{self, V2};
 use crate::physics::world::{Hull, Leg, Terrain};
+use crate::schedule::FrameSet;
 use crate::state::Scene;
 use bevy::asset::RenderAssetUsages;
 use bevy::mesh::{Indices, PrimitiveTopology};
@@ -26,7 +27,7 @@ pub struct ScenePlugin;
 impl Plugin for ScenePlugin {
     fn build(&self, app: &mut App) {
         app.add_systems(Startup, (spawn_backdrop, spawn_goal, make_lander_look))
-            .add_systems(Update, (dress_terrain, dress_lander));
+            .add_systems(Update, (dress_terrain, dress_lander).in_set(FrameSet::View));
     }
 }
 

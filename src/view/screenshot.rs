@@ -1,5 +1,6 @@
 //! `mbsc play --screenshot FILE.png`: run a few frames, save the window, exit.
 
+use crate::schedule::FrameSet;
 use bevy::prelude::*;
 use bevy::render::view::screenshot::{Screenshot, save_to_disk};
 use std::path::PathBuf;
@@ -50,7 +51,7 @@ impl Plugin for ScreenshotPlugin {
             seen: 0,
             requested: false,
         })
-        .add_systems(Update, take);
+        .add_systems(Update, take.in_set(FrameSet::Capture));
     }
 }
 
@@ -75,7 +76,7 @@ pub struct ScreenshotKeyPlugin;
 
 impl Plugin for ScreenshotKeyPlugin {
     fn build(&self, app: &mut App) {
-        app.add_systems(Update, on_key);
+        app.add_systems(Update, on_key.in_set(FrameSet::Capture));
     }
 }
 

@@ -78,7 +78,7 @@ fn shipped_scenes_load() {
     let ip =
         mbsc::config::SceneConfig::load(std::path::Path::new("scenes/inner-product.ron")).unwrap();
     let mut expected = mbsc::config::SceneConfig::default();
-    expected.allocation.rule = mbsc::allocation::mda::AllocationRule::InnerProduct;
+    expected.allocation.rule = mbsc::config::AllocationRule::InnerProduct;
     assert_eq!(ip, expected);
 }
 
@@ -639,7 +639,7 @@ fn replay_refuses_a_cut_short_steps_file_naming_the_trial() {
     let tmp = tempfile::tempdir().unwrap();
     let run = tmp.path().join("r");
     simulate_ok(&run, &["--pilot", "expert", "--trials", "3", "--seed", "4"]);
-    assert_eq!(mbsc::session::replay::load_run(&run).unwrap().len(), 3);
+    assert_eq!(mbsc::session::playhead::load_run(&run).unwrap().len(), 3);
     // `head -n 400 R/steps.csv > T/steps.csv; cp R/trials.csv T/`, as the issue did.
     let cut = tmp.path().join("t");
     std::fs::create_dir_all(&cut).unwrap();
@@ -647,7 +647,7 @@ fn replay_refuses_a_cut_short_steps_file_naming_the_trial() {
     let first: Vec<&str> = steps.lines().take(400).collect();
     std::fs::write(cut.join("steps.csv"), first.join("\n") + "\n").unwrap();
     std::fs::copy(run.join("trials.csv"), cut.join("trials.csv")).unwrap();
-    let e = mbsc::session::replay::load_run(&cut).unwrap_err();
+    let e = mbsc::session::playhead::load_run(&cut).unwrap_err();
     assert!(
         e.contains("steps.csv holds") && e.contains("cut short or damaged"),
         "{e}"
@@ -657,7 +657,7 @@ fn replay_refuses_a_cut_short_steps_file_naming_the_trial() {
     let fewer: Vec<&str> = trials.lines().take(3).collect();
     std::fs::write(cut.join("steps.csv"), &steps).unwrap();
     std::fs::write(cut.join("trials.csv"), fewer.join("\n") + "\n").unwrap();
-    let e = mbsc::session::replay::load_run(&cut).unwrap_err();
+    let e = mbsc::session::playhead::load_run(&cut).unwrap_err();
     assert!(e.contains("trial 2, which trials.csv does not list"), "{e}");
 }
 

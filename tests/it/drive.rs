@@ -10,7 +10,7 @@ use mbsc::app::{self, RunSpec};
 use mbsc::condition::library::ModelLibrary;
 use mbsc::config::SceneConfig;
 use mbsc::session::main_menu::Menu;
-use mbsc::session::menu::Item;
+use mbsc::session::menu_model::Item;
 use mbsc::session::{Screen, SessionPlugin, SessionRoot};
 
 pub fn menu_app(root: &std::path::Path) -> App {
@@ -142,7 +142,7 @@ pub fn connect(a: &mut App, pad: Entity) {
 
 /// Moves the menu's cursor down to `item` with the arrow key.
 pub fn go_to(a: &mut App, item: Item) {
-    for _ in 0..mbsc::session::menu::ITEMS.len() {
+    for _ in 0..mbsc::session::menu_model::ITEMS.len() {
         if a.world().resource::<Menu>().0.item() == item {
             return;
         }
@@ -154,6 +154,6 @@ pub fn go_to(a: &mut App, item: Item) {
 /// Types participant ID `id` over the menu's current one.
 pub fn set_participant(a: &mut App, id: &str) {
     go_to(a, Item::Participant);
-    press(a, KeyCode::Backspace, mbsc::session::menu::MAX_ID_LEN);
+    press(a, KeyCode::Backspace, mbsc::session::menu_model::MAX_ID_LEN);
     type_text(a, id);
 }

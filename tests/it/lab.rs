@@ -8,7 +8,7 @@ use mbsc::config::{SceneConfig, Variant};
 use mbsc::input::roster::{PilotChoice, ScriptedPilot};
 use mbsc::session::Screen;
 use mbsc::session::main_menu::Menu;
-use mbsc::session::menu::Item;
+use mbsc::session::menu_model::Item;
 use mbsc::session::notice::Notice;
 use mbsc::state::{TrialPhase, TrialState};
 use std::path::Path;

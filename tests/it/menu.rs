@@ -5,30 +5,39 @@ use crate::drive::*;
 use bevy::input::gamepad::{GamepadConnection, GamepadConnectionEvent};
 use bevy::input::keyboard::Key;
 use bevy::prelude::*;
-use mbsc::condition::Condition;
 use mbsc::config::AllocationRule;
+use mbsc::config::Condition;
 use mbsc::config::SceneConfig;
-use mbsc::schedule::TickGate;
 use mbsc::session::Screen;
 use mbsc::session::main_menu::Menu;
-use mbsc::session::menu::Item;
+use mbsc::session::menu_model::Item;
 use mbsc::session::pause::PauseMenu;
 use mbsc::state::ActiveCondition;
 use mbsc::state::AutonomyCommand;
 use mbsc::state::TrialState;
+
+/// Whether control ticks are stopped: five frames record no tick and move no trial on.
+fn ticks_stopped(a: &mut App) -> bool {
+    let at = |a: &App| {
+        let t = a.world().resource::<TrialState>();
+        (t.total_ticks, t.step, t.index, t.phase)
+    };
+    let before = at(a);
+    for _ in 0..5 {
+        a.update();
+    }
+    at(a) == before
+}
 
 #[test]
 fn picking_a_condition_and_starting_enters_it() {
     let tmp = tempfile::tempdir().unwrap();
     let mut a = menu_app(tmp.path());
     assert_eq!(screen(&a), Screen::Menu);
-    assert!(
-        !a.world().resource::<TickGate>().running,
-        "no ticks in the menu"
-    );
+    assert!(ticks_stopped(&mut a), "no ticks in the menu");
     assert_eq!(
         a.world().resource::<Menu>().0.item(),
-        mbsc::session::menu::Item::Participant,
+        mbsc::session::menu_model::Item::Participant,
         "the menu opens on the participant ID"
     );
     // Down from the ID to "Condition", three to the right: Expert.
@@ -47,10 +56,7 @@ fn picking_a_condition_and_starting_enters_it() {
         a.world().resource::<mbsc::state::Scene>().allocation.rule,
         AllocationRule::Blend
     );
-    for _ in 0..5 {
-        a.update();
-    }
-    assert!(a.world().resource::<TickGate>().running);
+    assert!(!ticks_stopped(&mut a), "ticks run in play");
     assert!(
         a.world().resource::<AutonomyCommand>().0.is_some(),
         "the expert model's autonomy runs"
@@ -221,10 +227,7 @@ fn the_protocol_runs_from_the_menu_and_saves_the_individual_model() {
         Screen::Notice,
         "the task's instructions come first"
     );
-    assert!(
-        !a.world().resource::<TickGate>().running,
-        "no ticks on a notice"
-    );
+    assert!(ticks_stopped(&mut a), "no ticks on a notice");
     press(&mut a, KeyCode::Enter, 1);
     assert_eq!(screen(&a), Screen::Playing, "{}", menu_message(&a));
     let mut seen = vec![];

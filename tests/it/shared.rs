@@ -3,14 +3,15 @@
 
 use crate::common::*;
 use bevy::prelude::*;
-use mbsc::allocation::mda::AllocationRule;
 use mbsc::app::{self, RunSpec};
-use mbsc::autonomy::planner::Variant;
 use mbsc::bookkeeping::log::RunWriter;
+use mbsc::condition::ConditionStatus;
 use mbsc::condition::library::ModelLibrary;
 use mbsc::condition::online::OnlineLearner;
-use mbsc::condition::{Condition, ConditionStatus};
+use mbsc::config::AllocationRule;
+use mbsc::config::Condition;
 use mbsc::config::SceneConfig;
+use mbsc::config::Variant;
 use mbsc::input::roster::scripted_pilot;
 use mbsc::state::ActiveCondition;
 use mbsc::state::ActiveVariant;

@@ -8,9 +8,9 @@
 use super::effects::EffectsPlugin;
 use super::hud::HudPlugin;
 use super::idle::IdlePlugin;
-use super::menu::MenuViewPlugin;
 use super::notice::NoticeViewPlugin;
 use super::overlay::OverlayPlugin;
+use super::screens::MenuViewPlugin;
 use super::window::WorldViewPlugin;
 use crate::app::{self, CorePlugin};
 use crate::bookkeeping::log::RunWriter;
@@ -117,15 +117,16 @@ pub fn run(a: GameOptions) -> Result<(), String> {
         let at = (a.frames * 2 / 3).max(1);
         game.add_systems(
             Update,
-            move |mut seen: Local<u32>,
-                  mut pause: ResMut<PauseMenu>,
-                  mut next: ResMut<NextState<Screen>>| {
+            (move |mut seen: Local<u32>,
+                   mut pause: ResMut<PauseMenu>,
+                   mut next: ResMut<NextState<Screen>>| {
                 *seen += 1;
                 if *seen == at {
                     *pause = PauseMenu::default();
                     next.set(Screen::Paused);
                 }
-            },
+            })
+            .in_set(crate::schedule::FrameSet::Screens),
         );
     }
     super::screenshot::shoot(&mut game, a.screenshot.as_ref(), a.frames);

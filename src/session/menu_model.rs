@@ -1,10 +1,10 @@
 //! The main menu as a plain value: the items, the cursor, what each action does, and the checks
 //! that refuse a bad start (an empty or odd participant ID, a condition without its model).
 
-use crate::autonomy::planner::Variant;
-use crate::condition::Condition;
 use crate::config::AllocationRule;
+use crate::config::Condition;
 use crate::config::Hand;
+use crate::config::Variant;
 use strum::VariantArray;
 
 /// What the player or experimenter asked for, from any device.

@@ -1,11 +1,12 @@
 //! The main menu and the pause menu, drawn with Bevy UI. The menu itself lives in
-//! `session::menu` (plain Rust) and `session::main_menu` (keys and pad); here the lines are drawn,
+//! `session::menu_model` (plain Rust) and `session::main_menu` (keys and pad); here the lines are drawn,
 //! the selected one highlighted, and the mouse can hover and click them.
 
-use crate::condition::Condition;
 use crate::condition::library::ModelLibrary;
+use crate::config::Condition;
+use crate::schedule::FrameSet;
 use crate::session::main_menu::{Menu, MenuInput, has_model};
-use crate::session::menu::{ITEMS, MenuAction};
+use crate::session::menu_model::{ITEMS, MenuAction};
 use crate::session::pause::{PAUSE_ITEMS, PauseMenu};
 use crate::session::{Screen, SessionRoot};
 use bevy::prelude::*;
@@ -39,9 +40,18 @@ impl Plugin for MenuViewPlugin {
             .add_systems(OnEnter(Screen::Paused), spawn_pause)
             .add_systems(
                 Update,
-                (mouse, update_menu).chain().run_if(in_state(Screen::Menu)),
+                (
+                    mouse.in_set(FrameSet::Pointer),
+                    update_menu.in_set(FrameSet::View),
+                )
+                    .run_if(in_state(Screen::Menu)),
             )
-            .add_systems(Update, update_pause.run_if(in_state(Screen::Paused)));
+            .add_systems(
+                Update,
+                update_pause
+                    .run_if(in_state(Screen::Paused))
+                    .in_set(FrameSet::View),
+            );
     }
 }
 
@@ -55,6 +65,7 @@ pub(super) fn font(vh: f32) -> TextFont {
 /// The dimmed full-window backdrop a screen's panel sits on, gone when `state` ends.
 pub(super) fn panel(state: Screen) -> impl Bundle {
     (
+        Name::new(format!("{state:?} screen")),
         DespawnOnExit(state),
         Node {
             position_type: PositionType::Absolute,
@@ -100,6 +111,7 @@ fn spawn_menu(mut commands: Commands) {
             ));
             for i in 0..ITEMS.len() {
                 c.spawn((
+                    Name::new("Menu line"),
                     MenuLine(i),
                     Button,
                     Node {
