@@ -217,7 +217,13 @@ mod tests {
             "median lead {}",
             leads[200]
         );
-        assert!(leads[20] < 0.7 * leads[200] && leads[380] > 1.3 * leads[200]);
+        // Log-normal: the 5th and 95th percentiles lie exp(-/+ 1.645 sd) from the median.
+        let sd = OperatorPopulation::default().lead_log_sd;
+        for (q, z) in [(20, -1.645), (380, 1.645)] {
+            let want = (z * sd).exp();
+            let got = leads[q] / leads[200];
+            assert!((got / want - 1.0).abs() < 0.06, "percentile {q}: {got} (want {want})");
+        }
         // No spread: everyone is the centre.
         let still = PopulationConfig::Operators(OperatorPopulation {
             delay_sd: 0.0,
