@@ -410,7 +410,7 @@ mod tests {
     }
 
     #[test]
-    fn a_hull_box2d_could_not_build_is_refused_by_name() {
+    fn a_hull_box2d_could_not_build_is_refused_naming_the_field() {
         use world::hull_problem;
         assert_eq!(
             hull_problem(&LanderConfig::default().hull_vertices_px),

@@ -4,7 +4,7 @@
 use crate::common::{mbsc, simulate_ok};
 
 #[test]
-fn scene_with_a_wrong_field_is_refused_by_name() {
+fn scene_with_a_wrong_field_is_refused_naming_it() {
     let tmp = tempfile::tempdir().unwrap();
     let scene = tmp.path().join("bad.ron");
     std::fs::write(&scene, "(engines: (main_powr: 13.0))").unwrap();
@@ -26,7 +26,7 @@ fn scene_with_a_wrong_field_is_refused_by_name() {
 }
 
 #[test]
-fn scene_with_a_value_out_of_range_is_refused_by_name() {
+fn scene_with_a_value_out_of_range_is_refused_naming_it() {
     let tmp = tempfile::tempdir().unwrap();
     let scene = tmp.path().join("bad.ron");
     std::fs::write(&scene, "(success: (max_distance: -1.0))").unwrap();
