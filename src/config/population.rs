@@ -87,13 +87,13 @@ pub const OPERATOR: OperatorParams = OperatorParams {
     delay_ticks: 3,
     refractory_ticks: 5,
     press: 1.0,
-    lead: 0.4013218647670102,
+    lead: 0.33041296623489097,
     learning_rate: 0.01,
-    lapse_rate: 0.04226595344556887,
+    lapse_rate: 0.04118465503078993,
     lapse_ticks: 8,
     remnant: 0.05,
     rest_tremor: 0.1,
-    descent_speed: 0.1,
+    descent_speed: 0.15448035465384202,
 };
 
 /// How operators spread around the centre.
@@ -120,7 +120,7 @@ impl Default for OperatorPopulation {
             centre: OPERATOR,
             delay_sd: 0.5,
             refractory_sd: 1.0,
-            lead_log_sd: 0.1874904295739918,
+            lead_log_sd: 0.20040213650136096,
             lapse_log_sd: 0.5,
             learning_spread: true,
         }
