@@ -239,11 +239,10 @@ pub fn run(only: Option<&str>, scale: f64) -> Result<(), String> {
         .filter(|b| only.is_none_or(|o| b.as_str().contains(o)))
         .collect();
     if chosen.is_empty() {
-        let names: Vec<&str> = Benchmark::VARIANTS.iter().map(|b| b.as_str()).collect();
         return Err(format!(
             "--only `{}` names no benchmark; the benchmarks are: {}",
             only.unwrap_or_default(),
-            names.join(", ")
+            Benchmark::names()
         ));
     }
     let fx = Fixtures::load()?;

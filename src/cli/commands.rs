@@ -176,11 +176,9 @@ pub fn compare(a: &CompareArgs) -> Result<(), String> {
             .iter()
             .map(|p| {
                 ScriptedPilot::parse(p).ok_or_else(|| {
-                    let names: Vec<&str> =
-                        ScriptedPilot::VARIANTS.iter().map(|p| p.as_str()).collect();
                     format!(
                         "--peers: unknown pilot `{p}`; choose scripted pilots of: {}, or none",
-                        names.join(", ")
+                        ScriptedPilot::names()
                     )
                 })
             })

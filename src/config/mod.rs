@@ -54,6 +54,12 @@ pub trait Named:
     fn parse(s: &str) -> Option<Self> {
         s.parse().ok()
     }
+
+    /// Every variant's name, comma-separated, for a message that lists the choices.
+    fn names() -> String {
+        let names: Vec<&str> = Self::VARIANTS.iter().map(|v| v.as_str()).collect();
+        names.join(", ")
+    }
 }
 
 /// `#[serde(with = "log_name")]`: a [`Named`] enum in a CSV column under its kebab-case name,
@@ -67,10 +73,7 @@ pub mod log_name {
     }
 
     fn from_name<T: Named, E: serde::de::Error>(s: &str) -> Result<T, E> {
-        T::parse(s).ok_or_else(|| {
-            let names: Vec<&str> = T::VARIANTS.iter().map(|v| v.as_str()).collect();
-            E::custom(format!("`{s}` is not one of {}", names.join(", ")))
-        })
+        T::parse(s).ok_or_else(|| E::custom(format!("`{s}` is not one of {}", T::names())))
     }
 
     pub fn deserialize<'de, T: Named, D: Deserializer<'de>>(d: D) -> Result<T, D::Error> {

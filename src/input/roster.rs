@@ -6,7 +6,6 @@ use super::pilot::{Expert, Flip, Idle, Pilot};
 use crate::config::{Named, SceneConfig};
 use std::fmt;
 use std::str::FromStr;
-use strum::VariantArray;
 
 /// The scripted pilots: `expert` (to the goal), `idle` (no input), `flip` (upside down),
 /// `drift` (flies out to the left), `hover` (holds 3 m above the goal), `climb` (holds 20 m above
@@ -21,7 +20,6 @@ use strum::VariantArray;
     Eq,
     PartialOrd,
     Ord,
-    clap::ValueEnum,
     strum::IntoStaticStr,
     strum::EnumString,
     strum::VariantArray,
@@ -77,10 +75,9 @@ impl FromStr for PilotChoice {
         {
             return Ok(Self::Participant(k));
         }
-        let names: Vec<&str> = ScriptedPilot::VARIANTS.iter().map(|p| p.as_str()).collect();
         Err(format!(
             "unknown pilot `{name}`; choose one of: {}, {}, {PARTICIPANT_PILOT_PREFIX}K (K = 0, 1, ...)",
-            names.join(", "),
+            ScriptedPilot::names(),
             Self::AUTONOMY
         ))
     }
@@ -115,6 +112,7 @@ pub fn scripted_pilot(which: ScriptedPilot, cfg: &SceneConfig) -> Box<dyn Pilot>
 #[cfg(test)]
 mod tests {
     use super::*;
+    use strum::VariantArray;
 
     #[test]
     fn unknown_pilot_is_refused_with_the_list() {

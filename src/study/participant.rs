@@ -222,7 +222,10 @@ mod tests {
         for (q, z) in [(20, -1.645), (380, 1.645)] {
             let want = (z * sd).exp();
             let got = leads[q] / leads[200];
-            assert!((got / want - 1.0).abs() < 0.06, "percentile {q}: {got} (want {want})");
+            assert!(
+                (got / want - 1.0).abs() < 0.06,
+                "percentile {q}: {got} (want {want})"
+            );
         }
         // No spread: everyone is the centre.
         let still = PopulationConfig::Operators(OperatorPopulation {
