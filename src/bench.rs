@@ -84,6 +84,10 @@ pub enum Benchmark {
     Fit5000,
     /// One tick of the headless app under User Only.
     PhysicsTick,
+    /// The same tick recorded as the game records a person: each tick's row handed to the
+    /// operating system as it is flown, synced to the device once a second (the cost of
+    /// crash-consistent recording is this less `physics-tick`).
+    RecordedTick,
     /// One tick under Expert Koopman: physics, SAC, MDA, bookkeeping.
     FullTick,
 }
@@ -122,6 +126,24 @@ impl Fixtures {
             samples.push((a.to_vec(), b.to_vec()))
         });
         samples
+    }
+}
+
+/// A scratch folder under the system's temporary folder, removed when dropped.
+struct Scratch(PathBuf);
+
+impl Scratch {
+    fn new() -> Self {
+        let nanos = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_nanos());
+        Self(std::env::temp_dir().join(format!("mbsc-bench-{}-{nanos}", std::process::id())))
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
     }
 }
 
@@ -203,13 +225,13 @@ pub fn workload(b: Benchmark, fx: &Fixtures) -> Workload {
                 }),
             )
         }
-        Benchmark::PhysicsTick | Benchmark::FullTick => {
+        Benchmark::PhysicsTick | Benchmark::RecordedTick | Benchmark::FullTick => {
             let scene = SceneConfig::default();
             let mut spec = RunSpec::new(scene.clone(), 1, None);
-            spec.condition = if b == Benchmark::PhysicsTick {
-                Condition::UserOnly
-            } else {
+            spec.condition = if b == Benchmark::FullTick {
                 Condition::Expert
+            } else {
+                Condition::UserOnly
             };
             spec.models.insert(
                 Condition::Expert,
@@ -223,7 +245,19 @@ pub fn workload(b: Benchmark, fx: &Fixtures) -> Workload {
             );
             let mut a = app::headless_app(&spec);
             app::set_pilot(&mut a, scripted_pilot(ScriptedPilot::Expert, &scene));
-            work(50_000.0, Box::new(move |_| a.update()))
+            let scratch = (b == Benchmark::RecordedTick).then(Scratch::new);
+            if let Some(s) = &scratch {
+                let w = crate::bookkeeping::log::RunWriter::create_for_person(&s.0.join("run"))
+                    .expect("a scratch folder for the recorded tick");
+                app::set_writer(&mut a, w);
+            }
+            work(
+                50_000.0,
+                Box::new(move |_| {
+                    let _keep = &scratch;
+                    a.update();
+                }),
+            )
         }
     }
 }

@@ -104,6 +104,7 @@ mod tests {
             phase: Some(phase),
             outcome,
             mda_rule: None,
+            aborted_by: None,
             x: vec![[0.0; 6]; ticks],
             u: vec![[0.0; 2]; ticks],
             admitted: [0; 2],

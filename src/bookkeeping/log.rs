@@ -1,17 +1,74 @@
-//! The run's two CSV files: `steps.csv` (one row per tick) and `trials.csv` (one row per trial).
+//! The run's CSV files: `steps.csv` (one row per tick), `trials.csv` (one row per trial) and,
+//! for a person's recording, `started.csv` (one row per trial as it starts).
 //!
 //! `steps.csv` begins with SPEC section 10's columns, so every tool that reads the study's
 //! trajectory format reads it. A run writes into a folder it creates itself: an existing folder
-//! is refused, so no recorded data is ever overwritten.
+//! is refused, so no recorded data is ever overwritten. How rows reach the disk is the writer's
+//! [`Durability`]; how a folder is read back, damaged or not, is `run_folder`.
 
-use crate::config::{AllocationRule, Condition};
+use crate::config::{AllocationRule, Condition, Hand};
 use crate::learning::data::Trajectory;
 use crate::state::Outcome;
 use crate::state::Phase;
 use serde::{Deserialize, Serialize};
 use std::fs::{self, File};
-use std::io::{self, BufWriter};
+use std::io::{self, Write};
 use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// Why a trial ended as `aborted` (the `aborted_by` column; empty for other outcomes and in
+/// logs from before the column).
+#[derive(strum::IntoStaticStr, strum::EnumString, strum::VariantArray, strum::Display)]
+#[strum(serialize_all = "kebab-case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum AbortCause {
+    /// "Restart trial" in the pause menu: the trial is flown again, and this attempt is left
+    /// out of every count the protocol and the paper's analysis make.
+    Restart,
+    /// "Back to menu" in the pause menu: the session stops here (it is offered for a restart).
+    Menu,
+    /// The program ended with the trial in flight (a closed window, a signal): its rows were
+    /// written by the exit systems.
+    Exit,
+    /// Never written: a reader gives this to a trial whose steps reached the disk but whose
+    /// row did not (the process was killed, or the machine lost power), recovered after a
+    /// crash. Left out of the counts, as the protocol never counted it.
+    Crash,
+}
+
+impl crate::config::Named for AbortCause {}
+
+impl AbortCause {
+    /// For people: "restarted", "recovered after a crash", ...
+    pub fn label(self) -> &'static str {
+        match self {
+            AbortCause::Restart => "restarted (flown again)",
+            AbortCause::Menu => "stopped from the pause menu",
+            AbortCause::Exit => "the program ended",
+            AbortCause::Crash => "recovered after a crash",
+        }
+    }
+}
+
+/// What `trials.csv` records of a person's input settings for each trial (SPEC 4): empty for
+/// simulated pilots.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct InputRecord {
+    pub dominant_hand: Option<Hand>,
+    pub invert_side_axis: Option<bool>,
+    pub dead_zone: Option<f64>,
+}
+
+impl InputRecord {
+    /// The mapping in force.
+    pub fn of(cfg: &crate::config::InputConfig) -> Self {
+        Self {
+            dominant_hand: Some(cfg.dominant_hand),
+            invert_side_axis: Some(cfg.invert_side_axis),
+            dead_zone: Some(cfg.dead_zone),
+        }
+    }
+}
 
 /// One tick: the goal-relative state at the tick, the human's input, then what the autonomy
 /// wanted, what was applied, which axes MDA admitted, and the condition. It begins with SPEC
@@ -71,18 +128,152 @@ pub struct TrialRow<F = f32> {
     /// the column existed.
     #[serde(default, with = "crate::config::log_name::option")]
     pub mda_rule: Option<AllocationRule>,
+    /// Why an `aborted` trial was (see [`AbortCause`]); empty otherwise.
+    #[serde(default, with = "crate::config::log_name::option")]
+    pub aborted_by: Option<AbortCause>,
+    /// The person's input settings during the trial (SPEC 4); empty for simulated pilots and
+    /// in logs from before the columns.
+    #[serde(default, with = "hand_column")]
+    pub dominant_hand: Option<Hand>,
+    #[serde(default)]
+    pub invert_side_axis: Option<bool>,
+    #[serde(default)]
+    pub dead_zone: Option<F>,
+    /// What gave the human's input during the trial: `gamepad`, `keyboard`, both joined by
+    /// `+`, `script` (a scripted pilot in the game), or `none` (nothing was pressed); empty
+    /// for simulated pilots.
+    #[serde(default)]
+    pub input_device: Option<String>,
 }
 
-/// Writes a run's files; rows of a trial reach the disk when the trial ends.
+impl<F> TrialRow<F> {
+    /// Whether the protocol and the paper's analysis count this trial: every trial but a
+    /// restarted attempt (flown again) and one recovered after a crash (the protocol never
+    /// heard of it). An `aborted` row from before the `aborted_by` column counts, as it did.
+    pub fn counts(&self) -> bool {
+        !matches!(
+            self.aborted_by,
+            Some(AbortCause::Restart | AbortCause::Crash)
+        )
+    }
+}
+
+/// The `dominant_hand` column: `left`, `right` or empty.
+mod hand_column {
+    use crate::config::Hand;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(h: &Option<Hand>, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(match h {
+            Some(Hand::Left) => "left",
+            Some(Hand::Right) => "right",
+            None => "",
+        })
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Hand>, D::Error> {
+        match Option::<String>::deserialize(d)?.as_deref().unwrap_or("") {
+            "" => Ok(None),
+            "left" => Ok(Some(Hand::Left)),
+            "right" => Ok(Some(Hand::Right)),
+            other => Err(serde::de::Error::custom(format!(
+                "`{other}` is not a hand (left or right)"
+            ))),
+        }
+    }
+}
+
+/// How a writer's rows reach the disk.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Durability {
+    /// A person's recording: each tick's row is handed to the operating system as it is
+    /// flown (a killed process loses nothing flown), each trial's start goes to
+    /// `started.csv` (so a trial cut short by a crash is known whole: seed, phase, start) and
+    /// the files are synced to the device at least once every [`SYNC_EVERY`] of flight and
+    /// at every trial's end (a power cut loses at most that second).
+    Flight,
+    /// Simulated pilots: rows are buffered and written when the trial ends (a killed study is
+    /// finished by `--resume`, which flies unfinished participants again).
+    Batch,
+}
+
+/// The serialising buffer of one row (a longer row is written in pieces into memory).
+const ROW_BUFFER: usize = 512;
+
+/// A person's recording is synced to the device at least this often while a trial is flown.
+pub const SYNC_EVERY: Duration = Duration::from_secs(1);
+
+/// One CSV file written a whole line at a time: a row is serialised to memory first, so what
+/// reaches the file is always whole lines, except when the process dies inside a write (the
+/// reader drops such a cut last line, with a note).
+struct LineFile {
+    file: File,
+    pending: Vec<u8>,
+}
+
+impl LineFile {
+    fn create(path: PathBuf, header: &[u8]) -> Result<Self, String> {
+        let mut file = File::create_new(&path)
+            .map_err(|e| format!("cannot create {}: {e}", path.display()))?;
+        file.write_all(header)
+            .map_err(|e| format!("writing {}: {e}", path.display()))?;
+        Ok(Self {
+            file,
+            pending: Vec::new(),
+        })
+    }
+
+    /// Adds a row to what is pending (a small writer per row: a row is ~150 bytes).
+    fn push<R: Serialize>(&mut self, r: &R) -> io::Result<()> {
+        let mut w = csv::WriterBuilder::new()
+            .has_headers(false)
+            .buffer_capacity(ROW_BUFFER)
+            .from_writer(&mut self.pending);
+        w.serialize(r)?;
+        w.flush()
+    }
+
+    /// Hands what is pending to the operating system.
+    fn write_out(&mut self) -> io::Result<()> {
+        if !self.pending.is_empty() {
+            self.file.write_all(&self.pending)?;
+            self.pending.clear();
+        }
+        Ok(())
+    }
+
+    fn sync(&mut self) -> io::Result<()> {
+        self.write_out()?;
+        self.file.sync_data()
+    }
+}
+
+/// Writes a run's files, as its [`Durability`] says.
 pub struct RunWriter {
     dir: PathBuf,
-    steps: csv::Writer<BufWriter<File>>,
-    trials: csv::Writer<BufWriter<File>>,
+    durability: Durability,
+    steps: LineFile,
+    trials: LineFile,
+    /// `started.csv`, for [`Durability::Flight`].
+    started: Option<LineFile>,
+    last_sync: Instant,
+    /// Rows written so far (any file).
+    rows: u64,
 }
 
 impl RunWriter {
-    /// Create `dir` (its parents may exist; `dir` itself must not) and the two files in it.
+    /// Create `dir` (its parents may exist; `dir` itself must not) and its files, for
+    /// simulated pilots ([`Durability::Batch`]).
     pub fn create(dir: &Path) -> Result<Self, String> {
+        Self::create_with(dir, Durability::Batch)
+    }
+
+    /// As [`RunWriter::create`], for a person's recording ([`Durability::Flight`]).
+    pub fn create_for_person(dir: &Path) -> Result<Self, String> {
+        Self::create_with(dir, Durability::Flight)
+    }
+
+    pub fn create_with(dir: &Path, durability: Durability) -> Result<Self, String> {
         if dir.exists() {
             return Err(format!(
                 "output folder {} already exists; recorded data is never overwritten, so choose a new folder",
@@ -96,43 +287,133 @@ impl RunWriter {
         fs::create_dir(dir)
             .map_err(|e| format!("cannot create output folder {}: {e}", dir.display()))?;
         // Each file gets its header now, so a run stopped before its first trial ends still
-        // leaves two readable (empty) tables.
-        let open = |name: &str, header: &[u8]| -> Result<csv::Writer<BufWriter<File>>, String> {
-            let path = dir.join(name);
-            let mut f = File::create_new(&path)
-                .map_err(|e| format!("cannot create {}: {e}", path.display()))?;
-            io::Write::write_all(&mut f, header)
-                .map_err(|e| format!("writing {}: {e}", path.display()))?;
-            Ok(csv::WriterBuilder::new()
-                .has_headers(false)
-                .from_writer(BufWriter::new(f)))
-        };
-        Ok(Self {
+        // leaves readable (empty) tables.
+        let trial_header = header_line(&TrialRow::<f32>::blank());
+        let mut w = Self {
             dir: dir.to_path_buf(),
-            steps: open("steps.csv", &header_line(&StepRow::<f32>::blank()))?,
-            trials: open("trials.csv", &header_line(&TrialRow::<f32>::blank()))?,
-        })
+            durability,
+            steps: LineFile::create(
+                dir.join(STEPS_FILE),
+                &header_line(&StepRow::<f32>::blank()),
+            )?,
+            trials: LineFile::create(dir.join(TRIALS_FILE), &trial_header)?,
+            started: match durability {
+                Durability::Flight => {
+                    Some(LineFile::create(dir.join(STARTED_FILE), &trial_header)?)
+                }
+                Durability::Batch => None,
+            },
+            last_sync: Instant::now(),
+            rows: 0,
+        };
+        if durability == Durability::Flight {
+            w.sync_all()
+                .map_err(|e| format!("writing {}: {e}", dir.display()))?;
+        }
+        Ok(w)
     }
 
-    /// A fresh folder under `root` named after the current UTC time (see [`fresh_dir`]).
+    /// A fresh folder under `root` named after the current UTC time (see [`fresh_dir`]), for
+    /// the game ([`Durability::Flight`]).
     pub fn create_timestamped(root: &Path, prefix: &str) -> Result<Self, String> {
-        Self::create(&fresh_dir(root, prefix)?)
+        Self::create_for_person(&fresh_dir(root, prefix)?)
     }
 
     pub fn dir(&self) -> &Path {
         &self.dir
     }
 
-    /// Append a finished trial: its rows, then its summary; both files are flushed.
+    pub fn durability(&self) -> Durability {
+        self.durability
+    }
+
+    /// Whether no row was written yet (the files hold their headers only).
+    pub fn is_empty(&self) -> bool {
+        self.rows == 0
+    }
+
+    /// Removes the folder this writer created, when it holds nothing but headers; refuses
+    /// otherwise (recorded data is never removed).
+    pub fn discard_empty(self) -> Result<(), String> {
+        if !self.is_empty() {
+            return Err(format!(
+                "{} holds recorded trials and is kept",
+                self.dir.display()
+            ));
+        }
+        let dir = self.dir.clone();
+        drop(self);
+        for f in [STEPS_FILE, TRIALS_FILE, STARTED_FILE] {
+            let p = dir.join(f);
+            if p.exists() {
+                fs::remove_file(&p).map_err(|e| format!("cannot remove {}: {e}", p.display()))?;
+            }
+        }
+        fs::remove_dir(&dir).map_err(|e| format!("cannot remove {}: {e}", dir.display()))
+    }
+
+    /// A trial begins: under [`Durability::Flight`], the row `trials.csv` would get were it
+    /// aborted goes to `started.csv` at once.
+    pub fn begin_trial(&mut self, row: &TrialRow) -> io::Result<()> {
+        self.rows += 1;
+        if let Some(s) = self.started.as_mut() {
+            s.push(row)?;
+            s.sync()?;
+        }
+        Ok(())
+    }
+
+    /// One tick's row.
+    pub fn write_step(&mut self, row: &StepRow) -> io::Result<()> {
+        self.rows += 1;
+        self.steps.push(row)?;
+        if self.durability == Durability::Flight {
+            self.steps.write_out()?;
+            if self.last_sync.elapsed() >= SYNC_EVERY {
+                self.steps.file.sync_data()?;
+                self.last_sync = Instant::now();
+            }
+        }
+        Ok(())
+    }
+
+    /// A trial ends: its steps are all out, then its row (so a row on disk always has its
+    /// steps), both handed to the operating system and, for a person, synced.
+    pub fn end_trial(&mut self, row: &TrialRow) -> io::Result<()> {
+        self.rows += 1;
+        self.steps.write_out()?;
+        self.trials.push(row)?;
+        match self.durability {
+            Durability::Batch => self.trials.write_out(),
+            Durability::Flight => self.sync_all(),
+        }
+    }
+
+    /// Append a finished trial whole: its rows, then its summary.
     pub fn write_trial(&mut self, rows: &[StepRow], trial: &TrialRow) -> io::Result<()> {
         for r in rows {
-            self.steps.serialize(r)?;
+            self.steps.push(r)?;
         }
-        self.trials.serialize(trial)?;
-        self.steps.flush()?;
-        self.trials.flush()
+        self.end_trial(trial)
+    }
+
+    fn sync_all(&mut self) -> io::Result<()> {
+        self.steps.sync()?;
+        self.trials.sync()?;
+        if let Some(s) = self.started.as_mut() {
+            s.sync()?;
+        }
+        self.last_sync = Instant::now();
+        Ok(())
     }
 }
+
+/// The files of a run folder.
+pub const STEPS_FILE: &str = "steps.csv";
+pub const TRIALS_FILE: &str = "trials.csv";
+/// A person's recording only: each trial's row as it would be were it aborted, written when
+/// it starts (see [`Durability::Flight`]).
+pub const STARTED_FILE: &str = "started.csv";
 
 /// The CSV header line of a row type: its serde field names, as `csv` writes them before the
 /// first row.
@@ -192,6 +473,11 @@ impl<F: Default> TrialRow<F> {
             force_x: F::default(),
             force_y: F::default(),
             mda_rule: None,
+            aborted_by: None,
+            dominant_hand: None,
+            invert_side_axis: None,
+            dead_zone: None,
+            input_device: None,
         }
     }
 }
@@ -385,7 +671,7 @@ mod tests {
             trials.starts_with("trial,condition,phase,pilot,outcome,ticks,seed,"),
             "{trials}"
         );
-        assert!(trials.ends_with(",mda_rule\n"), "{trials}");
+        assert!(trials.ends_with(",mda_rule,aborted_by,dominant_hand,invert_side_axis,dead_zone,input_device\n"), "{trials}");
         let rows: Vec<TrialRow<f64>> = csv::Reader::from_path(w.dir().join("trials.csv"))
             .unwrap()
             .deserialize()

@@ -2,4 +2,5 @@
 
 pub mod log;
 pub mod outcome;
+pub mod run_folder;
 pub mod trial;

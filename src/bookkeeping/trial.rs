@@ -1,6 +1,6 @@
 //! The trial cycle: spawn, start push, flight, outcome, logs, next trial.
 
-use super::log::{RunWriter, StepRow, TrialRow};
+use super::log::{AbortCause, InputRecord, RunWriter, StepRow, TrialRow};
 use crate::bookkeeping::outcome;
 use crate::config::{AllocationRule, Condition};
 use crate::schedule::{RecordOnExit, TickSet};
@@ -8,6 +8,7 @@ use crate::seed;
 use crate::state::ActiveCondition;
 use crate::state::AppliedCommand;
 use crate::state::AutonomyCommand;
+use crate::state::InputSource;
 use crate::state::Observation;
 use crate::state::Outcome;
 use crate::state::PilotCommand;
@@ -18,12 +19,17 @@ use crate::state::{Phase, TrialPhase};
 use bevy::prelude::*;
 use std::sync::{Arc, Mutex};
 
-/// The run's recorder: the current trial's rows until it ends, and the writer (none when the
-/// run records nothing).
+/// The run's recorder: the writer (none when the run records nothing), which gets each tick's
+/// row as it is flown, and the current trial's rows until it ends.
 #[derive(Resource)]
 pub struct RunLog {
     pub writer: Option<RunWriter>,
     pub rows: Vec<StepRow>,
+    /// A person's input settings, recorded with each trial (the game sets them; `None` for
+    /// simulated pilots).
+    pub settings: Option<InputRecord>,
+    /// The input sources that gave the current trial's commands.
+    devices: [bool; 3],
     /// The first write error, if any. Shared, so that whoever started the run can read it after
     /// the App is gone (the window's event loop consumes the App).
     pub error: Arc<Mutex<Option<String>>>,
@@ -50,7 +56,7 @@ struct InFlight {
 }
 
 impl InFlight {
-    fn of(trial: &TrialState, start: Option<&TrialStart>) -> Self {
+    pub(crate) fn of(trial: &TrialState, start: Option<&TrialStart>) -> Self {
         Self {
             seed: trial.seed,
             first_state: trial.first_state,
@@ -75,12 +81,12 @@ impl Drop for RunLog {
         let row = self.trial_row(
             last.trial,
             last.condition,
-            Outcome::Aborted,
+            (Outcome::Aborted, Some(AbortCause::Exit)),
             self.rows.len() as u32,
             f,
         );
         if let Some(w) = self.writer.as_mut()
-            && let Err(e) = w.write_trial(&self.rows, &row)
+            && let Err(e) = w.end_trial(&row)
         {
             use std::io::Write;
             let _ = writeln!(
@@ -103,6 +109,8 @@ impl RunLog {
         Self {
             writer,
             rows: Vec::new(),
+            settings: None,
+            devices: [false; 3],
             error: Arc::default(),
             pilot: pilot.to_string(),
             phase: None,
@@ -117,17 +125,18 @@ impl RunLog {
         self.error.lock().ok().and_then(|e| e.clone())
     }
 
-    /// The `trials.csv` row of trial `index`, begun as `f` says, ended by `outcome` after
-    /// `ticks` recorded ticks.
+    /// The `trials.csv` row of trial `index`, begun as `f` says, ended by `outcome` (and, for
+    /// `aborted`, its cause) after `ticks` recorded ticks.
     fn trial_row(
         &self,
         index: u32,
         condition: Condition,
-        outcome: Outcome,
+        (outcome, aborted_by): (Outcome, Option<AbortCause>),
         ticks: u32,
         f: InFlight,
     ) -> TrialRow {
         let x0 = f.first_state;
+        let settings = self.settings.unwrap_or_default();
         TrialRow {
             trial: index,
             condition,
@@ -145,24 +154,86 @@ impl RunLog {
             force_x: f.force[0] as f32,
             force_y: f.force[1] as f32,
             mda_rule: Some(self.mda_rule),
+            aborted_by,
+            dominant_hand: settings.dominant_hand,
+            invert_side_axis: settings.invert_side_axis,
+            dead_zone: settings.dead_zone.map(|d| d as f32),
+            input_device: self.settings.map(|_| self.device_name()),
         }
+    }
+
+    /// The current trial's input sources as `trials.csv` names them.
+    fn device_name(&self) -> String {
+        let names: Vec<&str> = ["gamepad", "keyboard", "script"]
+            .into_iter()
+            .zip(self.devices)
+            .filter_map(|(n, used)| used.then_some(n))
+            .collect();
+        if names.is_empty() {
+            "none".into()
+        } else {
+            names.join("+")
+        }
+    }
+
+    /// Keeps the first write error, for whoever started the run.
+    fn keep_error(&self, e: std::io::Error) {
+        if let (Some(w), Ok(mut first)) = (self.writer.as_ref(), self.error.lock())
+            && first.is_none()
+        {
+            *first = Some(format!("writing to {}: {e}", w.dir().display()));
+        }
+    }
+
+    /// A trial begins: the writer is told (a person's recording notes its start at once).
+    fn begin_trial(&mut self, trial: &TrialState, condition: Condition, f: InFlight) {
+        self.in_flight = Some(f);
+        self.devices = [false; 3];
+        let row = self.trial_row(
+            trial.index,
+            condition,
+            (Outcome::Aborted, None),
+            0,
+            f,
+        );
+        if let Some(w) = self.writer.as_mut()
+            && let Err(e) = w.begin_trial(&row)
+        {
+            self.keep_error(e);
+        }
+    }
+
+    /// One tick's row: to the writer at once, and kept for the trial's end.
+    fn record_step(&mut self, row: StepRow, source: InputSource) {
+        match source {
+            InputSource::Gamepad => self.devices[0] = true,
+            InputSource::Keyboard => self.devices[1] = true,
+            InputSource::Script => self.devices[2] = true,
+            InputSource::None => {}
+        }
+        if let Some(w) = self.writer.as_mut()
+            && let Err(e) = w.write_step(&row)
+        {
+            self.keep_error(e);
+        }
+        self.rows.push(row);
     }
 
     fn finish_trial(
         &mut self,
         trial: &TrialState,
         condition: Condition,
-        outcome: Outcome,
+        ended: (Outcome, Option<AbortCause>),
         start: Option<&TrialStart>,
     ) {
-        let begun = InFlight::of(trial, start);
-        let row = self.trial_row(trial.index, condition, outcome, trial.step, begun);
+        let begun = self
+            .in_flight
+            .unwrap_or_else(|| InFlight::of(trial, start));
+        let row = self.trial_row(trial.index, condition, ended, trial.step, begun);
         if let Some(w) = self.writer.as_mut()
-            && let Err(e) = w.write_trial(&self.rows, &row)
-            && let Ok(mut first) = self.error.lock()
-            && first.is_none()
+            && let Err(e) = w.end_trial(&row)
         {
-            *first = Some(format!("writing to {}: {e}", w.dir().display()));
+            self.keep_error(e);
         }
         if let Some(a) = self.archive.as_mut() {
             a.push((row, std::mem::take(&mut self.rows)));
@@ -206,7 +277,8 @@ fn bookkeep(
             trial.step = 0;
             trial.first_state = obs.x;
             log.mda_rule = scene.allocation.rule;
-            log.in_flight = Some(InFlight::of(&trial, start.as_deref()));
+            let begun = InFlight::of(&trial, start.as_deref());
+            log.begin_trial(&trial, condition.0, begun);
             return;
         }
         TrialPhase::Flying => {}
@@ -214,7 +286,7 @@ fn bookkeep(
     }
     let x = obs.prev;
     let ua = autonomy.0;
-    log.rows.push(StepRow {
+    let row = StepRow {
         trial: trial.index,
         step: trial.step,
         x: x[0] as f32,
@@ -232,13 +304,14 @@ fn bookkeep(
         admitted1: u8::from(applied.admitted[0]),
         admitted2: u8::from(applied.admitted[1]),
         condition: condition.0,
-    });
+    };
+    log.record_step(row, human.source);
     trial.step += 1;
     trial.total_ticks += 1;
     let Some(outcome) = outcome::judge(&scene, &obs.x, obs.contacts, trial.step) else {
         return;
     };
-    log.finish_trial(&trial, condition.0, outcome, start.as_deref());
+    log.finish_trial(&trial, condition.0, (outcome, None), start.as_deref());
     end_trial(&mut trial, outcome);
 }
 
@@ -256,25 +329,44 @@ fn end_trial(trial: &mut TrialState, outcome: Outcome) {
     }
 }
 
-/// When the program stops during a trial, its rows are written with outcome `aborted`.
-/// Ends the current trial as `aborted` (its rows are written) and readies the next one; a
-/// trial that has not started yet is simply started again.
+/// Ends the current trial as `aborted` for `cause` (its rows are written) and readies the
+/// next one; a trial that has not started yet is simply started again.
+///
+/// With [`AbortCause::Restart`] the trial is flown again: the attempt keeps its row (marked
+/// `restart`) but is not a trial done, so the protocol still gets every trial of its phase, and
+/// the next attempt has a trial number (and seed) of its own. Any other cause ends the trial as
+/// the protocol counts it.
 pub fn abort_trial(
     trial: &mut TrialState,
     log: &mut RunLog,
     condition: &ActiveCondition,
     start: Option<&TrialStart>,
+    cause: AbortCause,
 ) {
     match trial.phase {
         TrialPhase::Flying => {
-            log.finish_trial(trial, condition.0, Outcome::Aborted, start);
-            end_trial(trial, Outcome::Aborted);
+            log.finish_trial(
+                trial,
+                condition.0,
+                (Outcome::Aborted, Some(cause)),
+                start,
+            );
+            if cause == AbortCause::Restart {
+                trial.last_outcome = None;
+                trial.index += 1;
+                trial.seed = seed::trial_seed(trial.run_seed, trial.index);
+                trial.phase = TrialPhase::Spawn;
+                trial.step = 0;
+            } else {
+                end_trial(trial, Outcome::Aborted);
+            }
         }
         TrialPhase::Kick => trial.phase = TrialPhase::Spawn,
         TrialPhase::Spawn | TrialPhase::Done => {}
     }
 }
 
+/// When the program stops during a trial, its rows are written with outcome `aborted`.
 fn keep_unfinished_trial_on_exit(
     mut exits: MessageReader<AppExit>,
     mut trial: ResMut<TrialState>,
@@ -285,7 +377,12 @@ fn keep_unfinished_trial_on_exit(
     if exits.read().next().is_none() || trial.phase != TrialPhase::Flying || log.rows.is_empty() {
         return;
     }
-    log.finish_trial(&trial, condition.0, Outcome::Aborted, start.as_deref());
+    log.finish_trial(
+        &trial,
+        condition.0,
+        (Outcome::Aborted, Some(AbortCause::Exit)),
+        start.as_deref(),
+    );
     end_trial(&mut trial, Outcome::Aborted);
     trial.phase = TrialPhase::Done;
 }

@@ -180,9 +180,20 @@ pub struct ReportArgs {
 
 #[derive(Args, Debug, Clone)]
 pub struct FitArgs {
-    /// Trajectory CSV file(s): `steps.csv` of a run, or any file in SPEC section 10's format.
+    /// What to learn from, one `--data` each: a participant's folder (its intro/, nonlinear/
+    /// and linear/ runs), a run folder or its `steps.csv` (with trials.csv beside it), or any
+    /// trajectory CSV in SPEC section 10's format.
     #[arg(long, required = true)]
     pub data: Vec<PathBuf>,
+    /// Only the trials of this protocol phase (repeat for more): training, data-collection,
+    /// block1 .. block4, online, or free. The paper's Individual and General models learn
+    /// from the data-collection trials. Needs run or participant folders.
+    #[arg(long, value_parser = super::fit_data::parse_phase)]
+    pub phase: Vec<super::fit_data::PhaseChoice>,
+    /// Also learn from aborted trials (left out by default: a restarted attempt, a trial cut
+    /// short).
+    #[arg(long)]
+    pub include_aborted: bool,
     /// Observables: nonlinear (25) or linear (9). A nonlinear model also carries the linear model
     /// of the same data for the near-goal LQR hand-over.
     #[arg(long, value_enum, default_value_t = Basis::Nonlinear)]
@@ -300,7 +311,8 @@ pub struct PlayArgs {
     /// Frames to run before the screenshot.
     #[arg(long, allow_negative_numbers = true, default_value_t = 90)]
     pub frames: u32,
-    /// Which screen to open (and screenshot): menu (the default without --pilot), play,
+    /// Which screen to open (and screenshot): menu (the default without --pilot; with
+    /// --pilot, the pilot flies the sessions the menu starts), play,
     /// overlay (play with the experimenter overlay and the trail on), or pause (play, then the
     /// pause menu before the screenshot).
     #[arg(long, value_enum)]
@@ -316,6 +328,9 @@ pub struct PlayArgs {
     /// Seed of the session's trials.
     #[arg(long, allow_negative_numbers = true, default_value_t = 0)]
     pub seed: u64,
+    /// Print the frame times (mean, median, 99th percentile) when the game ends.
+    #[arg(long)]
+    pub frame_stats: bool,
     #[command(flatten)]
     pub shared: SharedArgs,
 }
@@ -430,6 +445,7 @@ impl PlayArgs {
             screen: self.screen,
             window: self.window,
             out: self.out.clone(),
+            frame_stats: self.frame_stats,
         })
     }
 }

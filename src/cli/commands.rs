@@ -438,22 +438,38 @@ pub fn fit(a: &FitArgs) -> Result<(), String> {
             a.out.display()
         ));
     }
-    let data = read_data(&a.data)?;
+    let selection = super::fit_data::select(&a.data, &a.phase, a.include_aborted)?;
+    let data = &selection.trajectories;
     let jump = scene.learning.reset_jump;
-    let source = a.data.iter().map(|p| p.display().to_string()).collect();
-    let learned = LearnedModel::fit(basis, &data, jump, scene.physics.dt, source);
+    let phases: Vec<String> = a
+        .phase
+        .iter()
+        .map(|p| p.0.map_or_else(|| "free".to_string(), crate::state::Phase::label))
+        .collect();
+    let source = a
+        .data
+        .iter()
+        .map(|p| {
+            if phases.is_empty() {
+                p.display().to_string()
+            } else {
+                format!("{} ({} trials)", p.display(), phases.join(", "))
+            }
+        })
+        .collect();
+    let learned = LearnedModel::fit(basis, data, jump, scene.physics.dt, source);
     if learned.model.samples == 0 {
         return Err("the data hold no transitions to learn from".into());
     }
     if !learned.model.is_finite() {
         return Err("the fit gave a model with non-finite entries".into());
     }
-    let err = horizon_errors(&learned.model, &data, 1, jump);
+    let err = horizon_errors(&learned.model, data, 1, jump);
     write_new_file(&a.out, &learned.to_ron_string())?;
     say(&format!(
-        "fitted a {basis} model on {} transitions of {} trials; one-step (x, y) error on the data {:.2e} m; wrote {}\n",
+        "fitted a {basis} model on {} transitions of {}; one-step (x, y) error on the data {:.2e} m; wrote {}\n",
         learned.model.samples,
-        data.len(),
+        selection.describe(),
         err[0].mean,
         a.out.display()
     ));
@@ -504,7 +520,10 @@ pub fn play(a: PlayArgs) -> Result<(), String> {
 #[cfg(feature = "gui")]
 pub fn replay(a: &ReplayArgs) -> Result<(), String> {
     let scene = load_scene(a.scene.as_ref())?;
-    let trials = crate::session::playhead::load_run(&a.run)?;
+    let (trials, notes) = crate::session::playhead::load_run(&a.run)?;
+    for n in notes {
+        say(&format!("note: {n}\n"));
+    }
     let first = crate::session::playhead::find_trial(&trials, a.trial)?;
     let tps = scene.timing.ticks_per_second;
     let t = &trials[first];

@@ -5,6 +5,7 @@
 
 pub mod args;
 pub mod commands;
+mod fit_data;
 
 use crate::config::AllocationRule;
 use crate::config::SceneConfig;
@@ -33,7 +34,8 @@ pub enum Command {
     Replay(ReplayArgs),
     /// Fly trials headless with a scripted pilot and write steps.csv and trials.csv.
     Simulate(SimulateArgs),
-    /// Fit a Koopman model to trajectory CSV files (SPEC section 10 format).
+    /// Fit a Koopman model to recorded runs or participants (by phase) or to trajectory CSV
+    /// files (SPEC section 10 format).
     Fit(FitArgs),
     /// Print a model's H-step (x, y) prediction error on trajectory data as CSV.
     Predict(PredictArgs),

@@ -11,6 +11,7 @@
 
 pub mod allocation;
 pub mod autonomy;
+pub mod display;
 pub mod input;
 pub mod learning;
 pub mod pilots;
@@ -22,6 +23,7 @@ pub mod world;
 
 pub use allocation::{AllocationConfig, AllocationRule};
 pub use autonomy::{AutonomyConfig, LineSearchCost, PlannerKind};
+pub use display::DisplayConfig;
 pub use input::{Hand, InputConfig};
 pub use learning::{Basis, LearningConfig, OnlineStart};
 pub use pilots::{HumanParams, PilotsConfig};
@@ -127,6 +129,9 @@ pub struct SceneConfig {
     pub population: PopulationConfig,
     /// The scripted `human`, `noisy` and `laggy` pilots.
     pub pilots: PilotsConfig,
+    /// What the participant's HUD shows (left out of records while it holds the defaults).
+    #[serde(skip_serializing_if = "DisplayConfig::is_default")]
+    pub display: DisplayConfig,
 }
 
 /// A scene file that could not be used.
@@ -219,6 +224,7 @@ impl SceneConfig {
         self.trial.validate(&mut c);
         self.timing.validate(&mut c);
         self.input.validate(&mut c);
+        self.display.validate(&mut c);
         self.autonomy.validate(&mut c);
         self.allocation.validate(&mut c);
         if let Err(e) = self.protocol.validate() {

@@ -202,6 +202,7 @@ fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<Screen, Str
     let ind = individual_model_path(&root, id);
     if ind.exists() {
         s.library.load(Condition::Individual, &ind, &s.scene)?;
+        info!("models: individual from {}", ind.display());
     }
     let ticks_per_second = m.timing.ticks_per_second();
     let rec = protocol_start
@@ -215,7 +216,7 @@ fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<Screen, Str
     let writer = match (&rec, s.root.record) {
         (_, false) => None,
         (Some(r), true) => Some(r.first_writer()?),
-        (None, true) => Some(RunWriter::create(&recording::free_play_dir(&root, id)?)?),
+        (None, true) => Some(RunWriter::create_for_person(&recording::free_play_dir(&root, id)?)?),
     };
     s.session.dir = writer.as_ref().map(|w| w.dir().to_path_buf());
     s.log.writer = writer;
@@ -239,11 +240,13 @@ fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<Screen, Str
     s.settings.0.dominant_hand = m.hand;
     s.settings.0.invert_side_axis = m.invert_side_axis;
     s.settings.0.dead_zone = m.dead_zone;
+    s.log.settings = Some(crate::bookkeeping::log::InputRecord::of(&s.settings.0));
     *s.time = Time::<Fixed>::from_hz(ticks_per_second);
     s.variant.0 = m.variant;
     s.scene.0.allocation.rule = m.rule;
     s.session.participant = m.participant.clone();
     s.session.mode = Some(mode);
+    s.session.announced = None;
     s.commands.remove_resource::<ProtocolRun>();
     s.commands.remove_resource::<recording::ProtocolRecording>();
     let Some(rec) = rec else {
@@ -263,17 +266,19 @@ fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<Screen, Str
         source: format!("{id}: data-collection trials"),
         save_to: s.root.record.then_some(ind),
     });
+    s.session.announced = Some(p.phase);
+    // A participant's first training trial comes after the task's instructions and the plan;
+    // a session of the conditions after a word of what it holds.
+    let notice = if rec.in_intro {
+        Notice::instructions_for(id, &s.scene.success, &p, Screen::Playing)
+    } else {
+        Notice::conditions_session(id, &p)
+    };
     let run = ProtocolRun::begin(p, &s.trial, &mut s.log, &mut s.condition, individual);
     s.commands.insert_resource(run);
-    let first_time = rec.in_intro;
     if s.root.record {
         s.commands.insert_resource(rec);
     }
-    // A participant's first training trial comes after the task's instructions.
-    if first_time {
-        s.commands
-            .insert_resource(Notice::instructions(id, &s.scene.success, Screen::Playing));
-        return Ok(Screen::Notice);
-    }
-    Ok(Screen::Playing)
+    s.commands.insert_resource(notice);
+    Ok(Screen::Notice)
 }

@@ -131,8 +131,12 @@ impl Default for MenuModel {
     }
 }
 
-/// Longest participant ID.
+/// Longest participant ID (a longer one is refused, not cut).
 pub const MAX_ID_LEN: usize = 24;
+
+/// The most characters the ID line takes while typing (so a long ID is seen whole, and
+/// refused).
+const MAX_TYPED: usize = 64;
 
 /// A participant ID names a folder: 1-24 letters, digits, `-` or `_`, starting with a letter or
 /// digit.
@@ -140,9 +144,10 @@ pub fn check_participant_id(id: &str) -> Result<(), String> {
     if id.is_empty() {
         return Err("enter a participant ID first".into());
     }
-    if id.len() > MAX_ID_LEN {
+    if id.chars().count() > MAX_ID_LEN {
         return Err(format!(
-            "a participant ID has at most {MAX_ID_LEN} characters"
+            "a participant ID has at most {MAX_ID_LEN} characters; this one has {} (shorten it: it names the participant's folder)",
+            id.chars().count()
         ));
     }
     if !id.chars().next().is_some_and(|c| c.is_ascii_alphanumeric())
@@ -231,9 +236,12 @@ impl MenuModel {
             MenuAction::Type(c) => {
                 if self.item() == Item::Participant
                     && !c.is_control()
-                    && self.participant.len() < MAX_ID_LEN
+                    && self.participant.chars().count() < MAX_TYPED
                 {
                     self.participant.push(c);
+                    if self.participant.chars().count() > MAX_ID_LEN {
+                        self.message = check_participant_id(&self.participant).err();
+                    }
                 }
             }
             MenuAction::Backspace => {
@@ -408,5 +416,22 @@ mod tests {
         assert_eq!(m.participant, "P01");
         m.apply(MenuAction::Type('7'), &all);
         assert_eq!(m.participant, "P017");
+    }
+
+    #[test]
+    fn a_long_id_is_refused_not_cut() {
+        let mut m = MenuModel {
+            participant: String::new(),
+            ..MenuModel::default()
+        };
+        let id = "lab-2026-december-session-P07-afternoon-xy";
+        assert_eq!(id.len(), 42);
+        for c in id.chars() {
+            m.apply(MenuAction::Type(c), &all);
+        }
+        assert_eq!(m.participant, id, "every character is kept");
+        assert!(m.message.as_deref().unwrap().contains("at most 24 characters; this one has 42"));
+        m.cursor = at(Item::Protocol);
+        assert_eq!(m.apply(MenuAction::Activate, &all), None, "refused");
     }
 }

@@ -10,6 +10,7 @@
 //! the participant's `models/`.
 
 pub mod held;
+pub mod interlude;
 pub mod main_menu;
 pub mod menu_model;
 pub mod notice;
@@ -50,6 +51,8 @@ pub struct Session {
     /// The participant and variant whose interrupted recording the menu just offered to
     /// restart: "Run protocol" again for them restarts it.
     pub restart_offered: Option<(String, crate::config::Variant)>,
+    /// The protocol phase the participant was last told of (a change gets a notice).
+    pub announced: Option<crate::state::Phase>,
 }
 
 /// Where sessions are recorded (`sessions/`, or `mbsc play --out`), and whether to record.
@@ -77,6 +80,7 @@ impl Plugin for SessionPlugin {
                 ProtocolFollowerPlugin,
                 recording::RecordingPlugin,
                 notice::NoticePlugin,
+                interlude::InterludePlugin,
             ))
             .init_resource::<held::HeldAcross>()
             .add_systems(Update, held::forget_released.in_set(FrameSet::HeldKeys))
@@ -84,7 +88,11 @@ impl Plugin for SessionPlugin {
             .add_systems(OnEnter(Screen::Menu), held::note_held)
             .add_systems(OnEnter(Screen::Paused), held::note_held)
             .add_systems(OnEnter(Screen::Notice), held::note_held)
-            // Ticks run only in play (the menu, pause and notices stop them, physics included).
-            .configure_sets(FixedUpdate, Tick.run_if(in_state(Screen::Playing)));
+            // Ticks run only in play (the menu, pause and notices stop them, physics included),
+            // and not while the last outcome shows between two trials.
+            .configure_sets(
+                FixedUpdate,
+                Tick.run_if(in_state(Screen::Playing).and_then(interlude::over)),
+            );
     }
 }

@@ -1,10 +1,14 @@
 //! A notice screen between two others: the task's instructions before a participant's training,
-//! and the end of a protocol. Ticks are stopped; Enter, Space or the pad's A or Start go on.
+//! what comes next at each change of the protocol's phase (a break between blocks), the start
+//! of a session of the conditions, and the end of a protocol. Ticks are stopped; Enter, Space
+//! or the pad's A or Start go on; Esc (or the pad's B) goes back to the menu, withdrawing
+//! nothing: what was recorded stays, and "Run protocol" offers to go on.
 
 use super::Screen;
 use super::held::HeldAcross;
 use crate::config::SuccessConfig;
 use crate::input::gamepad::{ActivePad, pad_pressed};
+use crate::study::protocol::{Phase, Protocol};
 use bevy::prelude::*;
 
 /// What the notice says and where it leads.
@@ -26,6 +30,18 @@ impl Default for Notice {
     }
 }
 
+/// How a notice asks to go on.
+const READY: &str = "Press A (or Enter) when you are ready. Esc returns to the menu.";
+
+/// `0.5` -> "0.5", `15.0` -> "15".
+fn minutes(m: f64) -> String {
+    if m.fract() == 0.0 {
+        format!("{m:.0}")
+    } else {
+        format!("{m}")
+    }
+}
+
 /// The keys and buttons that go on from a notice.
 pub const CONTINUE_KEYS: [KeyCode; 3] = [KeyCode::Enter, KeyCode::NumpadEnter, KeyCode::Space];
 
@@ -43,10 +59,97 @@ impl Notice {
                 ),
                 "A trial fails when the lander touches the ground (legs or body) or leaves the world to the side. Do not land: hovering is the goal.".into(),
                 "Main engine: your dominant hand's stick up (or Up / W). Side engines: the other stick left or right (or Left / A, Right / D). The panel on the left shows each condition live.".into(),
-                "First a training phase, then trials to record, then blocks with the computer's help. Esc pauses.".into(),
+                "Esc pauses.".into(),
             ],
             then,
         }
+    }
+
+    /// The task, with the protocol's plan: how training ends and what follows.
+    pub fn instructions_for(
+        participant: &str,
+        s: &SuccessConfig,
+        protocol: &Protocol,
+        then: Screen,
+    ) -> Self {
+        let mut n = Self::instructions(participant, s, then);
+        let c = &protocol.cfg;
+        n.lines.insert(
+            n.lines.len() - 1,
+            format!(
+                "First, training: it ends after {} successes in a row, or after {} minutes. Then {} trials to record on your own, then {} blocks of {} trials (in some the computer helps), then {} last trials.",
+                c.training_successes_in_a_row,
+                minutes(c.training_minutes),
+                c.data_collection_trials,
+                protocol.order.len(),
+                c.trials_per_condition,
+                c.online_trials
+            ),
+        );
+        n
+    }
+
+    /// Before a session of the conditions only (the introduction is recorded: the linear
+    /// session, or a session restarted after an interruption).
+    pub fn conditions_session(participant: &str, protocol: &Protocol) -> Self {
+        let c = &protocol.cfg;
+        Self {
+            title: format!("Welcome back, {participant}"),
+            lines: vec![
+                format!(
+                    "This session: {} blocks of {} trials (in some the computer helps), then {} last trials.",
+                    protocol.order.len(),
+                    c.trials_per_condition,
+                    c.online_trials
+                ),
+                READY.into(),
+            ],
+            then: Screen::Playing,
+        }
+    }
+
+    /// What comes next when the protocol moves from `was` to its current phase; `None` when
+    /// nothing needs saying (the end has its own notice).
+    pub fn phase_change(was: Phase, protocol: &Protocol) -> Option<Self> {
+        let c = &protocol.cfg;
+        let blocks = protocol.order.len();
+        let (title, what) = match (was, protocol.phase) {
+            (_, Phase::Finished) | (_, Phase::Training) => return None,
+            (_, Phase::DataCollection) => (
+                "Training is over".to_string(),
+                format!(
+                    "Next: {} trials to record, on your own, as in training.",
+                    c.data_collection_trials
+                ),
+            ),
+            (Phase::DataCollection | Phase::Training, Phase::Block(0)) => (
+                format!("Block 1 of {blocks}"),
+                format!(
+                    "The recorded trials are done. Next: block 1 of {blocks}, {} trials. In some blocks the computer helps with the engines: fly as you have learned.",
+                    c.trials_per_condition
+                ),
+            ),
+            (_, Phase::Block(k)) => (
+                format!("Break: block {} of {blocks} is next", k + 1),
+                format!(
+                    "Block {k} is done: take a short break. Block {} of {blocks} has {} trials.",
+                    k + 1,
+                    c.trials_per_condition
+                ),
+            ),
+            (_, Phase::Online) => (
+                "The last part".to_string(),
+                format!(
+                    "Every block is done: take a short break. Next: the last {} trials.",
+                    c.online_trials
+                ),
+            ),
+        };
+        Some(Self {
+            title,
+            lines: vec![what, READY.into()],
+            then: Screen::Playing,
+        })
     }
 
     /// The end of a protocol: what was recorded, and back to the menu.
@@ -69,13 +172,20 @@ pub struct NoticePlugin;
 
 impl Plugin for NoticePlugin {
     fn build(&self, app: &mut App) {
-        app.init_resource::<Notice>().add_systems(
-            Update,
-            go_on
-                .run_if(in_state(Screen::Notice))
-                .in_set(crate::schedule::FrameSet::Screens),
-        );
+        app.init_resource::<Notice>()
+            .add_systems(OnEnter(Screen::Notice), log_notice)
+            .add_systems(
+                Update,
+                go_on
+                    .run_if(in_state(Screen::Notice))
+                    .in_set(crate::schedule::FrameSet::Screens),
+            );
     }
+}
+
+/// The experimenter's terminal follows the protocol: each notice's title.
+fn log_notice(notice: Res<Notice>) {
+    info!("notice: {}", notice.title);
 }
 
 fn go_on(
@@ -85,12 +195,32 @@ fn go_on(
     active: Res<ActivePad>,
     notice: Res<Notice>,
     mut next: ResMut<NextState<Screen>>,
+    mut menu: ResMut<super::main_menu::Menu>,
+    mut log: ResMut<crate::bookkeeping::trial::RunLog>,
 ) {
     let key = CONTINUE_KEYS.iter().any(|&k| held.fresh(&keys, k));
     let pad = [GamepadButton::South, GamepadButton::Start]
         .iter()
         .any(|&b| pad_pressed(&pads, &active, b));
-    if key || pad {
+    let back = held.fresh(&keys, KeyCode::Escape) || pad_pressed(&pads, &active, GamepadButton::East);
+    if back {
+        // No trial is in flight on a notice: nothing to abort, nothing withdrawn. A recording
+        // that holds nothing yet (the task's notice before training) is not left behind as an
+        // interrupted one.
+        if notice.then != Screen::Menu {
+            let empty = log.writer.as_ref().is_some_and(|w| w.is_empty());
+            let said = if empty {
+                match log.writer.take().map(|w| w.discard_empty()) {
+                    Some(Err(e)) => e,
+                    _ => "Back in the menu: nothing was recorded yet".into(),
+                }
+            } else {
+                "Back in the menu: everything recorded is kept; Run protocol again offers to restart the interrupted part, keeping what was recorded aside".into()
+            };
+            menu.0.message = Some(said);
+        }
+        next.set(Screen::Menu);
+    } else if key || pad {
         next.set(notice.then);
     }
 }

@@ -32,4 +32,6 @@ pub struct GameOptions {
     pub window: (u32, u32),
     /// Folder for the session's logs (default: a new folder).
     pub out: Option<PathBuf>,
+    /// Print the frame times when the game ends.
+    pub frame_stats: bool,
 }

@@ -4,6 +4,7 @@
 use super::Screen;
 use super::main_menu::Menu;
 use super::menu_model::{ITEMS, Item};
+use crate::bookkeeping::log::AbortCause;
 use crate::bookkeeping::trial::{RunLog, abort_trial};
 use crate::input::gamepad::{ActivePad, pad_pressed};
 use crate::state::{ActiveCondition, TrialStart, TrialState};
@@ -113,12 +114,14 @@ fn pause_keys(
             }
         }
         1 => {
-            abort_trial(&mut l.trial, &mut l.log, &l.condition, l.start.as_deref());
+            let cause = AbortCause::Restart;
+            abort_trial(&mut l.trial, &mut l.log, &l.condition, l.start.as_deref(), cause);
             pause.reason = None;
             next.set(Screen::Playing);
         }
         _ => {
-            abort_trial(&mut l.trial, &mut l.log, &l.condition, l.start.as_deref());
+            let cause = AbortCause::Menu;
+            abort_trial(&mut l.trial, &mut l.log, &l.condition, l.start.as_deref(), cause);
             let m = &mut l.menu.0;
             m.message = Some("Back in the menu: the trial was recorded as aborted".into());
             m.cursor = m.cursor.min(ITEMS.len() - 1);

@@ -54,11 +54,12 @@ fn play_keys(
     }
 }
 
-/// A save error of the protocol's model is shown in the menu; a finished protocol gets its own
+/// A save error of the protocol's model is shown in the menu; a change of the protocol's phase
+/// gets a notice of what comes next (a break between blocks), and a finished protocol its own
 /// screen, which returns to the menu.
 fn end_of_protocol(
     run: Option<ResMut<ProtocolRun>>,
-    session: Res<super::Session>,
+    mut session: ResMut<super::Session>,
     mut menu: ResMut<Menu>,
     mut next: ResMut<NextState<Screen>>,
     mut commands: Commands,
@@ -75,5 +76,14 @@ fn end_of_protocol(
         commands.insert_resource(super::notice::Notice::finished(&session.participant, dir));
         commands.remove_resource::<ProtocolRun>();
         next.set(Screen::Notice);
+        return;
+    }
+    let now = run.protocol.phase;
+    if let Some(was) = session.announced.filter(|p| *p != now) {
+        session.announced = Some(now);
+        if let Some(n) = super::notice::Notice::phase_change(was, &run.protocol) {
+            commands.insert_resource(n);
+            next.set(Screen::Notice);
+        }
     }
 }

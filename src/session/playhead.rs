@@ -1,20 +1,14 @@
 //! `mbsc replay` as plain values: a run folder's recorded trials, and the playhead that pause,
 //! step and seek move. The window (`view::replay`) draws what the playhead points at.
 
-use crate::bookkeeping::log::{StepRow, TrialRow, read_rows};
+pub use crate::bookkeeping::run_folder::RecordedTrial;
+use crate::bookkeeping::run_folder::read_run_folder;
 use std::path::Path;
 
-/// One recorded trial: its row of `trials.csv` and its ticks from `steps.csv`.
-#[derive(Debug, Clone)]
-pub struct RecordedTrial {
-    pub row: TrialRow<f64>,
-    pub steps: Vec<StepRow<f64>>,
-}
-
-/// The trials of a run folder that have steps, in file order. `steps.csv` must hold every tick
-/// `trials.csv` counts for each trial, and no trial `trials.csv` does not list: a cut-short or
-/// damaged run is refused, naming the first trial that does not match.
-pub fn load_run(dir: &Path) -> Result<Vec<RecordedTrial>, String> {
+/// The trials of a run folder that have steps, in trial order, and the reader's notes (a cut
+/// last line left out, a trial recovered after a crash: see `bookkeeping::run_folder`). A
+/// trial whose steps are not all there is refused, naming it: replay shows only whole trials.
+pub fn load_run(dir: &Path) -> Result<(Vec<RecordedTrial>, Vec<String>), String> {
     for f in ["trials.csv", "steps.csv"] {
         if !dir.join(f).is_file() {
             return Err(format!(
@@ -23,41 +17,21 @@ pub fn load_run(dir: &Path) -> Result<Vec<RecordedTrial>, String> {
             ));
         }
     }
-    let rows: Vec<TrialRow<f64>> = read_rows(&dir.join("trials.csv"))?;
-    let mut steps: std::collections::BTreeMap<u32, Vec<StepRow<f64>>> = Default::default();
-    for s in read_rows::<StepRow<f64>>(&dir.join("steps.csv"))? {
-        steps.entry(s.trial).or_default().push(s);
+    let run = read_run_folder(dir)?;
+    if let Some(d) = run.damage.first() {
+        return Err(format!(
+            "{d}; the run is cut short or damaged, and replay shows only whole trials"
+        ));
     }
-    let damaged = |what: String| {
-        format!(
-            "{}: {what}; the run is cut short or damaged, and replay shows only whole trials",
-            dir.display()
-        )
-    };
-    let mut out = Vec::new();
-    for row in rows {
-        let s = steps.remove(&row.trial).unwrap_or_default();
-        if s.len() != row.ticks as usize {
-            return Err(damaged(format!(
-                "steps.csv holds {} of the {} ticks trials.csv counts for trial {}",
-                s.len(),
-                row.ticks,
-                row.trial
-            )));
-        }
-        if !s.is_empty() {
-            out.push(RecordedTrial { row, steps: s });
-        }
-    }
-    if let Some(t) = steps.keys().next() {
-        return Err(damaged(format!(
-            "steps.csv holds trial {t}, which trials.csv does not list"
-        )));
-    }
+    let out: Vec<RecordedTrial> = run
+        .trials
+        .into_iter()
+        .filter(|t| !t.steps.is_empty())
+        .collect();
     if out.is_empty() {
         return Err(format!("{} holds no recorded trial", dir.display()));
     }
-    Ok(out)
+    Ok((out, run.notes))
 }
 
 /// Which of `trials` has trial number `n` (`None`: the first).

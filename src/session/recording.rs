@@ -20,10 +20,12 @@
 //! never overwritten.
 
 use crate::bookkeeping::log::{RunWriter, fresh_dir, write_new_file};
+use crate::bookkeeping::run_folder::read_run_folder;
 use crate::bookkeeping::trial::RunLog;
 use crate::condition::library::ModelLibrary;
 use crate::config::Named;
-use crate::config::{Condition, ProtocolConfig, SceneConfig, Variant};
+use crate::config::{Condition, InputConfig, ProtocolConfig, SceneConfig, Variant};
+use crate::input::gamepad::InputSettings;
 use crate::learning::model_file::ModelSource;
 use crate::state::Phase;
 use crate::study::completeness::participant_problems;
@@ -47,6 +49,32 @@ pub fn free_play_dir(root: &Path, id: &str) -> Result<PathBuf, String> {
 pub fn latin_square_row(id: &str) -> usize {
     let digits: String = id.chars().filter(char::is_ascii_digit).collect();
     digits.parse().unwrap_or(0)
+}
+
+/// The menu's line about `id`'s protocol: the Latin-square row its ID gives (and why), and
+/// the block order, so the experimenter sees both before "Run protocol".
+pub fn protocol_summary(cfg: &SceneConfig, id: &str) -> String {
+    if id.is_empty() {
+        return String::new();
+    }
+    let p = participant_protocol(cfg, id, cfg.timing.ticks_per_second);
+    let rows = crate::study::protocol::latin_square(cfg.protocol.conditions.len()).len();
+    let n = latin_square_row(id);
+    let why = if id.chars().any(|c| c.is_ascii_digit()) {
+        if rows > 0 && n >= rows {
+            format!("the number {n} in the ID, mod {rows}")
+        } else {
+            format!("the number {n} in the ID")
+        }
+    } else {
+        "the ID has no number".to_string()
+    };
+    let order: Vec<&str> = p.block_conditions().iter().map(|c| c.label()).collect();
+    format!(
+        "Block order for {id} (Latin-square row {}: {why}): {}, then Online",
+        if rows == 0 { 0 } else { n % rows },
+        order.join(", ")
+    )
 }
 
 /// What "Run protocol" does for a participant.
@@ -94,16 +122,10 @@ pub fn set_aside(dir: &Path, part: &str) -> Result<PathBuf, String> {
     Ok(to)
 }
 
-/// How many trials a recorded run folder holds, for people ("7 trials").
+/// How many trials a recorded run folder holds, for people ("7 trials", "7 trials, 1
+/// recovered after a crash").
 fn trials_in(run: &Path) -> String {
-    let n = csv::Reader::from_path(run.join("trials.csv"))
-        .map(|mut r| r.records().count())
-        .unwrap_or(0);
-    if n == 1 {
-        "1 trial".into()
-    } else {
-        format!("{n} trials")
-    }
+    read_run_folder(run).map_or_else(|e| format!("unreadable: {e}"), |r| r.describe())
 }
 
 /// The part of `participant.ron` that says which protocol the introduction followed.
@@ -182,11 +204,10 @@ pub fn plan_protocol(
         }
         set_aside(&dir, variant.as_str())?;
     }
-    let trials = csv::Reader::from_path(intro.join("trials.csv"))
-        .map_err(|e| format!("{}: {e}", intro.display()))?
-        .records()
-        .count() as u32;
-    Ok(ProtocolStart::ConditionsOnly { next_trial: trials })
+    // The conditions' trials are numbered on from the introduction's last (restarted
+    // attempts included: every trial number is used once).
+    let next_trial = read_run_folder(&intro)?.next_trial();
+    Ok(ProtocolStart::ConditionsOnly { next_trial })
 }
 
 /// `participant.ron` of a person: what the report's completeness check reads (the training
@@ -199,8 +220,14 @@ struct ParticipantFile<'a> {
     block_order: Vec<Condition>,
     training_trials: u32,
     ticks_per_second: f64,
+    /// The input mapping the participant flew the introduction with (SPEC 4: dominant hand,
+    /// side inversion, dead zone); `trials.csv` records it trial by trial.
+    input: InputConfig,
+    /// What gave the introduction's input (`gamepad`, `keyboard`, ...), each once.
+    input_devices: Vec<String>,
     /// Where each offline model came from: the file it was read from (or "built-in ..."), and
-    /// its content hash.
+    /// its content hash; the Individual model is the one fitted from this introduction.
+    individual_model: ModelUsed,
     general_model: ModelUsed,
     expert_model: ModelUsed,
     /// SPEC 7's allocation rule (`per-axis` by default).
@@ -244,7 +271,7 @@ impl ProtocolRecording {
         } else {
             self.variant.as_str()
         };
-        RunWriter::create(&self.dir.join(sub))
+        RunWriter::create_for_person(&self.dir.join(sub))
     }
 }
 
@@ -274,6 +301,7 @@ fn leave_intro(
     library: Res<ModelLibrary>,
     time: Res<Time<Fixed>>,
     scene: Res<crate::state::Scene>,
+    settings: Res<InputSettings>,
 ) {
     let (Some(mut rec), Some(mut run)) = (rec, run) else {
         return;
@@ -290,10 +318,11 @@ fn leave_intro(
         .archive
         .iter()
         .flatten()
-        .filter(|(t, _)| t.phase == Some(Phase::Training))
+        .filter(|(t, _)| t.phase == Some(Phase::Training) && t.counts())
         .count() as u32;
     let result = write_participant(
         &rec,
+        &settings.0,
         &run.protocol,
         training_trials,
         &log,
@@ -301,7 +330,7 @@ fn leave_intro(
         &time,
         &scene,
     )
-    .and_then(|()| RunWriter::create(&rec.dir.join(rec.variant.as_str())));
+    .and_then(|()| RunWriter::create_for_person(&rec.dir.join(rec.variant.as_str())));
     match result {
         Ok(w) => log.writer = Some(w),
         Err(e) => {
@@ -312,8 +341,10 @@ fn leave_intro(
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn write_participant(
     rec: &ProtocolRecording,
+    input: &InputConfig,
     protocol: &Protocol,
     training_trials: u32,
     log: &RunLog,
@@ -321,6 +352,15 @@ fn write_participant(
     time: &Time<Fixed>,
     scene: &SceneConfig,
 ) -> Result<(), String> {
+    let mut input_devices: Vec<String> = log
+        .archive
+        .iter()
+        .flatten()
+        .filter_map(|(t, _)| t.input_device.clone())
+        .flat_map(|d| d.split('+').map(str::to_string).collect::<Vec<_>>())
+        .collect();
+    input_devices.sort();
+    input_devices.dedup();
     let file = ParticipantFile {
         participant: &rec.participant,
         index: latin_square_row(&rec.participant),
@@ -328,6 +368,9 @@ fn write_participant(
         block_order: protocol.block_conditions(),
         training_trials,
         ticks_per_second: 1.0 / time.timestep().as_secs_f64(),
+        input: input.clone(),
+        input_devices,
+        individual_model: ModelUsed::of(library, Condition::Individual),
         general_model: ModelUsed::of(library, Condition::General),
         expert_model: ModelUsed::of(library, Condition::Expert),
         mda_rule: scene.allocation.rule.as_str(),
@@ -354,6 +397,17 @@ fn write_participant(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_menu_names_the_row_and_the_block_order() {
+        let cfg = SceneConfig::default();
+        let s = protocol_summary(&cfg, "P07");
+        assert!(s.starts_with("Block order for P07 (Latin-square row 3: the number 7 in the ID, mod 4): "), "{s}");
+        assert!(s.ends_with(", then Online"), "{s}");
+        let s = protocol_summary(&cfg, "anna");
+        assert!(s.contains("row 0: the ID has no number"), "{s}");
+        assert_eq!(protocol_summary(&cfg, ""), "");
+    }
 
     #[test]
     fn the_latin_square_row_is_the_number_in_the_id() {

@@ -234,6 +234,7 @@ pub fn peer_condition(condition: Condition) -> Condition {
 /// Runs this shard's units; returns them.
 pub fn run(spec: &CompareSpec) -> Result<Vec<Unit>, String> {
     let s = &spec.study;
+    super::own_folder::COMPARE_RUN.refuse_foreign(&s.out)?;
     std::fs::create_dir_all(&s.out)
         .map_err(|e| format!("cannot create {}: {e}", s.out.display()))?;
     claim_folder(spec)?;

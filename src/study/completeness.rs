@@ -2,7 +2,7 @@
 //! its trial counts, every CSV row is whole, and the parameters file parses. `mbsc report`
 //! checks it before it computes, and `mbsc study --resume` keeps only whole participants.
 
-use crate::bookkeeping::log::{StepRow, TrialRow, read_rows as rows};
+use crate::bookkeeping::run_folder::read_run_folder;
 use crate::config::{Named, ProtocolConfig, Variant};
 use crate::state::Phase;
 use serde::Deserialize;
@@ -17,20 +17,17 @@ struct ParticipantHead {
 }
 
 /// The problems of one run folder holding `want` trials per phase: rows that do not parse,
-/// missing trials, trials whose steps are not all there.
+/// missing trials, trials whose steps are not all there. Only the trials the protocol counts
+/// are counted (a restarted attempt, or one recovered after a crash, is not).
 fn run_problems(dir: &Path, want: &[(Option<Phase>, u32)]) -> Vec<String> {
-    let trials = match rows::<TrialRow<f64>>(&dir.join("trials.csv")) {
-        Ok(t) => t,
+    let run = match read_run_folder(dir) {
+        Ok(r) => r,
         Err(e) => return vec![e],
     };
-    let steps = match rows::<StepRow<f64>>(&dir.join("steps.csv")) {
-        Ok(s) => s,
-        Err(e) => return vec![e],
-    };
-    let mut out = Vec::new();
+    let mut out = run.damage.clone();
     let mut by_phase: BTreeMap<String, u32> = BTreeMap::new();
-    for t in &trials {
-        *by_phase.entry(phase_name(t.phase)).or_default() += 1;
+    for t in run.counted() {
+        *by_phase.entry(phase_name(t.row.phase)).or_default() += 1;
     }
     for (phase, n) in want {
         let got = by_phase.get(&phase_name(*phase)).copied().unwrap_or(0);
@@ -43,20 +40,12 @@ fn run_problems(dir: &Path, want: &[(Option<Phase>, u32)]) -> Vec<String> {
             ));
         }
     }
-    let mut ticks: BTreeMap<u32, u32> = BTreeMap::new();
-    for s in &steps {
-        *ticks.entry(s.trial).or_default() += 1;
-    }
-    for t in &trials {
-        let got = ticks.get(&t.trial).copied().unwrap_or(0);
-        if got != t.ticks {
-            out.push(format!(
-                "{}: trial {} has {got} of its {} steps",
-                dir.display(),
-                t.trial,
-                t.ticks
-            ));
-        }
+    for t in run.trials.iter().filter(|t| t.recovered()) {
+        out.push(format!(
+            "{}: trial {} was cut short by a crash (recovered as aborted)",
+            dir.display(),
+            t.row.trial
+        ));
     }
     out
 }
@@ -76,6 +65,17 @@ pub fn participant_problems(dir: &Path, variants: &[Variant]) -> Vec<String> {
                 .map_err(|e| e.to_string())
         }) {
         Ok(h) => h,
+        Err(_) if !file.exists() => {
+            let mut out = vec![format!(
+                "{}: no participant.ron, which is written when the introduction ends: the introduction did not end",
+                dir.display()
+            )];
+            // What the introduction holds so far: a trial cut short, a damaged row.
+            if dir.join("intro").is_dir() {
+                out.extend(run_problems(&dir.join("intro"), &[]));
+            }
+            return out;
+        }
         Err(e) => return vec![format!("{}: {e}", file.display())],
     };
     let p = &head.protocol;
@@ -99,4 +99,38 @@ pub fn participant_problems(dir: &Path, variants: &[Variant]) -> Vec<String> {
         }
     }
     out
+}
+
+/// Who a participant folder holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ParticipantKind {
+    /// A person, recorded by the game.
+    Person,
+    /// A simulated participant of `mbsc study`.
+    Simulated,
+}
+
+/// Whether participant folder `dir` holds a person or a simulated participant: `mbsc study`'s
+/// `participant.ron` names the participant's parameters (`params`), and its folders are
+/// `participant-NN` beside a `study.ron`; anything else is a person's.
+pub fn participant_kind(dir: &Path) -> ParticipantKind {
+    #[derive(Deserialize)]
+    struct Head {
+        params: Option<serde::de::IgnoredAny>,
+    }
+    let by_file = std::fs::read_to_string(dir.join("participant.ron"))
+        .ok()
+        .and_then(|t| ron::Options::default().from_str::<Head>(&t).ok())
+        .is_some_and(|h| h.params.is_some());
+    let by_name = dir
+        .file_name()
+        .and_then(|n| n.to_str())
+        .and_then(|n| n.strip_prefix("participant-"))
+        .is_some_and(|n| n.parse::<usize>().is_ok())
+        && dir.parent().is_some_and(|r| r.join("study.ron").is_file());
+    if by_file || by_name {
+        ParticipantKind::Simulated
+    } else {
+        ParticipantKind::Person
+    }
 }

@@ -12,7 +12,7 @@ use crate::bookkeeping::trial::RunLog;
 use crate::condition::library::ModelLibrary;
 use crate::config::SceneConfig;
 use crate::config::{Basis, Condition};
-use crate::learning::model_file::LearnedModel;
+use crate::learning::model_file::{LearnedModel, ModelSource};
 use crate::schedule::TickSet;
 use crate::state::{ActiveCondition, Outcome, Scene, TrialState};
 use bevy::prelude::*;
@@ -113,9 +113,12 @@ fn follow(
     if was == Phase::DataCollection
         && let Some(ind) = &run.individual
     {
-        let (model, origin, error) = fit_individual(&log, &scene, ind);
+        let (model, origin, error, source) = fit_individual(&log, &scene, ind);
         run.error = error;
-        library.insert(Condition::Individual, model, origin);
+        match source {
+            Some(src) => library.insert_file(Condition::Individual, model, origin, src),
+            None => library.insert(Condition::Individual, model, origin),
+        }
     }
     if let Some(c) = run.protocol.condition() {
         condition.0 = c;
@@ -123,17 +126,17 @@ fn follow(
 }
 
 /// The Individual model from the run's data-collection trials (kept in the log's archive),
-/// where it was saved, and a save error.
+/// where it was saved, a save error, and the saved file by content.
 fn fit_individual(
     log: &RunLog,
     scene: &SceneConfig,
     ind: &IndividualModel,
-) -> (LearnedModel, String, Option<String>) {
+) -> (LearnedModel, String, Option<String>, Option<ModelSource>) {
     let data: Vec<_> = log
         .archive
         .iter()
         .flatten()
-        .filter(|(t, _)| t.phase == Some(Phase::DataCollection))
+        .filter(|(t, _)| t.phase == Some(Phase::DataCollection) && t.counts())
         .map(|(_, rows)| trajectory(rows))
         .collect();
     let model = LearnedModel::fit(
@@ -144,7 +147,7 @@ fn fit_individual(
         vec![ind.source.clone()],
     );
     let Some(path) = &ind.save_to else {
-        return (model, ind.source.clone(), None);
+        return (model, ind.source.clone(), None, None);
     };
     // Never over an older model: a second one gets a time stamp.
     let path = if path.exists() {
@@ -155,6 +158,10 @@ fn fit_individual(
     } else {
         path.clone()
     };
-    let error = write_new_file(&path, &model.to_ron_string()).err();
-    (model, path.display().to_string(), error)
+    let text = model.to_ron_string();
+    let error = write_new_file(&path, &text).err();
+    let source = error
+        .is_none()
+        .then(|| ModelSource::of(&path, text.as_bytes()));
+    (model, path.display().to_string(), error, source)
 }

@@ -291,37 +291,14 @@ fn claim_folder(spec: &StudySpec) -> Result<(), String> {
     )
 }
 
-/// `--resume` finishes only a study that `mbsc study` began: the folder holds its `study.ron`
-/// and nothing but its participant folders, never people's sessions (`P05`, ...), which would
-/// be mixed with simulated participants.
-fn refuse_foreign_folder(out: &Path) -> Result<(), String> {
-    let Ok(entries) = std::fs::read_dir(out) else {
-        return Ok(());
-    };
-    let mut foreign: Vec<String> = entries
-        .filter_map(Result::ok)
-        .map(|e| e.file_name().to_string_lossy().into_owned())
-        .filter(|n| {
-            n != "study.ron"
-                && !(n.starts_with("participant-")
-                    && n["participant-".len()..].parse::<usize>().is_ok())
-        })
-        .collect();
-    foreign.sort();
-    if foreign.is_empty() && !out.join("study.ron").exists() {
-        let has_participants = std::fs::read_dir(out).is_ok_and(|mut d| d.next().is_some());
-        if has_participants {
-            return Err(format!(
-                "{} has no study.ron, so `mbsc study` did not begin it, and --resume will not add simulated participants to it",
-                out.display()
-            ));
-        }
-    }
-    if !foreign.is_empty() {
+/// `--resume` finishes only a study that `mbsc study` began: a folder of participant folders
+/// without the study's `study.ron` is refused.
+fn refuse_unbegun(out: &Path) -> Result<(), String> {
+    let has_entries = std::fs::read_dir(out).is_ok_and(|mut d| d.next().is_some());
+    if has_entries && !out.join("study.ron").exists() {
         return Err(format!(
-            "{} holds {} that `mbsc study` did not write, so --resume will not add simulated participants to it (people's sessions are finished in the game: mbsc play, the participant's ID, Run protocol)",
-            out.display(),
-            foreign.join(", ")
+            "{} has no study.ron, so `mbsc study` did not begin it, and --resume will not add simulated participants to it",
+            out.display()
         ));
     }
     Ok(())
@@ -463,11 +440,13 @@ fn prepare_participant(
 pub fn run(spec: &StudySpec) -> Result<Vec<usize>, String> {
     let (si, sm) = spec.shard;
     let all: Vec<usize> = (0..spec.participants).filter(|q| q % sm == si).collect();
+    // People's folders are closed to simulation, with or without --resume.
+    super::own_folder::STUDY_RUN.refuse_foreign(&spec.out)?;
+    if spec.resume {
+        refuse_unbegun(&spec.out)?;
+    }
     std::fs::create_dir_all(&spec.out)
         .map_err(|e| format!("cannot create {}: {e}", spec.out.display()))?;
-    if spec.resume {
-        refuse_foreign_folder(&spec.out)?;
-    }
     claim_folder(spec)?;
     let mine = to_run(spec, &all)?;
     let mut needed: Vec<usize> = mine.clone();

@@ -41,18 +41,27 @@ fn spawn_marker(mut commands: Commands) {
     ));
 }
 
-/// Where the marker goes, and what it says, for a lander at `(x, y)` in a world `width` x
-/// `height` (metres): `None` while the lander is inside the view.
+/// The marker's width in metres, for its text of `chars` characters (the font is monospaced,
+/// about 0.6 of its height wide).
+fn marker_width(chars: usize) -> f32 {
+    chars as f32 * MARKER_HEIGHT_M * 0.6
+}
+
+/// Where the marker goes (its centre), and what it says, for a lander at `(x, y)` in a world
+/// `width` x `height` (metres): `None` while the lander is inside the view. The text stays
+/// whole inside the world's frame, wherever the lander is.
 pub fn marker_for(x: f32, y: f32, width: f32, height: f32) -> Option<(Vec2, String)> {
     let top = height + WORLD_MARGIN;
     if y <= top {
         return None;
     }
+    let text = format!("^ lander {:.1} m above", y - top);
+    let half = (marker_width(text.chars().count()) / 2.0).min(width / 2.0);
     let at = Vec2::new(
-        x.clamp(1.5, width - 1.5),
+        x.clamp(half, width - half),
         top - WORLD_MARGIN / 2.0 - MARKER_HEIGHT_M / 2.0,
     );
-    Some((at, format!("^ lander {:.1} m above", y - top)))
+    Some((at, text))
 }
 
 fn place_marker(
@@ -91,8 +100,12 @@ mod tests {
     fn the_marker_shows_only_above_the_view_and_stays_on_screen() {
         assert!(marker_for(10.0, 13.0, 20.0, 13.3).is_none());
         let (at, s) = marker_for(25.0, 30.0, 20.0, 13.3).unwrap();
-        assert_eq!(at.x, 18.5, "clamped inside the view");
+        let half = marker_width(s.chars().count()) / 2.0;
+        assert!((at.x + half - 20.0).abs() < 1e-4, "the text ends at the right edge: {at:?}");
         assert!(at.y < 13.3 + WORLD_MARGIN);
         assert_eq!(s, "^ lander 15.5 m above");
+        // Far to the left: the text starts at the left edge, not before it.
+        let (at, _) = marker_for(-3.0, 30.0, 20.0, 13.3).unwrap();
+        assert!((at.x - half).abs() < 1e-4, "{at:?}");
     }
 }

@@ -1,12 +1,14 @@
-//! The HUD, in the panel left of the world: phase, trial, condition, time, the last outcome and
-//! the tally, the player's own stick as two bars, and the controls; the last outcome, large,
-//! over the world's sky for a moment after a trial ends.
+//! The HUD, in the panel left of the world: phase, trial, time, the last outcome in plain
+//! words and the tally of successes, the player's own stick as two bars, the success limits as
+//! bars, and the controls; the last outcome, large, over the world's sky for a moment after a
+//! trial ends (until the next trial begins). In the protocol the condition is named only where
+//! the scene asks for it (`display.show_condition`): participants are blind to it by default;
+//! free play names the condition the player chose.
 
-use super::bars::{Bar, HUMAN, spawn_bar};
+use super::bars::{Bar, HUMAN, Limit, spawn_bar, spawn_limit};
 use super::frame::{Panel, PanelFont};
 use crate::config::AllocationRule;
 use crate::config::Condition;
-use crate::config::Named;
 use crate::schedule::FrameSet;
 use crate::session::Screen;
 use crate::state::ActiveCondition;
@@ -29,7 +31,6 @@ struct OutcomeBanner;
 #[derive(Resource, Default)]
 struct BannerState {
     trials_seen: u32,
-    shown_at: Option<f32>,
 }
 
 /// The flight controls at the panel's foot (shown in flight only: the menus have their own).
@@ -39,6 +40,36 @@ struct ControlsHint;
 /// The player's stick, per axis (0 main, 1 side).
 #[derive(Component)]
 struct StickBar(usize);
+
+/// One of SPEC 3's success limits, as a gauge (see [`LIMITS`]).
+#[derive(Component)]
+struct LimitGauge(usize);
+
+/// The success limits as a participant reads them, with how to measure each against its bound.
+pub const LIMITS: [&str; 5] = ["distance", "sideways speed", "up/down speed", "turning", "tilt"];
+
+/// Each limit's value over its bound, for goal-relative state `x` (1 or more: not met).
+pub fn limit_ratios(x: &[f64; 6], s: &crate::config::SuccessConfig) -> [f64; 5] {
+    [
+        x[0].hypot(x[1]) / s.max_distance,
+        x[3].abs() / s.max_vx,
+        x[4].abs() / s.max_vy,
+        x[5].abs() / s.max_angular_velocity,
+        x[2].abs() / s.max_tilt,
+    ]
+}
+
+/// An outcome in the words a participant reads: the HUD's line, and the banner's.
+pub fn outcome_words(o: Outcome) -> (&'static str, &'static str) {
+    match o {
+        Outcome::Success => ("success: you hovered in the circle", "Success!"),
+        Outcome::Crash => ("the body touched the ground", "The body touched the ground"),
+        Outcome::LegContact => ("the legs touched the ground", "The legs touched the ground"),
+        Outcome::OutOfBounds => ("the lander left the screen at the side", "Off the screen at the side"),
+        Outcome::Timeout => ("the time ran out", "Time ran out"),
+        Outcome::Aborted => ("the trial was stopped", "Stopped"),
+    }
+}
 
 /// What the HUD hides outside play.
 #[derive(Component)]
@@ -92,6 +123,20 @@ impl Plugin for HudPlugin {
 /// The flight controls, one per line.
 pub const CONTROLS: &str = "Esc / Start   pause\nO / F1   experimenter\nT   trail\n\nPad: dominant stick up\n  = main engine;\nother stick sideways\n  = side engines\nKeys: Up/W, Left/A, Right/D";
 
+/// A dim caption over a group of bars.
+fn caption(text: &str) -> impl Bundle {
+    (
+        Text::new(text),
+        TextFont::default(),
+        PanelFont(0.8),
+        TextColor(Color::srgb(0.6, 0.63, 0.7)),
+        Node {
+            margin: UiRect::top(px(8)),
+            ..default()
+        },
+    )
+}
+
 fn spawn_hud(mut commands: Commands, panels: Query<(Entity, &Panel)>) {
     for (e, p) in &panels {
         match p {
@@ -121,18 +166,15 @@ fn spawn_hud(mut commands: Commands, panels: Query<(Entity, &Panel)>) {
                             PanelFont(1.0),
                             TextColor(Color::srgb(0.92, 0.93, 0.96)),
                         ));
-                        c.spawn((
-                            Text::new("your stick"),
-                            TextFont::default(),
-                            PanelFont(0.8),
-                            TextColor(Color::srgb(0.6, 0.63, 0.7)),
-                            Node {
-                                margin: UiRect::top(px(8)),
-                                ..default()
-                            },
-                        ));
+                        c.spawn(caption("your stick"));
                         spawn_bar(c, "main", HUMAN, StickBar(0));
                         spawn_bar(c, "side", HUMAN, StickBar(1));
+                        c.spawn(caption(
+                            "to succeed, hover in the circle\nwith every bar left of its line",
+                        ));
+                        for (k, name) in LIMITS.iter().enumerate() {
+                            spawn_limit(c, name, LimitGauge(k));
+                        }
                     });
                     c.spawn(Node {
                         flex_grow: 1.0,
@@ -175,59 +217,35 @@ fn spawn_hud(mut commands: Commands, panels: Query<(Entity, &Panel)>) {
 }
 
 /// `free play` and `Trial 3` (or, in the protocol, the phase and `trial k of n` on two lines, and
-/// no run-wide counter beside it), `User Only`, `4.2 s`, `last: success`, `2 of 3 landed`, a line
-/// each. `phase` is [`phase_text`]'s.
-/// The time is the trial's simulated time, with the wall time at the game's pace (`ticks_per_second`)
-/// in brackets, as replay shows both.
+/// no run-wide counter beside it), the condition when it is shown (`None`: the participant is
+/// blind to it), `4.2 s`, `last: the legs touched the ground`, `2 successes in 3 trials`, a line
+/// each. `phase` is [`phase_text`]'s. The time is the trial's simulated time, with the wall
+/// time at the game's pace (`ticks_per_second`) in brackets, as replay shows both.
 pub fn status_line(
     trial: &TrialState,
-    condition: &str,
+    condition: Option<&str>,
     phase: &str,
     dt: f64,
     ticks_per_second: f64,
 ) -> String {
-    let last = trial
-        .last_outcome
-        .map_or("none yet".to_string(), |o| o.as_str().replace('_', " "));
+    let last = trial.last_outcome.map_or("none yet", |o| outcome_words(o).0);
     let head = if phase == FREE_PLAY {
         format!("{phase}\nTrial {}", trial.index + 1)
     } else {
         phase.to_string()
     };
+    let condition = condition.map_or(String::new(), |c| format!("{c}\n"));
+    let (won, done) = (trial.successes(), trial.trials_done);
     format!(
-        "{head}\n{}\n{:.1} s ({:.1} s wall)\nlast: {}\n{} of {} landed",
-        condition,
+        "{head}\n{condition}{:.1} s ({:.1} s wall)\nlast: {last}\n{won} success{} in {done} trial{}",
         f64::from(trial.step) * dt,
         f64::from(trial.step) / ticks_per_second,
-        last,
-        trial.successes(),
-        trial.trials_done,
+        if won == 1 { "" } else { "es" },
+        if done == 1 { "" } else { "s" },
     )
 }
 
 const FREE_PLAY: &str = "free play";
-
-/// The task, and the success conditions live: each of SPEC 3's bounds with the lander's value
-/// now, marked `ok` when it is met (all five at once end the trial as a success). `x` is the
-/// goal-relative state.
-pub fn success_lines(x: &[f64; 6], s: &crate::config::SuccessConfig) -> String {
-    let row = |name: &str, v: f64, bound: f64| {
-        let mark = if v < bound { "ok" } else { "--" };
-        format!("{name:<5}{v:>5.2} < {bound:<4} {mark}")
-    };
-    [
-        "Hover in the circle,".to_string(),
-        "slow and upright;".to_string(),
-        "touching the ground".to_string(),
-        "ends the trial. Now:".to_string(),
-        row("dist", x[0].hypot(x[1]), s.max_distance),
-        row("|vx|", x[3].abs(), s.max_vx),
-        row("|vy|", x[4].abs(), s.max_vy),
-        row("spin", x[5].abs(), s.max_angular_velocity),
-        row("tilt", x[2].abs(), s.max_tilt),
-    ]
-    .join("\n")
-}
 
 /// `free play`, or the protocol phase with `trial k of n`.
 pub fn phase_text(run: Option<&ProtocolRun>) -> String {
@@ -264,11 +282,18 @@ fn update_status(
     obs: Res<crate::state::Observation>,
     mut text: Query<&mut Text, With<StatusText>>,
     mut bars: Query<(&StickBar, &mut Bar)>,
+    mut limits: Query<(&LimitGauge, &mut Limit)>,
 ) {
     for (k, mut b) in &mut bars {
         b.set_if_neq(Bar {
             value: Some(cmd.u[k.0] as f32),
             ..*b
+        });
+    }
+    let ratios = limit_ratios(&obs.x, &scene.success);
+    for (k, mut l) in &mut limits {
+        l.set_if_neq(Limit {
+            ratio: Some(ratios[k.0] as f32),
         });
     }
     // The menu says what the next session will be (the status is hidden there).
@@ -279,16 +304,15 @@ fn update_status(
             _ if condition.0 == Condition::UserOnly => condition.0.label().to_string(),
             rule => format!("{} ({})", condition.0.label(), rule.display()),
         };
-        let line = format!(
-            "{}\n\n{}",
-            status_line(
-                &trial,
-                &label,
-                &phase_text(run.as_deref()),
-                scene.physics.dt,
-                scene.timing.ticks_per_second,
-            ),
-            success_lines(&obs.x, &scene.success)
+        // Free play names the condition the player chose; the protocol keeps the participant
+        // blind to it unless the scene asks.
+        let shown = scene.display.show_condition || run.is_none();
+        let line = status_line(
+            &trial,
+            shown.then_some(label.as_str()),
+            &phase_text(run.as_deref()),
+            scene.physics.dt,
+            scene.timing.ticks_per_second,
         );
         if t.0 != line {
             t.0 = line;
@@ -297,7 +321,7 @@ fn update_status(
 }
 
 fn update_banner(
-    time: Res<Time>,
+    interlude: Res<crate::session::interlude::Interlude>,
     screen: Res<State<Screen>>,
     trial: Res<TrialState>,
     mut state: ResMut<BannerState>,
@@ -308,20 +332,17 @@ fn update_banner(
     };
     if trial.trials_done != state.trials_seen {
         state.trials_seen = trial.trials_done;
-        state.shown_at = Some(time.elapsed_secs());
         let o = trial.last_outcome.unwrap_or(Outcome::Aborted);
-        t.0 = o.as_str().replace('_', " ").to_uppercase();
+        t.0 = outcome_words(o).1.to_string();
         colour.0 = if o == Outcome::Success {
             Color::srgb(1.0, 0.8, 0.25)
         } else {
             Color::srgb(1.0, 0.45, 0.35)
         };
     }
-    // Only in flight: the pause and notice panels take the middle of the screen.
-    let on = *screen.get() == Screen::Playing
-        && state
-            .shown_at
-            .is_some_and(|s| time.elapsed_secs() - s < super::effects::EFFECT_SECONDS);
+    // Only in play, during the interlude between two trials: the pause and notice panels take
+    // the middle of the screen, and the next trial starts on a clear sky.
+    let on = *screen.get() == Screen::Playing && interlude.showing();
     *vis = if on {
         Visibility::Visible
     } else {
@@ -334,27 +355,32 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_success_conditions_are_marked_one_by_one() {
+    fn the_limits_are_measured_against_their_bounds() {
         let s = crate::config::SuccessConfig::default();
         // 0.5 m from the goal, drifting 1.2 m/s sideways, otherwise calm and upright.
-        let text = success_lines(&[0.3, 0.4, 0.05, 1.2, 0.1, 0.0], &s);
-        assert!(text.starts_with("Hover in the circle,"), "{text}");
-        assert!(text.contains("dist  0.50 < 0.9  ok"), "{text}");
-        assert!(text.contains("|vx|  1.20 < 1    --"), "{text}");
-        assert!(text.contains("tilt  0.05 < 0.2  ok"), "{text}");
+        let r = limit_ratios(&[0.3, 0.4, 0.05, 1.2, 0.1, 0.0], &s);
+        assert!((r[0] - 0.5 / 0.9).abs() < 1e-12);
+        assert!(r[1] > 1.0, "sideways too fast: {r:?}");
+        assert!((r[4] - 0.05 / 0.2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn outcomes_are_told_in_plain_words() {
+        let (line, banner) = outcome_words(Outcome::LegContact);
+        assert_eq!(line, "the legs touched the ground");
+        assert!(!banner.contains("CONTACT"));
     }
 
     #[test]
     fn a_protocol_trial_has_one_counter_and_free_play_its_own() {
         let t = TrialState::new(1, None);
-        let free = status_line(&t, "User Only", FREE_PLAY, 0.02, 10.0);
+        let free = status_line(&t, Some("User Only"), FREE_PLAY, 0.02, 10.0);
         assert!(free.contains("0.0 s (0.0 s wall)"), "{free}");
         assert!(free.starts_with("free play\nTrial 1\nUser Only"), "{free}");
-        let block = status_line(&t, "Expert", "block 2 of 4\ntrial 3 of 10", 0.02, 10.0);
-        assert!(
-            block.starts_with("block 2 of 4\ntrial 3 of 10\nExpert"),
-            "{block}"
-        );
-        assert!(!block.contains("Trial 1"), "{block}");
+        assert!(free.ends_with("0 successes in 0 trials"), "{free}");
+        // Blind: the condition is not named.
+        let block = status_line(&t, None, "block 2 of 4\ntrial 3 of 10", 0.02, 10.0);
+        assert!(block.starts_with("block 2 of 4\ntrial 3 of 10\n0.0 s"), "{block}");
+        assert!(!block.contains("Trial 1") && !block.contains("landed"), "{block}");
     }
 }

@@ -8,6 +8,7 @@ pub mod edge_marker;
 pub mod effects;
 pub mod flames;
 pub mod frame;
+pub mod frame_stats;
 pub mod hud;
 pub mod idle;
 pub mod layout;

@@ -131,7 +131,8 @@ fn show(
     mut body: Query<&mut Visibility, (With<OverlayBody>, Without<OverlayHint>)>,
     mut hint: Query<&mut Visibility, (With<OverlayHint>, Without<OverlayBody>)>,
 ) {
-    let in_game = *screen.get() != Screen::Menu;
+    // In flight and paused only: the notices (a phase's, the end's) have no flight to show.
+    let in_game = matches!(*screen.get(), Screen::Playing | Screen::Paused);
     let on = toggles.overlay && in_game;
     if preview.wanted != on {
         preview.wanted = on;
@@ -276,21 +277,60 @@ fn update(
     }
 }
 
+/// The part of `path` inside the world's frame `[0, w] x [0, h]`: up to where it first leaves
+/// it, cut at the frame's edge (an early Online model can predict paths far off the world).
+/// The flag says whether the whole path was inside.
+pub fn clip_to_world(path: &[Vec2], w: f32, h: f32) -> (Vec<Vec2>, bool) {
+    let inside = |p: Vec2| (0.0..=w).contains(&p.x) && (0.0..=h).contains(&p.y);
+    let mut out = Vec::with_capacity(path.len());
+    for (i, &p) in path.iter().enumerate() {
+        if !p.is_finite() {
+            return (out, false);
+        }
+        if inside(p) {
+            out.push(p);
+            continue;
+        }
+        // The segment from the last point inside leaves the frame: keep it up to the edge.
+        if let Some(&a) = out.last().filter(|_| i > 0) {
+            let d = p - a;
+            let mut t = 1.0f32;
+            for (lo, hi, from, step) in [(0.0, w, a.x, d.x), (0.0, h, a.y, d.y)] {
+                if step > 0.0 && from + step > hi {
+                    t = t.min((hi - from) / step);
+                } else if step < 0.0 && from + step < lo {
+                    t = t.min((lo - from) / step);
+                }
+            }
+            out.push(a + d * t.clamp(0.0, 1.0));
+        }
+        return (out, false);
+    }
+    (out, true)
+}
+
 /// The planned path, from the lander's last state over the horizon, with a dot a tick, and a
-/// faint outline of the hull where the plan ends.
+/// faint outline of the hull where the plan ends; all of it inside the world's frame.
 fn draw_ghost(preview: Res<PlanPreview>, scene: Res<Scene>, mut gizmos: Gizmos) {
     if !preview.wanted || preview.path.len() < 2 {
         return;
     }
     let g = Vec2::new(scene.goal.position.0 as f32, scene.goal.position.1 as f32);
     let at = |p: &[f64; 3]| g + Vec2::new(p[0] as f32, p[1] as f32);
-    gizmos.linestrip_2d(preview.path.iter().map(at), GHOST);
-    for p in preview.path.iter().skip(1) {
+    let points: Vec<Vec2> = preview.path.iter().map(at).collect();
+    let (w, h) = (scene.world.width as f32, scene.world.height as f32);
+    let (shown, whole) = clip_to_world(&points, w, h);
+    if shown.len() < 2 {
+        return;
+    }
+    gizmos.linestrip_2d(shown.iter().copied(), GHOST);
+    for p in shown.iter().skip(1) {
         gizmos
-            .circle_2d(Isometry2d::from_translation(at(p)), 0.04, GHOST)
+            .circle_2d(Isometry2d::from_translation(*p), 0.04, GHOST)
             .resolution(8);
     }
-    let Some(last) = preview.path.last() else {
+    // The hull where the plan ends, only when the plan ends inside the world.
+    let Some(last) = preview.path.last().filter(|_| whole) else {
         return;
     };
     let rot = Rot2::radians(last[2] as f32);
@@ -306,6 +346,20 @@ fn draw_ghost(preview: Res<PlanPreview>, scene: Res<Scene>, mut gizmos: Gizmos) 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_ghost_is_cut_at_the_worlds_frame() {
+        let path = [Vec2::new(10.0, 6.0), Vec2::new(15.0, 10.0), Vec2::new(25.0, 14.0), Vec2::new(90.0, -40.0)];
+        let (shown, whole) = clip_to_world(&path, 20.0, 13.3);
+        assert!(!whole);
+        assert_eq!(shown.len(), 3);
+        let edge = shown[2];
+        assert!((edge.x - 20.0).abs() < 1e-4 && edge.y <= 13.3, "{edge:?}");
+        let (all, whole) = clip_to_world(&path[..2], 20.0, 13.3);
+        assert!(whole && all.len() == 2);
+        let (none, _) = clip_to_world(&[Vec2::new(f32::NAN, 0.0)], 20.0, 13.3);
+        assert!(none.is_empty());
+    }
 
     #[test]
     fn an_axis_without_input_is_neither_passed_nor_blocked() {

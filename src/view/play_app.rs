@@ -2,7 +2,8 @@
 //!
 //! Without `--pilot` the game opens on the main menu; the participant's sessions are recorded
 //! under `sessions/<ID>/` (or `--out` for the first one). With `--pilot NAME` a scripted pilot
-//! flies right away, recorded under `runs/play-<stamp>/` (or `--out`). `--screenshot FILE
+//! flies right away, recorded under `runs/play-<stamp>/` (or `--out`); with `--pilot NAME
+//! --screen menu` the menu opens and the pilot flies the sessions it starts. `--screenshot FILE
 //! --screen menu|play|overlay` renders a few frames of that screen, saves it and exits.
 
 use super::effects::EffectsPlugin;
@@ -35,11 +36,10 @@ fn start_screen(a: &GameOptions) -> Result<(StartScreen, Screen), String> {
         } else {
             StartScreen::Menu
         });
-    let start = match (screen, &a.pilot) {
-        (StartScreen::Menu, None) => Screen::Menu,
-        (StartScreen::Menu, Some(_)) => {
-            return Err("--screen menu shows the menu; it takes no --pilot".into());
-        }
+    // `--screen menu --pilot NAME`: the menu, and the scripted pilot flies the sessions it
+    // starts (a demonstration, or a lab's day walked through with simulated people).
+    let start = match screen {
+        StartScreen::Menu => Screen::Menu,
         _ => Screen::Playing,
     };
     Ok((screen, start))
@@ -54,7 +54,7 @@ fn recording(
 ) -> Result<(Option<RunWriter>, SessionRoot), String> {
     let writer = match (direct, out, screenshot) {
         (_, _, Some(_)) => None,
-        (true, Some(dir), None) => Some(RunWriter::create(dir)?),
+        (true, Some(dir), None) => Some(RunWriter::create_for_person(dir)?),
         (true, None, None) => Some(RunWriter::create_timestamped(Path::new("runs"), "play")?),
         (false, _, None) => None,
     };
@@ -81,6 +81,13 @@ pub fn run(a: GameOptions) -> Result<(), String> {
     let mut spec = a.spec;
     // The menu offers every condition whose model exists: add the shipped ones.
     spec.models = spec.models.with_shipped(&scene)?;
+    // Which model file each condition flies with (the menu's experimenter sees "General yes";
+    // the terminal names the file).
+    for c in <crate::config::Condition as strum::VariantArray>::VARIANTS {
+        if let Some(origin) = spec.models.origin(*c) {
+            println!("mbsc: models: {c} from {origin}");
+        }
+    }
     // In a screenshot of play, the expert flies (for flames); a scripted pilot flies when asked.
     let pilot_choice = a.pilot.or_else(|| {
         (a.screenshot.is_some() && start == Screen::Playing)
@@ -130,7 +137,14 @@ pub fn run(a: GameOptions) -> Result<(), String> {
         );
     }
     super::screenshot::shoot(&mut game, a.screenshot.as_ref(), a.frames);
-    game.world_mut().resource_mut::<RunLog>().pilot = "human".into();
+    if a.frame_stats {
+        game.add_plugins(super::frame_stats::FrameStatsPlugin);
+    }
+    {
+        let mut log = game.world_mut().resource_mut::<RunLog>();
+        log.pilot = "human".into();
+        log.settings = Some(crate::bookkeeping::log::InputRecord::of(&scene.input));
+    }
     if let Some(p) = pilot {
         app::set_pilot(&mut game, p);
     }

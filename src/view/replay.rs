@@ -335,7 +335,10 @@ fn status_text(r: &Replay) -> String {
         t.condition.label(),
         t.phase.map_or("free play".to_string(), |p| p.label()),
         t.pilot,
-        t.outcome.as_str().replace('_', " "),
+        match t.aborted_by {
+            Some(c) => format!("{} ({})", t.outcome.as_str(), c.label()),
+            None => t.outcome.as_str().replace('_', " "),
+        },
         tick + 1,
         r.head.len,
         tick as f64 * r.dt,

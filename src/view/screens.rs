@@ -155,6 +155,7 @@ fn update_menu(
     menu: Res<Menu>,
     library: Res<ModelLibrary>,
     root: Res<SessionRoot>,
+    scene: Res<crate::state::Scene>,
     lines: Query<(&MenuLine, &Children, &mut BackgroundColor)>,
     mut texts: Query<(&mut Text, &mut TextColor), (Without<MenuMessage>, Without<ModelsLine>)>,
     mut message: Query<&mut Text, (With<MenuMessage>, Without<ModelsLine>, Without<MenuLine>)>,
@@ -190,7 +191,7 @@ fn update_menu(
                 "no"
             }
         };
-        t.0 = format!(
+        let mut s = format!(
             "Models for {}: Individual {}, General {}, Expert {}",
             if m.participant.is_empty() {
                 "-"
@@ -201,6 +202,13 @@ fn update_menu(
             have(Condition::General),
             have(Condition::Expert)
         );
+        if crate::session::menu_model::check_participant_id(&m.participant).is_ok() {
+            s += "\n";
+            s += &crate::session::recording::protocol_summary(&scene, &m.participant);
+        }
+        if t.0 != s {
+            t.0 = s;
+        }
     }
 }
 

@@ -639,7 +639,7 @@ fn replay_refuses_a_cut_short_steps_file_naming_the_trial() {
     let tmp = tempfile::tempdir().unwrap();
     let run = tmp.path().join("r");
     simulate_ok(&run, &["--pilot", "expert", "--trials", "3", "--seed", "4"]);
-    assert_eq!(mbsc::session::playhead::load_run(&run).unwrap().len(), 3);
+    assert_eq!(mbsc::session::playhead::load_run(&run).unwrap().0.len(), 3);
     // `head -n 400 R/steps.csv > T/steps.csv; cp R/trials.csv T/`, as the issue did.
     let cut = tmp.path().join("t");
     std::fs::create_dir_all(&cut).unwrap();
@@ -649,16 +649,22 @@ fn replay_refuses_a_cut_short_steps_file_naming_the_trial() {
     std::fs::copy(run.join("trials.csv"), cut.join("trials.csv")).unwrap();
     let e = mbsc::session::playhead::load_run(&cut).unwrap_err();
     assert!(
-        e.contains("steps.csv holds") && e.contains("cut short or damaged"),
+        e.contains("of its") && e.contains("steps") && e.contains("cut short or damaged"),
         "{e}"
     );
-    // Steps of a trial that trials.csv does not list are refused too.
+    // Steps of a trial that trials.csv does not list: what a crash leaves. The trial is
+    // shown, recovered as aborted, and the reader says so.
     let trials = std::fs::read_to_string(run.join("trials.csv")).unwrap();
     let fewer: Vec<&str> = trials.lines().take(3).collect();
     std::fs::write(cut.join("steps.csv"), &steps).unwrap();
     std::fs::write(cut.join("trials.csv"), fewer.join("\n") + "\n").unwrap();
-    let e = mbsc::session::playhead::load_run(&cut).unwrap_err();
-    assert!(e.contains("trial 2, which trials.csv does not list"), "{e}");
+    let (t, notes) = mbsc::session::playhead::load_run(&cut).unwrap();
+    assert_eq!(t.len(), 3);
+    assert!(t[2].recovered() && t[2].row.outcome == mbsc::state::Outcome::Aborted);
+    assert!(
+        notes[0].contains("trial 2 has") && notes[0].contains("recovered after a crash"),
+        "{notes:?}"
+    );
 }
 
 #[test]
@@ -678,7 +684,10 @@ fn study_resume_refuses_a_folder_it_did_not_begin() {
     };
     let (code, _, err) = resume(&sessions);
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("P05") && err.contains("in the game"), "{err}");
+    assert!(
+        err.contains("people's sessions (P05)") && err.contains("never beside a person's data"),
+        "{err}"
+    );
     assert!(!sessions.join("study.ron").exists(), "nothing is written");
     assert!(
         !sessions.join("participant-00").exists(),

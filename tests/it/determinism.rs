@@ -84,7 +84,7 @@ fn an_app_dropped_with_a_trial_in_flight_records_it_as_aborted() {
     let (_, trials) = run(3, &whole);
     let trials = String::from_utf8(trials).unwrap();
     assert_eq!(trials.lines().count(), 6, "{trials}");
-    assert!(!trials.contains("aborted"), "{trials}");
+    assert!(!trials.contains(",aborted,"), "{trials}");
 }
 
 /// Rapier numbers a trial's parts terrain, floor, hull, then the legs in spawn order, whatever

@@ -157,3 +157,13 @@ pub fn set_participant(a: &mut App, id: &str) {
     press(a, KeyCode::Backspace, mbsc::session::menu_model::MAX_ID_LEN);
     type_text(a, id);
 }
+
+/// Goes on from the notices a protocol shows on the way (a phase's, a break, a session's
+/// start), as a participant presses Enter; stops at the end-of-protocol screen.
+pub fn past_phase_notices(a: &mut App) {
+    while screen(a) == Screen::Notice
+        && a.world().resource::<mbsc::session::notice::Notice>().title != "The protocol is finished"
+    {
+        press(a, KeyCode::Enter, 1);
+    }
+}

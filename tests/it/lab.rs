@@ -36,15 +36,22 @@ fn finish_protocol(a: &mut App, scene: &SceneConfig, id: &str, pilot: PilotChoic
     app::set_pilot(a, p);
     go_to(a, Item::Protocol);
     press(a, KeyCode::Enter, 1);
-    if screen(a) == Screen::Notice {
-        let n = a.world().resource::<Notice>().clone();
-        assert!(n.title.contains("the task"), "{n:?}");
+    assert_eq!(screen(a), Screen::Notice, "{id}: {}", menu_message(a));
+    let n = a.world().resource::<Notice>().clone();
+    if n.title.contains("the task") {
         assert!(n.lines.iter().any(|l| l.contains("0.9 m")), "{n:?}");
-        press(a, KeyCode::Enter, 1);
+        assert!(
+            n.lines.iter().any(|l| l.contains("successes in a row, or after")),
+            "how training ends: {n:?}"
+        );
+    } else {
+        assert_eq!(n.title, format!("Welcome back, {id}"), "{n:?}");
     }
+    press(a, KeyCode::Enter, 1);
     assert_eq!(screen(a), Screen::Playing, "{id}: {}", menu_message(a));
     for _ in 0..400_000 {
         a.update();
+        past_phase_notices(a);
         if screen(a) != Screen::Playing {
             break;
         }

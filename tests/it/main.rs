@@ -12,6 +12,7 @@ mod menu;
 mod outcomes;
 mod physics;
 mod power;
+mod recording;
 mod report;
 mod schedule;
 mod shared;

@@ -241,6 +241,7 @@ fn the_protocol_runs_from_the_menu_and_saves_the_individual_model() {
         if k == 0 {
             hold(&mut a, KeyCode::ArrowLeft, Key::ArrowLeft);
         }
+        past_phase_notices(&mut a);
         if screen(&a) != Screen::Playing {
             break;
         }

@@ -313,6 +313,7 @@ pub fn run(spec: &CalibrateSpec) -> Result<Ended, String> {
         .iter()
         .map(|k| k.to_unit((k.get)(&base)).clamp(0.0, 1.0))
         .collect();
+    crate::study::own_folder::CALIBRATE_RUN.refuse_foreign(&spec.out)?;
     std::fs::create_dir_all(spec.out.join("evaluations"))
         .map_err(|e| format!("cannot create {}: {e}", spec.out.display()))?;
     claim_folder(spec)?;

@@ -231,6 +231,7 @@ pub fn read_replicate(path: &Path) -> Result<Replicate, String> {
 /// Runs this shard's replicates that are not done yet, then writes the summary if every
 /// replicate is there. Returns (replicates run now, replicates done in all).
 pub fn run(spec: &PowerSpec) -> Result<(u32, u32), String> {
+    crate::study::own_folder::POWER_RUN.refuse_foreign(&spec.out)?;
     std::fs::create_dir_all(spec.out.join("replicates"))
         .map_err(|e| format!("cannot create {}: {e}", spec.out.display()))?;
     claim_folder(spec)?;

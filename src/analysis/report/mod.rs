@@ -82,6 +82,7 @@ fn whole_participants(
     allow_incomplete: bool,
 ) -> Result<(Vec<std::path::PathBuf>, String), String> {
     let dirs = participant_dirs(input)?;
+    refuse_mixed(input, &dirs)?;
     let variants = read::expected_variants(input, &dirs);
     let mut whole = Vec::new();
     let mut missing = Vec::new();
@@ -122,7 +123,7 @@ fn whole_participants(
                 input.display()
             )
         } else {
-            "finish each participant in the game (mbsc play: the main menu, the participant's ID, Run protocol, which goes on from the trial where they stopped)".to_string()
+            "finish each participant in the game (mbsc play: the main menu, the participant's ID, Run protocol; an interrupted introduction or session is offered for a restart, which flies it again from its first trial and keeps what was recorded aside)".to_string()
         };
         return Err(format!(
             "the study in {} is incomplete, so it is not reported ({finish}, or report the whole participants with --allow-incomplete):\n  {}",
@@ -146,6 +147,64 @@ fn whole_participants(
         table += &format!("| {n} | {} |\n", p.join("; "));
     }
     Ok((whole, table + "\n"))
+}
+
+/// One analysis holds people or simulated participants, never both: a folder that mixes them
+/// is refused, naming which is which.
+fn refuse_mixed(input: &Path, dirs: &[std::path::PathBuf]) -> Result<(), String> {
+    use crate::study::completeness::{ParticipantKind, participant_kind};
+    let name = |d: &std::path::PathBuf| d.file_name().unwrap_or_default().to_string_lossy().to_string();
+    let (people, simulated): (Vec<_>, Vec<_>) = dirs
+        .iter()
+        .partition(|d| participant_kind(d) == ParticipantKind::Person);
+    if people.is_empty() || simulated.is_empty() {
+        return Ok(());
+    }
+    let list = |ds: &[&std::path::PathBuf]| ds.iter().map(|d| name(d)).collect::<Vec<_>>().join(", ");
+    Err(format!(
+        "{} mixes people's sessions ({}) with simulated participants ({}); a report analyses one or the other, never both: move the simulated participants (and study.ron) to a folder of their own and report each folder alone",
+        input.display(),
+        list(&people),
+        list(&simulated)
+    ))
+}
+
+/// The trials left out of the analysis (restarted attempts, trials recovered after a crash)
+/// and what reading the folders noted: a section only when there are some.
+fn left_out_section(people: &[read::Participant]) -> String {
+    let rows: Vec<String> = people
+        .iter()
+        .flat_map(|p| {
+            p.left_out.iter().map(move |(run, t)| {
+                format!(
+                    "| {} | {run} | {} | {} | {} | {} | {} |\n",
+                    p.name,
+                    t.index,
+                    t.phase.map_or_else(|| "free".to_string(), crate::state::Phase::label),
+                    t.condition,
+                    t.x.len(),
+                    t.aborted_by.map_or("aborted", |c| c.label())
+                )
+            })
+        })
+        .collect();
+    let notes: Vec<&String> = people.iter().flat_map(|p| &p.notes).collect();
+    if rows.is_empty() && notes.is_empty() {
+        return String::new();
+    }
+    let mut md = format!(
+        "## Trials left out of the analysis\n\n{} attempts are in the logs but in no count, table or figure: a restarted trial was flown again, and a trial cut short by a crash was never counted by the protocol.\n\n",
+        rows.len()
+    );
+    if !rows.is_empty() {
+        md += "| participant | run | trial | phase | condition | ticks | why |\n| --- | --- | --- | --- | --- | --- | --- |\n";
+        md += &rows.concat();
+        md += "\n";
+    }
+    for n in notes {
+        md += &format!("- note: {n}\n");
+    }
+    md + "\n"
 }
 
 /// The variants' names, as the report and `stats.json` write them.
@@ -268,7 +327,7 @@ pub fn run(input: &Path, out: &Path, allow_incomplete: bool) -> Result<(), Strin
         },
         input.display(),
         names(&variants).join(", "),
-        completeness + &rule_line(&rules),
+        completeness + &left_out_section(&people) + &rule_line(&rules),
         verdicts::table(&rows, fitted_population(input)),
         df_note(main, input.join("study.ron").exists()),
     );
@@ -301,6 +360,12 @@ pub fn run(input: &Path, out: &Path, allow_incomplete: bool) -> Result<(), Strin
         })
         .count()
     });
+    let left_out: usize = people.iter().map(|p| p.left_out.len()).sum();
+    if left_out > 0 {
+        crate::terminal::say(&format!(
+            "note: {left_out} attempts (restarted, or recovered after a crash) are in no count or table; report.md lists them\n"
+        ));
+    }
     crate::terminal::say(&format!(
         "wrote {} (report.md, stats.json, {figures} figures)\n{}",
         out.display(),

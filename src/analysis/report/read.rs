@@ -1,7 +1,8 @@
 //! Reading a study folder: `<participant>/{intro, nonlinear, linear}/{trials.csv, steps.csv}`,
 //! from `mbsc study` or from the game's "Run protocol".
 
-use crate::bookkeeping::log::{StepRow, TrialRow, read_rows as rows};
+use crate::bookkeeping::log::AbortCause;
+use crate::bookkeeping::run_folder::{RecordedTrial, read_run_folder};
 use crate::config::Named;
 use crate::config::{AllocationRule, Condition, Variant};
 use crate::learning::data::Trajectory;
@@ -19,6 +20,8 @@ pub struct Trial {
     pub outcome: Outcome,
     /// The MDA rule the trial was flown under (`None` in logs older than the column).
     pub mda_rule: Option<AllocationRule>,
+    /// Why an `aborted` trial was, where recorded (or recovered after a crash).
+    pub aborted_by: Option<AbortCause>,
     pub x: Vec<[f64; 6]>,
     pub u: Vec<[f64; 2]>,
     pub admitted: [u64; 2],
@@ -49,42 +52,58 @@ impl Trial {
     }
 }
 
-/// One participant: the introduction and a session per variant.
+/// One participant: the introduction and a session per variant (the trials the protocol
+/// counts), and what the analysis leaves out.
 #[derive(Debug, Clone, Default)]
 pub struct Participant {
     pub name: String,
     pub intro: Vec<Trial>,
     pub sessions: BTreeMap<Variant, Vec<Trial>>,
+    /// Restarted attempts and trials recovered after a crash, with the run folder they are in
+    /// (`intro`, `nonlinear`, `linear`): listed on their own, in no count or table.
+    pub left_out: Vec<(String, Trial)>,
+    /// What reading the folders noted (a cut line left out, a trial recovered).
+    pub notes: Vec<String>,
 }
 
-/// Reads a run folder's `trials.csv` and `steps.csv`.
-pub fn read_run(dir: &Path) -> Result<Vec<Trial>, String> {
-    let mut trials: BTreeMap<u32, Trial> = rows::<TrialRow<f64>>(&dir.join("trials.csv"))?
-        .into_iter()
-        .map(|t| {
-            let trial = Trial {
-                index: t.trial,
-                condition: t.condition,
-                phase: t.phase,
-                outcome: t.outcome,
-                mda_rule: t.mda_rule,
-                x: Vec::new(),
-                u: Vec::new(),
-                admitted: [0; 2],
-            };
-            (t.trial, trial)
-        })
-        .collect();
-    for s in rows::<StepRow<f64>>(&dir.join("steps.csv"))? {
-        let Some(t) = trials.get_mut(&s.trial) else {
-            continue;
-        };
-        t.x.push([s.x, s.y, s.theta, s.xdot, s.ydot, s.thetadot]);
-        t.u.push([s.u1, s.u2]);
-        t.admitted[0] += u64::from(s.admitted1);
-        t.admitted[1] += u64::from(s.admitted2);
+impl Trial {
+    fn of(t: &RecordedTrial) -> Self {
+        let mut admitted = [0; 2];
+        for s in &t.steps {
+            admitted[0] += u64::from(s.admitted1);
+            admitted[1] += u64::from(s.admitted2);
+        }
+        let Trajectory { x, u, .. } = t.trajectory();
+        Trial {
+            index: t.row.trial,
+            condition: t.row.condition,
+            phase: t.row.phase,
+            outcome: t.row.outcome,
+            mda_rule: t.row.mda_rule,
+            aborted_by: t.row.aborted_by,
+            x,
+            u,
+            admitted,
+        }
     }
-    Ok(trials.into_values().collect())
+}
+
+/// A run folder read for the analysis: the trials the protocol counts, those it does not
+/// (restarted, recovered after a crash), and the reader's notes.
+pub struct RunTrials {
+    pub counted: Vec<Trial>,
+    pub left_out: Vec<Trial>,
+    pub notes: Vec<String>,
+}
+
+/// Reads a run folder's `trials.csv` and `steps.csv` (see `bookkeeping::run_folder`).
+pub fn read_run(dir: &Path) -> Result<RunTrials, String> {
+    let run = read_run_folder(dir)?;
+    Ok(RunTrials {
+        counted: run.counted().map(Trial::of).collect(),
+        left_out: run.left_out().map(Trial::of).collect(),
+        notes: run.notes,
+    })
 }
 
 /// Every participant folder under `root`, sorted: the `participant-*` folders `mbsc study`
@@ -122,14 +141,25 @@ pub fn read_study(dirs: &[PathBuf]) -> Result<Vec<Participant>, String> {
             name: d.file_name().unwrap_or_default().to_string_lossy().into(),
             ..Participant::default()
         };
-        if d.join("intro").is_dir() {
-            p.intro = read_run(&d.join("intro"))?;
-        }
+        let mut take = |part: &str| -> Result<Option<Vec<Trial>>, String> {
+            if !d.join(part).is_dir() {
+                return Ok(None);
+            }
+            let r = read_run(&d.join(part))?;
+            p.left_out
+                .extend(r.left_out.into_iter().map(|t| (part.to_string(), t)));
+            p.notes.extend(r.notes);
+            Ok(Some(r.counted))
+        };
+        let intro = take("intro")?;
+        let mut sessions = BTreeMap::new();
         for &v in Variant::VARIANTS {
-            if d.join(v.as_str()).is_dir() {
-                p.sessions.insert(v, read_run(&d.join(v.as_str()))?);
+            if let Some(t) = take(v.as_str())? {
+                sessions.insert(v, t);
             }
         }
+        p.intro = intro.unwrap_or_default();
+        p.sessions = sessions;
         out.push(p);
     }
     Ok(out)
