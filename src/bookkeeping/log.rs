@@ -292,10 +292,7 @@ impl RunWriter {
         let mut w = Self {
             dir: dir.to_path_buf(),
             durability,
-            steps: LineFile::create(
-                dir.join(STEPS_FILE),
-                &header_line(&StepRow::<f32>::blank()),
-            )?,
+            steps: LineFile::create(dir.join(STEPS_FILE), &header_line(&StepRow::<f32>::blank()))?,
             trials: LineFile::create(dir.join(TRIALS_FILE), &trial_header)?,
             started: match durability {
                 Durability::Flight => {
@@ -671,7 +668,12 @@ mod tests {
             trials.starts_with("trial,condition,phase,pilot,outcome,ticks,seed,"),
             "{trials}"
         );
-        assert!(trials.ends_with(",mda_rule,aborted_by,dominant_hand,invert_side_axis,dead_zone,input_device\n"), "{trials}");
+        assert!(
+            trials.ends_with(
+                ",mda_rule,aborted_by,dominant_hand,invert_side_axis,dead_zone,input_device\n"
+            ),
+            "{trials}"
+        );
         let rows: Vec<TrialRow<f64>> = csv::Reader::from_path(w.dir().join("trials.csv"))
             .unwrap()
             .deserialize()

@@ -70,7 +70,11 @@ impl RunRecord {
 
     /// The next free trial number (one past the highest recorded).
     pub fn next_trial(&self) -> u32 {
-        self.trials.iter().map(|t| t.row.trial + 1).max().unwrap_or(0)
+        self.trials
+            .iter()
+            .map(|t| t.row.trial + 1)
+            .max()
+            .unwrap_or(0)
     }
 
     /// "7 trials", "7 trials, 1 recovered after a crash", for people.
@@ -231,9 +235,37 @@ mod tests {
         assert_eq!(r.trials[0].row.ticks, 1);
         assert_eq!(r.trials[0].row.outcome, Outcome::Aborted);
         assert!(!r.trials[0].row.counts());
-        assert!(r.notes[1].contains("recovered after a crash"), "{:?}", r.notes);
+        assert!(
+            r.notes[1].contains("recovered after a crash"),
+            "{:?}",
+            r.notes
+        );
         assert_eq!(r.describe(), "1 trial, 1 recovered after a crash");
         assert!(r.damage.is_empty());
+    }
+
+    #[test]
+    fn a_folder_from_before_the_new_columns_reads_as_it_did() {
+        // trials.csv as the game wrote it before `aborted_by` and the input settings, with a
+        // restart-era `aborted` row: it counts, as it always did.
+        let tmp = tempfile::tempdir().unwrap();
+        let d = tmp.path().join("old");
+        std::fs::create_dir(&d).unwrap();
+        std::fs::write(
+            d.join(TRIALS_FILE),
+            "trial,condition,phase,pilot,outcome,ticks,seed,x0,y0,theta0,xdot0,ydot0,thetadot0,force_x,force_y,mda_rule\n0,user-only,block1,P04,aborted,1,7,0,0,0,0,0,0,0,0,per-axis\n",
+        )
+        .unwrap();
+        std::fs::write(
+            d.join(STEPS_FILE),
+            format!("trial,step,x,y,theta,xdot,ydot,thetadot,u1,u2,ua1,ua2,applied1,applied2,admitted1,admitted2,condition\n0,{STEP}"),
+        )
+        .unwrap();
+        let r = read_run_folder(&d).unwrap();
+        assert!(r.notes.is_empty() && r.damage.is_empty(), "{r:?}");
+        assert_eq!(r.trials[0].row.aborted_by, None);
+        assert!(r.trials[0].row.counts());
+        assert_eq!(r.trials[0].row.dominant_hand, None);
     }
 
     #[test]

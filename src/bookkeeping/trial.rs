@@ -189,13 +189,7 @@ impl RunLog {
     fn begin_trial(&mut self, trial: &TrialState, condition: Condition, f: InFlight) {
         self.in_flight = Some(f);
         self.devices = [false; 3];
-        let row = self.trial_row(
-            trial.index,
-            condition,
-            (Outcome::Aborted, None),
-            0,
-            f,
-        );
+        let row = self.trial_row(trial.index, condition, (Outcome::Aborted, None), 0, f);
         if let Some(w) = self.writer.as_mut()
             && let Err(e) = w.begin_trial(&row)
         {
@@ -226,9 +220,7 @@ impl RunLog {
         ended: (Outcome, Option<AbortCause>),
         start: Option<&TrialStart>,
     ) {
-        let begun = self
-            .in_flight
-            .unwrap_or_else(|| InFlight::of(trial, start));
+        let begun = self.in_flight.unwrap_or_else(|| InFlight::of(trial, start));
         let row = self.trial_row(trial.index, condition, ended, trial.step, begun);
         if let Some(w) = self.writer.as_mut()
             && let Err(e) = w.end_trial(&row)
@@ -345,12 +337,7 @@ pub fn abort_trial(
 ) {
     match trial.phase {
         TrialPhase::Flying => {
-            log.finish_trial(
-                trial,
-                condition.0,
-                (Outcome::Aborted, Some(cause)),
-                start,
-            );
+            log.finish_trial(trial, condition.0, (Outcome::Aborted, Some(cause)), start);
             if cause == AbortCause::Restart {
                 trial.last_outcome = None;
                 trial.index += 1;

@@ -444,7 +444,9 @@ pub fn fit(a: &FitArgs) -> Result<(), String> {
     let phases: Vec<String> = a
         .phase
         .iter()
-        .map(|p| p.0.map_or_else(|| "free".to_string(), crate::state::Phase::label))
+        .map(|p| {
+            p.0.map_or_else(|| "free".to_string(), crate::state::Phase::label)
+        })
         .collect();
     let source = a
         .data
@@ -459,7 +461,15 @@ pub fn fit(a: &FitArgs) -> Result<(), String> {
         .collect();
     let learned = LearnedModel::fit(basis, data, jump, scene.physics.dt, source);
     if learned.model.samples == 0 {
-        return Err("the data hold no transitions to learn from".into());
+        return Err(format!(
+            "the data hold no transitions to learn from: {}{}",
+            selection.describe(),
+            if selection.aborted > 0 && !a.include_aborted {
+                " (--include-aborted learns from aborted trials too)"
+            } else {
+                ""
+            }
+        ));
     }
     if !learned.model.is_finite() {
         return Err("the fit gave a model with non-finite entries".into());

@@ -69,8 +69,8 @@ impl Selection {
 fn run_folders(path: &Path) -> Result<Option<Vec<PathBuf>>, String> {
     if path.is_file() {
         let dir = path.parent().unwrap_or(Path::new("."));
-        let is_run = path.file_name().is_some_and(|n| n == STEPS_FILE)
-            && dir.join(TRIALS_FILE).is_file();
+        let is_run =
+            path.file_name().is_some_and(|n| n == STEPS_FILE) && dir.join(TRIALS_FILE).is_file();
         return Ok(is_run.then(|| vec![dir.to_path_buf()]));
     }
     if !path.is_dir() {
@@ -110,7 +110,8 @@ pub fn select(
                 ));
             }
             let t = read_trajectories(p)?;
-            sel.sources.push(format!("{} from {}", t.len(), p.display()));
+            sel.sources
+                .push(format!("{} from {}", t.len(), p.display()));
             sel.trajectories.extend(t);
             continue;
         };
@@ -118,7 +119,9 @@ pub fn select(
         for dir in runs {
             let run = read_run_folder(&dir)?;
             if let Some(d) = run.damage.first() {
-                return Err(format!("{d}: the run is damaged, so it is not learned from"));
+                return Err(format!(
+                    "{d}: the run is damaged, so it is not learned from"
+                ));
             }
             for note in &run.notes {
                 crate::terminal::say(&format!("note: {note}\n"));
@@ -149,11 +152,20 @@ mod tests {
             parse_phase("data-collection"),
             Ok(PhaseChoice(Some(Phase::DataCollection)))
         );
-        assert_eq!(parse_phase("data"), Ok(PhaseChoice(Some(Phase::DataCollection))));
-        assert_eq!(parse_phase("block3"), Ok(PhaseChoice(Some(Phase::Block(2)))));
+        assert_eq!(
+            parse_phase("data"),
+            Ok(PhaseChoice(Some(Phase::DataCollection)))
+        );
+        assert_eq!(
+            parse_phase("block3"),
+            Ok(PhaseChoice(Some(Phase::Block(2))))
+        );
         assert_eq!(parse_phase("free"), Ok(PhaseChoice(None)));
         let e = parse_phase("warmup").unwrap_err();
-        assert!(e.contains("`warmup` is not a phase") && e.contains("data-collection"), "{e}");
+        assert!(
+            e.contains("`warmup` is not a phase") && e.contains("data-collection"),
+            "{e}"
+        );
         assert!(parse_phase("finished").is_err());
     }
 }

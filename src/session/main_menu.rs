@@ -216,7 +216,9 @@ fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<Screen, Str
     let writer = match (&rec, s.root.record) {
         (_, false) => None,
         (Some(r), true) => Some(r.first_writer()?),
-        (None, true) => Some(RunWriter::create_for_person(&recording::free_play_dir(&root, id)?)?),
+        (None, true) => Some(RunWriter::create_for_person(&recording::free_play_dir(
+            &root, id,
+        )?)?),
     };
     s.session.dir = writer.as_ref().map(|w| w.dir().to_path_buf());
     s.log.writer = writer;

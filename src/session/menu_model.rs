@@ -430,7 +430,12 @@ mod tests {
             m.apply(MenuAction::Type(c), &all);
         }
         assert_eq!(m.participant, id, "every character is kept");
-        assert!(m.message.as_deref().unwrap().contains("at most 24 characters; this one has 42"));
+        assert!(
+            m.message
+                .as_deref()
+                .unwrap()
+                .contains("at most 24 characters; this one has 42")
+        );
         m.cursor = at(Item::Protocol);
         assert_eq!(m.apply(MenuAction::Activate, &all), None, "refused");
     }

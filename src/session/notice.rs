@@ -30,8 +30,14 @@ impl Default for Notice {
     }
 }
 
-/// How a notice asks to go on.
-const READY: &str = "Press A (or Enter) when you are ready. Esc returns to the menu.";
+/// "1 trial", "10 trials".
+fn trials(n: u32) -> String {
+    if n == 1 {
+        "1 trial".into()
+    } else {
+        format!("{n} trials")
+    }
+}
 
 /// `0.5` -> "0.5", `15.0` -> "15".
 fn minutes(m: f64) -> String {
@@ -58,7 +64,7 @@ impl Notice {
                     s.max_distance, s.max_vx, s.max_vy, s.max_angular_velocity, s.max_tilt
                 ),
                 "A trial fails when the lander touches the ground (legs or body) or leaves the world to the side. Do not land: hovering is the goal.".into(),
-                "Main engine: your dominant hand's stick up (or Up / W). Side engines: the other stick left or right (or Left / A, Right / D). The panel on the left shows each condition live.".into(),
+                "Main engine: your dominant hand's stick up (or Up / W). Side engines: the other stick left or right (or Left / A, Right / D). The bars on the left show how close you are to each limit: all of them left of their line is a success.".into(),
                 "Esc pauses.".into(),
             ],
             then,
@@ -77,13 +83,13 @@ impl Notice {
         n.lines.insert(
             n.lines.len() - 1,
             format!(
-                "First, training: it ends after {} successes in a row, or after {} minutes. Then {} trials to record on your own, then {} blocks of {} trials (in some the computer helps), then {} last trials.",
+                "First, training: it ends after {} successes in a row, or after {} minutes. Then {} to record on your own, then {} blocks of {} (in some the computer helps), then {} last.",
                 c.training_successes_in_a_row,
                 minutes(c.training_minutes),
-                c.data_collection_trials,
+                trials(c.data_collection_trials),
                 protocol.order.len(),
-                c.trials_per_condition,
-                c.online_trials
+                trials(c.trials_per_condition),
+                trials(c.online_trials)
             ),
         );
         n
@@ -95,15 +101,12 @@ impl Notice {
         let c = &protocol.cfg;
         Self {
             title: format!("Welcome back, {participant}"),
-            lines: vec![
-                format!(
-                    "This session: {} blocks of {} trials (in some the computer helps), then {} last trials.",
-                    protocol.order.len(),
-                    c.trials_per_condition,
-                    c.online_trials
-                ),
-                READY.into(),
-            ],
+            lines: vec![format!(
+                "This session: {} blocks of {} (in some the computer helps), then {} last.",
+                protocol.order.len(),
+                trials(c.trials_per_condition),
+                trials(c.online_trials)
+            )],
             then: Screen::Playing,
         }
     }
@@ -118,36 +121,36 @@ impl Notice {
             (_, Phase::DataCollection) => (
                 "Training is over".to_string(),
                 format!(
-                    "Next: {} trials to record, on your own, as in training.",
-                    c.data_collection_trials
+                    "Next: {} to record, on your own, as in training.",
+                    trials(c.data_collection_trials)
                 ),
             ),
             (Phase::DataCollection | Phase::Training, Phase::Block(0)) => (
                 format!("Block 1 of {blocks}"),
                 format!(
-                    "The recorded trials are done. Next: block 1 of {blocks}, {} trials. In some blocks the computer helps with the engines: fly as you have learned.",
-                    c.trials_per_condition
+                    "The recorded trials are done. Next: block 1 of {blocks}, {}. In some blocks the computer helps with the engines: fly as you have learned.",
+                    trials(c.trials_per_condition)
                 ),
             ),
             (_, Phase::Block(k)) => (
                 format!("Break: block {} of {blocks} is next", k + 1),
                 format!(
-                    "Block {k} is done: take a short break. Block {} of {blocks} has {} trials.",
+                    "Block {k} is done: take a short break. Block {} of {blocks} has {}.",
                     k + 1,
-                    c.trials_per_condition
+                    trials(c.trials_per_condition)
                 ),
             ),
             (_, Phase::Online) => (
                 "The last part".to_string(),
                 format!(
-                    "Every block is done: take a short break. Next: the last {} trials.",
-                    c.online_trials
+                    "Every block is done: take a short break. Next: the last {}.",
+                    trials(c.online_trials)
                 ),
             ),
         };
         Some(Self {
             title,
-            lines: vec![what, READY.into()],
+            lines: vec![what],
             then: Screen::Playing,
         })
     }
@@ -188,21 +191,38 @@ fn log_notice(notice: Res<Notice>) {
     info!("notice: {}", notice.title);
 }
 
+/// The keys and pad buttons a notice reads.
+#[derive(bevy::ecs::system::SystemParam)]
+struct Presses<'w, 's> {
+    keys: Res<'w, ButtonInput<KeyCode>>,
+    held: Res<'w, HeldAcross>,
+    pads: Query<'w, 's, (Entity, &'static Gamepad)>,
+    active: Res<'w, ActivePad>,
+}
+
+impl Presses<'_, '_> {
+    /// A fresh press of any of `keys` or `buttons` (a key held as the notice opened does not
+    /// count until released).
+    fn any(&self, keys: &[KeyCode], buttons: &[GamepadButton]) -> bool {
+        keys.iter().any(|&k| self.held.fresh(&self.keys, k))
+            || buttons
+                .iter()
+                .any(|&b| pad_pressed(&self.pads, &self.active, b))
+    }
+}
+
 fn go_on(
-    keys: Res<ButtonInput<KeyCode>>,
-    held: Res<HeldAcross>,
-    pads: Query<(Entity, &Gamepad)>,
-    active: Res<ActivePad>,
+    presses: Presses,
     notice: Res<Notice>,
     mut next: ResMut<NextState<Screen>>,
     mut menu: ResMut<super::main_menu::Menu>,
     mut log: ResMut<crate::bookkeeping::trial::RunLog>,
 ) {
-    let key = CONTINUE_KEYS.iter().any(|&k| held.fresh(&keys, k));
-    let pad = [GamepadButton::South, GamepadButton::Start]
-        .iter()
-        .any(|&b| pad_pressed(&pads, &active, b));
-    let back = held.fresh(&keys, KeyCode::Escape) || pad_pressed(&pads, &active, GamepadButton::East);
+    let ahead = presses.any(
+        &CONTINUE_KEYS,
+        &[GamepadButton::South, GamepadButton::Start],
+    );
+    let back = presses.any(&[KeyCode::Escape], &[GamepadButton::East]);
     if back {
         // No trial is in flight on a notice: nothing to abort, nothing withdrawn. A recording
         // that holds nothing yet (the task's notice before training) is not left behind as an
@@ -220,7 +240,7 @@ fn go_on(
             menu.0.message = Some(said);
         }
         next.set(Screen::Menu);
-    } else if key || pad {
+    } else if ahead {
         next.set(notice.then);
     }
 }

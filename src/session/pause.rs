@@ -115,13 +115,25 @@ fn pause_keys(
         }
         1 => {
             let cause = AbortCause::Restart;
-            abort_trial(&mut l.trial, &mut l.log, &l.condition, l.start.as_deref(), cause);
+            abort_trial(
+                &mut l.trial,
+                &mut l.log,
+                &l.condition,
+                l.start.as_deref(),
+                cause,
+            );
             pause.reason = None;
             next.set(Screen::Playing);
         }
         _ => {
             let cause = AbortCause::Menu;
-            abort_trial(&mut l.trial, &mut l.log, &l.condition, l.start.as_deref(), cause);
+            abort_trial(
+                &mut l.trial,
+                &mut l.log,
+                &l.condition,
+                l.start.as_deref(),
+                cause,
+            );
             let m = &mut l.menu.0;
             m.message = Some("Back in the menu: the trial was recorded as aborted".into());
             m.cursor = m.cursor.min(ITEMS.len() - 1);

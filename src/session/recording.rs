@@ -402,7 +402,12 @@ mod tests {
     fn the_menu_names_the_row_and_the_block_order() {
         let cfg = SceneConfig::default();
         let s = protocol_summary(&cfg, "P07");
-        assert!(s.starts_with("Block order for P07 (Latin-square row 3: the number 7 in the ID, mod 4): "), "{s}");
+        assert!(
+            s.starts_with(
+                "Block order for P07 (Latin-square row 3: the number 7 in the ID, mod 4): "
+            ),
+            "{s}"
+        );
         assert!(s.ends_with(", then Online"), "{s}");
         let s = protocol_summary(&cfg, "anna");
         assert!(s.contains("row 0: the ID has no number"), "{s}");

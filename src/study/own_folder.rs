@@ -133,7 +133,10 @@ mod tests {
         std::fs::create_dir(out.join("participant-00")).unwrap();
         assert!(STUDY_RUN.refuse_foreign(&out).is_ok(), "its own");
         let e = POWER_RUN.refuse_foreign(&out).unwrap_err();
-        assert!(e.contains("study.ron") && e.contains("did not write"), "{e}");
+        assert!(
+            e.contains("study.ron") && e.contains("did not write"),
+            "{e}"
+        );
         // A person's folder: refused by name, whatever else the folder holds.
         std::fs::create_dir_all(out.join("P01/intro")).unwrap();
         let e = STUDY_RUN.refuse_foreign(&out).unwrap_err();

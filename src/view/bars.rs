@@ -167,7 +167,11 @@ pub fn spawn_limit(parent: &mut ChildSpawnerCommands, label: &str, tag: impl Bun
 /// A limit gauge's fill width (percent of the track: the bound is at 50) and whether it is
 /// within the bound.
 pub fn limit_span(ratio: f32) -> (f32, bool) {
-    let r = if ratio.is_finite() { ratio.max(0.0) } else { 2.0 };
+    let r = if ratio.is_finite() {
+        ratio.max(0.0)
+    } else {
+        2.0
+    };
     ((50.0 * r).min(100.0), r < 1.0)
 }
 

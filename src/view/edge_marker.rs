@@ -101,7 +101,10 @@ mod tests {
         assert!(marker_for(10.0, 13.0, 20.0, 13.3).is_none());
         let (at, s) = marker_for(25.0, 30.0, 20.0, 13.3).unwrap();
         let half = marker_width(s.chars().count()) / 2.0;
-        assert!((at.x + half - 20.0).abs() < 1e-4, "the text ends at the right edge: {at:?}");
+        assert!(
+            (at.x + half - 20.0).abs() < 1e-4,
+            "the text ends at the right edge: {at:?}"
+        );
         assert!(at.y < 13.3 + WORLD_MARGIN);
         assert_eq!(s, "^ lander 15.5 m above");
         // Far to the left: the text starts at the left edge, not before it.

@@ -52,11 +52,15 @@ mod tests {
     #[test]
     fn the_summary_leaves_out_the_start() {
         let mut f = vec![1.0; 30];
-        f.extend([0.02; 99]);
-        f.push(0.05);
+        f.extend([0.02; 90]);
+        f.extend([0.05; 10]);
         let s = super::summary(&f);
-        assert!(s.starts_with("frames: 100 in 2.0 s"), "{s}");
-        assert!(s.contains("median 20.0 ms") && s.contains("99th percentile 50.0 ms"), "{s}");
+        assert!(s.starts_with("frames: 100 in 2.3 s"), "{s}");
+        assert!(
+            s.contains("mean 23.0 ms") && s.contains("median 20.0 ms"),
+            "{s}"
+        );
+        assert!(s.contains("99th percentile 50.0 ms"), "{s}");
         assert_eq!(super::summary(&[0.1; 5]), "frames: too few to measure");
     }
 }

@@ -46,7 +46,7 @@ struct StickBar(usize);
 struct LimitGauge(usize);
 
 /// The success limits as a participant reads them, with how to measure each against its bound.
-pub const LIMITS: [&str; 5] = ["distance", "sideways speed", "up/down speed", "turning", "tilt"];
+pub const LIMITS: [&str; 5] = ["distance", "sideways", "up/down", "turning", "tilt"];
 
 /// Each limit's value over its bound, for goal-relative state `x` (1 or more: not met).
 pub fn limit_ratios(x: &[f64; 6], s: &crate::config::SuccessConfig) -> [f64; 5] {
@@ -62,10 +62,13 @@ pub fn limit_ratios(x: &[f64; 6], s: &crate::config::SuccessConfig) -> [f64; 5] 
 /// An outcome in the words a participant reads: the HUD's line, and the banner's.
 pub fn outcome_words(o: Outcome) -> (&'static str, &'static str) {
     match o {
-        Outcome::Success => ("success: you hovered in the circle", "Success!"),
+        Outcome::Success => ("a success", "Success!"),
         Outcome::Crash => ("the body touched the ground", "The body touched the ground"),
         Outcome::LegContact => ("the legs touched the ground", "The legs touched the ground"),
-        Outcome::OutOfBounds => ("the lander left the screen at the side", "Off the screen at the side"),
+        Outcome::OutOfBounds => (
+            "the lander left the screen at the side",
+            "Off the screen at the side",
+        ),
         Outcome::Timeout => ("the time ran out", "Time ran out"),
         Outcome::Aborted => ("the trial was stopped", "Stopped"),
     }
@@ -169,9 +172,7 @@ fn spawn_hud(mut commands: Commands, panels: Query<(Entity, &Panel)>) {
                         c.spawn(caption("your stick"));
                         spawn_bar(c, "main", HUMAN, StickBar(0));
                         spawn_bar(c, "side", HUMAN, StickBar(1));
-                        c.spawn(caption(
-                            "to succeed, hover in the circle\nwith every bar left of its line",
-                        ));
+                        c.spawn(caption("to succeed, keep every\nbar left of its line"));
                         for (k, name) in LIMITS.iter().enumerate() {
                             spawn_limit(c, name, LimitGauge(k));
                         }
@@ -228,7 +229,9 @@ pub fn status_line(
     dt: f64,
     ticks_per_second: f64,
 ) -> String {
-    let last = trial.last_outcome.map_or("none yet", |o| outcome_words(o).0);
+    let last = trial
+        .last_outcome
+        .map_or("none yet", |o| outcome_words(o).0);
     let head = if phase == FREE_PLAY {
         format!("{phase}\nTrial {}", trial.index + 1)
     } else {
@@ -380,7 +383,13 @@ mod tests {
         assert!(free.ends_with("0 successes in 0 trials"), "{free}");
         // Blind: the condition is not named.
         let block = status_line(&t, None, "block 2 of 4\ntrial 3 of 10", 0.02, 10.0);
-        assert!(block.starts_with("block 2 of 4\ntrial 3 of 10\n0.0 s"), "{block}");
-        assert!(!block.contains("Trial 1") && !block.contains("landed"), "{block}");
+        assert!(
+            block.starts_with("block 2 of 4\ntrial 3 of 10\n0.0 s"),
+            "{block}"
+        );
+        assert!(
+            !block.contains("Trial 1") && !block.contains("landed"),
+            "{block}"
+        );
     }
 }

@@ -16,7 +16,9 @@ impl Plugin for NoticeViewPlugin {
 
 fn spawn_notice(mut commands: Commands, notice: Res<Notice>) {
     let go_on = match notice.then {
-        Screen::Playing => "Enter, Space or A: begin",
+        Screen::Playing => {
+            "Enter, Space or A: go on when you are ready    Esc or B: back to the menu"
+        }
         _ => "Enter, Space or A: back to the menu",
     };
     commands.spawn(panel(Screen::Notice)).with_children(|p| {

@@ -349,7 +349,12 @@ mod tests {
 
     #[test]
     fn the_ghost_is_cut_at_the_worlds_frame() {
-        let path = [Vec2::new(10.0, 6.0), Vec2::new(15.0, 10.0), Vec2::new(25.0, 14.0), Vec2::new(90.0, -40.0)];
+        let path = [
+            Vec2::new(10.0, 6.0),
+            Vec2::new(15.0, 10.0),
+            Vec2::new(25.0, 14.0),
+            Vec2::new(90.0, -40.0),
+        ];
         let (shown, whole) = clip_to_world(&path, 20.0, 13.3);
         assert!(!whole);
         assert_eq!(shown.len(), 3);

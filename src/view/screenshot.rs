@@ -79,7 +79,10 @@ impl Plugin for ScreenshotKeyPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<Toast>()
             .add_systems(Startup, spawn_toast)
-            .add_systems(Update, (on_key, show_toast).chain().in_set(FrameSet::Capture));
+            .add_systems(
+                Update,
+                (on_key, show_toast).chain().in_set(FrameSet::Capture),
+            );
     }
 }
 
@@ -126,8 +129,7 @@ fn spawn_toast(mut commands: Commands, panels: Query<(Entity, &super::frame::Pan
 /// The next free `screenshots/mbsc-N.png`, checked writable by creating it (and removing the
 /// empty file again): a folder that cannot be written is said at once, not only in the log.
 fn next_shot(dir: &std::path::Path) -> Result<PathBuf, String> {
-    std::fs::create_dir_all(dir)
-        .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     let path = (1..10_000)
         .map(|n| dir.join(format!("mbsc-{n}.png")))
         .find(|p| !p.exists())
@@ -187,7 +189,11 @@ fn show_toast(
         if t.0 != toast.text {
             t.0 = toast.text.clone();
         }
-        v.set_if_neq(if on { Visibility::Inherited } else { Visibility::Hidden });
+        v.set_if_neq(if on {
+            Visibility::Inherited
+        } else {
+            Visibility::Hidden
+        });
     }
 }
 

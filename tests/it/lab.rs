@@ -41,7 +41,9 @@ fn finish_protocol(a: &mut App, scene: &SceneConfig, id: &str, pilot: PilotChoic
     if n.title.contains("the task") {
         assert!(n.lines.iter().any(|l| l.contains("0.9 m")), "{n:?}");
         assert!(
-            n.lines.iter().any(|l| l.contains("successes in a row, or after")),
+            n.lines
+                .iter()
+                .any(|l| l.contains("successes in a row, or after")),
             "how training ends: {n:?}"
         );
     } else {

@@ -73,7 +73,11 @@ fn rows(path: &Path) -> Vec<csv::StringRecord> {
 }
 
 fn column(path: &Path, name: &str) -> usize {
-    let r = csv::Reader::from_path(path).unwrap().headers().unwrap().clone();
+    let r = csv::Reader::from_path(path)
+        .unwrap()
+        .headers()
+        .unwrap()
+        .clone();
     r.iter().position(|h| h == name).unwrap()
 }
 
@@ -103,7 +107,11 @@ fn a_restarted_trial_in_a_block_is_flown_again_and_left_out_of_every_count() {
         "the block still has its trial to fly"
     );
     let t = a.world().resource::<TrialState>();
-    assert_eq!(t.index, restarted + 1, "the new attempt has a number of its own");
+    assert_eq!(
+        t.index,
+        restarted + 1,
+        "the new attempt has a number of its own"
+    );
     assert_eq!(t.last_outcome, None, "no outcome left on screen");
     fly_until(&mut a, |a| {
         a.world()
@@ -119,7 +127,10 @@ fn a_restarted_trial_in_a_block_is_flown_again_and_left_out_of_every_count() {
     assert_eq!(&block1[0][by], "restart");
     assert_ne!(&block1[1][4], "aborted", "and the block's trial was flown");
     // Every phase whole: the completeness check counts the protocol's trials only.
-    assert!(mbsc::study::completeness::participant_problems(&root.join("P04"), &[Variant::Nonlinear]).is_empty());
+    assert!(
+        mbsc::study::completeness::participant_problems(&root.join("P04"), &[Variant::Nonlinear])
+            .is_empty()
+    );
     let out = tmp.path().join("report");
     let (code, stdout, err) = report(&root, &out, &[]);
     assert_eq!(code, 0, "{stdout}\n{err}");
@@ -127,15 +138,26 @@ fn a_restarted_trial_in_a_block_is_flown_again_and_left_out_of_every_count() {
     assert!(md.contains("## Trials left out of the analysis"), "{md}");
     let listed = format!("| P04 | nonlinear | {restarted} | block1 |");
     assert!(
-        md.lines().any(|l| l.starts_with(&listed) && l.contains("restarted")),
+        md.lines()
+            .any(|l| l.starts_with(&listed) && l.contains("restarted")),
         "{md}"
     );
     // The trajectory table holds one block trial per condition, not two.
     let block1_condition = &block1[1][1];
     let counted: usize = md
         .lines()
-        .filter(|l| l.starts_with(&format!("| {block1_condition} | success |")) || l.starts_with(&format!("| {block1_condition} | failure |")))
-        .map(|l| l.split('|').nth(3).unwrap().trim().parse::<usize>().unwrap())
+        .filter(|l| {
+            l.starts_with(&format!("| {block1_condition} | success |"))
+                || l.starts_with(&format!("| {block1_condition} | failure |"))
+        })
+        .map(|l| {
+            l.split('|')
+                .nth(3)
+                .unwrap()
+                .trim()
+                .parse::<usize>()
+                .unwrap()
+        })
         .sum();
     assert_eq!(counted, 1, "{md}");
 }
@@ -203,7 +225,10 @@ fn a_killed_game_loses_nothing_flown() {
         let _ = child.kill();
         panic!("the child game never said it flies: {ready:?}");
     };
-    let n: Vec<u32> = ready.split_whitespace().map(|v| v.parse().unwrap()).collect();
+    let n: Vec<u32> = ready
+        .split_whitespace()
+        .map(|v| v.parse().unwrap())
+        .collect();
     let (trial, flown) = (n[0], n[1]);
     std::thread::sleep(std::time::Duration::from_millis(200));
     child.kill().unwrap(); // SIGKILL: no exit system, no destructor runs.
@@ -212,10 +237,23 @@ fn a_killed_game_loses_nothing_flown() {
     // Every tick flown before the kill is on disk, and the trial has no row.
     let steps = rows(&intro.join("steps.csv"));
     let on_disk = steps.iter().filter(|r| r[0] == *trial.to_string()).count() as u32;
-    assert!(on_disk >= flown, "{on_disk} of at least {flown} ticks on disk");
-    assert!(rows(&intro.join("trials.csv")).iter().all(|r| r[0] != *trial.to_string()));
+    assert!(
+        on_disk >= flown,
+        "{on_disk} of at least {flown} ticks on disk"
+    );
+    assert!(
+        rows(&intro.join("trials.csv"))
+            .iter()
+            .all(|r| r[0] != *trial.to_string())
+    );
     // The resume offer counts it, recovered.
-    let plan = plan_protocol(&root, "P07", Variant::Nonlinear, &one_per_block().protocol, false);
+    let plan = plan_protocol(
+        &root,
+        "P07",
+        Variant::Nonlinear,
+        &one_per_block().protocol,
+        false,
+    );
     let Ok(ProtocolStart::Interrupted { message }) = plan else {
         panic!("an interrupted introduction: {plan:?}");
     };
@@ -224,7 +262,9 @@ fn a_killed_game_loses_nothing_flown() {
     let (code, _, err) = report(&root, &tmp.path().join("rep"), &[]);
     assert_eq!(code, 2);
     assert!(
-        err.contains(&format!("trial {trial} was cut short by a crash (recovered as aborted)")),
+        err.contains(&format!(
+            "trial {trial} was cut short by a crash (recovered as aborted)"
+        )),
         "{err}"
     );
     let (trials, notes) = mbsc::session::playhead::load_run(&intro).unwrap();
@@ -232,8 +272,15 @@ fn a_killed_game_loses_nothing_flown() {
     assert_eq!(last.row.trial, trial);
     assert!(last.recovered() && last.row.ticks >= flown);
     assert_eq!(last.row.outcome, mbsc::state::Outcome::Aborted);
-    assert_eq!(last.row.phase, Some(Phase::Training), "its start was recorded: {last:?}");
-    assert!(notes.iter().any(|n| n.contains("recovered after a crash")), "{notes:?}");
+    assert_eq!(
+        last.row.phase,
+        Some(Phase::Training),
+        "its start was recorded: {last:?}"
+    );
+    assert!(
+        notes.iter().any(|n| n.contains("recovered after a crash")),
+        "{notes:?}"
+    );
 }
 
 #[test]
@@ -247,12 +294,22 @@ fn the_participants_input_settings_are_recorded() {
     // Left-handed, side axis not inverted, a larger dead zone.
     go_to(&mut a, Item::Hand);
     press(&mut a, KeyCode::ArrowRight, 1);
-    assert_eq!(a.world().resource::<mbsc::session::main_menu::Menu>().0.hand, Hand::Left);
+    assert_eq!(
+        a.world()
+            .resource::<mbsc::session::main_menu::Menu>()
+            .0
+            .hand,
+        Hand::Left
+    );
     go_to(&mut a, Item::Invert);
     press(&mut a, KeyCode::ArrowRight, 1);
     go_to(&mut a, Item::DeadZone);
     press(&mut a, KeyCode::ArrowRight, 1);
-    let m = a.world().resource::<mbsc::session::main_menu::Menu>().0.clone();
+    let m = a
+        .world()
+        .resource::<mbsc::session::main_menu::Menu>()
+        .0
+        .clone();
     start_protocol(&mut a, &scene, "P09");
     fly_until(&mut a, |_| root.join("P09/participant.ron").is_file());
     let text = std::fs::read_to_string(root.join("P09/participant.ron")).unwrap();
@@ -262,10 +319,16 @@ fn the_participants_input_settings_are_recorded() {
         flat.contains(&format!("invert_side_axis: {}", m.invert_side_axis)),
         "{text}"
     );
-    assert!(flat.contains(&format!("dead_zone: {}", m.dead_zone)), "{text}");
+    assert!(
+        flat.contains(&format!("dead_zone: {}", m.dead_zone)),
+        "{text}"
+    );
     assert!(flat.contains("input_devices: [ \"script\", ]"), "{text}");
     assert!(flat.contains("individual_model: ( from: \""), "{text}");
-    assert!(flat.contains("file: \"individual.ron\", blake3: \""), "{text}");
+    assert!(
+        flat.contains("file: \"individual.ron\", blake3: \""),
+        "{text}"
+    );
     let trials = root.join("P09/intro/trials.csv");
     let r = &rows(&trials)[0];
     assert_eq!(&r[column(&trials, "dominant_hand")], "left");
@@ -282,10 +345,48 @@ fn simulation_never_writes_into_a_folder_of_peoples_sessions() {
     let before = crate::common::tree(&sessions);
     let out = sessions.to_str().unwrap();
     for args in [
-        vec!["study", "--participants", "4", "--variant", "nonlinear", "--seed", "1", "--out", out],
-        vec!["power", "--participants", "3", "--replicates", "1", "--out", out],
-        vec!["compare", "--participants", "3", "--trials", "2", "--out", out],
-        vec!["calibrate", "--participants", "4", "--replicates", "1", "--generations", "1", "--candidates", "4", "--out", out],
+        vec![
+            "study",
+            "--participants",
+            "4",
+            "--variant",
+            "nonlinear",
+            "--seed",
+            "1",
+            "--out",
+            out,
+        ],
+        vec![
+            "power",
+            "--participants",
+            "3",
+            "--replicates",
+            "1",
+            "--out",
+            out,
+        ],
+        vec![
+            "compare",
+            "--participants",
+            "3",
+            "--trials",
+            "2",
+            "--out",
+            out,
+        ],
+        vec![
+            "calibrate",
+            "--participants",
+            "4",
+            "--replicates",
+            "1",
+            "--generations",
+            "1",
+            "--candidates",
+            "4",
+            "--out",
+            out,
+        ],
     ] {
         for resume in [false, true] {
             let mut a = args.clone();
@@ -295,7 +396,11 @@ fn simulation_never_writes_into_a_folder_of_peoples_sessions() {
             let (code, _, err) = mbsc(&a);
             assert_eq!(code, 2, "{a:?}: {err}");
             assert!(err.contains("people's sessions (P01)"), "{a:?}: {err}");
-            assert_eq!(crate::common::tree(&sessions), before, "{a:?} wrote nothing");
+            assert_eq!(
+                crate::common::tree(&sessions),
+                before,
+                "{a:?} wrote nothing"
+            );
         }
     }
 }
@@ -305,7 +410,14 @@ fn the_report_refuses_people_and_simulated_participants_together() {
     let tmp = tempfile::tempdir().unwrap();
     let mixed = tmp.path().join("mixed");
     let (code, _, err) = mbsc(&[
-        "study", "--participants", "2", "--variant", "nonlinear", "--seed", "3", "--out",
+        "study",
+        "--participants",
+        "2",
+        "--variant",
+        "nonlinear",
+        "--seed",
+        "3",
+        "--out",
         mixed.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{err}");
@@ -324,18 +436,31 @@ fn fit_learns_from_the_data_collection_trials_of_participant_folders() {
     let tmp = tempfile::tempdir().unwrap();
     let study = tmp.path().join("s");
     let (code, _, err) = mbsc(&[
-        "study", "--participants", "3", "--variant", "nonlinear", "--seed", "2", "--out",
+        "study",
+        "--participants",
+        "3",
+        "--variant",
+        "nonlinear",
+        "--seed",
+        "2",
+        "--out",
         study.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{err}");
     let p = |q: usize| study.join(format!("participant-0{q}"));
     let model = tmp.path().join("general.ron");
     let (code, out, err) = mbsc(&[
-        "fit", "--phase", "data-collection",
-        "--data", p(0).to_str().unwrap(),
-        "--data", p(1).to_str().unwrap(),
-        "--data", p(2).to_str().unwrap(),
-        "--out", model.to_str().unwrap(),
+        "fit",
+        "--phase",
+        "data-collection",
+        "--data",
+        p(0).to_str().unwrap(),
+        "--data",
+        p(1).to_str().unwrap(),
+        "--data",
+        p(2).to_str().unwrap(),
+        "--out",
+        model.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("of 30 trials (10 from"), "{out}");
@@ -343,18 +468,32 @@ fn fit_learns_from_the_data_collection_trials_of_participant_folders() {
     // The same transitions as the study's own fit of a participant's data-collection trials.
     let one = tmp.path().join("one.ron");
     let (code, out, err) = mbsc(&[
-        "fit", "--phase", "data", "--data", p(0).join("intro").to_str().unwrap(), "--out", one.to_str().unwrap(),
+        "fit",
+        "--phase",
+        "data",
+        "--data",
+        p(0).join("intro").to_str().unwrap(),
+        "--out",
+        one.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("of 10 trials"), "{out}");
     let samples = |f: &Path| {
         let t = std::fs::read_to_string(f).unwrap();
-        t.lines().find(|l| l.trim().starts_with("samples:")).unwrap().to_string()
+        t.lines()
+            .find(|l| l.trim().starts_with("samples:"))
+            .unwrap()
+            .to_string()
     };
     assert_eq!(samples(&one), samples(&p(0).join("models/individual.ron")));
     // --phase on a plain trajectory file is refused, naming why.
     let (code, _, err) = mbsc(&[
-        "fit", "--phase", "training", "--data", "assets/data/box2d_novice_demo.csv", "--out",
+        "fit",
+        "--phase",
+        "training",
+        "--data",
+        "assets/data/box2d_novice_demo.csv",
+        "--out",
         tmp.path().join("x.ron").to_str().unwrap(),
     ]);
     assert_eq!(code, 2);
@@ -376,7 +515,11 @@ fn the_protocol_says_what_comes_next_and_esc_on_a_notice_goes_back_to_the_menu()
     // Esc on the task's notice: back to the menu, nothing recorded, nothing left behind.
     press(&mut a, KeyCode::Escape, 1);
     assert_eq!(screen(&a), Screen::Menu);
-    assert!(menu_message(&a).contains("nothing was recorded yet"), "{}", menu_message(&a));
+    assert!(
+        menu_message(&a).contains("nothing was recorded yet"),
+        "{}",
+        menu_message(&a)
+    );
     assert!(!root.join("P02/intro").exists());
     // "Run protocol" again starts afresh, with no restart offer.
     go_to(&mut a, Item::Protocol);
@@ -385,7 +528,10 @@ fn the_protocol_says_what_comes_next_and_esc_on_a_notice_goes_back_to_the_menu()
     let task = a.world().resource::<Notice>().clone();
     assert!(task.title.contains("the task"), "{task:?}");
     assert!(
-        task.lines.iter().any(|l| l.contains("training: it ends after 3 successes in a row, or after 0.5 minutes")),
+        task.lines
+            .iter()
+            .any(|l| l
+                .contains("training: it ends after 3 successes in a row, or after 0.5 minutes")),
         "{task:?}"
     );
     press(&mut a, KeyCode::Enter, 1);
@@ -393,7 +539,10 @@ fn the_protocol_says_what_comes_next_and_esc_on_a_notice_goes_back_to_the_menu()
     let mut held_ticks = 0;
     for _ in 0..400_000 {
         a.update();
-        if a.world().resource::<mbsc::session::interlude::Interlude>().showing() {
+        if a.world()
+            .resource::<mbsc::session::interlude::Interlude>()
+            .showing()
+        {
             // The last outcome shows; the next trial waits for it.
             assert_ne!(a.world().resource::<TrialState>().phase, TrialPhase::Flying);
             held_ticks += 1;
@@ -404,9 +553,14 @@ fn the_protocol_says_what_comes_next_and_esc_on_a_notice_goes_back_to_the_menu()
             if n.title == "The protocol is finished" {
                 break;
             }
-            assert!(n.lines.iter().any(|l| l.contains("Press A")), "{n:?}");
             assert!(
-                !n.lines.iter().any(|l| l.contains("Koopman") || l.contains("User Only")),
+                n.lines.iter().any(|l| l.contains(" trial")),
+                "says how many trials: {n:?}"
+            );
+            assert!(
+                !n.lines
+                    .iter()
+                    .any(|l| l.contains("Koopman") || l.contains("User Only")),
                 "the notices keep the participant blind: {n:?}"
             );
             press(&mut a, KeyCode::Enter, 1);
@@ -424,7 +578,10 @@ fn the_protocol_says_what_comes_next_and_esc_on_a_notice_goes_back_to_the_menu()
             "The protocol is finished"
         ]
     );
-    assert!(held_ticks > 10, "the outcome shows between trials ({held_ticks} frames)");
+    assert!(
+        held_ticks > 10,
+        "the outcome shows between trials ({held_ticks} frames)"
+    );
     press(&mut a, KeyCode::Enter, 1);
     assert_eq!(screen(&a), Screen::Menu);
     // A session of the conditions alone begins with its own notice, not in flight.

@@ -153,14 +153,20 @@ fn whole_participants(
 /// is refused, naming which is which.
 fn refuse_mixed(input: &Path, dirs: &[std::path::PathBuf]) -> Result<(), String> {
     use crate::study::completeness::{ParticipantKind, participant_kind};
-    let name = |d: &std::path::PathBuf| d.file_name().unwrap_or_default().to_string_lossy().to_string();
+    let name = |d: &std::path::PathBuf| {
+        d.file_name()
+            .unwrap_or_default()
+            .to_string_lossy()
+            .to_string()
+    };
     let (people, simulated): (Vec<_>, Vec<_>) = dirs
         .iter()
         .partition(|d| participant_kind(d) == ParticipantKind::Person);
     if people.is_empty() || simulated.is_empty() {
         return Ok(());
     }
-    let list = |ds: &[&std::path::PathBuf]| ds.iter().map(|d| name(d)).collect::<Vec<_>>().join(", ");
+    let list =
+        |ds: &[&std::path::PathBuf]| ds.iter().map(|d| name(d)).collect::<Vec<_>>().join(", ");
     Err(format!(
         "{} mixes people's sessions ({}) with simulated participants ({}); a report analyses one or the other, never both: move the simulated participants (and study.ron) to a folder of their own and report each folder alone",
         input.display(),
@@ -180,7 +186,8 @@ fn left_out_section(people: &[read::Participant]) -> String {
                     "| {} | {run} | {} | {} | {} | {} | {} |\n",
                     p.name,
                     t.index,
-                    t.phase.map_or_else(|| "free".to_string(), crate::state::Phase::label),
+                    t.phase
+                        .map_or_else(|| "free".to_string(), crate::state::Phase::label),
                     t.condition,
                     t.x.len(),
                     t.aborted_by.map_or("aborted", |c| c.label())
@@ -193,8 +200,12 @@ fn left_out_section(people: &[read::Participant]) -> String {
         return String::new();
     }
     let mut md = format!(
-        "## Trials left out of the analysis\n\n{} attempts are in the logs but in no count, table or figure: a restarted trial was flown again, and a trial cut short by a crash was never counted by the protocol.\n\n",
-        rows.len()
+        "## Trials left out of the analysis\n\n{} in the logs but in no count, table or figure: a restarted trial was flown again, and a trial cut short by a crash was never counted by the protocol.\n\n",
+        if rows.len() == 1 {
+            "1 attempt is".to_string()
+        } else {
+            format!("{} attempts are", rows.len())
+        }
     );
     if !rows.is_empty() {
         md += "| participant | run | trial | phase | condition | ticks | why |\n| --- | --- | --- | --- | --- | --- | --- |\n";
@@ -363,7 +374,7 @@ pub fn run(input: &Path, out: &Path, allow_incomplete: bool) -> Result<(), Strin
     let left_out: usize = people.iter().map(|p| p.left_out.len()).sum();
     if left_out > 0 {
         crate::terminal::say(&format!(
-            "note: {left_out} attempts (restarted, or recovered after a crash) are in no count or table; report.md lists them\n"
+            "note: {left_out} attempt(s) (restarted, or recovered after a crash) in no count or table; report.md lists them\n"
         ));
     }
     crate::terminal::say(&format!(
