@@ -37,7 +37,7 @@ impl Plugin for MainMenuPlugin {
             .add_systems(Startup, menu_from_settings)
             .add_systems(
                 Update,
-                (menu_devices, apply_menu)
+                (take_notice_word, menu_devices, apply_menu)
                     .chain()
                     .run_if(in_state(Screen::Menu))
                     .in_set(crate::schedule::FrameSet::Screens),
@@ -66,6 +66,13 @@ fn menu_from_settings(
     } else {
         Timing::Study
     };
+}
+
+/// What a notice left by Esc said becomes the menu's message.
+fn take_notice_word(mut left: ResMut<super::notice::LeftNotice>, mut menu: ResMut<Menu>) {
+    if let Some(said) = left.0.take() {
+        menu.0.message = Some(said);
+    }
 }
 
 /// Keys and pad buttons become menu actions.

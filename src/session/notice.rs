@@ -176,6 +176,7 @@ pub struct NoticePlugin;
 impl Plugin for NoticePlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<Notice>()
+            .init_resource::<LeftNotice>()
             .add_systems(OnEnter(Screen::Notice), log_notice)
             .add_systems(
                 Update,
@@ -185,6 +186,10 @@ impl Plugin for NoticePlugin {
             );
     }
 }
+
+/// What leaving a notice with Esc has to say in the menu (the menu takes it).
+#[derive(Resource, Debug, Clone, Default)]
+pub struct LeftNotice(pub Option<String>);
 
 /// The experimenter's terminal follows the protocol: each notice's title.
 fn log_notice(notice: Res<Notice>) {
@@ -215,7 +220,7 @@ fn go_on(
     presses: Presses,
     notice: Res<Notice>,
     mut next: ResMut<NextState<Screen>>,
-    mut menu: ResMut<super::main_menu::Menu>,
+    mut left: ResMut<LeftNotice>,
     mut log: ResMut<crate::bookkeeping::trial::RunLog>,
 ) {
     let ahead = presses.any(
@@ -237,7 +242,7 @@ fn go_on(
             } else {
                 "Back in the menu: everything recorded is kept; Run protocol again offers to restart the interrupted part, keeping what was recorded aside".into()
             };
-            menu.0.message = Some(said);
+            left.0 = Some(said);
         }
         next.set(Screen::Menu);
     } else if ahead {

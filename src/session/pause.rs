@@ -106,34 +106,32 @@ fn pause_keys(
         return;
     }
     let l = &mut leave;
-    match pause.cursor {
-        0 => {
-            if pause.reason.is_none() || active.0.is_some() || pads.is_empty() {
-                pause.reason = None;
-                next.set(Screen::Playing);
-            }
+    if pause.cursor == 0 {
+        if pause.reason.is_none() || active.0.is_some() || pads.is_empty() {
+            pause.reason = None;
+            next.set(Screen::Playing);
         }
-        1 => {
-            let cause = AbortCause::Restart;
-            abort_trial(
-                &mut l.trial,
-                &mut l.log,
-                &l.condition,
-                l.start.as_deref(),
-                cause,
-            );
+        return;
+    }
+    // "Restart trial" flies the trial again; "Back to menu" ends the session here.
+    let cause = if pause.cursor == 1 {
+        AbortCause::Restart
+    } else {
+        AbortCause::Menu
+    };
+    abort_trial(
+        &mut l.trial,
+        &mut l.log,
+        &l.condition,
+        l.start.as_deref(),
+        cause,
+    );
+    match cause {
+        AbortCause::Restart => {
             pause.reason = None;
             next.set(Screen::Playing);
         }
         _ => {
-            let cause = AbortCause::Menu;
-            abort_trial(
-                &mut l.trial,
-                &mut l.log,
-                &l.condition,
-                l.start.as_deref(),
-                cause,
-            );
             let m = &mut l.menu.0;
             m.message = Some("Back in the menu: the trial was recorded as aborted".into());
             m.cursor = m.cursor.min(ITEMS.len() - 1);
