@@ -488,16 +488,60 @@ pub fn read_rows<R: serde::de::DeserializeOwned>(path: &Path) -> Result<Vec<R>, 
         .collect()
 }
 
+/// The prefix of a claim's temporary file, beside the parameters file it becomes.
+pub const CLAIM_PREFIX: &str = ".claim-";
+
+/// Creates `path` holding `text` in one step, or says it exists: the text goes to a temporary
+/// file first, which is then linked to `path` (a link never replaces a file), so a reader
+/// never sees `path` half-written, and of processes racing to create it exactly one does.
+fn create_whole(path: &Path, text: &str) -> io::Result<bool> {
+    static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let name = path
+        .file_name()
+        .map_or_else(String::new, |f| f.to_string_lossy().into_owned());
+    let tmp = path.with_file_name(format!("{CLAIM_PREFIX}{name}-{}-{n}", std::process::id()));
+    let mut f = File::create_new(&tmp)?;
+    let written = f.write_all(text.as_bytes()).and_then(|()| f.sync_data());
+    drop(f);
+    let linked = written.and_then(|()| fs::hard_link(&tmp, path));
+    let _ = fs::remove_file(&tmp);
+    match linked {
+        Ok(()) => Ok(true),
+        Err(e) if e.kind() == io::ErrorKind::AlreadyExists => Ok(false),
+        Err(e) => Err(e),
+    }
+}
+
 /// A run folder's parameters file (`study.ron`, `power.ron`): `value` as pretty RON, written
 /// when the file is new, accepted when it holds the same text, refused otherwise (`other`
 /// says what differs, for the message), so every shard and resume writes one run into a folder.
+/// Shards started at the same instant into a new folder agree: one creates the file whole,
+/// and the others compare with it.
 pub fn claim_parameters<T: Serialize>(path: &Path, value: &T, other: &str) -> Result<(), String> {
     let text =
         ron::ser::to_string_pretty(value, ron::ser::PrettyConfig::default().struct_names(false))
             .map_err(|e| e.to_string())?;
-    match fs::read_to_string(path) {
-        Ok(old) if old == text => Ok(()),
-        Ok(old) => Err(format!(
+    let old = match fs::read_to_string(path) {
+        Ok(old) => old,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => {
+            if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+                fs::create_dir_all(dir)
+                    .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+            }
+            match create_whole(path, &text) {
+                Ok(true) => return Ok(()),
+                // Another process created it first: compare with what it wrote.
+                Ok(false) => fs::read_to_string(path)
+                    .map_err(|e| format!("cannot read {}: {e}", path.display()))?,
+                Err(e) => return Err(format!("cannot create {}: {e}", path.display())),
+            }
+        }
+        Err(e) => return Err(format!("cannot read {}: {e}", path.display())),
+    };
+    match old {
+        old if old == text => Ok(()),
+        old => Err(format!(
             "{} holds {other}, and recorded data is never overwritten: resume it with the same ones, or choose a new --out (first difference: {})",
             path.parent().unwrap_or(path).display(),
             first_difference(
@@ -508,7 +552,6 @@ pub fn claim_parameters<T: Serialize>(path: &Path, value: &T, other: &str) -> Re
                     .map_or(String::new(), |n| n.to_string_lossy().into_owned())
             )
         )),
-        Err(_) => write_new_file(path, &text),
     }
 }
 
@@ -641,6 +684,42 @@ mod tests {
         );
         let new = old.replace("seed: 1", "seed: 2");
         assert!(first_difference(old, &new, "s").starts_with("`seed` is 1 in s, 2 now"));
+    }
+
+    #[test]
+    fn claims_started_together_agree_or_name_the_difference() {
+        for round in 0..20 {
+            let tmp = tempfile::tempdir().unwrap();
+            let path = tmp.path().join("new/study.ron");
+            let results: Vec<Result<(), String>> = std::thread::scope(|s| {
+                let handles: Vec<_> = (0..8)
+                    .map(|k| {
+                        let path = path.clone();
+                        // Shards 0..6 claim the same run; shard 7 another seed.
+                        let seed = if k == 7 { 2 } else { 1 };
+                        s.spawn(move || claim_parameters(&path, &(seed, "x"), "another run"))
+                    })
+                    .collect();
+                handles.into_iter().map(|h| h.join().unwrap()).collect()
+            });
+            let created = std::fs::read_to_string(&path).unwrap();
+            let winner_seed = if created.contains('2') { 2 } else { 1 };
+            for (k, r) in results.iter().enumerate() {
+                let seed = if k == 7 { 2 } else { 1 };
+                if seed == winner_seed {
+                    assert!(r.is_ok(), "round {round}, shard {k}: {r:?}");
+                } else {
+                    let e = r.as_ref().unwrap_err();
+                    assert!(e.contains("first difference"), "round {round}: {e}");
+                }
+            }
+            // No temporary file is left behind.
+            let names: Vec<_> = std::fs::read_dir(tmp.path().join("new"))
+                .unwrap()
+                .map(|e| e.unwrap().file_name())
+                .collect();
+            assert_eq!(names, ["study.ron"], "round {round}");
+        }
     }
 
     #[test]

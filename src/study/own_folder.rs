@@ -52,6 +52,10 @@ pub const CALIBRATE_RUN: OwnRun = OwnRun {
 
 impl OwnRun {
     fn owns(&self, name: &str) -> bool {
+        // A shard's claim of the parameters file in flight (see `log::claim_parameters`).
+        if name.starts_with(crate::bookkeeping::log::CLAIM_PREFIX) {
+            return true;
+        }
         self.entries.iter().any(|e| {
             if let Some(prefix) = e.strip_suffix('*') {
                 name.starts_with(prefix)
