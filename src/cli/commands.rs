@@ -4,17 +4,14 @@ use super::args::*;
 use super::{load_scene, out_or_fresh, rule_notice, set_rule};
 use crate::app::{self};
 use crate::autonomy::alone::AutonomyPilot;
-use crate::bookkeeping::log::{RunWriter, write_new_file};
+use crate::bookkeeping::log::RunWriter;
 use crate::condition::library::ModelLibrary;
 use crate::config::Condition;
 use crate::config::Named;
 use crate::input::roster::{PilotChoice, ScriptedPilot};
-use crate::learning::data::{Trajectory, read_trajectories};
-use crate::learning::hstep::horizon_errors;
 use crate::learning::model_file::LearnedModel;
 use crate::study::participant::chosen_pilot;
 use crate::terminal::say;
-use std::path::PathBuf;
 use strum::VariantArray;
 
 /// `mbsc simulate`.
@@ -416,107 +413,6 @@ pub fn study(a: &StudyArgs) -> Result<(), String> {
         out.display()
     ));
     say(&rule_notice(&spec.scene));
-    Ok(())
-}
-
-/// Reads every `--data` file.
-fn read_data(paths: &[PathBuf]) -> Result<Vec<Trajectory>, String> {
-    let mut all = Vec::new();
-    for p in paths {
-        all.extend(read_trajectories(p)?);
-    }
-    Ok(all)
-}
-
-/// `mbsc fit`.
-pub fn fit(a: &FitArgs) -> Result<(), String> {
-    let scene = load_scene(a.scene.as_ref())?;
-    let basis = a.basis;
-    if a.out.exists() {
-        return Err(format!(
-            "{} exists; a model file is never overwritten",
-            a.out.display()
-        ));
-    }
-    let selection = super::fit_data::select(&a.data, &a.phase, a.include_aborted)?;
-    let data = &selection.trajectories;
-    let jump = scene.learning.reset_jump;
-    let phases: Vec<String> = a
-        .phase
-        .iter()
-        .map(|p| {
-            p.0.map_or_else(|| "free".to_string(), crate::state::Phase::label)
-        })
-        .collect();
-    let source = a
-        .data
-        .iter()
-        .map(|p| {
-            if phases.is_empty() {
-                p.display().to_string()
-            } else {
-                format!("{} ({} trials)", p.display(), phases.join(", "))
-            }
-        })
-        .collect();
-    let learned = LearnedModel::fit(basis, data, jump, scene.physics.dt, source);
-    if learned.model.samples == 0 {
-        return Err(format!(
-            "the data hold no transitions to learn from: {}{}",
-            selection.describe(),
-            if selection.aborted > 0 && !a.include_aborted {
-                " (--include-aborted learns from aborted trials too)"
-            } else {
-                ""
-            }
-        ));
-    }
-    if !learned.model.is_finite() {
-        return Err("the fit gave a model with non-finite entries".into());
-    }
-    let err = horizon_errors(&learned.model, data, 1, jump);
-    write_new_file(&a.out, &learned.to_ron_string())?;
-    say(&format!(
-        "fitted a {basis} model on {} transitions of {}; one-step (x, y) error on the data {:.2e} m; wrote {}\n",
-        learned.model.samples,
-        selection.describe(),
-        err[0].mean,
-        a.out.display()
-    ));
-    Ok(())
-}
-
-/// `mbsc predict`.
-pub fn predict(a: &PredictArgs) -> Result<(), String> {
-    let scene = load_scene(a.scene.as_ref())?;
-    if a.horizon == 0 {
-        return Err("--horizon must be at least 1".into());
-    }
-    let m = LearnedModel::load(&a.model)?;
-    let data = read_data(&a.data)?;
-    let rows = horizon_errors(&m.model, &data, a.horizon, scene.learning.reset_jump);
-    // A horizon no trial reaches has no error to report: refuse it rather than print NaN.
-    let reached = rows.iter().take_while(|r| r.count > 0).count();
-    if reached == 0 {
-        return Err(format!(
-            "the data is too short to predict: no trial has two consecutive rows without a reset jump (|dx| + |dy| >= {} m)",
-            scene.learning.reset_jump
-        ));
-    }
-    if reached < a.horizon {
-        return Err(format!(
-            "--horizon {} is longer than any trial reaches: the longest prediction the data allows is {reached} ticks (choose --horizon {reached} or less)",
-            a.horizon
-        ));
-    }
-    let mut out = String::from("h,mean_error_m,var_error_m2,mean_velocity_error_m_s\n");
-    for r in rows {
-        out.push_str(&format!(
-            "{},{:e},{:e},{:e}\n",
-            r.h, r.mean, r.var, r.velocity_mean
-        ));
-    }
-    say(&out);
     Ok(())
 }
 

@@ -162,16 +162,12 @@ fn a_restarted_trial_in_a_block_is_flown_again_and_left_out_of_every_count() {
     assert_eq!(counted, 1, "{md}");
 }
 
-/// The child of the crash test: a game recording P07's protocol, flown by the expert, that
-/// says how far it got and flies on until it is killed.
-#[test]
-#[ignore = "run by a_killed_game_loses_nothing_flown as its child process"]
-fn child_game_flies_until_killed() {
-    let Ok(root) = std::env::var("MBSC_CHILD_ROOT") else {
-        return;
-    };
+/// The crash test's child process (this test binary run again with `MBSC_CHILD_ROOT` set): a
+/// game recording P07's protocol, flown by the expert, that says how far it got and flies on
+/// until it is killed.
+fn child_game_flies_until_killed(root: &str) {
     let scene = one_per_block();
-    let mut a = menu_app_with(Path::new(&root), scene.clone());
+    let mut a = menu_app_with(Path::new(root), scene.clone());
     start_protocol(&mut a, &scene, "P07");
     let mut said = false;
     // Never outlive the test that started it.
@@ -194,13 +190,15 @@ fn child_game_flies_until_killed() {
 
 #[test]
 fn a_killed_game_loses_nothing_flown() {
+    if let Ok(root) = std::env::var("MBSC_CHILD_ROOT") {
+        return child_game_flies_until_killed(&root);
+    }
     let tmp = tempfile::tempdir().unwrap();
     let root = tmp.path().join("sessions");
     let mut child = std::process::Command::new(std::env::current_exe().unwrap())
         .args([
-            "recording::child_game_flies_until_killed",
+            "recording::a_killed_game_loses_nothing_flown",
             "--exact",
-            "--ignored",
             "--nocapture",
             "--test-threads",
             "1",

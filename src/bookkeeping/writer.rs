@@ -1,0 +1,283 @@
+//! How a run's rows reach the disk: [`RunWriter`] creates a run folder and writes its files,
+//! as its [`Durability`] says (a person's recording: each tick as it is flown, synced once a
+//! second; simulated pilots: a trial at its end). The rows themselves are `log`'s.
+
+use super::files::fresh_dir;
+use super::log::{STARTED_FILE, STEPS_FILE, StepRow, TRIALS_FILE, TrialRow};
+use serde::Serialize;
+use std::fs::{self, File};
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// How a writer's rows reach the disk.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Durability {
+    /// A person's recording: each tick's row is handed to the operating system as it is
+    /// flown (a killed process loses nothing flown), each trial's start goes to
+    /// `started.csv` (so a trial cut short by a crash is known whole: seed, phase, start) and
+    /// the files are synced to the device at least once every [`SYNC_EVERY`] of flight and
+    /// at every trial's end (a power cut loses at most that second).
+    Flight,
+    /// Simulated pilots: rows are buffered and written when the trial ends (a killed study is
+    /// finished by `--resume`, which flies unfinished participants again).
+    Batch,
+}
+
+/// The serialising buffer of one row (a longer row is written in pieces into memory).
+const ROW_BUFFER: usize = 512;
+
+/// A person's recording is synced to the device at least this often while a trial is flown.
+pub const SYNC_EVERY: Duration = Duration::from_secs(1);
+
+/// One CSV file written a whole line at a time: a row is serialised to memory first, so what
+/// reaches the file is always whole lines, except when the process dies inside a write (the
+/// reader drops such a cut last line, with a note).
+struct LineFile {
+    file: File,
+    pending: Vec<u8>,
+}
+
+impl LineFile {
+    fn create(path: PathBuf, header: &[u8]) -> Result<Self, String> {
+        let mut file = File::create_new(&path)
+            .map_err(|e| format!("cannot create {}: {e}", path.display()))?;
+        file.write_all(header)
+            .map_err(|e| format!("writing {}: {e}", path.display()))?;
+        Ok(Self {
+            file,
+            pending: Vec::new(),
+        })
+    }
+
+    /// Adds a row to what is pending (a small writer per row: a row is ~150 bytes).
+    fn push<R: Serialize>(&mut self, r: &R) -> io::Result<()> {
+        let mut w = csv::WriterBuilder::new()
+            .has_headers(false)
+            .buffer_capacity(ROW_BUFFER)
+            .from_writer(&mut self.pending);
+        w.serialize(r)?;
+        w.flush()
+    }
+
+    /// Hands what is pending to the operating system.
+    fn write_out(&mut self) -> io::Result<()> {
+        if !self.pending.is_empty() {
+            self.file.write_all(&self.pending)?;
+            self.pending.clear();
+        }
+        Ok(())
+    }
+
+    fn sync(&mut self) -> io::Result<()> {
+        self.write_out()?;
+        self.file.sync_data()
+    }
+}
+
+/// Writes a run's files, as its [`Durability`] says.
+pub struct RunWriter {
+    dir: PathBuf,
+    durability: Durability,
+    steps: LineFile,
+    trials: LineFile,
+    /// `started.csv`, for [`Durability::Flight`].
+    started: Option<LineFile>,
+    last_sync: Instant,
+    /// Rows written so far (any file).
+    rows: u64,
+}
+
+impl RunWriter {
+    /// Create `dir` (its parents may exist; `dir` itself must not) and its files, for
+    /// simulated pilots ([`Durability::Batch`]).
+    pub fn create(dir: &Path) -> Result<Self, String> {
+        Self::create_with(dir, Durability::Batch)
+    }
+
+    /// As [`RunWriter::create`], for a person's recording ([`Durability::Flight`]).
+    pub fn create_for_person(dir: &Path) -> Result<Self, String> {
+        Self::create_with(dir, Durability::Flight)
+    }
+
+    pub fn create_with(dir: &Path, durability: Durability) -> Result<Self, String> {
+        if dir.exists() {
+            return Err(format!(
+                "output folder {} already exists; recorded data is never overwritten, so choose a new folder",
+                dir.display()
+            ));
+        }
+        if let Some(parent) = dir.parent().filter(|p| !p.as_os_str().is_empty()) {
+            fs::create_dir_all(parent)
+                .map_err(|e| format!("cannot create {}: {e}", parent.display()))?;
+        }
+        fs::create_dir(dir)
+            .map_err(|e| format!("cannot create output folder {}: {e}", dir.display()))?;
+        // Each file gets its header now, so a run stopped before its first trial ends still
+        // leaves readable (empty) tables.
+        let trial_header = header_line(&TrialRow::<f32>::blank());
+        let mut w = Self {
+            dir: dir.to_path_buf(),
+            durability,
+            steps: LineFile::create(dir.join(STEPS_FILE), &header_line(&StepRow::<f32>::blank()))?,
+            trials: LineFile::create(dir.join(TRIALS_FILE), &trial_header)?,
+            started: match durability {
+                Durability::Flight => {
+                    Some(LineFile::create(dir.join(STARTED_FILE), &trial_header)?)
+                }
+                Durability::Batch => None,
+            },
+            last_sync: Instant::now(),
+            rows: 0,
+        };
+        if durability == Durability::Flight {
+            w.sync_all()
+                .map_err(|e| format!("writing {}: {e}", dir.display()))?;
+        }
+        Ok(w)
+    }
+
+    /// A fresh folder under `root` named after the current UTC time (see [`fresh_dir`]), for
+    /// the game ([`Durability::Flight`]).
+    pub fn create_timestamped(root: &Path, prefix: &str) -> Result<Self, String> {
+        Self::create_for_person(&fresh_dir(root, prefix)?)
+    }
+
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    pub fn durability(&self) -> Durability {
+        self.durability
+    }
+
+    /// Whether no row was written yet (the files hold their headers only).
+    pub fn is_empty(&self) -> bool {
+        self.rows == 0
+    }
+
+    /// Removes the folder this writer created, when it holds nothing but headers; refuses
+    /// otherwise (recorded data is never removed).
+    pub fn discard_empty(self) -> Result<(), String> {
+        if !self.is_empty() {
+            return Err(format!(
+                "{} holds recorded trials and is kept",
+                self.dir.display()
+            ));
+        }
+        let dir = self.dir.clone();
+        drop(self);
+        for f in [STEPS_FILE, TRIALS_FILE, STARTED_FILE] {
+            let p = dir.join(f);
+            if p.exists() {
+                fs::remove_file(&p).map_err(|e| format!("cannot remove {}: {e}", p.display()))?;
+            }
+        }
+        fs::remove_dir(&dir).map_err(|e| format!("cannot remove {}: {e}", dir.display()))
+    }
+
+    /// A trial begins: under [`Durability::Flight`], the row `trials.csv` would get were it
+    /// aborted goes to `started.csv` at once.
+    pub fn begin_trial(&mut self, row: &TrialRow) -> io::Result<()> {
+        self.rows += 1;
+        if let Some(s) = self.started.as_mut() {
+            s.push(row)?;
+            s.sync()?;
+        }
+        Ok(())
+    }
+
+    /// One tick's row.
+    pub fn write_step(&mut self, row: &StepRow) -> io::Result<()> {
+        self.rows += 1;
+        self.steps.push(row)?;
+        if self.durability == Durability::Flight {
+            self.steps.write_out()?;
+            if self.last_sync.elapsed() >= SYNC_EVERY {
+                self.steps.file.sync_data()?;
+                self.last_sync = Instant::now();
+            }
+        }
+        Ok(())
+    }
+
+    /// A trial ends: its steps are all out, then its row (so a row on disk always has its
+    /// steps), both handed to the operating system and, for a person, synced.
+    pub fn end_trial(&mut self, row: &TrialRow) -> io::Result<()> {
+        self.rows += 1;
+        self.steps.write_out()?;
+        self.trials.push(row)?;
+        match self.durability {
+            Durability::Batch => self.trials.write_out(),
+            Durability::Flight => self.sync_all(),
+        }
+    }
+
+    /// Append a finished trial whole: its rows, then its summary.
+    pub fn write_trial(&mut self, rows: &[StepRow], trial: &TrialRow) -> io::Result<()> {
+        for r in rows {
+            self.steps.push(r)?;
+        }
+        self.end_trial(trial)
+    }
+
+    fn sync_all(&mut self) -> io::Result<()> {
+        self.steps.sync()?;
+        self.trials.sync()?;
+        if let Some(s) = self.started.as_mut() {
+            s.sync()?;
+        }
+        self.last_sync = Instant::now();
+        Ok(())
+    }
+}
+
+/// The CSV header line of a row type: its serde field names, as `csv` writes them before the
+/// first row.
+fn header_line<R: Serialize>(blank: &R) -> Vec<u8> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.serialize(blank).expect("a row serialises to memory");
+    let bytes = w.into_inner().expect("an in-memory writer flushes");
+    let end = bytes
+        .iter()
+        .position(|&b| b == b'\n')
+        .map_or(bytes.len(), |i| i + 1);
+    bytes[..end].to_vec()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn existing_folder_is_refused() {
+        let tmp = tempfile::tempdir().unwrap();
+        let err = RunWriter::create(tmp.path()).err().unwrap();
+        assert!(err.contains("already exists"), "{err}");
+        let w = RunWriter::create(&tmp.path().join("a/b")).unwrap();
+        // Both headers are on disk before any trial, and a header-only file reads as no rows.
+        let steps = fs::read_to_string(w.dir().join("steps.csv")).unwrap();
+        assert!(
+            steps.starts_with("trial,step,x,y,theta,xdot,ydot,thetadot,u1,u2,"),
+            "{steps}"
+        );
+        assert!(steps.ends_with("condition\n"), "{steps}");
+        let trials = fs::read_to_string(w.dir().join("trials.csv")).unwrap();
+        assert!(
+            trials.starts_with("trial,condition,phase,pilot,outcome,ticks,seed,"),
+            "{trials}"
+        );
+        assert!(
+            trials.ends_with(
+                ",mda_rule,aborted_by,dominant_hand,invert_side_axis,dead_zone,input_device\n"
+            ),
+            "{trials}"
+        );
+        let rows: Vec<TrialRow<f64>> = csv::Reader::from_path(w.dir().join("trials.csv"))
+            .unwrap()
+            .deserialize()
+            .collect::<Result<_, _>>()
+            .unwrap();
+        assert!(rows.is_empty());
+    }
+}
