@@ -56,7 +56,7 @@ struct InFlight {
 }
 
 impl InFlight {
-    pub(crate) fn of(trial: &TrialState, start: Option<&TrialStart>) -> Self {
+    fn of(trial: &TrialState, start: Option<&TrialStart>) -> Self {
         Self {
             seed: trial.seed,
             first_state: trial.first_state,

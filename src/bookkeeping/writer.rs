@@ -213,14 +213,6 @@ impl RunWriter {
         }
     }
 
-    /// Append a finished trial whole: its rows, then its summary.
-    pub fn write_trial(&mut self, rows: &[StepRow], trial: &TrialRow) -> io::Result<()> {
-        for r in rows {
-            self.steps.push(r)?;
-        }
-        self.end_trial(trial)
-    }
-
     fn sync_all(&mut self) -> io::Result<()> {
         self.steps.sync()?;
         self.trials.sync()?;
