@@ -188,8 +188,8 @@ pub struct FitArgs {
     /// Only the trials of this protocol phase (repeat for more): training, data-collection,
     /// block1 .. block4, online, or free. The paper's Individual and General models learn
     /// from the data-collection trials. Needs run or participant folders.
-    #[arg(long, value_parser = super::fit_data::parse_phase)]
-    pub phase: Vec<super::fit_data::PhaseChoice>,
+    #[arg(long, value_parser = super::phase_arg::parse_phase)]
+    pub phase: Vec<super::phase_arg::PhaseChoice>,
     /// Also learn from aborted trials (left out by default: a restarted attempt, a trial cut
     /// short).
     #[arg(long)]

@@ -5,35 +5,17 @@
 
 use super::args::{FitArgs, PredictArgs};
 use super::load_scene;
+use super::phase_arg::PhaseChoice;
 use crate::bookkeeping::log::{STEPS_FILE, TRIALS_FILE, write_new_file};
 use crate::bookkeeping::run_folder::read_run_folder;
 use crate::config::{Named, Variant};
 use crate::learning::data::{Trajectory, read_trajectories};
 use crate::learning::hstep::horizon_errors;
 use crate::learning::model_file::LearnedModel;
-use crate::state::{Outcome, Phase};
+use crate::state::Outcome;
 use crate::terminal::say;
 use std::path::{Path, PathBuf};
 use strum::VariantArray;
-
-/// A `--phase` value: a protocol phase, or free play.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct PhaseChoice(pub Option<Phase>);
-
-/// The names `--phase` takes.
-pub const PHASE_NAMES: &str = "training, data-collection, block1 .. block4, online, free";
-
-/// Parses `--phase` (`data` is taken for `data-collection`, as `trials.csv` writes it).
-pub fn parse_phase(s: &str) -> Result<PhaseChoice, String> {
-    match s {
-        "free" => Ok(PhaseChoice(None)),
-        "data-collection" => Ok(PhaseChoice(Some(Phase::DataCollection))),
-        other => Phase::from_label(other)
-            .filter(|p| *p != Phase::Finished)
-            .map(|p| PhaseChoice(Some(p)))
-            .ok_or_else(|| format!("`{other}` is not a phase (one of {PHASE_NAMES})")),
-    }
-}
 
 /// What the selection kept and left out, for the command's line.
 #[derive(Debug, Default)]
@@ -246,32 +228,4 @@ pub fn predict(a: &PredictArgs) -> Result<(), String> {
     }
     say(&out);
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn phases_are_parsed_by_their_names() {
-        assert_eq!(
-            parse_phase("data-collection"),
-            Ok(PhaseChoice(Some(Phase::DataCollection)))
-        );
-        assert_eq!(
-            parse_phase("data"),
-            Ok(PhaseChoice(Some(Phase::DataCollection)))
-        );
-        assert_eq!(
-            parse_phase("block3"),
-            Ok(PhaseChoice(Some(Phase::Block(2))))
-        );
-        assert_eq!(parse_phase("free"), Ok(PhaseChoice(None)));
-        let e = parse_phase("warmup").unwrap_err();
-        assert!(
-            e.contains("`warmup` is not a phase") && e.contains("data-collection"),
-            "{e}"
-        );
-        assert!(parse_phase("finished").is_err());
-    }
 }

@@ -6,6 +6,7 @@
 pub mod args;
 pub mod commands;
 mod fit_data;
+mod phase_arg;
 
 use crate::config::AllocationRule;
 use crate::config::SceneConfig;

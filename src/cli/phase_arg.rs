@@ -1,0 +1,50 @@
+//! `--phase`: a protocol phase (or free play) on the command line, as `trials.csv` names it.
+
+use crate::state::Phase;
+
+/// A `--phase` value: a protocol phase, or free play.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PhaseChoice(pub Option<Phase>);
+
+/// The names `--phase` takes.
+pub const PHASE_NAMES: &str = "training, data-collection, block1 .. block4, online, free";
+
+/// Parses `--phase` (`data` is taken for `data-collection`, as `trials.csv` writes it).
+pub fn parse_phase(s: &str) -> Result<PhaseChoice, String> {
+    match s {
+        "free" => Ok(PhaseChoice(None)),
+        "data-collection" => Ok(PhaseChoice(Some(Phase::DataCollection))),
+        other => Phase::from_label(other)
+            .filter(|p| *p != Phase::Finished)
+            .map(|p| PhaseChoice(Some(p)))
+            .ok_or_else(|| format!("`{other}` is not a phase (one of {PHASE_NAMES})")),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn phases_are_parsed_by_their_names() {
+        assert_eq!(
+            parse_phase("data-collection"),
+            Ok(PhaseChoice(Some(Phase::DataCollection)))
+        );
+        assert_eq!(
+            parse_phase("data"),
+            Ok(PhaseChoice(Some(Phase::DataCollection)))
+        );
+        assert_eq!(
+            parse_phase("block3"),
+            Ok(PhaseChoice(Some(Phase::Block(2))))
+        );
+        assert_eq!(parse_phase("free"), Ok(PhaseChoice(None)));
+        let e = parse_phase("warmup").unwrap_err();
+        assert!(
+            e.contains("`warmup` is not a phase") && e.contains("data-collection"),
+            "{e}"
+        );
+        assert!(parse_phase("finished").is_err());
+    }
+}
