@@ -30,7 +30,8 @@ use bevy::ecs::schedule::{Schedules, SingleThreadedExecutor};
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 use std::collections::BTreeMap;
-use std::time::{Duration, Instant};
+use bevy::platform::time::Instant;
+use std::time::Duration;
 use strum::VariantArray;
 
 /// What a run is: the scene, the seed, how many trials, under which condition and variant,

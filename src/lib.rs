@@ -7,14 +7,23 @@
 //! floor is [`config`] (one file per SPEC section), [`state`], [`schedule`], [`seed`] and
 //! [`terminal`]; plain-Rust math sits above it, thin Bevy plugins above that, then the apps
 //! ([`app`], [`study`], [`analysis`], [`session`], `view`) and [`cli`] on top. Imports only go
-//! down (README, "How a tick runs").
+//! down (README, "How a tick runs"). In a browser (wasm32, feature `web`) the commands, the
+//! analysis, the sweeps and the server are left out: the page is the game only.
+
+#![cfg_attr(
+    target_arch = "wasm32",
+    allow(dead_code, unused_imports, reason = "the browser build leaves the commands out: what only they use is unused there")
+)]
 
 pub(crate) mod allocation;
+#[cfg(not(target_arch = "wasm32"))]
 pub(crate) mod analysis;
 pub mod app;
 pub(crate) mod autonomy;
+#[cfg(not(target_arch = "wasm32"))]
 pub mod bench;
 pub mod bookkeeping;
+#[cfg(not(target_arch = "wasm32"))]
 pub mod cli;
 pub mod condition;
 pub mod config;
@@ -25,13 +34,19 @@ pub mod learning;
 pub mod physics;
 pub(crate) mod schedule;
 pub(crate) mod seed;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod serve;
 pub mod session;
 pub mod state;
 pub mod study;
+#[cfg(not(target_arch = "wasm32"))]
 pub(crate) mod sweep;
 pub(crate) mod terminal;
-#[cfg(feature = "gui")]
+#[cfg(feature = "window")]
 pub(crate) mod view;
+/// The browser build's entry points (the page's script calls them).
+#[cfg(feature = "web")]
+pub use view::web;
 
 pub use error::{Error, Result};
 

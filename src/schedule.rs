@@ -169,7 +169,7 @@ impl Plugin for TickSchedulePlugin {
                 .chain(),
         );
         app.init_resource::<TickGate>();
-        #[cfg(feature = "gui")]
+        #[cfg(feature = "window")]
         app.configure_sets(Last, RecordOnExit.after(bevy::window::ExitSystems));
     }
 }

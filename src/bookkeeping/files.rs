@@ -6,8 +6,20 @@ use std::path::{Path, PathBuf};
 
 /// Writes `text` to a file that must not exist yet (its folder is created if needed): model
 /// files, reports and participant files are never written over.
+/// Under an installed outbox (a browser), the file goes to the study server instead, which
+/// writes it once the same way.
 pub(crate) fn write_new_file(path: &Path, text: &str) -> Result<(), String> {
     use std::io::Write;
+    if let Some(outbox) = super::outbox::installed() {
+        let rel = outbox.inside(path)?;
+        let item = super::outbox::Item::File {
+            path: rel,
+            text: text.to_string(),
+        };
+        item.check_names()?;
+        outbox.push(item);
+        return Ok(());
+    }
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     }
@@ -23,7 +35,7 @@ pub(crate) fn write_new_file(path: &Path, text: &str) -> Result<(), String> {
 /// A folder name under `root` that does not exist yet, after the current UTC time:
 /// `<prefix>-20261212-063405`, with `-2`, `-3`, ... if that exists.
 pub(crate) fn fresh_dir(root: &Path, prefix: &str) -> Result<PathBuf, String> {
-    let stamp = utc_stamp(std::time::SystemTime::now());
+    let stamp = utc_stamp(now());
     (1..1000)
         .map(|n| {
             root.join(if n == 1 {
@@ -34,6 +46,18 @@ pub(crate) fn fresh_dir(root: &Path, prefix: &str) -> Result<PathBuf, String> {
         })
         .find(|p| !p.exists())
         .ok_or_else(|| format!("no free folder name under {}", root.display()))
+}
+
+/// The wall clock (in a browser, the page's: the standard library has none there).
+pub(crate) fn now() -> std::time::SystemTime {
+    #[cfg(target_arch = "wasm32")]
+    {
+        std::time::UNIX_EPOCH + std::time::Duration::from_millis(js_sys::Date::now() as u64)
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        std::time::SystemTime::now()
+    }
 }
 
 /// `YYYYmmdd-HHMMSS` in UTC (a time before 1970 or past jiff's range reads as 1970).

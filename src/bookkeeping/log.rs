@@ -206,7 +206,7 @@ pub const STARTED_FILE: &str = "started.csv";
 
 impl<F: Default> StepRow<F> {
     /// A row of zeros (for the header).
-    pub(crate) fn blank() -> Self {
+    pub fn blank() -> Self {
         Self {
             trial: 0,
             step: 0,
@@ -231,7 +231,7 @@ impl<F: Default> StepRow<F> {
 
 impl<F: Default> TrialRow<F> {
     /// A row of zeros (for the header).
-    pub(crate) fn blank() -> Self {
+    pub fn blank() -> Self {
         Self {
             trial: 0,
             condition: Condition::UserOnly,

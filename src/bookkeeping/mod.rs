@@ -2,6 +2,7 @@
 
 pub(crate) mod files;
 pub mod log;
+pub mod outbox;
 pub(crate) mod outcome;
 pub mod run_folder;
 pub mod trial;

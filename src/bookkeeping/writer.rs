@@ -3,12 +3,14 @@
 //! second; simulated pilots: a trial at its end). The rows themselves are `log`'s.
 
 use super::files::fresh_dir;
+use super::outbox::{self, Item, Outbox};
 use super::log::{STARTED_FILE, STEPS_FILE, StepRow, TRIALS_FILE, TrialRow};
 use serde::Serialize;
 use std::fs::{self, File};
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant};
+use bevy::platform::time::Instant;
+use std::time::Duration;
 
 /// How a writer's rows reach the disk.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -22,6 +24,10 @@ pub enum Durability {
     /// Simulated pilots: rows are buffered and written when the trial ends (a killed study is
     /// finished by `--resume`, which flies unfinished participants again).
     Batch,
+    /// A person's recording in a browser: the rows go to the thread's [`Outbox`] (see
+    /// `outbox`), each trial's start at once, its ticks at least every [`SYNC_EVERY`] of
+    /// flight, its row at its end; the study server writes them as [`Durability::Flight`].
+    Remote,
 }
 
 /// The serialising buffer of one row (a longer row is written in pieces into memory).
@@ -52,12 +58,7 @@ impl LineFile {
 
     /// Adds a row to what is pending (a small writer per row: a row is ~150 bytes).
     fn push<R: Serialize>(&mut self, r: &R) -> io::Result<()> {
-        let mut w = csv::WriterBuilder::new()
-            .has_headers(false)
-            .buffer_capacity(ROW_BUFFER)
-            .from_writer(&mut self.pending);
-        w.serialize(r)?;
-        w.flush()
+        push_line(&mut self.pending, r)
     }
 
     /// Hands what is pending to the operating system.
@@ -75,17 +76,96 @@ impl LineFile {
     }
 }
 
+/// Where a writer's rows go.
+enum Store {
+    Files {
+        steps: LineFile,
+        trials: LineFile,
+        /// `started.csv`, for [`Durability::Flight`].
+        started: Option<LineFile>,
+    },
+    /// [`Durability::Remote`]: the run folder's name inside the participant's folder, and
+    /// whether its `Open` item was sent (with the first trial, so a run that records nothing
+    /// leaves nothing on the server).
+    Remote {
+        outbox: Outbox,
+        run: String,
+        opened: bool,
+    },
+}
+
 /// Writes a run's files, as its [`Durability`] says.
 pub struct RunWriter {
     dir: PathBuf,
     durability: Durability,
-    steps: LineFile,
-    trials: LineFile,
-    /// `started.csv`, for [`Durability::Flight`].
-    started: Option<LineFile>,
+    store: Store,
     last_sync: Instant,
     /// Rows written so far (any file).
     rows: u64,
+}
+
+/// One row as a CSV line (with its newline), as the files hold it.
+pub(crate) fn csv_line<R: Serialize>(r: &R) -> String {
+    let mut buf = Vec::with_capacity(ROW_BUFFER);
+    push_line(&mut buf, r).expect("a row serialises to memory");
+    String::from_utf8(buf).expect("csv writes UTF-8")
+}
+
+fn push_line<R: Serialize>(buf: &mut Vec<u8>, r: &R) -> io::Result<()> {
+    let mut w = csv::WriterBuilder::new()
+        .has_headers(false)
+        .buffer_capacity(ROW_BUFFER)
+        .from_writer(buf);
+    w.serialize(r)?;
+    w.flush()
+}
+
+/// Reads one CSV line of a row type written by [`csv_line`] (the study server's check of an
+/// upload): exactly one record, with the columns of the type's header.
+pub(crate) fn parse_line<R: Serialize + serde::de::DeserializeOwned + Blank>(
+    line: &str,
+) -> Result<R, String> {
+    let rows = parse_lines::<R>(line)?;
+    match <[R; 1]>::try_from(rows) {
+        Ok([r]) => Ok(r),
+        Err(rows) => Err(format!("one row expected, {} found", rows.len())),
+    }
+}
+
+/// Reads lines of a row type (without their header), each a whole line ending in a newline.
+pub(crate) fn parse_lines<R: Serialize + serde::de::DeserializeOwned + Blank>(
+    lines: &str,
+) -> Result<Vec<R>, String> {
+    if !lines.ends_with('\n') {
+        return Err("a row must end with a newline".into());
+    }
+    if lines.contains('\r') || lines.contains('"') {
+        return Err("rows are plain CSV lines (no quotes, no carriage returns)".into());
+    }
+    let mut text = header_line(&R::blank());
+    text.extend_from_slice(lines.as_bytes());
+    let mut r = csv::Reader::from_reader(text.as_slice());
+    r.deserialize()
+        .enumerate()
+        .map(|(i, row)| row.map_err(|e| format!("row {}: {e}", i + 1)))
+        .collect()
+}
+
+/// The row types of the run folders, each with an empty row for its header.
+pub(crate) trait Blank {
+    fn blank() -> Self;
+}
+
+impl<F: Default> Blank for StepRow<F> {
+    fn blank() -> Self {
+        StepRow::<F>::blank()
+    }
+}
+
+impl<F: Default> Blank for TrialRow<F> {
+    fn blank() -> Self {
+        TrialRow::<F>::blank()
+    }
 }
 
 impl RunWriter {
@@ -101,6 +181,15 @@ impl RunWriter {
     }
 
     pub fn create_with(dir: &Path, durability: Durability) -> Result<Self, String> {
+        if let Some(outbox) = outbox::installed() {
+            return Self::remote(outbox, dir);
+        }
+        if durability == Durability::Remote {
+            return Err(format!(
+                "{}: a remote recording needs an outbox (the browser's page installs it)",
+                dir.display()
+            ));
+        }
         if dir.exists() {
             return Err(format!(
                 "output folder {} already exists; recorded data is never overwritten, so choose a new folder",
@@ -119,13 +208,18 @@ impl RunWriter {
         let mut w = Self {
             dir: dir.to_path_buf(),
             durability,
-            steps: LineFile::create(dir.join(STEPS_FILE), &header_line(&StepRow::<f32>::blank()))?,
-            trials: LineFile::create(dir.join(TRIALS_FILE), &trial_header)?,
-            started: match durability {
-                Durability::Flight => {
-                    Some(LineFile::create(dir.join(STARTED_FILE), &trial_header)?)
-                }
-                Durability::Batch => None,
+            store: Store::Files {
+                steps: LineFile::create(
+                    dir.join(STEPS_FILE),
+                    &header_line(&StepRow::<f32>::blank()),
+                )?,
+                trials: LineFile::create(dir.join(TRIALS_FILE), &trial_header)?,
+                started: match durability {
+                    Durability::Flight => {
+                        Some(LineFile::create(dir.join(STARTED_FILE), &trial_header)?)
+                    }
+                    _ => None,
+                },
             },
             last_sync: Instant::now(),
             rows: 0,
@@ -135,6 +229,26 @@ impl RunWriter {
                 .map_err(|e| format!("writing {}: {e}", dir.display()))?;
         }
         Ok(w)
+    }
+
+    /// A person's recording of run folder `dir` (`ID/intro` under the sessions root) sent to
+    /// `outbox` ([`Durability::Remote`]).
+    pub fn remote(outbox: Outbox, dir: &Path) -> Result<Self, String> {
+        let run = outbox.inside(dir)?;
+        if !outbox::is_run_name(&run) {
+            return Err(format!("{}: not a run folder a recording sends", dir.display()));
+        }
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            durability: Durability::Remote,
+            store: Store::Remote {
+                outbox,
+                run,
+                opened: false,
+            },
+            last_sync: Instant::now(),
+            rows: 0,
+        })
     }
 
     /// A fresh folder under `root` named after the current UTC time (see [`fresh_dir`]), for
@@ -166,6 +280,9 @@ impl RunWriter {
             ));
         }
         let dir = self.dir.clone();
+        if let Store::Remote { .. } = self.store {
+            return Ok(());
+        }
         drop(self);
         for f in [STEPS_FILE, TRIALS_FILE, STARTED_FILE] {
             let p = dir.join(f);
@@ -180,9 +297,25 @@ impl RunWriter {
     /// aborted goes to `started.csv` at once.
     pub fn begin_trial(&mut self, row: &TrialRow) -> io::Result<()> {
         self.rows += 1;
-        if let Some(s) = self.started.as_mut() {
-            s.push(row)?;
-            s.sync()?;
+        match &mut self.store {
+            Store::Files { started, .. } => {
+                if let Some(s) = started.as_mut() {
+                    s.push(row)?;
+                    s.sync()?;
+                }
+            }
+            Store::Remote {
+                outbox,
+                run,
+                opened,
+            } => {
+                if !*opened {
+                    outbox.push(Item::Open { run: run.clone() });
+                    *opened = true;
+                }
+                outbox.begin_trial(run, row.clone(), csv_line(row));
+                self.last_sync = Instant::now();
+            }
         }
         Ok(())
     }
@@ -190,12 +323,24 @@ impl RunWriter {
     /// One tick's row.
     pub fn write_step(&mut self, row: &StepRow) -> io::Result<()> {
         self.rows += 1;
-        self.steps.push(row)?;
-        if self.durability == Durability::Flight {
-            self.steps.write_out()?;
-            if self.last_sync.elapsed() >= SYNC_EVERY {
-                self.steps.file.sync_data()?;
-                self.last_sync = Instant::now();
+        let due = self.last_sync.elapsed() >= SYNC_EVERY;
+        match &mut self.store {
+            Store::Files { steps, .. } => {
+                steps.push(row)?;
+                if self.durability == Durability::Flight {
+                    steps.write_out()?;
+                    if due {
+                        steps.file.sync_data()?;
+                        self.last_sync = Instant::now();
+                    }
+                }
+            }
+            Store::Remote { outbox, .. } => {
+                outbox.step(csv_line(row).as_bytes());
+                if due {
+                    outbox.send_steps();
+                    self.last_sync = Instant::now();
+                }
             }
         }
         Ok(())
@@ -205,19 +350,34 @@ impl RunWriter {
     /// steps), both handed to the operating system and, for a person, synced.
     pub fn end_trial(&mut self, row: &TrialRow) -> io::Result<()> {
         self.rows += 1;
-        self.steps.write_out()?;
-        self.trials.push(row)?;
-        match self.durability {
-            Durability::Batch => self.trials.write_out(),
-            Durability::Flight => self.sync_all(),
+        match &mut self.store {
+            Store::Files { steps, trials, .. } => {
+                steps.write_out()?;
+                trials.push(row)?;
+                match self.durability {
+                    Durability::Flight => self.sync_all(),
+                    _ => trials.write_out(),
+                }
+            }
+            Store::Remote { outbox, .. } => {
+                outbox.end_trial(row.trial, csv_line(row));
+                Ok(())
+            }
         }
     }
 
     fn sync_all(&mut self) -> io::Result<()> {
-        self.steps.sync()?;
-        self.trials.sync()?;
-        if let Some(s) = self.started.as_mut() {
-            s.sync()?;
+        if let Store::Files {
+            steps,
+            trials,
+            started,
+        } = &mut self.store
+        {
+            steps.sync()?;
+            trials.sync()?;
+            if let Some(s) = started.as_mut() {
+                s.sync()?;
+            }
         }
         self.last_sync = Instant::now();
         Ok(())
@@ -226,7 +386,7 @@ impl RunWriter {
 
 /// The CSV header line of a row type: its serde field names, as `csv` writes them before the
 /// first row.
-fn header_line<R: Serialize>(blank: &R) -> Vec<u8> {
+pub(crate) fn header_line<R: Serialize>(blank: &R) -> Vec<u8> {
     let mut w = csv::Writer::from_writer(Vec::new());
     w.serialize(blank).expect("a row serialises to memory");
     let bytes = w.into_inner().expect("an in-memory writer flushes");

@@ -185,6 +185,22 @@ pub(crate) struct ReportArgs {
 }
 
 #[derive(Args, Debug, Clone)]
+pub(crate) struct ServeArgs {
+    /// The study (RON): its two keys, the completion link, the scene, the variant.
+    #[arg(long)]
+    pub(crate) study: PathBuf,
+    /// Where it records: `DATA/sessions/` (the sessions layout) and `DATA/server/`.
+    #[arg(long)]
+    pub(crate) data: PathBuf,
+    /// The page's folder (what `web/build` wrote).
+    #[arg(long, default_value = "web/dist")]
+    pub(crate) page: PathBuf,
+    /// Address and port to listen on (port 0: a free one, printed).
+    #[arg(long, default_value = "127.0.0.1:8080")]
+    pub(crate) listen: String,
+}
+
+#[derive(Args, Debug, Clone)]
 pub(crate) struct FitArgs {
     /// What to learn from, one `--data` each: a participant's folder (its intro/, nonlinear/
     /// and linear/ runs), a run folder or its `steps.csv` (with trials.csv beside it), or any

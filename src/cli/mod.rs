@@ -54,6 +54,10 @@ pub(crate) enum Command {
     Compare(CompareArgs),
     /// Analyse study logs (from people or simulation): report.md, stats.json, figures.
     Report(ReportArgs),
+    /// The study server for the game in a browser: serves the page and records every trial
+    /// in the sessions layout (docs/online.md).
+    #[cfg(not(target_arch = "wasm32"))]
+    Serve(ServeArgs),
 }
 
 /// A line saying that the run used the paper's printed MDA rule, or nothing for the default.
@@ -107,6 +111,13 @@ pub fn main() -> ExitCode {
         Some(Command::Report(a)) => {
             crate::analysis::report::run(&a.input, &a.out, a.allow_incomplete)
         }
+        #[cfg(not(target_arch = "wasm32"))]
+        Some(Command::Serve(a)) => crate::serve::run(crate::serve::ServeOptions {
+            study: a.study,
+            data: a.data,
+            page: a.page,
+            listen: a.listen,
+        }),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -149,6 +149,8 @@ struct Start<'w, 's> {
     time: ResMut<'w, Time<Fixed>>,
     log: ResMut<'w, RunLog>,
     trial: ResMut<'w, TrialState>,
+    /// In a browser: the study server's answer for the participant (no folder to read here).
+    remote: Option<Res<'w, recording::RemotePlan>>,
     commands: Commands<'w, 's>,
 }
 
@@ -196,7 +198,11 @@ fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<Screen, Str
             // recording was interrupted, restarts it.
             let asked = (id.to_string(), m.variant);
             let restart = s.session.restart_offered.take() == Some(asked.clone());
-            match recording::plan_protocol(&root, id, m.variant, &s.scene.protocol, restart)? {
+            let plan = match &s.remote {
+                Some(r) => r.plan(id, restart)?,
+                None => recording::plan_protocol(&root, id, m.variant, &s.scene.protocol, restart)?,
+            };
+            match plan {
                 ProtocolStart::Interrupted { message } => {
                     s.session.restart_offered = Some(asked);
                     return Err(message);
@@ -207,7 +213,13 @@ fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<Screen, Str
         Mode::FreePlay => None,
     };
     let ind = individual_model_path(&root, id);
-    if ind.exists() {
+    if let Some(text) = s.remote.as_ref().and_then(|r| r.individual.as_ref()) {
+        let origin = ind.display().to_string();
+        let m = crate::learning::model_file::LearnedModel::from_ron_str(text, &origin)?;
+        m.check_tick(s.scene.physics.dt, &origin)?;
+        let source = crate::learning::model_file::ModelSource::of(&ind, text.as_bytes());
+        s.library.insert_file(Condition::Individual, m, origin, source);
+    } else if ind.exists() {
         s.library.load(Condition::Individual, &ind, &s.scene)?;
         info!("models: individual from {}", ind.display());
     }

@@ -76,7 +76,8 @@ pub fn protocol_summary(cfg: &SceneConfig, id: &str) -> String {
 }
 
 /// What "Run protocol" does for a participant.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(tag = "start", rename_all = "kebab-case")]
 pub enum ProtocolStart {
     /// Training, data collection, then the conditions.
     Full,
@@ -98,6 +99,11 @@ fn aside_dir(dir: &Path, part: &str) -> PathBuf {
 /// Moves `dir/part` (and, for the introduction, the participant's `models/` and
 /// `participant.ron`) into the first free `dir/part-interrupted-N/`; returns that folder.
 pub fn set_aside(dir: &Path, part: &str) -> Result<PathBuf, String> {
+    if let Some(outbox) = crate::bookkeeping::outbox::installed() {
+        // In a browser: the study server moves it, the same way.
+        outbox.set_aside(part);
+        return Ok(dir.join(format!("{part}-interrupted")));
+    }
     let to = aside_dir(dir, part);
     let moved = |from: PathBuf, name: &str| {
         std::fs::rename(&from, to.join(name)).map_err(|e| {
@@ -189,6 +195,62 @@ pub fn plan_protocol(
     // attempts included: every trial number is used once).
     let next_trial = read_run_folder(&intro)?.next_trial();
     Ok(ProtocolStart::ConditionsOnly { next_trial })
+}
+
+/// "Run protocol" as a study server answers a page (which cannot read the participant's
+/// folder): [`plan_protocol`]'s answer, what it becomes once the page restarts an interrupted
+/// recording, and the Individual model the conditions fly with.
+#[derive(Resource, Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RemotePlan {
+    /// [`plan_protocol`] without a restart, or why it cannot run.
+    pub now: Result<ProtocolStart, String>,
+    /// The interrupted part (`intro`, or the variant's folder) and what "Run protocol" does
+    /// once it is set aside.
+    pub restart: Option<(String, ProtocolStart)>,
+    /// `models/individual.ron`, when the introduction saved it.
+    pub individual: Option<String>,
+}
+
+impl RemotePlan {
+    /// What [`plan_protocol`] would say on the server's folder; a restart asks the server to
+    /// set the interrupted part aside.
+    pub fn plan(&self, id: &str, restart: bool) -> Result<ProtocolStart, String> {
+        match (&self.now, restart, &self.restart) {
+            (Ok(ProtocolStart::Interrupted { .. }), true, Some((part, after))) => {
+                set_aside(&participant_dir(Path::new(""), id), part)?;
+                Ok(after.clone())
+            }
+            (now, _, _) => now.clone(),
+        }
+    }
+}
+
+/// The [`RemotePlan`] for `id` on the server's sessions root (nothing is moved).
+pub fn remote_plan(root: &Path, id: &str, variant: Variant, protocol: &ProtocolConfig) -> RemotePlan {
+    let dir = participant_dir(root, id);
+    let now = plan_protocol(root, id, variant, protocol, false);
+    let restart = match &now {
+        Ok(ProtocolStart::Interrupted { .. }) if !participant_problems(&dir, &[]).is_empty() => {
+            Some(("intro".to_string(), ProtocolStart::Full))
+        }
+        Ok(ProtocolStart::Interrupted { .. }) => {
+            read_run_folder(&dir.join("intro")).ok().map(|r| {
+                (
+                    variant.as_str().to_string(),
+                    ProtocolStart::ConditionsOnly {
+                        next_trial: r.next_trial(),
+                    },
+                )
+            })
+        }
+        _ => None,
+    };
+    let individual = std::fs::read_to_string(dir.join("models").join("individual.ron")).ok();
+    RemotePlan {
+        now,
+        restart,
+        individual,
+    }
 }
 
 /// A model as a person's `participant.ron` names it.

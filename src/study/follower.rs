@@ -154,7 +154,7 @@ fn fit_individual(
     let path = if path.exists() {
         path.with_file_name(format!(
             "individual-{}.ron",
-            utc_stamp(std::time::SystemTime::now())
+            utc_stamp(crate::bookkeeping::files::now())
         ))
     } else {
         path.clone()

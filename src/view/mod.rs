@@ -16,8 +16,11 @@ pub(crate) mod motion;
 pub(crate) mod notice;
 pub(crate) mod overlay;
 pub(crate) mod play_app;
+#[cfg(feature = "gui")]
 pub(crate) mod replay;
 pub(crate) mod scene;
 pub(crate) mod screens;
 pub(crate) mod screenshot;
+#[cfg(feature = "web")]
+pub mod web;
 pub(crate) mod window;

@@ -27,6 +27,7 @@ use std::path::{Path, PathBuf};
 /// Where participants' sessions are recorded.
 pub(crate) const SESSIONS_DIR: &str = "sessions";
 
+#[cfg(feature = "gui")]
 /// The screen to open (and shoot), and the state the game starts in.
 fn start_screen(a: &GameOptions) -> Result<(StartScreen, Screen), String> {
     let screen = a
@@ -45,6 +46,7 @@ fn start_screen(a: &GameOptions) -> Result<(StartScreen, Screen), String> {
     Ok((screen, start))
 }
 
+#[cfg(feature = "gui")]
 /// Where the game records: a scripted or direct start right away (its writer), the menu per
 /// participant under the sessions root; a screenshot records nothing.
 fn recording(
@@ -71,6 +73,7 @@ fn recording(
     Ok((writer, root))
 }
 
+#[cfg(feature = "gui")]
 /// Open the window and play until it closes.
 pub(crate) fn run(a: GameOptions) -> Result<(), String> {
     // Before anything is recorded: a start that cannot open the window leaves no folder.
@@ -97,8 +100,20 @@ pub(crate) fn run(a: GameOptions) -> Result<(), String> {
         .map(|c| crate::study::participant::chosen_pilot(c, &scene, spec.seed))
         .transpose()?;
     let (writer, root) = recording(&a.out, &a.screenshot, start == Screen::Playing)?;
-    let ticks_per_second = scene.timing.ticks_per_second;
-    let mut game = super::window::window_app("mbsc: model-based shared control", a.window);
+    let window = super::window::window_app("mbsc: model-based shared control", a.window);
+    let mut game = game_app(window, spec, start, root);
+    if screen == StartScreen::Overlay {
+        game.insert_resource(PlayToggles {
+            overlay: true,
+            trail: true,
+        });
+    }
+    finish_and_run(game, a, screen, pilot, writer, &scene)
+}
+
+/// The game in `app` (a window's or a page's): the core, the session's screens and the view.
+pub(crate) fn game_app(mut game: App, spec: app::RunSpec, start: Screen, root: SessionRoot) -> App {
+    let ticks_per_second = spec.scene.timing.ticks_per_second;
     game.add_plugins(CorePlugin { spec })
         .add_plugins(SessionPlugin { start, root })
         .add_plugins((
@@ -113,12 +128,20 @@ pub(crate) fn run(a: GameOptions) -> Result<(), String> {
             super::screenshot::ScreenshotKeyPlugin,
         ))
         .insert_resource(Time::<Fixed>::from_hz(ticks_per_second));
-    if screen == StartScreen::Overlay {
-        game.insert_resource(PlayToggles {
-            overlay: true,
-            trail: true,
-        });
-    }
+    game
+}
+
+#[cfg(feature = "gui")]
+/// A start's last pieces (the pause screen, the screenshot, the pilot and writer), then play
+/// until the window closes.
+fn finish_and_run(
+    mut game: App,
+    a: GameOptions,
+    screen: StartScreen,
+    pilot: Option<Box<dyn crate::input::pilot::Pilot>>,
+    writer: Option<RunWriter>,
+    scene: &crate::config::SceneConfig,
+) -> Result<(), String> {
     if screen == StartScreen::Pause {
         // Fly two thirds of the frames, then open the pause menu as Esc would.
         let at = (a.frames * 2 / 3).max(1);

@@ -55,6 +55,7 @@ pub(crate) fn check_display() -> Result<(), String> {
 /// in flight is recorded as `aborted`. Installed here, over any inherited disposition: a game
 /// started in the background of a script inherits an ignored SIGINT, and Bevy's handler then
 /// refuses to install at all, SIGTERM included.
+#[cfg(feature = "gui")]
 pub(crate) fn stop_on_signals() {
     if let Err(e) = ctrlc::set_handler(bevy::app::TerminalCtrlCHandlerPlugin::gracefully_exit) {
         warn!("Ctrl-C and SIGTERM will stop the game without recording the trial in flight: {e}");
@@ -62,6 +63,7 @@ pub(crate) fn stop_on_signals() {
 }
 
 /// Both checks before a window opens: a display, and the signals recorded as `aborted`.
+#[cfg(feature = "gui")]
 pub(crate) fn ready() -> Result<(), String> {
     check_display()?;
     stop_on_signals();
@@ -70,18 +72,23 @@ pub(crate) fn ready() -> Result<(), String> {
 
 /// An App with Bevy's default plugins and a resizable `width` x `height` window.
 pub(crate) fn window_app(title: &str, (width, height): (u32, u32)) -> App {
+    app_in(Window {
+        title: title.into(),
+        resolution: WindowResolution::new(width, height),
+        resize_constraints: WindowResizeConstraints {
+            min_width: 800.0,
+            min_height: 600.0,
+            ..default()
+        },
+        ..default()
+    })
+}
+
+/// An App with Bevy's default plugins drawing into `window` (a window, or a page's canvas).
+pub(crate) fn app_in(window: Window) -> App {
     let mut app = App::new();
     app.add_plugins(DefaultPlugins.set(WindowPlugin {
-        primary_window: Some(Window {
-            title: title.into(),
-            resolution: WindowResolution::new(width, height),
-            resize_constraints: WindowResizeConstraints {
-                min_width: 800.0,
-                min_height: 600.0,
-                ..default()
-            },
-            ..default()
-        }),
+        primary_window: Some(window),
         ..default()
     }));
     app

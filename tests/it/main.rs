@@ -15,6 +15,7 @@ mod power;
 mod recording;
 mod report;
 mod schedule;
+mod serve;
 mod shards;
 mod shared;
 mod study;

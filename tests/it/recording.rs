@@ -51,7 +51,7 @@ fn press_through_notices(a: &mut App) {
     }
 }
 
-fn start_protocol(a: &mut App, scene: &SceneConfig, id: &str) {
+pub(crate) fn start_protocol(a: &mut App, scene: &SceneConfig, id: &str) {
     set_participant(a, id);
     let p = mbsc::study::participant::chosen_pilot(
         PilotChoice::Scripted(ScriptedPilot::Expert),

@@ -1,0 +1,414 @@
+//! A recording that goes to a study server instead of the disk (the game in a browser, where
+//! there is no file system): the one definition of what the page sends (`Item`) and of how
+//! `mbsc serve` names and checks it (`Item::key`, `Item::check_names`).
+//!
+//! The game's recording writes through three functions: [`RunWriter`](super::writer) (the
+//! run folders' CSV files), `files::write_new_file` (`participant.ron`, the models) and the
+//! menu's `set_aside`. When an [`Outbox`] is installed on the thread ([`install`]), each of
+//! them puts an [`Item`] in it instead of touching the disk, with the bytes the file would
+//! get. The page's script takes the items ([`Outbox::take`]) and uploads them in order;
+//! the server applies each to the participant's folder with the native writers, so the
+//! folder is the one `mbsc report --in` reads. While a trial is flown its ticks leave in
+//! chunks of at most [`super::writer::SYNC_EVERY`] of flight, as a person's recording is synced
+//! to the disk; when the page is closed, [`Outbox::abort_in_flight`] gives the trial's last
+//! ticks and its row as the native game writes it at exit (`aborted`, the program ended).
+
+use super::log::{AbortCause, TrialRow};
+use crate::state::Outcome;
+use serde::{Deserialize, Serialize};
+use std::cell::RefCell;
+use std::sync::{Arc, Mutex};
+
+/// One upload: a piece of a participant's recording. Paths are relative to the participant's
+/// folder (`intro`, `nonlinear`, `models/individual.ron`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Item {
+    /// A run folder with its (empty) tables: sent before its first trial.
+    Open { run: String },
+    /// A trial begins: the row `started.csv` gets (a CSV line).
+    Started { run: String, trial: u32, row: String },
+    /// Ticks `from`, `from + 1`, ... of a trial: lines of `steps.csv`.
+    Steps {
+        run: String,
+        trial: u32,
+        from: u32,
+        lines: String,
+    },
+    /// A trial's row of `trials.csv`, once all its ticks are sent.
+    Trial { run: String, trial: u32, row: String },
+    /// A file written once: `participant.ron`, a model.
+    File { path: String, text: String },
+    /// A part (`intro`, a variant's folder) moved aside before "Run protocol" restarts it;
+    /// `attempt` names the page load that asked, so a repeat is known.
+    SetAside { part: String, attempt: String },
+}
+
+/// The parts of a participant's folder a page may write.
+pub const PARTS: [&str; 3] = ["intro", "nonlinear", "linear"];
+
+/// The files a page may write once, besides the Individual model's time-stamped names.
+pub const FILES: [&str; 4] = [
+    "participant.ron",
+    "models/individual.ron",
+    "models/general.ron",
+    "models/expert.ron",
+];
+
+/// `free-play-20261221-233405` or `free-play-20261221-233405-2`; `individual-<stamp>.ron`.
+fn is_stamped(name: &str, prefix: &str, suffix: &str) -> bool {
+    let Some(rest) = name
+        .strip_prefix(prefix)
+        .and_then(|r| r.strip_suffix(suffix))
+    else {
+        return false;
+    };
+    let (stamp, n) = rest.split_at(rest.len().min(15));
+    stamp.len() == 15
+        && stamp
+            .char_indices()
+            .all(|(i, c)| if i == 8 { c == '-' } else { c.is_ascii_digit() })
+        && (n.is_empty()
+            || n.strip_prefix('-')
+                .is_some_and(|d| !d.is_empty() && d.len() <= 3 && d.chars().all(|c| c.is_ascii_digit())))
+}
+
+/// Whether `run` names a run folder a page may write: a part, or a free play's folder.
+pub fn is_run_name(run: &str) -> bool {
+    PARTS.contains(&run) || is_stamped(run, "free-play-", "")
+}
+
+/// Whether `path` names a file a page may write once.
+pub fn is_file_name(path: &str) -> bool {
+    FILES.contains(&path) || is_stamped(path, "models/individual-", ".ron")
+}
+
+impl Item {
+    /// What the upload is, whatever it holds: a second upload with the same key is a repeat
+    /// (acknowledged when its content is the same, refused when it is not).
+    pub fn key(&self) -> String {
+        match self {
+            Item::Open { run } => format!("open/{run}"),
+            Item::Started { run, trial, .. } => format!("started/{run}/{trial}"),
+            Item::Steps {
+                run, trial, from, ..
+            } => format!("steps/{run}/{trial}/{from}"),
+            Item::Trial { run, trial, .. } => format!("trial/{run}/{trial}"),
+            Item::File { path, .. } => format!("file/{path}"),
+            Item::SetAside { part, attempt } => format!("aside/{part}/{attempt}"),
+        }
+    }
+
+    /// The content hash a repeat is compared by (BLAKE3 of the item as JSON).
+    pub fn hash(&self) -> String {
+        let json = serde_json::to_string(self).expect("an item serialises");
+        blake3::hash(json.as_bytes()).to_hex().to_string()
+    }
+
+    /// Whether its names stay inside the participant's folder (the run, file and part names
+    /// the game writes, nothing else).
+    pub fn check_names(&self) -> Result<(), String> {
+        let ok = match self {
+            Item::Open { run }
+            | Item::Started { run, .. }
+            | Item::Steps { run, .. }
+            | Item::Trial { run, .. } => is_run_name(run),
+            Item::File { path, .. } => is_file_name(path),
+            Item::SetAside { part, attempt } => {
+                PARTS.contains(&part.as_str())
+                    && !attempt.is_empty()
+                    && attempt.len() <= 64
+                    && attempt.chars().all(|c| c.is_ascii_alphanumeric() || c == '-')
+            }
+        };
+        if ok {
+            Ok(())
+        } else {
+            Err(format!(
+                "{}: not a name a participant's recording has (a run folder, one of {}, or a part moved aside)",
+                self.key(),
+                FILES.join(", ")
+            ))
+        }
+    }
+}
+
+/// The trial being flown: its start row and the ticks not sent yet.
+#[derive(Debug)]
+struct InFlight {
+    run: String,
+    started: TrialRow,
+    /// Ticks sent so far.
+    sent: u32,
+    /// Ticks recorded and not sent (whole CSV lines).
+    pending: Vec<u8>,
+    pending_ticks: u32,
+}
+
+#[derive(Debug, Default)]
+struct State {
+    queue: Vec<Item>,
+    in_flight: Option<InFlight>,
+    /// This page load's name (the set-asides it asks for are named by it).
+    attempt: String,
+    /// The one participant this outbox records (a page records its URL's participant only).
+    participant: Option<String>,
+    asides: u32,
+}
+
+/// The items a recording has made and not yet handed out. Clones share one queue.
+#[derive(Debug, Clone, Default)]
+pub struct Outbox(Arc<Mutex<State>>);
+
+thread_local! {
+    static INSTALLED: RefCell<Option<Outbox>> = const { RefCell::new(None) };
+}
+
+/// From now on, the recording made on this thread goes to `outbox` (the browser build does
+/// this once, a test per participant's thread).
+pub fn install(outbox: Outbox) {
+    INSTALLED.with(|o| *o.borrow_mut() = Some(outbox));
+}
+
+/// The recording made on this thread goes to the disk again.
+pub fn uninstall() {
+    INSTALLED.with(|o| *o.borrow_mut() = None);
+}
+
+/// The outbox installed on this thread, if any.
+pub fn installed() -> Option<Outbox> {
+    INSTALLED.with(|o| o.borrow().clone())
+}
+
+/// The participant folder's name and the rest of a path the game names under its sessions
+/// root ("" in a browser): `P01/intro` -> (`P01`, `intro`).
+pub fn split_participant(path: &std::path::Path) -> Result<(String, String), String> {
+    let text = path.to_string_lossy().replace('\\', "/");
+    let text = text.trim_start_matches("./");
+    match text.split_once('/') {
+        Some((p, rest)) if !p.is_empty() && !rest.is_empty() => Ok((p.into(), rest.into())),
+        _ => Err(format!(
+            "{}: not a path inside a participant's folder",
+            path.display()
+        )),
+    }
+}
+
+impl Outbox {
+    fn state(&self) -> std::sync::MutexGuard<'_, State> {
+        // A panic elsewhere while holding the lock leaves whole items: keep going.
+        self.0.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    /// An outbox for `participant`'s recording in the page load named `attempt` (letters,
+    /// digits and `-`).
+    pub fn for_participant(participant: &str, attempt: &str) -> Self {
+        let o = Self::default();
+        {
+            let mut s = o.state();
+            s.attempt = attempt.to_string();
+            s.participant = Some(participant.to_string());
+        }
+        o
+    }
+
+    /// The path's part inside the participant's folder, refusing another participant's.
+    pub fn inside(&self, path: &std::path::Path) -> Result<String, String> {
+        let (p, rest) = split_participant(path)?;
+        match &self.state().participant {
+            Some(me) if *me != p => Err(format!(
+                "this page records participant {me}, not {p}"
+            )),
+            _ => Ok(rest),
+        }
+    }
+
+    /// `part` is set aside before a restart.
+    pub(crate) fn set_aside(&self, part: &str) {
+        let mut s = self.state();
+        s.asides += 1;
+        let attempt = format!("{}-{}", s.attempt, s.asides);
+        s.queue.push(Item::SetAside {
+            part: part.into(),
+            attempt,
+        });
+    }
+
+    /// Adds an item.
+    pub fn push(&self, item: Item) {
+        self.state().queue.push(item);
+    }
+
+    /// Hands out every item made so far, oldest first.
+    pub fn take(&self) -> Vec<Item> {
+        std::mem::take(&mut self.state().queue)
+    }
+
+    /// A trial of `run` begins.
+    pub(crate) fn begin_trial(&self, run: &str, row: TrialRow, line: String) {
+        let mut s = self.state();
+        s.queue.push(Item::Started {
+            run: run.into(),
+            trial: row.trial,
+            row: line,
+        });
+        s.in_flight = Some(InFlight {
+            run: run.into(),
+            started: row,
+            sent: 0,
+            pending: Vec::new(),
+            pending_ticks: 0,
+        });
+    }
+
+    /// One tick's line of the trial in flight.
+    pub(crate) fn step(&self, line: &[u8]) {
+        if let Some(f) = self.state().in_flight.as_mut() {
+            f.pending.extend_from_slice(line);
+            f.pending_ticks += 1;
+        }
+    }
+
+    /// The ticks recorded and not sent go out as one item.
+    pub(crate) fn send_steps(&self) {
+        let mut s = self.state();
+        let s = &mut *s;
+        if let Some(f) = s.in_flight.as_mut()
+            && let Some(item) = f.take_steps()
+        {
+            s.queue.push(item);
+        }
+    }
+
+    /// The trial in flight ends with `line` as its row.
+    pub(crate) fn end_trial(&self, trial: u32, line: String) {
+        let mut s = self.state();
+        let s = &mut *s;
+        let run = match s.in_flight.take() {
+            Some(mut f) => {
+                if let Some(item) = f.take_steps() {
+                    s.queue.push(item);
+                }
+                f.run
+            }
+            None => return,
+        };
+        s.queue.push(Item::Trial {
+            run,
+            trial,
+            row: line,
+        });
+    }
+
+    /// The page is closing with a trial in flight: its last ticks, and its row as the native
+    /// game writes it when it ends mid-trial (`aborted`, the program ended). Then everything
+    /// not handed out yet.
+    pub fn abort_in_flight(&self) -> Vec<Item> {
+        let mut s = self.state();
+        let s = &mut *s;
+        if let Some(mut f) = s.in_flight.take() {
+            if let Some(item) = f.take_steps() {
+                s.queue.push(item);
+            }
+            let mut row = f.started;
+            row.outcome = Outcome::Aborted;
+            row.aborted_by = Some(AbortCause::Exit);
+            row.ticks = f.sent;
+            s.queue.push(Item::Trial {
+                run: f.run,
+                trial: row.trial,
+                row: super::writer::csv_line(&row),
+            });
+        }
+        std::mem::take(&mut s.queue)
+    }
+}
+
+impl InFlight {
+    fn take_steps(&mut self) -> Option<Item> {
+        if self.pending_ticks == 0 {
+            return None;
+        }
+        let item = Item::Steps {
+            run: self.run.clone(),
+            trial: self.started.trial,
+            from: self.sent,
+            lines: String::from_utf8_lossy(&self.pending).into_owned(),
+        };
+        self.sent += self.pending_ticks;
+        self.pending.clear();
+        self.pending_ticks = 0;
+        Some(item)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_stay_inside_the_participants_folder() {
+        for ok in ["intro", "linear", "nonlinear", "free-play-20261221-233405", "free-play-20261221-233405-2"] {
+            assert!(is_run_name(ok), "{ok}");
+        }
+        for bad in ["", "..", "../x", "intro/..", "free-play-", "free-play-2026122a-233405", "models", "/etc", "intro-interrupted-1"] {
+            assert!(!is_run_name(bad), "{bad}");
+        }
+        assert!(is_file_name("models/individual-20261221-233405.ron"));
+        for bad in ["models/../../x.ron", "participant.ron/..", "models/x.ron", "steps.csv"] {
+            assert!(!is_file_name(bad), "{bad}");
+        }
+        let aside = |part: &str, attempt: &str| {
+            Item::SetAside {
+                part: part.into(),
+                attempt: attempt.into(),
+            }
+            .check_names()
+        };
+        assert!(aside("intro", "a1-b2").is_ok());
+        assert!(aside("intro", "../x").is_err());
+        assert!(aside("models", "a").is_err());
+    }
+
+    #[test]
+    fn a_closed_page_aborts_the_trial_with_the_ticks_it_flew() {
+        let o = Outbox::default();
+        let mut row = TrialRow::<f32>::blank();
+        row.trial = 3;
+        o.begin_trial("intro", row.clone(), "start\n".into());
+        o.step(b"a\n");
+        o.step(b"b\n");
+        o.send_steps();
+        o.step(b"c\n");
+        let items = o.abort_in_flight();
+        assert_eq!(items.len(), 4, "{items:?}");
+        assert!(matches!(&items[1], Item::Steps { from: 0, lines, .. } if lines == "a\nb\n"));
+        assert!(matches!(&items[2], Item::Steps { from: 2, lines, .. } if lines == "c\n"));
+        let Item::Trial { row, trial: 3, .. } = &items[3] else {
+            panic!("{items:?}")
+        };
+        let parsed: TrialRow<f64> = super::super::writer::parse_line(row).unwrap();
+        assert_eq!(parsed.outcome, Outcome::Aborted);
+        assert_eq!(parsed.aborted_by, Some(AbortCause::Exit));
+        assert_eq!(parsed.ticks, 3);
+        assert!(o.take().is_empty() && o.abort_in_flight().is_empty());
+    }
+
+    #[test]
+    fn keys_name_the_upload_and_hashes_its_content() {
+        let a = Item::Trial {
+            run: "intro".into(),
+            trial: 2,
+            row: "x\n".into(),
+        };
+        let b = Item::Trial {
+            run: "intro".into(),
+            trial: 2,
+            row: "y\n".into(),
+        };
+        assert_eq!(a.key(), b.key());
+        assert_ne!(a.hash(), b.hash());
+        let json = serde_json::to_string(&a).unwrap();
+        assert_eq!(json, r#"{"kind":"trial","run":"intro","trial":2,"row":"x\n"}"#);
+    }
+}

@@ -1,0 +1,392 @@
+//! `mbsc serve`: the study server for the game in a browser (docs/online.md). It serves the
+//! page, tells each page what "Run protocol" does for its participant, and writes every upload
+//! into the participant's folder in the sessions layout (`store`), so `mbsc report --in
+//! DATA/sessions` reads what arrived. The experimenter's status page and report are behind a
+//! key of their own (`status`).
+//!
+//! Every refusal is an HTTP status with a one-line JSON `error`, and one line on the server's
+//! standard error; the server keeps serving.
+
+pub mod status;
+pub mod store;
+
+use crate::bookkeeping::outbox::Item;
+use crate::config::{SceneConfig, Variant};
+use axum::Router;
+use axum::body::Bytes;
+use axum::extract::rejection::{BytesRejection, QueryRejection};
+use axum::extract::{DefaultBodyLimit, Query, State};
+use axum::http::{HeaderMap, Method, StatusCode, Uri};
+use axum::response::{Html, IntoResponse, Response};
+use axum::routing::{get, post};
+use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use store::{Refusal, Store};
+
+/// A study as `mbsc serve --study FILE` reads it (RON).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudyConfig {
+    /// Given in the participants' link (`study=`): every page's request carries it.
+    pub study_key: String,
+    /// The experimenter's: the status page and the report.
+    pub experimenter_key: String,
+    /// Where the page sends a participant who finished (the platform's completion link).
+    #[serde(default)]
+    pub completion_url: Option<String>,
+    /// The scene the pages fly (default: the study's).
+    #[serde(default)]
+    pub scene: Option<PathBuf>,
+    /// The variant when the link names none.
+    #[serde(default = "default_variant")]
+    pub variant: Variant,
+    /// Whether the link may name a scripted pilot (`pilot=expert`): for tests, never for a study.
+    #[serde(default)]
+    pub test_options: bool,
+}
+
+fn default_variant() -> Variant {
+    Variant::Nonlinear
+}
+
+/// The shortest key accepted.
+pub const MIN_KEY: usize = 16;
+
+impl StudyConfig {
+    pub fn load(path: &Path) -> Result<Self, String> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("cannot read study file {}: {e}", path.display()))?;
+        let c: Self = ron::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+        for (name, k) in [
+            ("study_key", &c.study_key),
+            ("experimenter_key", &c.experimenter_key),
+        ] {
+            if k.len() < MIN_KEY || !k.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_') {
+                return Err(format!(
+                    "{}: {name} must be at least {MIN_KEY} letters, digits, - or _ (make one with `openssl rand -hex 16`)",
+                    path.display()
+                ));
+            }
+        }
+        if c.study_key == c.experimenter_key {
+            return Err(format!(
+                "{}: the study key and the experimenter's key must differ",
+                path.display()
+            ));
+        }
+        if let Some(u) = &c.completion_url
+            && !(u.starts_with("https://") || u.starts_with("http://"))
+        {
+            return Err(format!(
+                "{}: completion_url must be an http(s) link, not `{u}`",
+                path.display()
+            ));
+        }
+        Ok(c)
+    }
+}
+
+/// `mbsc serve`'s options.
+pub struct ServeOptions {
+    pub study: PathBuf,
+    pub data: PathBuf,
+    pub page: PathBuf,
+    pub listen: String,
+}
+
+struct App {
+    cfg: StudyConfig,
+    store: Store,
+    /// The scene the pages fly, as RON.
+    scene_ron: String,
+}
+
+type Shared = Arc<App>;
+
+/// What a page gets when it starts.
+#[derive(Debug, Serialize, Deserialize)]
+pub struct StartAnswer {
+    pub token: String,
+    pub plan: crate::session::recording::RemotePlan,
+    pub scene: String,
+    pub variant: Variant,
+    pub completion_url: Option<String>,
+    pub test_options: bool,
+    /// This page load's name (its set-asides are named by it).
+    pub attempt: String,
+}
+
+/// What an upload did, item by item.
+#[derive(Debug, Serialize)]
+struct UploadAnswer {
+    applied: Vec<store::Applied>,
+}
+
+fn refuse(method: &Method, uri: &Uri, r: &Refusal) -> Response {
+    // The key is left out of the log line.
+    eprintln!("mbsc serve: {} {} {}: {}", r.status, method, uri.path(), r.why);
+    let status = StatusCode::from_u16(r.status).unwrap_or(StatusCode::INTERNAL_SERVER_ERROR);
+    (status, axum::Json(serde_json::json!({ "error": r.why }))).into_response()
+}
+
+/// The request's parameters (a malformed query string is refused).
+fn params(q: Result<Query<HashMap<String, String>>, QueryRejection>) -> Result<HashMap<String, String>, Refusal> {
+    q.map(|Query(m)| m)
+        .map_err(|e| Refusal::new(400, format!("malformed query: {e}")))
+}
+
+/// The study key, from `study=` or the `x-mbsc-study` header, must be the study's.
+fn check_key(
+    p: &HashMap<String, String>,
+    headers: &HeaderMap,
+    param: &str,
+    expected: &str,
+    whose: &str,
+) -> Result<(), Refusal> {
+    let given = p
+        .get(param)
+        .cloned()
+        .or_else(|| {
+            headers
+                .get(format!("x-mbsc-{param}"))
+                .and_then(|v| v.to_str().ok())
+                .map(str::to_string)
+        });
+    match given {
+        None => Err(Refusal::new(401, format!("no {whose} key (`{param}=`)"))),
+        Some(k) if constant_time_eq(k.as_bytes(), expected.as_bytes()) => Ok(()),
+        Some(_) => Err(Refusal::new(403, format!("wrong {whose} key"))),
+    }
+}
+
+fn constant_time_eq(a: &[u8], b: &[u8]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).fold(0u8, |acc, (x, y)| acc | (x ^ y)) == 0
+}
+
+fn need<'a>(p: &'a HashMap<String, String>, name: &str) -> Result<&'a str, Refusal> {
+    p.get(name)
+        .map(String::as_str)
+        .ok_or_else(|| Refusal::new(400, format!("`{name}=` is missing")))
+}
+
+async fn start(
+    State(app): State<Shared>,
+    method: Method,
+    uri: Uri,
+    headers: HeaderMap,
+    q: Result<Query<HashMap<String, String>>, QueryRejection>,
+) -> Response {
+    let answer = async {
+        let p = params(q)?;
+        check_key(&p, &headers, "study", &app.cfg.study_key, "study")?;
+        let id = need(&p, "participant")?.to_string();
+        let variant = match p.get("variant").map(String::as_str) {
+            None | Some("") => app.cfg.variant,
+            Some(v) => <Variant as crate::config::Named>::parse(v).ok_or_else(|| {
+                Refusal::new(
+                    400,
+                    format!(
+                        "variant `{v}`: one of {}",
+                        <Variant as crate::config::Named>::names()
+                    ),
+                )
+            })?,
+        };
+        if p.contains_key("pilot") && !app.cfg.test_options {
+            return Err(Refusal::new(
+                403,
+                "`pilot=` is a test option, and this study does not allow it",
+            ));
+        }
+        let token = p.get("token").filter(|t| !t.is_empty()).cloned();
+        let a = app.clone();
+        let (token, plan) = tokio::task::spawn_blocking(move || {
+            a.store.start(&id, variant, token.as_deref())
+        })
+        .await
+        .map_err(|e| Refusal::new(500, e.to_string()))??;
+        Ok(StartAnswer {
+            token,
+            plan,
+            scene: app.scene_ron.clone(),
+            variant,
+            completion_url: app.cfg.completion_url.clone(),
+            test_options: app.cfg.test_options,
+            attempt: store::new_attempt(),
+        })
+    }
+    .await;
+    match answer {
+        Ok(a) => axum::Json(a).into_response(),
+        Err(r) => refuse(&method, &uri, &r),
+    }
+}
+
+async fn upload(
+    State(app): State<Shared>,
+    method: Method,
+    uri: Uri,
+    headers: HeaderMap,
+    q: Result<Query<HashMap<String, String>>, QueryRejection>,
+    body: Result<Bytes, BytesRejection>,
+) -> Response {
+    let answer = async {
+        let p = params(q)?;
+        check_key(&p, &headers, "study", &app.cfg.study_key, "study")?;
+        let id = need(&p, "participant")?.to_string();
+        let token = need(&p, "token")?.to_string();
+        let body = body.map_err(|e| Refusal::new(e.status().as_u16(), e.body_text()))?;
+        let items: Vec<Item> = parse_items(&body)?;
+        let a = app.clone();
+        tokio::task::spawn_blocking(move || a.store.upload(&id, &token, &items))
+            .await
+            .map_err(|e| Refusal::new(500, e.to_string()))?
+    }
+    .await;
+    match answer {
+        Ok(applied) => axum::Json(UploadAnswer { applied }).into_response(),
+        Err(r) => refuse(&method, &uri, &r),
+    }
+}
+
+/// An upload's body: one item, or a list of them, as JSON.
+fn parse_items(body: &[u8]) -> Result<Vec<Item>, Refusal> {
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Body {
+        Many(Vec<Item>),
+        One(Item),
+    }
+    let b: Body = serde_json::from_slice(body)
+        .map_err(|e| Refusal::new(400, format!("the body is not an upload (JSON items): {e}")))?;
+    let items = match b {
+        Body::Many(v) => v,
+        Body::One(i) => vec![i],
+    };
+    if items.is_empty() {
+        return Err(Refusal::new(400, "an upload holds at least one item"));
+    }
+    Ok(items)
+}
+
+async fn status_page(
+    State(app): State<Shared>,
+    method: Method,
+    uri: Uri,
+    headers: HeaderMap,
+    q: Result<Query<HashMap<String, String>>, QueryRejection>,
+) -> Response {
+    let p = match params(q).and_then(|p| {
+        check_key(&p, &headers, "key", &app.cfg.experimenter_key, "experimenter's")?;
+        Ok(p)
+    }) {
+        Ok(p) => p,
+        Err(r) => return refuse(&method, &uri, &r),
+    };
+    let a = app.clone();
+    let key = p.get("key").cloned().unwrap_or_default();
+    match tokio::task::spawn_blocking(move || status::page(&a.store, &key)).await {
+        Ok(html) => Html(html).into_response(),
+        Err(e) => refuse(&method, &uri, &Refusal::new(500, e.to_string())),
+    }
+}
+
+async fn report(
+    State(app): State<Shared>,
+    method: Method,
+    uri: Uri,
+    headers: HeaderMap,
+    q: Result<Query<HashMap<String, String>>, QueryRejection>,
+) -> Response {
+    if let Err(r) = params(q).and_then(|p| {
+        check_key(&p, &headers, "key", &app.cfg.experimenter_key, "experimenter's")
+    }) {
+        return refuse(&method, &uri, &r);
+    }
+    let a = app.clone();
+    match tokio::task::spawn_blocking(move || status::report(&a.store)).await {
+        Ok(Ok(md)) => (
+            [(axum::http::header::CONTENT_TYPE, "text/markdown; charset=utf-8")],
+            md,
+        )
+            .into_response(),
+        Ok(Err(e)) => refuse(&method, &uri, &Refusal::new(409, e)),
+        Err(e) => refuse(&method, &uri, &Refusal::new(500, e.to_string())),
+    }
+}
+
+async fn not_found(method: Method, uri: Uri) -> Response {
+    refuse(&method, &uri, &Refusal::new(404, "no such page"))
+}
+
+/// The server's routes over a store (the tests build it in process).
+fn router(app: Shared, page: &Path) -> Router {
+    let files = tower_http::services::ServeDir::new(page).fallback(get(not_found));
+    Router::new()
+        .route("/api/start", get(start))
+        .route("/api/upload", post(upload))
+        .route("/status", get(status_page))
+        .route("/report", get(report))
+        .fallback_service(files)
+        .layer(DefaultBodyLimit::max(store::MAX_BODY))
+        .with_state(app)
+}
+
+/// `mbsc serve`: serves until Ctrl-C or SIGTERM (every upload it acknowledged is on the disk).
+pub fn run(o: ServeOptions) -> Result<(), String> {
+    let cfg = StudyConfig::load(&o.study)?;
+    let scene = SceneConfig::load_or_default(cfg.scene.as_deref()).map_err(|e| e.to_string())?;
+    if !o.page.join("index.html").exists() {
+        eprintln!(
+            "mbsc serve: warning: {} has no index.html (build the page with web/build)",
+            o.page.display()
+        );
+    }
+    let store = Store::open(&o.data, scene.clone())?;
+    let app = Arc::new(App {
+        cfg,
+        store,
+        scene_ron: scene.to_ron_string(),
+    });
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .map_err(|e| format!("cannot start the server's runtime: {e}"))?;
+    rt.block_on(async move {
+        let listener = tokio::net::TcpListener::bind(&o.listen)
+            .await
+            .map_err(|e| format!("cannot listen on {}: {e}", o.listen))?;
+        let addr = listener
+            .local_addr()
+            .map_err(|e| format!("cannot listen on {}: {e}", o.listen))?;
+        println!(
+            "mbsc serve: listening on http://{addr}; recording under {}",
+            app.store.sessions.display()
+        );
+        use std::io::Write;
+        let _ = std::io::stdout().flush();
+        axum::serve(listener, router(app, &o.page))
+            .with_graceful_shutdown(stopped())
+            .await
+            .map_err(|e| format!("the server stopped: {e}"))
+    })
+}
+
+/// Ctrl-C or SIGTERM.
+async fn stopped() {
+    let term = async {
+        #[cfg(unix)]
+        if let Ok(mut s) = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            s.recv().await;
+        }
+        #[cfg(not(unix))]
+        std::future::pending::<()>().await;
+    };
+    tokio::select! {
+        _ = tokio::signal::ctrl_c() => {}
+        () = term => {}
+    }
+    println!("mbsc serve: stopping");
+}

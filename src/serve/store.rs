@@ -1,0 +1,553 @@
+//! What `mbsc serve` keeps, and how: the participants' folders in the sessions layout (what
+//! `mbsc report --in DATA/sessions` reads, written by the native writers), and beside them,
+//! under `DATA/server/`, each participant's page token and contacts and a ledger of the
+//! uploads applied.
+//!
+//! An upload is acknowledged only once it is on the device (synced). Each one changes one
+//! thing: it appends to one of a run folder's files, creates a run folder or a file, or moves
+//! a part aside. The ledger says `begin` (with the file's length) before, and `done` (with the
+//! content hash) after; a `begin` with no `done` after it, left by a server that stopped in
+//! between, is undone when the participant's ledger is next read (the file cut back to its
+//! length, the folder or file it created removed), so the page's retry applies it once.
+
+use crate::bookkeeping::log::{STARTED_FILE, STEPS_FILE, StepRow, TRIALS_FILE, TrialRow};
+use crate::bookkeeping::outbox::Item;
+use crate::bookkeeping::run_folder::read_run_folder;
+use crate::bookkeeping::writer::{RunWriter, parse_line, parse_lines};
+use crate::config::{SceneConfig, Variant};
+use crate::experiment::ParticipantRecord;
+use crate::learning::model_file::LearnedModel;
+use crate::session::menu_model::check_participant_id;
+use crate::session::recording::{self, RemotePlan};
+use serde::{Deserialize, Serialize};
+use std::collections::{BTreeMap, HashMap};
+use std::fs::{self, OpenOptions};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+
+/// The longest upload body the server reads (a second of ticks is ~10 kB).
+pub const MAX_BODY: usize = 1 << 20;
+/// The most ticks one trial may have (the longest trial the scenes allow, with room).
+pub const MAX_TICKS: u32 = 100_000;
+
+/// A refusal: the HTTP status and the one line that says why.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Refusal {
+    pub status: u16,
+    pub why: String,
+}
+
+impl Refusal {
+    pub fn new(status: u16, why: impl Into<String>) -> Self {
+        Self {
+            status,
+            why: why.into(),
+        }
+    }
+}
+
+fn io(what: &str, e: impl std::fmt::Display) -> Refusal {
+    Refusal::new(500, format!("{what}: {e}"))
+}
+
+/// What an upload did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Applied {
+    /// Written now.
+    Written,
+    /// The same upload was applied before: acknowledged, nothing written.
+    Repeat,
+}
+
+/// A participant as the server knows them (`DATA/server/participants/ID.ron`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Contact {
+    /// The page's token: every upload for this participant carries it.
+    pub token: String,
+    /// Seconds since 1970 (UTC).
+    pub first_contact: u64,
+    pub last_contact: u64,
+    pub variant: Variant,
+}
+
+/// One participant's applied uploads, as the ledger holds them.
+#[derive(Debug, Default)]
+struct Ledger {
+    /// Key -> content hash.
+    done: HashMap<String, String>,
+    /// Ticks received per (run, trial).
+    ticks: HashMap<(String, u32), u32>,
+    /// Trials whose row arrived, per run.
+    ended: HashMap<(String, u32), ()>,
+}
+
+/// Everything `mbsc serve` keeps.
+pub struct Store {
+    pub sessions: PathBuf,
+    server: PathBuf,
+    pub scene: SceneConfig,
+    /// One lock per participant: their uploads are applied one at a time, others' at once.
+    locks: Mutex<HashMap<String, Arc<Mutex<Option<Ledger>>>>>,
+}
+
+fn now_secs() -> u64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs())
+}
+
+/// Writes `text` to `path` whole or not at all (a temporary file synced, then renamed).
+fn write_atomic(path: &Path, text: &str) -> Result<(), Refusal> {
+    let tmp = path.with_extension("tmp");
+    let mut f = fs::File::create(&tmp).map_err(|e| io(&tmp.display().to_string(), e))?;
+    f.write_all(text.as_bytes())
+        .and_then(|()| f.sync_all())
+        .map_err(|e| io(&tmp.display().to_string(), e))?;
+    fs::rename(&tmp, path).map_err(|e| io(&path.display().to_string(), e))?;
+    sync_dir(path.parent().unwrap_or(Path::new(".")));
+    Ok(())
+}
+
+fn sync_dir(dir: &Path) {
+    if let Ok(d) = fs::File::open(dir) {
+        let _ = d.sync_all();
+    }
+}
+
+/// Appends `bytes` to `path` and syncs it.
+fn append(path: &Path, bytes: &[u8]) -> Result<(), Refusal> {
+    let mut f = OpenOptions::new()
+        .append(true)
+        .open(path)
+        .map_err(|e| io(&path.display().to_string(), e))?;
+    f.write_all(bytes)
+        .and_then(|()| f.sync_data())
+        .map_err(|e| io(&path.display().to_string(), e))
+}
+
+impl Store {
+    /// Opens (or creates) the data folder `data`.
+    pub fn open(data: &Path, scene: SceneConfig) -> Result<Self, String> {
+        let sessions = data.join("sessions");
+        let server = data.join("server");
+        for d in [
+            sessions.clone(),
+            server.join("participants"),
+            server.join("ledger"),
+        ] {
+            fs::create_dir_all(&d).map_err(|e| format!("cannot create {}: {e}", d.display()))?;
+        }
+        Ok(Self {
+            sessions,
+            server,
+            scene,
+            locks: Mutex::new(HashMap::new()),
+        })
+    }
+
+    pub fn server_dir(&self) -> &Path {
+        &self.server
+    }
+
+    fn contact_path(&self, id: &str) -> PathBuf {
+        self.server.join("participants").join(format!("{id}.ron"))
+    }
+
+    fn ledger_path(&self, id: &str) -> PathBuf {
+        self.server.join("ledger").join(format!("{id}.csv"))
+    }
+
+    fn lock(&self, id: &str) -> Arc<Mutex<Option<Ledger>>> {
+        self.locks
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .entry(id.to_string())
+            .or_default()
+            .clone()
+    }
+
+    /// The participant's record of contact, if the server has one.
+    pub fn contact(&self, id: &str) -> Option<Contact> {
+        let text = fs::read_to_string(self.contact_path(id)).ok()?;
+        ron::from_str(&text).ok()
+    }
+
+    /// Every participant the server has heard from, by ID.
+    pub fn contacts(&self) -> BTreeMap<String, Contact> {
+        let Ok(dir) = fs::read_dir(self.server.join("participants")) else {
+            return BTreeMap::new();
+        };
+        dir.flatten()
+            .filter_map(|e| {
+                let name = e.file_name().to_string_lossy().into_owned();
+                let id = name.strip_suffix(".ron")?.to_string();
+                Some((id.clone(), self.contact(&id)?))
+            })
+            .collect()
+    }
+
+    /// A page starts for `id`: with no token, a first contact gets a new one; with one, it
+    /// must be the participant's. Returns the token and the participant's plan.
+    pub fn start(
+        &self,
+        id: &str,
+        variant: Variant,
+        token: Option<&str>,
+    ) -> Result<(String, RemotePlan), Refusal> {
+        check_participant_id(id).map_err(|e| Refusal::new(400, e))?;
+        let lock = self.lock(id);
+        let mut ledger = lock.lock().unwrap_or_else(|p| p.into_inner());
+        self.load_ledger(id, &mut ledger)?;
+        let contact = match (self.contact(id), token) {
+            (Some(c), Some(t)) if c.token == t => Contact {
+                last_contact: now_secs(),
+                variant,
+                ..c
+            },
+            (Some(_), _) => {
+                return Err(Refusal::new(
+                    403,
+                    format!(
+                        "participant {id} is already taking part from another page; the page that began keeps going (the experimenter can see who on the status page)"
+                    ),
+                ));
+            }
+            (None, _) => Contact {
+                token: new_token(),
+                first_contact: now_secs(),
+                last_contact: now_secs(),
+                variant,
+            },
+        };
+        write_atomic(
+            &self.contact_path(id),
+            &ron::to_string(&contact).expect("a contact serialises"),
+        )?;
+        let plan = recording::remote_plan(&self.sessions, id, variant, &self.scene.protocol);
+        Ok((contact.token, plan))
+    }
+
+    /// The token must be `id`'s (an upload for another participant, or before the page
+    /// started, is refused).
+    fn check_token(&self, id: &str, token: &str) -> Result<Contact, Refusal> {
+        check_participant_id(id).map_err(|e| Refusal::new(400, e))?;
+        match self.contact(id) {
+            Some(c) if c.token == token => Ok(c),
+            Some(_) => Err(Refusal::new(
+                403,
+                format!("this page's token is not participant {id}'s"),
+            )),
+            None => Err(Refusal::new(
+                403,
+                format!("participant {id} has not started: the page starts first"),
+            )),
+        }
+    }
+
+    /// Applies `items` for `id`, in order, each once; stops at the first refusal (what came
+    /// before it stays applied, and is acknowledged as a repeat if sent again).
+    pub fn upload(&self, id: &str, token: &str, items: &[Item]) -> Result<Vec<Applied>, Refusal> {
+        let contact = self.check_token(id, token)?;
+        let lock = self.lock(id);
+        let mut guard = lock.lock().unwrap_or_else(|p| p.into_inner());
+        self.load_ledger(id, &mut guard)?;
+        let ledger = guard.as_mut().expect("loaded");
+        let mut out = Vec::with_capacity(items.len());
+        for item in items {
+            out.push(self.apply(id, ledger, item)?);
+        }
+        let c = Contact {
+            last_contact: now_secs(),
+            ..contact
+        };
+        write_atomic(
+            &self.contact_path(id),
+            &ron::to_string(&c).expect("a contact serialises"),
+        )?;
+        Ok(out)
+    }
+
+    /// Reads the participant's ledger once per process, undoing what a stop left half done.
+    fn load_ledger(&self, id: &str, slot: &mut Option<Ledger>) -> Result<(), Refusal> {
+        if slot.is_some() {
+            return Ok(());
+        }
+        let path = self.ledger_path(id);
+        let text = match fs::read_to_string(&path) {
+            Ok(t) => t,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => String::new(),
+            Err(e) => return Err(io(&path.display().to_string(), e)),
+        };
+        let mut ledger = Ledger::default();
+        let mut open: Option<Vec<String>> = None;
+        for line in text.lines() {
+            let f: Vec<String> = line.split(',').map(str::to_string).collect();
+            match f.first().map(String::as_str) {
+                Some("begin") => open = Some(f),
+                Some("done") if f.len() >= 4 => {
+                    open = None;
+                    ledger.note_done(&f[1], &f[2], f[3].parse().unwrap_or(0));
+                }
+                Some("void") => open = None,
+                _ => {}
+            }
+        }
+        if let Some(b) = open {
+            let dir = recording::participant_dir(&self.sessions, id);
+            match (b.get(1), b.get(2), b.get(5)) {
+                // A part moved aside (a rename is whole or not done): done if it is gone.
+                (Some(key), Some(part), Some(hash))
+                    if key.starts_with("aside/") && !dir.join(part).exists() =>
+                {
+                    self.ledger_line(id, &format!("done,{key},{hash},0\n"))?;
+                    ledger.note_done(key, hash, 0);
+                }
+                _ => {
+                    self.undo(id, &b)?;
+                    self.ledger_line(id, &format!("void,{}\n", b.get(1).map_or("", String::as_str)))?;
+                }
+            }
+        }
+        *slot = Some(ledger);
+        Ok(())
+    }
+
+    /// Undoes a `begin,key,target,length` the server stopped inside.
+    fn undo(&self, id: &str, b: &[String]) -> Result<(), Refusal> {
+        let (Some(key), Some(target), Some(len)) = (b.get(1), b.get(2), b.get(3)) else {
+            return Ok(());
+        };
+        let dir = recording::participant_dir(&self.sessions, id);
+        let path = dir.join(target);
+        let len: i64 = len.parse().unwrap_or(-1);
+        if key.starts_with("open/") {
+            // A folder it began to create: removed if it holds no more than its headers.
+            if path.exists()
+                && read_run_folder(&path).is_ok_and(|r| r.trials.is_empty())
+            {
+                fs::remove_dir_all(&path).map_err(|e| io(target, e))?;
+            }
+        } else if key.starts_with("file/") {
+            if len < 0 && path.exists() {
+                fs::remove_file(&path).map_err(|e| io(target, e))?;
+            }
+        } else if key.starts_with("aside/") {
+            // Not moved (see `load_ledger`): nothing to undo.
+        } else if len >= 0 && path.exists() {
+            let f = OpenOptions::new()
+                .write(true)
+                .open(&path)
+                .map_err(|e| io(target, e))?;
+            f.set_len(len as u64)
+                .and_then(|()| f.sync_all())
+                .map_err(|e| io(target, e))?;
+        }
+        Ok(())
+    }
+
+    fn ledger_line(&self, id: &str, line: &str) -> Result<(), Refusal> {
+        let path = self.ledger_path(id);
+        let mut f = OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&path)
+            .map_err(|e| io(&path.display().to_string(), e))?;
+        f.write_all(line.as_bytes())
+            .and_then(|()| f.sync_data())
+            .map_err(|e| io(&path.display().to_string(), e))
+    }
+
+    /// Applies one item (see the module's text).
+    fn apply(&self, id: &str, ledger: &mut Ledger, item: &Item) -> Result<Applied, Refusal> {
+        item.check_names().map_err(|e| Refusal::new(400, e))?;
+        let key = item.key();
+        let hash = item.hash();
+        match ledger.done.get(&key) {
+            Some(h) if *h == hash => return Ok(Applied::Repeat),
+            Some(_) => {
+                return Err(Refusal::new(
+                    409,
+                    format!("{key} was uploaded before with other content; recorded data is never overwritten"),
+                ));
+            }
+            None => {}
+        }
+        let dir = recording::participant_dir(&self.sessions, id);
+        let opened = |run: &str| {
+            if ledger.done.contains_key(&format!("open/{run}")) {
+                Ok(())
+            } else {
+                Err(Refusal::new(409, format!("{key}: run {run} was not opened first")))
+            }
+        };
+        let not_ended = |run: &str, trial: u32| {
+            if ledger.ended.contains_key(&(run.to_string(), trial)) {
+                Err(Refusal::new(409, format!("{key}: trial {trial} of {run} has ended")))
+            } else {
+                Ok(())
+            }
+        };
+        let bad = |e: String| Refusal::new(422, format!("{key}: {e}"));
+        // What it writes: (file inside the participant's folder, bytes, ticks).
+        let (target, count) = match item {
+            Item::Open { run } => {
+                let path = dir.join(run);
+                if path.exists() {
+                    return Err(Refusal::new(
+                        409,
+                        format!("{key}: {id}/{run} exists already; recorded data is never overwritten"),
+                    ));
+                }
+                self.begin(id, &key, run, -1, &hash)?;
+                RunWriter::create_for_person(&path).map_err(|e| Refusal::new(500, e))?;
+                (None, 0)
+            }
+            Item::Started { run, trial, row } => {
+                opened(run)?;
+                not_ended(run, *trial)?;
+                let r: TrialRow<f64> = parse_line(row).map_err(bad)?;
+                if r.trial != *trial {
+                    return Err(bad(format!("the row is trial {}'s", r.trial)));
+                }
+                (Some((format!("{run}/{STARTED_FILE}"), row.as_bytes())), 0)
+            }
+            Item::Steps {
+                run,
+                trial,
+                from,
+                lines,
+            } => {
+                opened(run)?;
+                not_ended(run, *trial)?;
+                let have = ledger.ticks.get(&(run.clone(), *trial)).copied().unwrap_or(0);
+                if *from != have {
+                    return Err(Refusal::new(
+                        409,
+                        format!("{key}: ticks from {from} sent, the server has {have} of trial {trial}"),
+                    ));
+                }
+                let rows: Vec<StepRow<f64>> = parse_lines(lines).map_err(bad)?;
+                for (i, r) in rows.iter().enumerate() {
+                    if r.trial != *trial || r.step != from + i as u32 {
+                        return Err(bad(format!(
+                            "row {} is trial {}'s tick {}, not trial {trial}'s tick {}",
+                            i + 1,
+                            r.trial,
+                            r.step,
+                            from + i as u32
+                        )));
+                    }
+                }
+                if have as usize + rows.len() > MAX_TICKS as usize {
+                    return Err(bad(format!("a trial has at most {MAX_TICKS} ticks")));
+                }
+                (
+                    Some((format!("{run}/{STEPS_FILE}"), lines.as_bytes())),
+                    rows.len() as u32,
+                )
+            }
+            Item::Trial { run, trial, row } => {
+                opened(run)?;
+                not_ended(run, *trial)?;
+                let r: TrialRow<f64> = parse_line(row).map_err(bad)?;
+                let have = ledger.ticks.get(&(run.clone(), *trial)).copied().unwrap_or(0);
+                if r.trial != *trial {
+                    return Err(bad(format!("the row is trial {}'s", r.trial)));
+                }
+                if r.ticks != have {
+                    return Err(bad(format!(
+                        "the row says {} ticks; the server has {have}",
+                        r.ticks
+                    )));
+                }
+                (Some((format!("{run}/{TRIALS_FILE}"), row.as_bytes())), 0)
+            }
+            Item::File { path, text } => {
+                let check = if path == "participant.ron" {
+                    ParticipantRecord::parse(text).and_then(|r| {
+                        if r.participant.as_deref() == Some(id) {
+                            Ok(())
+                        } else {
+                            Err(format!("it is not participant {id}'s record"))
+                        }
+                    })
+                } else {
+                    LearnedModel::from_ron_str(text, path).map(drop)
+                };
+                check.map_err(bad)?;
+                let full = dir.join(path);
+                if full.exists() {
+                    return Err(Refusal::new(
+                        409,
+                        format!("{key}: {id}/{path} exists already; recorded data is never overwritten"),
+                    ));
+                }
+                self.begin(id, &key, path, -1, &hash)?;
+                crate::bookkeeping::files::write_new_file(&full, text)
+                    .map_err(|e| Refusal::new(500, e))?;
+                if let Ok(f) = fs::File::open(&full) {
+                    let _ = f.sync_all();
+                }
+                (None, 0)
+            }
+            Item::SetAside { part, .. } => {
+                if !dir.join(part).exists() {
+                    return Err(Refusal::new(409, format!("{key}: {id} has no {part} to set aside")));
+                }
+                self.begin(id, &key, part, -1, &hash)?;
+                recording::set_aside(&dir, part).map_err(|e| Refusal::new(500, e))?;
+                sync_dir(&dir);
+                (None, 0)
+            }
+        };
+        if let Some((file, bytes)) = target {
+            let path = dir.join(&file);
+            let len = fs::metadata(&path)
+                .map_err(|e| Refusal::new(409, format!("{key}: {file}: {e}")))?
+                .len();
+            self.begin(id, &key, &file, len as i64, &hash)?;
+            append(&path, bytes)?;
+        }
+        self.ledger_line(id, &format!("done,{key},{hash},{count}\n"))?;
+        ledger.note_done(&key, &hash, count);
+        Ok(Applied::Written)
+    }
+
+    fn begin(&self, id: &str, key: &str, target: &str, len: i64, hash: &str) -> Result<(), Refusal> {
+        self.ledger_line(id, &format!("begin,{key},{target},{len},{hash}\n"))
+    }
+}
+
+impl Ledger {
+    fn note_done(&mut self, key: &str, hash: &str, count: u32) {
+        self.done.insert(key.to_string(), hash.to_string());
+        let parts: Vec<&str> = key.split('/').collect();
+        match parts.as_slice() {
+            ["steps", run, trial, from] => {
+                if let (Ok(t), Ok(f)) = (trial.parse::<u32>(), from.parse::<u32>()) {
+                    let e = self.ticks.entry(((*run).to_string(), t)).or_default();
+                    *e = (*e).max(f + count);
+                }
+            }
+            ["trial", run, trial] => {
+                if let Ok(t) = trial.parse::<u32>() {
+                    self.ended.insert(((*run).to_string(), t), ());
+                }
+            }
+            _ => {}
+        }
+    }
+}
+
+/// A page load's name: 48 random bits, as hex.
+pub fn new_attempt() -> String {
+    new_token()[..12].to_string()
+}
+
+/// 128 random bits from the operating system, as hex.
+fn new_token() -> String {
+    let v: u128 = rand::random();
+    format!("{v:032x}")
+}

@@ -1,0 +1,172 @@
+//! The game in a browser (feature `web`, wasm32): what the page's script calls. The script
+//! (`web/main.js`) asks the study server what "Run protocol" does for the participant in the
+//! page's URL, then calls [`start`] with that answer; the game opens on its menu with the ID
+//! and variant set and runs the protocol at once, as "Run protocol" does (an interrupted
+//! recording gets the menu's offer to restart it). The recording goes to the thread's
+//! outbox (`bookkeeping::outbox`); the script takes it with [`take_uploads`] and uploads
+//! it, and when the page is closed takes the trial in flight with [`abort_in_flight`].
+
+use crate::app::RunSpec;
+use crate::bookkeeping::outbox::{self, Outbox};
+use crate::bookkeeping::trial::RunLog;
+use crate::config::{Condition, SceneConfig, Variant};
+use crate::condition::library::ModelLibrary;
+use crate::input::roster::PilotChoice;
+use crate::session::main_menu::{Menu, MenuInput};
+use crate::session::menu_model::{ITEMS, Item, MenuAction, MenuModel};
+use crate::session::recording::RemotePlan;
+use crate::session::{Screen, SessionRoot};
+use crate::state::Phase;
+use bevy::prelude::*;
+use bevy::window::Window;
+use serde::{Deserialize, Serialize};
+use std::cell::RefCell;
+use wasm_bindgen::prelude::*;
+
+/// What the page's script passes to [`start`] (the server's answer, and the URL's options).
+#[derive(Debug, Deserialize)]
+struct StartOptions {
+    participant: String,
+    variant: Variant,
+    /// The scene the server's study flies (RON).
+    scene: String,
+    plan: RemotePlan,
+    /// This page load's name.
+    attempt: String,
+    /// A scripted pilot (`expert`, `participant-3`): a test option the server allows or not.
+    #[serde(default)]
+    pilot: Option<String>,
+    #[serde(default)]
+    seed: Option<u64>,
+}
+
+/// Where the protocol is, for the page (its end screen, then the completion link).
+#[derive(Debug, Clone, Default, Serialize)]
+struct Progress {
+    screen: String,
+    phase: Option<String>,
+    finished: bool,
+    /// Trials recorded in this page load.
+    trials: u32,
+    error: Option<String>,
+}
+
+thread_local! {
+    static PROGRESS: RefCell<Progress> = RefCell::new(Progress::default());
+}
+
+fn fail(e: impl std::fmt::Display) -> JsValue {
+    JsValue::from_str(&format!("mbsc: {e}"))
+}
+
+/// Opens the game in the page's `<canvas id="mbsc">` (see the module's text).
+#[wasm_bindgen]
+pub fn start(options: &str) -> Result<(), JsValue> {
+    console_error_panic_hook();
+    let o: StartOptions = serde_json::from_str(options).map_err(fail)?;
+    crate::session::menu_model::check_participant_id(&o.participant).map_err(fail)?;
+    let scene = SceneConfig::from_ron_str(&o.scene, "the study's scene").map_err(fail)?;
+    outbox::install(Outbox::for_participant(&o.participant, &o.attempt));
+    let seed = o.seed.unwrap_or(1);
+    let mut spec = RunSpec::new(scene.clone(), seed, None);
+    spec.variant = o.variant;
+    spec.models = ModelLibrary::default().with_shipped(&scene).map_err(fail)?;
+    let pilot = match &o.pilot {
+        None => None,
+        Some(name) => {
+            let choice: PilotChoice = name.parse().map_err(fail)?;
+            Some(crate::study::participant::chosen_pilot(choice, &scene, seed).map_err(fail)?)
+        }
+    };
+    let window = Window {
+        title: "mbsc: model-based shared control".into(),
+        canvas: Some("#mbsc".into()),
+        fit_canvas_to_parent: true,
+        prevent_default_event_handling: true,
+        ..default()
+    };
+    let root = SessionRoot {
+        root: std::path::PathBuf::new(),
+        record: true,
+    };
+    let mut game = super::play_app::game_app(super::window::app_in(window), spec, Screen::Menu, root);
+    game.insert_resource(o.plan)
+        .insert_resource(Menu(MenuModel {
+            participant: o.participant.clone(),
+            variant: o.variant,
+            condition: Condition::UserOnly,
+            rule: scene.allocation.rule,
+            cursor: ITEMS.iter().position(|i| *i == Item::Protocol).unwrap_or(0),
+            ..MenuModel::default()
+        }))
+        // The browser's gamepads are read on frames only: no resting between them.
+        .insert_resource(super::idle::KeepAwake)
+        .add_systems(Startup, run_protocol)
+        .add_systems(Last, publish_progress);
+    {
+        let mut log = game.world_mut().resource_mut::<RunLog>();
+        log.pilot = o.participant.clone();
+    }
+    if let Some(p) = pilot {
+        // It flies the sessions the menu starts, as `mbsc play --pilot NAME --screen menu`.
+        crate::app::set_pilot(&mut game, p);
+    }
+    game.run();
+    Ok(())
+}
+
+/// "Run protocol", chosen as the page opens.
+fn run_protocol(mut out: MessageWriter<MenuInput>) {
+    out.write(MenuInput(MenuAction::Activate));
+}
+
+/// What the page reads between frames.
+fn publish_progress(
+    screen: Res<State<Screen>>,
+    log: Res<RunLog>,
+    menu: Res<Menu>,
+    run: Option<Res<crate::study::follower::ProtocolRun>>,
+) {
+    let error = run
+        .as_ref()
+        .and_then(|r| r.error.clone())
+        .or_else(|| log.error.lock().ok().and_then(|e| e.clone()));
+    PROGRESS.with(|p| {
+        *p.borrow_mut() = Progress {
+            screen: format!("{:?}", screen.get()).to_lowercase(),
+            phase: log.phase.map(Phase::label),
+            finished: log.phase == Some(Phase::Finished),
+            trials: log.archive.as_ref().map_or(0, |a| a.len() as u32),
+            error: error.or_else(|| menu.0.message.clone().filter(|_| *screen.get() == Screen::Menu)),
+        };
+    });
+}
+
+/// The uploads made since the last call, as a JSON list (see `bookkeeping::outbox::Item`).
+#[wasm_bindgen]
+pub fn take_uploads() -> String {
+    let items = outbox::installed().map(|o| o.take()).unwrap_or_default();
+    serde_json::to_string(&items).expect("items serialise")
+}
+
+/// The page is closing: the trial in flight, aborted, and everything not taken yet.
+#[wasm_bindgen]
+pub fn abort_in_flight() -> String {
+    let items = outbox::installed()
+        .map(|o| o.abort_in_flight())
+        .unwrap_or_default();
+    serde_json::to_string(&items).expect("items serialise")
+}
+
+/// Where the protocol is (JSON: screen, phase, finished, trials, error).
+#[wasm_bindgen]
+pub fn progress() -> String {
+    PROGRESS.with(|p| serde_json::to_string(&*p.borrow()).expect("progress serialises"))
+}
+
+/// A panic's message goes to the browser's console.
+fn console_error_panic_hook() {
+    std::panic::set_hook(Box::new(|info| {
+        web_sys::console::error_1(&JsValue::from_str(&format!("mbsc panicked: {info}")));
+    }));
+}
