@@ -88,11 +88,12 @@ async function flush() {
   }
 }
 
-// The page hides (another tab, or it is closing): what is queued goes out as beacons; when it
-// is closing, the trial in flight is ended first, `aborted`, as the native game ends it.
-function beacon(closing) {
+// The page is closing: the trial in flight is ended, `aborted`, as the native game ends it at
+// exit, and what is not acknowledged goes out as beacons (the browser's quota for them is
+// 64 kB in all; what does not fit stays in storage for the next visit).
+function beacon() {
   if (!answer) return;
-  const items = JSON.parse(closing ? abort_in_flight() : take_uploads());
+  const items = JSON.parse(abort_in_flight());
   queue.push(...items);
   keep();
   if (!token || refused) return;
@@ -108,10 +109,15 @@ function beacon(closing) {
   }
 }
 
+// Hidden (another tab, or on the way to closing): what is queued is sent at once.
 document.addEventListener('visibilitychange', () => {
-  if (document.visibilityState === 'hidden') beacon(false);
+  if (document.visibilityState === 'hidden' && answer) {
+    queue.push(...JSON.parse(take_uploads()));
+    keep();
+    flush();
+  }
 });
-window.addEventListener('pagehide', () => beacon(true));
+window.addEventListener('pagehide', beacon);
 // Back from the browser's page cache after the trial was ended: start again, with the offer.
 window.addEventListener('pageshow', e => { if (e.persisted) location.reload(); });
 

@@ -246,6 +246,15 @@ pub fn remote_plan(root: &Path, id: &str, variant: Variant, protocol: &ProtocolC
         _ => None,
     };
     let individual = std::fs::read_to_string(dir.join("models").join("individual.ron")).ok();
+    // A page is told of the participant's own folders, not of where the server keeps them.
+    let root_shown = format!("{}/", root.display());
+    let now = match now {
+        Ok(ProtocolStart::Interrupted { message }) => Ok(ProtocolStart::Interrupted {
+            message: message.replace(&root_shown, ""),
+        }),
+        Err(e) => Err(e.replace(&root_shown, "")),
+        ok => ok,
+    };
     RemotePlan {
         now,
         restart,

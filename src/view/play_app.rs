@@ -108,7 +108,12 @@ pub(crate) fn run(a: GameOptions) -> Result<(), String> {
             trail: true,
         });
     }
-    finish_and_run(game, a, screen, pilot, writer, &scene)
+    let shots = Shots {
+        screenshot: a.screenshot,
+        frames: a.frames,
+        frame_stats: a.frame_stats,
+    };
+    finish_and_run(game, shots, screen, pilot, writer, &scene)
 }
 
 /// The game in `app` (a window's or a page's): the core, the session's screens and the view.
@@ -132,11 +137,19 @@ pub(crate) fn game_app(mut game: App, spec: app::RunSpec, start: Screen, root: S
 }
 
 #[cfg(feature = "gui")]
+/// What a start shoots and measures (from [`GameOptions`]).
+#[cfg(feature = "gui")]
+struct Shots {
+    screenshot: Option<PathBuf>,
+    frames: u32,
+    frame_stats: bool,
+}
+
 /// A start's last pieces (the pause screen, the screenshot, the pilot and writer), then play
 /// until the window closes.
 fn finish_and_run(
     mut game: App,
-    a: GameOptions,
+    a: Shots,
     screen: StartScreen,
     pilot: Option<Box<dyn crate::input::pilot::Pilot>>,
     writer: Option<RunWriter>,

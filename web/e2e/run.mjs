@@ -138,12 +138,12 @@ try {
   if (pressed === 0) throw new Error('no tick of trial 0 has the main engine the keys fired');
   log(`W01 trial 0: ${first.outcome} after ${first.ticks} ticks, ${pressed} with the main engine; row and steps on the server`);
   // 2. Closed mid-trial.
+  // In flight: its start and a second of its ticks are on the server (they leave as flown).
   await until('the next trial in flight', async () => {
     await pastNotices(page);
-    const p = await progress(page);
-    return p?.screen === 'playing' && p.trials === 1;
+    const started = rows(path.join(intro, 'started.csv')).some(r => r.trial === '1');
+    return started && rows(path.join(intro, 'steps.csv')).filter(r => r.trial === '1').length >= 40;
   });
-  await sleep(2000);
   await page.close({ runBeforeUnload: true });
   const aborted = await until('the aborted row', () => rows(path.join(intro, 'trials.csv'))[1], 30000);
   const abortedSteps = rows(path.join(intro, 'steps.csv')).filter(r => r.trial === aborted.trial).length;
@@ -181,8 +181,10 @@ try {
     if (p?.phase !== lastPhase) { lastPhase = p?.phase; log(`W02: ${lastPhase}, ${p?.trials} trials`); }
     if (!shotFlight && p?.screen === 'playing' && p.phase && p.phase.startsWith('block')) {
       await sleep(1500);
-      await shot(page2, 'web-flight-1080p');
-      shotFlight = true;
+      if ((await progress(page2))?.screen === 'playing') {
+        await shot(page2, 'web-flight-1080p');
+        shotFlight = true;
+      }
     }
     return p?.finished && p.queued === 0;
   }, 900000);
