@@ -42,11 +42,9 @@ pub mod study;
 #[cfg(not(target_arch = "wasm32"))]
 pub(crate) mod sweep;
 pub(crate) mod terminal;
+/// The window, and in a browser the page's entry points (`view::web`).
 #[cfg(feature = "window")]
-pub(crate) mod view;
-/// The browser build's entry points (the page's script calls them).
-#[cfg(feature = "web")]
-pub use view::web;
+pub mod view;
 
 pub use error::{Error, Result};
 

@@ -27,7 +27,7 @@ let answer = null;
 let acknowledged = 0;
 
 const state = { participant, get queued() { return queue.length; }, get acknowledged() { return acknowledged; },
-                get refused() { return refused; }, progress: () => JSON.parse(progress()), started: false };
+                get refused() { return refused; }, progress: () => JSON.parse(progress()), started: false, done: false };
 window.mbscPage = state;
 
 function say(html) {
@@ -130,6 +130,9 @@ function tick() {
   }
   flush();
   const p = JSON.parse(progress());
+  // Done: the protocol is over and all it recorded is acknowledged (taken above, so nothing
+  // is left in the game's outbox).
+  state.done = p.finished && !queue.length && !refused && !sending;
   if (p.finished && !queue.length && !refused) {
     const link = answer.completion_url
       ? `<p><a id="complete" href="${answer.completion_url}">Continue to confirm your participation</a></p>` : '';

@@ -317,7 +317,7 @@ impl Outbox {
             s.queue.push(Item::Trial {
                 run: f.run,
                 trial: row.trial,
-                row: super::writer::csv_line(&row),
+                row: super::lines::csv_line(&row),
             });
         }
         std::mem::take(&mut s.queue)
@@ -387,7 +387,7 @@ mod tests {
         let Item::Trial { row, trial: 3, .. } = &items[3] else {
             panic!("{items:?}")
         };
-        let parsed: TrialRow<f64> = super::super::writer::parse_line(row).unwrap();
+        let parsed: TrialRow<f64> = super::super::lines::parse_line(row).unwrap();
         assert_eq!(parsed.outcome, Outcome::Aborted);
         assert_eq!(parsed.aborted_by, Some(AbortCause::Exit));
         assert_eq!(parsed.ticks, 3);

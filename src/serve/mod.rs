@@ -323,7 +323,11 @@ async fn not_found(method: Method, uri: Uri) -> Response {
 
 /// The server's routes over a store (the tests build it in process).
 fn router(app: Shared, page: &Path) -> Router {
-    let files = tower_http::services::ServeDir::new(page).fallback(get(not_found));
+    // `web/build` writes the module gzipped beside it (7.8 MB instead of 25): sent to the
+    // browsers that take gzip.
+    let files = tower_http::services::ServeDir::new(page)
+        .precompressed_gzip()
+        .fallback(get(not_found));
     Router::new()
         .route("/api/start", get(start))
         .route("/api/upload", post(upload))

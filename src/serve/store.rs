@@ -13,7 +13,8 @@
 use crate::bookkeeping::log::{STARTED_FILE, STEPS_FILE, StepRow, TRIALS_FILE, TrialRow};
 use crate::bookkeeping::outbox::Item;
 use crate::bookkeeping::run_folder::read_run_folder;
-use crate::bookkeeping::writer::{RunWriter, parse_line, parse_lines};
+use crate::bookkeeping::lines::{parse_line, parse_lines};
+use crate::bookkeeping::writer::RunWriter;
 use crate::config::{SceneConfig, Variant};
 use crate::experiment::ParticipantRecord;
 use crate::learning::model_file::LearnedModel;

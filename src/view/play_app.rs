@@ -136,7 +136,6 @@ pub(crate) fn game_app(mut game: App, spec: app::RunSpec, start: Screen, root: S
     game
 }
 
-#[cfg(feature = "gui")]
 /// What a start shoots and measures (from [`GameOptions`]).
 #[cfg(feature = "gui")]
 struct Shots {
@@ -147,6 +146,7 @@ struct Shots {
 
 /// A start's last pieces (the pause screen, the screenshot, the pilot and writer), then play
 /// until the window closes.
+#[cfg(feature = "gui")]
 fn finish_and_run(
     mut game: App,
     a: Shots,

@@ -76,7 +76,7 @@ async function until(what, f, ms = 120000) {
 }
 
 const progress = page => page.evaluate(() => window.mbscPage && window.mbscPage.started
-  ? { ...window.mbscPage.progress(), queued: window.mbscPage.queued, refused: window.mbscPage.refused } : null);
+  ? { ...window.mbscPage.progress(), queued: window.mbscPage.queued, refused: window.mbscPage.refused, done: window.mbscPage.done } : null);
 
 async function shot(page, name) {
   const file = path.join(out, `${name}.png`);
@@ -186,7 +186,7 @@ try {
         shotFlight = true;
       }
     }
-    return p?.finished && p.queued === 0;
+    return p?.done;
   }, 900000);
   await page2.waitForSelector('#complete', { timeout: 30000 });
   await sleep(1000);
