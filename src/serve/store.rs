@@ -537,6 +537,19 @@ impl Ledger {
                     self.ended.insert(((*run).to_string(), t), ());
                 }
             }
+            // The part moved aside with everything uploaded to it: its restart uploads to a
+            // new folder of the same name, trial numbers from the first again.
+            ["aside", part, _] => {
+                let part = *part;
+                let of_part = |k: &str| {
+                    let mut f = k.split('/');
+                    matches!(f.next(), Some("open" | "started" | "steps" | "trial"))
+                        && f.next() == Some(part)
+                };
+                self.done.retain(|k, _| !of_part(k));
+                self.ticks.retain(|(run, _), _| run != part);
+                self.ended.retain(|(run, _), ()| run != part);
+            }
             _ => {}
         }
     }

@@ -556,5 +556,22 @@ fn a_page_closed_mid_trial_leaves_it_aborted_and_a_reload_gets_the_resume_offer(
     assert_eq!(post(port, "P04", &again.token, &items).unwrap().0, 200);
     assert!(data.join("sessions/P04/intro-interrupted-1/intro/trials.csv").exists());
     assert!(!data.join("sessions/P04/intro").exists());
+    // The restarted introduction's trials, numbered from the first again, are written anew.
+    outbox::install(o.clone());
+    let mut sent = Vec::new();
+    for _ in 0..2_000_000 {
+        past_phase_notices(&mut a);
+        a.update();
+        sent.extend(o.take());
+        if ended(&sent) == 1 {
+            break;
+        }
+    }
+    outbox::uninstall();
+    let (s, body) = post(port, "P04", &again.token, &sent).unwrap();
+    assert_eq!(s, 200, "{body}");
+    let run = mbsc::bookkeeping::run_folder::read_run_folder(&data.join("sessions/P04/intro")).unwrap();
+    assert_eq!(run.trials.len(), 1);
+    assert_eq!(run.trials[0].row.trial, 0);
     drop(server);
 }
