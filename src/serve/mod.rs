@@ -7,6 +7,8 @@
 //! Every refusal is an HTTP status with a one-line JSON `error`, and one line on the server's
 //! standard error; the server keeps serving.
 
+mod disk;
+mod ledger;
 pub mod status;
 pub mod store;
 

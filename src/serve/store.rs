@@ -21,6 +21,8 @@ use crate::learning::model_file::LearnedModel;
 use crate::session::menu_model::check_participant_id;
 use crate::session::recording::{self, RemotePlan};
 use serde::{Deserialize, Serialize};
+use super::disk::{append, sync_dir, write_atomic};
+use super::ledger::Ledger;
 use std::collections::{BTreeMap, HashMap};
 use std::fs::{self, OpenOptions};
 use std::io::Write;
@@ -48,7 +50,7 @@ impl Refusal {
     }
 }
 
-fn io(what: &str, e: impl std::fmt::Display) -> Refusal {
+pub(super) fn io(what: &str, e: impl std::fmt::Display) -> Refusal {
     Refusal::new(500, format!("{what}: {e}"))
 }
 
@@ -73,17 +75,6 @@ pub struct Contact {
     pub variant: Variant,
 }
 
-/// One participant's applied uploads, as the ledger holds them.
-#[derive(Debug, Default)]
-struct Ledger {
-    /// Key -> content hash.
-    done: HashMap<String, String>,
-    /// Ticks received per (run, trial).
-    ticks: HashMap<(String, u32), u32>,
-    /// Trials whose row arrived, per run.
-    ended: HashMap<(String, u32), ()>,
-}
-
 /// Everything `mbsc serve` keeps.
 pub struct Store {
     pub sessions: PathBuf,
@@ -97,35 +88,6 @@ fn now_secs() -> u64 {
     std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.as_secs())
-}
-
-/// Writes `text` to `path` whole or not at all (a temporary file synced, then renamed).
-fn write_atomic(path: &Path, text: &str) -> Result<(), Refusal> {
-    let tmp = path.with_extension("tmp");
-    let mut f = fs::File::create(&tmp).map_err(|e| io(&tmp.display().to_string(), e))?;
-    f.write_all(text.as_bytes())
-        .and_then(|()| f.sync_all())
-        .map_err(|e| io(&tmp.display().to_string(), e))?;
-    fs::rename(&tmp, path).map_err(|e| io(&path.display().to_string(), e))?;
-    sync_dir(path.parent().unwrap_or(Path::new(".")));
-    Ok(())
-}
-
-fn sync_dir(dir: &Path) {
-    if let Ok(d) = fs::File::open(dir) {
-        let _ = d.sync_all();
-    }
-}
-
-/// Appends `bytes` to `path` and syncs it.
-fn append(path: &Path, bytes: &[u8]) -> Result<(), Refusal> {
-    let mut f = OpenOptions::new()
-        .append(true)
-        .open(path)
-        .map_err(|e| io(&path.display().to_string(), e))?;
-    f.write_all(bytes)
-        .and_then(|()| f.sync_data())
-        .map_err(|e| io(&path.display().to_string(), e))
 }
 
 impl Store {
@@ -518,40 +480,6 @@ impl Store {
 
     fn begin(&self, id: &str, key: &str, target: &str, len: i64, hash: &str) -> Result<(), Refusal> {
         self.ledger_line(id, &format!("begin,{key},{target},{len},{hash}\n"))
-    }
-}
-
-impl Ledger {
-    fn note_done(&mut self, key: &str, hash: &str, count: u32) {
-        self.done.insert(key.to_string(), hash.to_string());
-        let parts: Vec<&str> = key.split('/').collect();
-        match parts.as_slice() {
-            ["steps", run, trial, from] => {
-                if let (Ok(t), Ok(f)) = (trial.parse::<u32>(), from.parse::<u32>()) {
-                    let e = self.ticks.entry(((*run).to_string(), t)).or_default();
-                    *e = (*e).max(f + count);
-                }
-            }
-            ["trial", run, trial] => {
-                if let Ok(t) = trial.parse::<u32>() {
-                    self.ended.insert(((*run).to_string(), t), ());
-                }
-            }
-            // The part moved aside with everything uploaded to it: its restart uploads to a
-            // new folder of the same name, trial numbers from the first again.
-            ["aside", part, _] => {
-                let part = *part;
-                let of_part = |k: &str| {
-                    let mut f = k.split('/');
-                    matches!(f.next(), Some("open" | "started" | "steps" | "trial"))
-                        && f.next() == Some(part)
-                };
-                self.done.retain(|k, _| !of_part(k));
-                self.ticks.retain(|(run, _), _| run != part);
-                self.ended.retain(|(run, _), ()| run != part);
-            }
-            _ => {}
-        }
     }
 }
 
