@@ -16,6 +16,10 @@ pub(crate) fn trial_seed(run_seed: u64, index: u32) -> u64 {
     mix64(mix64(run_seed) ^ u64::from(index).wrapping_mul(0xD1B5_4A32_D192_ED03))
 }
 
+/// The game's seed when none is given (`mbsc play --seed`, the page's `seed=`): a participant's
+/// trials are the same in the lab and online.
+pub(crate) const GAME_SEED: u64 = 0;
+
 /// Whose session a run seed is for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Session<'a> {

@@ -6,6 +6,7 @@
 pub(crate) mod args;
 pub(crate) mod commands;
 mod fit_data;
+mod rehearse;
 mod values;
 
 use crate::config::AllocationRule;
@@ -44,6 +45,9 @@ pub(crate) enum Command {
     Bench(BenchArgs),
     /// Run the study protocol headless with simulated participants.
     Study(StudyArgs),
+    /// Fly one participant's whole protocol headless with a scripted pilot, as the menu's Run
+    /// protocol starts it, into a sessions folder (a dry run; the browser test's native side).
+    Rehearse(rehearse::RehearseArgs),
     /// How many participants a study needs: the findings' power over many simulated studies.
     Power(PowerArgs),
     /// Fit the simulated participants' population to the paper's success, Online trial length
@@ -105,6 +109,7 @@ pub fn main() -> ExitCode {
         Some(Command::Predict(a)) => fit_data::predict(&a),
         Some(Command::Bench(a)) => crate::bench::run(a.only.as_deref(), a.scale),
         Some(Command::Study(a)) => study(&a),
+        Some(Command::Rehearse(a)) => rehearse::rehearse(&a),
         Some(Command::Power(a)) => power(&a),
         Some(Command::Calibrate(a)) => calibrate(&a),
         Some(Command::Compare(a)) => compare(&a),

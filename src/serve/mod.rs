@@ -16,8 +16,9 @@ use crate::bookkeeping::outbox::Item;
 use crate::config::{SceneConfig, Variant};
 use axum::Router;
 use axum::body::Bytes;
-use axum::extract::rejection::{BytesRejection, QueryRejection};
-use axum::extract::{DefaultBodyLimit, Query, State};
+use axum::extract::rejection::BytesRejection;
+use axum::extract::{DefaultBodyLimit, FromRequestParts, Query, State};
+use axum::http::request::Parts;
 use axum::http::{HeaderMap, Method, StatusCode, Uri};
 use axum::response::{Html, IntoResponse, Response};
 use axum::routing::{get, post};
@@ -133,33 +134,64 @@ fn refuse(method: &Method, uri: &Uri, r: &Refusal) -> Response {
     (status, axum::Json(serde_json::json!({ "error": r.why }))).into_response()
 }
 
-/// The request's parameters (a malformed query string is refused).
-fn params(q: Result<Query<HashMap<String, String>>, QueryRejection>) -> Result<HashMap<String, String>, Refusal> {
-    q.map(|Query(m)| m)
-        .map_err(|e| Refusal::new(400, format!("malformed query: {e}")))
+/// What every handler reads of a request before its own work: the request line (for the log
+/// line of a refusal), the headers (a key may come as an `x-mbsc-…` header) and the query's
+/// parameters (a malformed query is refused).
+struct Ask {
+    method: Method,
+    uri: Uri,
+    headers: HeaderMap,
+    params: Result<HashMap<String, String>, Refusal>,
 }
 
-/// The study key, from `study=` or the `x-mbsc-study` header, must be the study's.
-fn check_key(
-    p: &HashMap<String, String>,
-    headers: &HeaderMap,
-    param: &str,
-    expected: &str,
-    whose: &str,
-) -> Result<(), Refusal> {
-    let given = p
-        .get(param)
-        .cloned()
-        .or_else(|| {
-            headers
+impl<S: Send + Sync> FromRequestParts<S> for Ask {
+    type Rejection = std::convert::Infallible;
+
+    async fn from_request_parts(parts: &mut Parts, _: &S) -> Result<Self, Self::Rejection> {
+        let params = Query::<HashMap<String, String>>::try_from_uri(&parts.uri)
+            .map(|Query(m)| m)
+            .map_err(|e| Refusal::new(400, format!("malformed query: {e}")));
+        Ok(Ask {
+            method: parts.method.clone(),
+            uri: parts.uri.clone(),
+            headers: parts.headers.clone(),
+            params,
+        })
+    }
+}
+
+impl Ask {
+    /// The parameters, once the key in `param=` (or the `x-mbsc-PARAM` header) is `expected`.
+    fn keyed(&self, param: &str, expected: &str, whose: &str) -> Result<&HashMap<String, String>, Refusal> {
+        let p = self.params.as_ref().map_err(Clone::clone)?;
+        let given = p.get(param).map(String::as_str).or_else(|| {
+            self.headers
                 .get(format!("x-mbsc-{param}"))
                 .and_then(|v| v.to_str().ok())
-                .map(str::to_string)
         });
-    match given {
-        None => Err(Refusal::new(401, format!("no {whose} key (`{param}=`)"))),
-        Some(k) if constant_time_eq(k.as_bytes(), expected.as_bytes()) => Ok(()),
-        Some(_) => Err(Refusal::new(403, format!("wrong {whose} key"))),
+        match given {
+            None => Err(Refusal::new(401, format!("no {whose} key (`{param}=`)"))),
+            Some(k) if constant_time_eq(k.as_bytes(), expected.as_bytes()) => Ok(p),
+            Some(_) => Err(Refusal::new(403, format!("wrong {whose} key"))),
+        }
+    }
+
+    /// A page's request: the study's key.
+    fn study(&self, app: &App) -> Result<&HashMap<String, String>, Refusal> {
+        self.keyed("study", &app.cfg.study_key, "study")
+    }
+
+    /// The experimenter's request: their key.
+    fn experimenter(&self, app: &App) -> Result<&HashMap<String, String>, Refusal> {
+        self.keyed("key", &app.cfg.experimenter_key, "experimenter's")
+    }
+
+    /// The answer, or the refusal with its log line.
+    fn answer(&self, r: Result<impl IntoResponse, Refusal>) -> Response {
+        match r {
+            Ok(a) => a.into_response(),
+            Err(r) => refuse(&self.method, &self.uri, &r),
+        }
     }
 }
 
@@ -173,17 +205,17 @@ fn need<'a>(p: &'a HashMap<String, String>, name: &str) -> Result<&'a str, Refus
         .ok_or_else(|| Refusal::new(400, format!("`{name}=` is missing")))
 }
 
-async fn start(
-    State(app): State<Shared>,
-    method: Method,
-    uri: Uri,
-    headers: HeaderMap,
-    q: Result<Query<HashMap<String, String>>, QueryRejection>,
-) -> Response {
+/// `f` on a thread of its own (the store's writes are synced, and block).
+async fn blocking<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> Result<T, Refusal> {
+    tokio::task::spawn_blocking(f)
+        .await
+        .map_err(|e| Refusal::new(500, e.to_string()))
+}
+
+async fn start(State(app): State<Shared>, ask: Ask) -> Response {
     let answer = async {
-        let p = params(q)?;
-        check_key(&p, &headers, "study", &app.cfg.study_key, "study")?;
-        let id = need(&p, "participant")?.to_string();
+        let p = ask.study(&app)?;
+        let id = need(p, "participant")?.to_string();
         let variant = match p.get("variant").map(String::as_str) {
             None | Some("") => app.cfg.variant,
             Some(v) => <Variant as crate::config::Named>::parse(v).ok_or_else(|| {
@@ -204,12 +236,8 @@ async fn start(
         }
         let token = p.get("token").filter(|t| !t.is_empty()).cloned();
         let a = app.clone();
-        let (token, plan) = tokio::task::spawn_blocking(move || {
-            a.store.start(&id, variant, token.as_deref())
-        })
-        .await
-        .map_err(|e| Refusal::new(500, e.to_string()))??;
-        Ok(StartAnswer {
+        let (token, plan) = blocking(move || a.store.start(&id, variant, token.as_deref())).await??;
+        Ok(axum::Json(StartAnswer {
             token,
             plan,
             scene: app.scene_ron.clone(),
@@ -217,40 +245,25 @@ async fn start(
             completion_url: app.cfg.completion_url.clone(),
             test_options: app.cfg.test_options,
             attempt: store::new_attempt(),
-        })
+        }))
     }
     .await;
-    match answer {
-        Ok(a) => axum::Json(a).into_response(),
-        Err(r) => refuse(&method, &uri, &r),
-    }
+    ask.answer(answer)
 }
 
-async fn upload(
-    State(app): State<Shared>,
-    method: Method,
-    uri: Uri,
-    headers: HeaderMap,
-    q: Result<Query<HashMap<String, String>>, QueryRejection>,
-    body: Result<Bytes, BytesRejection>,
-) -> Response {
+async fn upload(State(app): State<Shared>, ask: Ask, body: Result<Bytes, BytesRejection>) -> Response {
     let answer = async {
-        let p = params(q)?;
-        check_key(&p, &headers, "study", &app.cfg.study_key, "study")?;
-        let id = need(&p, "participant")?.to_string();
-        let token = need(&p, "token")?.to_string();
+        let p = ask.study(&app)?;
+        let id = need(p, "participant")?.to_string();
+        let token = need(p, "token")?.to_string();
         let body = body.map_err(|e| Refusal::new(e.status().as_u16(), e.body_text()))?;
         let items: Vec<Item> = parse_items(&body)?;
         let a = app.clone();
-        tokio::task::spawn_blocking(move || a.store.upload(&id, &token, &items))
-            .await
-            .map_err(|e| Refusal::new(500, e.to_string()))?
+        let applied = blocking(move || a.store.upload(&id, &token, &items)).await??;
+        Ok(axum::Json(UploadAnswer { applied }))
     }
     .await;
-    match answer {
-        Ok(applied) => axum::Json(UploadAnswer { applied }).into_response(),
-        Err(r) => refuse(&method, &uri, &r),
-    }
+    ask.answer(answer)
 }
 
 /// An upload's body: one item, or a list of them, as JSON.
@@ -273,50 +286,28 @@ fn parse_items(body: &[u8]) -> Result<Vec<Item>, Refusal> {
     Ok(items)
 }
 
-async fn status_page(
-    State(app): State<Shared>,
-    method: Method,
-    uri: Uri,
-    headers: HeaderMap,
-    q: Result<Query<HashMap<String, String>>, QueryRejection>,
-) -> Response {
-    let p = match params(q).and_then(|p| {
-        check_key(&p, &headers, "key", &app.cfg.experimenter_key, "experimenter's")?;
-        Ok(p)
-    }) {
-        Ok(p) => p,
-        Err(r) => return refuse(&method, &uri, &r),
-    };
-    let a = app.clone();
-    let key = p.get("key").cloned().unwrap_or_default();
-    match tokio::task::spawn_blocking(move || status::page(&a.store, &key)).await {
-        Ok(html) => Html(html).into_response(),
-        Err(e) => refuse(&method, &uri, &Refusal::new(500, e.to_string())),
+async fn status_page(State(app): State<Shared>, ask: Ask) -> Response {
+    let answer = async {
+        let key = ask.experimenter(&app)?.get("key").cloned().unwrap_or_default();
+        let a = app.clone();
+        Ok(Html(blocking(move || status::page(&a.store, &key)).await?))
     }
+    .await;
+    ask.answer(answer)
 }
 
-async fn report(
-    State(app): State<Shared>,
-    method: Method,
-    uri: Uri,
-    headers: HeaderMap,
-    q: Result<Query<HashMap<String, String>>, QueryRejection>,
-) -> Response {
-    if let Err(r) = params(q).and_then(|p| {
-        check_key(&p, &headers, "key", &app.cfg.experimenter_key, "experimenter's")
-    }) {
-        return refuse(&method, &uri, &r);
-    }
-    let a = app.clone();
-    match tokio::task::spawn_blocking(move || status::report(&a.store)).await {
-        Ok(Ok(md)) => (
+async fn report(State(app): State<Shared>, ask: Ask) -> Response {
+    let answer = async {
+        ask.experimenter(&app)?;
+        let a = app.clone();
+        let md = blocking(move || status::report(&a.store)).await?.map_err(|e| Refusal::new(409, e))?;
+        Ok((
             [(axum::http::header::CONTENT_TYPE, "text/markdown; charset=utf-8")],
             md,
-        )
-            .into_response(),
-        Ok(Err(e)) => refuse(&method, &uri, &Refusal::new(409, e)),
-        Err(e) => refuse(&method, &uri, &Refusal::new(500, e.to_string())),
+        ))
     }
+    .await;
+    ask.answer(answer)
 }
 
 async fn not_found(method: Method, uri: Uri) -> Response {

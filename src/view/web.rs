@@ -36,6 +36,8 @@ struct StartOptions {
     /// A scripted pilot (`expert`, `participant-3`): a test option the server allows or not.
     #[serde(default)]
     pilot: Option<String>,
+    /// The game's seed (`seed=` in the link); 0 when absent, as `mbsc play --seed`'s default,
+    /// so a participant's trials are the same online and in the lab.
     #[serde(default)]
     seed: Option<u64>,
 }
@@ -67,7 +69,7 @@ pub fn start(options: &str) -> Result<(), JsValue> {
     crate::session::menu_model::check_participant_id(&o.participant).map_err(fail)?;
     let scene = SceneConfig::from_ron_str(&o.scene, "the study's scene").map_err(fail)?;
     outbox::install(Outbox::for_participant(&o.participant, &o.attempt));
-    let seed = o.seed.unwrap_or(1);
+    let seed = o.seed.unwrap_or(crate::seed::GAME_SEED);
     let mut spec = RunSpec::new(scene.clone(), seed, None);
     spec.variant = o.variant;
     spec.models = ModelLibrary::default().with_shipped(&scene).map_err(fail)?;

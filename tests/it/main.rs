@@ -13,6 +13,7 @@ mod outcomes;
 mod physics;
 mod power;
 mod recording;
+mod rehearse;
 mod report;
 mod schedule;
 mod serve;

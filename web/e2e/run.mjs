@@ -7,7 +7,10 @@
 //   2. closes the page mid-trial and checks the `aborted` row (the program ended);
 //   3. reloads and checks the resume offer the native menu makes;
 //   4. W02 (1920x1080, the test option `pilot=expert`): the whole protocol, to the end screen
-//      and the completion link;
+//      and the completion link; then `mbsc rehearse` flies W02's protocol natively with the same
+//      pilot, seed and scene, and compare.mjs sets the two side by side, number by number;
+//   5. W03 (1280x720, a gamepad through the browser's Gamepad API): passes the notices with
+//      the pad's A button and flies a training trial with its stick;
 // and takes screenshots of each (DIR/*.png). It ends on one line: `e2e: ok ...` or the failure.
 import { chromium } from 'playwright-core';
 import { spawn, execFileSync } from 'node:child_process';
@@ -15,6 +18,7 @@ import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import readline from 'node:readline';
+import { compareRecordings, summary } from './compare.mjs';
 
 const arg = (name, def) => {
   const i = process.argv.indexOf(`--${name}`);
@@ -31,11 +35,12 @@ const EXPERIMENTER = 'e2e-experimenter-key-0123456789';
 const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'mbsc-e2e-'));
 const data = path.join(tmp, 'data');
 const studyFile = path.join(tmp, 'study.ron');
+const sceneFile = path.join(root, 'scenes/online-test.ron');
 fs.writeFileSync(studyFile, `(
   study_key: "${STUDY}",
   experimenter_key: "${EXPERIMENTER}",
   completion_url: Some("https://example.org/complete?cc=E2E"),
-  scene: Some("${path.join(root, 'scenes/online-test.ron')}"),
+  scene: Some("${sceneFile}"),
   test_options: true,
 )`);
 
@@ -200,6 +205,60 @@ try {
   if (stats.participants !== 1) throw new Error(`the report read ${stats.participants} participants`);
   log(`W02 finished; mbsc report read ${stats.participants} whole participant (W02)`);
   await shot(page2, 'web-end-1080p');
+  // 4b. The same flights natively: the same pilot, ID, seed (the default) and scene.
+  const variant = fs.existsSync(path.join(data, 'sessions/W02/linear')) ? 'linear' : 'nonlinear';
+  const native = path.join(tmp, 'native');
+  execFileSync(mbsc, ['rehearse', '--participant', 'W02', '--pilot', 'expert', '--scene', sceneFile,
+    '--variant', variant, '--out', native], { stdio: 'inherit' });
+  const cmp = compareRecordings(path.join(data, 'sessions', 'W02'), path.join(native, 'W02'));
+  fs.writeFileSync(path.join(out, 'native-vs-browser.json'), JSON.stringify(cmp, null, 1));
+  for (const l of summary(cmp)) log(`native vs browser: ${l}`);
+  for (const [f, r] of Object.entries(cmp.files)) {
+    if (r.rows && !r.sameColumns) throw new Error(`${f}: the browser's columns are not the native game's`);
+  }
+  if (!cmp.files['intro/trials.csv'] || !cmp.files[`${variant}/trials.csv`]) throw new Error(`the native and browser recordings do not hold the same runs: ${JSON.stringify(Object.keys(cmp.files))}`);
+  // 5. W03 by a gamepad: the browser's Gamepad API answered by a pad the test holds.
+  const ctx3 = await browser.newContext({ viewport: { width: 1280, height: 720 } });
+  await ctx3.addInitScript(() => {
+    const button = () => ({ pressed: false, touched: false, value: 0 });
+    const pad = { id: 'e2e pad (STANDARD GAMEPAD Vendor: 045e Product: 028e)', index: 0, connected: true,
+      mapping: 'standard', timestamp: 0, buttons: Array.from({ length: 17 }, button), axes: [0, 0, 0, 0], vibrationActuator: null };
+    window.e2ePad = pad;
+    navigator.getGamepads = () => [pad, null, null, null];
+  });
+  const page3 = await ctx3.newPage();
+  page3.on('pageerror', e => log(`page error: ${e}`));
+  const padButton = (i, down) => page3.evaluate(([i, down]) => {
+    window.e2ePad.buttons[i] = { pressed: down, touched: down, value: down ? 1 : 0 };
+    window.e2ePad.timestamp++;
+  }, [i, down]);
+  const padAxes = axes => page3.evaluate(axes => { window.e2ePad.axes = axes; window.e2ePad.timestamp++; }, axes);
+  await page3.goto(`${base}?PROLIFIC_PID=W03&study=${STUDY}`);
+  await until('W03 started', async () => (await progress(page3))?.screen === 'notice');
+  await sleep(1000);
+  for (let i = 0; i < 20; i++) {
+    const p = await progress(page3);
+    if (p?.screen !== 'notice') break;
+    await padButton(0, true); await sleep(300); await padButton(0, false); await sleep(400);
+  }
+  await until('W03\'s trial in flight (the pad passed the notices)', async () => (await progress(page3))?.screen === 'playing', 30000);
+  // The right stick up (the browser's axes: up is -1) fires the main engine; then the left
+  // stick pushes to one side.
+  await padAxes([0, 0, 0, -1]);
+  await sleep(1200);
+  await shot(page3, 'web-gamepad-720p');
+  await padAxes([-1, 0, 0, -1]);
+  await sleep(600);
+  await padAxes([0, 0, 0, 0]);
+  await until('the pad-flown trial to end', async () => (await progress(page3))?.trials >= 1, 180000);
+  const intro3 = path.join(data, 'sessions', 'W03', 'intro');
+  const row3 = await until('W03\'s row on the server', () => rows(path.join(intro3, 'trials.csv'))[0], 30000);
+  const steps3 = rows(path.join(intro3, 'steps.csv')).filter(r => r.trial === row3.trial);
+  const main3 = steps3.filter(s => Number(s.u1) > 0).length, side3 = steps3.filter(s => Number(s.u2) !== 0).length;
+  if (!row3.input_device.includes('gamepad') || main3 === 0 || side3 === 0 || Number(row3.ticks) !== steps3.length) {
+    throw new Error(`W03's pad-flown trial: ${JSON.stringify(row3)}, ${main3} ticks with the main engine, ${side3} with a side engine`);
+  }
+  log(`W03 trial 0 by the pad: ${row3.outcome} after ${row3.ticks} ticks, ${main3} with the main engine, ${side3} with a side engine (input ${row3.input_device})`);
   console.log(`e2e: ok (${((Date.now() - t0) / 1000).toFixed(0)} s; data in ${data})`);
 } catch (e) {
   failed = e;
