@@ -9,7 +9,7 @@ use mbsc::input::roster::{PilotChoice, ScriptedPilot};
 use mbsc::session::Screen;
 use mbsc::session::menu_model::Item;
 use mbsc::state::Phase;
-use mbsc::study::follower::ProtocolRun;
+use mbsc::bookkeeping::trial::RunLog;
 
 /// The short protocol: half a minute of training, three data-collection trials, one trial per
 /// condition, two Online.
@@ -65,7 +65,7 @@ fn a_rehearsal_records_what_the_menus_run_protocol_records() {
     press(&mut a, KeyCode::Enter, 1);
     for _ in 0..1_000_000 {
         past_phase_notices(&mut a);
-        if a.world().get_resource::<ProtocolRun>().is_some_and(|r| r.protocol.phase == Phase::Finished) {
+        if a.world().resource::<RunLog>().phase == Some(Phase::Finished) && screen(&a) == Screen::Notice {
             break;
         }
         a.update();

@@ -8,7 +8,7 @@ use mbsc::bookkeeping::outbox::{self, Item, Outbox};
 use mbsc::config::SceneConfig;
 use mbsc::session::Screen;
 use mbsc::state::Phase;
-use mbsc::study::follower::ProtocolRun;
+use mbsc::bookkeeping::trial::RunLog;
 use rand::{RngExt, SeedableRng};
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::TcpStream;
@@ -381,8 +381,15 @@ fn a_thousand_generated_bad_requests_leave_the_server_serving_and_write_nothing_
 }
 
 /// One participant flying the game's protocol headless, recording through an outbox and
-/// uploading as the page does (each batch until acknowledged, across a server restart).
-fn fly_online(port: &std::sync::atomic::AtomicU16, scene: &SceneConfig, id: &str) -> (u32, u32) {
+/// uploading as the page does (each batch until acknowledged, across a server restart). Once
+/// more than two of its trials are taken, it waits a tenth of a second at each upload until
+/// `restarted` (so the restart falls mid-study, uploads in flight, however fast the machine).
+fn fly_online(
+    port: &std::sync::atomic::AtomicU16,
+    restarted: &std::sync::atomic::AtomicBool,
+    scene: &SceneConfig,
+    id: &str,
+) -> (u32, u32) {
     let start = begin(port.load(std::sync::atomic::Ordering::SeqCst), id);
     let o = Outbox::for_participant(id, &start.attempt);
     outbox::install(o.clone());
@@ -403,7 +410,7 @@ fn fly_online(port: &std::sync::atomic::AtomicU16, scene: &SceneConfig, id: &str
     };
     for n in 0..2_000_000u32 {
         past_phase_notices(&mut a);
-        if a.world().get_resource::<ProtocolRun>().is_some_and(|r| r.protocol.phase == Phase::Finished) {
+        if a.world().resource::<RunLog>().phase == Some(Phase::Finished) && screen(&a) == Screen::Notice {
             break;
         }
         a.update();
@@ -412,6 +419,9 @@ fn fly_online(port: &std::sync::atomic::AtomicU16, scene: &SceneConfig, id: &str
             trials += items.iter().filter(|i| matches!(i, Item::Trial { .. })).count() as u32;
             pending.extend(items);
             send(&mut pending, &mut retries);
+            if trials > 2 && !restarted.load(std::sync::atomic::Ordering::SeqCst) {
+                std::thread::sleep(Duration::from_millis(100));
+            }
         }
     }
     assert_eq!(screen(&a), Screen::Notice, "{id} finished on the end screen");
@@ -430,7 +440,7 @@ fn fly_online(port: &std::sync::atomic::AtomicU16, scene: &SceneConfig, id: &str
 
 #[test]
 fn eight_participants_at_once_through_a_server_restart_lose_and_double_nothing() {
-    use std::sync::atomic::{AtomicU16, AtomicU32, Ordering};
+    use std::sync::atomic::{AtomicBool, AtomicU16, AtomicU32, Ordering};
     let tmp = tempfile::tempdir().unwrap();
     let scene = short_scene();
     let study = study_file(tmp.path(), &scene, false);
@@ -438,13 +448,15 @@ fn eight_participants_at_once_through_a_server_restart_lose_and_double_nothing()
     let mut server = Server::start(&study, &data, 0);
     let port = std::sync::Arc::new(AtomicU16::new(server.port));
     let done = std::sync::Arc::new(AtomicU32::new(0));
+    let restarted = std::sync::Arc::new(AtomicBool::new(false));
     let ids: Vec<String> = (1..=8).map(|q| format!("P{q:02}")).collect();
     let flights: Vec<_> = ids
         .iter()
         .map(|id| {
-            let (id, scene, port, done) = (id.clone(), scene.clone(), port.clone(), done.clone());
+            let (id, scene, port, done, restarted) =
+                (id.clone(), scene.clone(), port.clone(), done.clone(), restarted.clone());
             std::thread::spawn(move || {
-                let r = fly_online(&port, &scene, &id);
+                let r = fly_online(&port, &restarted, &scene, &id);
                 done.fetch_add(1, Ordering::SeqCst);
                 r
             })
@@ -465,6 +477,7 @@ fn eight_participants_at_once_through_a_server_restart_lose_and_double_nothing()
     }
     assert!(done.load(Ordering::SeqCst) < 8, "the restart came before the end of the study");
     server.restart();
+    restarted.store(true, Ordering::SeqCst);
     assert_eq!(server.port, port.load(Ordering::SeqCst));
     let results: Vec<(u32, u32)> = flights.into_iter().map(|f| f.join().unwrap()).collect();
     let retries: u32 = results.iter().map(|r| r.1).sum();
