@@ -1,6 +1,7 @@
 //! What each command does, from its parsed arguments.
 
 use super::args::*;
+use super::flight_args::*;
 use super::{load_scene, out_or_fresh, rule_notice, set_rule};
 use crate::app::{self};
 use crate::autonomy::alone::AutonomyPilot;

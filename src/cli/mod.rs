@@ -6,12 +6,14 @@
 pub(crate) mod args;
 pub(crate) mod commands;
 mod fit_data;
+pub(crate) mod flight_args;
 mod rehearse;
 mod values;
 
 use crate::config::AllocationRule;
 use crate::config::SceneConfig;
 use args::*;
+use flight_args::*;
 use clap::{Parser, Subcommand};
 use commands::*;
 use std::path::PathBuf;

@@ -217,6 +217,7 @@ try {
     if (r.rows && !r.sameColumns) throw new Error(`${f}: the browser's columns are not the native game's`);
   }
   if (!cmp.files['intro/trials.csv'] || !cmp.files[`${variant}/trials.csv`]) throw new Error(`the native and browser recordings do not hold the same runs: ${JSON.stringify(Object.keys(cmp.files))}`);
+  await ctx2.close();
   // 5. W03 by a gamepad: the browser's Gamepad API answered by a pad the test holds.
   const ctx3 = await browser.newContext({ viewport: { width: 1280, height: 720 } });
   await ctx3.addInitScript(() => {
@@ -242,13 +243,13 @@ try {
     await padButton(0, true); await sleep(300); await padButton(0, false); await sleep(400);
   }
   await until('W03\'s trial in flight (the pad passed the notices)', async () => (await progress(page3))?.screen === 'playing', 30000);
-  // The right stick up (the browser's axes: up is -1) fires the main engine; then the left
-  // stick pushes to one side.
-  await padAxes([0, 0, 0, -1]);
-  await sleep(1200);
-  await shot(page3, 'web-gamepad-720p');
+  // The right stick up (the browser's axes: up is -1) fires the main engine, the left stick
+  // to one side the side engines; then the main engine alone.
   await padAxes([-1, 0, 0, -1]);
-  await sleep(600);
+  await sleep(700);
+  await padAxes([0, 0, 0, -1]);
+  await sleep(500);
+  await shot(page3, 'web-gamepad-720p');
   await padAxes([0, 0, 0, 0]);
   await until('the pad-flown trial to end', async () => (await progress(page3))?.trials >= 1, 180000);
   const intro3 = path.join(data, 'sessions', 'W03', 'intro');
