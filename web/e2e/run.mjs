@@ -143,12 +143,12 @@ try {
   if (pressed === 0) throw new Error('no tick of trial 0 has the main engine the keys fired');
   log(`W01 trial 0: ${first.outcome} after ${first.ticks} ticks, ${pressed} with the main engine; row and steps on the server`);
   // 2. Closed mid-trial.
-  // In flight: its start and a second of its ticks are on the server (they leave as flown).
+  // In flight: its start is on the server (it leaves as the trial starts; the ticks follow
+  // each second). Left alone, the lander comes down within two seconds: closed at once.
   await until('the next trial in flight', async () => {
     await pastNotices(page);
-    const started = rows(path.join(intro, 'started.csv')).some(r => r.trial === '1');
-    return started && rows(path.join(intro, 'steps.csv')).filter(r => r.trial === '1').length >= 40;
-  });
+    return rows(path.join(intro, 'started.csv')).some(r => r.trial === '1');
+  }, 120000);
   await page.close({ runBeforeUnload: true });
   const aborted = await until('the aborted row', () => rows(path.join(intro, 'trials.csv'))[1], 30000);
   const abortedSteps = rows(path.join(intro, 'steps.csv')).filter(r => r.trial === aborted.trial).length;
