@@ -1,6 +1,6 @@
 //! The server's writes that are whole and on the device before an upload is acknowledged.
 
-use super::store::{Refusal, io};
+use super::refusal::{Refusal, io};
 use std::fs::{self, OpenOptions};
 use std::io::Write;
 use std::path::Path;

@@ -9,6 +9,7 @@
 
 mod disk;
 mod ledger;
+pub mod refusal;
 pub mod status;
 pub mod store;
 
@@ -26,7 +27,8 @@ use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use store::{Refusal, Store};
+use refusal::Refusal;
+use store::Store;
 
 /// A study as `mbsc serve --study FILE` reads it (RON).
 #[derive(Debug, Clone, Deserialize)]

@@ -22,6 +22,7 @@ use crate::session::menu_model::check_participant_id;
 use crate::session::recording::{self, RemotePlan};
 use serde::{Deserialize, Serialize};
 use super::disk::{append, sync_dir, write_atomic};
+use super::refusal::{Refusal, io};
 use super::ledger::Ledger;
 use std::collections::{BTreeMap, HashMap};
 use std::fs::{self, OpenOptions};
@@ -33,26 +34,6 @@ use std::sync::{Arc, Mutex};
 pub const MAX_BODY: usize = 1 << 20;
 /// The most ticks one trial may have (the longest trial the scenes allow, with room).
 pub const MAX_TICKS: u32 = 100_000;
-
-/// A refusal: the HTTP status and the one line that says why.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Refusal {
-    pub status: u16,
-    pub why: String,
-}
-
-impl Refusal {
-    pub fn new(status: u16, why: impl Into<String>) -> Self {
-        Self {
-            status,
-            why: why.into(),
-        }
-    }
-}
-
-pub(super) fn io(what: &str, e: impl std::fmt::Display) -> Refusal {
-    Refusal::new(500, format!("{what}: {e}"))
-}
 
 /// What an upload did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]

@@ -9,6 +9,23 @@ use mbsc::input::roster::scripted_pilot;
 use mbsc::state::Observation;
 use mbsc::state::{TrialPhase, TrialState};
 
+/// The study's scene with a shorter protocol: the same phases, half a minute of training and
+/// `data` data-collection trials, `per_condition` trials per block and `online` Online trials.
+pub fn short_protocol(data: u32, per_condition: u32, online: u32) -> SceneConfig {
+    let mut s = SceneConfig::default();
+    s.protocol.training_minutes = 0.5;
+    s.protocol.data_collection_trials = data;
+    s.protocol.trials_per_condition = per_condition;
+    s.protocol.online_trials = online;
+    s
+}
+
+/// The shortest protocol the tests fly: three data-collection trials, one trial per block,
+/// two Online.
+pub fn one_per_block() -> SceneConfig {
+    short_protocol(3, 1, 2)
+}
+
 /// The study's scene with a calm start: no position noise, no start angle, no start force.
 pub fn calm_scene() -> SceneConfig {
     let mut s = SceneConfig::default();

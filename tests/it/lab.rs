@@ -13,15 +13,6 @@ use mbsc::session::notice::Notice;
 use mbsc::state::{TrialPhase, TrialState};
 use std::path::Path;
 
-/// The study's scene with a shorter protocol (the same phases, fewer trials).
-fn short_protocol() -> SceneConfig {
-    let mut s = SceneConfig::default();
-    s.protocol.training_minutes = 0.5;
-    s.protocol.data_collection_trials = 4;
-    s.protocol.trials_per_condition = 4;
-    s.protocol.online_trials = 4;
-    s
-}
 
 /// Runs "Run protocol" for `id` under the menu's variant, flown by `pilot`, to its end: past
 /// the task's instructions (a new participant), then the end-of-protocol screen, to the menu.
@@ -83,7 +74,7 @@ fn csv_rows(path: &Path) -> Vec<csv::StringRecord> {
 fn three_people_run_the_protocol_from_the_menu_and_the_report_analyses_them() {
     let tmp = tempfile::tempdir().unwrap();
     let root = tmp.path().join("sessions");
-    let scene = short_protocol();
+    let scene = crate::common::short_protocol(4, 4, 4);
     let mut a = menu_app_with(&root, scene.clone());
     for (id, pilot) in [
         ("P01", PilotChoice::Participant(1)),
@@ -155,7 +146,7 @@ fn three_people_run_the_protocol_from_the_menu_and_the_report_analyses_them() {
 #[test]
 fn a_second_variant_runs_the_conditions_only_and_a_repeat_is_refused() {
     let tmp = tempfile::tempdir().unwrap();
-    let scene = short_protocol();
+    let scene = crate::common::short_protocol(4, 4, 4);
     let mut a = menu_app_with(tmp.path(), scene.clone());
     run_protocol(
         &mut a,
@@ -318,7 +309,7 @@ fn each_start_of_free_play_records_a_new_folder_counted_from_the_first_trial() {
 #[test]
 fn an_interrupted_introduction_is_restarted_and_kept_aside() {
     let tmp = tempfile::tempdir().unwrap();
-    let scene = short_protocol();
+    let scene = crate::common::short_protocol(4, 4, 4);
     let mut a = menu_app_with(tmp.path(), scene.clone());
     set_participant(&mut a, "P05");
     go_to(&mut a, Item::Protocol);

@@ -15,15 +15,6 @@ use mbsc::study::follower::ProtocolRun;
 use std::io::BufRead;
 use std::path::Path;
 
-/// The study's phases with one trial per block, as the experimenter's P04 ran them.
-fn one_per_block() -> SceneConfig {
-    let mut s = SceneConfig::default();
-    s.protocol.training_minutes = 0.5;
-    s.protocol.data_collection_trials = 3;
-    s.protocol.trials_per_condition = 1;
-    s.protocol.online_trials = 2;
-    s
-}
 
 fn phase(a: &App) -> Option<Phase> {
     a.world()
@@ -85,7 +76,7 @@ fn column(path: &Path, name: &str) -> usize {
 fn a_restarted_trial_in_a_block_is_flown_again_and_left_out_of_every_count() {
     let tmp = tempfile::tempdir().unwrap();
     let root = tmp.path().join("sessions");
-    let scene = one_per_block();
+    let scene = crate::common::one_per_block();
     let mut a = menu_app_with(&root, scene.clone());
     start_protocol(&mut a, &scene, "P04");
     // Block 1's one trial, some way into its flight: Esc, "Restart trial".
@@ -180,7 +171,7 @@ fn a_restarted_trial_in_a_block_is_flown_again_and_left_out_of_every_count() {
 /// game recording P07's protocol, flown by the expert, that says how far it got and flies on
 /// until it is killed.
 fn child_game_flies_until_killed(root: &str) {
-    let scene = one_per_block();
+    let scene = crate::common::one_per_block();
     let mut a = menu_app_with(Path::new(root), scene.clone());
     start_protocol(&mut a, &scene, "P07");
     let mut said = false;
@@ -263,7 +254,7 @@ fn a_killed_game_loses_nothing_flown() {
         &root,
         "P07",
         Variant::Nonlinear,
-        &one_per_block().protocol,
+        &crate::common::one_per_block().protocol,
         false,
     );
     let Ok(ProtocolStart::Interrupted { message }) = plan else {
@@ -299,7 +290,7 @@ fn a_killed_game_loses_nothing_flown() {
 fn the_participants_input_settings_are_recorded() {
     let tmp = tempfile::tempdir().unwrap();
     let root = tmp.path().join("sessions");
-    let mut scene = one_per_block();
+    let mut scene = crate::common::one_per_block();
     scene.protocol.trials_per_condition = 0;
     scene.protocol.online_trials = 0;
     let mut a = menu_app_with(&root, scene.clone());
@@ -520,7 +511,7 @@ fn the_protocol_says_what_comes_next_and_esc_on_a_notice_goes_back_to_the_menu()
     use mbsc::session::notice::Notice;
     let tmp = tempfile::tempdir().unwrap();
     let root = tmp.path().join("sessions");
-    let scene = one_per_block();
+    let scene = crate::common::one_per_block();
     let mut a = menu_app_with(&root, scene.clone());
     start_protocol(&mut a, &scene, "P02");
     assert_eq!(screen(&a), Screen::Notice);
@@ -616,7 +607,7 @@ fn each_condition_of_the_games_protocol_flies_with_its_autonomy() {
     // autonomy (earlier builds kept none: the switch was seen, and forgotten, while paused).
     let tmp = tempfile::tempdir().unwrap();
     let root = tmp.path().join("sessions");
-    let scene = one_per_block();
+    let scene = crate::common::one_per_block();
     let mut a = menu_app_with(&root, scene.clone());
     start_protocol(&mut a, &scene, "P05");
     let mut seen = Vec::new();

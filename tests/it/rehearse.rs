@@ -4,23 +4,12 @@
 use crate::common::{mbsc, tree};
 use crate::drive::{go_to, menu_app_with, past_phase_notices, press, screen, set_participant};
 use bevy::prelude::*;
-use mbsc::config::SceneConfig;
 use mbsc::input::roster::{PilotChoice, ScriptedPilot};
 use mbsc::session::Screen;
 use mbsc::session::menu_model::Item;
 use mbsc::state::Phase;
 use mbsc::bookkeeping::trial::RunLog;
 
-/// The short protocol: half a minute of training, three data-collection trials, one trial per
-/// condition, two Online.
-fn short_scene() -> SceneConfig {
-    let mut s = SceneConfig::default();
-    s.protocol.training_minutes = 0.5;
-    s.protocol.data_collection_trials = 3;
-    s.protocol.trials_per_condition = 1;
-    s.protocol.online_trials = 2;
-    s
-}
 
 /// The recorded runs and fitted models of a participant's folder (participant.ron names the
 /// folder it was written in, so it is left out).
@@ -33,7 +22,7 @@ fn recorded(dir: &std::path::Path) -> std::collections::BTreeMap<String, Vec<u8>
 #[test]
 fn a_rehearsal_records_what_the_menus_run_protocol_records() {
     let tmp = tempfile::tempdir().unwrap();
-    let scene = short_scene();
+    let scene = crate::common::one_per_block();
     let scene_file = tmp.path().join("short.ron");
     std::fs::write(&scene_file, scene.to_ron_string()).unwrap();
     let by_cli = tmp.path().join("cli");

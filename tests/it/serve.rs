@@ -19,16 +19,6 @@ use std::time::Duration;
 const STUDY_KEY: &str = "study-key-0123456789abcdef";
 const EXPERIMENTER_KEY: &str = "experimenter-key-0123456789";
 
-/// The short protocol the game's tests fly: training, three data-collection trials, one trial
-/// per condition, two Online.
-fn short_scene() -> SceneConfig {
-    let mut s = SceneConfig::default();
-    s.protocol.training_minutes = 0.5;
-    s.protocol.data_collection_trials = 3;
-    s.protocol.trials_per_condition = 1;
-    s.protocol.online_trials = 2;
-    s
-}
 
 /// A study file (and its scene) in `dir`.
 fn study_file(dir: &Path, scene: &SceneConfig, test_options: bool) -> PathBuf {
@@ -205,7 +195,7 @@ fn blank_step() -> mbsc::bookkeeping::log::StepRow<f32> {
 #[test]
 fn each_bad_request_is_refused_with_its_status_and_the_server_keeps_serving() {
     let tmp = tempfile::tempdir().unwrap();
-    let study = study_file(tmp.path(), &short_scene(), false);
+    let study = study_file(tmp.path(), &crate::common::one_per_block(), false);
     let data = tmp.path().join("data");
     let server = Server::start(&study, &data, 0);
     let port = server.port;
@@ -297,7 +287,7 @@ fn each_bad_request_is_refused_with_its_status_and_the_server_keeps_serving() {
 #[test]
 fn a_thousand_generated_bad_requests_leave_the_server_serving_and_write_nothing_else() {
     let tmp = tempfile::tempdir().unwrap();
-    let study = study_file(tmp.path(), &short_scene(), false);
+    let study = study_file(tmp.path(), &crate::common::one_per_block(), false);
     let data = tmp.path().join("data");
     let server = Server::start(&study, &data, 0);
     let port = server.port;
@@ -442,7 +432,7 @@ fn fly_online(
 fn eight_participants_at_once_through_a_server_restart_lose_and_double_nothing() {
     use std::sync::atomic::{AtomicBool, AtomicU16, AtomicU32, Ordering};
     let tmp = tempfile::tempdir().unwrap();
-    let scene = short_scene();
+    let scene = crate::common::one_per_block();
     let study = study_file(tmp.path(), &scene, false);
     let data = tmp.path().join("data");
     let mut server = Server::start(&study, &data, 0);
@@ -513,7 +503,7 @@ fn eight_participants_at_once_through_a_server_restart_lose_and_double_nothing()
 #[test]
 fn a_page_closed_mid_trial_leaves_it_aborted_and_a_reload_gets_the_resume_offer() {
     let tmp = tempfile::tempdir().unwrap();
-    let scene = short_scene();
+    let scene = crate::common::one_per_block();
     let study = study_file(tmp.path(), &scene, false);
     let data = tmp.path().join("data");
     let server = Server::start(&study, &data, 0);
