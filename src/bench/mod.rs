@@ -1,6 +1,8 @@
 //! `mbsc bench`: times the hot paths on the Box2D demo data and prints one JSON object per
 //! line, `{"name": ..., "us_per_op": ..., "ops": ...}`.
 
+pub mod floor;
+
 use crate::app::{self, RunSpec};
 use crate::autonomy::lqr::lqr_gain;
 use crate::autonomy::planner::Planner;
@@ -90,6 +92,9 @@ pub enum Benchmark {
     RecordedTick,
     /// One tick under Expert Koopman: physics, SAC, MDA, bookkeeping.
     FullTick,
+    /// Rapier's own step of the same lander outside Bevy ([`floor`]): the floor under
+    /// `physics-tick`.
+    RapierStep,
 }
 
 impl crate::config::Named for Benchmark {}
@@ -258,6 +263,10 @@ pub fn workload(b: Benchmark, fx: &Fixtures) -> Workload {
                     a.update();
                 }),
             )
+        }
+        Benchmark::RapierStep => {
+            let mut f = floor::RapierFloor::new(&SceneConfig::default(), 1);
+            work(200_000.0, Box::new(move |_| f.step()))
         }
     }
 }
