@@ -66,31 +66,25 @@ impl RapierFloor {
                 .can_sleep(false)
                 .build(),
         );
+        // A part of the lander's body: its shape, density, friction and restitution.
+        let mut part = |shape: ColliderBuilder, density: f64, friction: f64, restitution: f64| {
+            let c = shape
+                .density(density as f32)
+                .friction(friction as f32)
+                .restitution(restitution as f32)
+                .build();
+            colliders.insert_with_parent(c, body, &mut bodies);
+        };
         let hull = lander::hull_vertices(scene).into_iter().map(v).collect();
-        colliders.insert_with_parent(
-            ColliderBuilder::convex_polyline(hull)
-                .expect("the hull polygon is convex")
-                .density(l.hull_density as f32)
-                .friction(l.hull_friction as f32)
-                .restitution(l.hull_restitution as f32)
-                .build(),
-            body,
-            &mut bodies,
-        );
+        let hull = ColliderBuilder::convex_polyline(hull).expect("the hull polygon is convex");
+        part(hull, l.hull_density, l.hull_friction, l.hull_restitution);
         let (hx, hy) = l.leg_half_extents_px;
         for i in [-1.0, 1.0] {
             let (center, angle) = lander::leg_on_hull(scene, i);
-            colliders.insert_with_parent(
-                ColliderBuilder::cuboid(scene.px(hx) as f32, scene.px(hy) as f32)
-                    .translation(v(center))
-                    .rotation(angle as f32)
-                    .density(l.leg_density as f32)
-                    .friction(l.leg_friction as f32)
-                    .restitution(l.leg_restitution as f32)
-                    .build(),
-                body,
-                &mut bodies,
-            );
+            let leg = ColliderBuilder::cuboid(scene.px(hx) as f32, scene.px(hy) as f32)
+                .translation(v(center))
+                .rotation(angle as f32);
+            part(leg, l.leg_density, l.leg_friction, l.leg_restitution);
         }
         let params = IntegrationParameters {
             dt: scene.physics.dt as f32,
