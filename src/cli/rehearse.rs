@@ -45,8 +45,8 @@ pub(crate) struct RehearseArgs {
     pub(crate) out: PathBuf,
 }
 
-/// Updates allowed for the whole protocol (the shipped protocol at 60 ticks per second is
-/// under 200,000 ticks; a pilot that never ends a trial is stopped by each trial's time limit).
+/// Updates allowed for the whole protocol: far more than any scene's protocol takes (each
+/// trial ends at its time limit), so only a pilot that never finishes one meets it.
 const MAX_UPDATES: u64 = 20_000_000;
 
 /// `mbsc rehearse`.

@@ -66,7 +66,8 @@ function compareNumbers(a, b) {
 }
 
 export function compareRecordings(browserDir, nativeDir) {
-  const files = walk(browserDir).filter(f => walk(nativeDir).includes(f));
+  const inBrowser = walk(browserDir), inNative = walk(nativeDir);
+  const files = inBrowser.filter(f => inNative.includes(f));
   const result = { browser: browserDir, native: nativeDir, files: {} };
   for (const f of files) {
     const a = path.join(browserDir, f), b = path.join(nativeDir, f);
@@ -74,8 +75,8 @@ export function compareRecordings(browserDir, nativeDir) {
     // The fitted models (participant.ron names the folder it was written in).
     else if (f.startsWith('models') && f.endsWith('.ron')) result.files[f] = compareNumbers(a, b);
   }
-  result.onlyBrowser = walk(browserDir).filter(f => !files.includes(f));
-  result.onlyNative = walk(nativeDir).filter(f => !files.includes(f));
+  result.onlyBrowser = inBrowser.filter(f => !files.includes(f));
+  result.onlyNative = inNative.filter(f => !files.includes(f));
   return result;
 }
 
