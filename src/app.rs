@@ -15,13 +15,20 @@ use crate::input::pilot::Pilot;
 use crate::input::scripted::{ScriptedPilot, ScriptedPilotPlugin};
 use crate::physics::engines::EnginesPlugin;
 use crate::physics::observe::ObservePlugin;
-use crate::physics::rapier::RapierSetupPlugin;
+use crate::physics::rapier::{RapierSetupPlugin, spawn_lander_physics};
 use crate::physics::world::WorldPlugin;
 use crate::schedule::TickSchedulePlugin;
+use crate::allocation::AgreementCounters;
+use crate::autonomy::planning::ActivePlanner;
+use crate::condition::{ConditionStatus, InstallStamp};
+use crate::lander::{self, Lander, PrimaryLander};
+use crate::physics::engines::EngineFiring;
 use crate::state::ActiveCondition;
 use crate::state::ActiveVariant;
 use crate::state::Outcome;
 use crate::state::Scene;
+use crate::state::{AppliedCommand, ArbitrationCandidates, AutonomyCommand, PlanPreview};
+use crate::state::{Observation, OnlineSamples, PilotCommand};
 use crate::state::{TrialPhase, TrialState};
 use bevy::app::{FixedMainScheduleOrder, MainScheduleOrder, ScheduleRunnerPlugin};
 use bevy::ecs::intern::Interned;
@@ -64,14 +71,16 @@ impl RunSpec {
     }
 }
 
-/// The game's own plugins: the tick schedule, physics, pilots' slots, allocation, bookkeeping.
+/// The game's own plugins: the tick schedule, physics, pilots' slots, allocation, bookkeeping;
+/// and the App's first lander, for `lander` (none for a batch, whose landers come later).
 pub struct CorePlugin {
-    pub spec: RunSpec,
+    pub scene: SceneConfig,
+    pub lander: Option<RunSpec>,
 }
 
 impl Plugin for CorePlugin {
     fn build(&self, app: &mut App) {
-        let scene = Scene(self.spec.scene.clone());
+        let scene = Scene(self.scene.clone());
         app.add_plugins(TickSchedulePlugin)
             .add_plugins(RapierSetupPlugin::from_scene(&scene))
             .insert_resource(InputSettings(scene.input.clone()))
@@ -86,16 +95,47 @@ impl Plugin for CorePlugin {
                 ScriptedPilotPlugin,
                 GamepadPilotPlugin,
                 KeyboardPilotPlugin,
-                TrialPlugin {
-                    run_seed: self.spec.seed,
-                    first_trial: self.spec.first_trial,
-                    max_trials: self.spec.trials,
-                },
-            ))
-            .insert_resource(ActiveCondition(self.spec.condition))
-            .insert_resource(ActiveVariant(self.spec.variant))
-            .insert_resource(self.spec.models.clone());
+                TrialPlugin,
+            ));
+        if let Some(spec) = &self.lander {
+            let lander = spawn_lander(app.world_mut(), spec);
+            app.insert_resource(PrimaryLander(lander));
+        }
     }
+}
+
+/// Spawns a lander for `spec`, with its whole tick state (see [`crate::state`]): its trial
+/// counter from the spec's seed and first trial, its condition, variant and models, and an
+/// empty log. A pilot ([`set_pilot`]) and a writer ([`set_writer`]) are given to it after.
+pub fn spawn_lander(world: &mut World, spec: &RunSpec) -> Entity {
+    let lander = world
+        .spawn((
+            Lander,
+            TrialState::starting_at(spec.seed, spec.first_trial, spec.trials),
+            RunLog::default(),
+            (
+                ActiveCondition(spec.condition),
+                ActiveVariant(spec.variant),
+                spec.models.clone(),
+                ConditionStatus::default(),
+                InstallStamp::default(),
+                ActivePlanner::default(),
+            ),
+            (
+                Observation::default(),
+                PilotCommand::default(),
+                AutonomyCommand::default(),
+                ArbitrationCandidates::default(),
+                PlanPreview::default(),
+                AppliedCommand::default(),
+                AgreementCounters::default(),
+                EngineFiring::default(),
+                OnlineSamples::default(),
+            ),
+        ))
+        .id();
+    spawn_lander_physics(world, &spec.scene, lander);
+    lander
 }
 
 /// A headless App: `MinimalPlugins`, input devices (so tests can inject pad and key events),
@@ -108,6 +148,20 @@ pub fn headless_app(spec: &RunSpec) -> App {
 /// As [`headless_app`], with more plugins added by `extra` before the App is finished (the
 /// session plugin, in the menu tests).
 pub fn headless_app_with(spec: &RunSpec, extra: impl FnOnce(&mut App)) -> App {
+    headless_core(&spec.scene, Some(spec), extra)
+}
+
+/// A headless App for a batch of landers of `scene`, with none yet ([`spawn_lander`] adds
+/// them): the study runner's ([`crate::study::batch`]).
+pub fn headless_batch_app(scene: &SceneConfig, extra: impl FnOnce(&mut App)) -> App {
+    headless_core(scene, None, extra)
+}
+
+fn headless_core(
+    scene: &SceneConfig,
+    lander: Option<&RunSpec>,
+    extra: impl FnOnce(&mut App),
+) -> App {
     let mut app = App::new();
     // The task pools without `TaskPoolPlugin`: its `Last` system ticks the main thread's three
     // local executors 100 times each per update, for tasks a headless run never spawns (9% of
@@ -126,8 +180,11 @@ pub fn headless_app_with(spec: &RunSpec, extra: impl FnOnce(&mut App)) -> App {
     // No `TransformPlugin`: the only transforms that move are the bodies', and bevy_rapier
     // propagates them in its own set of the tick.
     app.add_plugins(bevy::state::app::StatesPlugin)
-        .add_plugins(CorePlugin { spec: spec.clone() })
-        .insert_resource(Time::<Fixed>::from_hz(spec.scene.timing.ticks_per_second))
+        .add_plugins(CorePlugin {
+            scene: scene.clone(),
+            lander: lander.cloned(),
+        })
+        .insert_resource(Time::<Fixed>::from_hz(scene.timing.ticks_per_second))
         .insert_resource(TimeUpdateStrategy::FixedTimesteps(1))
         // The headless world has no transform hierarchy; with the static-scene optimisation
         // on, Bevy's multi-threaded build marks dirty trees through channels and worker tasks
@@ -169,15 +226,24 @@ fn headless_task_pools() -> TaskPoolOptions {
     TaskPoolOptions::with_num_threads(1)
 }
 
-/// Put a scripted pilot in charge.
+/// Put a scripted pilot in charge of the primary lander.
 pub fn set_pilot(app: &mut App, pilot: Box<dyn Pilot>) {
-    app.world_mut().resource_mut::<RunLog>().pilot = pilot.name().to_string();
-    app.insert_resource(ScriptedPilot(pilot));
+    let e = lander::primary(app.world());
+    set_pilot_of(app.world_mut(), e, pilot);
 }
 
-/// Record the run's trials with `writer`.
+/// Put a scripted pilot in charge of lander `e`.
+pub fn set_pilot_of(world: &mut World, e: Entity, pilot: Box<dyn Pilot>) {
+    let mut l = world.entity_mut(e);
+    if let Some(mut log) = l.get_mut::<RunLog>() {
+        log.pilot = pilot.name().to_string();
+    }
+    l.insert(ScriptedPilot(pilot));
+}
+
+/// Record the primary lander's trials with `writer`.
 pub fn set_writer(app: &mut App, writer: RunWriter) {
-    app.world_mut().resource_mut::<RunLog>().writer = Some(writer);
+    lander::get_mut::<RunLog>(app.world_mut()).writer = Some(writer);
 }
 
 /// What a finished headless run did.
@@ -227,16 +293,16 @@ pub fn tick(app: &mut App) {
 pub fn run_to_end(app: &mut App, max_ticks: u64) -> Result<RunReport, String> {
     let t0 = Instant::now();
     for _ in 0..max_ticks {
-        if app.world().resource::<TrialState>().phase == TrialPhase::Done {
+        if lander::get::<TrialState>(app.world()).phase == TrialPhase::Done {
             break;
         }
         app.update();
     }
     let elapsed = t0.elapsed();
-    if let Some(e) = app.world().resource::<RunLog>().first_error() {
+    if let Some(e) = lander::get::<RunLog>(app.world()).first_error() {
         return Err(e);
     }
-    let t = app.world().resource::<TrialState>();
+    let t = lander::get::<TrialState>(app.world());
     if t.phase != TrialPhase::Done {
         return Err(format!(
             "the run did not finish within {max_ticks} ticks ({} trials done)",

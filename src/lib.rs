@@ -3,9 +3,10 @@
 //! The folders follow a control tick: [`input`] -> [`autonomy`] -> [`allocation`] ->
 //! [`physics`] -> [`learning`] -> [`bookkeeping`], with [`condition`] (one plugin per
 //! experimental condition) first and the protocol follower ([`study::follower`]) last;
-//! [`schedule`] declares that order once and [`state`] holds what flows between the sets. The
-//! floor is [`config`] (one file per SPEC section), [`state`], [`schedule`], [`seed`] and
-//! [`terminal`]; plain-Rust math sits above it, thin Bevy plugins above that, then the apps
+//! [`schedule`] declares that order once and [`state`] holds what flows between the sets, as
+//! components of each [`lander`] entity (every tick system runs over all landers). The
+//! floor is [`config`] (one file per SPEC section), [`state`], [`lander`], [`schedule`], [`seed`]
+//! and [`terminal`]; plain-Rust math sits above it, thin Bevy plugins above that, then the apps
 //! ([`app`], [`study`], [`analysis`], [`session`], `view`) and [`cli`] on top. Imports only go
 //! down (README, "How a tick runs"). In a browser (wasm32, feature `web`) the commands, the
 //! analysis, the sweeps and the server are left out: the page is the game only.
@@ -30,6 +31,7 @@ pub mod config;
 mod error;
 pub(crate) mod experiment;
 pub mod input;
+pub mod lander;
 pub mod learning;
 pub mod physics;
 pub(crate) mod schedule;

@@ -1,9 +1,11 @@
-//! The tick's shared state: the resources each set of [`crate::schedule::TickSet`] writes and the
-//! next sets read, in one place below every stage, so that stages import it downward only.
+//! The tick's shared state, in one place below every stage, so that stages import it downward
+//! only: the scene (a resource, shared by every lander of an App) and each lander's tick state
+//! (components of its [`crate::lander::Lander`] entity), which each set of
+//! [`crate::schedule::TickSet`] writes and the next sets read.
 //!
-//! | resource | written by | read by |
+//! | state | written by | read by |
 //! | --- | --- | --- |
-//! | [`Scene`] | the app, at start | every stage |
+//! | [`Scene`] (resource) | the app, at start | every stage |
 //! | [`ActiveCondition`], [`ActiveVariant`] | the menu, the protocol follower | `Condition` (installs the planner), `Bookkeeping` |
 //! | [`TrialState`] (with [`TrialPhase`], [`Outcome`]) | `Reset`, `Bookkeeping` | every stage |
 //! | [`TrialStart`] | `Reset` | `Engines` (the start push), `Bookkeeping` |
@@ -28,12 +30,12 @@ pub type V2 = [f64; 2];
 #[derive(Resource, Debug, Clone, Deref)]
 pub struct Scene(pub SceneConfig);
 
-/// The condition the current trial runs under.
-#[derive(Resource, Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// The condition the lander's current trial runs under.
+#[derive(Component, Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct ActiveCondition(pub Condition);
 
 /// The variant the conditions install (nonlinear: 25 functions + SAC; linear: 9 + LQR).
-#[derive(Resource, Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Component, Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct ActiveVariant(pub Variant);
 
 /// Where the current trial is.
@@ -51,7 +53,7 @@ pub enum TrialPhase {
 }
 
 /// The trial counter and the run's tally.
-#[derive(Resource, Debug, Clone, PartialEq)]
+#[derive(Component, Debug, Clone, PartialEq)]
 pub struct TrialState {
     pub run_seed: u64,
     /// Index of the current trial (0-based).
@@ -143,7 +145,7 @@ pub struct Contacts {
 }
 
 /// How the current trial started.
-#[derive(Resource, Debug, Clone, Copy, PartialEq)]
+#[derive(Component, Debug, Clone, Copy, PartialEq)]
 pub struct TrialStart(pub StartDraw);
 
 /// How a trial starts: hull pose and the force that acts during its first step.
@@ -157,7 +159,7 @@ pub struct StartDraw {
 /// `x = [px - gx, py - gy, angle, vx, vy, angular velocity]` now (`x`) and one tick before
 /// (`prev`), with the contacts of the last step. The angle is continuous, as Box2D's is: it
 /// is unwrapped from Rapier's rotation tick by tick.
-#[derive(Resource, Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Component, Debug, Clone, Copy, PartialEq, Default)]
 pub struct Observation {
     pub x: [f64; 6],
     pub prev: [f64; 6],
@@ -193,7 +195,7 @@ pub enum InputSource {
 
 /// The human's command `u_h = [main, side]`, each in [-1, 1]: every pilot writes it, the
 /// allocation reads it.
-#[derive(Resource, Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Component, Debug, Clone, Copy, PartialEq, Default)]
 pub struct PilotCommand {
     pub u: [f64; 2],
     pub source: InputSource,
@@ -214,12 +216,12 @@ impl PilotCommand {
 }
 
 /// The autonomy's control `u_a` for this tick, when an autonomy runs.
-#[derive(Resource, Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Component, Debug, Clone, Copy, PartialEq, Default)]
 pub struct AutonomyCommand(pub Option<[f64; 2]>);
 
 /// `arbitration`'s candidate controls with the cost over the planner's horizon that the
 /// Koopman model predicts for each, computed by the autonomy only under that rule.
-#[derive(Resource, Debug, Clone, Default, PartialEq)]
+#[derive(Component, Debug, Clone, Default, PartialEq)]
 pub struct ArbitrationCandidates(pub Vec<Candidate>);
 
 /// A control and its cost over the planner's horizon, as the Koopman model predicts it.
@@ -232,14 +234,14 @@ pub struct Candidate {
 /// The autonomy's predicted path over its horizon (goal-relative x, y and angle per tick, from
 /// its Koopman model, starting at this tick's state), for the experimenter overlay's ghost. Computed
 /// only while `wanted` (the window sets it when the overlay is on); never read by the tick.
-#[derive(Resource, Debug, Clone, Default, PartialEq)]
+#[derive(Component, Debug, Clone, Default, PartialEq)]
 pub struct PlanPreview {
     pub wanted: bool,
     pub path: Vec<[f64; 3]>,
 }
 
 /// The control that reaches the engines, and which axes of the human's input were let through.
-#[derive(Resource, Debug, Clone, Copy, PartialEq)]
+#[derive(Component, Debug, Clone, Copy, PartialEq)]
 pub struct AppliedCommand {
     pub u: [f64; 2],
     pub admitted: [bool; 2],
@@ -258,7 +260,7 @@ impl Default for AppliedCommand {
 /// those, how many pair the transition with a thrust of the human's that MDA cut on the main
 /// and on the side axis (the raw input fires that engine, the applied control does not).
 /// `trials.csv` records them for every Online trial.
-#[derive(Resource, Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Component, Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct OnlineSamples {
     /// The trial counted (a learner's first sample of a new trial starts the counts again).
     pub trial: u32,

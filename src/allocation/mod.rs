@@ -20,7 +20,7 @@ use mda::Agreement;
 
 /// MDA agreement per thruster in the current trial (the experimenter overlay shows it; the
 /// report computes agreement over sessions from the logged admitted flags).
-#[derive(Resource, Debug, Clone, Default, PartialEq)]
+#[derive(Component, Debug, Clone, Default, PartialEq)]
 pub(crate) struct AgreementCounters {
     pub(crate) trial: Agreement,
 }
@@ -29,51 +29,50 @@ pub(crate) struct AllocationPlugin;
 
 impl Plugin for AllocationPlugin {
     fn build(&self, app: &mut App) {
-        app.init_resource::<AppliedCommand>()
-            .init_resource::<AutonomyCommand>()
-            .init_resource::<AgreementCounters>()
-            .init_resource::<ArbitrationCandidates>()
-            .add_systems(FixedUpdate, allocate.in_set(TickSet::Allocation));
+        app.add_systems(FixedUpdate, allocate.in_set(TickSet::Allocation));
     }
 }
 
-#[allow(clippy::too_many_arguments)]
-fn allocate(
-    scene: Res<Scene>,
-    trial: Res<TrialState>,
-    human: Res<PilotCommand>,
-    autonomy: Res<AutonomyCommand>,
-    obs: Res<Observation>,
-    candidates: Res<ArbitrationCandidates>,
-    mut applied: ResMut<AppliedCommand>,
-    mut agreement: ResMut<AgreementCounters>,
-) {
-    if trial.phase == TrialPhase::Kick {
-        agreement.trial = Agreement::default();
-    }
-    if trial.phase != TrialPhase::Flying {
-        *applied = AppliedCommand {
-            u: [0.0, 0.0],
-            admitted: [true, true],
-        };
-        return;
-    }
-    *applied = match autonomy.0 {
-        None => AppliedCommand {
-            u: human.u,
-            admitted: [true, true],
-        },
-        Some(ua) => {
-            let ctx = rules::Context {
-                goal_distance: obs.x[0].hypot(obs.x[1]),
-                candidates: &candidates.0,
-            };
-            let a = rules::allocate(&scene.allocation, human.u, ua, ctx);
-            agreement.trial.record(a.admitted);
-            AppliedCommand {
-                u: a.u,
-                admitted: a.admitted,
-            }
+/// What allocation reads and writes of each lander.
+type Allocating<'a> = (
+    &'a TrialState,
+    &'a PilotCommand,
+    &'a AutonomyCommand,
+    &'a Observation,
+    &'a ArbitrationCandidates,
+    &'a mut AppliedCommand,
+    &'a mut AgreementCounters,
+);
+
+fn allocate(scene: Res<Scene>, mut landers: Query<Allocating>) {
+    for (trial, human, autonomy, obs, candidates, mut applied, mut agreement) in &mut landers {
+        if trial.phase == TrialPhase::Kick {
+            agreement.trial = Agreement::default();
         }
-    };
+        if trial.phase != TrialPhase::Flying {
+            *applied = AppliedCommand {
+                u: [0.0, 0.0],
+                admitted: [true, true],
+            };
+            continue;
+        }
+        *applied = match autonomy.0 {
+            None => AppliedCommand {
+                u: human.u,
+                admitted: [true, true],
+            },
+            Some(ua) => {
+                let ctx = rules::Context {
+                    goal_distance: obs.x[0].hypot(obs.x[1]),
+                    candidates: &candidates.0,
+                };
+                let a = rules::allocate(&scene.allocation, human.u, ua, ctx);
+                agreement.trial.record(a.admitted);
+                AppliedCommand {
+                    u: a.u,
+                    admitted: a.admitted,
+                }
+            }
+        };
+    }
 }

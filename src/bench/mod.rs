@@ -95,6 +95,43 @@ pub enum Benchmark {
     /// Rapier's own step of the same lander outside Bevy ([`floor`]): the floor under
     /// `physics-tick`.
     RapierStep,
+    /// One lander's share of a tick of an App that flies 1, 4, 16 or 64 landers at once under
+    /// User Only (issue 33: the schedule's fixed cost shared by the batch).
+    #[strum(serialize = "batched-tick-1")]
+    BatchedTick1,
+    #[strum(serialize = "batched-tick-4")]
+    BatchedTick4,
+    #[strum(serialize = "batched-tick-16")]
+    BatchedTick16,
+    #[strum(serialize = "batched-tick-64")]
+    BatchedTick64,
+    /// The same under Expert Koopman (SAC and MDA).
+    #[strum(serialize = "batched-full-tick-1")]
+    BatchedFullTick1,
+    #[strum(serialize = "batched-full-tick-4")]
+    BatchedFullTick4,
+    #[strum(serialize = "batched-full-tick-16")]
+    BatchedFullTick16,
+    #[strum(serialize = "batched-full-tick-64")]
+    BatchedFullTick64,
+}
+
+impl Benchmark {
+    /// A batched tick's landers per App, and whether they fly under SAC and MDA.
+    fn batched(self) -> Option<(usize, bool)> {
+        use Benchmark::*;
+        Some(match self {
+            BatchedTick1 => (1, false),
+            BatchedTick4 => (4, false),
+            BatchedTick16 => (16, false),
+            BatchedTick64 => (64, false),
+            BatchedFullTick1 => (1, true),
+            BatchedFullTick4 => (4, true),
+            BatchedFullTick16 => (16, true),
+            BatchedFullTick64 => (64, true),
+            _ => return None,
+        })
+    }
 }
 
 impl crate::config::Named for Benchmark {}
@@ -232,22 +269,7 @@ pub fn workload(b: Benchmark, fx: &Fixtures) -> Workload {
         }
         Benchmark::PhysicsTick | Benchmark::RecordedTick | Benchmark::FullTick => {
             let scene = SceneConfig::default();
-            let mut spec = RunSpec::new(scene.clone(), 1, None);
-            spec.condition = if b == Benchmark::FullTick {
-                Condition::Expert
-            } else {
-                Condition::UserOnly
-            };
-            spec.models.insert(
-                Condition::Expert,
-                LearnedModel::new(
-                    fx.nonlinear.clone(),
-                    Some(fx.linear.clone()),
-                    fx.dt,
-                    vec![fx.path.display().to_string()],
-                ),
-                "bench",
-            );
+            let spec = tick_spec(fx, &scene, 1, b == Benchmark::FullTick);
             let mut a = app::headless_app(&spec);
             app::set_pilot(&mut a, scripted_pilot(ScriptedPilot::Expert, &scene));
             let scratch = (b == Benchmark::RecordedTick).then(Scratch::new);
@@ -268,7 +290,49 @@ pub fn workload(b: Benchmark, fx: &Fixtures) -> Workload {
             let mut f = floor::RapierFloor::new(&SceneConfig::default(), 1);
             work(200_000.0, Box::new(move |_| f.step()))
         }
+        _ => {
+            let (landers, full) = b.batched().expect("every other benchmark is matched above");
+            let scene = SceneConfig::default();
+            let mut a = app::headless_batch_app(&scene, |_| {});
+            for k in 0..landers {
+                let spec = tick_spec(fx, &scene, 1 + k as u64, full);
+                let e = app::spawn_lander(a.world_mut(), &spec);
+                app::set_pilot_of(a.world_mut(), e, scripted_pilot(ScriptedPilot::Expert, &scene));
+            }
+            // Operation i is one lander's tick: the App ticks every `landers` operations.
+            let n = landers as u64;
+            work(
+                50_000.0,
+                Box::new(move |i| {
+                    if i % n == 0 {
+                        a.update();
+                    }
+                }),
+            )
+        }
     }
+}
+
+/// A headless tick's run: endless trials seeded `seed`, under Expert Koopman on the demo
+/// data's model (`full`) or User Only.
+fn tick_spec(fx: &Fixtures, scene: &SceneConfig, seed: u64, full: bool) -> RunSpec {
+    let mut spec = RunSpec::new(scene.clone(), seed, None);
+    spec.condition = if full {
+        Condition::Expert
+    } else {
+        Condition::UserOnly
+    };
+    spec.models.insert(
+        Condition::Expert,
+        LearnedModel::new(
+            fx.nonlinear.clone(),
+            Some(fx.linear.clone()),
+            fx.dt,
+            vec![fx.path.display().to_string()],
+        ),
+        "bench",
+    );
+    spec
 }
 
 /// `mbsc bench`: every benchmark whose name contains `only`, `scale` times its operations.

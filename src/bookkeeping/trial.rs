@@ -22,9 +22,9 @@ use crate::state::{Phase, TrialPhase};
 use bevy::prelude::*;
 use std::sync::{Arc, Mutex};
 
-/// The run's recorder: the writer (none when the run records nothing), which gets each tick's
+/// A lander's recorder: the writer (none when the run records nothing), which gets each tick's
 /// row as it is flown, and the current trial's rows until it ends.
-#[derive(Resource)]
+#[derive(Component)]
 pub struct RunLog {
     pub writer: Option<RunWriter>,
     pub rows: Vec<StepRow>,
@@ -247,39 +247,44 @@ impl RunLog {
 }
 
 /// Outcomes, the trial counter and the logs, in the tick's `Bookkeeping` set.
-pub struct TrialPlugin {
-    pub run_seed: u64,
-    /// The first trial's number (0, or on from an introduction).
-    pub first_trial: u32,
-    pub max_trials: Option<u32>,
-}
+pub struct TrialPlugin;
 
 impl Plugin for TrialPlugin {
     fn build(&self, app: &mut App) {
-        app.insert_resource(TrialState::starting_at(
-            self.run_seed,
-            self.first_trial,
-            self.max_trials,
-        ))
-            .init_resource::<RunLog>()
-            .init_resource::<ActiveCondition>()
-            .add_systems(FixedUpdate, bookkeep.in_set(TickSet::Bookkeeping))
+        app.add_systems(FixedUpdate, bookkeep.in_set(TickSet::Bookkeeping))
             .add_systems(Last, keep_unfinished_trial_on_exit.in_set(RecordOnExit));
     }
 }
 
-#[allow(clippy::too_many_arguments)]
-fn bookkeep(
-    scene: Res<Scene>,
-    mut trial: ResMut<TrialState>,
-    mut log: ResMut<RunLog>,
-    obs: Res<Observation>,
-    human: Res<PilotCommand>,
-    autonomy: Res<AutonomyCommand>,
-    applied: Res<AppliedCommand>,
-    condition: Res<ActiveCondition>,
-    start: Option<Res<TrialStart>>,
-    online: Option<Res<OnlineSamples>>,
+/// What bookkeeping reads and writes of each lander.
+type Books<'a> = (
+    &'a mut TrialState,
+    &'a mut RunLog,
+    &'a Observation,
+    &'a PilotCommand,
+    &'a AutonomyCommand,
+    &'a AppliedCommand,
+    &'a ActiveCondition,
+    Option<&'a TrialStart>,
+    &'a OnlineSamples,
+);
+
+fn bookkeep(scene: Res<Scene>, mut landers: Query<Books>) {
+    for (mut trial, mut log, obs, human, autonomy, applied, condition, start, online) in
+        &mut landers
+    {
+        bookkeep_one(&scene, &mut trial, &mut log, (obs, human, autonomy, applied), condition, start, online);
+    }
+}
+
+fn bookkeep_one(
+    scene: &Scene,
+    trial: &mut TrialState,
+    log: &mut RunLog,
+    (obs, human, autonomy, applied): (&Observation, &PilotCommand, &AutonomyCommand, &AppliedCommand),
+    condition: &ActiveCondition,
+    start: Option<&TrialStart>,
+    online: &OnlineSamples,
 ) {
     match trial.phase {
         TrialPhase::Kick => {
@@ -291,8 +296,8 @@ fn bookkeep(
                 let none = OnlineSamples::default().of(trial.index);
                 (scene.online.sample_input, none)
             });
-            let begun = InFlight::of(&trial, start.as_deref());
-            log.begin_trial(&trial, condition.0, begun);
+            let begun = InFlight::of(trial, start);
+            log.begin_trial(trial, condition.0, begun);
             return;
         }
         TrialPhase::Flying => {}
@@ -320,16 +325,16 @@ fn bookkeep(
         condition: condition.0,
     };
     log.record_step(row, human.source);
-    if let (Some(o), Some(learned)) = (log.online.as_mut(), online) {
-        o.1 = learned.of(trial.index);
+    if let Some(o) = log.online.as_mut() {
+        o.1 = online.of(trial.index);
     }
     trial.step += 1;
     trial.total_ticks += 1;
-    let Some(outcome) = outcome::judge(&scene, &obs.x, obs.contacts, trial.step) else {
+    let Some(outcome) = outcome::judge(scene, &obs.x, obs.contacts, trial.step) else {
         return;
     };
-    log.finish_trial(&trial, condition.0, (outcome, None), start.as_deref());
-    end_trial(&mut trial, outcome);
+    log.finish_trial(trial, condition.0, (outcome, None), start);
+    end_trial(trial, outcome);
 }
 
 fn end_trial(trial: &mut TrialState, outcome: Outcome) {
@@ -378,23 +383,30 @@ pub fn abort_trial(
     }
 }
 
-/// When the program stops during a trial, its rows are written with outcome `aborted`.
+/// When the program stops during a trial, each lander's rows are written with outcome `aborted`.
 fn keep_unfinished_trial_on_exit(
     mut exits: MessageReader<AppExit>,
-    mut trial: ResMut<TrialState>,
-    mut log: ResMut<RunLog>,
-    condition: Res<ActiveCondition>,
-    start: Option<Res<TrialStart>>,
+    mut landers: Query<(
+        &mut TrialState,
+        &mut RunLog,
+        &ActiveCondition,
+        Option<&TrialStart>,
+    )>,
 ) {
-    if exits.read().next().is_none() || trial.phase != TrialPhase::Flying || log.rows.is_empty() {
+    if exits.read().next().is_none() {
         return;
     }
-    log.finish_trial(
-        &trial,
-        condition.0,
-        (Outcome::Aborted, Some(AbortCause::Exit)),
-        start.as_deref(),
-    );
-    end_trial(&mut trial, Outcome::Aborted);
-    trial.phase = TrialPhase::Done;
+    for (mut trial, mut log, condition, start) in &mut landers {
+        if trial.phase != TrialPhase::Flying || log.rows.is_empty() {
+            continue;
+        }
+        log.finish_trial(
+            &trial,
+            condition.0,
+            (Outcome::Aborted, Some(AbortCause::Exit)),
+            start,
+        );
+        end_trial(&mut trial, Outcome::Aborted);
+        trial.phase = TrialPhase::Done;
+    }
 }

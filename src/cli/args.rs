@@ -6,6 +6,7 @@ use crate::config::Basis;
 use crate::config::Condition;
 use crate::config::Variant;
 use crate::experiment::Shard;
+use crate::study::batch::Packing;
 pub(crate) use super::values::PeerChoice;
 use clap::Args;
 use std::path::PathBuf;
@@ -36,6 +37,21 @@ pub(crate) struct StudyChoices {
     /// at a time on them.
     #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u16).range(1..))]
     pub(crate) threads: Option<u16>,
+    #[command(flatten)]
+    pub(crate) batching: BatchChoices,
+}
+
+/// How sessions are packed into Apps: what every command that flies a study takes.
+#[derive(Args, Debug, Clone, Default)]
+pub(crate) struct BatchChoices {
+    /// Sessions flown at once in one App, each a lander of its own, 1 to 1024 (default 16,
+    /// docs/performance.md); no byte of the output depends on it.
+    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u16).range(1..=1024))]
+    pub(crate) batch: Option<u16>,
+    /// What the slot of a finished session does: `refill` (the next session takes it at once)
+    /// or `idle` (it waits for the App's other sessions to end).
+    #[arg(long, value_enum, default_value_t)]
+    pub(crate) packing: Packing,
 }
 
 #[derive(Args, Debug, Clone)]
@@ -145,6 +161,8 @@ pub(crate) struct CalibrateArgs {
     /// Worker threads, at least 1 (default: the machine's cores): candidates flown at once.
     #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u16).range(1..))]
     pub(crate) threads: Option<u16>,
+    #[command(flatten)]
+    pub(crate) batching: BatchChoices,
     /// Output folder (shards share it). Default: a new `runs/calibrate-<UTC time>` folder.
     #[arg(long)]
     pub(crate) out: Option<PathBuf>,

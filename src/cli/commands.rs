@@ -100,13 +100,18 @@ fn study_setup(c: &StudyChoices, default_variants: StudyVariants) -> Result<Stud
         || std::thread::available_parallelism().map_or(1, |n| n.get()),
         usize::from,
     );
-    let setup = StudySetup::new(
+    let mut setup = StudySetup::new(
         scene,
         c.variant.unwrap_or(default_variants).variants(),
         expert,
         threads,
         std::io::stderr().is_terminal(),
     )?;
+    setup.batch = c
+        .batching
+        .batch
+        .map_or(crate::study::batch::DEFAULT_BATCH, usize::from);
+    setup.packing = c.batching.packing;
     say(&format!(
         "models: expert from {} (blake3 {})\n",
         setup.expert.origin, setup.expert.source.blake3
@@ -294,6 +299,7 @@ pub(crate) fn calibrate(a: &CalibrateArgs) -> Result<(), String> {
         expert_model: a.expert_model.clone(),
         rule: None,
         threads: a.threads,
+        batching: a.batching.clone(),
     };
     let setup = study_setup(&choices, StudyVariants::Nonlinear)?;
     let target = target(a.out.as_ref(), "calibrate", a.shard, a.resume)?;

@@ -93,10 +93,8 @@ pub(crate) fn rehearse(a: &RehearseArgs) -> Result<(), String> {
         game.update();
         updates += 1;
         let screen = *game.world().resource::<State<Screen>>().get();
-        let log = game.world().resource::<RunLog>();
-        let failed = game
-            .world()
-            .get_resource::<ProtocolRun>()
+        let log = crate::lander::get::<RunLog>(game.world());
+        let failed = crate::lander::try_get::<ProtocolRun>(game.world())
             .and_then(|r| r.error.clone())
             .or_else(|| log.error.lock().ok().and_then(|e| e.clone()));
         if let Some(e) = failed {
@@ -124,7 +122,7 @@ pub(crate) fn rehearse(a: &RehearseArgs) -> Result<(), String> {
             ));
         }
     }
-    let log = game.world().resource::<RunLog>();
+    let log = crate::lander::get::<RunLog>(game.world());
     let trials = log.archive.as_ref().map_or(0, |a| a.len());
     say(&format!(
         "rehearse: {}'s protocol: {trials} trials in {} ({updates} updates, {:.1} s)\n",

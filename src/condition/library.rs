@@ -7,7 +7,7 @@ use crate::config::Named;
 use crate::config::SceneConfig;
 use crate::config::Variant;
 use crate::learning::model_file::{LearnedModel, ModelSource};
-use bevy::prelude::Resource;
+use bevy::prelude::Component;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -45,7 +45,7 @@ struct Entry {
 }
 
 /// Models by condition, each with where it came from.
-#[derive(Resource, Debug, Clone, Default, PartialEq)]
+#[derive(Component, Debug, Clone, Default, PartialEq)]
 pub struct ModelLibrary {
     models: BTreeMap<Condition, Entry>,
 }

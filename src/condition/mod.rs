@@ -13,6 +13,7 @@ pub mod online;
 pub(crate) mod user_only;
 
 use crate::autonomy::planner::Planner;
+use crate::autonomy::planning::ActivePlanner;
 use crate::config::SceneConfig;
 use crate::state::ActiveVariant;
 use bevy::ecs::change_detection::Tick;
@@ -22,93 +23,78 @@ use library::ModelLibrary;
 use crate::config::protocol::Condition;
 use crate::state::ActiveCondition;
 
-/// What the condition plugins installed, and why not when they could not.
-#[derive(Resource, Debug, Clone, Default, PartialEq)]
+/// What the condition plugins installed on a lander, and why not when they could not.
+#[derive(Component, Debug, Clone, Default, PartialEq)]
 pub struct ConditionStatus {
     pub installed: Option<(Condition, crate::config::Variant)>,
     /// Why the active condition runs without autonomy (its model is missing or unusable).
     pub error: Option<String>,
 }
 
-/// The five condition plugins and the resources they share.
+/// The five condition plugins.
 pub struct ConditionPlugins;
 
 impl Plugin for ConditionPlugins {
     fn build(&self, app: &mut App) {
-        app.init_resource::<ActiveCondition>()
-            .init_resource::<ConditionStatus>()
-            .init_resource::<ModelLibrary>()
-            .init_resource::<InstallStamp>()
-            .add_plugins((
-                user_only::UserOnlyPlugin,
-                offline::OfflineKoopmanPlugin,
-                online::OnlineKoopmanPlugin,
-            ));
+        app.add_plugins((
+            user_only::UserOnlyPlugin,
+            offline::OfflineKoopmanPlugin,
+            online::OnlineKoopmanPlugin,
+        ));
     }
 }
 
-/// When the active condition, the variant and the library last changed, as the installer
-/// that ran last saw them.
+/// When a lander's active condition, variant and library last changed, as the installer that
+/// ran last saw them.
 ///
-/// An installer runs when one of them has changed since. The stamp is written by the
-/// installers, not by their run condition: Bevy evaluates a system's run conditions even on a
-/// tick whose set is switched off, so a condition that watched for changes itself
-/// (`is_changed`) would see a switch made while the tick is paused (the menu, a phase's notice,
-/// a break between trials) and forget it, and the next condition would fly without its
-/// autonomy. The tick runs only while the game's screen is play.
-#[derive(Resource, Debug, Clone, Copy, Default, PartialEq)]
+/// An installer runs for a lander when one of them has changed since. The stamp is kept by the
+/// installers themselves, so a switch made while the tick is paused (the menu, a phase's
+/// notice, a break between trials) is seen on the next tick that runs, and the next condition
+/// never flies without its autonomy. The tick runs only while the game's screen is play.
+#[derive(Component, Debug, Clone, Copy, Default, PartialEq)]
 pub(crate) struct InstallStamp(Option<[Tick; 3]>);
 
-fn stamp(
-    active: &Res<ActiveCondition>,
-    variant: &Res<ActiveVariant>,
-    library: &Res<ModelLibrary>,
-) -> [Tick; 3] {
-    [
-        active.last_changed(),
-        variant.last_changed(),
-        library.last_changed(),
-    ]
-}
+/// What an installer reads and writes of each lander.
+pub(crate) type Installing<'a> = (
+    Entity,
+    Ref<'a, ActiveCondition>,
+    Ref<'a, ActiveVariant>,
+    Ref<'a, ModelLibrary>,
+    &'a mut InstallStamp,
+    &'a mut ActivePlanner,
+    &'a mut ConditionStatus,
+);
 
-/// Run condition: one of `conditions` is active, and it, the variant or the library changed
-/// since an installer last ran ([`InstallStamp`]).
-pub(crate) fn switched_to(
-    conditions: &'static [Condition],
-) -> impl Fn(Res<ActiveCondition>, Res<ActiveVariant>, Res<ModelLibrary>, Res<InstallStamp>) -> bool
-+ Clone {
-    move |active: Res<ActiveCondition>,
-          variant: Res<ActiveVariant>,
-          library: Res<ModelLibrary>,
-          done: Res<InstallStamp>| {
-        conditions.contains(&active.0) && done.0 != Some(stamp(&active, &variant, &library))
+/// Runs `install` for each lander where one of `conditions` is active and it, the variant or
+/// the library changed since an installer last ran for it ([`InstallStamp`]), then stamps it.
+pub(crate) fn each_due(
+    landers: &mut Query<Installing>,
+    conditions: &[Condition],
+    mut install: impl FnMut(Entity, Condition, crate::config::Variant, &ModelLibrary) -> (Option<Planner>, ConditionStatus),
+) {
+    for (e, active, variant, library, mut done, mut planner, mut status) in landers.iter_mut() {
+        let stamp = [
+            active.last_changed(),
+            variant.last_changed(),
+            library.last_changed(),
+        ];
+        if !conditions.contains(&active.0) || done.0 == Some(stamp) {
+            continue;
+        }
+        let (p, s) = install(e, active.0, variant.0, &library);
+        planner.0 = p;
+        *status = s;
+        done.0 = Some(stamp);
     }
 }
 
-/// After an installer: what it installed for.
-fn stamp_installed(
-    active: Res<ActiveCondition>,
-    variant: Res<ActiveVariant>,
-    library: Res<ModelLibrary>,
-    mut done: ResMut<InstallStamp>,
-) {
-    done.0 = Some(stamp(&active, &variant, &library));
-}
-
-/// Adds the installer of `conditions` to the tick's `Condition` set.
+/// Adds the installer `system` to the tick's `Condition` set.
 fn add_installer<M>(
     app: &mut App,
     set: crate::schedule::ConditionSet,
-    conditions: &'static [Condition],
     system: impl IntoScheduleConfigs<bevy::ecs::system::ScheduleSystem, M>,
 ) {
-    app.add_systems(
-        FixedUpdate,
-        (system, stamp_installed)
-            .chain()
-            .in_set(set)
-            .run_if(switched_to(conditions)),
-    );
+    app.add_systems(FixedUpdate, system.in_set(set));
 }
 
 /// A planner for `variant` on `model` with the scene's settings.

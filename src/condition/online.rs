@@ -18,7 +18,7 @@
 
 use crate::autonomy::planning::ActivePlanner;
 use crate::autonomy::planner::Planner;
-use crate::condition::{Condition, ConditionStatus, add_installer};
+use crate::condition::{Condition, ConditionStatus, Installing, add_installer, each_due};
 use crate::config::Basis;
 use crate::config::OnlineStart;
 use crate::config::SceneConfig;
@@ -31,7 +31,6 @@ use crate::learning::koopman::{Koopman, OnlineKoopman};
 use crate::schedule::TickSet;
 use crate::seed;
 use crate::state::ActiveCondition;
-use crate::state::ActiveVariant;
 use crate::state::AppliedCommand;
 use crate::state::Observation;
 use crate::state::OnlineSamples;
@@ -55,8 +54,8 @@ struct Pending {
     after_reset: bool,
 }
 
-/// The live model.
-#[derive(Resource, Debug, Clone)]
+/// A lander's live model.
+#[derive(Component, Debug, Clone)]
 pub struct OnlineLearner {
     pub variant: Variant,
     pub learner: OnlineKoopman,
@@ -116,52 +115,44 @@ pub struct OnlineKoopmanPlugin;
 
 impl Plugin for OnlineKoopmanPlugin {
     fn build(&self, app: &mut App) {
-        add_installer(
-            app,
-            crate::schedule::ConditionSet::Online,
-            &[Condition::Online],
-            install,
-        );
-        app.init_resource::<OnlineSamples>().add_systems(
-            FixedUpdate,
-            learn
-                .in_set(TickSet::Learning)
-                .run_if(|c: Res<ActiveCondition>| c.0 == Condition::Online),
-        );
+        add_installer(app, crate::schedule::ConditionSet::Online, install);
+        app.add_systems(FixedUpdate, learn.in_set(TickSet::Learning));
     }
 }
 
 fn install(
     mut commands: Commands,
     scene: Res<Scene>,
-    trial: Res<TrialState>,
-    variant: Res<ActiveVariant>,
-    learner: Option<ResMut<OnlineLearner>>,
-    mut planner: ResMut<ActivePlanner>,
-    mut status: ResMut<ConditionStatus>,
+    mut landers: Query<Installing>,
+    mut learners: Query<(&TrialState, Option<&mut OnlineLearner>)>,
 ) {
-    let v = variant.0;
-    let fresh;
-    let l = match learner {
-        Some(l) if l.variant == v => l.into_inner(),
-        _ => {
-            fresh = OnlineLearner::new(&scene, v, trial.run_seed);
-            commands.insert_resource(fresh.clone());
-            &fresh
-        }
-    };
-    // The Online condition's own weights when the scene sets them (`online.planner_weights`).
-    planner.0 = Some(Planner::new(
-        &scene.online.autonomy(&scene.autonomy),
-        v,
-        scene.physics.dt,
-        &l.learner.model,
-        l.handover.as_ref().map(|h| &h.model),
-    ));
-    *status = ConditionStatus {
-        installed: Some((Condition::Online, v)),
-        error: None,
-    };
+    each_due(&mut landers, &[Condition::Online], |e, _, v, _| {
+        let Ok((trial, learner)) = learners.get_mut(e) else {
+            return (None, ConditionStatus::default());
+        };
+        let fresh;
+        let l = match learner {
+            Some(l) if l.variant == v => l.into_inner(),
+            _ => {
+                fresh = OnlineLearner::new(&scene, v, trial.run_seed);
+                commands.entity(e).insert(fresh.clone());
+                &fresh
+            }
+        };
+        // The Online condition's own weights when the scene sets them (`online.planner_weights`).
+        let planner = Planner::new(
+            &scene.online.autonomy(&scene.autonomy),
+            v,
+            scene.physics.dt,
+            &l.learner.model,
+            l.handover.as_ref().map(|h| &h.model),
+        );
+        let status = ConditionStatus {
+            installed: Some((Condition::Online, v)),
+            error: None,
+        };
+        (Some(planner), status)
+    });
 }
 
 /// Whether MDA cut a thrust on the main and on the side axis: the engine that the raw input
@@ -175,23 +166,40 @@ pub(crate) fn thrust_cut(scene: &SceneConfig, raw: [f64; 2], applied: [f64; 2]) 
     ]
 }
 
-#[allow(clippy::too_many_arguments)]
-fn learn(
-    scene: Res<Scene>,
-    trial: Res<TrialState>,
-    obs: Res<Observation>,
-    human: Res<PilotCommand>,
-    applied: Res<AppliedCommand>,
-    learner: Option<ResMut<OnlineLearner>>,
-    mut planner: ResMut<ActivePlanner>,
-    mut samples: ResMut<OnlineSamples>,
-) {
-    let Some(mut l) = learner else { return };
-    if trial.phase != TrialPhase::Flying {
-        l.pending = None;
-        return;
+/// What the Online learner reads and writes of each lander.
+type Learning<'a> = (
+    &'a ActiveCondition,
+    &'a TrialState,
+    &'a Observation,
+    &'a PilotCommand,
+    &'a AppliedCommand,
+    &'a mut OnlineLearner,
+    &'a mut ActivePlanner,
+    &'a mut OnlineSamples,
+);
+
+fn learn(scene: Res<Scene>, mut landers: Query<Learning>) {
+    for (condition, trial, obs, human, applied, mut l, mut planner, mut samples) in &mut landers {
+        if condition.0 != Condition::Online {
+            continue;
+        }
+        if trial.phase != TrialPhase::Flying {
+            l.pending = None;
+            continue;
+        }
+        let inputs = (obs, human, applied);
+        learn_one(&scene, trial, inputs, &mut l, &mut planner, &mut samples);
     }
-    let l = &mut *l;
+}
+
+fn learn_one(
+    scene: &SceneConfig,
+    trial: &TrialState,
+    (obs, human, applied): (&Observation, &PilotCommand, &AppliedCommand),
+    l: &mut OnlineLearner,
+    planner: &mut ActivePlanner,
+    samples: &mut OnlineSamples,
+) {
     let online = &scene.online;
     // The control a sample pairs with its transition (`online.sample_input`).
     let u = match online.sample_input {
@@ -242,7 +250,7 @@ fn learn(
         x,
         u,
         admitted: admitted_now,
-        cut: thrust_cut(&scene, human.u, applied.u),
+        cut: thrust_cut(scene, human.u, applied.u),
         after_reset: jump && online.reset_skips_next,
     });
 }

@@ -1,31 +1,22 @@
 //! User Only: the pilot alone. The autonomy is removed and the human's command passes unchanged.
 
-use crate::autonomy::planning::ActivePlanner;
-use crate::condition::{Condition, ConditionStatus, add_installer};
-use crate::state::ActiveCondition;
+use crate::condition::{Condition, ConditionStatus, Installing, add_installer, each_due};
 use bevy::prelude::*;
 
 pub(crate) struct UserOnlyPlugin;
 
 impl Plugin for UserOnlyPlugin {
     fn build(&self, app: &mut App) {
-        add_installer(
-            app,
-            crate::schedule::ConditionSet::UserOnly,
-            &[Condition::UserOnly],
-            install,
-        );
+        add_installer(app, crate::schedule::ConditionSet::UserOnly, install);
     }
 }
 
-fn install(
-    active: Res<ActiveCondition>,
-    mut planner: ResMut<ActivePlanner>,
-    mut status: ResMut<ConditionStatus>,
-) {
-    planner.0 = None;
-    *status = ConditionStatus {
-        installed: Some((active.0, Default::default())),
-        error: None,
-    };
+fn install(mut landers: Query<Installing>) {
+    each_due(&mut landers, &[Condition::UserOnly], |_, c, _, _| {
+        let status = ConditionStatus {
+            installed: Some((c, Default::default())),
+            error: None,
+        };
+        (None, status)
+    });
 }

@@ -4,6 +4,7 @@
 
 use super::mapping::sticks_to_command;
 use crate::config::InputConfig;
+use crate::lander::PrimaryLander;
 use crate::state::{InputSource, PilotCommand};
 use bevy::input::gamepad::{Gamepad, GamepadAxis, GamepadConnection, GamepadConnectionEvent};
 use bevy::prelude::*;
@@ -16,13 +17,12 @@ pub struct InputSettings(pub InputConfig);
 #[derive(Resource, Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct ActivePad(pub Option<Entity>);
 
-/// Reads the driving pad into [`PilotCommand`] each tick.
+/// Reads the driving pad into the primary lander's [`PilotCommand`] each tick.
 pub struct GamepadPilotPlugin;
 
 impl Plugin for GamepadPilotPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<InputSettings>()
-            .init_resource::<PilotCommand>()
             .init_resource::<ActivePad>()
             .add_systems(PreUpdate, track_pads.after(bevy::input::InputSystems))
             .add_systems(
@@ -68,9 +68,13 @@ pub(crate) fn read_gamepad(
     settings: Res<InputSettings>,
     active: Res<ActivePad>,
     pads: Query<&Gamepad>,
-    mut cmd: ResMut<PilotCommand>,
+    primary: Option<Res<PrimaryLander>>,
+    mut landers: Query<&mut PilotCommand>,
 ) {
     let Some(pad) = active.0.and_then(|e| pads.get(e).ok()) else {
+        return;
+    };
+    let Some(Ok(mut cmd)) = primary.map(|p| landers.get_mut(p.0)) else {
         return;
     };
     let left = [

@@ -1,17 +1,18 @@
 //! The keyboard pilot, for people without a pad: Up/W main engine, Left/A and Right/D the side
 //! engines (Left fires the left engine, u2 = -1, which turns the lander to the left).
 
+use crate::lander::PrimaryLander;
 use crate::schedule::InputSet;
 use crate::state::{InputSource, PilotCommand};
 use bevy::prelude::*;
 
-/// Reads the keyboard into [`PilotCommand`]; while any flight key is held it wins over the pad.
+/// Reads the keyboard into the primary lander's [`PilotCommand`] (the one a person flies);
+/// while any flight key is held it wins over the pad.
 pub(crate) struct KeyboardPilotPlugin;
 
 impl Plugin for KeyboardPilotPlugin {
     fn build(&self, app: &mut App) {
-        app.init_resource::<PilotCommand>()
-            .add_systems(FixedUpdate, read_keyboard.in_set(InputSet::Keyboard));
+        app.add_systems(FixedUpdate, read_keyboard.in_set(InputSet::Keyboard));
     }
 }
 
@@ -29,8 +30,17 @@ pub(crate) fn keys_to_command(keys: &ButtonInput<KeyCode>) -> Option<[f64; 2]> {
     })
 }
 
-fn read_keyboard(keys: Option<Res<ButtonInput<KeyCode>>>, mut cmd: ResMut<PilotCommand>) {
-    let Some(keys) = keys else { return };
+fn read_keyboard(
+    keys: Option<Res<ButtonInput<KeyCode>>>,
+    primary: Option<Res<PrimaryLander>>,
+    mut landers: Query<&mut PilotCommand>,
+) {
+    let (Some(keys), Some(primary)) = (keys, primary) else {
+        return;
+    };
+    let Ok(mut cmd) = landers.get_mut(primary.0) else {
+        return;
+    };
     match keys_to_command(&keys) {
         Some(u) => cmd.set(u, InputSource::Keyboard),
         None if cmd.source == InputSource::Keyboard => cmd.set([0.0, 0.0], InputSource::Keyboard),

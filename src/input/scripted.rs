@@ -6,32 +6,32 @@ use crate::state::{InputSource, PilotCommand};
 use crate::state::{TrialPhase, TrialState};
 use bevy::prelude::*;
 
-/// The pilot in charge of the stick.
-#[derive(Resource)]
+/// The pilot in charge of a lander's stick.
+#[derive(Component)]
 pub(crate) struct ScriptedPilot(pub(crate) Box<dyn Pilot>);
 
-/// Runs the [`ScriptedPilot`] resource, when there is one, every tick.
+/// Runs each lander's [`ScriptedPilot`], when it has one, every tick.
 pub(crate) struct ScriptedPilotPlugin;
 
 impl Plugin for ScriptedPilotPlugin {
     fn build(&self, app: &mut App) {
-        app.init_resource::<PilotCommand>().add_systems(
-            FixedUpdate,
-            fly.in_set(crate::schedule::InputSet::Scripted)
-                .run_if(resource_exists::<ScriptedPilot>),
-        );
+        app.add_systems(FixedUpdate, fly.in_set(crate::schedule::InputSet::Scripted));
     }
 }
 
 fn fly(
-    mut pilot: ResMut<ScriptedPilot>,
-    trial: Res<TrialState>,
-    obs: Res<Observation>,
-    mut cmd: ResMut<PilotCommand>,
+    mut landers: Query<(
+        &mut ScriptedPilot,
+        &TrialState,
+        &Observation,
+        &mut PilotCommand,
+    )>,
 ) {
-    if trial.phase == TrialPhase::Kick {
-        pilot.0.reset(trial.seed);
+    for (mut pilot, trial, obs, mut cmd) in &mut landers {
+        if trial.phase == TrialPhase::Kick {
+            pilot.0.reset(trial.seed);
+        }
+        let u = pilot.0.command(&obs.x);
+        cmd.set(u, InputSource::Script);
     }
-    let u = pilot.0.command(&obs.x);
-    cmd.set(u, InputSource::Script);
 }

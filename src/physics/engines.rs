@@ -2,6 +2,7 @@
 
 use super::lander::{self, Dispersion, EngineImpulse};
 use super::world::{Hull, HullFrame, TrialRng};
+use crate::lander::OfLander;
 use crate::schedule::TickSet;
 use crate::state::AppliedCommand;
 use crate::state::Scene;
@@ -10,7 +11,7 @@ use bevy::prelude::*;
 use bevy_rapier2d::prelude::*;
 
 /// What the engines did this tick (for flames, the HUD and tests).
-#[derive(Resource, Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Component, Debug, Clone, Copy, PartialEq, Default)]
 pub struct EngineFiring {
     /// Main engine power in [0.5, 1], or 0 when off.
     pub main_power: f64,
@@ -38,57 +39,64 @@ pub struct EnginesPlugin;
 
 impl Plugin for EnginesPlugin {
     fn build(&self, app: &mut App) {
-        app.init_resource::<EngineFiring>()
-            .add_systems(FixedUpdate, fire.in_set(TickSet::Engines));
+        app.add_systems(FixedUpdate, fire.in_set(TickSet::Engines));
     }
 }
 
 fn fire(
     scene: Res<Scene>,
-    trial: Res<TrialState>,
-    applied: Res<AppliedCommand>,
-    rng: Option<ResMut<TrialRng>>,
-    mut hull: Query<(&Transform, &HullFrame, &mut ExternalForce), With<Hull>>,
-    mut firing: ResMut<EngineFiring>,
+    mut landers: Query<(
+        &TrialState,
+        &AppliedCommand,
+        Option<&mut TrialRng>,
+        &mut EngineFiring,
+    )>,
+    mut hulls: Query<(&OfLander, &Transform, &HullFrame, &mut ExternalForce), With<Hull>>,
 ) {
-    *firing = EngineFiring::default();
-    let (Some(mut rng), Ok((t, frame, mut ext))) = (rng, hull.single_mut()) else {
-        return;
-    };
-    // Drawn every tick, as the gym code does, so the stream does not depend on the input.
-    let d = Dispersion::draw(&scene, &mut rng.0);
-    // The first tick of a trial is the start push alone (the gym's reset steps with no action):
-    // the hull was spawned with the start force, which stays for that one step.
-    if trial.phase != TrialPhase::Flying {
-        return;
+    for (_, _, _, mut firing) in &mut landers {
+        *firing = EngineFiring::default();
     }
-    let pos = [f64::from(t.translation.x), f64::from(t.translation.y)];
-    let d2 = t.rotation * Vec3::X;
-    let angle = f64::from(d2.y).atan2(f64::from(d2.x));
-    let u = applied.u;
-    let main = lander::main_engine(&scene, pos, angle, u[0], d);
-    let side = lander::side_engine(&scene, pos, angle, u[1], d);
-    *firing = EngineFiring {
-        main_power: lander::main_power(u[0]).unwrap_or(0.0),
-        side_dir: lander::side_power(u[1], scene.engines.side_threshold).map_or(0.0, |p| p.0),
-        side_power: lander::side_power(u[1], scene.engines.side_threshold).map_or(0.0, |p| p.1),
-        main,
-        side,
-    };
-    // Rapier's reduced-coordinate (multibody) lander ignores direct velocity changes, so the
-    // impulse J enters as the constant force J / dt over the one step of this tick, which
-    // changes the momentum by exactly J. Written every tick: zero when no engine fires.
-    let c = lander::rotate(frame.0.center_of_mass, angle);
-    let com = Vec2::new((pos[0] + c[0]) as f32, (pos[1] + c[1]) as f32);
-    let per_step = 1.0 / scene.physics.dt;
-    let mut total = ExternalForce::default();
-    for e in [main, side].into_iter().flatten() {
-        let f = Vec2::new(
-            (e.impulse[0] * per_step) as f32,
-            (e.impulse[1] * per_step) as f32,
-        );
-        let p = Vec2::new(e.point[0] as f32, e.point[1] as f32);
-        total += ExternalForce::at_point(f, p, com);
+    for (of, t, frame, mut ext) in &mut hulls {
+        let Ok((trial, applied, Some(mut rng), mut firing)) = landers.get_mut(of.0) else {
+            continue;
+        };
+        // Drawn every tick, as the gym code does, so the stream does not depend on the input.
+        let d = Dispersion::draw(&scene, &mut rng.0);
+        // The first tick of a trial is the start push alone (the gym's reset steps with no
+        // action): the hull was spawned with the start force, which stays for that one step.
+        if trial.phase != TrialPhase::Flying {
+            continue;
+        }
+        let pos = [f64::from(t.translation.x), f64::from(t.translation.y)];
+        let d2 = t.rotation * Vec3::X;
+        let angle = f64::from(d2.y).atan2(f64::from(d2.x));
+        let u = applied.u;
+        let main = lander::main_engine(&scene, pos, angle, u[0], d);
+        let side = lander::side_engine(&scene, pos, angle, u[1], d);
+        let side_power = lander::side_power(u[1], scene.engines.side_threshold);
+        *firing = EngineFiring {
+            main_power: lander::main_power(u[0]).unwrap_or(0.0),
+            side_dir: side_power.map_or(0.0, |p| p.0),
+            side_power: side_power.map_or(0.0, |p| p.1),
+            main,
+            side,
+        };
+        // Rapier's reduced-coordinate (multibody) lander ignores direct velocity changes, so
+        // the impulse J enters as the constant force J / dt over the one step of this tick,
+        // which changes the momentum by exactly J. Written every tick: zero when no engine
+        // fires.
+        let c = lander::rotate(frame.0.center_of_mass, angle);
+        let com = Vec2::new((pos[0] + c[0]) as f32, (pos[1] + c[1]) as f32);
+        let per_step = 1.0 / scene.physics.dt;
+        let mut total = ExternalForce::default();
+        for e in [main, side].into_iter().flatten() {
+            let f = Vec2::new(
+                (e.impulse[0] * per_step) as f32,
+                (e.impulse[1] * per_step) as f32,
+            );
+            let p = Vec2::new(e.point[0] as f32, e.point[1] as f32);
+            total += ExternalForce::at_point(f, p, com);
+        }
+        *ext = total;
     }
-    *ext = total;
 }

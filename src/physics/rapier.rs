@@ -1,6 +1,7 @@
 //! Rapier in the tick: gravity, solver iterations and exactly one step of `physics.dt` per tick.
 
 use crate::config::{LegModel, SceneConfig};
+use crate::lander::OfLander;
 use bevy::ecs::schedule::ScheduleConfigs;
 use bevy::ecs::system::ScheduleSystem;
 use bevy::prelude::*;
@@ -78,10 +79,10 @@ impl RapierSetupPlugin {
             joints: scene.physics.legs == LegModel::Jointed,
         }
     }
-}
 
-impl Plugin for RapierSetupPlugin {
-    fn build(&self, app: &mut App) {
+    /// A Rapier world as the scene configures it: one step of `physics.dt` with the scene's
+    /// solver iterations, under the scene's gravity.
+    fn context(&self) -> (RapierContextSimulation, RapierConfiguration) {
         let integration_parameters = IntegrationParameters {
             dt: self.dt,
             num_solver_iterations: self.solver_iterations,
@@ -90,14 +91,36 @@ impl Plugin for RapierSetupPlugin {
         };
         let mut rapier_configuration = RapierConfiguration::new(1.0);
         rapier_configuration.gravity = Vec2::new(0.0, self.gravity);
+        let mut simulation = RapierContextSimulation::default();
+        simulation.integration_parameters = integration_parameters;
+        (simulation, rapier_configuration)
+    }
+}
+
+/// A lander's own Rapier world (the entity that holds its Rapier context): its trial's parts
+/// are bodies of that world only, so their numbering, solver order and contacts are the
+/// lander's alone, whatever else the App flies.
+#[derive(Component, Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LanderPhysics(pub Entity);
+
+/// Spawns lander `lander`'s Rapier world, configured from the scene, and ties it to the lander.
+pub(crate) fn spawn_lander_physics(world: &mut World, scene: &SceneConfig, lander: Entity) {
+    let context = world
+        .spawn((
+            Name::new("Rapier context"),
+            RapierSetupPlugin::from_scene(scene).context(),
+            OfLander(lander),
+        ))
+        .id();
+    world.entity_mut(lander).insert(LanderPhysics(context));
+}
+
+impl Plugin for RapierSetupPlugin {
+    fn build(&self, app: &mut App) {
+        // No context of the App's own: each lander has its world ([`spawn_lander_physics`]).
         app.add_plugins(
             RapierPhysicsPlugin::<NoUserData>::default()
-                .with_custom_initialization(
-                    RapierContextInitialization::InitializeDefaultRapierContext {
-                        integration_parameters,
-                        rapier_configuration,
-                    },
-                )
+                .with_custom_initialization(RapierContextInitialization::NoAutomaticRapierContext)
                 .with_default_system_setup(false)
                 .in_fixed_schedule(),
         );
@@ -130,10 +153,10 @@ impl Plugin for RapierSetupPlugin {
 
 /// bevy_rapier's systems in the order its default setup gives them (the init systems once per
 /// [`Staged`] rank, then once more for anything not staged), without the ones for what
-/// mbsc never uses: character controllers, several Rapier contexts, scaled colliders and
+/// mbsc never uses: character controllers, moving parts between Rapier contexts (a part is
+/// spawned linked to its lander's world and stays there), scaled colliders and
 /// `CollidingEntities` (each a system run per tick), and without the joint systems, which the
-/// plugin adds for jointed legs only. The context's configuration is made once, at startup, by
-/// the plugin itself.
+/// plugin adds for jointed legs only.
 fn rapier_systems() -> ScheduleConfigs<ScheduleSystem> {
     use bevy_rapier2d::plugin::systems;
     type Plugin = RapierPhysicsPlugin<NoUserData>;

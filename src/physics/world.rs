@@ -3,7 +3,8 @@
 
 use crate::config::{LegModel, SceneConfig};
 use crate::physics::lander::{self, V2};
-use crate::physics::rapier::{Staged, rank};
+use crate::lander::OfLander;
+use crate::physics::rapier::{LanderPhysics, Staged, rank};
 use crate::schedule::TickSet;
 use crate::seed;
 use crate::state::Observation;
@@ -42,8 +43,11 @@ pub struct Terrain {
 #[derive(Component, Debug)]
 pub struct TrialEntity(pub u8);
 
+/// What ties a part of a trial's world to its lander and to the lander's Rapier world.
+type Part = (OfLander, RapierContextEntityLink);
+
 /// The current trial's random stream: terrain, start, then per-tick engine dispersion.
-#[derive(Resource)]
+#[derive(Component)]
 pub struct TrialRng(pub ChaCha8Rng);
 
 /// The leg servo's stiffness (N m/rad) and damping (N m s/rad), force-based; the torque is
@@ -60,12 +64,7 @@ pub struct WorldPlugin;
 
 impl Plugin for WorldPlugin {
     fn build(&self, app: &mut App) {
-        app.add_systems(
-            FixedUpdate,
-            spawn_trial
-                .in_set(TickSet::Reset)
-                .run_if(|t: Res<TrialState>| t.phase == TrialPhase::Spawn),
-        );
+        app.add_systems(FixedUpdate, spawn_trial.in_set(TickSet::Reset));
     }
 }
 
@@ -73,30 +72,39 @@ fn v(p: V2) -> Vec2 {
     Vec2::new(p[0] as f32, p[1] as f32)
 }
 
+/// Spawns a new world for each lander whose trial is due, after despawning its old one.
 fn spawn_trial(
     mut commands: Commands,
     scene: Res<Scene>,
-    mut trial: ResMut<TrialState>,
-    mut obs: ResMut<Observation>,
-    old: Query<(Entity, &TrialEntity, Option<&Leg>)>,
+    mut landers: Query<(Entity, &LanderPhysics, &mut TrialState, &mut Observation)>,
+    old: Query<(Entity, &TrialEntity, &OfLander, Option<&Leg>)>,
 ) {
-    let mut old: Vec<_> = old
-        .iter()
-        .map(|(e, part, leg)| (part.0, leg.map_or(0.0, |l| l.i), e))
-        .collect();
-    old.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
-    for (_, _, e) in old {
-        commands.entity(e).despawn();
+    for (lander, physics, mut trial, mut obs) in &mut landers {
+        if trial.phase != TrialPhase::Spawn {
+            continue;
+        }
+        let mut parts: Vec<_> = old
+            .iter()
+            .filter(|(_, _, of, _)| of.0 == lander)
+            .map(|(e, part, _, leg)| (part.0, leg.map_or(0.0, |l| l.i), e))
+            .collect();
+        parts.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        for (_, _, e) in parts {
+            commands.entity(e).despawn();
+        }
+        let mut rng = seed::stream(trial.seed, seed::WORLD_STREAM);
+        let points = lander::terrain_points(&scene, &mut rng);
+        let start = lander::draw_start(&scene, &mut rng);
+        // Each part is the lander's, in the lander's own Rapier world.
+        let part = (OfLander(lander), RapierContextEntityLink(physics.0));
+        spawn_terrain(&mut commands, &scene, &points, part);
+        spawn_lander(&mut commands, &scene, &start, part);
+        obs.reset_to(&scene, &start);
+        commands
+            .entity(lander)
+            .insert((TrialRng(rng), TrialStart(start)));
+        trial.phase = TrialPhase::Kick;
     }
-    let mut rng = seed::stream(trial.seed, seed::WORLD_STREAM);
-    let points = lander::terrain_points(&scene, &mut rng);
-    let start = lander::draw_start(&scene, &mut rng);
-    spawn_terrain(&mut commands, &scene, &points);
-    spawn_lander(&mut commands, &scene, &start);
-    obs.reset_to(&scene, &start);
-    commands.insert_resource(TrialRng(rng));
-    commands.insert_resource(TrialStart(start));
-    trial.phase = TrialPhase::Kick;
 }
 
 /// Box2D mixes friction as the geometric mean; bevy_rapier has none, so the average is used
@@ -119,12 +127,13 @@ fn surface(friction_coefficient: f64, restitution: f64) -> (Friction, Restitutio
     )
 }
 
-fn spawn_terrain(commands: &mut Commands, scene: &SceneConfig, points: &[V2]) {
+fn spawn_terrain(commands: &mut Commands, scene: &SceneConfig, points: &[V2], part: Part) {
     let friction = friction(scene.world.terrain_friction);
     let groups = CollisionGroups::new(TERRAIN_GROUP, LANDER_GROUP);
     commands.spawn((
         Name::new("Terrain"),
         TrialEntity(rank::TERRAIN),
+        part,
         Terrain {
             points: points.to_vec(),
         },
@@ -141,6 +150,7 @@ fn spawn_terrain(commands: &mut Commands, scene: &SceneConfig, points: &[V2]) {
     commands.spawn((
         Name::new("Floor"),
         TrialEntity(rank::FLOOR),
+        part,
         Staged {
             rank: rank::FLOOR,
             body: Some(RigidBody::Fixed),
@@ -152,7 +162,7 @@ fn spawn_terrain(commands: &mut Commands, scene: &SceneConfig, points: &[V2]) {
     ));
 }
 
-fn spawn_lander(commands: &mut Commands, scene: &SceneConfig, start: &StartDraw) {
+fn spawn_lander(commands: &mut Commands, scene: &SceneConfig, start: &StartDraw, part: Part) {
     let l = &scene.lander;
     let groups = CollisionGroups::new(LANDER_GROUP, TERRAIN_GROUP);
     let pose = |p: V2, a: f64| {
@@ -177,6 +187,7 @@ fn spawn_lander(commands: &mut Commands, scene: &SceneConfig, start: &StartDraw)
         .spawn((
             Name::new("Hull"),
             TrialEntity(rank::HULL),
+            part,
             Hull,
             HullFrame(frame),
             pose(start.position, start.angle),
@@ -204,6 +215,7 @@ fn spawn_lander(commands: &mut Commands, scene: &SceneConfig, start: &StartDraw)
             commands.spawn((
                 Name::new("Leg"),
                 Leg { i },
+                part,
                 ChildOf(hull),
                 pose(center, angle),
                 Staged {
@@ -249,6 +261,7 @@ fn spawn_lander(commands: &mut Commands, scene: &SceneConfig, start: &StartDraw)
         commands.spawn((
             Name::new("Leg"),
             TrialEntity(rank::LEGS),
+            part,
             Leg { i },
             pose(leg.center, leg.angle),
             Staged {

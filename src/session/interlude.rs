@@ -41,7 +41,7 @@ impl Plugin for InterludePlugin {
 
 /// A trial that ended with an outcome (not a restart, not a stop) begins an interlude.
 fn begin(
-    trial: Res<TrialState>,
+    trial: Single<&TrialState>,
     scene: Res<Scene>,
     time: Res<Time<Virtual>>,
     mut i: ResMut<Interlude>,

@@ -15,6 +15,8 @@ use crate::seed;
 use crate::study::protocol::Stage;
 use crate::state::{ActiveCondition, ActiveVariant, Scene, TrialState};
 use crate::study::follower::{IndividualModel, ProtocolRun};
+use crate::lander::PrimaryLander;
+use bevy::ecs::query::QueryData;
 use bevy::ecs::system::SystemParam;
 use bevy::input::keyboard::{Key, KeyboardInput};
 use bevy::prelude::*;
@@ -49,11 +51,11 @@ impl Plugin for MainMenuPlugin {
 fn menu_from_settings(
     mut menu: ResMut<Menu>,
     settings: Res<InputSettings>,
-    condition: Res<ActiveCondition>,
-    variant: Res<ActiveVariant>,
+    lander: Single<(&ActiveCondition, &ActiveVariant)>,
     time: Res<Time<Fixed>>,
     scene: Res<Scene>,
 ) {
+    let (condition, variant) = *lander;
     let m = &mut menu.0;
     m.rule = scene.allocation.rule;
     m.hand = settings.0.dominant_hand;
@@ -136,19 +138,27 @@ pub fn individual_model_path(root: &Path, participant: &str) -> PathBuf {
     root.join(participant).join("models").join("individual.ron")
 }
 
+/// What starting a session changes of the lander the game flies.
+#[derive(QueryData)]
+#[query_data(mutable)]
+struct Flown {
+    library: &'static mut ModelLibrary,
+    condition: &'static mut ActiveCondition,
+    variant: &'static mut ActiveVariant,
+    log: &'static mut RunLog,
+    trial: &'static mut TrialState,
+}
+
 /// What starting a session changes.
 #[derive(SystemParam)]
 struct Start<'w, 's> {
-    library: ResMut<'w, ModelLibrary>,
+    primary: Res<'w, PrimaryLander>,
+    landers: Query<'w, 's, Flown>,
     root: Res<'w, SessionRoot>,
     session: ResMut<'w, Session>,
     scene: ResMut<'w, Scene>,
     settings: ResMut<'w, InputSettings>,
-    condition: ResMut<'w, ActiveCondition>,
-    variant: ResMut<'w, ActiveVariant>,
     time: ResMut<'w, Time<Fixed>>,
-    log: ResMut<'w, RunLog>,
-    trial: ResMut<'w, TrialState>,
     /// In a browser: the study server's answer for the participant (no folder to read here).
     remote: Option<Res<'w, recording::RemotePlan>>,
     commands: Commands<'w, 's>,
@@ -162,7 +172,10 @@ fn apply_menu(
     mut exit: MessageWriter<AppExit>,
 ) {
     for MenuInput(a) in input.read() {
-        let check = |id: &str, c: Condition| has_model(&start.library, &start.root.root, id, c);
+        let Ok(flown) = start.landers.get(start.primary.0) else {
+            return;
+        };
+        let check = |id: &str, c: Condition| has_model(flown.library, &start.root.root, id, c);
         let event = menu.0.apply(a.clone(), &check);
         // An offer to restart holds only while its message is shown (a start clears the
         // message itself, and is what the offer is for).
@@ -190,6 +203,11 @@ fn apply_menu(
 /// participant's folder ([`recording`]), the input mapping and timing, and free play's
 /// condition or the protocol.
 fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<Screen, String> {
+    let e = s.primary.0;
+    let mut l = s
+        .landers
+        .get_mut(e)
+        .map_err(|_| "the game has no lander to fly".to_string())?;
     let id = m.participant.as_str();
     let root = s.root.root.clone();
     let protocol_start = match mode {
@@ -218,9 +236,9 @@ fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<Screen, Str
         let m = crate::learning::model_file::LearnedModel::from_ron_str(text, &origin)?;
         m.check_tick(s.scene.physics.dt, &origin)?;
         let source = crate::learning::model_file::ModelSource::of(&ind, text.as_bytes());
-        s.library.insert_file(Condition::Individual, m, origin, source);
+        l.library.insert_file(Condition::Individual, m, origin, source);
     } else if ind.exists() {
-        s.library.load(Condition::Individual, &ind, &s.scene)?;
+        l.library.load(Condition::Individual, &ind, &s.scene)?;
         info!("models: individual from {}", ind.display());
     }
     let ticks_per_second = m.timing.ticks_per_second();
@@ -240,11 +258,11 @@ fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<Screen, Str
         )?)?),
     };
     s.session.dir = writer.as_ref().map(|w| w.dir().to_path_buf());
-    s.log.writer = writer;
+    l.log.writer = writer;
     // A new session's trials: counted from the first (or on from the introduction), with seeds
     // of their own.
     s.session.starts += 1;
-    let game_seed = *s.session.game_seed.get_or_insert(s.trial.run_seed);
+    let game_seed = *s.session.game_seed.get_or_insert(l.trial.run_seed);
     let run_seed = seed::session_seed(
         game_seed,
         seed::Session::Person {
@@ -256,24 +274,24 @@ fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<Screen, Str
         Some(ProtocolStart::ConditionsOnly { next_trial }) => next_trial,
         _ => 0,
     };
-    *s.trial = TrialState::starting_at(run_seed, first, None);
-    s.log.pilot = m.participant.clone();
+    *l.trial = TrialState::starting_at(run_seed, first, None);
+    l.log.pilot = m.participant.clone();
     s.settings.0.dominant_hand = m.hand;
     s.settings.0.invert_side_axis = m.invert_side_axis;
     s.settings.0.dead_zone = m.dead_zone;
-    s.log.settings = Some(crate::bookkeeping::log::InputRecord::of(&s.settings.0));
+    l.log.settings = Some(crate::bookkeeping::log::InputRecord::of(&s.settings.0));
     *s.time = Time::<Fixed>::from_hz(ticks_per_second);
-    s.variant.0 = m.variant;
+    l.variant.0 = m.variant;
     s.scene.0.allocation.rule = m.rule;
     s.session.participant = m.participant.clone();
     s.session.mode = Some(mode);
     s.session.announced = None;
-    s.commands.remove_resource::<ProtocolRun>();
+    s.commands.entity(e).remove::<ProtocolRun>();
     s.commands.remove_resource::<recording::ProtocolRecording>();
     let Some(rec) = rec else {
-        s.condition.0 = m.condition;
-        s.log.phase = None;
-        s.log.archive = None;
+        l.condition.0 = m.condition;
+        l.log.phase = None;
+        l.log.archive = None;
         return Ok(Screen::Playing);
     };
     // With the introduction recorded, on to the first block.
@@ -283,7 +301,7 @@ fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<Screen, Str
         Stage::Conditions
     };
     let p = recording::participant_protocol(&s.scene, id, ticks_per_second, stage);
-    s.log.archive = Some(Vec::new());
+    l.log.archive = Some(Vec::new());
     let individual = rec.in_intro.then(|| IndividualModel {
         source: format!("{id}: data-collection trials"),
         save_to: s.root.record.then_some(ind),
@@ -296,8 +314,8 @@ fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<Screen, Str
     } else {
         Notice::conditions_session(id, &p)
     };
-    let run = ProtocolRun::begin(p, &s.trial, &mut s.log, &mut s.condition, individual);
-    s.commands.insert_resource(run);
+    let run = ProtocolRun::begin(p, &l.trial, &mut l.log, &mut l.condition, individual);
+    s.commands.entity(e).insert(run);
     if s.root.record {
         s.commands.insert_resource(rec);
     }

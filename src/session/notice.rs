@@ -221,7 +221,7 @@ fn go_on(
     notice: Res<Notice>,
     mut next: ResMut<NextState<Screen>>,
     mut left: ResMut<LeftNotice>,
-    mut log: ResMut<crate::bookkeeping::trial::RunLog>,
+    mut log: Single<&mut crate::bookkeeping::trial::RunLog>,
 ) {
     let ahead = presses.any(
         &CONTINUE_KEYS,

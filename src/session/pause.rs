@@ -96,11 +96,17 @@ fn pause_on_unplug(
 
 /// What the pause screen's keys and buttons do.
 #[derive(bevy::ecs::system::SystemParam)]
-struct Leave<'w> {
-    trial: ResMut<'w, TrialState>,
-    log: ResMut<'w, RunLog>,
-    condition: Res<'w, ActiveCondition>,
-    start: Option<Res<'w, TrialStart>>,
+struct Leave<'w, 's> {
+    lander: Single<
+        'w,
+        's,
+        (
+            &'static mut TrialState,
+            &'static mut RunLog,
+            &'static ActiveCondition,
+            Option<&'static TrialStart>,
+        ),
+    >,
     menu: ResMut<'w, Menu>,
 }
 
@@ -143,13 +149,8 @@ fn pause_keys(
         PauseItem::RestartTrial => AbortCause::Restart,
         PauseItem::BackToMenu => AbortCause::Menu,
     };
-    abort_trial(
-        &mut l.trial,
-        &mut l.log,
-        &l.condition,
-        l.start.as_deref(),
-        cause,
-    );
+    let (trial, log, condition, start) = &mut *l.lander;
+    abort_trial(trial, log, condition, *start, cause);
     match cause {
         AbortCause::Restart => {
             pause.reason = None;

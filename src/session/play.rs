@@ -58,15 +58,16 @@ fn play_keys(
 /// gets a notice of what comes next (a break between blocks), and a finished protocol its own
 /// screen, which returns to the menu.
 fn end_of_protocol(
-    run: Option<ResMut<ProtocolRun>>,
+    run: Option<Single<(Entity, &mut ProtocolRun)>>,
     mut session: ResMut<super::Session>,
     mut menu: ResMut<Menu>,
     mut next: ResMut<NextState<Screen>>,
     mut commands: Commands,
 ) {
-    let Some(mut run) = run else {
+    let Some(run) = run else {
         return;
     };
+    let (lander, mut run) = run.into_inner();
     if let Some(e) = run.error.take() {
         warn!("{e}");
         menu.0.message = Some(e);
@@ -74,7 +75,7 @@ fn end_of_protocol(
     if run.finished() {
         let dir = session.dir.as_ref().and_then(|d| d.parent());
         commands.insert_resource(super::notice::Notice::finished(&session.participant, dir));
-        commands.remove_resource::<ProtocolRun>();
+        commands.entity(lander).remove::<ProtocolRun>();
         next.set(Screen::Notice);
         return;
     }

@@ -320,13 +320,12 @@ impl Plugin for RecordingPlugin {
 /// moves to the variant's folder before the first block's trial is recorded.
 fn leave_intro(
     rec: Option<ResMut<ProtocolRecording>>,
-    run: Option<ResMut<ProtocolRun>>,
-    mut log: ResMut<RunLog>,
-    library: Res<ModelLibrary>,
+    lander: Single<(Option<&mut ProtocolRun>, &mut RunLog, &ModelLibrary)>,
     time: Res<Time<Fixed>>,
     scene: Res<crate::state::Scene>,
     settings: Res<InputSettings>,
 ) {
+    let (run, mut log, library) = lander.into_inner();
     let (Some(mut rec), Some(mut run)) = (rec, run) else {
         return;
     };
@@ -350,7 +349,7 @@ fn leave_intro(
         &run.protocol,
         training_trials,
         &log,
-        &library,
+        library,
         &time,
         &scene,
     )

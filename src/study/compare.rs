@@ -13,9 +13,9 @@
 
 use super::runner::{Intro, fit_models, general_sources, run_intros};
 use super::spec::StudySpec;
-use crate::app::{self, RunSpec};
+use super::batch::{self, Session, Until, Waiting};
+use crate::app::RunSpec;
 use crate::bookkeeping::log::{TrialRow, read_rows};
-use crate::bookkeeping::trial::RunLog;
 use crate::bookkeeping::writer::RunWriter;
 use crate::condition::library::ModelLibrary;
 use crate::config::Condition;
@@ -26,7 +26,7 @@ use crate::input::pilot::Pilot;
 use crate::input::roster::{ScriptedPilot, scripted_pilot};
 use crate::experiment::participant_record::simulated_name;
 use crate::experiment::run_folder::COMPARE_RUN;
-use crate::experiment::{RunFolder, parallel};
+use crate::experiment::RunFolder;
 use crate::learning::model_file::ModelSource;
 use crate::seed;
 use serde::Serialize;
@@ -136,10 +136,10 @@ fn participant_models(
     lib
 }
 
-/// Flies `trials` trials of `condition` under `rule` with `pilot`, from trial `first` of the
-/// run seeded `run_seed`, logged to `dir`.
+/// `trials` trials of `condition` under `rule` with `pilot`, from trial `first` of the run
+/// seeded `run_seed`, logged to `dir`, as a session.
 #[allow(clippy::too_many_arguments)]
-fn fly(
+fn session<'a>(
     spec: &CompareSpec,
     rule: AllocationRule,
     condition: Condition,
@@ -149,22 +149,27 @@ fn fly(
     run_seed: u64,
     first: u32,
     dir: &Path,
-) -> Result<(), String> {
+    done: impl FnOnce() + Send + 'a,
+) -> Result<Session<'a>, String> {
     let mut rs = RunSpec::new(rule_scene(spec, rule), run_seed, Some(spec.trials));
     rs.condition = condition;
     rs.variant = variant(spec);
     rs.models = models.clone();
     rs.first_trial = first;
-    let mut app = app::headless_app(&rs);
-    app::set_pilot(&mut app, pilot);
-    {
-        let mut log = app.world_mut().resource_mut::<RunLog>();
-        log.pilot = name.to_string();
-        log.writer = Some(RunWriter::create(dir)?);
-    }
-    let cap = u64::from(spec.trials) * 7000;
-    app::run_to_end(&mut app, cap)?;
-    Ok(())
+    Ok(Session {
+        spec: rs,
+        pilot,
+        pilot_name: name.to_string(),
+        writer: Some(RunWriter::create(dir)?),
+        archive: false,
+        protocol: None,
+        until: Until::LastTrial,
+        tick_limit: u64::from(spec.trials) * 7000,
+        done: Box::new(move |_| {
+            done();
+            Ok(())
+        }),
+    })
 }
 
 /// A peer's run seed: from the comparison's seed and the pilot's name.
@@ -242,48 +247,59 @@ pub fn run(spec: &CompareSpec) -> crate::Result<Vec<Unit>> {
         }
     }
     let peer_models = s.setup.expert_library();
-    parallel(jobs, s.setup.threads, |(unit, rule)| {
-        let dir = rule_dir(&s.target.out, &unit, rule);
-        match &unit {
-            Unit::Participant(q) => {
-                let intro = &intros[q];
-                let models = &libraries[q];
-                if models.get(spec.condition).is_none() && spec.condition != Condition::Online {
-                    return Err(format!(
-                        "the {} condition has no model for participant {q} (run at least 2 participants)",
-                        spec.condition.as_str()
-                    ));
+    let (intros, libraries, peer_models, bar) = (&intros, &libraries, &peer_models, &bar);
+    let waiting = |unit: Unit, rule: AllocationRule| -> Waiting {
+        Box::new(move || {
+            let dir = rule_dir(&s.target.out, &unit, rule);
+            let done = move || bar.inc(1);
+            let flight = match &unit {
+                Unit::Participant(q) => {
+                    let intro = &intros[q];
+                    let models = &libraries[q];
+                    if models.get(spec.condition).is_none() && spec.condition != Condition::Online {
+                        return Err(format!(
+                            "the {} condition has no model for participant {q} (run at least 2 participants)",
+                            spec.condition.as_str()
+                        ));
+                    }
+                    session(
+                        spec,
+                        rule,
+                        spec.condition,
+                        models,
+                        Box::new(intro.pilot.clone()),
+                        &unit.folder(),
+                        seed::session_seed(s.seed, seed::Session::Simulated(*q)),
+                        intro.next_trial,
+                        &dir,
+                        done,
+                    )?
                 }
-                fly(
-                    spec,
-                    rule,
-                    spec.condition,
-                    models,
-                    Box::new(intro.pilot.clone()),
-                    &unit.folder(),
-                    seed::session_seed(s.seed, seed::Session::Simulated(*q)),
-                    intro.next_trial,
-                    &dir,
-                )?;
-            }
-            Unit::Peer(p) => {
-                let pilot = scripted_pilot(*p, s.scene());
-                fly(
+                Unit::Peer(p) => session(
                     spec,
                     rule,
                     peer_condition(spec.condition),
-                    &peer_models,
-                    pilot,
+                    peer_models,
+                    scripted_pilot(*p, s.scene()),
                     &unit.folder(),
                     peer_seed(s.seed, *p),
                     0,
                     &dir,
-                )?;
-            }
-        }
-        bar.inc(1);
-        Ok(())
-    })?;
+                    done,
+                )?,
+            };
+            Ok(Some(flight))
+        })
+    };
+    // A rule is the scene's: each rule's sessions fly in Apps of their own.
+    for &rule in &spec.rules {
+        let sessions: Vec<Waiting> = jobs
+            .iter()
+            .filter(|(_, r)| *r == rule)
+            .map(|(u, r)| waiting(u.clone(), *r))
+            .collect();
+        batch::fly(&rule_scene(spec, rule), sessions, s.setup.batching())?;
+    }
     bar.finish_and_clear();
     Ok(mine)
 }

@@ -29,8 +29,8 @@ pub struct IndividualModel {
     pub save_to: Option<PathBuf>,
 }
 
-/// The protocol in force. Without this resource the follower does nothing.
-#[derive(Resource, Debug, Clone)]
+/// A lander's protocol in force. On a lander without it the follower does nothing.
+#[derive(Component, Debug, Clone)]
 pub struct ProtocolRun {
     pub protocol: Protocol,
     /// What the protocol has been told of the run.
@@ -66,15 +66,14 @@ impl ProtocolRun {
         }
     }
 
-    /// As [`ProtocolRun::begin`], on an App's world (the study runner).
-    pub fn begin_in(world: &mut World, protocol: Protocol) {
-        let trial = world.resource::<TrialState>().clone();
-        let mut condition = *world.resource::<ActiveCondition>();
-        let run = world.resource_scope(|_, mut log: Mut<RunLog>| {
-            Self::begin(protocol, &trial, &mut log, &mut condition, None)
-        });
-        world.insert_resource(condition);
-        world.insert_resource(run);
+    /// As [`ProtocolRun::begin`], for lander `e` of an App's world (the study runner).
+    pub fn begin_in(world: &mut World, e: Entity, protocol: Protocol) {
+        let mut l = world.entity_mut(e);
+        let trial = l.get::<TrialState>().expect("a lander").clone();
+        let mut condition = *l.get::<ActiveCondition>().expect("a lander");
+        let mut log = l.get_mut::<RunLog>().expect("a lander");
+        let run = Self::begin(protocol, &trial, &mut log, &mut condition, None);
+        l.insert((condition, run));
     }
 
     pub fn finished(&self) -> bool {
@@ -92,37 +91,38 @@ impl Plugin for ProtocolFollowerPlugin {
 }
 
 fn follow(
-    run: Option<ResMut<ProtocolRun>>,
-    trial: Res<TrialState>,
-    mut log: ResMut<RunLog>,
-    mut condition: ResMut<ActiveCondition>,
-    mut library: ResMut<ModelLibrary>,
     scene: Res<Scene>,
+    mut landers: Query<(
+        &mut ProtocolRun,
+        &TrialState,
+        &mut RunLog,
+        &mut ActiveCondition,
+        &mut ModelLibrary,
+    )>,
 ) {
-    let Some(mut run) = run else {
-        return;
-    };
-    let run = &mut *run;
-    let success = trial.last_outcome == Some(Outcome::Success);
-    let Some(was) = run
-        .protocol
-        .feed(&mut run.fed, trial.trials_done, trial.total_ticks, success)
-    else {
-        return;
-    };
-    log.phase = Some(run.protocol.phase);
-    if was == Phase::DataCollection
-        && let Some(ind) = &run.individual
-    {
-        let (model, origin, error, source) = fit_individual(&log, &scene, ind);
-        run.error = error;
-        match source {
-            Some(src) => library.insert_file(Condition::Individual, model, origin, src),
-            None => library.insert(Condition::Individual, model, origin),
+    for (mut run, trial, mut log, mut condition, mut library) in &mut landers {
+        let run = &mut *run;
+        let success = trial.last_outcome == Some(Outcome::Success);
+        let Some(was) = run
+            .protocol
+            .feed(&mut run.fed, trial.trials_done, trial.total_ticks, success)
+        else {
+            continue;
+        };
+        log.phase = Some(run.protocol.phase);
+        if was == Phase::DataCollection
+            && let Some(ind) = &run.individual
+        {
+            let (model, origin, error, source) = fit_individual(&log, &scene, ind);
+            run.error = error;
+            match source {
+                Some(src) => library.insert_file(Condition::Individual, model, origin, src),
+                None => library.insert(Condition::Individual, model, origin),
+            }
         }
-    }
-    if let Some(c) = run.protocol.condition() {
-        condition.0 = c;
+        if let Some(c) = run.protocol.condition() {
+            condition.0 = c;
+        }
     }
 }
 

@@ -11,26 +11,24 @@
 //! Layout of DIR: `participant-XX/{participant.ron, intro/, models/, nonlinear/, linear/}`; each
 //! of `intro/`, `nonlinear/`, `linear/` holds `steps.csv` and `trials.csv`.
 
-use super::follower::{ProtocolFollowerPlugin, ProtocolRun};
+use super::batch::{self, Flown, Session, Until, Waiting};
 use super::participant::{Participant, participant_pilot};
 use super::protocol::{Phase, Protocol, Stage};
 use super::spec::StudySpec;
-use crate::app::{self, RunSpec};
+use crate::app::RunSpec;
 use crate::bookkeeping::files::write_new_file;
 use crate::bookkeeping::log::trajectory;
-use crate::bookkeeping::trial::RunLog;
 use crate::bookkeeping::writer::RunWriter;
 use crate::condition::library::ModelLibrary;
 use crate::config::population::ParticipantParams;
 use crate::config::{Basis, Condition, Named, SceneConfig, Variant};
 use crate::experiment::participant_record::{ExpertUsed, simulated_name};
 use crate::experiment::run_folder::STUDY_RUN;
-use crate::experiment::{ParticipantRecord, RunFolder, parallel, participant_dir};
+use crate::experiment::{ParticipantRecord, RunFolder, participant_dir};
 use crate::input::pilot::Pilot;
 use crate::learning::data::Trajectory;
 use crate::learning::model_file::LearnedModel;
 use crate::seed;
-use crate::state::TrialState;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -63,80 +61,54 @@ impl Pilot for SharedPilot {
 }
 
 
-/// A headless app for a participant's session, with the protocol follower.
-fn session_app(spec: &RunSpec) -> bevy::prelude::App {
-    app::headless_app_with(spec, |a| {
-        a.add_plugins(ProtocolFollowerPlugin);
-    })
+/// The introduction ends when the first block (or Online, or the end) comes.
+fn intro_over(p: Phase) -> bool {
+    matches!(p, Phase::Block(_) | Phase::Online | Phase::Finished)
 }
 
-/// Runs `protocol` in `app` (the follower feeds it and sets each trial's condition and phase)
-/// until `stop(phase)`.
-fn drive(
-    app: &mut bevy::prelude::App,
-    protocol: Protocol,
-    stop: impl Fn(Phase) -> bool,
-    tick_limit: u64,
-) -> Result<(), String> {
-    ProtocolRun::begin_in(app.world_mut(), protocol);
-    for _ in 0..tick_limit {
-        if stop(app.world().resource::<ProtocolRun>().protocol.phase) {
-            return Ok(());
-        }
-        app.update();
-        if let Some(e) = app.world().resource::<RunLog>().first_error() {
-            return Err(e);
-        }
-    }
-    Err(format!(
-        "the session did not finish within {tick_limit} ticks"
-    ))
-}
-
-/// The introduction of participant `q`: training and data collection, logged to `writer`.
-pub fn run_intro(spec: &StudySpec, q: usize, writer: Option<RunWriter>) -> Result<Intro, String> {
+/// The introduction of participant `q` as a session: training and data collection, logged to
+/// `writer`; `done` gets what it left.
+fn intro_session<'a>(
+    spec: &StudySpec,
+    q: usize,
+    writer: Option<RunWriter>,
+    done: impl FnOnce(Intro) -> Result<(), String> + Send + 'a,
+) -> Session<'a> {
     let scene = spec.setup.trial_scene();
     let params = scene.population.participant(spec.seed, q);
     let pilot = Arc::new(Mutex::new(participant_pilot(&scene, params, q)));
     let protocol = Protocol::new(spec.protocol().clone(), q, scene.timing.ticks_per_second);
-    let mut app = session_app(&RunSpec::new(scene, seed::session_seed(spec.seed, seed::Session::Simulated(q)), None));
-    app::set_pilot(&mut app, Box::new(SharedPilot(pilot.clone())));
-    {
-        let mut log = app.world_mut().resource_mut::<RunLog>();
-        log.pilot = simulated_name(q);
-        log.archive = Some(Vec::new());
-        log.writer = writer;
+    let seed = seed::session_seed(spec.seed, seed::Session::Simulated(q));
+    Session {
+        spec: RunSpec::new(scene, seed, None),
+        pilot: Box::new(SharedPilot(pilot.clone())),
+        pilot_name: simulated_name(q),
+        writer,
+        archive: true,
+        protocol: Some(protocol),
+        until: Until::Phase(intro_over),
+        tick_limit: 50_000_000,
+        done: Box::new(move |flown: Flown| {
+            let of = |phase: Phase| {
+                flown
+                    .archive
+                    .iter()
+                    .filter(move |(t, _)| t.phase == Some(phase))
+            };
+            let data: Vec<Trajectory> = of(Phase::DataCollection)
+                .map(|(_, rows)| trajectory(rows))
+                .collect();
+            let training_trials = of(Phase::Training).count() as u32;
+            let pilot = pilot.lock().expect("pilot lock").clone();
+            done(Intro {
+                params,
+                pilot,
+                data,
+                next_trial: flown.trial.index,
+                training_trials,
+            })
+        }),
     }
-    drive(
-        &mut app,
-        protocol,
-        |p| matches!(p, Phase::Block(_) | Phase::Online | Phase::Finished),
-        50_000_000,
-    )?;
-    let archive = app
-        .world_mut()
-        .resource_mut::<RunLog>()
-        .archive
-        .take()
-        .unwrap_or_default();
-    let data: Vec<Trajectory> = archive
-        .iter()
-        .filter(|(t, _)| t.phase == Some(Phase::DataCollection))
-        .map(|(_, rows)| trajectory(rows))
-        .collect();
-    let training_trials = archive
-        .iter()
-        .filter(|(t, _)| t.phase == Some(Phase::Training))
-        .count() as u32;
-    let next_trial = app.world().resource::<TrialState>().index;
-    let pilot = pilot.lock().expect("pilot lock").clone();
-    Ok(Intro {
-        params,
-        pilot,
-        data,
-        next_trial,
-        training_trials,
-    })
 }
 
 /// The participants whose data make participant `q`'s General model.
@@ -147,15 +119,17 @@ pub fn general_sources(q: usize, participants: usize, novices: usize) -> Vec<usi
         .collect()
 }
 
-/// Runs the conditions of participant `q` under `variant`, logged to `writer`.
-pub fn run_conditions(
+/// The conditions of participant `q` under `variant`, logged to `writer`, as a session (`None`
+/// when the protocol has no condition to fly).
+fn conditions_session<'a>(
     spec: &StudySpec,
     q: usize,
     intro: &Intro,
     models: &ModelLibrary,
     variant: Variant,
     writer: RunWriter,
-) -> Result<(), String> {
+    done: impl FnOnce() + Send + 'a,
+) -> Option<Session<'a>> {
     let scene = spec.setup.trial_scene();
     // The introduction is run: the conditions start at the first block, their trials numbered
     // on from the introduction's.
@@ -165,24 +139,27 @@ pub fn run_conditions(
         scene.timing.ticks_per_second,
         Stage::Conditions,
     );
-    let Some(first) = protocol.condition() else {
-        return Ok(());
-    };
+    let first = protocol.condition()?;
     let mut rs = RunSpec::new(scene, seed::session_seed(spec.seed, seed::Session::Simulated(q)), None);
     rs.condition = first;
     rs.variant = variant;
     rs.models = models.clone();
     rs.first_trial = intro.next_trial;
-    let mut app = session_app(&rs);
     let pilot = Arc::new(Mutex::new(intro.pilot.clone()));
-    app::set_pilot(&mut app, Box::new(SharedPilot(pilot)));
-    {
-        let mut log = app.world_mut().resource_mut::<RunLog>();
-        log.pilot = simulated_name(q);
-        log.writer = Some(writer);
-    }
-    drive(&mut app, protocol, |p| p == Phase::Finished, 200_000_000)?;
-    Ok(())
+    Some(Session {
+        spec: rs,
+        pilot: Box::new(SharedPilot(pilot)),
+        pilot_name: simulated_name(q),
+        writer: Some(writer),
+        archive: false,
+        protocol: Some(protocol),
+        until: Until::Phase(|p| p == Phase::Finished),
+        tick_limit: 200_000_000,
+        done: Box::new(move |_| {
+            done();
+            Ok(())
+        }),
+    })
 }
 
 /// `DIR/study.ron`: the study's parameters, so that every shard and every resume writes the
@@ -240,7 +217,7 @@ pub fn fit_models(
     (individual, general, sources)
 }
 
-/// The introductions of participants `qs`, on the spec's threads, each logged to what
+/// The introductions of participants `qs`, batched on the spec's threads, each logged to what
 /// `writer(q)` gives (nothing for `None`).
 pub fn run_intros(
     spec: &StudySpec,
@@ -249,12 +226,21 @@ pub fn run_intros(
     bar: &indicatif::ProgressBar,
 ) -> Result<BTreeMap<usize, Intro>, String> {
     let intros: Mutex<BTreeMap<usize, Intro>> = Mutex::new(BTreeMap::new());
-    parallel(qs, spec.setup.threads, |q| {
-        let intro = run_intro(spec, q, writer(q)?)?;
-        intros.lock().expect("intros").insert(q, intro);
-        bar.inc(1);
-        Ok(())
-    })?;
+    let (intros_ref, writer) = (&intros, &writer);
+    let sessions: Vec<Waiting> = qs
+        .into_iter()
+        .map(|q| -> Waiting {
+            Box::new(move || {
+                let done = move |i: Intro| {
+                    intros_ref.lock().expect("intros").insert(q, i);
+                    bar.inc(1);
+                    Ok(())
+                };
+                Ok(Some(intro_session(spec, q, writer(q)?, done)))
+            })
+        })
+        .collect();
+    batch::fly(&spec.setup.trial_scene(), sessions, spec.setup.batching())?;
     Ok(intros.into_inner().expect("intros"))
 }
 
@@ -368,12 +354,22 @@ pub fn run(spec: &StudySpec) -> crate::Result<Vec<usize>> {
         .iter()
         .flat_map(|&q| setup.variants.iter().map(move |&v| (q, v)))
         .collect();
-    parallel(jobs, setup.threads, |(q, v)| {
-        let w = RunWriter::create(&participant_folder(spec, q).join(v.as_str()))?;
-        run_conditions(spec, q, &intros[&q], &libraries[&q], v, w)?;
-        bar.inc(1);
-        Ok(())
-    })?;
+    let (intros, libraries, bar) = (&intros, &libraries, &bar);
+    let sessions: Vec<Waiting> = jobs
+        .into_iter()
+        .map(|(q, v)| -> Waiting {
+            Box::new(move || {
+                let w = RunWriter::create(&participant_folder(spec, q).join(v.as_str()))?;
+                let done = move || bar.inc(1);
+                let s = conditions_session(spec, q, &intros[&q], &libraries[&q], v, w, done);
+                if s.is_none() {
+                    bar.inc(1);
+                }
+                Ok(s)
+            })
+        })
+        .collect();
+    batch::fly(&spec.setup.trial_scene(), sessions, setup.batching())?;
     bar.finish_and_clear();
     Ok(mine)
 }

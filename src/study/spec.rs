@@ -3,6 +3,7 @@
 //! builds one from its arguments; `mbsc compare` one for its participants; `mbsc power` and
 //! `mbsc calibrate` one per replicate, each into its own work folder.
 
+use super::batch::{Batching, DEFAULT_BATCH, Packing};
 use crate::condition::library::ModelLibrary;
 use crate::config::{Condition, SceneConfig, Variant};
 use crate::experiment::RunTarget;
@@ -24,13 +25,18 @@ pub struct ExpertModel {
 }
 
 /// The settings every study of one command shares: the scene (its protocol checked), the
-/// variants, the Expert model, the threads and whether to draw progress.
+/// variants, the Expert model, the threads, the landers flown per App and whether to draw
+/// progress.
 #[derive(Debug, Clone)]
 pub struct StudySetup {
     scene: SceneConfig,
     pub variants: Vec<Variant>,
     pub expert: ExpertModel,
     pub threads: usize,
+    /// Sessions flown at once in one App, each a lander of its own ([`super::batch`]); no byte
+    /// of the output depends on it.
+    pub batch: usize,
+    pub packing: Packing,
     pub progress: bool,
 }
 
@@ -49,8 +55,19 @@ impl StudySetup {
             variants,
             expert,
             threads: threads.max(1),
+            batch: DEFAULT_BATCH,
+            packing: Packing::default(),
             progress,
         })
+    }
+
+    /// How this setup's sessions are packed into Apps and threads.
+    pub fn batching(&self) -> Batching {
+        Batching {
+            batch: self.batch.max(1),
+            threads: self.threads,
+            packing: self.packing,
+        }
     }
 
     /// The scene as given (its population draws the participants, its protocol runs them).

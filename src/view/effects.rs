@@ -39,8 +39,8 @@ impl Plugin for EffectsPlugin {
 fn track(
     time: Res<Time>,
     scene: Res<Scene>,
-    trial: Res<TrialState>,
-    obs: Res<Observation>,
+    trial: Single<&TrialState>,
+    obs: Single<&Observation>,
     mut fx: ResMut<Effects>,
 ) {
     let g = Vec2::new(scene.goal.position.0 as f32, scene.goal.position.1 as f32);

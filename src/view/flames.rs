@@ -67,7 +67,7 @@ fn shed(
     time: Res<Time>,
     fixed: Res<Time<Fixed>>,
     running: TicksRunning,
-    firing: Res<EngineFiring>,
+    firing: Single<&EngineFiring>,
     hull: Query<&PoseHistory, With<Hull>>,
     mut sparks: ResMut<Sparks>,
 ) {

@@ -279,11 +279,11 @@ pub(crate) fn phase_text(run: Option<&ProtocolRun>) -> String {
 #[allow(clippy::too_many_arguments)]
 fn update_status(
     scene: Res<Scene>,
-    trial: Res<TrialState>,
-    condition: Res<ActiveCondition>,
-    run: Option<Res<ProtocolRun>>,
-    cmd: Res<PilotCommand>,
-    obs: Res<crate::state::Observation>,
+    trial: Single<&TrialState>,
+    condition: Single<&ActiveCondition>,
+    run: Option<Single<&ProtocolRun>>,
+    cmd: Single<&PilotCommand>,
+    obs: Single<&crate::state::Observation>,
     mut text: Query<&mut Text, With<StatusText>>,
     mut bars: Query<(&StickBar, &mut Bar)>,
     mut limits: Query<(&LimitGauge, &mut Limit)>,
@@ -320,7 +320,7 @@ fn update_status(
         let line = status_line(
             &trial,
             shown.then_some(label.as_str()),
-            &phase_text(run.as_deref()),
+            &phase_text(run.as_deref().copied()),
             scene.physics.dt,
             scene.timing.ticks_per_second,
         );
@@ -333,7 +333,7 @@ fn update_status(
 fn update_banner(
     interlude: Res<crate::session::interlude::Interlude>,
     screen: Res<State<Screen>>,
-    trial: Res<TrialState>,
+    trial: Single<&TrialState>,
     mut state: ResMut<BannerState>,
     mut banner: Query<(&mut Text, &mut Visibility, &mut TextColor), With<OutcomeBanner>>,
 ) {

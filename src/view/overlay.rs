@@ -127,7 +127,7 @@ fn spawn(mut commands: Commands, panels: Query<(Entity, &Panel)>) {
 fn show(
     toggles: Res<PlayToggles>,
     screen: Res<State<Screen>>,
-    mut preview: ResMut<PlanPreview>,
+    mut preview: Single<&mut PlanPreview>,
     mut body: Query<&mut Visibility, (With<OverlayBody>, Without<OverlayHint>)>,
     mut hint: Query<&mut Visibility, (With<OverlayHint>, Without<OverlayBody>)>,
 ) {
@@ -191,13 +191,13 @@ pub(crate) fn verdict_kind(autonomy: bool, admitted: bool, input: f64) -> MdaVer
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 fn update(
     toggles: Res<PlayToggles>,
-    human: Res<PilotCommand>,
-    autonomy: Res<AutonomyCommand>,
-    applied: Res<AppliedCommand>,
-    agreement: Res<AgreementCounters>,
-    condition: Res<ActiveCondition>,
-    status: Res<ConditionStatus>,
-    online: Option<Res<OnlineLearner>>,
+    human: Single<&PilotCommand>,
+    autonomy: Single<&AutonomyCommand>,
+    applied: Single<&AppliedCommand>,
+    agreement: Single<&AgreementCounters>,
+    condition: Single<&ActiveCondition>,
+    status: Single<&ConditionStatus>,
+    online: Option<Single<&OnlineLearner>>,
     scene: Res<Scene>,
     mut bars: Query<(&Gauge, &mut Bar)>,
     mut title: Query<&mut Text, (With<Title>, Without<Verdict>, Without<Notes>)>,
@@ -311,7 +311,7 @@ pub(crate) fn clip_to_world(path: &[Vec2], w: f32, h: f32) -> (Vec<Vec2>, bool) 
 
 /// The planned path, from the lander's last state over the horizon, with a dot a tick, and a
 /// faint outline of the hull where the plan ends; all of it inside the world's frame.
-fn draw_ghost(preview: Res<PlanPreview>, scene: Res<Scene>, mut gizmos: Gizmos) {
+fn draw_ghost(preview: Single<&PlanPreview>, scene: Res<Scene>, mut gizmos: Gizmos) {
     if !preview.wanted || preview.path.len() < 2 {
         return;
     }

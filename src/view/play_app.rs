@@ -119,7 +119,10 @@ pub(crate) fn run(a: GameOptions) -> Result<(), String> {
 /// The game in `app` (a window's or a page's): the core, the session's screens and the view.
 pub(crate) fn game_app(mut game: App, spec: app::RunSpec, start: Screen, root: SessionRoot) -> App {
     let ticks_per_second = spec.scene.timing.ticks_per_second;
-    game.add_plugins(CorePlugin { spec })
+    game.add_plugins(CorePlugin {
+        scene: spec.scene.clone(),
+        lander: Some(spec),
+    })
         .add_plugins(SessionPlugin { start, root })
         .add_plugins((
             WorldViewPlugin,
@@ -177,7 +180,7 @@ fn finish_and_run(
         game.add_plugins(super::frame_stats::FrameStatsPlugin);
     }
     {
-        let mut log = game.world_mut().resource_mut::<RunLog>();
+        let mut log = crate::lander::get_mut::<RunLog>(game.world_mut());
         log.pilot = "human".into();
         log.settings = Some(crate::bookkeeping::log::InputRecord::of(&scene.input));
     }
@@ -187,7 +190,7 @@ fn finish_and_run(
     if let Some(w) = writer {
         app::set_writer(&mut game, w);
     }
-    let error = game.world().resource::<RunLog>().error.clone();
+    let error = crate::lander::get::<RunLog>(game.world()).error.clone();
     let exit = game.run();
     if let Some(e) = error.lock().ok().and_then(|e| e.clone()) {
         return Err(e);

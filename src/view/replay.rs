@@ -91,7 +91,6 @@ pub(crate) fn run(o: ReplayOptions) -> Result<(), String> {
     app.insert_resource(Scene(o.scene))
         .insert_resource(replay)
         .insert_resource(TickGate { running: false })
-        .init_resource::<EngineFiring>()
         .add_plugins(super::window::WorldViewPlugin)
         .add_systems(Startup, (spawn_lander, spawn_panels))
         .add_systems(
@@ -111,7 +110,13 @@ pub(crate) fn run(o: ReplayOptions) -> Result<(), String> {
 }
 
 fn spawn_lander(mut commands: Commands) {
-    commands.spawn((Name::new("Hull"), Hull, Transform::default()));
+    // The hull carries the engines' state (the game's lander entity does), for the flames.
+    commands.spawn((
+        Name::new("Hull"),
+        Hull,
+        EngineFiring::default(),
+        Transform::default(),
+    ));
     for i in [-1.0, 1.0] {
         commands.spawn((Name::new("Leg"), Leg { i }, Transform::default()));
     }
@@ -294,7 +299,7 @@ fn state_at(r: &Replay, scene: &SceneConfig) -> ([f64; 2], f64) {
 fn pose(
     scene: Res<Scene>,
     replay: Res<Replay>,
-    mut firing: ResMut<EngineFiring>,
+    mut firing: Single<&mut EngineFiring>,
     mut hull: Query<&mut Transform, (With<Hull>, Without<Leg>)>,
     mut legs: Query<(&Leg, &mut Transform), Without<Hull>>,
 ) {
@@ -313,7 +318,7 @@ fn pose(
     let s = &replay.trial().steps[replay.head.between().0];
     let (u1, u2) = (s.applied1, s.applied2);
     let side = lander::side_power(u2, scene.engines.side_threshold);
-    *firing = EngineFiring {
+    **firing = EngineFiring {
         main_power: lander::main_power(u1).unwrap_or(0.0),
         side_dir: side.map_or(0.0, |p| p.0),
         side_power: side.map_or(0.0, |p| p.1),

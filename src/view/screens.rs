@@ -154,7 +154,7 @@ fn mouse(
 #[allow(clippy::type_complexity, clippy::too_many_arguments)]
 fn update_menu(
     menu: Res<Menu>,
-    library: Res<ModelLibrary>,
+    library: Single<&ModelLibrary>,
     root: Res<SessionRoot>,
     scene: Res<crate::state::Scene>,
     lines: Query<(&MenuLine, &Children, &mut BackgroundColor)>,

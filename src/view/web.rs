@@ -106,7 +106,7 @@ pub fn start(options: &str) -> Result<(), JsValue> {
         .add_systems(Startup, run_protocol)
         .add_systems(Last, publish_progress);
     {
-        let mut log = game.world_mut().resource_mut::<RunLog>();
+        let mut log = crate::lander::get_mut::<RunLog>(game.world_mut());
         log.pilot = o.participant.clone();
     }
     if let Some(p) = pilot {
@@ -125,9 +125,9 @@ fn run_protocol(mut out: MessageWriter<MenuInput>) {
 /// What the page reads between frames.
 fn publish_progress(
     screen: Res<State<Screen>>,
-    log: Res<RunLog>,
+    log: Single<&RunLog>,
     menu: Res<Menu>,
-    run: Option<Res<crate::study::follower::ProtocolRun>>,
+    run: Option<Single<&crate::study::follower::ProtocolRun>>,
 ) {
     let error = run
         .as_ref()

@@ -51,7 +51,7 @@ pub fn app_with_pilot(scene: SceneConfig, seed: u64, trials: u32, pilot: Scripte
 /// the first recorded one.
 pub fn tick_until_flying(app: &mut App) {
     for _ in 0..10 {
-        if app.world().resource::<TrialState>().phase == TrialPhase::Flying {
+        if mbsc::lander::get::<TrialState>(app.world()).phase == TrialPhase::Flying {
             return;
         }
         app.update();
@@ -60,7 +60,7 @@ pub fn tick_until_flying(app: &mut App) {
 }
 
 pub fn state(app: &App) -> [f64; 6] {
-    app.world().resource::<Observation>().x
+    mbsc::lander::get::<Observation>(app.world()).x
 }
 
 /// A pilot that replays a fixed command.

@@ -26,7 +26,7 @@ fn push(app: &mut App, pad: Entity, axes: &[(GamepadAxis, f32)]) -> [f64; 2] {
             )));
     }
     app.update();
-    app.world().resource::<PilotCommand>().u
+    mbsc::lander::get::<PilotCommand>(app.world()).u
 }
 
 const STICKS: [(GamepadAxis, f32); 4] = [

@@ -198,7 +198,7 @@ fn flying_free_play(root: &Path, ticks: usize) -> App {
     for _ in 0..ticks {
         a.update();
     }
-    assert_eq!(a.world().resource::<TrialState>().phase, TrialPhase::Flying);
+    assert_eq!(mbsc::lander::get::<TrialState>(a.world()).phase, TrialPhase::Flying);
     a
 }
 
@@ -224,7 +224,7 @@ fn free_play_folder(root: &Path) -> std::path::PathBuf {
 fn stopping_the_game_mid_trial_records_it_as_aborted() {
     let tmp = tempfile::tempdir().unwrap();
     let mut a = flying_free_play(tmp.path(), 30);
-    let steps_so_far = a.world().resource::<TrialState>().step;
+    let steps_so_far = mbsc::lander::get::<TrialState>(a.world()).step;
     // What a closed window, SIGTERM and Ctrl-C all become: `AppExit`.
     a.world_mut().write_message(AppExit::from_code(130));
     a.update();
@@ -255,7 +255,7 @@ fn closing_the_window_mid_trial_records_it_as_aborted() {
     for _ in 0..25 {
         a.update();
     }
-    assert_eq!(a.world().resource::<TrialState>().phase, TrialPhase::Flying);
+    assert_eq!(mbsc::lander::get::<TrialState>(a.world()).phase, TrialPhase::Flying);
     a.world_mut().write_message(WindowCloseRequested { window });
     a.update();
     a.update();
@@ -291,7 +291,7 @@ fn each_start_of_free_play_records_a_new_folder_counted_from_the_first_trial() {
         go_to(&mut a, Item::FreePlay);
         press(&mut a, KeyCode::Enter, 1);
         assert_eq!(screen(&a), Screen::Playing);
-        assert_eq!(a.world().resource::<TrialState>().index, 0);
+        assert_eq!(mbsc::lander::get::<TrialState>(a.world()).index, 0);
         for _ in 0..20 {
             a.update();
         }

@@ -19,7 +19,7 @@ use mbsc::state::TrialState;
 /// Whether control ticks are stopped: five frames record no tick and move no trial on.
 fn ticks_stopped(a: &mut App) -> bool {
     let at = |a: &App| {
-        let t = a.world().resource::<TrialState>();
+        let t = mbsc::lander::get::<TrialState>(a.world());
         (t.total_ticks, t.step, t.index, t.phase)
     };
     let before = at(a);
@@ -51,14 +51,14 @@ fn picking_a_condition_and_starting_enters_it() {
     go_to(&mut a, Item::FreePlay);
     press(&mut a, KeyCode::Enter, 1);
     assert_eq!(screen(&a), Screen::Playing, "{}", menu_message(&a));
-    assert_eq!(a.world().resource::<ActiveCondition>().0, Condition::Expert);
+    assert_eq!(mbsc::lander::get::<ActiveCondition>(a.world()).0, Condition::Expert);
     assert_eq!(
         a.world().resource::<mbsc::state::Scene>().allocation.rule,
         AllocationRule::Blend
     );
     assert!(!ticks_stopped(&mut a), "ticks run in play");
     assert!(
-        a.world().resource::<AutonomyCommand>().0.is_some(),
+        mbsc::lander::get::<AutonomyCommand>(a.world()).0.is_some(),
         "the expert model's autonomy runs"
     );
     let sessions: Vec<_> = std::fs::read_dir(tmp.path().join("P01")).unwrap().collect();
@@ -77,26 +77,26 @@ fn pause_resume_restart_and_back_to_menu() {
     assert_eq!(screen(&a), Screen::Playing);
     press(&mut a, KeyCode::Escape, 1);
     assert_eq!(screen(&a), Screen::Paused);
-    let frozen = a.world().resource::<TrialState>().total_ticks;
+    let frozen = mbsc::lander::get::<TrialState>(a.world()).total_ticks;
     for _ in 0..10 {
         a.update();
     }
     assert_eq!(
-        a.world().resource::<TrialState>().total_ticks,
+        mbsc::lander::get::<TrialState>(a.world()).total_ticks,
         frozen,
         "nothing moves while paused"
     );
     press(&mut a, KeyCode::Escape, 1);
     assert_eq!(screen(&a), Screen::Playing);
-    assert!(a.world().resource::<TrialState>().total_ticks > frozen);
+    assert!(mbsc::lander::get::<TrialState>(a.world()).total_ticks > frozen);
     // Restart trial.
     press(&mut a, KeyCode::Escape, 1);
     press(&mut a, KeyCode::ArrowDown, 1);
-    let index = a.world().resource::<TrialState>().index;
+    let index = mbsc::lander::get::<TrialState>(a.world()).index;
     press(&mut a, KeyCode::Enter, 1);
     assert_eq!(screen(&a), Screen::Playing);
     assert_eq!(
-        a.world().resource::<TrialState>().index,
+        mbsc::lander::get::<TrialState>(a.world()).index,
         index + 1,
         "a new trial"
     );
@@ -140,7 +140,7 @@ fn the_pad_drives_the_menu_and_unplugging_pauses_until_replugged() {
     pad_button(&mut a, pad, GamepadButton::South);
     assert_eq!(screen(&a), Screen::Playing);
     assert_eq!(
-        a.world().resource::<ActiveCondition>().0,
+        mbsc::lander::get::<ActiveCondition>(a.world()).0,
         Condition::General
     );
     for _ in 0..5 {
@@ -233,7 +233,7 @@ fn the_protocol_runs_from_the_menu_and_saves_the_individual_model() {
     let mut seen = vec![];
     for k in 0..20_000 {
         a.update();
-        let c = a.world().resource::<ActiveCondition>().0;
+        let c = mbsc::lander::get::<ActiveCondition>(a.world()).0;
         if seen.last() != Some(&c) {
             seen.push(c);
         }

@@ -53,7 +53,7 @@ fn one_tick_of_full_main_thrust_gives_impulse_over_mass() {
     set_command(&mut app, [1.0, 0.0]);
     app.update();
     let after = state(&app);
-    let j = app.world().resource::<EngineFiring>().total_impulse();
+    let j = mbsc::lander::get::<EngineFiring>(app.world()).total_impulse();
     assert!(j[1] > 1.0, "the main engine fired: {j:?}");
     let dv = after[4] - before[4] - g * dt;
     let expected = j[1] / mass;
@@ -76,7 +76,7 @@ fn side_engines_turn_the_lander_as_the_spec_says() {
             app.update();
         }
         let after = state(&app);
-        let firing = app.world().resource::<EngineFiring>();
+        let firing = mbsc::lander::get::<EngineFiring>(app.world());
         assert_eq!(firing.side_dir, u2);
         // u2 > 0 (right engine) turns clockwise and pushes +x; u2 < 0 the opposite.
         assert!(
@@ -201,15 +201,14 @@ fn lander_resting_on_its_legs_neither_jitters_nor_drifts() {
             max_dp = max_dp.max((x[0] - rest[0]).hypot(x[1] - rest[1]));
             max_da = max_da.max((x[2] - rest[2]).abs());
         }
-        let trial = app.world().resource::<mbsc::state::TrialState>();
+        let trial = mbsc::lander::get::<mbsc::state::TrialState>(app.world());
         assert_eq!(
             trial.trials_done, 0,
             "seed {seed}: the trial is still running: {:?}",
             trial.last_outcome
         );
         assert!(
-            app.world()
-                .resource::<mbsc::state::Observation>()
+            mbsc::lander::get::<mbsc::state::Observation>(app.world())
                 .contacts
                 .leg,
             "seed {seed}: on its legs"
@@ -244,7 +243,7 @@ fn rigid_and_jointed_legs_fly_the_same_trial() {
             })
             .collect();
         let (mut worst_p, mut ticks) = (0.0f64, 0);
-        let done = |a: &bevy::app::App| a.world().resource::<TrialState>().trials_done > 0;
+        let done = |a: &bevy::app::App| mbsc::lander::get::<TrialState>(a.world()).trials_done > 0;
         while !(done(&apps[0]) && done(&apps[1])) && ticks < 2000 {
             for a in &mut apps {
                 if !done(a) {
@@ -255,7 +254,7 @@ fn rigid_and_jointed_legs_fly_the_same_trial() {
             worst_p = worst_p.max((r[0] - j[0]).hypot(r[1] - j[1]));
             ticks += 1;
         }
-        let outcome = |a: &bevy::app::App| a.world().resource::<TrialState>().last_outcome;
+        let outcome = |a: &bevy::app::App| mbsc::lander::get::<TrialState>(a.world()).last_outcome;
         assert!(outcome(&apps[0]).is_some(), "seed {seed}: the trial ended");
         assert_eq!(outcome(&apps[0]), outcome(&apps[1]), "seed {seed}");
         assert!(

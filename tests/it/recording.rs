@@ -17,8 +17,7 @@ use std::path::Path;
 
 
 fn phase(a: &App) -> Option<Phase> {
-    a.world()
-        .get_resource::<ProtocolRun>()
+    mbsc::lander::try_get::<ProtocolRun>(a.world())
         .map(|r| r.protocol.phase)
 }
 
@@ -83,10 +82,10 @@ fn a_restarted_trial_in_a_block_is_flown_again_and_left_out_of_every_count() {
     fly_until(&mut a, |a| {
         phase(a) == Some(Phase::Block(0))
             && screen(a) == Screen::Playing
-            && a.world().resource::<TrialState>().phase == TrialPhase::Flying
-            && a.world().resource::<TrialState>().step > 20
+            && mbsc::lander::get::<TrialState>(a.world()).phase == TrialPhase::Flying
+            && mbsc::lander::get::<TrialState>(a.world()).step > 20
     });
-    let restarted = a.world().resource::<TrialState>().index;
+    let restarted = mbsc::lander::get::<TrialState>(a.world()).index;
     press(&mut a, KeyCode::Escape, 1);
     assert_eq!(screen(&a), Screen::Paused);
     press(&mut a, KeyCode::ArrowDown, 1);
@@ -97,7 +96,7 @@ fn a_restarted_trial_in_a_block_is_flown_again_and_left_out_of_every_count() {
         Some(Phase::Block(0)),
         "the block still has its trial to fly"
     );
-    let t = a.world().resource::<TrialState>();
+    let t = mbsc::lander::get::<TrialState>(a.world());
     assert_eq!(
         t.index,
         restarted + 1,
@@ -105,8 +104,7 @@ fn a_restarted_trial_in_a_block_is_flown_again_and_left_out_of_every_count() {
     );
     assert_eq!(t.last_outcome, None, "no outcome left on screen");
     fly_until(&mut a, |a| {
-        a.world()
-            .get_resource::<ProtocolRun>()
+        mbsc::lander::try_get::<ProtocolRun>(a.world())
             .is_none_or(|r| r.finished())
     });
     let session = root.join("P04/nonlinear/trials.csv");
@@ -180,7 +178,7 @@ fn child_game_flies_until_killed(root: &str) {
     while std::time::Instant::now() < end {
         press_through_notices(&mut a);
         a.update();
-        let t = a.world().resource::<TrialState>().clone();
+        let t = mbsc::lander::get::<TrialState>(a.world()).clone();
         if !said && t.trials_done >= 1 && t.phase == TrialPhase::Flying && t.step >= 40 {
             println!("READY {} {}", t.index, t.step);
             use std::io::Write;
@@ -547,7 +545,7 @@ fn the_protocol_says_what_comes_next_and_esc_on_a_notice_goes_back_to_the_menu()
             .showing()
         {
             // The last outcome shows; the next trial waits for it.
-            assert_ne!(a.world().resource::<TrialState>().phase, TrialPhase::Flying);
+            assert_ne!(mbsc::lander::get::<TrialState>(a.world()).phase, TrialPhase::Flying);
             held_ticks += 1;
         }
         if screen(&a) == Screen::Notice {
@@ -620,17 +618,17 @@ fn each_condition_of_the_games_protocol_flies_with_its_autonomy() {
     ] {
         fly_until(&mut a, |a| {
             phase(a) == Some(want)
-                && a.world().resource::<TrialState>().phase == TrialPhase::Flying
-                && a.world().resource::<TrialState>().step > 20
+                && mbsc::lander::get::<TrialState>(a.world()).phase == TrialPhase::Flying
+                && mbsc::lander::get::<TrialState>(a.world()).step > 20
         });
-        let c = a.world().resource::<mbsc::state::ActiveCondition>().0;
-        let status = a.world().resource::<mbsc::condition::ConditionStatus>();
+        let c = mbsc::lander::get::<mbsc::state::ActiveCondition>(a.world()).0;
+        let status = mbsc::lander::get::<mbsc::condition::ConditionStatus>(a.world());
         assert_eq!(status.installed, Some((c, Variant::Nonlinear)), "{want:?}");
-        let ua = a.world().resource::<mbsc::state::AutonomyCommand>().0;
+        let ua = mbsc::lander::get::<mbsc::state::AutonomyCommand>(a.world()).0;
         assert_eq!(ua.is_some(), c != mbsc::config::Condition::UserOnly, "{want:?} {c}: {ua:?}");
         seen.push(c);
     }
-    assert!(a.world().get_resource::<mbsc::condition::online::OnlineLearner>().is_some());
+    assert!(mbsc::lander::try_get::<mbsc::condition::online::OnlineLearner>(a.world()).is_some());
     seen.sort_by_key(|c| format!("{c}"));
     seen.dedup();
     assert_eq!(seen.len(), 5, "{seen:?}");

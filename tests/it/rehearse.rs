@@ -54,7 +54,7 @@ fn a_rehearsal_records_what_the_menus_run_protocol_records() {
     press(&mut a, KeyCode::Enter, 1);
     for _ in 0..1_000_000 {
         past_phase_notices(&mut a);
-        if a.world().resource::<RunLog>().phase == Some(Phase::Finished) && screen(&a) == Screen::Notice {
+        if mbsc::lander::get::<RunLog>(a.world()).phase == Some(Phase::Finished) && screen(&a) == Screen::Notice {
             break;
         }
         a.update();

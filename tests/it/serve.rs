@@ -400,7 +400,7 @@ fn fly_online(
     };
     for n in 0..2_000_000u32 {
         past_phase_notices(&mut a);
-        if a.world().resource::<RunLog>().phase == Some(Phase::Finished) && screen(&a) == Screen::Notice {
+        if mbsc::lander::get::<RunLog>(a.world()).phase == Some(Phase::Finished) && screen(&a) == Screen::Notice {
             break;
         }
         a.update();
@@ -521,7 +521,7 @@ fn a_page_closed_mid_trial_leaves_it_aborted_and_a_reload_gets_the_resume_offer(
         past_phase_notices(&mut a);
         a.update();
         sent.extend(o.take());
-        if ended(&sent) == 2 && a.world().resource::<mbsc::state::TrialState>().step > 30 {
+        if ended(&sent) == 2 && mbsc::lander::get::<mbsc::state::TrialState>(a.world()).step > 30 {
             break;
         }
     }

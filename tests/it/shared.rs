@@ -70,7 +70,7 @@ fn switching_condition_takes_effect_on_the_next_tick() {
     for _ in 0..5 {
         a.update();
         assert_eq!(
-            a.world().resource::<AutonomyCommand>().0,
+            mbsc::lander::get::<AutonomyCommand>(a.world()).0,
             None,
             "no autonomy under User Only"
         );
@@ -81,26 +81,22 @@ fn switching_condition_takes_effect_on_the_next_tick() {
         (Condition::Online, Variant::Nonlinear),
         (Condition::UserOnly, Variant::Nonlinear),
     ] {
-        a.world_mut().resource_mut::<ActiveCondition>().0 = c;
-        a.world_mut().resource_mut::<ActiveVariant>().0 = v;
+        mbsc::lander::get_mut::<ActiveCondition>(a.world_mut()).0 = c;
+        mbsc::lander::get_mut::<ActiveVariant>(a.world_mut()).0 = v;
         a.update();
-        let ua = a.world().resource::<AutonomyCommand>().0;
+        let ua = mbsc::lander::get::<AutonomyCommand>(a.world()).0;
         assert_eq!(
             ua.is_some(),
             c != Condition::UserOnly,
             "{c} {v}: autonomy {ua:?} on the first tick after the switch"
         );
         assert_eq!(
-            a.world()
-                .resource::<ConditionStatus>()
+            mbsc::lander::get::<ConditionStatus>(a.world())
                 .installed
                 .map(|i| i.0),
             Some(c)
         );
-        let rows = &a
-            .world()
-            .resource::<mbsc::bookkeeping::trial::RunLog>()
-            .rows;
+        let rows = &mbsc::lander::get::<mbsc::bookkeeping::trial::RunLog>(a.world()).rows;
         assert_eq!(
             rows.last().unwrap().condition,
             c,
@@ -120,8 +116,8 @@ fn a_condition_without_its_model_runs_no_autonomy_and_says_why() {
     );
     tick_until_flying(&mut a);
     a.update();
-    assert_eq!(a.world().resource::<AutonomyCommand>().0, None);
-    let status = a.world().resource::<ConditionStatus>();
+    assert_eq!(mbsc::lander::get::<AutonomyCommand>(a.world()).0, None);
+    let status = mbsc::lander::get::<ConditionStatus>(a.world());
     assert!(
         status
             .error
@@ -240,20 +236,18 @@ fn online_learns_as_the_scene_says(online: OnlineConfig) -> (u32, u32) {
     // This trial's samples and cut ones as counted here: `trials.csv`'s `online_*` columns.
     let mut counted = mbsc::state::OnlineSamples::default();
     for _ in 0..6000 {
-        let t = a.world().resource::<TrialState>();
+        let t = mbsc::lander::get::<TrialState>(a.world());
         let (trial, flying_tick) = (t.index, t.phase == TrialPhase::Flying);
         if t.phase == TrialPhase::Done {
             break;
         }
-        let before = a
-            .world()
-            .get_resource::<OnlineLearner>()
+        let before = mbsc::lander::try_get::<OnlineLearner>(a.world())
             .map(|l| (l.updates, l.learner.model.k.clone()));
         a.update();
         let (Some((n0, k0)), true, Some(l)) = (
             before,
             flying_tick,
-            a.world().get_resource::<OnlineLearner>(),
+            mbsc::lander::try_get::<OnlineLearner>(a.world()),
         ) else {
             prev = None;
             continue;
@@ -264,10 +258,10 @@ fn online_learns_as_the_scene_says(online: OnlineConfig) -> (u32, u32) {
             l.learner.model.k != k0,
             "K changes exactly when a sample is learned"
         );
-        let x = a.world().resource::<mbsc::state::Observation>().prev;
-        let adm = a.world().resource::<AppliedCommand>().admitted;
-        let applied = a.world().resource::<AppliedCommand>().u;
-        let human = a.world().resource::<mbsc::state::PilotCommand>().u;
+        let x = mbsc::lander::get::<mbsc::state::Observation>(a.world()).prev;
+        let adm = mbsc::lander::get::<AppliedCommand>(a.world()).admitted;
+        let applied = mbsc::lander::get::<AppliedCommand>(a.world()).u;
+        let human = mbsc::lander::get::<mbsc::state::PilotCommand>(a.world()).u;
         // A thrust cut: the engine the raw input fires is not the one the applied control
         // fires (the main engine fires above 0, the side engines past 0.5).
         let fires = |u: [f64; 2]| (u[0] > 0.0, if u[1].abs() > 0.5 { u[1].signum() } else { 0.0 });
@@ -303,7 +297,7 @@ fn online_learns_as_the_scene_says(online: OnlineConfig) -> (u32, u32) {
         }
         prev = Some((trial, admitted, x, after_reset, cut));
         assert_eq!(
-            a.world().resource::<mbsc::state::OnlineSamples>().of(trial),
+            mbsc::lander::get::<mbsc::state::OnlineSamples>(a.world()).of(trial),
             counted.of(trial),
             "{online:?}: the trial's counts for trials.csv"
         );

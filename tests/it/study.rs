@@ -301,3 +301,58 @@ fn a_killed_study_is_refused_by_the_report_and_finished_by_resume() {
     assert_eq!(code, 2);
     assert!(err.contains("participant-01: no folder"), "{err}");
 }
+
+/// Issue 33: the sessions fly as landers of a batch; every file is the same for any batch
+/// size, packing, thread count or shard (the first run: one lander per App, one thread).
+#[test]
+fn batch_sizes_threads_and_shards_write_the_same_files() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tmp.path().join("short.ron");
+    std::fs::write(&scene, SHORT).unwrap();
+    let s = scene.to_str().unwrap();
+    let run = |name: &str, extra: &[&str], shards: usize| {
+        let out = tmp.path().join(name);
+        for i in 0..shards {
+            let shard = format!("{i}/{shards}");
+            let mut args = vec![
+                "study", "--participants", "3", "--variant", "both", "--seed", "4", "--scene", s,
+                "--out", out.to_str().unwrap(),
+            ];
+            args.extend_from_slice(extra);
+            if shards > 1 {
+                args.extend_from_slice(&["--shard", &shard]);
+            }
+            let (code, _, err) = mbsc(&args);
+            assert_eq!(code, 0, "{name}: {err}");
+        }
+        tree(&out)
+    };
+    let one = run("b1", &["--batch", "1", "--threads", "1"], 1);
+    assert!(one.keys().any(|k| k.ends_with("linear/steps.csv")), "{:?}", one.keys());
+    for (name, extra, shards) in [
+        ("b2-t2", &["--batch", "2", "--threads", "2"][..], 1),
+        ("b16-idle", &["--batch", "16", "--threads", "1", "--packing", "idle"][..], 1),
+        ("b2-shards", &["--batch", "2", "--threads", "2"][..], 2),
+    ] {
+        let other = run(name, extra, shards);
+        assert_eq!(
+            one.keys().collect::<Vec<_>>(),
+            other.keys().collect::<Vec<_>>(),
+            "{name}: the same files"
+        );
+        for (k, bytes) in &one {
+            assert!(other[k] == *bytes, "{name}: {k} differs from one lander per App");
+        }
+    }
+    // A comparison's sessions (a fixed number of trials, no protocol) batch the same way.
+    let compare = |name: &str, b: &str| {
+        let out = tmp.path().join(name);
+        let (code, _, err) = mbsc(&[
+            "compare", "--participants", "3", "--trials", "2", "--rules", "per-axis,blend",
+            "--seed", "4", "--scene", s, "--batch", b, "--out", out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{name}: {err}");
+        tree(&out)
+    };
+    assert_eq!(compare("c1", "1"), compare("c5", "5"));
+}

@@ -110,7 +110,12 @@ fn whole_participants(
     input: &Path,
     allow_incomplete: bool,
 ) -> Result<(Vec<std::path::PathBuf>, String), String> {
-    let dirs = participant_dirs(input)?;
+    // A study killed before its first participant's folder is incomplete too (its study.ron
+    // names the participants), not a folder of something else.
+    let dirs = match participant_dirs(input) {
+        Err(_) if read::expected_participants(input).is_some_and(|n| n > 0) => Vec::new(),
+        dirs => dirs?,
+    };
     refuse_mixed(input, &dirs)?;
     let variants = read::expected_variants(input, &dirs);
     let mut whole = Vec::new();
