@@ -77,8 +77,8 @@ pub(crate) struct PlayArgs {
     /// Frames to run before the screenshot.
     #[arg(long, allow_negative_numbers = true, default_value_t = 90)]
     pub(crate) frames: u32,
-    /// Which screen to open (and screenshot): menu (the default without --pilot; with
-    /// --pilot, the pilot flies the sessions the menu starts), play,
+    /// Which screen to open (and screenshot): menu (the default without --pilot and
+    /// --screenshot; with --pilot, the pilot flies the sessions the menu starts), play,
     /// overlay (play with the experimenter overlay and the trail on), or pause (play, then the
     /// pause menu before the screenshot).
     #[arg(long, value_enum)]
