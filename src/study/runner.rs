@@ -225,23 +225,47 @@ pub fn run_intros(
     writer: impl Fn(usize) -> Result<Option<RunWriter>, String> + Sync,
     bar: &indicatif::ProgressBar,
 ) -> Result<BTreeMap<usize, Intro>, String> {
-    let intros: Mutex<BTreeMap<usize, Intro>> = Mutex::new(BTreeMap::new());
-    let (intros_ref, writer) = (&intros, &writer);
-    let sessions: Vec<Waiting> = qs
-        .into_iter()
-        .map(|q| -> Waiting {
+    let who: Vec<(&StudySpec, usize)> = qs.iter().map(|&q| (spec, q)).collect();
+    let intros = fly_intros(&who, |_, q| writer(q), bar)?;
+    Ok(qs.into_iter().zip(intros).collect())
+}
+
+/// The introductions of `who` (each a study and one of its participants), flown from one queue
+/// of batches on the first study's setup (every study's trial scene must be the same), each
+/// logged to what `writer` gives; returned in the order of `who`.
+fn fly_intros(
+    who: &[(&StudySpec, usize)],
+    writer: impl Fn(&StudySpec, usize) -> Result<Option<RunWriter>, String> + Sync,
+    bar: &indicatif::ProgressBar,
+) -> Result<Vec<Intro>, String> {
+    let Some(&(first, _)) = who.first() else {
+        return Ok(Vec::new());
+    };
+    let slots: Vec<Mutex<Option<Intro>>> = who.iter().map(|_| Mutex::new(None)).collect();
+    let (slots_ref, writer) = (&slots, &writer);
+    let sessions: Vec<Waiting> = who
+        .iter()
+        .enumerate()
+        .map(|(i, &(spec, q))| -> Waiting {
             Box::new(move || {
-                let done = move |i: Intro| {
-                    intros_ref.lock().expect("intros").insert(q, i);
+                let done = move |intro: Intro| {
+                    *slots_ref[i].lock().expect("intro") = Some(intro);
                     bar.inc(1);
                     Ok(())
                 };
-                Ok(Some(intro_session(spec, q, writer(q)?, done)))
+                Ok(Some(intro_session(spec, q, writer(spec, q)?, done)))
             })
         })
         .collect();
-    batch::fly(&spec.setup.trial_scene(), sessions, spec.setup.batching())?;
-    Ok(intros.into_inner().expect("intros"))
+    batch::fly(&first.setup.trial_scene(), sessions, first.setup.batching())?;
+    slots
+        .into_iter()
+        .map(|m| {
+            m.into_inner()
+                .expect("intro")
+                .ok_or_else(|| "an introduction did not finish".to_string())
+        })
+        .collect()
 }
 
 /// Participant `q`'s models (Individual from its data trials, General from its sources' data,
@@ -289,8 +313,16 @@ fn prepare_participant(
     Ok(lib)
 }
 
-/// Runs the study (this shard's participants not yet whole); returns the participants run.
-pub fn run(spec: &StudySpec) -> crate::Result<Vec<usize>> {
+/// One study of a run: the participants this shard runs (those not yet whole) and the ones
+/// whose introductions they need (themselves and their General models' sources).
+struct Planned<'s> {
+    spec: &'s StudySpec,
+    mine: Vec<usize>,
+    needed: Vec<usize>,
+}
+
+/// Opens the study's folder (refusing one of other parameters) and finds what to run in it.
+fn plan(spec: &StudySpec) -> crate::Result<Planned<'_>> {
     let setup = &spec.setup;
     let file = StudyFile {
         participants: spec.participants,
@@ -325,18 +357,54 @@ pub fn run(spec: &StudySpec) -> crate::Result<Vec<usize>> {
     }
     needed.sort_unstable();
     needed.dedup();
-    let jobs_total = needed.len() + mine.len() * setup.variants.len();
+    Ok(Planned { spec, mine, needed })
+}
+
+/// Runs the study (this shard's participants not yet whole); returns the participants run.
+pub fn run(spec: &StudySpec) -> crate::Result<Vec<usize>> {
+    let mut ran = run_together(std::slice::from_ref(spec))?;
+    Ok(ran.pop().unwrap_or_default())
+}
+
+/// Runs several studies of one setup (a power run's replicates) as one: every study's
+/// introductions fly from one queue of batches, then every participant's models are fitted on
+/// the setup's threads, then every study's conditions fly from one queue. Each study's files are
+/// the ones it would write alone. Returns, per study, the participants run.
+pub fn run_together(specs: &[StudySpec]) -> crate::Result<Vec<Vec<usize>>> {
+    let Some(first) = specs.first() else {
+        return Ok(Vec::new());
+    };
+    let setup = &first.setup;
+    let scene = setup.trial_scene();
+    if let Some(other) = specs.iter().find(|s| s.setup.trial_scene() != scene) {
+        return Err(format!(
+            "studies flown together share one scene; {} has another",
+            other.target.out.display()
+        )
+        .into());
+    }
+    let planned = specs.iter().map(plan).collect::<crate::Result<Vec<_>>>()?;
+    let jobs_total: usize = planned
+        .iter()
+        .map(|p| p.needed.len() + p.mine.len() * p.spec.setup.variants.len())
+        .sum();
     let bar = crate::terminal::progress_bar(
         setup.progress,
         jobs_total as u64,
         "{bar:40} {pos}/{len} sessions {elapsed} {msg}",
     );
-    // Stage 1: introductions (logged for this shard's participants).
-    let intros = run_intros(
-        spec,
-        needed.clone(),
-        |q| {
-            if mine.contains(&q) {
+    // Stage 1: introductions (logged for this shard's participants), every study's in one queue.
+    let who: Vec<(usize, &StudySpec, usize)> = planned
+        .iter()
+        .enumerate()
+        .flat_map(|(i, p)| p.needed.iter().map(move |&q| (i, p.spec, q)))
+        .collect();
+    let pairs: Vec<(&StudySpec, usize)> = who.iter().map(|&(_, s, q)| (s, q)).collect();
+    let flown = fly_intros(
+        &pairs,
+        |spec, q| {
+            let mine = planned.iter().any(|p| std::ptr::eq(p.spec, spec) && p.mine.contains(&q));
+            if mine {
                 RunWriter::create(&participant_folder(spec, q).join("intro")).map(Some)
             } else {
                 Ok(None)
@@ -344,24 +412,39 @@ pub fn run(spec: &StudySpec) -> crate::Result<Vec<usize>> {
         },
         &bar,
     )?;
-    // Models and the participant files.
-    let mut libraries = BTreeMap::new();
-    for &q in &mine {
-        libraries.insert(q, prepare_participant(spec, q, &intros)?);
+    let mut intros: Vec<BTreeMap<usize, Intro>> = planned.iter().map(|_| BTreeMap::new()).collect();
+    for ((i, _, q), intro) in who.into_iter().zip(flown) {
+        intros[i].insert(q, intro);
     }
-    // Stage 2: the conditions, per variant.
-    let jobs: Vec<(usize, Variant)> = mine
+    // Models and the participant files, on the threads.
+    let models: Vec<(usize, usize)> = planned
         .iter()
-        .flat_map(|&q| setup.variants.iter().map(move |&v| (q, v)))
+        .enumerate()
+        .flat_map(|(i, p)| p.mine.iter().map(move |&q| (i, q)))
         .collect();
+    let libraries: Mutex<BTreeMap<(usize, usize), ModelLibrary>> = Mutex::new(BTreeMap::new());
+    crate::experiment::parallel(models, setup.threads, |(i, q)| {
+        let lib = prepare_participant(planned[i].spec, q, &intros[i])?;
+        libraries.lock().expect("libraries").insert((i, q), lib);
+        Ok(())
+    })?;
+    let libraries = libraries.into_inner().expect("libraries");
+    // Stage 2: the conditions, per variant, every study's in one queue.
     let (intros, libraries, bar) = (&intros, &libraries, &bar);
-    let sessions: Vec<Waiting> = jobs
-        .into_iter()
-        .map(|(q, v)| -> Waiting {
+    let sessions: Vec<Waiting> = planned
+        .iter()
+        .enumerate()
+        .flat_map(|(i, p)| {
+            p.mine.iter().flat_map(move |&q| {
+                p.spec.setup.variants.iter().map(move |&v| (i, p.spec, q, v))
+            })
+        })
+        .map(|(i, spec, q, v)| -> Waiting {
             Box::new(move || {
                 let w = RunWriter::create(&participant_folder(spec, q).join(v.as_str()))?;
                 let done = move || bar.inc(1);
-                let s = conditions_session(spec, q, &intros[&q], &libraries[&q], v, w, done);
+                let lib = &libraries[&(i, q)];
+                let s = conditions_session(spec, q, &intros[i][&q], lib, v, w, done);
                 if s.is_none() {
                     bar.inc(1);
                 }
@@ -369,7 +452,7 @@ pub fn run(spec: &StudySpec) -> crate::Result<Vec<usize>> {
             })
         })
         .collect();
-    batch::fly(&spec.setup.trial_scene(), sessions, setup.batching())?;
+    batch::fly(&scene, sessions, setup.batching())?;
     bar.finish_and_clear();
-    Ok(mine)
+    Ok(planned.into_iter().map(|p| p.mine).collect())
 }

@@ -68,6 +68,11 @@ fn shards_and_a_resumed_run_give_the_files_of_one_run() {
     );
     power(&sharded, &["--shard", "0/2"]);
     assert_eq!(files(&one), files(&sharded));
+    // One thread, two landers an App: the replicates fly one at a time (together above, their
+    // sessions in one queue), with the same files.
+    let narrow = tmp.path().join("narrow");
+    power(&narrow, &["--threads", "1", "--batch", "2"]);
+    assert_eq!(files(&one), files(&narrow));
     // A run stopped in its second replicate: the first's file is kept, the one in flight left
     // a study behind; --resume finishes it with the same files.
     let stopped = tmp.path().join("stopped");

@@ -205,6 +205,9 @@ fn replay(
     })
 }
 
+/// A candidate's replicate studies flown together (their studies on disk at once).
+const REPLICATES_AT_ONCE: usize = 4;
+
 /// Flies candidate `x` of generation `g` on every replicate seed; writes its file.
 fn evaluate(
     spec: &CalibrateSpec,
@@ -219,28 +222,39 @@ fn evaluate(
         .setup
         .with_population(PopulationConfig::Operators(population))
         .single_threaded();
-    let mut replicates = Vec::new();
-    for r in 0..spec.replicates {
-        let work = spec
-            .target
+    let work = |r: u32| {
+        spec.target
             .out
             .join("work")
-            .join(format!("gen-{g:03}-{k:02}-rep-{r:02}"));
-        if work.exists() {
-            std::fs::remove_dir_all(&work)
-                .map_err(|e| format!("cannot clear {}: {e}", work.display()))?;
+            .join(format!("gen-{g:03}-{k:02}-rep-{r:02}"))
+    };
+    let mut replicates = Vec::new();
+    // The replicate studies fly a few at a time, their sessions packed into one queue of
+    // batches (`runner::run_together`).
+    let all: Vec<u32> = (0..spec.replicates).collect();
+    for group in all.chunks(REPLICATES_AT_ONCE) {
+        let mut studies = Vec::new();
+        for &r in group {
+            let w = work(r);
+            if w.exists() {
+                std::fs::remove_dir_all(&w)
+                    .map_err(|e| format!("cannot clear {}: {e}", w.display()))?;
+            }
+            studies.push(StudySpec::new(
+                setup.clone(),
+                spec.participants,
+                calibration_seed(spec.seed, r),
+                RunTarget::whole(&w),
+            ));
         }
-        let study = StudySpec::new(
-            setup.clone(),
-            spec.participants,
-            calibration_seed(spec.seed, r),
-            RunTarget::whole(&work),
-        );
-        runner::run(&study)?;
-        let people = read_study(&participant_dirs(&work)?)?;
-        replicates.push(targets(&people, crate::config::Variant::Nonlinear));
-        std::fs::remove_dir_all(&work)
-            .map_err(|e| format!("cannot remove {}: {e}", work.display()))?;
+        runner::run_together(&studies)?;
+        for &r in group {
+            let w = work(r);
+            let people = read_study(&participant_dirs(&w)?)?;
+            replicates.push(targets(&people, crate::config::Variant::Nonlinear));
+            std::fs::remove_dir_all(&w)
+                .map_err(|e| format!("cannot remove {}: {e}", w.display()))?;
+        }
     }
     let ev = Evaluation {
         generation: g,

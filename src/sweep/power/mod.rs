@@ -10,7 +10,8 @@
 //!
 //! Layout of DIR: `power.ron` (the parameters: shards and resumes must match),
 //! `replicates/replicate-XXXX.json` (one per finished replicate, written whole at its end),
-//! `work/` (the replicate in flight; removed when it ends), then `power.md`, `power.json` and
+//! `work/` (the replicates in flight, a few at a time, their sessions flown as one queue of
+//! batches; each removed when it ends), then `power.md`, `power.json` and
 //! the figures once every replicate is there.
 
 use crate::config::{Condition, Named};
@@ -90,6 +91,11 @@ pub(crate) fn replicate_seed(seed: u64, r: u32) -> u64 {
     seed::mix64(seed::mix64(seed) ^ seed::mix64(u64::from(r) + 1))
 }
 
+/// Where replicate `r`'s study flies (removed once the replicate is written).
+fn work_folder(out: &Path, r: u32) -> PathBuf {
+    out.join("work").join(format!("replicate-{r:04}"))
+}
+
 fn replicate_file(out: &Path, r: u32) -> PathBuf {
     out.join("replicates")
         .join(format!("replicate-{r:04}.json"))
@@ -143,20 +149,31 @@ fn verdicts(rows: &[Finding]) -> Vec<Verdict> {
         .collect()
 }
 
-/// Runs replicate `r` in `work` and analyses it at every size.
-fn run_replicate(spec: &PowerSpec, r: u32, work: &Path) -> Result<Replicate, String> {
-    let seed = replicate_seed(spec.seed, r);
+/// Replicate `r`'s study: the largest size, from the replicate's seed, into `work`.
+fn replicate_study(spec: &PowerSpec, r: u32, work: &Path) -> Result<StudySpec, String> {
     let largest = *spec.sizes.last().ok_or("no sizes")?;
-    let study = StudySpec::new(spec.setup.quiet(), largest, seed, RunTarget::whole(work));
-    runner::run(&study)?;
+    let seed = replicate_seed(spec.seed, r);
+    Ok(StudySpec::new(spec.setup.quiet(), largest, seed, RunTarget::whole(work)))
+}
+
+/// Analyses replicate `r`'s study (flown into `work`) at every size, on `threads` threads.
+fn analyse_replicate(spec: &PowerSpec, r: u32, work: &Path, threads: usize) -> Result<Replicate, String> {
     let dirs = participant_dirs(work)?;
     let everyone = read_study(&dirs)?;
-    let sizes = analyse_sizes(&everyone, &spec.sizes, &spec.setup.variants, spec.setup.threads)?;
+    let sizes = analyse_sizes(&everyone, &spec.sizes, &spec.setup.variants, threads)?;
     Ok(Replicate {
         replicate: r,
-        seed,
+        seed: replicate_seed(spec.seed, r),
         sizes,
     })
+}
+
+/// How many replicates fly together: enough sessions that every thread's batch is full at the
+/// start, and at least one replicate per thread for their analyses.
+fn replicates_at_once(spec: &PowerSpec) -> usize {
+    let largest = spec.sizes.last().copied().unwrap_or(1).max(1);
+    let threads = spec.setup.threads.max(1);
+    threads.max((threads * spec.setup.batching().batch).div_ceil(largest))
 }
 
 /// The report's tests on the first `n` participants for each size `n`, on up to `threads`
@@ -247,19 +264,33 @@ pub(crate) fn run(spec: &PowerSpec) -> crate::Result<(u32, u32)> {
         todo.len() as u64,
         "{bar:40} {pos}/{len} replicates, {elapsed} so far, about {eta} left",
     );
-    for &r in &todo {
-        let work = out.join("work").join(format!("replicate-{r:04}"));
-        // A replicate stopped in flight left its study behind: it is run again from the start.
-        if work.exists() {
-            std::fs::remove_dir_all(&work)
-                .map_err(|e| format!("cannot clear {}: {e}", work.display()))?;
+    // Replicates fly a few at a time, their sessions packed into one queue of batches
+    // (`runner::run_together`); each is then analysed and written whole, and its study removed.
+    for group in todo.chunks(replicates_at_once(spec)) {
+        let mut studies = Vec::new();
+        for &r in group {
+            let work = work_folder(out, r);
+            // A replicate stopped in flight left its study behind: it is run again from the start.
+            if work.exists() {
+                std::fs::remove_dir_all(&work)
+                    .map_err(|e| format!("cannot clear {}: {e}", work.display()))?;
+            }
+            studies.push(replicate_study(spec, r, &work)?);
         }
-        let result = run_replicate(spec, r, &work)?;
-        let text = serde_json::to_string_pretty(&result).map_err(|e| e.to_string())?;
-        folder.write_result(&replicate_file(out, r), &text)?;
-        std::fs::remove_dir_all(&work)
-            .map_err(|e| format!("cannot remove {}: {e}", work.display()))?;
-        bar.inc(1);
+        runner::run_together(&studies)?;
+        let threads = (setup.threads / group.len()).max(1);
+        parallel(group.to_vec(), setup.threads, |r| {
+            let work = work_folder(out, r);
+            let result = analyse_replicate(spec, r, &work, threads)?;
+            let text = serde_json::to_string_pretty(&result).map_err(|e| e.to_string())?;
+            folder
+                .write_result(&replicate_file(out, r), &text)
+                .map_err(|e| e.to_string())?;
+            std::fs::remove_dir_all(&work)
+                .map_err(|e| format!("cannot remove {}: {e}", work.display()))?;
+            bar.inc(1);
+            Ok(())
+        })?;
     }
     bar.finish_and_clear();
     // The work folder is empty once no replicate is in flight (another shard may still use it).
