@@ -186,7 +186,12 @@ fn rapier_systems() -> ScheduleConfigs<ScheduleSystem> {
             )
                 .chain(),
             (
-                systems::apply_collider_user_changes,
+                // mbsc changes no collider after its part is handed over, but a rigid leg's
+                // moving transform makes this system take the leg's collider mutably every
+                // tick, which marks it modified in Rapier. So it runs on a hand-over's tick
+                // only, when it applies the new parts' components as before.
+                systems::apply_collider_user_changes
+                    .run_if(any_match_filter::<Added<RapierColliderHandle>>),
                 systems::apply_initial_rigid_body_impulses,
                 systems::apply_rigid_body_user_changes,
             )
