@@ -5,6 +5,13 @@ use crate::common::{mbsc, report, tree};
 /// A short protocol: no training, 3 data trials, 2 trials per condition, 3 online trials.
 const SHORT: &str = "(protocol: (training_minutes: 0.0, data_collection_trials: 3, trials_per_condition: 2, online_trials: 3))";
 
+/// Writes the short protocol's scene into `dir`; its path.
+fn short_scene(dir: &std::path::Path) -> std::path::PathBuf {
+    let scene = dir.join("short.ron");
+    std::fs::write(&scene, SHORT).unwrap();
+    scene
+}
+
 fn trials_csv(dir: &std::path::Path) -> Vec<(String, String, String)> {
     let mut r = csv::Reader::from_path(dir.join("trials.csv")).unwrap();
     r.records()
@@ -16,8 +23,7 @@ fn trials_csv(dir: &std::path::Path) -> Vec<(String, String, String)> {
 #[test]
 fn a_study_runs_the_protocol_and_the_report_reads_it() {
     let tmp = tempfile::tempdir().unwrap();
-    let scene = tmp.path().join("short.ron");
-    std::fs::write(&scene, SHORT).unwrap();
+    let scene = short_scene(tmp.path());
     let out = tmp.path().join("study");
     // Four participants at seed 5 into `out`, with the short scene.
     let study = |more: &[&str]| {
@@ -150,8 +156,7 @@ fn a_study_runs_the_protocol_and_the_report_reads_it() {
 #[test]
 fn shards_together_equal_one_run() {
     let tmp = tempfile::tempdir().unwrap();
-    let scene = tmp.path().join("short.ron");
-    std::fs::write(&scene, SHORT).unwrap();
+    let scene = short_scene(tmp.path());
     let whole = tmp.path().join("whole");
     let split = tmp.path().join("split");
     let s = scene.to_str().unwrap();
@@ -218,8 +223,7 @@ fn shards_together_equal_one_run() {
 #[test]
 fn a_killed_study_is_refused_by_the_report_and_finished_by_resume() {
     let tmp = tempfile::tempdir().unwrap();
-    let scene = tmp.path().join("short.ron");
-    std::fs::write(&scene, SHORT).unwrap();
+    let scene = short_scene(tmp.path());
     let s = scene.to_str().unwrap();
     let whole = tmp.path().join("whole");
     let args = |out: &std::path::Path| {
@@ -307,8 +311,7 @@ fn a_killed_study_is_refused_by_the_report_and_finished_by_resume() {
 #[test]
 fn batch_sizes_threads_and_shards_write_the_same_files() {
     let tmp = tempfile::tempdir().unwrap();
-    let scene = tmp.path().join("short.ron");
-    std::fs::write(&scene, SHORT).unwrap();
+    let scene = short_scene(tmp.path());
     let s = scene.to_str().unwrap();
     let run = |name: &str, extra: &[&str], shards: usize| {
         let out = tmp.path().join(name);
