@@ -226,16 +226,16 @@ pub fn run_intros(
     bar: &indicatif::ProgressBar,
 ) -> Result<BTreeMap<usize, Intro>, String> {
     let who: Vec<(&StudySpec, usize)> = qs.iter().map(|&q| (spec, q)).collect();
-    let intros = fly_intros(&who, |_, q| writer(q), bar)?;
+    let intros = fly_intros(&who, |i| writer(qs[i]), bar)?;
     Ok(qs.into_iter().zip(intros).collect())
 }
 
 /// The introductions of `who` (each a study and one of its participants), flown from one queue
-/// of batches on the first study's setup (every study's trial scene must be the same), each
-/// logged to what `writer` gives; returned in the order of `who`.
+/// of batches on the first study's setup (every study's trial scene must be the same), the
+/// `i`-th logged to what `writer(i)` gives; returned in the order of `who`.
 fn fly_intros(
     who: &[(&StudySpec, usize)],
-    writer: impl Fn(&StudySpec, usize) -> Result<Option<RunWriter>, String> + Sync,
+    writer: impl Fn(usize) -> Result<Option<RunWriter>, String> + Sync,
     bar: &indicatif::ProgressBar,
 ) -> Result<Vec<Intro>, String> {
     let Some(&(first, _)) = who.first() else {
@@ -253,7 +253,7 @@ fn fly_intros(
                     bar.inc(1);
                     Ok(())
                 };
-                Ok(Some(intro_session(spec, q, writer(spec, q)?, done)))
+                Ok(Some(intro_session(spec, q, writer(i)?, done)))
             })
         })
         .collect();
@@ -402,9 +402,9 @@ pub fn run_together(specs: &[StudySpec]) -> crate::Result<Vec<Vec<usize>>> {
     let pairs: Vec<(&StudySpec, usize)> = who.iter().map(|&(_, s, q)| (s, q)).collect();
     let flown = fly_intros(
         &pairs,
-        |spec, q| {
-            let mine = planned.iter().any(|p| std::ptr::eq(p.spec, spec) && p.mine.contains(&q));
-            if mine {
+        |i| {
+            let (k, spec, q) = who[i];
+            if planned[k].mine.contains(&q) {
                 RunWriter::create(&participant_folder(spec, q).join("intro")).map(Some)
             } else {
                 Ok(None)
