@@ -10,6 +10,15 @@ use crate::config::PlannerKind;
 use crate::config::learning::NS;
 use crate::config::protocol::Variant;
 use crate::learning::koopman::Koopman;
+use std::sync::OnceLock;
+
+/// The nonlinear variant's hand-over: the linear model's state space, the radius, and its LQR
+/// gain once solved (`None` inside when a matrix to invert is singular).
+struct Handover {
+    ss: StateSpace,
+    radius: f64,
+    gain: OnceLock<Option<LqrGain>>,
+}
 
 enum Engine {
     Sac(Box<Sac>),
@@ -22,9 +31,10 @@ pub(crate) struct Planner {
     pub(crate) kind: PlannerKind,
     ss: StateSpace,
     engine: Engine,
-    /// The linear variant's gain, or the hand-over gain of the nonlinear one.
+    /// The linear variant's gain (of `ss`); `None` for the nonlinear variant.
     lqr: Option<LqrGain>,
-    handover_radius: Option<f64>,
+    /// The nonlinear variant's hand-over LQR, when enabled and its model given.
+    handover: Option<Handover>,
     cfg: AutonomyConfig,
     /// Whether the last control came from the hand-over LQR.
     pub(crate) handed_over: bool,
@@ -61,7 +71,7 @@ impl Planner {
             ss: StateSpace::from_koopman(model),
             engine,
             lqr: None,
-            handover_radius: None,
+            handover: None,
             cfg: cfg.clone(),
             handed_over: false,
             costs: Horizon::new(cfg),
@@ -94,18 +104,45 @@ impl Planner {
             // already built (Online recomputes it every tick).
             PlannerKind::Lqr => {
                 self.lqr = gain(&self.ss);
-                self.handover_radius = None;
+                self.handover = None;
             }
             _ => {
-                let h = if c.handover {
-                    handover.and_then(|m| gain(&StateSpace::from_koopman(m)))
-                } else {
-                    None
-                };
-                self.handover_radius = h.map(|_| c.handover_radius);
-                self.lqr = h;
+                self.lqr = None;
+                self.handover = handover.filter(|_| c.handover).map(|m| Handover {
+                    ss: StateSpace::from_koopman(m),
+                    radius: c.handover_radius,
+                    gain: OnceLock::new(),
+                });
             }
         }
+    }
+
+    /// The LQR gain the planner falls back on: the linear variant's, or the hand-over gain of
+    /// the nonlinear one (solved when first needed: Online gives a new model every tick, and
+    /// most ticks are flown outside the radius).
+    fn lqr(&self) -> Option<LqrGain> {
+        match &self.handover {
+            Some(h) => *h.gain.get_or_init(|| {
+                let c = &self.cfg;
+                lqr_gain(
+                    &h.ss.a,
+                    &h.ss.b0,
+                    &c.lqr_q,
+                    &c.lqr_r,
+                    c.lqr_tolerance,
+                    c.lqr_max_iterations,
+                )
+            }),
+            None => self.lqr,
+        }
+    }
+
+    /// Whether goal-relative state `x` is inside the hand-over radius of a hand-over gain.
+    fn near(&self, x: &[f64; NS]) -> bool {
+        self.handover
+            .as_ref()
+            .is_some_and(|h| x[0].hypot(x[1]) <= h.radius)
+            && self.lqr().is_some()
     }
 
     /// A new trial: forget the plan.
@@ -121,7 +158,7 @@ impl Planner {
     /// LQR control is applied, but SAC keeps planning every tick, as in the authors' code, so
     /// its warm start is fresh when the lander leaves the radius again.
     pub(crate) fn control(&mut self, x: &[f64; NS]) -> [f64; 2] {
-        let near = self.handover_radius.is_some_and(|r| x[0].hypot(x[1]) <= r);
+        let near = self.near(x);
         self.handed_over = near;
         let planned = match &mut self.engine {
             Engine::Sac(s) => Some(s.control(&self.ss, x)),
@@ -130,7 +167,7 @@ impl Planner {
         };
         let u = match planned {
             Some(u) if !near => u,
-            _ => self.lqr.map_or([0.0; 2], |g| g.control(x)),
+            _ => self.lqr().map_or([0.0; 2], |g| g.control(x)),
         };
         if u.iter().all(|v| v.is_finite()) {
             [u[0].clamp(-1.0, 1.0), u[1].clamp(-1.0, 1.0)]
@@ -159,14 +196,12 @@ impl Planner {
                 first
             } else {
                 let xs: [f64; NS] = std::array::from_fn(|i| z[i]);
-                let near = self
-                    .handover_radius
-                    .is_some_and(|r| xs[0].hypot(xs[1]) <= r);
-                match (plan.get(k - 1), self.lqr) {
-                    (Some(u), _) if !near => *u,
-                    (_, Some(g)) => g.control(&xs),
-                    (Some(u), None) => *u,
-                    (None, None) => [0.0; 2],
+                match plan.get(k - 1) {
+                    Some(u) if !self.near(&xs) => *u,
+                    planned => match self.lqr() {
+                        Some(g) => g.control(&xs),
+                        None => planned.copied().unwrap_or([0.0; 2]),
+                    },
                 }
             };
             let u = [u[0].clamp(-1.0, 1.0), u[1].clamp(-1.0, 1.0)];
@@ -259,8 +294,23 @@ mod tests {
         );
         p.control(&[3.0, 3.0, 0.0, 0.0, 0.0, 0.0]);
         assert!(!p.handed_over);
+        let solved = |p: &Planner| p.handover.as_ref().and_then(|h| h.gain.get().copied());
+        assert_eq!(solved(&p), None, "the hand-over gain is solved only when needed");
         p.control(&[1.0, 1.0, 0.0, 0.0, 0.0, 0.0]);
         assert!(p.handed_over);
+        // The gain solved on demand is the one of the hand-over model.
+        let cfg = AutonomyConfig::default();
+        let ss = StateSpace::from_koopman(&lander_like(Basis::Linear));
+        let eager = lqr_gain(
+            &ss.a,
+            &ss.b0,
+            &cfg.lqr_q,
+            &cfg.lqr_r,
+            cfg.lqr_tolerance,
+            cfg.lqr_max_iterations,
+        );
+        assert!(eager.is_some());
+        assert_eq!(solved(&p), Some(eager));
         // Inside the radius SAC keeps planning (the authors' code): its plan is not reset.
         let Engine::Sac(s) = &p.engine else {
             panic!("the nonlinear variant plans with SAC")
