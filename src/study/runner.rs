@@ -14,7 +14,7 @@
 use super::batch::{self, Flown, Session, Until, Waiting};
 use super::participant::{Participant, participant_pilot};
 use super::protocol::{Phase, Protocol, Stage};
-use super::spec::StudySpec;
+use super::spec::{StudySetup, StudySpec};
 use crate::app::RunSpec;
 use crate::bookkeeping::files::write_new_file;
 use crate::bookkeeping::log::trajectory;
@@ -231,7 +231,8 @@ pub fn run_intros(
 }
 
 /// The introductions of `who` (each a study and one of its participants), flown from one queue
-/// of batches on the first study's setup (every study's trial scene must be the same), the
+/// of batches on the first study's setup (the studies' trial scenes may differ in the population
+/// only: see [`run_together`]), the
 /// `i`-th logged to what `writer(i)` gives; returned in the order of `who`.
 fn fly_intros(
     who: &[(&StudySpec, usize)],
@@ -366,19 +367,45 @@ pub fn run(spec: &StudySpec) -> crate::Result<Vec<usize>> {
     Ok(ran.pop().unwrap_or_default())
 }
 
-/// Runs several studies of one setup (a power run's replicates) as one: every study's
-/// introductions fly from one queue of batches, then every participant's models are fitted on
-/// the setup's threads, then every study's conditions fly from one queue. Each study's files are
-/// the ones it would write alone. Returns, per study, the participants run.
+/// How often, in each stage of studies flown together, every thread's batch is filled anew
+/// ([`studies_at_once`]): a stage's last landers fly on in a batch that empties, at the cost
+/// of a fuller one, so a stage should hold several batches per thread.
+pub const REFILLS_PER_STAGE: usize = 4;
+
+/// How many studies of `participants` a run of many (a power run's replicates, a calibration's
+/// candidates and replicates) flies together ([`run_together`]): enough introductions that
+/// each of the setup's threads fills its batch [`REFILLS_PER_STAGE`] times, and at least one.
+/// No byte of a study depends on it; it sets how many studies are on disk and in memory at once.
+pub fn studies_at_once(setup: &StudySetup, participants: usize) -> usize {
+    let b = setup.batching();
+    (REFILLS_PER_STAGE * b.threads.max(1) * b.batch)
+        .div_ceil(participants.max(1))
+        .max(1)
+}
+
+/// The part of a study's trial scene its App reads (every tick system's configuration): all of
+/// it but the population, which only makes the pilots (each study's own).
+fn app_scene(spec: &StudySpec) -> SceneConfig {
+    let mut s = spec.setup.trial_scene();
+    s.population = Default::default();
+    s
+}
+
+/// Runs several studies of one setup (a power run's replicates, a calibration's candidates) as
+/// one: every study's introductions fly from one queue of batches, then every participant's
+/// models are fitted on the first study's threads, then every study's conditions fly from one
+/// queue. Their scenes may differ in the population only. Each study's files are the ones it
+/// would write alone. Returns, per study, the participants run.
 pub fn run_together(specs: &[StudySpec]) -> crate::Result<Vec<Vec<usize>>> {
     let Some(first) = specs.first() else {
         return Ok(Vec::new());
     };
     let setup = &first.setup;
     let scene = setup.trial_scene();
-    if let Some(other) = specs.iter().find(|s| s.setup.trial_scene() != scene) {
+    let shared = app_scene(first);
+    if let Some(other) = specs.iter().find(|s| app_scene(s) != shared) {
         return Err(format!(
-            "studies flown together share one scene; {} has another",
+            "studies flown together share one scene but for its population; {} has another",
             other.target.out.display()
         )
         .into());

@@ -91,15 +91,6 @@ impl StudySetup {
         }
     }
 
-    /// The same setup quietly on one thread (a candidate's replicate: the candidates run in
-    /// parallel).
-    pub fn single_threaded(&self) -> Self {
-        Self {
-            threads: 1,
-            ..self.quiet()
-        }
-    }
-
     /// A model library holding the Expert model (by its file and content hash).
     pub fn expert_library(&self) -> ModelLibrary {
         let mut lib = ModelLibrary::default();

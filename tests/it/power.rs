@@ -68,8 +68,8 @@ fn shards_and_a_resumed_run_give_the_files_of_one_run() {
     );
     power(&sharded, &["--shard", "0/2"]);
     assert_eq!(files(&one), files(&sharded));
-    // One thread, two landers an App: the replicates fly one at a time (together above, their
-    // sessions in one queue), with the same files.
+    // One thread, two landers an App (the shards above flew one replicate each, the first run
+    // both together, their sessions in one queue): the same files.
     let narrow = tmp.path().join("narrow");
     power(&narrow, &["--threads", "1", "--batch", "2"]);
     assert_eq!(files(&one), files(&narrow));

@@ -205,69 +205,94 @@ fn replay(
     })
 }
 
-/// A candidate's replicate studies flown together (their studies on disk at once).
-const REPLICATES_AT_ONCE: usize = 4;
-
-/// Flies candidate `x` of generation `g` on every replicate seed; writes its file.
+/// Flies candidates `candidates` (each its index and point) of generation `g` on every
+/// replicate seed, and writes each candidate's file once its replicates are analysed; `each`
+/// is told of every file written.
+///
+/// Every candidate's replicate studies, candidate by candidate, fly from one queue on the
+/// setup's threads, [`runner::studies_at_once`] at a time (`runner::run_together`, their
+/// populations differing); each is then analysed on the threads and removed.
 fn evaluate(
     spec: &CalibrateSpec,
     folder: &RunFolder,
     base: &OperatorPopulation,
     g: usize,
-    k: usize,
-    x: Vec<f64>,
+    candidates: Vec<(usize, Vec<f64>)>,
+    each: impl Fn(),
 ) -> Result<(), String> {
-    let population = population_at(base, &x);
-    let setup = spec
-        .setup
-        .with_population(PopulationConfig::Operators(population))
-        .single_threaded();
-    let work = |r: u32| {
+    let setups: Vec<StudySetup> = candidates
+        .iter()
+        .map(|(_, x)| {
+            let population = PopulationConfig::Operators(population_at(base, x));
+            spec.setup.with_population(population).quiet()
+        })
+        .collect();
+    let work = |i: usize, r: u32| {
         spec.target
             .out
             .join("work")
-            .join(format!("gen-{g:03}-{k:02}-rep-{r:02}"))
+            .join(format!("gen-{g:03}-{:02}-rep-{r:02}", candidates[i].0))
     };
-    let mut replicates = Vec::new();
-    // The replicate studies fly a few at a time, their sessions packed into one queue of
-    // batches (`runner::run_together`).
-    let all: Vec<u32> = (0..spec.replicates).collect();
-    for group in all.chunks(REPLICATES_AT_ONCE) {
-        let mut studies = Vec::new();
-        for &r in group {
-            let w = work(r);
+    let studies: Vec<(usize, u32)> = (0..candidates.len())
+        .flat_map(|i| (0..spec.replicates).map(move |r| (i, r)))
+        .collect();
+    let mut replicates: Vec<BTreeMap<u32, Targets>> =
+        candidates.iter().map(|_| BTreeMap::new()).collect();
+    let at_once = runner::studies_at_once(&spec.setup, spec.participants);
+    for group in studies.chunks(at_once) {
+        let mut flying = Vec::new();
+        for &(i, r) in group {
+            let w = work(i, r);
             if w.exists() {
                 std::fs::remove_dir_all(&w)
                     .map_err(|e| format!("cannot clear {}: {e}", w.display()))?;
             }
-            studies.push(StudySpec::new(
-                setup.clone(),
+            flying.push(StudySpec::new(
+                setups[i].clone(),
                 spec.participants,
                 calibration_seed(spec.seed, r),
                 RunTarget::whole(&w),
             ));
         }
-        runner::run_together(&studies)?;
-        for &r in group {
-            let w = work(r);
+        runner::run_together(&flying)?;
+        let analysed: std::sync::Mutex<Vec<(usize, u32, Targets)>> = Default::default();
+        parallel(group.to_vec(), spec.setup.threads, |(i, r)| {
+            let w = work(i, r);
             let people = read_study(&participant_dirs(&w)?)?;
-            replicates.push(targets(&people, crate::config::Variant::Nonlinear));
+            let t = targets(&people, crate::config::Variant::Nonlinear);
             std::fs::remove_dir_all(&w)
                 .map_err(|e| format!("cannot remove {}: {e}", w.display()))?;
+            analysed.lock().expect("analysed").push((i, r, t));
+            Ok(())
+        })?;
+        for (i, r, t) in analysed.into_inner().expect("analysed") {
+            replicates[i].insert(r, t);
+        }
+        // The candidates whose last replicate this group flew.
+        let whole = group
+            .iter()
+            .filter(|&&(_, r)| r + 1 == spec.replicates)
+            .map(|&(i, _)| i);
+        for i in whole {
+            let (k, x) = candidates[i].clone();
+            let population = population_at(base, &x);
+            let replicates: Vec<Targets> = std::mem::take(&mut replicates[i]).into_values().collect();
+            let ev = Evaluation {
+                generation: g,
+                candidate: k,
+                distance: distance(&x, &replicates),
+                x,
+                population,
+                replicates,
+            };
+            folder.write_result(
+                &evaluation_file(&spec.target.out, g, k),
+                &serde_json::to_string_pretty(&ev).map_err(|e| e.to_string())?,
+            )?;
+            each();
         }
     }
-    let ev = Evaluation {
-        generation: g,
-        candidate: k,
-        distance: distance(&x, &replicates),
-        x,
-        population,
-        replicates,
-    };
-    Ok(folder.write_result(
-        &evaluation_file(&spec.target.out, g, k),
-        &serde_json::to_string_pretty(&ev).map_err(|e| e.to_string())?,
-    )?)
+    Ok(())
 }
 
 /// `DIR/calibrate.ron`: the run's parameters; a shard or a resume with other ones is refused.
@@ -381,8 +406,7 @@ pub(crate) fn run(spec: &CalibrateSpec) -> crate::Result<Ended> {
             if !done.contains_key(&(last, 0)) {
                 let mean = state.mean.clone().unwrap_or_default();
                 if shard.index() == 0 {
-                    evaluate(spec, &folder, &base, last, 0, mean)?;
-                    bar.inc(1);
+                    evaluate(spec, &folder, &base, last, vec![(0, mean)], || bar.inc(1))?;
                 } else if let Some(wait) = spec.wait {
                     let w = waiting.get_or_insert_with(|| Waiting::new(wait));
                     w.check(done.len(), &missing_of(spec, last, &done, 1), FINISH)?;
@@ -422,12 +446,7 @@ pub(crate) fn run(spec: &CalibrateSpec) -> crate::Result<Ended> {
             .filter(|(k, _)| shard.owns(*k) && !done.contains_key(&(g, *k)))
             .collect();
         let flown = mine.len();
-        let bar_ref = &bar;
-        parallel(mine, spec.setup.threads, |(k, x)| {
-            evaluate(spec, &folder, &base, g, k, x)?;
-            bar_ref.inc(1);
-            Ok(())
-        })?;
+        evaluate(spec, &folder, &base, g, mine, || bar.inc(1))?;
         done = read_evaluations(out)?;
         let complete = |done: &BTreeMap<(usize, usize), Evaluation>| {
             (0..spec.candidates).all(|k| done.contains_key(&(g, k)))

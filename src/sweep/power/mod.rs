@@ -168,14 +168,6 @@ fn analyse_replicate(spec: &PowerSpec, r: u32, work: &Path, threads: usize) -> R
     })
 }
 
-/// How many replicates fly together: enough sessions that every thread's batch is full at the
-/// start, and at least one replicate per thread for their analyses.
-fn replicates_at_once(spec: &PowerSpec) -> usize {
-    let largest = spec.sizes.last().copied().unwrap_or(1).max(1);
-    let threads = spec.setup.threads.max(1);
-    threads.max((threads * spec.setup.batching().batch).div_ceil(largest))
-}
-
 /// The report's tests on the first `n` participants for each size `n`, on up to `threads`
 /// threads, the largest size first (it takes longest); the results in the order of `sizes`.
 fn analyse_sizes(
@@ -264,9 +256,10 @@ pub(crate) fn run(spec: &PowerSpec) -> crate::Result<(u32, u32)> {
         todo.len() as u64,
         "{bar:40} {pos}/{len} replicates, {elapsed} so far, about {eta} left",
     );
-    // Replicates fly a few at a time, their sessions packed into one queue of batches
+    // Replicates fly several at a time, their sessions packed into one queue of batches
     // (`runner::run_together`); each is then analysed and written whole, and its study removed.
-    for group in todo.chunks(replicates_at_once(spec)) {
+    let largest = spec.sizes.last().copied().unwrap_or(1);
+    for group in todo.chunks(runner::studies_at_once(setup, largest)) {
         let mut studies = Vec::new();
         for &r in group {
             let work = work_folder(out, r);
