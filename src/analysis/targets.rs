@@ -110,6 +110,7 @@ mod tests {
             admitted: [0; 2],
             online: None,
             autonomy_ticks: 0,
+            ergodic: Default::default(),
         }
     }
 

@@ -19,7 +19,6 @@ pub(crate) use read::RuleUsed;
 pub(crate) use verdicts::Finding;
 pub(crate) use findings::OnlineCurve;
 
-use crate::analysis::ergodic::{Ergodic, ErgodicMetric};
 use crate::analysis::stats::TestResult;
 use crate::config::online::SampleInput;
 use crate::config::{Basis, Named, Variant};
@@ -304,7 +303,6 @@ pub(crate) fn analyse(
     variants: &[Variant],
     figures: Option<&Path>,
 ) -> Result<Analysis, String> {
-    let erg = ErgodicMetric::new(Ergodic::default());
     let mut results: Vec<VariantResults> = Vec::new();
     for &v in variants {
         let with: Vec<&Participant> = people.iter().filter(|p| p.sessions.contains_key(&v)).collect();
@@ -313,7 +311,7 @@ pub(crate) fn analyse(
             sessions: with.iter().map(|p| p.sessions[&v].as_slice()).collect(),
             names: with.iter().map(|p| p.name.as_str()).collect(),
         };
-        results.push(sections::variant(&data, figures, &erg)?);
+        results.push(sections::variant(&data, figures)?);
     }
     let of = |v: Variant| results.iter().find(|r| r.variant == v);
     // The paper's analyses I and II are of the nonlinear study; a study of one variant is read

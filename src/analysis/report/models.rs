@@ -18,6 +18,45 @@ use std::path::Path;
 /// Horizon of the H-step error figure (SPEC 5).
 pub(crate) const HORIZON: usize = 30;
 
+/// Participant `p`'s mean H-step error per horizon for each basis: its models fitted on its
+/// data-collection trials and tested on its User Only block trials (`None` without either).
+/// Computed once per participant, however many analyses read it (`mbsc power`'s sizes).
+fn participant_hstep(p: &Participant) -> &[(Basis, Option<Vec<f64>>)] {
+    p.hstep.get_or_init(|| {
+        let train: Vec<Trajectory> = p
+            .intro
+            .iter()
+            .filter(|t| t.phase == Some(Phase::DataCollection))
+            .map(Trial::trajectory)
+            .collect();
+        // The User Only block is the same flights in both sessions (the same person, the
+        // same trial seeds); the linear session's is read when there is one.
+        let test: Vec<Trajectory> = p
+            .sessions
+            .get(&Variant::Linear)
+            .or_else(|| p.sessions.get(&Variant::Nonlinear))
+            .map(|s| {
+                block_trials(s, Condition::UserOnly)
+                    .map(Trial::trajectory)
+                    .collect()
+            })
+            .unwrap_or_default();
+        [Basis::Nonlinear, Basis::Linear]
+            .into_iter()
+            .map(|basis| {
+                let errors = (!train.is_empty() && !test.is_empty()).then(|| {
+                    let m = fit_trajectories(basis, &train, 0.3);
+                    horizon_errors(&m, &test, HORIZON, 0.3)
+                        .iter()
+                        .map(|e| e.mean)
+                        .collect()
+                });
+                (basis, errors)
+            })
+            .collect()
+    })
+}
+
 /// H-step error: each participant's models fitted on its data-collection trials and tested on
 /// its User Only block trials; the mean over participants per horizon.
 pub(crate) fn hstep(
@@ -28,31 +67,16 @@ pub(crate) fn hstep(
     for basis in [Basis::Nonlinear, Basis::Linear] {
         let mut per_h = vec![Vec::new(); HORIZON];
         for p in people {
-            let train: Vec<Trajectory> = p
-                .intro
+            let Some(errors) = participant_hstep(p)
                 .iter()
-                .filter(|t| t.phase == Some(Phase::DataCollection))
-                .map(Trial::trajectory)
-                .collect();
-            // The User Only block is the same flights in both sessions (the same person, the
-            // same trial seeds); the linear session's is read when there is one.
-            let test: Vec<Trajectory> = p
-                .sessions
-                .get(&Variant::Linear)
-                .or_else(|| p.sessions.get(&Variant::Nonlinear))
-                .map(|s| {
-                    block_trials(s, Condition::UserOnly)
-                        .map(Trial::trajectory)
-                        .collect()
-                })
-                .unwrap_or_default();
-            if train.is_empty() || test.is_empty() {
+                .find(|(b, _)| *b == basis)
+                .and_then(|(_, e)| e.as_ref())
+            else {
                 continue;
-            }
-            let m = fit_trajectories(basis, &train, 0.3);
-            for (k, e) in horizon_errors(&m, &test, HORIZON, 0.3).iter().enumerate() {
-                if e.mean.is_finite() {
-                    per_h[k].push(e.mean);
+            };
+            for (k, &e) in errors.iter().enumerate() {
+                if e.is_finite() {
+                    per_h[k].push(e);
                 }
             }
         }

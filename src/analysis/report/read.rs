@@ -5,11 +5,13 @@ use crate::bookkeeping::log::AbortCause;
 use crate::bookkeeping::run_folder::{RecordedTrial, read_run_folder};
 use crate::config::Named;
 use crate::config::online::SampleInput;
-use crate::config::{AllocationRule, Condition, Variant};
+use crate::analysis::ergodic::{Ergodic, ErgodicMetric};
+use crate::config::{AllocationRule, Basis, Condition, Variant};
 use crate::learning::data::Trajectory;
 use crate::state::{Outcome, Phase};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::{LazyLock, OnceLock};
 use strum::VariantArray;
 
 /// One recorded trial: its row of `trials.csv` and its rows of `steps.csv`.
@@ -30,6 +32,8 @@ pub(crate) struct Trial {
     pub(crate) online: Option<OnlineCounts>,
     /// Ticks whose `steps.csv` row holds an autonomy control (`ua1` not empty).
     pub(crate) autonomy_ticks: u64,
+    /// The report's ergodic metric of the trial's path, once computed ([`Trial::ergodic`]).
+    pub(crate) ergodic: OnceLock<f64>,
 }
 
 /// An Online trial's `online_*` columns: the learner, the samples it learned, and how many of
@@ -78,6 +82,8 @@ pub(crate) struct Participant {
     pub(crate) left_out: Vec<(String, Trial)>,
     /// What reading the folders noted (a cut line left out, a trial recovered).
     pub(crate) notes: Vec<String>,
+    /// The participant's H-step errors per basis, once computed (`models::hstep`).
+    pub(crate) hstep: OnceLock<Vec<(Basis, Option<Vec<f64>>)>>,
 }
 
 impl Trial {
@@ -109,7 +115,16 @@ impl Trial {
                 ],
             }),
             autonomy_ticks,
+            ergodic: OnceLock::new(),
         }
+    }
+
+    /// The report's ergodic metric ([`Ergodic::default`]) of the trial's path, computed once
+    /// however many analyses read it (`mbsc power` analyses the first n participants for each
+    /// size n, and the report each trial under its outcome as well as under all trials).
+    pub(crate) fn ergodic(&self) -> f64 {
+        static METRIC: LazyLock<ErgodicMetric> = LazyLock::new(|| ErgodicMetric::new(Ergodic::default()));
+        *self.ergodic.get_or_init(|| METRIC.metric(&self.xy()))
     }
 }
 

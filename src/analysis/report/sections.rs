@@ -3,7 +3,7 @@
 
 use super::family::{Family, fmt_mean, mean};
 use super::read::{ALL_FIVE, OFFLINE, OnlineCounts, SOURCES, Trial, VariantData, block_trials};
-use crate::analysis::ergodic::{Ergodic, ErgodicMetric};
+use crate::analysis::ergodic::Ergodic;
 use crate::analysis::plots;
 use crate::analysis::stats::{self, TestResult};
 use crate::config::Named;
@@ -56,7 +56,6 @@ fn successes<'a>(t: impl Iterator<Item = &'a Trial>) -> f64 {
 pub(crate) fn variant(
     v: &VariantData,
     out: Option<&Path>,
-    erg: &ErgodicMetric,
 ) -> Result<VariantResults, String> {
     let mut r = VariantResults {
         variant: v.variant,
@@ -65,7 +64,7 @@ pub(crate) fn variant(
     let mut md = format!("## Variant: {}\n\n", v.variant);
     md += &success(v, out, &mut r)?;
     md += &trajectories(v, out)?;
-    md += &ergodicity(v, out, erg, &mut r)?;
+    md += &ergodicity(v, out, &mut r)?;
     md += &agreement(v, out, &mut r)?;
     md += &learning(v, out, &mut r)?;
     md += &online(v, &mut r);
@@ -191,7 +190,6 @@ fn trajectories(v: &VariantData, out: Option<&Path>) -> Result<String, String> {
 fn ergodicity(
     v: &VariantData,
     out: Option<&Path>,
-    erg: &ErgodicMetric,
     r: &mut VariantResults,
 ) -> Result<String, String> {
     let mut md = String::from(
@@ -212,7 +210,7 @@ fn ergodicity(
                     .sessions
                     .iter()
                     .flat_map(|s| block_trials(s, *c).filter(|t| keep(t) && !t.x.is_empty()))
-                    .map(|t| erg.metric(&t.xy()))
+                    .map(Trial::ergodic)
                     .collect();
                 (*c, vals)
             })
