@@ -3,10 +3,9 @@
 //! second; simulated pilots: a trial at its end). The rows themselves are `log`'s.
 
 use super::files::fresh_dir;
-use super::lines::{csv_line, header_line, push_line};
+use super::lines::{CsvRow, csv_line, header_line};
 use super::outbox::{self, Item, Outbox};
 use super::log::{STARTED_FILE, STEPS_FILE, StepRow, TRIALS_FILE, TrialRow};
-use serde::Serialize;
 use std::fs::{self, File};
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
@@ -55,9 +54,9 @@ impl LineFile {
         })
     }
 
-    /// Adds a row to what is pending (a small writer per row: a row is ~150 bytes).
-    fn push<R: Serialize>(&mut self, r: &R) -> io::Result<()> {
-        push_line(&mut self.pending, r)
+    /// Adds a row to what is pending (a row is ~150 bytes).
+    fn push<R: CsvRow>(&mut self, r: &R) -> io::Result<()> {
+        r.push_line(&mut self.pending)
     }
 
     /// Hands what is pending to the operating system.
@@ -259,13 +258,14 @@ impl RunWriter {
     /// One tick's row.
     pub fn write_step(&mut self, row: &StepRow) -> io::Result<()> {
         self.rows += 1;
-        let due = self.last_sync.elapsed() >= SYNC_EVERY;
+        // (The clock is read only where a sync may be due: not for simulated pilots' files.)
+        let due = |last: &Instant| last.elapsed() >= SYNC_EVERY;
         match &mut self.store {
             Store::Files { steps, .. } => {
                 steps.push(row)?;
                 if self.durability == Durability::Flight {
                     steps.write_out()?;
-                    if due {
+                    if due(&self.last_sync) {
                         steps.file.sync_data()?;
                         self.last_sync = Instant::now();
                     }
@@ -273,7 +273,7 @@ impl RunWriter {
             }
             Store::Remote { outbox, .. } => {
                 outbox.step(csv_line(row).as_bytes());
-                if due {
+                if due(&self.last_sync) {
                     outbox.send_steps();
                     self.last_sync = Instant::now();
                 }
