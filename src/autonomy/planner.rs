@@ -295,7 +295,11 @@ mod tests {
         p.control(&[3.0, 3.0, 0.0, 0.0, 0.0, 0.0]);
         assert!(!p.handed_over);
         let solved = |p: &Planner| p.handover.as_ref().and_then(|h| h.gain.get().copied());
-        assert_eq!(solved(&p), None, "the hand-over gain is solved only when needed");
+        assert_eq!(
+            solved(&p),
+            None,
+            "the hand-over gain is solved only when needed"
+        );
         p.control(&[1.0, 1.0, 0.0, 0.0, 0.0, 0.0]);
         assert!(p.handed_over);
         // The gain solved on demand is the one of the hand-over model.

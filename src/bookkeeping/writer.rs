@@ -4,12 +4,12 @@
 
 use super::files::fresh_dir;
 use super::lines::{CsvRow, csv_line, header_line};
-use super::outbox::{self, Item, Outbox};
 use super::log::{STARTED_FILE, STEPS_FILE, StepRow, TRIALS_FILE, TrialRow};
+use super::outbox::{self, Item, Outbox};
+use bevy::platform::time::Instant;
 use std::fs::{self, File};
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
-use bevy::platform::time::Instant;
 use std::time::Duration;
 
 /// How a writer's rows reach the disk.
@@ -29,7 +29,6 @@ pub enum Durability {
     /// flight, its row at its end; the study server writes them as [`Durability::Flight`].
     Remote,
 }
-
 
 /// A person's recording is synced to the device at least this often while a trial is flown.
 pub const SYNC_EVERY: Duration = Duration::from_secs(1);
@@ -102,7 +101,6 @@ pub struct RunWriter {
     rows: u64,
 }
 
-
 impl RunWriter {
     /// Create `dir` (its parents may exist; `dir` itself must not) and its files, for
     /// simulated pilots ([`Durability::Batch`]).
@@ -171,7 +169,10 @@ impl RunWriter {
     pub fn remote(outbox: Outbox, dir: &Path) -> Result<Self, String> {
         let run = outbox.inside(dir)?;
         if !outbox::is_run_name(&run) {
-            return Err(format!("{}: not a run folder a recording sends", dir.display()));
+            return Err(format!(
+                "{}: not a run folder a recording sends",
+                dir.display()
+            ));
         }
         Ok(Self {
             dir: dir.to_path_buf(),
@@ -319,7 +320,6 @@ impl RunWriter {
         Ok(())
     }
 }
-
 
 #[cfg(test)]
 mod tests {

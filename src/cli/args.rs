@@ -158,7 +158,8 @@ pub(crate) struct CalibrateArgs {
     /// The Expert condition's model (default: the shipped assets/models/expert.ron).
     #[arg(long)]
     pub(crate) expert_model: Option<PathBuf>,
-    /// Worker threads, at least 1 (default: the machine's cores): candidates flown at once.
+    /// Worker threads, at least 1 (default: the machine's cores); a generation's studies fly on
+    /// all of them.
     #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u16).range(1..))]
     pub(crate) threads: Option<u16>,
     #[command(flatten)]

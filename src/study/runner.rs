@@ -60,7 +60,6 @@ impl Pilot for SharedPilot {
     }
 }
 
-
 /// The introduction ends when the first block (or Online, or the end) comes.
 fn intro_over(p: Phase) -> bool {
     matches!(p, Phase::Block(_) | Phase::Online | Phase::Finished)
@@ -140,7 +139,11 @@ fn conditions_session<'a>(
         Stage::Conditions,
     );
     let first = protocol.condition()?;
-    let mut rs = RunSpec::new(scene, seed::session_seed(spec.seed, seed::Session::Simulated(q)), None);
+    let mut rs = RunSpec::new(
+        scene,
+        seed::session_seed(spec.seed, seed::Session::Simulated(q)),
+        None,
+    );
     rs.condition = first;
     rs.variant = variant;
     rs.models = models.clone();
@@ -463,7 +466,11 @@ pub fn run_together(specs: &[StudySpec]) -> crate::Result<Vec<Vec<usize>>> {
         .enumerate()
         .flat_map(|(i, p)| {
             p.mine.iter().flat_map(move |&q| {
-                p.spec.setup.variants.iter().map(move |&v| (i, p.spec, q, v))
+                p.spec
+                    .setup
+                    .variants
+                    .iter()
+                    .map(move |&v| (i, p.spec, q, v))
             })
         })
         .map(|(i, spec, q, v)| -> Waiting {

@@ -1,11 +1,11 @@
 //! Reading a study folder: `<participant>/{intro, nonlinear, linear}/{trials.csv, steps.csv}`,
 //! from `mbsc study` or from the game's "Run protocol".
 
+use crate::analysis::ergodic::{Ergodic, ErgodicMetric};
 use crate::bookkeeping::log::AbortCause;
 use crate::bookkeeping::run_folder::{RecordedTrial, read_run_folder};
 use crate::config::Named;
 use crate::config::online::SampleInput;
-use crate::analysis::ergodic::{Ergodic, ErgodicMetric};
 use crate::config::{AllocationRule, Basis, Condition, Variant};
 use crate::learning::data::Trajectory;
 use crate::state::{Outcome, Phase};
@@ -123,7 +123,8 @@ impl Trial {
     /// however many analyses read it (`mbsc power` analyses the first n participants for each
     /// size n, and the report each trial under its outcome as well as under all trials).
     pub(crate) fn ergodic(&self) -> f64 {
-        static METRIC: LazyLock<ErgodicMetric> = LazyLock::new(|| ErgodicMetric::new(Ergodic::default()));
+        static METRIC: LazyLock<ErgodicMetric> =
+            LazyLock::new(|| ErgodicMetric::new(Ergodic::default()));
         *self.ergodic.get_or_init(|| METRIC.metric(&self.xy()))
     }
 }
@@ -276,7 +277,8 @@ pub(crate) const OFFLINE: [Condition; 4] = [
     Condition::Expert,
 ];
 /// The model sources whose agreement the paper compares (Online is not among them).
-pub(crate) const SOURCES: [Condition; 3] = [Condition::Individual, Condition::General, Condition::Expert];
+pub(crate) const SOURCES: [Condition; 3] =
+    [Condition::Individual, Condition::General, Condition::Expert];
 /// Every condition of a session: the offline ones and Online.
 pub(super) const ALL_FIVE: [Condition; 5] = [
     Condition::UserOnly,

@@ -276,7 +276,8 @@ fn evaluate(
         for i in whole {
             let (k, x) = candidates[i].clone();
             let population = population_at(base, &x);
-            let replicates: Vec<Targets> = std::mem::take(&mut replicates[i]).into_values().collect();
+            let replicates: Vec<Targets> =
+                std::mem::take(&mut replicates[i]).into_values().collect();
             let ev = Evaluation {
                 generation: g,
                 candidate: k,
@@ -312,7 +313,12 @@ struct CalibrateFile<'a> {
 
 /// The candidates of generation `g` not on file, by the shard that flies them, for a wait's
 /// message: "generation 1's candidates 1, 3 (shard 1/2)".
-fn missing_of(spec: &CalibrateSpec, g: usize, done: &BTreeMap<(usize, usize), Evaluation>, n: usize) -> String {
+fn missing_of(
+    spec: &CalibrateSpec,
+    g: usize,
+    done: &BTreeMap<(usize, usize), Evaluation>,
+    n: usize,
+) -> String {
     let mut by_shard: BTreeMap<String, Vec<String>> = BTreeMap::new();
     for k in (0..n).filter(|k| !done.contains_key(&(g, *k))) {
         by_shard
@@ -334,7 +340,8 @@ fn missing_of(spec: &CalibrateSpec, g: usize, done: &BTreeMap<(usize, usize), Ev
 
 /// How to finish a calibration whose shard stopped: one process with `--resume` flies what is
 /// missing.
-const FINISH: &str = "finish the calibration from one process with the same command, --resume and no --shard";
+const FINISH: &str =
+    "finish the calibration from one process with the same command, --resume and no --shard";
 
 /// How a call of [`run`] ended.
 pub(crate) enum Ended {

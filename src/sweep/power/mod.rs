@@ -153,11 +153,21 @@ fn verdicts(rows: &[Finding]) -> Vec<Verdict> {
 fn replicate_study(spec: &PowerSpec, r: u32, work: &Path) -> Result<StudySpec, String> {
     let largest = *spec.sizes.last().ok_or("no sizes")?;
     let seed = replicate_seed(spec.seed, r);
-    Ok(StudySpec::new(spec.setup.quiet(), largest, seed, RunTarget::whole(work)))
+    Ok(StudySpec::new(
+        spec.setup.quiet(),
+        largest,
+        seed,
+        RunTarget::whole(work),
+    ))
 }
 
 /// Analyses replicate `r`'s study (flown into `work`) at every size, on `threads` threads.
-fn analyse_replicate(spec: &PowerSpec, r: u32, work: &Path, threads: usize) -> Result<Replicate, String> {
+fn analyse_replicate(
+    spec: &PowerSpec,
+    r: u32,
+    work: &Path,
+    threads: usize,
+) -> Result<Replicate, String> {
     let dirs = participant_dirs(work)?;
     let everyone = read_study(&dirs)?;
     let sizes = analyse_sizes(&everyone, &spec.sizes, &spec.setup.variants, threads)?;
@@ -293,7 +303,13 @@ pub(crate) fn run(spec: &PowerSpec) -> crate::Result<(u32, u32)> {
         .count() as u32;
     if done == spec.replicates && !out.join(summary::SUMMARY_LAST).exists() {
         folder.publish(summary::SUMMARY_LAST, |dir| {
-            summary::write(out, dir, &spec.sizes, spec.replicates, &setup.scene().notices())
+            summary::write(
+                out,
+                dir,
+                &spec.sizes,
+                spec.replicates,
+                &setup.scene().notices(),
+            )
         })?;
     }
     Ok((todo.len() as u32, done))
