@@ -20,6 +20,18 @@ struct Handover {
     gain: OnceLock<Option<LqrGain>>,
 }
 
+/// The LQR gain of `ss` with the configured weights, tolerance and iteration cap (SPEC 6).
+fn solve_lqr(c: &AutonomyConfig, ss: &StateSpace) -> Option<LqrGain> {
+    lqr_gain(
+        &ss.a,
+        &ss.b0,
+        &c.lqr_q,
+        &c.lqr_r,
+        c.lqr_tolerance,
+        c.lqr_max_iterations,
+    )
+}
+
 enum Engine {
     Sac(Box<Sac>),
     Classic(Box<SacClassic>),
@@ -89,21 +101,11 @@ impl Planner {
     /// The LQR gain of the linear variant, or the hand-over gain of the nonlinear one.
     fn set_gains(&mut self, handover: Option<&Koopman>) {
         let c = &self.cfg;
-        let gain = |ss: &StateSpace| {
-            lqr_gain(
-                &ss.a,
-                &ss.b0,
-                &c.lqr_q,
-                &c.lqr_r,
-                c.lqr_tolerance,
-                c.lqr_max_iterations,
-            )
-        };
         match self.kind {
             // The linear variant's gain is of the planner's own model, whose state space is
             // already built (Online recomputes it every tick).
             PlannerKind::Lqr => {
-                self.lqr = gain(&self.ss);
+                self.lqr = solve_lqr(c, &self.ss);
                 self.handover = None;
             }
             _ => {
@@ -122,17 +124,7 @@ impl Planner {
     /// most ticks are flown outside the radius).
     fn lqr(&self) -> Option<LqrGain> {
         match &self.handover {
-            Some(h) => *h.gain.get_or_init(|| {
-                let c = &self.cfg;
-                lqr_gain(
-                    &h.ss.a,
-                    &h.ss.b0,
-                    &c.lqr_q,
-                    &c.lqr_r,
-                    c.lqr_tolerance,
-                    c.lqr_max_iterations,
-                )
-            }),
+            Some(h) => *h.gain.get_or_init(|| solve_lqr(&self.cfg, &h.ss)),
             None => self.lqr,
         }
     }
@@ -305,14 +297,7 @@ mod tests {
         // The gain solved on demand is the one of the hand-over model.
         let cfg = AutonomyConfig::default();
         let ss = StateSpace::from_koopman(&lander_like(Basis::Linear));
-        let eager = lqr_gain(
-            &ss.a,
-            &ss.b0,
-            &cfg.lqr_q,
-            &cfg.lqr_r,
-            cfg.lqr_tolerance,
-            cfg.lqr_max_iterations,
-        );
+        let eager = solve_lqr(&cfg, &ss);
         assert!(eager.is_some());
         assert_eq!(solved(&p), Some(eager));
         // Inside the radius SAC keeps planning (the authors' code): its plan is not reset.

@@ -235,8 +235,8 @@ pub fn run_intros(
 
 /// The introductions of `who` (each a study and one of its participants), flown from one queue
 /// of batches on the first study's setup (the studies' trial scenes may differ in the population
-/// only: see [`run_together`]), the
-/// `i`-th logged to what `writer(i)` gives; returned in the order of `who`.
+/// only: see [`run_together`]), the `i`-th logged to what `writer(i)` gives; returned in the
+/// order of `who`.
 fn fly_intros(
     who: &[(&StudySpec, usize)],
     writer: impl Fn(usize) -> Result<Option<RunWriter>, String> + Sync,
