@@ -5,6 +5,7 @@
 //! In the game `Time<Fixed>` paces ticks at `timing.ticks_per_second` of wall time; headless runs
 //! step one tick per `App::update` with no pacing.
 
+use bevy::ecs::schedule::InternedSystemSet;
 use bevy::prelude::*;
 use bevy_rapier2d::plugin::PhysicsSet;
 
@@ -80,6 +81,29 @@ pub(crate) enum FrameSet {
     Capture,
 }
 
+/// The stages of a control tick in the order they run, each with the name a profile gives it
+/// (`mbsc bench`): the [`TickSet`]s, with Rapier's three physics sets (hand the engines'
+/// forces to Rapier, one step of `physics.dt`, write the bodies back) between the engines and
+/// the observer. [`TickSchedulePlugin`] orders them from this list.
+pub(crate) fn tick_stages() -> [(&'static str, InternedSystemSet); 14] {
+    [
+        ("condition", TickSet::Condition.intern()),
+        ("reset", TickSet::Reset.intern()),
+        ("input", TickSet::Input.intern()),
+        ("autonomy", TickSet::Autonomy.intern()),
+        ("allocation", TickSet::Allocation.intern()),
+        ("engines", TickSet::Engines.intern()),
+        ("physics-sync", PhysicsSet::SyncBackend.intern()),
+        ("physics-step", PhysicsSet::StepSimulation.intern()),
+        ("physics-writeback", PhysicsSet::Writeback.intern()),
+        ("observe", TickSet::Observe.intern()),
+        ("learning", TickSet::Learning.intern()),
+        ("bookkeeping", TickSet::Bookkeeping.intern()),
+        ("protocol", TickSet::Protocol.intern()),
+        ("session", TickSet::Session.intern()),
+    ]
+}
+
 /// The whole tick: every [`TickSet`] and Rapier's physics sets.
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub(crate) struct Tick;
@@ -111,27 +135,14 @@ pub(crate) struct TickSchedulePlugin;
 
 impl Plugin for TickSchedulePlugin {
     fn build(&self, app: &mut App) {
-        app.configure_sets(
-            FixedUpdate,
-            (
-                TickSet::Condition,
-                TickSet::Reset,
-                TickSet::Input,
-                TickSet::Autonomy,
-                TickSet::Allocation,
-                TickSet::Engines,
-                PhysicsSet::SyncBackend,
-                PhysicsSet::StepSimulation,
-                PhysicsSet::Writeback,
-                TickSet::Observe,
-                TickSet::Learning,
-                TickSet::Bookkeeping,
-                TickSet::Protocol,
-                TickSet::Session,
-            )
-                .chain()
-                .in_set(Tick),
-        );
+        // The stages one after another, all in the whole tick's set.
+        let stages = tick_stages();
+        for (_, stage) in stages {
+            app.configure_sets(FixedUpdate, stage.in_set(Tick));
+        }
+        for pair in stages.windows(2) {
+            app.configure_sets(FixedUpdate, pair[1].1.after(pair[0].1));
+        }
         app.configure_sets(
             FixedUpdate,
             (

@@ -122,7 +122,11 @@ impl RapierFloor {
     pub fn step(&mut self) {
         let k = self.step;
         let up = if k % 50 < 20 { self.main } else { 0.0 };
-        let side = if (k / 30).is_multiple_of(2) { self.side } else { -self.side };
+        let side = if (k / 30).is_multiple_of(2) {
+            self.side
+        } else {
+            -self.side
+        };
         self.bodies[self.body].apply_impulse(Vector::new(side, up), true);
         self.pipeline.step(
             self.gravity,
@@ -141,7 +145,8 @@ impl RapierFloor {
         self.step += 1;
         self.since_start += 1;
         let p = self.bodies[self.body].translation();
-        if p.y < self.floor_y || p.x < 0.0 || p.x > self.width || self.since_start >= RESTART_AFTER {
+        if p.y < self.floor_y || p.x < 0.0 || p.x > self.width || self.since_start >= RESTART_AFTER
+        {
             let b = &mut self.bodies[self.body];
             b.set_translation(self.start.0, true);
             b.set_rotation(Rotation::from_angle(self.start.1), true);

@@ -2,6 +2,7 @@
 //! line, `{"name": ..., "us_per_op": ..., "ops": ...}`.
 
 pub mod floor;
+mod stage_clock;
 
 use crate::app::{self, RunSpec};
 use crate::autonomy::lqr::lqr_gain;
@@ -27,8 +28,11 @@ pub fn demo_data_path() -> PathBuf {
     crate::asset_path("assets/data/box2d_novice_demo.csv")
 }
 
-fn report(name: &str, ops: u64, us_per_op: f64) {
-    let line = serde_json::json!({ "name": name, "us_per_op": us_per_op, "ops": ops });
+fn report(name: &str, ops: u64, us_per_op: f64, stages: Option<Vec<(&str, f64)>>) {
+    let mut line = serde_json::json!({ "name": name, "us_per_op": us_per_op, "ops": ops });
+    if let Some(stages) = stages {
+        line["stages_us"] = serde_json::json!(stages);
+    }
     crate::terminal::say(&format!("{line}\n"));
 }
 
@@ -36,23 +40,51 @@ fn report(name: &str, ops: u64, us_per_op: f64) {
 /// machine does not count.
 const BATCHES: u64 = 9;
 
-fn time(name: &str, ops: u64, mut f: impl FnMut(u64)) {
+fn time(name: &str, ops: u64, w: Workload) {
+    let Workload {
+        mut step, stages, ..
+    } = w;
     // Warm up on a tenth, then time the batches.
     for i in 0..ops / 10 {
-        f(i);
+        step(i);
     }
     let per = (ops / BATCHES).max(1);
-    let mut secs: Vec<f64> = (0..BATCHES)
+    let inside = || {
+        stages
+            .as_ref()
+            .and_then(|s| s.lock().ok().map(|n| n.clone()))
+            .unwrap_or_default()
+    };
+    // Each batch's wall time, and the time each stage of the tick took in it (nanoseconds).
+    let mut batches: Vec<(f64, Vec<u64>)> = (0..BATCHES)
         .map(|b| {
-            let t0 = Instant::now();
+            let (t0, before) = (Instant::now(), inside());
             for i in b * per..(b + 1) * per {
-                f(i);
+                step(i);
             }
-            t0.elapsed().as_secs_f64()
+            let wall = t0.elapsed().as_secs_f64();
+            let after = inside();
+            (
+                wall,
+                after.iter().zip(&before).map(|(a, b)| a - b).collect(),
+            )
         })
         .collect();
-    secs.sort_by(f64::total_cmp);
-    report(name, per * BATCHES, secs[secs.len() / 2] * 1e6 / per as f64);
+    batches.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let (wall, in_stages) = &batches[batches.len() / 2];
+    let us = |s: f64| s * 1e6 / per as f64;
+    // The median batch's stages, and what its operations spent outside them.
+    let stages = stages.is_some().then(|| {
+        let mut rows: Vec<(&str, f64)> = stage_clock::names()
+            .into_iter()
+            .zip(in_stages)
+            .map(|(name, ns)| (name, us(*ns as f64 * 1e-9)))
+            .collect();
+        let tick: f64 = rows.iter().map(|r| r.1).sum();
+        rows.push(("outside-the-tick", us(*wall) - tick));
+        rows
+    });
+    report(name, per * BATCHES, us(*wall), stages);
 }
 
 fn states(data: &[Trajectory]) -> Vec<[f64; 6]> {
@@ -95,8 +127,13 @@ pub enum Benchmark {
     /// Rapier's own step of the same lander outside Bevy ([`floor`]): the floor under
     /// `physics-tick`.
     RapierStep,
+    /// The same step in 64 such worlds, one after another: the floor with a batch's memory
+    /// traffic (64 worlds do not stay in the caches as one does).
+    #[strum(serialize = "rapier-step-64")]
+    RapierStep64,
     /// One lander's share of a tick of an App that flies 1, 4, 16 or 64 landers at once under
-    /// User Only (issue 33: the schedule's fixed cost shared by the batch).
+    /// User Only (issue 33: the schedule's fixed cost shared by the batch). `mbsc bench` also
+    /// gives the time of each stage of the tick, `stages_us` ([`stage_clock`]).
     #[strum(serialize = "batched-tick-1")]
     BatchedTick1,
     #[strum(serialize = "batched-tick-4")]
@@ -194,11 +231,18 @@ impl Drop for Scratch {
 pub struct Workload {
     pub ops: f64,
     pub step: Box<dyn FnMut(u64)>,
+    /// The time each stage of the tick took, summed over the operations (a batched tick's:
+    /// `mbsc bench` reports them per operation, from the same batch as the wall time).
+    pub stages: Option<stage_clock::StageNanos>,
 }
 
 /// Benchmark `b` set up on `fx` (the setup is not timed).
 pub fn workload(b: Benchmark, fx: &Fixtures) -> Workload {
-    let work = |ops: f64, step: Box<dyn FnMut(u64)>| Workload { ops, step };
+    let work = |ops: f64, step: Box<dyn FnMut(u64)>| Workload {
+        ops,
+        step,
+        stages: None,
+    };
     match b {
         Benchmark::Sac | Benchmark::SacClassic => {
             let c = AutonomyConfig {
@@ -286,29 +330,45 @@ pub fn workload(b: Benchmark, fx: &Fixtures) -> Workload {
                 }),
             )
         }
-        Benchmark::RapierStep => {
-            let mut f = floor::RapierFloor::new(&SceneConfig::default(), 1);
-            work(200_000.0, Box::new(move |_| f.step()))
+        Benchmark::RapierStep | Benchmark::RapierStep64 => {
+            // One world, or 64 (seeded as `batched-tick-64`'s landers) stepped in turn.
+            let worlds = if b == Benchmark::RapierStep { 1 } else { 64 };
+            let scene = SceneConfig::default();
+            let mut fs: Vec<_> = (1..=worlds)
+                .map(|seed| floor::RapierFloor::new(&scene, seed))
+                .collect();
+            work(
+                200_000.0,
+                Box::new(move |i| fs[(i % worlds) as usize].step()),
+            )
         }
         _ => {
             let (landers, full) = b.batched().expect("every other benchmark is matched above");
             let scene = SceneConfig::default();
-            let mut a = app::headless_batch_app(&scene, |_| {});
+            let mut stages = None;
+            let mut a = app::headless_batch_app(&scene, |a| stages = Some(stage_clock::add(a)));
             for k in 0..landers {
                 let spec = tick_spec(fx, &scene, 1 + k as u64, full);
                 let e = app::spawn_lander(a.world_mut(), &spec);
-                app::set_pilot_of(a.world_mut(), e, scripted_pilot(ScriptedPilot::Expert, &scene));
+                app::set_pilot_of(
+                    a.world_mut(),
+                    e,
+                    scripted_pilot(ScriptedPilot::Expert, &scene),
+                );
             }
             // Operation i is one lander's tick: the App ticks every `landers` operations.
             let n = landers as u64;
-            work(
-                50_000.0,
-                Box::new(move |i| {
-                    if i % n == 0 {
-                        a.update();
-                    }
-                }),
-            )
+            Workload {
+                stages,
+                ..work(
+                    50_000.0,
+                    Box::new(move |i| {
+                        if i % n == 0 {
+                            a.update();
+                        }
+                    }),
+                )
+            }
         }
     }
 }
@@ -355,7 +415,7 @@ pub fn run(only: Option<&str>, scale: f64) -> Result<(), String> {
     let fx = Fixtures::load()?;
     for b in chosen {
         let w = workload(b, &fx);
-        time(b.as_str(), ((w.ops * scale).round() as u64).max(1), w.step);
+        time(b.as_str(), ((w.ops * scale).round() as u64).max(1), w);
     }
     Ok(())
 }

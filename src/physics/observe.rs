@@ -20,6 +20,15 @@ impl Plugin for ObservePlugin {
     }
 }
 
+/// What the observer reads of a hull: its lander, pose, velocity, frame and collider.
+type HullState<'a> = (
+    &'a OfLander,
+    &'a Transform,
+    &'a Velocity,
+    &'a HullFrame,
+    Option<&'a RapierColliderHandle>,
+);
+
 /// Wrap an angle difference into (-pi, pi].
 pub(crate) fn wrap_pi(a: f64) -> f64 {
     let r = (a + PI).rem_euclid(TAU) - PI;
@@ -28,12 +37,12 @@ pub(crate) fn wrap_pi(a: f64) -> f64 {
 
 fn observe(
     scene: Res<Scene>,
-    hulls: Query<(Entity, &OfLander, &Transform, &Velocity, &HullFrame), With<Hull>>,
-    legs: Query<(Entity, &OfLander), With<Leg>>,
-    worlds: Query<RapierWorld>,
+    hulls: Query<HullState, With<Hull>>,
+    legs: Query<(&OfLander, Option<&RapierColliderHandle>), With<Leg>>,
+    worlds: Query<&RapierContextSimulation>,
     mut landers: Query<(&mut Observation, &LanderPhysics)>,
 ) {
-    for (hull_e, of, t, vel, frame) in &hulls {
+    for (of, t, vel, frame, hull_collider) in &hulls {
         let Ok((mut obs, physics)) = landers.get_mut(of.0) else {
             continue;
         };
@@ -64,35 +73,32 @@ fn observe(
         // The contacts in the lander's own Rapier world; its legs' below.
         if let Ok(world) = worlds.get(physics.0) {
             obs.contacts = Contacts {
-                hull: touching(world, hull_e),
+                hull: touching(world, hull_collider),
                 leg: false,
             };
         }
     }
-    for (leg_e, of) in &legs {
+    for (of, leg_collider) in &legs {
         let Ok((mut obs, physics)) = landers.get_mut(of.0) else {
             continue;
         };
         if let Ok(world) = worlds.get(physics.0)
-            && touching(world, leg_e)
+            && touching(world, leg_collider)
         {
             obs.contacts.leg = true;
         }
     }
 }
 
-/// A Rapier world's simulation, colliders and bodies.
-type RapierWorld<'a> = (
-    &'a RapierContextSimulation,
-    &'a RapierContextColliders,
-    &'a RapierRigidBodySet,
-);
-
-/// Whether collider `e` touches anything in `world`.
-fn touching((simulation, colliders, bodies): RapierWorld<'_>, e: Entity) -> bool {
-    simulation
-        .contact_pairs_with(colliders, bodies, e)
-        .any(|p| p.has_any_active_contact())
+/// Whether `collider` touches anything in `world`: its contact pairs in Rapier's narrow phase,
+/// looked up by the handle bevy_rapier gave the part (not yet handed over: no contact).
+fn touching(world: &RapierContextSimulation, collider: Option<&RapierColliderHandle>) -> bool {
+    collider.is_some_and(|h| {
+        world
+            .narrow_phase
+            .contact_pairs_with(h.0)
+            .any(|p| p.has_any_active_contact())
+    })
 }
 
 #[cfg(test)]

@@ -22,6 +22,8 @@ pub(crate) struct Staged {
     /// The hand-over rank, one of [`rank`]; parts of one rank share an archetype, so they go
     /// in their spawn order.
     pub(crate) rank: u8,
+    /// The part's body, or none for a collider fixed in the world (the terrain, the floor) or
+    /// one that rides its parent's body (a rigid leg on the hull).
     pub(crate) body: Option<RigidBody>,
     pub(crate) collider: Collider,
 }
@@ -162,12 +164,9 @@ fn rapier_systems() -> ScheduleConfigs<ScheduleSystem> {
     type Plugin = RapierPhysicsPlugin<NoUserData>;
     (
         (
-            (
-                bevy::transform::systems::sync_simple_transforms,
-                bevy::transform::systems::propagate_parent_transforms,
-            )
-                .chain()
-                .in_set(RapierTransformPropagateSet),
+            place_staged_parts
+                .in_set(RapierTransformPropagateSet)
+                .run_if(any_with_component::<Staged>),
             (
                 systems::sync_removals,
                 (
@@ -210,6 +209,33 @@ fn rapier_systems() -> ScheduleConfigs<ScheduleSystem> {
     )
         .into_configs()
 }
+
+/// The global transforms of a trial's new parts, computed as Bevy's transform propagation
+/// computes them (a root's from its transform, a child's from its parent's global transform
+/// and its own), for the init systems that hand the parts to Rapier: a rigid leg's pose on its
+/// hull comes from them.
+///
+/// Only the new parts: the transforms that move between hand-overs are the bodies' own, which
+/// bevy_rapier writes back and remembers, and nothing in the tick reads a propagated one. Bevy's
+/// propagation ran over every lander of a batch on each tick one of them started a trial, and
+/// that marked every leg's collider changed for bevy_rapier. The window's `TransformPlugin`
+/// still propagates every frame, to draw.
+fn place_staged_parts(
+    mut roots: Query<StagedRoot, (With<Staged>, Without<ChildOf>)>,
+    mut children: Query<(&Transform, &mut GlobalTransform), With<ChildOf>>,
+) {
+    for (transform, mut global, kids) in &mut roots {
+        *global = GlobalTransform::from(*transform);
+        for &kid in kids.into_iter().flatten() {
+            if let Ok((t, mut g)) = children.get_mut(kid) {
+                *g = global.mul_transform(*t);
+            }
+        }
+    }
+}
+
+/// A new part at the root of its hierarchy: its transforms and its children (a hull's legs).
+type StagedRoot<'a> = (&'a Transform, &'a mut GlobalTransform, Option<&'a Children>);
 
 /// One rank's hand-over: its parts get their body and collider, then bevy_rapier's init
 /// systems give them to Rapier (commands applied between, by the chain).

@@ -2,8 +2,8 @@
 //! (the default) or bodies on their motorised joints (see [`LegModel`]).
 
 use crate::config::{LegModel, SceneConfig};
-use crate::physics::lander::{self, V2};
 use crate::lander::OfLander;
+use crate::physics::lander::{self, V2};
 use crate::physics::rapier::{LanderPhysics, Staged, rank};
 use crate::schedule::TickSet;
 use crate::seed;
@@ -127,6 +127,9 @@ fn surface(friction_coefficient: f64, restitution: f64) -> (Friction, Restitutio
     )
 }
 
+/// The terrain and the floor: colliders with no body, which Rapier keeps fixed in place. (A
+/// fixed body under each solved the same contacts with the same bits, and cost bevy_rapier a
+/// write-back, a hash and a change check per body per tick.)
 fn spawn_terrain(commands: &mut Commands, scene: &SceneConfig, points: &[V2], part: Part) {
     let friction = friction(scene.world.terrain_friction);
     let groups = CollisionGroups::new(TERRAIN_GROUP, LANDER_GROUP);
@@ -139,7 +142,7 @@ fn spawn_terrain(commands: &mut Commands, scene: &SceneConfig, points: &[V2], pa
         },
         Staged {
             rank: rank::TERRAIN,
-            body: Some(RigidBody::Fixed),
+            body: None,
             collider: Collider::polyline(points.iter().map(|&p| v(p)).collect(), None),
         },
         friction,
@@ -153,7 +156,7 @@ fn spawn_terrain(commands: &mut Commands, scene: &SceneConfig, points: &[V2], pa
         part,
         Staged {
             rank: rank::FLOOR,
-            body: Some(RigidBody::Fixed),
+            body: None,
             collider: Collider::segment(Vec2::ZERO, Vec2::new(scene.world.width as f32, 0.0)),
         },
         friction,

@@ -78,8 +78,9 @@ fn shipped_scenes_load() {
     assert_eq!(code, expected);
     // authors-online-node.ron is the study's scene with every online-node difference set to
     // the authors' (docs/fidelity.md), and its outputs say so.
-    let node = mbsc::config::SceneConfig::load(std::path::Path::new("scenes/authors-online-node.ron"))
-        .unwrap();
+    let node =
+        mbsc::config::SceneConfig::load(std::path::Path::new("scenes/authors-online-node.ron"))
+            .unwrap();
     let mut expected = mbsc::config::SceneConfig::default();
     expected.learning.online_start = mbsc::config::OnlineStart::Constant(0.1);
     expected.online = mbsc::config::OnlineConfig {
@@ -352,8 +353,26 @@ fn bench_prints_one_json_object_per_line() {
         .lines()
         .map(|l| {
             let v: serde_json::Value = serde_json::from_str(l).unwrap();
-            assert!(v["us_per_op"].as_f64().unwrap() > 0.0 && v["ops"].as_u64().unwrap() >= 1);
-            v["name"].as_str().unwrap().to_string()
+            let us = v["us_per_op"].as_f64().unwrap();
+            assert!(us > 0.0 && v["ops"].as_u64().unwrap() >= 1);
+            let name = v["name"].as_str().unwrap().to_string();
+            // A batched tick also gives each stage's time, timed in the same batch: the
+            // tick's 14 stages in order and what the update spent outside them, which add up
+            // to the whole.
+            let stages = v.get("stages_us").and_then(|p| p.as_array());
+            assert_eq!(stages.is_some(), name.starts_with("batched-"), "{l}");
+            if let Some(stages) = stages {
+                let named: Vec<_> = stages.iter().map(|s| s[0].as_str().unwrap()).collect();
+                assert_eq!(named.len(), 15, "{l}");
+                assert_eq!((named[7], named[14]), ("physics-step", "outside-the-tick"));
+                let sum: f64 = stages.iter().map(|s| s[1].as_f64().unwrap()).sum();
+                assert!((sum - us).abs() <= 1e-6 * us, "{l}");
+                assert!(
+                    stages[..14].iter().all(|s| s[1].as_f64().unwrap() >= 0.0),
+                    "{l}"
+                );
+            }
+            name
         })
         .collect();
     let every: Vec<String> = <mbsc::bench::Benchmark as strum::VariantArray>::VARIANTS
