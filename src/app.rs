@@ -177,19 +177,16 @@ fn headless_core(
     // fly the same App). What else an App holds does not reach the bits: a trial's parts are
     // handed to Rapier in a fixed order (`physics::rapier::Staged`).
     app.add_plugins(bevy::input::InputPlugin);
-    // No `TransformPlugin`: the only transforms that move are the bodies', and bevy_rapier
-    // propagates them in its own set of the tick.
+    // No `TransformPlugin`: the only transforms that move are the bodies', which bevy_rapier
+    // writes back; a trial's new parts get their global transforms in the tick
+    // (`physics::rapier::place_staged_parts`). So no transform propagation runs at all.
     app.add_plugins(bevy::state::app::StatesPlugin)
         .add_plugins(CorePlugin {
             scene: scene.clone(),
             lander: lander.cloned(),
         })
         .insert_resource(Time::<Fixed>::from_hz(scene.timing.ticks_per_second))
-        .insert_resource(TimeUpdateStrategy::FixedTimesteps(1))
-        // The headless world has no transform hierarchy; with the static-scene optimisation
-        // on, Bevy's multi-threaded build marks dirty trees through channels and worker tasks
-        // every tick, which cost a third of a headless tick (measured with `perf`).
-        .insert_resource(bevy::transform::StaticTransformOptimizations::Disabled);
+        .insert_resource(TimeUpdateStrategy::FixedTimesteps(1));
     extra(&mut app);
     app.finish();
     app.cleanup();

@@ -154,7 +154,8 @@ impl Plugin for RapierSetupPlugin {
 }
 
 /// bevy_rapier's systems in the order its default setup gives them (the init systems once per
-/// [`Staged`] rank, then once more for anything not staged), without the ones for what
+/// [`Staged`] rank, then once more for anything not staged; in its transform set, mbsc's
+/// [`place_staged_parts`] instead of Bevy's propagation), without the ones for what
 /// mbsc never uses: character controllers, moving parts between Rapier contexts (a part is
 /// spawned linked to its lander's world and stays there), scaled colliders and
 /// `CollidingEntities` (each a system run per tick), and without the joint systems, which the
