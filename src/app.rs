@@ -177,9 +177,10 @@ fn headless_core(
     // fly the same App). What else an App holds does not reach the bits: a trial's parts are
     // handed to Rapier in a fixed order (`physics::rapier::Staged`).
     app.add_plugins(bevy::input::InputPlugin);
-    // No `TransformPlugin`: the only transforms that move are the bodies', which bevy_rapier
-    // writes back; a trial's new parts get their global transforms in the tick
-    // (`physics::rapier::place_staged_parts`). So no transform propagation runs at all.
+    // No `TransformPlugin` and no write-back of the bodies' poses to their transforms: the tick
+    // reads the bodies from Rapier (`physics::rapier::body_motion`), and a trial's new parts
+    // get their global transforms in the tick (`physics::rapier::place_staged_parts`). So no
+    // transform moves or propagates at all; the window adds the write-back, to draw.
     app.add_plugins(bevy::state::app::StatesPlugin)
         .add_plugins(CorePlugin {
             scene: scene.clone(),

@@ -1,7 +1,7 @@
 //! Engines: the applied control becomes one impulse on the hull per physics step (SPEC 1).
 
 use super::lander::{self, Dispersion, EngineImpulse};
-use super::world::{Hull, HullFrame, TrialRng};
+use super::world::{Hull, HullFrame, HullPose, TrialRng};
 use crate::lander::OfLander;
 use crate::schedule::TickSet;
 use crate::state::AppliedCommand;
@@ -51,12 +51,12 @@ fn fire(
         Option<&mut TrialRng>,
         &mut EngineFiring,
     )>,
-    mut hulls: Query<(&OfLander, &Transform, &HullFrame, &mut ExternalForce), With<Hull>>,
+    mut hulls: Query<(&OfLander, &HullPose, &HullFrame, &mut ExternalForce), With<Hull>>,
 ) {
     for (_, _, _, mut firing) in &mut landers {
         *firing = EngineFiring::default();
     }
-    for (of, t, frame, mut ext) in &mut hulls {
+    for (of, hull, frame, mut ext) in &mut hulls {
         let Ok((trial, applied, Some(mut rng), mut firing)) = landers.get_mut(of.0) else {
             continue;
         };
@@ -67,9 +67,7 @@ fn fire(
         if trial.phase != TrialPhase::Flying {
             continue;
         }
-        let pos = [f64::from(t.translation.x), f64::from(t.translation.y)];
-        let d2 = t.rotation * Vec3::X;
-        let angle = f64::from(d2.y).atan2(f64::from(d2.x));
+        let (pos, angle) = (hull.position, hull.angle);
         let u = applied.u;
         let main = lander::main_engine(&scene, pos, angle, u[0], d);
         let side = lander::side_engine(&scene, pos, angle, u[1], d);

@@ -1,7 +1,7 @@
 //! Observation: the goal-relative state (SPEC 2) and the terrain contacts after each step.
 
-use super::rapier::LanderPhysics;
-use super::world::{Hull, HullFrame, Leg};
+use super::rapier::{LanderPhysics, body_motion};
+use super::world::{Hull, HullFrame, HullPose, Leg};
 use crate::lander::OfLander;
 use crate::schedule::TickSet;
 use crate::state::Contacts;
@@ -20,12 +20,15 @@ impl Plugin for ObservePlugin {
     }
 }
 
-/// What the observer reads of a hull: its lander, pose, velocity, frame and collider.
+/// What the observer reads of a hull: its lander, spawned pose and velocity, frame, body and
+/// collider; and the pose it leaves for the engines.
 type HullState<'a> = (
     &'a OfLander,
     &'a Transform,
     &'a Velocity,
     &'a HullFrame,
+    &'a mut HullPose,
+    Option<&'a RapierRigidBodyHandle>,
     Option<&'a RapierColliderHandle>,
 );
 
@@ -37,20 +40,22 @@ pub(crate) fn wrap_pi(a: f64) -> f64 {
 
 fn observe(
     scene: Res<Scene>,
-    hulls: Query<HullState, With<Hull>>,
+    mut hulls: Query<HullState, With<Hull>>,
     legs: Query<(&OfLander, Option<&RapierColliderHandle>), With<Leg>>,
     worlds: Query<&RapierContextSimulation>,
+    bodies: Query<&RapierRigidBodySet>,
     mut landers: Query<(&mut Observation, &LanderPhysics)>,
 ) {
-    for (of, t, vel, frame, hull_collider) in &hulls {
+    for (of, spawned, spawned_vel, frame, mut pose, hull_body, hull_collider) in &mut hulls {
         let Ok((mut obs, physics)) = landers.get_mut(of.0) else {
             continue;
         };
-        let (ax, ay) = {
-            let d = t.rotation * Vec3::X;
-            (f64::from(d.x), f64::from(d.y))
-        };
-        let raw = ay.atan2(ax);
+        let moved = body_motion(&bodies, physics, hull_body);
+        let (t, vel) = moved
+            .as_ref()
+            .map_or((spawned, spawned_vel), |(t, v)| (t, v));
+        *pose = HullPose::of(t);
+        let raw = pose.angle;
         let angle = obs.x[2] + wrap_pi(raw - obs.x[2]);
         let g = scene.goal.position;
         let w = f64::from(vel.angular);
@@ -63,8 +68,8 @@ fn observe(
         );
         obs.prev = obs.x;
         obs.x = [
-            f64::from(t.translation.x) - g.0,
-            f64::from(t.translation.y) - g.1,
+            pose.position[0] - g.0,
+            pose.position[1] - g.1,
             angle,
             v[0],
             v[1],

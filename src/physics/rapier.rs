@@ -159,7 +159,8 @@ impl Plugin for RapierSetupPlugin {
 /// mbsc never uses: character controllers, moving parts between Rapier contexts (a part is
 /// spawned linked to its lander's world and stays there), scaled colliders and
 /// `CollidingEntities` (each a system run per tick), and without the joint systems, which the
-/// plugin adds for jointed legs only.
+/// plugin adds for jointed legs only, and the bodies' write-back, which only the window adds
+/// ([`BodyWritebackPlugin`]).
 fn rapier_systems() -> ScheduleConfigs<ScheduleSystem> {
     use bevy_rapier2d::plugin::systems;
     type Plugin = RapierPhysicsPlugin<NoUserData>;
@@ -201,14 +202,49 @@ fn rapier_systems() -> ScheduleConfigs<ScheduleSystem> {
             .chain()
             .in_set(PhysicsSet::SyncBackend),
         Plugin::get_systems(PhysicsSet::StepSimulation),
-        (
-            systems::writeback_rigid_bodies,
-            systems::writeback_mass_properties,
-        )
-            .chain()
-            .in_set(PhysicsSet::Writeback),
+        systems::writeback_mass_properties.in_set(PhysicsSet::Writeback),
     )
         .into_configs()
+}
+
+/// A body's pose and velocity, read from its lander's Rapier world with the conversion
+/// bevy_rapier's write-back uses (`iso_to_transform`, the body's own velocities), so they carry
+/// the bits a written-back `Transform` and `Velocity` would. The tick reads bodies this way; the
+/// write-back itself runs only where something draws the bodies ([`BodyWritebackPlugin`]).
+/// A part not yet handed to Rapier has no body: its spawned `Transform` and `Velocity` stand.
+pub(crate) fn body_motion(
+    sets: &Query<&RapierRigidBodySet>,
+    world: &LanderPhysics,
+    handle: Option<&RapierRigidBodyHandle>,
+) -> Option<(Transform, Velocity)> {
+    let rb = sets.get(world.0).ok()?.bodies.get(handle?.0)?;
+    let velocity = Velocity {
+        linear: rb.linvel(),
+        angular: rb.angvel(),
+    };
+    Some((
+        bevy_rapier2d::utils::iso_to_transform(rb.position()),
+        velocity,
+    ))
+}
+
+/// bevy_rapier's write-back of the bodies' poses and velocities to their `Transform` and
+/// `Velocity`, after each step: for the window and the page, which draw the bodies from their
+/// transforms. The headless tick has no use for it (it reads the bodies with [`body_motion`]),
+/// and it cost a hash-map insert and two change checks per body per tick.
+#[cfg(any(feature = "window", test))]
+pub struct BodyWritebackPlugin;
+
+#[cfg(any(feature = "window", test))]
+impl Plugin for BodyWritebackPlugin {
+    fn build(&self, app: &mut App) {
+        app.add_systems(
+            FixedUpdate,
+            bevy_rapier2d::plugin::systems::writeback_rigid_bodies
+                .before(bevy_rapier2d::plugin::systems::writeback_mass_properties)
+                .in_set(PhysicsSet::Writeback),
+        );
+    }
 }
 
 /// The global transforms of a trial's new parts, computed as Bevy's transform propagation
@@ -216,8 +252,9 @@ fn rapier_systems() -> ScheduleConfigs<ScheduleSystem> {
 /// and its own), for the init systems that hand the parts to Rapier: a rigid leg's pose on its
 /// hull comes from them.
 ///
-/// Only the new parts: the transforms that move between hand-overs are the bodies' own, which
-/// bevy_rapier writes back and remembers, and nothing in the tick reads a propagated one. Bevy's
+/// Only the new parts: the only transforms that move between hand-overs are the bodies' own,
+/// which bevy_rapier writes back where the bodies are drawn ([`BodyWritebackPlugin`]), and
+/// nothing in the tick reads a propagated one. Bevy's
 /// propagation ran over every lander of a batch on each tick one of them started a trial, and
 /// that marked every leg's collider changed for bevy_rapier. The window's `TransformPlugin`
 /// still propagates every frame, to draw.
@@ -254,7 +291,7 @@ fn staged_pass(rank: u8) -> ScheduleConfigs<ScheduleSystem> {
 /// (multibody) bodies, so a multibody root reports the velocity of one solver substep earlier
 /// (1/8 of a tick: an engine impulse would show only 7/8 of its effect in the tick it fires).
 /// The lander's hull is such a root; copy its true velocity (the free root joint's three
-/// generalized velocities: vx, vy, angular) onto the body before the write-back to Bevy.
+/// generalized velocities: vx, vy, angular) onto the body, before the observer reads it.
 fn refresh_multibody_root_velocities(
     mut sets: Query<(&mut RapierRigidBodySet, &RapierContextJoints)>,
 ) {
@@ -270,5 +307,71 @@ fn refresh_multibody_root_velocities(
                 body.set_angvel(v[2], false);
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::BodyWritebackPlugin;
+    use crate::app::{self, RunSpec};
+    use crate::config::SceneConfig;
+    use crate::input::roster::{ScriptedPilot, scripted_pilot};
+    use crate::physics::world::{Hull, HullPose};
+    use crate::state::Observation;
+    use bevy::prelude::*;
+    use bevy_rapier2d::prelude::RapierRigidBodyHandle;
+
+    /// The headless tick reads the hull from Rapier and writes no transform back; the window
+    /// adds the write-back, to draw. A lander flown both ways, over a trial's end and the next
+    /// one's start, flies the same, and the transform written back is the pose the tick read.
+    #[test]
+    fn the_write_back_changes_no_flight_and_draws_the_pose_the_tick_read() {
+        let scene = SceneConfig::default();
+        let fly = |writeback: bool| {
+            let mut a = app::headless_batch_app(&scene, |a| {
+                if writeback {
+                    a.add_plugins(BodyWritebackPlugin);
+                }
+            });
+            let e = app::spawn_lander(a.world_mut(), &RunSpec::new(scene.clone(), 3, None));
+            let pilot = scripted_pilot(ScriptedPilot::Expert, &scene);
+            app::set_pilot_of(a.world_mut(), e, pilot);
+            let (mut states, mut drawn, mut still) = (vec![], 0, 0);
+            for _ in 0..400 {
+                a.update();
+                states.push(a.world().get::<Observation>(e).unwrap().x);
+                let mut hulls = a
+                    .world_mut()
+                    .query_filtered::<(&Transform, &HullPose, &RapierRigidBodyHandle), With<Hull>>(
+                    );
+                for (t, pose, _) in hulls.iter(a.world()) {
+                    if HullPose::of(t) == *pose {
+                        drawn += 1;
+                    } else {
+                        still += 1;
+                    }
+                }
+            }
+            (states, drawn, still)
+        };
+        let (written, drawn, still) = fly(true);
+        assert!(
+            drawn > 300 && still == 0,
+            "{drawn} ticks drawn as read, {still} not"
+        );
+        let (read, _, still) = fly(false);
+        assert!(
+            still > 300,
+            "headless, the hull's transform stays where it spawned"
+        );
+        assert_eq!(written, read);
+        let trials = written
+            .windows(2)
+            .filter(|w| w[1][1] > w[0][1] + 1.0)
+            .count();
+        assert!(
+            trials >= 1,
+            "the flight spans a trial's end and the next start"
+        );
     }
 }

@@ -25,6 +25,27 @@ pub struct Hull;
 #[derive(Component, Debug, Clone, Copy)]
 pub struct HullFrame(pub lander::BodyFrame);
 
+/// Where the hull was after the last step, as the tick reads it: its position, m, and its angle
+/// from the x axis, rad, as f64s of the f32 pose Rapier gives it. The observer writes it after
+/// each step ([`HullPose::of`] the body's pose); the engines read it before the next, when
+/// nothing has moved the body since.
+#[derive(Component, Debug, Clone, Copy, PartialEq)]
+pub(crate) struct HullPose {
+    pub(crate) position: [f64; 2],
+    pub(crate) angle: f64,
+}
+
+impl HullPose {
+    /// The pose of `t` (a hull's spawned transform, or its body's pose in Rapier).
+    pub(crate) fn of(t: &Transform) -> Self {
+        let d = t.rotation * Vec3::X;
+        Self {
+            position: [f64::from(t.translation.x), f64::from(t.translation.y)],
+            angle: f64::from(d.y).atan2(f64::from(d.x)),
+        }
+    }
+}
+
 /// A leg; `i` is -1 or +1 as in SPEC 1.
 #[derive(Component, Debug)]
 pub struct Leg {
@@ -193,6 +214,7 @@ fn spawn_lander(commands: &mut Commands, scene: &SceneConfig, start: &StartDraw,
             part,
             Hull,
             HullFrame(frame),
+            HullPose::of(&pose(start.position, start.angle)),
             pose(start.position, start.angle),
             Staged {
                 rank: rank::HULL,

@@ -124,6 +124,8 @@ pub(crate) fn game_app(mut game: App, spec: app::RunSpec, start: Screen, root: S
         lander: Some(spec),
     })
         .add_plugins(SessionPlugin { start, root })
+        // The view draws the bodies from their transforms.
+        .add_plugins(crate::physics::rapier::BodyWritebackPlugin)
         .add_plugins((
             WorldViewPlugin,
             HudPlugin,
