@@ -178,7 +178,7 @@ fn headless_core(
     // handed to Rapier in a fixed order (`physics::rapier::Staged`).
     app.add_plugins(bevy::input::InputPlugin);
     // No `TransformPlugin` and no write-back of the bodies' poses to their transforms: the tick
-    // reads the bodies from Rapier (`physics::rapier::body_motion`), and a trial's new parts
+    // reads the bodies from Rapier (`physics::step::AfterStep`), and a trial's new parts
     // get their global transforms in the tick (`physics::rapier::place_staged_parts`). So no
     // transform moves or propagates at all; the window adds the write-back, to draw.
     app.add_plugins(bevy::state::app::StatesPlugin)

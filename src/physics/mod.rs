@@ -4,4 +4,5 @@ pub mod engines;
 pub mod lander;
 pub(crate) mod observe;
 pub(crate) mod rapier;
+pub(crate) mod step;
 pub mod world;

@@ -1,7 +1,8 @@
 //! Observation: the goal-relative state (SPEC 2) and the terrain contacts after each step.
 
-use super::rapier::{LanderPhysics, body_motion};
-use super::world::{Hull, HullFrame, HullPose, Leg};
+use super::rapier::LanderPhysics;
+use super::step::AfterStep;
+use super::world::{Hull, HullFrame, HullPose};
 use crate::lander::OfLander;
 use crate::schedule::TickSet;
 use crate::state::Contacts;
@@ -20,16 +21,16 @@ impl Plugin for ObservePlugin {
     }
 }
 
-/// What the observer reads of a hull: its lander, spawned pose and velocity, frame, body and
-/// collider; and the pose it leaves for the engines.
+/// What the observer reads of a hull: its lander, spawned pose and velocity, frame, whether it
+/// has been handed to Rapier (a body and a collider); and the pose it leaves for the engines.
 type HullState<'a> = (
     &'a OfLander,
     &'a Transform,
     &'a Velocity,
     &'a HullFrame,
     &'a mut HullPose,
-    Option<&'a RapierRigidBodyHandle>,
-    Option<&'a RapierColliderHandle>,
+    Has<RapierRigidBodyHandle>,
+    Has<RapierColliderHandle>,
 );
 
 /// Wrap an angle difference into (-pi, pi].
@@ -38,22 +39,22 @@ pub(crate) fn wrap_pi(a: f64) -> f64 {
     if r == -PI { PI } else { r }
 }
 
+/// The observation of each lander from its world as the step left it ([`AfterStep`]): the
+/// hull's pose and velocity, and the contacts of its hull and legs. A hull not yet handed to
+/// Rapier keeps its spawned pose and velocity, and touches nothing.
 fn observe(
     scene: Res<Scene>,
     mut hulls: Query<HullState, With<Hull>>,
-    legs: Query<(&OfLander, Option<&RapierColliderHandle>), With<Leg>>,
-    worlds: Query<&RapierContextSimulation>,
-    bodies: Query<&RapierRigidBodySet>,
+    worlds: Query<&AfterStep>,
     mut landers: Query<(&mut Observation, &LanderPhysics)>,
 ) {
-    for (of, spawned, spawned_vel, frame, mut pose, hull_body, hull_collider) in &mut hulls {
+    for (of, spawned, spawned_vel, frame, mut pose, has_body, has_collider) in &mut hulls {
         let Ok((mut obs, physics)) = landers.get_mut(of.0) else {
             continue;
         };
-        let moved = body_motion(&bodies, physics, hull_body);
-        let (t, vel) = moved
-            .as_ref()
-            .map_or((spawned, spawned_vel), |(t, v)| (t, v));
+        let after = worlds.get(physics.0).ok();
+        let moved = after.and_then(|a| a.hull.as_ref()).filter(|_| has_body);
+        let (t, vel) = moved.map_or((spawned, spawned_vel), |(t, v)| (t, v));
         *pose = HullPose::of(t);
         let raw = pose.angle;
         let angle = obs.x[2] + wrap_pi(raw - obs.x[2]);
@@ -75,35 +76,14 @@ fn observe(
             v[1],
             w,
         ];
-        // The contacts in the lander's own Rapier world; its legs' below.
-        if let Ok(world) = worlds.get(physics.0) {
+        // The contacts in the lander's own Rapier world, by the handles its parts were given.
+        if let Some(after) = after {
             obs.contacts = Contacts {
-                hull: touching(world, hull_collider),
-                leg: false,
+                hull: has_collider && after.hull_contact,
+                leg: after.leg_contact,
             };
         }
     }
-    for (of, leg_collider) in &legs {
-        let Ok((mut obs, physics)) = landers.get_mut(of.0) else {
-            continue;
-        };
-        if let Ok(world) = worlds.get(physics.0)
-            && touching(world, leg_collider)
-        {
-            obs.contacts.leg = true;
-        }
-    }
-}
-
-/// Whether `collider` touches anything in `world`: its contact pairs in Rapier's narrow phase,
-/// looked up by the handle bevy_rapier gave the part (not yet handed over: no contact).
-fn touching(world: &RapierContextSimulation, collider: Option<&RapierColliderHandle>) -> bool {
-    collider.is_some_and(|h| {
-        world
-            .narrow_phase
-            .contact_pairs_with(h.0)
-            .any(|p| p.has_any_active_contact())
-    })
 }
 
 #[cfg(test)]

@@ -1,5 +1,6 @@
 //! Rapier in the tick: gravity, solver iterations and exactly one step of `physics.dt` per tick.
 
+use super::step;
 use crate::config::{LegModel, SceneConfig};
 use crate::lander::OfLander;
 use bevy::ecs::schedule::ScheduleConfigs;
@@ -111,6 +112,8 @@ pub(crate) fn spawn_lander_physics(world: &mut World, scene: &SceneConfig, lande
         .spawn((
             Name::new("Rapier context"),
             RapierSetupPlugin::from_scene(scene).context(),
+            step::ObservedParts::default(),
+            step::AfterStep::default(),
             OfLander(lander),
         ))
         .id();
@@ -139,9 +142,6 @@ impl Plugin for RapierSetupPlugin {
                     systems::apply_joint_user_changes
                         .after(systems::apply_collider_user_changes)
                         .before(systems::apply_initial_rigid_body_impulses),
-                    refresh_multibody_root_velocities
-                        .after(PhysicsSet::StepSimulation)
-                        .before(PhysicsSet::Writeback),
                 ),
             );
         }
@@ -160,10 +160,11 @@ impl Plugin for RapierSetupPlugin {
 /// spawned linked to its lander's world and stays there), scaled colliders and
 /// `CollidingEntities` (each a system run per tick), and without the joint systems, which the
 /// plugin adds for jointed legs only, and the bodies' write-back, which only the window adds
-/// ([`BodyWritebackPlugin`]).
+/// ([`BodyWritebackPlugin`]). Its step system is [`step::step_worlds`], the same steps, which
+/// also reads each world for the observer right after the world's step; [`step::note_parts`]
+/// notes which handles to read when a trial's parts are handed over.
 fn rapier_systems() -> ScheduleConfigs<ScheduleSystem> {
     use bevy_rapier2d::plugin::systems;
-    type Plugin = RapierPhysicsPlugin<NoUserData>;
     (
         (
             place_staged_parts
@@ -184,6 +185,7 @@ fn rapier_systems() -> ScheduleConfigs<ScheduleSystem> {
                 )
                     .chain()
                     .in_set(PartsInit),
+                step::note_parts.run_if(any_match_filter::<Added<RapierColliderHandle>>),
             )
                 .chain(),
             (
@@ -201,36 +203,16 @@ fn rapier_systems() -> ScheduleConfigs<ScheduleSystem> {
         )
             .chain()
             .in_set(PhysicsSet::SyncBackend),
-        Plugin::get_systems(PhysicsSet::StepSimulation),
+        step::step_worlds.in_set(PhysicsSet::StepSimulation),
         systems::writeback_mass_properties.in_set(PhysicsSet::Writeback),
     )
         .into_configs()
 }
 
-/// A body's pose and velocity, read from its lander's Rapier world with the conversion
-/// bevy_rapier's write-back uses (`iso_to_transform`, the body's own velocities), so they carry
-/// the bits a written-back `Transform` and `Velocity` would. The tick reads bodies this way; the
-/// write-back itself runs only where something draws the bodies ([`BodyWritebackPlugin`]).
-/// A part not yet handed to Rapier has no body: its spawned `Transform` and `Velocity` stand.
-pub(crate) fn body_motion(
-    sets: &Query<&RapierRigidBodySet>,
-    world: &LanderPhysics,
-    handle: Option<&RapierRigidBodyHandle>,
-) -> Option<(Transform, Velocity)> {
-    let rb = sets.get(world.0).ok()?.bodies.get(handle?.0)?;
-    let velocity = Velocity {
-        linear: rb.linvel(),
-        angular: rb.angvel(),
-    };
-    Some((
-        bevy_rapier2d::utils::iso_to_transform(rb.position()),
-        velocity,
-    ))
-}
-
 /// bevy_rapier's write-back of the bodies' poses and velocities to their `Transform` and
 /// `Velocity`, after each step: for the window and the page, which draw the bodies from their
-/// transforms. The headless tick has no use for it (it reads the bodies with [`body_motion`]),
+/// transforms. The headless tick has no use for it (the observer reads the hull right after the
+/// step: [`step::AfterStep`]),
 /// and it cost a hash-map insert and two change checks per body per tick.
 #[cfg(any(feature = "window", test))]
 pub struct BodyWritebackPlugin;
@@ -285,29 +267,6 @@ fn staged_pass(rank: u8) -> ScheduleConfigs<ScheduleSystem> {
     )
         .chain()
         .into_configs()
-}
-
-/// Rapier 0.35 skips the last substep's velocity write-back for reduced-coordinate
-/// (multibody) bodies, so a multibody root reports the velocity of one solver substep earlier
-/// (1/8 of a tick: an engine impulse would show only 7/8 of its effect in the tick it fires).
-/// The lander's hull is such a root; copy its true velocity (the free root joint's three
-/// generalized velocities: vx, vy, angular) onto the body, before the observer reads it.
-fn refresh_multibody_root_velocities(
-    mut sets: Query<(&mut RapierRigidBodySet, &RapierContextJoints)>,
-) {
-    for (mut set, joints) in &mut sets {
-        for multibody in joints.multibody_joints.multibodies() {
-            let v = multibody.generalized_velocity();
-            if v.len() < 3 {
-                continue;
-            }
-            let root = multibody.root().rigid_body_handle();
-            if let Some(body) = set.bodies.get_mut(root) {
-                body.set_linvel(Vec2::new(v[0], v[1]), false);
-                body.set_angvel(v[2], false);
-            }
-        }
-    }
 }
 
 #[cfg(test)]
