@@ -9,6 +9,7 @@ use bevy::prelude::*;
 use bevy_rapier2d::plugin::{RapierBevyComponentApply, RapierTransformPropagateSet};
 use bevy_rapier2d::prelude::*;
 use bevy_rapier2d::rapier::dynamics::IntegrationParameters;
+use bevy_rapier2d::rapier::geometry::{BvhOptimizationStrategy, DefaultBroadPhase};
 
 /// A part of a trial's world waiting to be handed to Rapier, and the rank it is handed at.
 ///
@@ -96,8 +97,21 @@ impl RapierSetupPlugin {
         rapier_configuration.gravity = Vec2::new(0.0, self.gravity);
         let mut simulation = RapierContextSimulation::default();
         simulation.integration_parameters = integration_parameters;
+        simulation.broad_phase = broad_phase();
         (simulation, rapier_configuration)
     }
+}
+
+/// A lander's world's broad phase: Rapier's tree of bounding boxes, without its incremental
+/// optimizer. The optimizer runs whenever a sixteenth of the tree's leaves moved; a lander's
+/// world has five colliders (the terrain, the floor, the hull and two legs), three of which move
+/// every step, so it rebuilt the tree on every step: 2,700 of a batched tick's 35,000
+/// instructions, and more of its time, as the tree and its workspace are cold by the next step.
+/// A tree of five leaves needs no balancing. The tree only guides the search for overlapping
+/// boxes; the flights, and every file of the checks in docs/reproducibility.md, are the same
+/// bit for bit with and without it. `bench::floor` steps its world with the same broad phase.
+pub(crate) fn broad_phase() -> DefaultBroadPhase {
+    DefaultBroadPhase::with_optimization_strategy(BvhOptimizationStrategy::None)
 }
 
 /// A lander's own Rapier world (the entity that holds its Rapier context): its trial's parts
