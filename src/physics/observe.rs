@@ -97,3 +97,86 @@ mod tests {
         assert!((wrap_pi(7.0) - (7.0 - std::f64::consts::TAU)).abs() < 1e-12);
     }
 }
+
+#[cfg(test)]
+mod after_step_tests {
+    use crate::app::{self, RunSpec};
+    use crate::config::SceneConfig;
+    use crate::input::roster::{ScriptedPilot, scripted_pilot};
+    use crate::lander::OfLander;
+    use crate::physics::rapier::LanderPhysics;
+    use crate::physics::step::AfterStep;
+    use crate::physics::world::{Hull, Leg};
+    use bevy::prelude::*;
+    use bevy_rapier2d::prelude::*;
+    use bevy_rapier2d::rapier::prelude::ColliderHandle;
+
+    /// Three landers (an expert, a pilot who does nothing, a noisy one) over several trials
+    /// each: after every tick, each world's readings are what the world itself shows when looked
+    /// up by the parts' own handles (the hull's pose and velocity as the write-back converts
+    /// them, its contacts and its legs'), and the landers' observations see their legs touch
+    /// down.
+    #[test]
+    fn the_readings_after_the_step_are_the_worlds_own() {
+        let scene = SceneConfig::default();
+        let mut a = app::headless_batch_app(&scene, |_| {});
+        let pilots = [
+            ScriptedPilot::Expert,
+            ScriptedPilot::Idle,
+            ScriptedPilot::Noisy,
+        ];
+        for (seed, pilot) in (1..).zip(pilots) {
+            let e = app::spawn_lander(a.world_mut(), &RunSpec::new(scene.clone(), seed, None));
+            let pilot = scripted_pilot(pilot, &scene);
+            app::set_pilot_of(a.world_mut(), e, pilot);
+        }
+        let (mut read, mut legs_down) = (0, 0);
+        for _ in 0..700 {
+            a.update();
+            let w = a.world_mut();
+            let legs: Vec<(Entity, ColliderHandle)> = w
+                .query_filtered::<(&OfLander, &RapierColliderHandle), With<Leg>>()
+                .iter(w)
+                .map(|(of, c)| (of.0, c.0))
+                .collect();
+            let hulls: Vec<_> = w
+                .query_filtered::<(&OfLander, &RapierRigidBodyHandle, &RapierColliderHandle), With<Hull>>()
+                .iter(w)
+                .map(|(of, b, c)| (of.0, b.0, c.0))
+                .collect();
+            for (lander, body, collider) in hulls {
+                let world = w.get::<LanderPhysics>(lander).unwrap().0;
+                let sim = w.get::<RapierContextSimulation>(world).unwrap();
+                let touching = |c: ColliderHandle| {
+                    sim.narrow_phase
+                        .contact_pairs_with(c)
+                        .any(|p| p.has_any_active_contact())
+                };
+                let rb = &w.get::<RapierRigidBodySet>(world).unwrap().bodies[body];
+                let want = AfterStep {
+                    hull: Some((
+                        bevy_rapier2d::utils::iso_to_transform(rb.position()),
+                        Velocity {
+                            linear: rb.linvel(),
+                            angular: rb.angvel(),
+                        },
+                    )),
+                    hull_contact: touching(collider),
+                    leg_contact: legs.iter().any(|&(l, c)| l == lander && touching(c)),
+                };
+                let got = w.get::<AfterStep>(world).unwrap();
+                assert_eq!(got.hull, want.hull);
+                assert_eq!(got.hull_contact, want.hull_contact);
+                assert_eq!(got.leg_contact, want.leg_contact);
+                read += 1;
+            }
+            // A touch-down may end the trial in the same tick (its parts are gone by the tick's
+            // end), so the observations count them.
+            for o in w.query::<&crate::state::Observation>().iter(w) {
+                legs_down += usize::from(o.contacts.leg);
+            }
+        }
+        assert!(read > 1_500, "{read} readings");
+        assert!(legs_down > 0, "the landers' legs touch down");
+    }
+}

@@ -56,6 +56,15 @@ fn hand_over(rank: u8) -> impl FnMut(Commands, Query<(Entity, &Staged)>) {
             }
             let mut entity = commands.entity(e);
             entity.insert(part.collider.clone()).remove::<Staged>();
+            // The parts the observer reads after each step (`step::note_parts`).
+            let observed = match rank {
+                rank::HULL => Some(step::ObservedPart::Hull),
+                rank::LEGS => Some(step::ObservedPart::Leg),
+                _ => None,
+            };
+            if let Some(observed) = observed {
+                entity.insert(observed);
+            }
             if let Some(body) = part.body {
                 entity.insert(body);
             }

@@ -8,7 +8,6 @@
 //! each. Nothing touches a world between its step and the observer, so the readings are the ones
 //! the observer would make.
 
-use super::world::{Hull, Leg};
 use bevy::prelude::*;
 use bevy_rapier2d::plugin::TimestepMode;
 use bevy_rapier2d::prelude::*;
@@ -32,31 +31,43 @@ pub(crate) struct AfterStep {
     pub(crate) leg_contact: bool,
 }
 
+/// Which of a lander's parts the observer reads, given to the part when it is handed to Rapier
+/// (by its hand-over rank: `rapier::hand_over`).
+#[derive(Component, Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum ObservedPart {
+    Hull,
+    Leg,
+}
+
 /// Notes the handles of a trial's parts in their world's [`ObservedParts`] on the tick they are
-/// handed over (a new hull replaces the last trial's parts).
+/// handed over (a new hull replaces the last trial's parts, then its legs join it).
 pub(crate) fn note_parts(
-    hulls: Query<HandedOver, (With<Hull>, Added<RapierColliderHandle>)>,
-    legs: Query<HandedOver, (With<Leg>, Added<RapierColliderHandle>)>,
+    parts: Query<HandedOver, Added<RapierColliderHandle>>,
     mut worlds: Query<&mut ObservedParts>,
 ) {
-    for (link, body, collider) in &hulls {
-        if let Ok(mut parts) = worlds.get_mut(link.0) {
-            *parts = ObservedParts {
+    for (part, link, body, collider) in &parts {
+        if *part == ObservedPart::Hull
+            && let Ok(mut noted) = worlds.get_mut(link.0)
+        {
+            *noted = ObservedParts {
                 hull_body: body.map(|b| b.0),
                 hull_collider: Some(collider.0),
                 legs: Vec::new(),
             };
         }
     }
-    for (link, _, collider) in &legs {
-        if let Ok(mut parts) = worlds.get_mut(link.0) {
-            parts.legs.push(collider.0);
+    for (part, link, _, collider) in &parts {
+        if *part == ObservedPart::Leg
+            && let Ok(mut noted) = worlds.get_mut(link.0)
+        {
+            noted.legs.push(collider.0);
         }
     }
 }
 
-/// A part just handed over: its world, its body if it has one, its collider.
+/// A part just handed over: which it is, its world, its body if it has one, its collider.
 type HandedOver<'a> = (
+    &'a ObservedPart,
     &'a RapierContextEntityLink,
     Option<&'a RapierRigidBodyHandle>,
     &'a RapierColliderHandle,
@@ -149,88 +160,5 @@ fn refresh_multibody_root_velocities(set: &mut RapierRigidBodySet, joints: &Rapi
             body.set_linvel(Vec2::new(v[0], v[1]), false);
             body.set_angvel(v[2], false);
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::AfterStep;
-    use crate::app::{self, RunSpec};
-    use crate::config::SceneConfig;
-    use crate::input::roster::{ScriptedPilot, scripted_pilot};
-    use crate::lander::OfLander;
-    use crate::physics::rapier::LanderPhysics;
-    use crate::physics::world::{Hull, Leg};
-    use bevy::prelude::*;
-    use bevy_rapier2d::prelude::*;
-    use bevy_rapier2d::rapier::prelude::ColliderHandle;
-
-    /// Three landers (an expert, a pilot who does nothing, a noisy one) over several trials
-    /// each: after every tick, each world's readings are what the world itself shows when looked
-    /// up by the parts' own handles (the hull's pose and velocity as the write-back converts
-    /// them, its contacts and its legs'), and the landers' observations see their legs touch
-    /// down.
-    #[test]
-    fn the_readings_after_the_step_are_the_worlds_own() {
-        let scene = SceneConfig::default();
-        let mut a = app::headless_batch_app(&scene, |_| {});
-        let pilots = [
-            ScriptedPilot::Expert,
-            ScriptedPilot::Idle,
-            ScriptedPilot::Noisy,
-        ];
-        for (seed, pilot) in (1..).zip(pilots) {
-            let e = app::spawn_lander(a.world_mut(), &RunSpec::new(scene.clone(), seed, None));
-            let pilot = scripted_pilot(pilot, &scene);
-            app::set_pilot_of(a.world_mut(), e, pilot);
-        }
-        let (mut read, mut legs_down) = (0, 0);
-        for _ in 0..700 {
-            a.update();
-            let w = a.world_mut();
-            let legs: Vec<(Entity, ColliderHandle)> = w
-                .query_filtered::<(&OfLander, &RapierColliderHandle), With<Leg>>()
-                .iter(w)
-                .map(|(of, c)| (of.0, c.0))
-                .collect();
-            let hulls: Vec<_> = w
-                .query_filtered::<(&OfLander, &RapierRigidBodyHandle, &RapierColliderHandle), With<Hull>>()
-                .iter(w)
-                .map(|(of, b, c)| (of.0, b.0, c.0))
-                .collect();
-            for (lander, body, collider) in hulls {
-                let world = w.get::<LanderPhysics>(lander).unwrap().0;
-                let sim = w.get::<RapierContextSimulation>(world).unwrap();
-                let touching = |c: ColliderHandle| {
-                    sim.narrow_phase
-                        .contact_pairs_with(c)
-                        .any(|p| p.has_any_active_contact())
-                };
-                let rb = &w.get::<RapierRigidBodySet>(world).unwrap().bodies[body];
-                let want = AfterStep {
-                    hull: Some((
-                        bevy_rapier2d::utils::iso_to_transform(rb.position()),
-                        Velocity {
-                            linear: rb.linvel(),
-                            angular: rb.angvel(),
-                        },
-                    )),
-                    hull_contact: touching(collider),
-                    leg_contact: legs.iter().any(|&(l, c)| l == lander && touching(c)),
-                };
-                let got = w.get::<AfterStep>(world).unwrap();
-                assert_eq!(got.hull, want.hull);
-                assert_eq!(got.hull_contact, want.hull_contact);
-                assert_eq!(got.leg_contact, want.leg_contact);
-                read += 1;
-            }
-            // A touch-down may end the trial in the same tick (its parts are gone by the tick's
-            // end), so the observations count them.
-            for o in w.query::<&crate::state::Observation>().iter(w) {
-                legs_down += usize::from(o.contacts.leg);
-            }
-        }
-        assert!(read > 1_500, "{read} readings");
-        assert!(legs_down > 0, "the landers' legs touch down");
     }
 }
