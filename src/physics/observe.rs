@@ -41,7 +41,8 @@ pub(crate) fn wrap_pi(a: f64) -> f64 {
 
 /// The observation of each lander from its world as the step left it ([`AfterStep`]): the
 /// hull's pose and velocity, and the contacts of its hull and legs. A hull not yet handed to
-/// Rapier keeps its spawned pose and velocity, and touches nothing.
+/// Rapier keeps its spawned pose and velocity (a trial's parts are handed over in the tick they
+/// spawn, before the step, so the observer never meets one).
 fn observe(
     scene: Res<Scene>,
     mut hulls: Query<HullState, With<Hull>>,
