@@ -1,11 +1,14 @@
 //! Building the App: the core plugins shared by the game and the headless runner.
 
+use crate::allocation::AgreementCounters;
 use crate::allocation::AllocationPlugin;
+use crate::autonomy::planning::ActivePlanner;
 use crate::autonomy::planning::AutonomyPlugin;
-use crate::bookkeeping::writer::RunWriter;
 use crate::bookkeeping::trial::{RunLog, TrialPlugin};
+use crate::bookkeeping::writer::RunWriter;
 use crate::condition::ConditionPlugins;
 use crate::condition::library::ModelLibrary;
+use crate::condition::{ConditionStatus, InstallStamp};
 use crate::config::Condition;
 use crate::config::SceneConfig;
 use crate::config::Variant;
@@ -13,16 +16,13 @@ use crate::input::gamepad::{GamepadPilotPlugin, InputSettings};
 use crate::input::keyboard::KeyboardPilotPlugin;
 use crate::input::pilot::Pilot;
 use crate::input::scripted::{ScriptedPilot, ScriptedPilotPlugin};
+use crate::lander::{self, Lander, PrimaryLander};
+use crate::physics::engines::EngineFiring;
 use crate::physics::engines::EnginesPlugin;
 use crate::physics::observe::ObservePlugin;
 use crate::physics::rapier::{RapierSetupPlugin, spawn_lander_physics};
 use crate::physics::world::WorldPlugin;
 use crate::schedule::TickSchedulePlugin;
-use crate::allocation::AgreementCounters;
-use crate::autonomy::planning::ActivePlanner;
-use crate::condition::{ConditionStatus, InstallStamp};
-use crate::lander::{self, Lander, PrimaryLander};
-use crate::physics::engines::EngineFiring;
 use crate::state::ActiveCondition;
 use crate::state::ActiveVariant;
 use crate::state::Outcome;
@@ -34,10 +34,10 @@ use bevy::app::{FixedMainScheduleOrder, MainScheduleOrder, ScheduleRunnerPlugin}
 use bevy::ecs::intern::Interned;
 use bevy::ecs::schedule::ScheduleLabel;
 use bevy::ecs::schedule::{Schedules, SingleThreadedExecutor};
+use bevy::platform::time::Instant;
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 use std::collections::BTreeMap;
-use bevy::platform::time::Instant;
 use std::time::Duration;
 use strum::VariantArray;
 
@@ -222,6 +222,19 @@ fn skip_empty_schedules(world: &mut World) {
 /// per thread), and a parallel query on a one-thread pool runs on the calling thread.
 fn headless_task_pools() -> TaskPoolOptions {
     TaskPoolOptions::with_num_threads(1)
+}
+
+/// Spawns a lander for `spec` ([`spawn_lander`]) with the roster's scripted `pilot` in charge
+/// (the benchmarks' and the tests' batches).
+pub fn spawn_scripted_lander(
+    world: &mut World,
+    spec: &RunSpec,
+    pilot: crate::input::roster::ScriptedPilot,
+) -> Entity {
+    let e = spawn_lander(world, spec);
+    let pilot = crate::input::roster::scripted_pilot(pilot, &spec.scene);
+    set_pilot_of(world, e, pilot);
+    e
 }
 
 /// Put a scripted pilot in charge of the primary lander.

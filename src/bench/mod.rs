@@ -349,12 +349,7 @@ pub fn workload(b: Benchmark, fx: &Fixtures) -> Workload {
             let mut a = app::headless_batch_app(&scene, |a| stages = Some(stage_clock::add(a)));
             for k in 0..landers {
                 let spec = tick_spec(fx, &scene, 1 + k as u64, full);
-                let e = app::spawn_lander(a.world_mut(), &spec);
-                app::set_pilot_of(
-                    a.world_mut(),
-                    e,
-                    scripted_pilot(ScriptedPilot::Expert, &scene),
-                );
+                app::spawn_scripted_lander(a.world_mut(), &spec, ScriptedPilot::Expert);
             }
             // Operation i is one lander's tick: the App ticks every `landers` operations.
             let n = landers as u64;

@@ -59,7 +59,7 @@ pub(super) fn add(app: &mut App) -> StageNanos {
 mod tests {
     use crate::app::{self, RunSpec};
     use crate::config::SceneConfig;
-    use crate::input::roster::{ScriptedPilot, scripted_pilot};
+    use crate::input::roster::ScriptedPilot;
 
     /// Two landers flown with and without the clock: it gathers time in Rapier's step and in
     /// the stages that have systems, and the landers fly the same.
@@ -76,10 +76,7 @@ mod tests {
             let landers: Vec<_> = (1..=2)
                 .map(|seed| {
                     let spec = RunSpec::new(scene.clone(), seed, None);
-                    let e = app::spawn_lander(a.world_mut(), &spec);
-                    let pilot = scripted_pilot(ScriptedPilot::Expert, &scene);
-                    app::set_pilot_of(a.world_mut(), e, pilot);
-                    e
+                    app::spawn_scripted_lander(a.world_mut(), &spec, ScriptedPilot::Expert)
                 })
                 .collect();
             for _ in 0..120 {

@@ -103,7 +103,7 @@ mod tests {
 mod after_step_tests {
     use crate::app::{self, RunSpec};
     use crate::config::SceneConfig;
-    use crate::input::roster::{ScriptedPilot, scripted_pilot};
+    use crate::input::roster::ScriptedPilot;
     use crate::lander::OfLander;
     use crate::physics::rapier::LanderPhysics;
     use crate::physics::step::AfterStep;
@@ -127,9 +127,8 @@ mod after_step_tests {
             ScriptedPilot::Noisy,
         ];
         for (seed, pilot) in (1..).zip(pilots) {
-            let e = app::spawn_lander(a.world_mut(), &RunSpec::new(scene.clone(), seed, None));
-            let pilot = scripted_pilot(pilot, &scene);
-            app::set_pilot_of(a.world_mut(), e, pilot);
+            let spec = RunSpec::new(scene.clone(), seed, None);
+            app::spawn_scripted_lander(a.world_mut(), &spec, pilot);
         }
         let (mut read, mut legs_down) = (0, 0);
         for _ in 0..700 {

@@ -297,7 +297,7 @@ mod tests {
     use super::BodyWritebackPlugin;
     use crate::app::{self, RunSpec};
     use crate::config::SceneConfig;
-    use crate::input::roster::{ScriptedPilot, scripted_pilot};
+    use crate::input::roster::ScriptedPilot;
     use crate::physics::world::{Hull, HullPose};
     use crate::state::Observation;
     use bevy::prelude::*;
@@ -315,9 +315,8 @@ mod tests {
                     a.add_plugins(BodyWritebackPlugin);
                 }
             });
-            let e = app::spawn_lander(a.world_mut(), &RunSpec::new(scene.clone(), 3, None));
-            let pilot = scripted_pilot(ScriptedPilot::Expert, &scene);
-            app::set_pilot_of(a.world_mut(), e, pilot);
+            let spec = RunSpec::new(scene.clone(), 3, None);
+            let e = app::spawn_scripted_lander(a.world_mut(), &spec, ScriptedPilot::Expert);
             let (mut states, mut drawn, mut still) = (vec![], 0, 0);
             for _ in 0..400 {
                 a.update();
