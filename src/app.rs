@@ -93,10 +93,13 @@ impl Plugin for CorePlugin {
                 AllocationPlugin,
                 ConditionPlugins,
                 ScriptedPilotPlugin,
-                GamepadPilotPlugin,
-                KeyboardPilotPlugin,
                 TrialPlugin,
             ));
+        // The devices drive the App's first lander; a batch's landers are all flown by
+        // scripted or simulated pilots, so a batch reads no device.
+        if self.lander.is_some() {
+            app.add_plugins((GamepadPilotPlugin, KeyboardPilotPlugin));
+        }
         if let Some(spec) = &self.lander {
             let lander = spawn_lander(app.world_mut(), spec);
             app.insert_resource(PrimaryLander(lander));
@@ -173,10 +176,13 @@ fn headless_core(
             .disable::<ScheduleRunnerPlugin>()
             .disable::<TaskPoolPlugin>(),
     );
-    // Bevy's input devices (tests inject pad and key events; `simulate`, `study` and the tests
-    // fly the same App). What else an App holds does not reach the bits: a trial's parts are
+    // Bevy's input devices, for an App's first lander (tests inject pad and key events); a
+    // batch reads none (its PreUpdate, nine device systems, was a tenth of a one-lander
+    // batch's update). What else an App holds does not reach the bits: a trial's parts are
     // handed to Rapier in a fixed order (`physics::rapier::Staged`).
-    app.add_plugins(bevy::input::InputPlugin);
+    if lander.is_some() {
+        app.add_plugins(bevy::input::InputPlugin);
+    }
     // No `TransformPlugin` and no write-back of the bodies' poses to their transforms: the tick
     // reads the bodies from Rapier (`physics::step::AfterStep`), and a trial's new parts
     // get their global transforms in the tick (`physics::rapier::place_staged_parts`). So no
@@ -300,6 +306,38 @@ pub fn tick(app: &mut App) {
     app.update();
 }
 
+/// A batch App's first update has run (its startup schedules with it): see [`tick_batch`].
+#[derive(Resource)]
+struct BatchStarted;
+
+/// One control tick of a batch App ([`headless_batch_app`]): every lander's tick.
+///
+/// The first is a whole `App::update`, which also runs the startup schedules. After it, only
+/// what a batch's tick needs of an update: `First` (time, and the messages' update), the tick
+/// (`FixedUpdate`), and the clearing of the change trackers that ends an update. The rest of an
+/// update holds nothing a batch's flights read: the fixed-step loop's plumbing
+/// (`RunFixedMainLoop`, `FixedMain`, and `FixedPostUpdate`'s signal that lets the messages
+/// update, which is now always on), bevy_rapier's second pass over removed parts in
+/// `PostUpdate` (the tick's own pass, first in its sync set, finds the same removals in the
+/// same order before the next step), and `Last`'s frame count, one-shot systems' clean-up and
+/// the window's record on exit. Each of those scopes moved a schedule out of `Schedules` and
+/// back; at a few landers per App they were a fifth of the tick.
+pub fn tick_batch(app: &mut App) {
+    if !app.world().contains_resource::<BatchStarted>() {
+        app.update();
+        let world = app.world_mut();
+        world.insert_resource(BatchStarted);
+        world
+            .resource_mut::<bevy::ecs::message::MessageRegistry>()
+            .should_update = bevy::ecs::message::ShouldUpdateMessages::Always;
+        return;
+    }
+    let world = app.world_mut();
+    world.run_schedule(First);
+    world.run_schedule(FixedUpdate);
+    world.clear_trackers();
+}
+
 /// Run ticks until the run's last trial ends (or `max_ticks` updates pass).
 pub fn run_to_end(app: &mut App, max_ticks: u64) -> Result<RunReport, String> {
     let t0 = Instant::now();
@@ -326,4 +364,72 @@ pub fn run_to_end(app: &mut App, max_ticks: u64) -> Result<RunReport, String> {
         ticks: t.total_ticks,
         elapsed,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::input::roster::ScriptedPilot;
+    use crate::lander::OfLander;
+
+    /// A batch flown by [`tick_batch`] flies as one flown by `App::update`, tick by tick: three
+    /// landers over several trials (each trial's parts are despawned and handed over anew), one
+    /// of them taken out halfway with its parts and its world, as a finished session leaves,
+    /// and a new one boarded in its place.
+    #[test]
+    fn a_batch_ticked_without_app_update_flies_the_same() {
+        let scene = SceneConfig::default();
+        let spec = |seed| RunSpec::new(scene.clone(), seed, None);
+        let fly = |fast: bool| {
+            let mut a = headless_batch_app(&scene, |_| {});
+            let pilots = [
+                ScriptedPilot::Expert,
+                ScriptedPilot::Idle,
+                ScriptedPilot::Noisy,
+            ];
+            let mut landers: Vec<Entity> = (1..)
+                .zip(pilots)
+                .map(|(seed, p)| spawn_scripted_lander(a.world_mut(), &spec(seed), p))
+                .collect();
+            let mut seen = Vec::new();
+            for t in 0..900 {
+                if t == 450 {
+                    let gone = landers.remove(1);
+                    let w = a.world_mut();
+                    let owned: Vec<Entity> = w
+                        .query::<(Entity, &OfLander)>()
+                        .iter(w)
+                        .filter(|(_, of)| of.0 == gone)
+                        .map(|(e, _)| e)
+                        .collect();
+                    for e in owned {
+                        if let Ok(e) = w.get_entity_mut(e) {
+                            e.despawn();
+                        }
+                    }
+                    w.despawn(gone);
+                    landers.push(spawn_scripted_lander(w, &spec(9), ScriptedPilot::Expert));
+                }
+                if fast {
+                    tick_batch(&mut a);
+                } else {
+                    a.update();
+                }
+                let w = a.world();
+                for &e in &landers {
+                    let trial = w.get::<TrialState>(e).unwrap();
+                    seen.push((w.get::<Observation>(e).unwrap().x, trial.trials_done));
+                }
+            }
+            seen
+        };
+        let (slow, fast) = (fly(false), fly(true));
+        assert_eq!(slow.len(), fast.len());
+        for (k, (s, f)) in slow.iter().zip(&fast).enumerate() {
+            assert_eq!(s.0.map(f64::to_bits), f.0.map(f64::to_bits), "reading {k}");
+            assert_eq!(s.1, f.1, "reading {k}");
+        }
+        let trials: u32 = (0..3).map(|i| slow[slow.len() - 3 + i].1).sum();
+        assert!(trials >= 4, "{trials} trials flown");
+    }
 }

@@ -359,7 +359,7 @@ pub fn workload(b: Benchmark, fx: &Fixtures) -> Workload {
                     50_000.0,
                     Box::new(move |i| {
                         if i % n == 0 {
-                            a.update();
+                            app::tick_batch(&mut a);
                         }
                     }),
                 )

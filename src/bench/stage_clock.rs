@@ -80,7 +80,7 @@ mod tests {
                 })
                 .collect();
             for _ in 0..120 {
-                a.update();
+                app::tick_batch(&mut a);
             }
             let states: Vec<_> = landers
                 .iter()

@@ -132,7 +132,7 @@ mod after_step_tests {
         }
         let (mut read, mut legs_down) = (0, 0);
         for _ in 0..700 {
-            a.update();
+            app::tick_batch(&mut a);
             let w = a.world_mut();
             let legs: Vec<(Entity, ColliderHandle)> = w
                 .query_filtered::<(&OfLander, &RapierColliderHandle), With<Leg>>()

@@ -214,7 +214,7 @@ fn worker<'a>(
                 continue;
             }
         }
-        a.update();
+        app::tick_batch(a);
         for s in &mut slots {
             s.updates += 1;
             if let Some(e) = write_error(a.world(), s) {
