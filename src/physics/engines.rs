@@ -51,12 +51,13 @@ fn fire(
         Option<&mut TrialRng>,
         &mut EngineFiring,
     )>,
-    mut hulls: Query<(&OfLander, &HullPose, &HullFrame, &mut ExternalForce), With<Hull>>,
+    mut hulls: Query<HullToFire, With<Hull>>,
+    mut worlds: Query<&mut RapierRigidBodySet>,
 ) {
     for (_, _, _, mut firing) in &mut landers {
         *firing = EngineFiring::default();
     }
-    for (of, hull, frame, mut ext) in &mut hulls {
+    for (of, hull, frame, link, body, mut ext) in &mut hulls {
         let Ok((trial, applied, Some(mut rng), mut firing)) = landers.get_mut(of.0) else {
             continue;
         };
@@ -95,6 +96,32 @@ fn fire(
             let p = Vec2::new(e.point[0] as f32, e.point[1] as f32);
             total += ExternalForce::at_point(f, p, com);
         }
-        *ext = total;
+        // Straight into the hull's body, with the calls bevy_rapier makes for a changed
+        // `ExternalForce` (`apply_rigid_body_user_changes`), in their order: so that system
+        // only runs when parts are handed over (`physics::rapier`), not over every body each
+        // tick. A hull not yet in its world (never, when flying) gets the component, which
+        // bevy_rapier applies when it hands the hull over.
+        if let Some(h) = body
+            && let Ok(mut set) = worlds.get_mut(link.0)
+            && let Some(rb) = set.bodies.get_mut(h.0)
+        {
+            rb.reset_forces(true);
+            rb.reset_torques(true);
+            rb.add_force(total.force, true);
+            rb.add_torque(total.torque, true);
+        } else {
+            *ext = total;
+        }
     }
 }
+
+/// A hull the engines fire: its lander, pose and frame, its world, its body once handed over,
+/// and its force before then.
+type HullToFire<'a> = (
+    &'a OfLander,
+    &'a HullPose,
+    &'a HullFrame,
+    &'a RapierContextEntityLink,
+    Option<&'a RapierRigidBodyHandle>,
+    &'a mut ExternalForce,
+);

@@ -219,7 +219,11 @@ fn rapier_systems() -> ScheduleConfigs<ScheduleSystem> {
                 systems::apply_collider_user_changes
                     .run_if(any_match_filter::<Added<RapierColliderHandle>>),
                 systems::apply_initial_rigid_body_impulses,
-                systems::apply_rigid_body_user_changes,
+                // Likewise for the bodies: the engines set the hull's force in Rapier
+                // themselves (`physics::engines`), and nothing else changes a body's
+                // components after its hand-over.
+                systems::apply_rigid_body_user_changes
+                    .run_if(any_match_filter::<Added<RapierColliderHandle>>),
             )
                 .chain()
                 .in_set(RapierBevyComponentApply),
@@ -319,7 +323,7 @@ mod tests {
             let e = app::spawn_scripted_lander(a.world_mut(), &spec, ScriptedPilot::Expert);
             let (mut states, mut drawn, mut still) = (vec![], 0, 0);
             for _ in 0..400 {
-                a.update();
+                app::tick_batch(&mut a);
                 states.push(a.world().get::<Observation>(e).unwrap().x);
                 let mut hulls = a
                     .world_mut()
