@@ -95,12 +95,10 @@ impl Plugin for CorePlugin {
                 ScriptedPilotPlugin,
                 TrialPlugin,
             ));
-        // The devices drive the App's first lander; a batch's landers are all flown by
-        // scripted or simulated pilots, so a batch reads no device.
-        if self.lander.is_some() {
-            app.add_plugins((GamepadPilotPlugin, KeyboardPilotPlugin));
-        }
         if let Some(spec) = &self.lander {
+            // The devices drive the App's first lander; a batch's landers are all flown by
+            // scripted or simulated pilots, so a batch reads no device.
+            app.add_plugins((GamepadPilotPlugin, KeyboardPilotPlugin));
             let lander = spawn_lander(app.world_mut(), spec);
             app.insert_resource(PrimaryLander(lander));
         }
