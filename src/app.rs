@@ -16,7 +16,7 @@ use crate::input::gamepad::{GamepadPilotPlugin, InputSettings};
 use crate::input::keyboard::KeyboardPilotPlugin;
 use crate::input::pilot::Pilot;
 use crate::input::scripted::{ScriptedPilot, ScriptedPilotPlugin};
-use crate::lander::{self, Lander, PrimaryLander};
+use crate::lander::{self, Lander, OfLander, PrimaryLander};
 use crate::physics::engines::EngineFiring;
 use crate::physics::engines::EnginesPlugin;
 use crate::physics::observe::ObservePlugin;
@@ -228,6 +228,24 @@ fn headless_task_pools() -> TaskPoolOptions {
     TaskPoolOptions::with_num_threads(1)
 }
 
+/// Takes `lander` out of the App with everything of its own: its trial's parts and its Rapier
+/// world (every entity [`OfLander`] it), then the lander itself.
+pub fn despawn_lander(world: &mut World, lander: Entity) {
+    let owned: Vec<Entity> = world
+        .query::<(Entity, &OfLander)>()
+        .iter(world)
+        .filter(|(_, of)| of.0 == lander)
+        .map(|(e, _)| e)
+        .collect();
+    for e in owned {
+        // A rigid leg goes with its hull, its parent.
+        if let Ok(e) = world.get_entity_mut(e) {
+            e.despawn();
+        }
+    }
+    world.despawn(lander);
+}
+
 /// Spawns a lander for `spec` ([`spawn_lander`]) with the roster's scripted `pilot` in charge
 /// (the benchmarks' and the tests' batches).
 pub fn spawn_scripted_lander(
@@ -368,7 +386,6 @@ pub fn run_to_end(app: &mut App, max_ticks: u64) -> Result<RunReport, String> {
 mod tests {
     use super::*;
     use crate::input::roster::ScriptedPilot;
-    use crate::lander::OfLander;
 
     /// A batch flown by [`tick_batch`] flies as one flown by `App::update`, tick by tick: three
     /// landers over several trials (each trial's parts are despawned and handed over anew), one
@@ -394,18 +411,7 @@ mod tests {
                 if t == 450 {
                     let gone = landers.remove(1);
                     let w = a.world_mut();
-                    let owned: Vec<Entity> = w
-                        .query::<(Entity, &OfLander)>()
-                        .iter(w)
-                        .filter(|(_, of)| of.0 == gone)
-                        .map(|(e, _)| e)
-                        .collect();
-                    for e in owned {
-                        if let Ok(e) = w.get_entity_mut(e) {
-                            e.despawn();
-                        }
-                    }
-                    w.despawn(gone);
+                    despawn_lander(w, gone);
                     landers.push(spawn_scripted_lander(w, &spec(9), ScriptedPilot::Expert));
                 }
                 if fast {

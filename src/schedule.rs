@@ -82,9 +82,10 @@ pub(crate) enum FrameSet {
 }
 
 /// The stages of a control tick in the order they run, each with the name a profile gives it
-/// (`mbsc bench`): the [`TickSet`]s, with Rapier's three physics sets (hand the engines'
-/// forces to Rapier; one step of `physics.dt`, each world read for the observer after its step;
-/// write the bodies back where they are drawn) between the engines and the observer. [`TickSchedulePlugin`] orders them from this list.
+/// (`mbsc bench`): the [`TickSet`]s, with Rapier's three physics sets (hand a trial's new parts
+/// to Rapier; one step of `physics.dt`, each world read for the observer after its step; write
+/// the bodies back where they are drawn) between the engines and the observer.
+/// [`TickSchedulePlugin`] orders them from this list.
 pub(crate) fn tick_stages() -> [(&'static str, InternedSystemSet); 14] {
     [
         ("condition", TickSet::Condition.intern()),

@@ -2,9 +2,10 @@
 //! the scene's hull and legs as one rigid body (`LegModel::Rigid`, the default), over the scene's
 //! terrain and ground, with the scene's gravity, time step and solver iterations, and the tick's
 //! broad phase (`physics::rapier::broad_phase`). Each step gets a pilot's bang-bang impulses:
-//! the main engine 20 ticks in 50 at 2.5 g, the side engines alternating every 30. The lander starts again from the trial's start when it leaves
-//! the world, comes below the helipad or has flown 20 s. No Bevy, no bevy_rapier sync, no
-//! schedule: what is left of a tick's cost above this is the ECS's (issue 33).
+//! the main engine 20 ticks in 50 at 2.5 g, the side engines alternating every 30. The lander
+//! starts again from the trial's start when it leaves the world, comes below the helipad or has
+//! flown 20 s. No Bevy, no bevy_rapier sync, no schedule: what is left of a tick's cost above
+//! this is the ECS's (issue 33).
 
 use crate::config::SceneConfig;
 use crate::physics::lander;

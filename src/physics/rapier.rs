@@ -208,7 +208,7 @@ fn rapier_systems() -> ScheduleConfigs<ScheduleSystem> {
                 )
                     .chain()
                     .in_set(PartsInit),
-                step::note_parts.run_if(any_match_filter::<Added<RapierColliderHandle>>),
+                step::note_parts.run_if(parts_handed_over),
             )
                 .chain(),
             (
@@ -217,13 +217,13 @@ fn rapier_systems() -> ScheduleConfigs<ScheduleSystem> {
                 // tick, which marks it modified in Rapier. So it runs on a hand-over's tick
                 // only, when it applies the new parts' components as before.
                 systems::apply_collider_user_changes
-                    .run_if(any_match_filter::<Added<RapierColliderHandle>>),
+                    .run_if(parts_handed_over),
                 systems::apply_initial_rigid_body_impulses,
                 // Likewise for the bodies: the engines set the hull's force in Rapier
                 // themselves (`physics::engines`), and nothing else changes a body's
                 // components after its hand-over.
                 systems::apply_rigid_body_user_changes
-                    .run_if(any_match_filter::<Added<RapierColliderHandle>>),
+                    .run_if(parts_handed_over),
             )
                 .chain()
                 .in_set(RapierBevyComponentApply),
@@ -234,6 +234,13 @@ fn rapier_systems() -> ScheduleConfigs<ScheduleSystem> {
         systems::writeback_mass_properties.in_set(PhysicsSet::Writeback),
     )
         .into_configs()
+}
+
+/// Whether this tick handed a trial's parts to Rapier (each part gets its collider handle
+/// then): the only ticks on which the systems that note the parts or apply their components'
+/// changes have anything to do.
+fn parts_handed_over(parts: Query<(), Added<RapierColliderHandle>>) -> bool {
+    !parts.is_empty()
 }
 
 /// bevy_rapier's write-back of the bodies' poses and velocities to their `Transform` and

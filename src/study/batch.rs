@@ -20,7 +20,6 @@ use crate::bookkeeping::trial::RunLog;
 use crate::bookkeeping::writer::RunWriter;
 use crate::config::SceneConfig;
 use crate::input::pilot::Pilot;
-use crate::lander::OfLander;
 use crate::state::{TrialPhase, TrialState};
 use bevy::prelude::*;
 use std::collections::VecDeque;
@@ -138,13 +137,6 @@ fn over(world: &World, slot: &Slot) -> bool {
 /// world), and hands what it left to its session.
 fn alight(app: &mut App, slot: Slot<'_>) -> Result<(), String> {
     let world = app.world_mut();
-    let mut owned: Vec<Entity> = Vec::new();
-    let mut q = world.query::<(Entity, &OfLander)>();
-    owned.extend(
-        q.iter(world)
-            .filter(|(_, of)| of.0 == slot.lander)
-            .map(|(e, _)| e),
-    );
     let trial = world
         .get::<TrialState>(slot.lander)
         .cloned()
@@ -153,13 +145,7 @@ fn alight(app: &mut App, slot: Slot<'_>) -> Result<(), String> {
         .get_mut::<RunLog>(slot.lander)
         .and_then(|mut l| l.archive.take())
         .unwrap_or_default();
-    for e in owned {
-        // A rigid leg goes with its hull, its parent.
-        if let Ok(e) = world.get_entity_mut(e) {
-            e.despawn();
-        }
-    }
-    world.despawn(slot.lander);
+    app::despawn_lander(world, slot.lander);
     (slot.done)(Flown { archive, trial })
 }
 
