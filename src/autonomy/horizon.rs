@@ -7,7 +7,6 @@ use crate::config::AutonomyConfig;
 use crate::config::LineSearchCost;
 use crate::config::learning::NS;
 
-
 #[derive(Debug, Clone)]
 pub(crate) struct Horizon {
     /// The plan: one control per tick, the first applied next.
@@ -17,6 +16,8 @@ pub(crate) struct Horizon {
     /// Lifted states `z_0..z_{N-1}` of the last rollout, and `B(z_k)`.
     pub(crate) z: Vec<Vec7>,
     pub(crate) b: Vec<Mat72>,
+    /// `A z_0` of the last rollout: every candidate plan's first step starts from it.
+    az0: Vec7,
     /// The adjoint `rho_0..rho_{N-1}`.
     pub(crate) rho: Vec<Vec7>,
     pub(crate) q: Vec7,
@@ -34,6 +35,7 @@ impl Horizon {
             trial: vec![[0.0; 2]; n],
             z: vec![Vec7::zeros(); n],
             b: vec![Mat72::zeros(); n],
+            az0: Vec7::zeros(),
             rho: vec![Vec7::zeros(); n],
             q: Vec7::from(q),
             qt: Vec7::from(qt),
@@ -62,14 +64,29 @@ impl Horizon {
     pub(crate) fn rollout(&mut self, ss: &StateSpace, x: &[f64; NS]) -> Vec7 {
         let n = self.len();
         self.z[0] = lift(x);
+        self.az0 = ss.a * self.z[0];
         for k in 0..n {
-            let (next, b) = ss.step(&self.z[k], &self.plan[k]);
+            let b = ss.b(&self.z[k]);
             self.b[k] = b;
+            // The state after the last tick is not kept.
             if k + 1 < n {
-                self.z[k + 1] = next;
+                let az = if k == 0 { self.az0 } else { ss.a * self.z[k] };
+                self.z[k + 1] = StateSpace::next(&az, &b, &self.plan[k]);
             }
         }
         self.z[0]
+    }
+
+    /// The lifted state after `z`, the `k`-th state of a candidate plan from the last rollout's
+    /// `z_0`, under `u`: [`StateSpace::step`], whose first step reuses the rollout's `A z_0` and
+    /// `B(z_0)` (the same numbers).
+    #[inline]
+    pub(crate) fn next_of_plan(&self, ss: &StateSpace, k: usize, z: &Vec7, u: &[f64; 2]) -> Vec7 {
+        if k == 0 {
+            StateSpace::next(&self.az0, &self.b[0], u)
+        } else {
+            ss.step(z, u).0
+        }
     }
 
     /// The line-search cost (SPEC 6 step 4) of the last rollout.
@@ -99,8 +116,7 @@ impl Horizon {
         let n = self.len();
         self.rho[n - 1] = (self.z[n - 1] - self.xd).component_mul(&self.qt);
         for k in (1..n).rev() {
-            self.rho[k - 1] =
-                (self.z[k] - self.xd).component_mul(&self.q) + ss.a.transpose() * self.rho[k];
+            self.rho[k - 1] = (self.z[k] - self.xd).component_mul(&self.q) + ss.at * self.rho[k];
         }
     }
 

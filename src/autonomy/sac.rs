@@ -9,7 +9,7 @@
 
 use super::cost::sat;
 use super::horizon::Horizon;
-use super::state_space::{StateSpace, Vec7};
+use super::state_space::StateSpace;
 use crate::config::AutonomyConfig;
 use crate::config::LineSearchCost;
 use crate::config::learning::NS;
@@ -53,14 +53,14 @@ impl Sac {
         &self.h.plan
     }
 
-    /// State-only line-search cost of `plan` from `z0`.
-    fn cost(&self, ss: &StateSpace, z0: &Vec7, plan: &[[f64; 2]]) -> f64 {
+    /// State-only line-search cost of `plan` from the last rollout's `z_0`.
+    fn cost(&self, ss: &StateSpace, plan: &[[f64; 2]]) -> f64 {
         let n = plan.len();
-        let mut z = *z0;
+        let mut z = self.h.z[0];
         let mut j = 0.0;
-        for u in &plan[..n - 1] {
+        for (k, u) in plan[..n - 1].iter().enumerate() {
             j += self.h.stage(&z, &self.h.q);
-            z = ss.step(&z, u).0;
+            z = self.h.next_of_plan(ss, k, &z, u);
         }
         self.h.finish_cost(self.cost_kind, j, &z)
     }
@@ -69,7 +69,7 @@ impl Sac {
     pub(crate) fn control(&mut self, ss: &StateSpace, x: &[f64; NS]) -> [f64; 2] {
         let n = self.h.len();
         // (1) Rollout under the plan, keeping each B(x_k).
-        let z0 = self.h.rollout(ss, x);
+        self.h.rollout(ss, x);
         let j_old = self.h.rollout_cost(self.cost_kind);
         // (2) Adjoint and (3) the descent direction at each tick.
         self.h.adjoint(ss);
@@ -87,7 +87,7 @@ impl Sac {
                 let (u, d) = (self.h.plan[k], self.dir[k]);
                 self.h.trial[k] = sat([u[0] + step * d[0], u[1] + step * d[1]]);
             }
-            let j = self.cost(ss, &z0, &self.h.trial);
+            let j = self.cost(ss, &self.h.trial);
             if j.is_finite() && j <= j_old {
                 std::mem::swap(&mut self.h.plan, &mut self.h.trial);
                 self.last_cost = j;
@@ -102,6 +102,7 @@ impl Sac {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
+    use crate::autonomy::state_space::Vec7;
     use crate::config::Basis;
     use crate::learning::koopman::Koopman;
     use nalgebra::DMatrix;
@@ -157,7 +158,7 @@ pub(crate) mod tests {
                 ..cfg.clone()
             });
             sac.h.plan = (0..10).map(|k| [0.1 * k as f64 - 0.3, 0.2]).collect();
-            let z0 = sac.h.rollout(&ss, &x);
+            sac.h.rollout(&ss, &x);
             let z = &sac.h.z;
             let want = match kind {
                 // All ten states with Q, the last with Q_T and no 1/2.
@@ -172,7 +173,7 @@ pub(crate) mod tests {
                 }
             };
             let of_rollout = sac.h.rollout_cost(kind);
-            let of_plan = sac.cost(&ss, &z0, &sac.h.plan.clone());
+            let of_plan = sac.cost(&ss, &sac.h.plan.clone());
             assert!(
                 (of_rollout - want).abs() <= 1e-12 * want,
                 "{kind:?}: {of_rollout} vs {want}"

@@ -11,7 +11,7 @@
 
 use super::cost::sat;
 use super::horizon::Horizon;
-use super::state_space::{StateSpace, Vec7};
+use super::state_space::StateSpace;
 use crate::config::AutonomyConfig;
 use crate::config::learning::NS;
 use nalgebra::{Matrix2, Vector2};
@@ -50,23 +50,23 @@ impl SacClassic {
         self.h.reset();
     }
 
-    /// Cost of `plan` from `z0`, with the control term.
-    fn cost(&self, ss: &StateSpace, z0: &Vec7, plan: &[[f64; 2]]) -> f64 {
+    /// Cost of `plan` from the last rollout's `z_0`, with the control term.
+    fn cost(&self, ss: &StateSpace, plan: &[[f64; 2]]) -> f64 {
         let n = plan.len();
-        let mut z = *z0;
+        let mut z = self.h.z[0];
         let mut j = 0.0;
-        for u in &plan[..n - 1] {
+        for (k, u) in plan[..n - 1].iter().enumerate() {
             j += self.h.stage(&z, &self.h.q)
                 + 0.5 * (self.r[0] * u[0] * u[0] + self.r[1] * u[1] * u[1]);
-            z = ss.step(&z, u).0;
+            z = self.h.next_of_plan(ss, k, &z, u);
         }
         j + self.h.stage(&z, &self.h.qt)
     }
 
     pub(crate) fn control(&mut self, ss: &StateSpace, x: &[f64; NS]) -> [f64; 2] {
         let n = self.h.len();
-        let z0 = self.h.rollout(ss, x);
-        let j0 = self.cost(ss, &z0, &self.h.plan);
+        self.h.rollout(ss, x);
+        let j0 = self.cost(ss, &self.h.plan);
         self.last_cost_before = j0;
         self.last_cost = j0;
         self.h.adjoint(ss);
@@ -95,7 +95,7 @@ impl SacClassic {
                 for u in &mut self.h.trial[start..end] {
                     *u = ua;
                 }
-                let j = self.cost(ss, &z0, &self.h.trial);
+                let j = self.cost(ss, &self.h.trial);
                 if j.is_finite() && j < j0 {
                     std::mem::swap(&mut self.h.plan, &mut self.h.trial);
                     self.last_cost = j;

@@ -18,6 +18,8 @@ pub(crate) type Mat72 = SMatrix<f64, NX, 2>;
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct StateSpace {
     pub(crate) a: Mat7,
+    /// `A^T`, kept for the adjoint's backward pass.
+    pub(crate) at: Mat7,
     pub(crate) b0: Mat72,
     pub(crate) bx: [Mat72; NS],
     pub(crate) bc: Mat72,
@@ -29,11 +31,13 @@ impl StateSpace {
     pub(crate) fn from_koopman(m: &Koopman) -> Self {
         let (kx, ku) = m.state_space();
         let a = Mat7::from_fn(|i, j| kx[(i, j)]);
+        let at = a.transpose();
         let col =
             |c0: usize, c1: usize| Mat72::from_fn(|i, j| ku[(i, if j == 0 { c0 } else { c1 })]);
         match m.basis {
             Basis::Linear => Self {
                 a,
+                at,
                 b0: col(0, 1),
                 bx: [Mat72::zeros(); NS],
                 bc: Mat72::zeros(),
@@ -42,6 +46,7 @@ impl StateSpace {
             },
             Basis::Nonlinear => Self {
                 a,
+                at,
                 b0: col(0, 1),
                 bx: std::array::from_fn(|i| col(2 + i, 8 + i)),
                 bc: col(14, 16),
@@ -69,7 +74,14 @@ impl StateSpace {
     #[inline]
     pub(crate) fn step(&self, z: &Vec7, u: &[f64; 2]) -> (Vec7, Mat72) {
         let b = self.b(z);
-        (self.a * z + b * nalgebra::Vector2::new(u[0], u[1]), b)
+        (Self::next(&(self.a * z), &b, u), b)
+    }
+
+    /// `z' = (A z) + B u` from `A z` and `B = B(z)` already computed: the same numbers as
+    /// [`StateSpace::step`], for a caller that keeps them.
+    #[inline]
+    pub(crate) fn next(az: &Vec7, b: &Mat72, u: &[f64; 2]) -> Vec7 {
+        az + b * nalgebra::Vector2::new(u[0], u[1])
     }
 }
 
