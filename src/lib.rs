@@ -49,6 +49,8 @@ pub(crate) mod terminal;
 pub mod view;
 
 pub use error::{Error, Result};
+/// What a visit to the study's web page adds to a participant's record.
+pub use experiment::web_record;
 
 /// A shipped file (`assets/...`): under the working directory if it is there, else in the
 /// source tree this binary was built from, so the commands work from any folder.

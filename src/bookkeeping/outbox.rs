@@ -99,6 +99,16 @@ impl Item {
         }
     }
 
+    /// The bytes it writes into the participant's folder (a folder's headers, a move: none).
+    pub fn payload_bytes(&self) -> u64 {
+        match self {
+            Item::Open { .. } | Item::SetAside { .. } => 0,
+            Item::Started { row, .. } | Item::Trial { row, .. } => row.len() as u64,
+            Item::Steps { lines, .. } => lines.len() as u64,
+            Item::File { text, .. } => text.len() as u64,
+        }
+    }
+
     /// The content hash a repeat is compared by (BLAKE3 of the item as JSON).
     pub fn hash(&self) -> String {
         let json = serde_json::to_string(self).expect("an item serialises");

@@ -9,6 +9,7 @@
 //! - [`wait`]: `--wait` for other shards, which says what it waits for and gives up in time.
 //! - [`participant_record`]: `participant.ron`, the one record of a participant that the
 //!   study runner and the game write, and the completeness check and the report read.
+//! - [`web_record`]: what a participant's visit to the study's web page adds to that record.
 //!
 //! It sits below the study and the game's recording (which use it) and above bookkeeping.
 
@@ -18,6 +19,7 @@ pub(crate) mod pool;
 pub(crate) mod run_folder;
 pub(crate) mod shard;
 pub(crate) mod wait;
+pub mod web_record;
 
 pub(crate) use participant_record::{ParticipantKind, ParticipantRecord, participant_dir};
 pub(crate) use pool::parallel;

@@ -96,6 +96,10 @@ pub(crate) struct ParticipantRecord {
     /// absent: the authors' learner).
     #[serde(default, skip_serializing_if = "Option::is_none", with = "bare")]
     pub(crate) online: Option<crate::config::OnlineConfig>,
+    /// A person who took part through the study's web page: the row the server assigned,
+    /// their consent, the device check's measures, the platform's IDs (absent in the lab).
+    #[serde(default, skip_serializing_if = "Option::is_none", with = "bare")]
+    pub(crate) web: Option<super::web_record::WebRecord>,
 }
 
 /// Who a participant folder holds.

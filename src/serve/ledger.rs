@@ -13,9 +13,21 @@ pub(super) struct Ledger {
     pub(super) ticks: HashMap<(String, u32), u32>,
     /// Trials whose row arrived, per run.
     pub(super) ended: HashMap<(String, u32), ()>,
+    /// Trials started, every attempt (parts set aside included): the bound counts them.
+    pub(super) started: u64,
+    /// Bytes written into the participant's folder (parts set aside included).
+    pub(super) bytes: u64,
 }
 
 impl Ledger {
+    /// An applied upload's bytes, and the trial it started.
+    pub(super) fn note_bytes(&mut self, key: &str, bytes: u64) {
+        self.bytes += bytes;
+        if key.starts_with("started/") {
+            self.started += 1;
+        }
+    }
+
     pub(super) fn note_done(&mut self, key: &str, hash: &str, count: u32) {
         self.done.insert(key.to_string(), hash.to_string());
         let parts: Vec<&str> = key.split('/').collect();

@@ -7,11 +7,15 @@
 //! Every refusal is an HTTP status with a one-line JSON `error`, and one line on the server's
 //! standard error; the server keeps serving.
 
+pub mod arrival;
+pub mod budget;
+pub mod contact;
 mod disk;
 mod ledger;
 pub mod refusal;
 pub mod status;
 pub mod store;
+pub mod study;
 
 use crate::bookkeeping::outbox::Item;
 use crate::config::{SceneConfig, Variant};
@@ -27,71 +31,10 @@ use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
+use arrival::{Arrival, PageStart};
 use refusal::Refusal;
-use store::Store;
-
-/// A study as `mbsc serve --study FILE` reads it (RON).
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct StudyConfig {
-    /// Given in the participants' link (`study=`): every page's request carries it.
-    pub study_key: String,
-    /// The experimenter's: the status page and the report.
-    pub experimenter_key: String,
-    /// Where the page sends a participant who finished (the platform's completion link).
-    #[serde(default)]
-    pub completion_url: Option<String>,
-    /// The scene the pages fly (default: the study's).
-    #[serde(default)]
-    pub scene: Option<PathBuf>,
-    /// The variant when the link names none.
-    #[serde(default = "default_variant")]
-    pub variant: Variant,
-    /// Whether the link may name a scripted pilot (`pilot=expert`): for tests, never for a study.
-    #[serde(default)]
-    pub test_options: bool,
-}
-
-fn default_variant() -> Variant {
-    Variant::Nonlinear
-}
-
-/// The shortest key accepted.
-pub const MIN_KEY: usize = 16;
-
-impl StudyConfig {
-    pub fn load(path: &Path) -> Result<Self, String> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("cannot read study file {}: {e}", path.display()))?;
-        let c: Self = ron::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-        for (name, k) in [
-            ("study_key", &c.study_key),
-            ("experimenter_key", &c.experimenter_key),
-        ] {
-            if k.len() < MIN_KEY || !k.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_') {
-                return Err(format!(
-                    "{}: {name} must be at least {MIN_KEY} letters, digits, - or _ (make one with `openssl rand -hex 16`)",
-                    path.display()
-                ));
-            }
-        }
-        if c.study_key == c.experimenter_key {
-            return Err(format!(
-                "{}: the study key and the experimenter's key must differ",
-                path.display()
-            ));
-        }
-        if let Some(u) = &c.completion_url
-            && !(u.starts_with("https://") || u.starts_with("http://"))
-        {
-            return Err(format!(
-                "{}: completion_url must be an http(s) link, not `{u}`",
-                path.display()
-            ));
-        }
-        Ok(c)
-    }
-}
+use store::{Rules, Store};
+pub use study::{ConsentText, Ending, StudyConfig};
 
 /// `mbsc serve`'s options.
 pub struct ServeOptions {
@@ -106,9 +49,20 @@ struct App {
     store: Store,
     /// The scene the pages fly, as RON.
     scene_ron: String,
+    /// The information sheet, when the study asks for consent.
+    consent: Option<ConsentText>,
 }
 
 type Shared = Arc<App>;
+
+/// What a page gets when it opens (`GET /api/study`): how the participant stands, the
+/// device check's limits and the information sheet.
+#[derive(Debug, Serialize, Deserialize)]
+pub struct StudyAnswer {
+    pub arrival: Arrival,
+    pub device: study::DeviceLimits,
+    pub consent: Option<ConsentText>,
+}
 
 /// What a page gets when it starts.
 #[derive(Debug, Serialize, Deserialize)]
@@ -117,10 +71,17 @@ pub struct StartAnswer {
     pub plan: crate::session::recording::RemotePlan,
     pub scene: String,
     pub variant: Variant,
-    pub completion_url: Option<String>,
     pub test_options: bool,
     /// This page load's name (its set-asides are named by it).
     pub attempt: String,
+}
+
+/// Where a participant's visit ends: the platform's link for it (`POST /api/decline`,
+/// `POST /api/refused`, `GET /api/finish`).
+#[derive(Debug, Serialize, Deserialize)]
+pub struct EndAnswer {
+    pub ending: Ending,
+    pub link: Option<String>,
 }
 
 /// What an upload did, item by item.
@@ -129,11 +90,16 @@ struct UploadAnswer {
     applied: Vec<store::Applied>,
 }
 
-fn refuse(method: &Method, uri: &Uri, r: &Refusal) -> Response {
+fn refuse(method: &Method, uri: &Uri, r: &Refusal, links: Option<&study::Links>) -> Response {
     // The key is left out of the log line.
     eprintln!("mbsc serve: {} {} {}: {}", r.status, method, uri.path(), r.why);
     let status = StatusCode::from_u16(r.status).unwrap_or(StatusCode::INTERNAL_SERVER_ERROR);
-    (status, axum::Json(serde_json::json!({ "error": r.why }))).into_response()
+    let mut body = serde_json::json!({ "error": r.why });
+    if let Some(e) = r.ending {
+        body["ending"] = serde_json::to_value(e).expect("an ending serialises");
+        body["link"] = serde_json::to_value(links.and_then(|l| l.of(e))).expect("a link serialises");
+    }
+    (status, axum::Json(body)).into_response()
 }
 
 /// What every handler reads of a request before its own work: the request line (for the log
@@ -188,11 +154,12 @@ impl Ask {
         self.keyed("key", &app.cfg.experimenter_key, "experimenter's")
     }
 
-    /// The answer, or the refusal with its log line.
-    fn answer(&self, r: Result<impl IntoResponse, Refusal>) -> Response {
+    /// The answer, or the refusal with its log line (and the study's link for the end of
+    /// the visit it means).
+    fn answer(&self, app: &App, r: Result<impl IntoResponse, Refusal>) -> Response {
         match r {
             Ok(a) => a.into_response(),
-            Err(r) => refuse(&self.method, &self.uri, &r),
+            Err(r) => refuse(&self.method, &self.uri, &r, Some(&app.cfg.links)),
         }
     }
 }
@@ -214,43 +181,131 @@ async fn blocking<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> 
         .map_err(|e| Refusal::new(500, e.to_string()))
 }
 
-async fn start(State(app): State<Shared>, ask: Ask) -> Response {
+/// The variant the link names (`variant=`), or the study's.
+fn variant_of(app: &App, p: &HashMap<String, String>) -> Result<Variant, Refusal> {
+    match p.get("variant").map(String::as_str) {
+        None | Some("") => Ok(app.cfg.variant),
+        Some(v) => <Variant as crate::config::Named>::parse(v).ok_or_else(|| {
+            Refusal::new(
+                400,
+                format!("variant `{v}`: one of {}", <Variant as crate::config::Named>::names()),
+            )
+        }),
+    }
+}
+
+/// A JSON body of type `T`, or a 400 naming what is wrong with it.
+fn json_body<T: serde::de::DeserializeOwned>(body: Result<Bytes, BytesRejection>, what: &str) -> Result<T, Refusal> {
+    let body = body.map_err(|e| Refusal::new(e.status().as_u16(), e.body_text()))?;
+    if body.is_empty() {
+        return serde_json::from_slice(b"{}").map_err(|e| Refusal::new(400, format!("{what}: {e}")));
+    }
+    serde_json::from_slice(&body).map_err(|e| Refusal::new(400, format!("{what}: {e}")))
+}
+
+/// `GET /api/study`: how the page opens for the participant.
+async fn study_info(State(app): State<Shared>, ask: Ask) -> Response {
     let answer = async {
         let p = ask.study(&app)?;
         let id = need(p, "participant")?.to_string();
-        let variant = match p.get("variant").map(String::as_str) {
-            None | Some("") => app.cfg.variant,
-            Some(v) => <Variant as crate::config::Named>::parse(v).ok_or_else(|| {
-                Refusal::new(
-                    400,
-                    format!(
-                        "variant `{v}`: one of {}",
-                        <Variant as crate::config::Named>::names()
-                    ),
-                )
-            })?,
-        };
+        let token = p.get("token").filter(|t| !t.is_empty()).cloned();
+        let a = app.clone();
+        let arrival = blocking(move || a.store.arrival(&id, token.as_deref())).await??;
+        Ok(axum::Json(StudyAnswer {
+            arrival,
+            device: app.cfg.device.clone(),
+            consent: app.consent.clone(),
+        }))
+    }
+    .await;
+    ask.answer(&app, answer)
+}
+
+/// `POST /api/start`: the protocol starts (or goes on) for the participant.
+async fn start(State(app): State<Shared>, ask: Ask, body: Result<Bytes, BytesRejection>) -> Response {
+    let answer = async {
+        let p = ask.study(&app)?;
+        let id = need(p, "participant")?.to_string();
+        let variant = variant_of(&app, p)?;
         if p.contains_key("pilot") && !app.cfg.test_options {
             return Err(Refusal::new(
                 403,
                 "`pilot=` is a test option, and this study does not allow it",
             ));
         }
+        let page: PageStart = json_body(body, "the start's body (JSON: consent_hash, device, platform)")?;
         let token = p.get("token").filter(|t| !t.is_empty()).cloned();
         let a = app.clone();
-        let (token, plan) = blocking(move || a.store.start(&id, variant, token.as_deref())).await??;
+        let (token, plan) = blocking(move || a.store.start(&id, variant, token.as_deref(), &page)).await??;
         Ok(axum::Json(StartAnswer {
             token,
             plan,
             scene: app.scene_ron.clone(),
             variant,
-            completion_url: app.cfg.completion_url.clone(),
             test_options: app.cfg.test_options,
             attempt: store::new_attempt(),
         }))
     }
     .await;
-    ask.answer(answer)
+    ask.answer(&app, answer)
+}
+
+/// What a decline names: the information sheet's hash.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DeclineBody {
+    consent_hash: String,
+}
+
+/// `POST /api/decline`: the participant did not agree.
+async fn decline(State(app): State<Shared>, ask: Ask, body: Result<Bytes, BytesRejection>) -> Response {
+    let answer = async {
+        let p = ask.study(&app)?;
+        let id = need(p, "participant")?.to_string();
+        let variant = variant_of(&app, p)?;
+        let b: DeclineBody = json_body(body, "the decline's body (JSON: consent_hash)")?;
+        let a = app.clone();
+        blocking(move || a.store.decline(&id, variant, &b.consent_hash)).await??;
+        Ok(axum::Json(end(&app, Ending::NoConsent)))
+    }
+    .await;
+    ask.answer(&app, answer)
+}
+
+/// `POST /api/refused`: the device check refused the browser (the body is what it measured).
+async fn refused(State(app): State<Shared>, ask: Ask, body: Result<Bytes, BytesRejection>) -> Response {
+    let answer = async {
+        let p = ask.study(&app)?;
+        let id = need(p, "participant")?.to_string();
+        let variant = variant_of(&app, p)?;
+        let device: crate::experiment::web_record::DeviceReport = json_body(body, "the device check's report")?;
+        let a = app.clone();
+        blocking(move || a.store.device_refused(&id, variant, &device)).await??;
+        Ok(axum::Json(end(&app, Ending::IncompatibleDevice)))
+    }
+    .await;
+    ask.answer(&app, answer)
+}
+
+/// `GET /api/finish`: the completion link, once the server holds the whole session.
+async fn finish(State(app): State<Shared>, ask: Ask) -> Response {
+    let answer = async {
+        let p = ask.study(&app)?;
+        let id = need(p, "participant")?.to_string();
+        let token = need(p, "token")?.to_string();
+        let a = app.clone();
+        blocking(move || a.store.finish(&id, &token)).await??;
+        Ok(axum::Json(end(&app, Ending::Completed)))
+    }
+    .await;
+    ask.answer(&app, answer)
+}
+
+fn end(app: &App, ending: Ending) -> EndAnswer {
+    EndAnswer {
+        ending,
+        link: app.cfg.links.of(ending).map(str::to_string),
+    }
 }
 
 async fn upload(State(app): State<Shared>, ask: Ask, body: Result<Bytes, BytesRejection>) -> Response {
@@ -265,7 +320,7 @@ async fn upload(State(app): State<Shared>, ask: Ask, body: Result<Bytes, BytesRe
         Ok(axum::Json(UploadAnswer { applied }))
     }
     .await;
-    ask.answer(answer)
+    ask.answer(&app, answer)
 }
 
 /// An upload's body: one item, or a list of them, as JSON.
@@ -295,7 +350,21 @@ async fn status_page(State(app): State<Shared>, ask: Ask) -> Response {
         Ok(Html(blocking(move || status::page(&a.store, &key)).await?))
     }
     .await;
-    ask.answer(answer)
+    ask.answer(&app, answer)
+}
+
+/// `POST /status/return?key=…&participant=ID`: the experimenter marks a participant returned.
+async fn mark_returned(State(app): State<Shared>, ask: Ask) -> Response {
+    let answer = async {
+        let p = ask.experimenter(&app)?;
+        let key = need(p, "key")?.to_string();
+        let id = need(p, "participant")?.to_string();
+        let a = app.clone();
+        blocking(move || a.store.mark_returned(&id)).await??;
+        Ok(axum::response::Redirect::to(&format!("/status?key={key}")))
+    }
+    .await;
+    ask.answer(&app, answer)
 }
 
 async fn report(State(app): State<Shared>, ask: Ask) -> Response {
@@ -309,24 +378,30 @@ async fn report(State(app): State<Shared>, ask: Ask) -> Response {
         ))
     }
     .await;
-    ask.answer(answer)
+    ask.answer(&app, answer)
 }
 
 async fn not_found(method: Method, uri: Uri) -> Response {
-    refuse(&method, &uri, &Refusal::new(404, "no such page"))
+    refuse(&method, &uri, &Refusal::new(404, "no such page"), None)
 }
 
 /// The server's routes over a store (the tests build it in process).
 fn router(app: Shared, page: &Path) -> Router {
-    // `web/build` writes the module gzipped beside it (7.8 MB instead of 25): sent to the
-    // browsers that take gzip.
+    // `web/build` writes the module brotli'd and gzipped beside it: each browser gets the
+    // smallest it takes.
     let files = tower_http::services::ServeDir::new(page)
+        .precompressed_br()
         .precompressed_gzip()
         .fallback(get(not_found));
     Router::new()
-        .route("/api/start", get(start))
+        .route("/api/study", get(study_info))
+        .route("/api/start", post(start))
+        .route("/api/decline", post(decline))
+        .route("/api/refused", post(refused))
+        .route("/api/finish", get(finish))
         .route("/api/upload", post(upload))
         .route("/status", get(status_page))
+        .route("/status/return", post(mark_returned))
         .route("/report", get(report))
         .fallback_service(files)
         .layer(DefaultBodyLimit::max(store::MAX_BODY))
@@ -343,11 +418,24 @@ pub fn run(o: ServeOptions) -> Result<(), String> {
             o.page.display()
         );
     }
-    let store = Store::open(&o.data, scene.clone())?;
+    let consent = cfg.consent.as_deref().map(ConsentText::read).transpose()?;
+    if consent.is_none() {
+        eprintln!("mbsc serve: warning: the study file names no consent text: the page asks for no consent");
+    }
+    let rules = Rules {
+        max_participants: cfg.max_participants,
+        consent_hash: consent.as_ref().map(|c| c.hash.clone()),
+        device: cfg.device.clone(),
+        test_options: cfg.test_options,
+        budget: budget::Budget::of(&scene.protocol, scene.timing.ticks_per_second, &cfg.limits),
+        rows: crate::session::recording::latin_square_rows(&scene.protocol),
+    };
+    let store = Store::open(&o.data, scene.clone(), rules)?;
     let app = Arc::new(App {
         cfg,
         store,
         scene_ron: scene.to_ron_string(),
+        consent,
     });
     let rt = tokio::runtime::Builder::new_multi_thread()
         .enable_all()

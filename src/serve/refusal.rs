@@ -1,10 +1,14 @@
 //! What the server answers a request it does not carry out.
 
-/// A refusal: the HTTP status and the one line that says why.
+use super::study::Ending;
+
+/// A refusal: the HTTP status, the one line that says why, and the end of the visit it means
+/// for the participant, if it is one (the page then gives the platform's link for it).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Refusal {
     pub status: u16,
     pub why: String,
+    pub ending: Option<Ending>,
 }
 
 impl Refusal {
@@ -12,6 +16,15 @@ impl Refusal {
         Self {
             status,
             why: why.into(),
+            ending: None,
+        }
+    }
+
+    /// The same refusal, ending the participant's visit so.
+    pub fn ending(self, ending: Ending) -> Self {
+        Self {
+            ending: Some(ending),
+            ..self
         }
     }
 }

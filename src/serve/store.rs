@@ -15,12 +15,15 @@ use crate::bookkeeping::outbox::Item;
 use crate::bookkeeping::run_folder::read_run_folder;
 use crate::bookkeeping::lines::{parse_line, parse_lines};
 use crate::bookkeeping::writer::RunWriter;
-use crate::config::{SceneConfig, Variant};
+use crate::config::SceneConfig;
 use crate::experiment::ParticipantRecord;
 use crate::learning::model_file::LearnedModel;
 use crate::session::menu_model::check_participant_id;
-use crate::session::recording::{self, RemotePlan};
-use serde::{Deserialize, Serialize};
+use crate::session::recording;
+use super::budget::Budget;
+use super::contact::{Contact, Standing};
+use super::study::DeviceLimits;
+use serde::Serialize;
 use super::disk::{append, sync_dir, write_atomic};
 use super::refusal::{Refusal, io};
 use super::ledger::Ledger;
@@ -45,27 +48,33 @@ pub enum Applied {
     Repeat,
 }
 
-/// A participant as the server knows them (`DATA/server/participants/ID.ron`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Contact {
-    /// The page's token: every upload for this participant carries it.
-    pub token: String,
-    /// Seconds since 1970 (UTC).
-    pub first_contact: u64,
-    pub last_contact: u64,
-    pub variant: Variant,
+/// What the study file decides for every participant (`serve::study`).
+#[derive(Debug, Clone)]
+pub struct Rules {
+    pub max_participants: u32,
+    /// The consent text's hash, when the study asks for consent.
+    pub consent_hash: Option<String>,
+    pub device: DeviceLimits,
+    /// Whether a page may start without a device report (the tests' clients, never a study).
+    pub test_options: bool,
+    pub budget: Budget,
+    /// The Latin square's rows.
+    pub rows: usize,
 }
 
 /// Everything `mbsc serve` keeps.
 pub struct Store {
     pub sessions: PathBuf,
-    server: PathBuf,
+    pub(super) server: PathBuf,
     pub scene: SceneConfig,
+    pub rules: Rules,
     /// One lock per participant: their uploads are applied one at a time, others' at once.
     locks: Mutex<HashMap<String, Arc<Mutex<Option<Ledger>>>>>,
+    /// Taken while a participant is given a row and a place: arrivals one at a time.
+    pub(super) arrivals: Mutex<()>,
 }
 
-fn now_secs() -> u64 {
+pub(super) fn now_secs() -> u64 {
     std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.as_secs())
@@ -73,7 +82,7 @@ fn now_secs() -> u64 {
 
 impl Store {
     /// Opens (or creates) the data folder `data`.
-    pub fn open(data: &Path, scene: SceneConfig) -> Result<Self, String> {
+    pub fn open(data: &Path, scene: SceneConfig, rules: Rules) -> Result<Self, String> {
         let sessions = data.join("sessions");
         let server = data.join("server");
         for d in [
@@ -87,7 +96,9 @@ impl Store {
             sessions,
             server,
             scene,
+            rules,
             locks: Mutex::new(HashMap::new()),
+            arrivals: Mutex::new(()),
         })
     }
 
@@ -95,7 +106,7 @@ impl Store {
         &self.server
     }
 
-    fn contact_path(&self, id: &str) -> PathBuf {
+    pub(super) fn contact_path(&self, id: &str) -> PathBuf {
         self.server.join("participants").join(format!("{id}.ron"))
     }
 
@@ -103,7 +114,7 @@ impl Store {
         self.server.join("ledger").join(format!("{id}.csv"))
     }
 
-    fn lock(&self, id: &str) -> Arc<Mutex<Option<Ledger>>> {
+    pub(super) fn lock(&self, id: &str) -> Arc<Mutex<Option<Ledger>>> {
         self.locks
             .lock()
             .unwrap_or_else(|p| p.into_inner())
@@ -132,53 +143,18 @@ impl Store {
             .collect()
     }
 
-    /// A page starts for `id`: with no token, a first contact gets a new one; with one, it
-    /// must be the participant's. Returns the token and the participant's plan.
-    pub fn start(
-        &self,
-        id: &str,
-        variant: Variant,
-        token: Option<&str>,
-    ) -> Result<(String, RemotePlan), Refusal> {
-        check_participant_id(id).map_err(|e| Refusal::new(400, e))?;
-        let lock = self.lock(id);
-        let mut ledger = lock.lock().unwrap_or_else(|p| p.into_inner());
-        self.load_ledger(id, &mut ledger)?;
-        let contact = match (self.contact(id), token) {
-            (Some(c), Some(t)) if c.token == t => Contact {
-                last_contact: now_secs(),
-                variant,
-                ..c
-            },
-            (Some(_), _) => {
-                return Err(Refusal::new(
-                    403,
-                    format!(
-                        "participant {id} is already taking part from another page; the page that began keeps going (the experimenter can see who on the status page)"
-                    ),
-                ));
-            }
-            (None, _) => Contact {
-                token: new_token(),
-                first_contact: now_secs(),
-                last_contact: now_secs(),
-                variant,
-            },
-        };
-        write_atomic(
-            &self.contact_path(id),
-            &ron::to_string(&contact).expect("a contact serialises"),
-        )?;
-        let plan = recording::remote_plan(&self.sessions, id, variant, &self.scene.protocol);
-        Ok((contact.token, plan))
-    }
-
     /// The token must be `id`'s (an upload for another participant, or before the page
     /// started, is refused).
     fn check_token(&self, id: &str, token: &str) -> Result<Contact, Refusal> {
         check_participant_id(id).map_err(|e| Refusal::new(400, e))?;
         match self.contact(id) {
-            Some(c) if c.token == token => Ok(c),
+            Some(c) if !c.token.is_empty() && c.token == token => match &c.standing {
+                Standing::Taking => Ok(c),
+                other => Err(Refusal::new(
+                    403,
+                    format!("participant {id} has {}: nothing more is recorded", other.label()),
+                )),
+            },
             Some(_) => Err(Refusal::new(
                 403,
                 format!("this page's token is not participant {id}'s"),
@@ -202,19 +178,17 @@ impl Store {
         for item in items {
             out.push(self.apply(id, ledger, item)?);
         }
+        // Re-read: a refusal past the bound noted it meanwhile.
         let c = Contact {
             last_contact: now_secs(),
-            ..contact
+            ..self.contact(id).unwrap_or(contact)
         };
-        write_atomic(
-            &self.contact_path(id),
-            &ron::to_string(&c).expect("a contact serialises"),
-        )?;
+        self.write_contact(id, &c)?;
         Ok(out)
     }
 
     /// Reads the participant's ledger once per process, undoing what a stop left half done.
-    fn load_ledger(&self, id: &str, slot: &mut Option<Ledger>) -> Result<(), Refusal> {
+    pub(super) fn load_ledger(&self, id: &str, slot: &mut Option<Ledger>) -> Result<(), Refusal> {
         if slot.is_some() {
             return Ok(());
         }
@@ -233,6 +207,8 @@ impl Store {
                 Some("done") if f.len() >= 4 => {
                     open = None;
                     ledger.note_done(&f[1], &f[2], f[3].parse().unwrap_or(0));
+                    // Ledgers older than the bound have no bytes: the files' sizes count.
+                    ledger.note_bytes(&f[1], f.get(4).and_then(|b| b.parse().ok()).unwrap_or(0));
                 }
                 Some("void") => open = None,
                 _ => {}
@@ -245,7 +221,7 @@ impl Store {
                 (Some(key), Some(part), Some(hash))
                     if key.starts_with("aside/") && !dir.join(part).exists() =>
                 {
-                    self.ledger_line(id, &format!("done,{key},{hash},0\n"))?;
+                    self.ledger_line(id, &format!("done,{key},{hash},0,0\n"))?;
                     ledger.note_done(key, hash, 0);
                 }
                 _ => {
@@ -318,6 +294,7 @@ impl Store {
             }
             None => {}
         }
+        self.within_budget(id, ledger, item)?;
         let dir = recording::participant_dir(&self.sessions, id);
         let opened = |run: &str| {
             if ledger.done.contains_key(&format!("open/{run}")) {
@@ -454,9 +431,48 @@ impl Store {
             self.begin(id, &key, &file, len as i64, &hash)?;
             append(&path, bytes)?;
         }
-        self.ledger_line(id, &format!("done,{key},{hash},{count}\n"))?;
+        let bytes = item.payload_bytes();
+        self.ledger_line(id, &format!("done,{key},{hash},{count},{bytes}\n"))?;
         ledger.note_done(&key, &hash, count);
+        ledger.note_bytes(&key, bytes);
         Ok(Applied::Written)
+    }
+
+    /// Refuses an item that would take the participant past their bound (and notes it for the
+    /// status page): a new trial past the trials (422), bytes past the bytes (413).
+    fn within_budget(&self, id: &str, ledger: &Ledger, item: &Item) -> Result<(), Refusal> {
+        let b = self.rules.budget;
+        let over = if matches!(item, Item::Started { .. }) && ledger.started + 1 > b.trials {
+            Some(Refusal::new(
+                422,
+                format!("participant {id} has started {} trials, the most this study's protocol allows (limits.margin)", ledger.started),
+            ))
+        } else if ledger.bytes + item.payload_bytes() > b.bytes {
+            Some(Refusal::new(
+                413,
+                format!(
+                    "participant {id} has uploaded {} bytes; this upload would pass the {} this study's protocol allows (limits)",
+                    ledger.bytes, b.bytes
+                ),
+            ))
+        } else {
+            None
+        };
+        let Some(r) = over else { return Ok(()) };
+        if let Some(mut c) = self.contact(id)
+            && c.over_budget.is_none()
+        {
+            c.over_budget = Some(r.why.clone());
+            self.write_contact(id, &c)?;
+        }
+        Err(r)
+    }
+
+    pub(super) fn write_contact(&self, id: &str, c: &Contact) -> Result<(), Refusal> {
+        write_atomic(
+            &self.contact_path(id),
+            &ron::to_string(c).expect("a contact serialises"),
+        )
     }
 
     fn begin(&self, id: &str, key: &str, target: &str, len: i64, hash: &str) -> Result<(), Refusal> {
@@ -470,7 +486,7 @@ pub fn new_attempt() -> String {
 }
 
 /// 128 random bits from the operating system, as hex.
-fn new_token() -> String {
+pub(super) fn new_token() -> String {
     let v: u128 = rand::random();
     format!("{v:032x}")
 }

@@ -242,6 +242,12 @@ fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<Screen, Str
         info!("models: individual from {}", ind.display());
     }
     let ticks_per_second = m.timing.ticks_per_second();
+    // The Latin-square row: the study server's for a page, the ID's number in the lab.
+    let web = s.remote.as_ref().and_then(|r| r.web.clone());
+    let row = web.as_ref().map_or_else(
+        || recording::latin_square_row(id, recording::latin_square_rows(&s.scene.protocol)),
+        |w| w.row,
+    );
     let rec = protocol_start
         .as_ref()
         .map(|p| recording::ProtocolRecording {
@@ -249,6 +255,8 @@ fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<Screen, Str
             dir: recording::participant_dir(&root, id),
             variant: m.variant,
             in_intro: *p == ProtocolStart::Full,
+            row,
+            web,
         });
     let writer = match (&rec, s.root.record) {
         (_, false) => None,
@@ -300,7 +308,7 @@ fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<Screen, Str
     } else {
         Stage::Conditions
     };
-    let p = recording::participant_protocol(&s.scene, id, ticks_per_second, stage);
+    let p = recording::participant_protocol(&s.scene, rec.row, ticks_per_second, stage);
     l.log.archive = Some(Vec::new());
     let individual = rec.in_intro.then(|| IndividualModel {
         source: format!("{id}: data-collection trials"),

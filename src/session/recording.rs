@@ -29,6 +29,7 @@ use crate::config::{Condition, InputConfig, ProtocolConfig, SceneConfig, Variant
 use crate::input::gamepad::InputSettings;
 use crate::experiment::ParticipantRecord;
 use crate::experiment::participant_record::{ExpertUsed, ModelUsed};
+use crate::experiment::web_record::WebRecord;
 use crate::state::Phase;
 use crate::study::completeness::participant_problems;
 use crate::study::follower::ProtocolRun;
@@ -43,10 +44,23 @@ pub fn free_play_dir(root: &Path, id: &str) -> Result<PathBuf, String> {
     fresh_dir(&participant_dir(root, id), "free-play")
 }
 
-/// The participant's row of the Latin square: the number in the ID (`P07` -> 7; none: 0).
-pub fn latin_square_row(id: &str) -> usize {
-    let digits: String = id.chars().filter(char::is_ascii_digit).collect();
-    digits.parse().unwrap_or(0)
+/// The participant's row of a Latin square of `rows` rows, by the native menu's rule: the
+/// number the ID's digits spell, modulo `rows` (`P07` -> 7 mod 4 = 3; no digit: 0). The
+/// remainder is taken digit by digit, so an ID of any length has its row (a Prolific ID's 24
+/// hexadecimal characters spell more digits than any integer holds). Online, the study server
+/// assigns the row instead ([`RemotePlan::web`]).
+pub fn latin_square_row(id: &str, rows: usize) -> usize {
+    if rows == 0 {
+        return 0;
+    }
+    id.chars()
+        .filter_map(|c| c.to_digit(10))
+        .fold(0, |r, d| (r * 10 + d as usize) % rows)
+}
+
+/// The rows of the scene's Latin square.
+pub fn latin_square_rows(cfg: &ProtocolConfig) -> usize {
+    crate::study::protocol::latin_square(cfg.conditions.len()).len()
 }
 
 /// The menu's line about `id`'s protocol: the Latin-square row its ID gives (and why), and
@@ -55,22 +69,22 @@ pub fn protocol_summary(cfg: &SceneConfig, id: &str) -> String {
     if id.is_empty() {
         return String::new();
     }
-    let p = participant_protocol(cfg, id, cfg.timing.ticks_per_second, Stage::Introduction);
-    let rows = crate::study::protocol::latin_square(cfg.protocol.conditions.len()).len();
-    let n = latin_square_row(id);
-    let why = if id.chars().any(|c| c.is_ascii_digit()) {
-        if rows > 0 && n >= rows {
-            format!("the number {n} in the ID, mod {rows}")
-        } else {
-            format!("the number {n} in the ID")
-        }
-    } else {
+    let rows = latin_square_rows(&cfg.protocol);
+    let row = latin_square_row(id, rows);
+    let p = participant_protocol(cfg, row, cfg.timing.ticks_per_second, Stage::Introduction);
+    let digits: String = id.chars().filter(char::is_ascii_digit).collect();
+    let digits = digits.trim_start_matches('0');
+    let number = if digits.is_empty() { "0" } else { digits };
+    let why = if digits.is_empty() && !id.chars().any(|c| c.is_ascii_digit()) {
         "the ID has no number".to_string()
+    } else if number.len() > 4 || number.parse::<usize>().is_ok_and(|n| n >= rows) {
+        format!("the number {number} in the ID, mod {rows}")
+    } else {
+        format!("the number {number} in the ID")
     };
     let order: Vec<&str> = p.block_conditions().iter().map(|c| c.label()).collect();
     format!(
-        "Block order for {id} (Latin-square row {}: {why}): {}, then Online",
-        if rows == 0 { 0 } else { n % rows },
+        "Block order for {id} (Latin-square row {row}: {why}): {}, then Online",
         order.join(", ")
     )
 }
@@ -209,6 +223,10 @@ pub struct RemotePlan {
     pub restart: Option<(String, ProtocolStart)>,
     /// `models/individual.ron`, when the introduction saved it.
     pub individual: Option<String>,
+    /// The page's visit as the server recorded it, with the row it assigned: the protocol
+    /// follows that row, and `participant.ron` records it all.
+    #[serde(default)]
+    pub web: Option<WebRecord>,
 }
 
 impl RemotePlan {
@@ -259,6 +277,7 @@ pub fn remote_plan(root: &Path, id: &str, variant: Variant, protocol: &ProtocolC
         now,
         restart,
         individual,
+        web: None,
     }
 }
 
@@ -279,6 +298,10 @@ pub struct ProtocolRecording {
     pub variant: Variant,
     /// Whether the introduction is still being recorded in `intro/`.
     pub in_intro: bool,
+    /// The participant's Latin-square row.
+    pub row: usize,
+    /// A visit to the study's web page (recorded in `participant.ron`).
+    pub web: Option<WebRecord>,
 }
 
 impl ProtocolRecording {
@@ -294,14 +317,14 @@ impl ProtocolRecording {
     }
 }
 
-/// The protocol of participant `id` from `stage`: its Latin-square row comes from the ID.
+/// The protocol of a participant on Latin-square row `row`, from `stage`.
 pub fn participant_protocol(
     cfg: &SceneConfig,
-    id: &str,
+    row: usize,
     ticks_per_second: f64,
     stage: Stage,
 ) -> Protocol {
-    Protocol::at(cfg.protocol.clone(), latin_square_row(id), ticks_per_second, stage)
+    Protocol::at(cfg.protocol.clone(), row, ticks_per_second, stage)
 }
 
 /// Follows the protocol's phases in the tick's `Session` set.
@@ -386,7 +409,7 @@ fn write_participant(
     input_devices.dedup();
     ParticipantRecord {
         participant: Some(rec.participant.clone()),
-        index: latin_square_row(&rec.participant),
+        index: rec.row,
         pilot: Some(log.pilot.clone()),
         params: None,
         block_order: protocol.block_conditions(),
@@ -401,6 +424,7 @@ fn write_participant(
         mda_rule: scene.allocation.rule,
         protocol: protocol.cfg.clone(),
         online: (!scene.online.is_default()).then(|| scene.online.clone()),
+        web: rec.web.clone(),
     }
     .write(&rec.dir)?;
     for (c, name) in [
@@ -439,9 +463,18 @@ mod tests {
 
     #[test]
     fn the_latin_square_row_is_the_number_in_the_id() {
-        assert_eq!(latin_square_row("P07"), 7);
-        assert_eq!(latin_square_row("lab-2_s12"), 212);
-        assert_eq!(latin_square_row("anna"), 0);
+        assert_eq!(latin_square_row("P07", 4), 3);
+        assert_eq!(latin_square_row("lab-2_s12", 4), 212 % 4);
+        assert_eq!(latin_square_row("anna", 4), 0);
+        // More digits than a u64 holds: the remainder all the same, not row 0.
+        let long = "5f3a9c2e7b1d4068a9e2c7f1";
+        let digits: String = long.chars().filter(char::is_ascii_digit).collect();
+        assert!(digits.parse::<u64>().is_err(), "{digits}");
+        let by_hand = digits.bytes().fold(0u32, |r, d| (r * 10 + u32::from(d - b'0')) % 4);
+        assert_eq!(latin_square_row(long, 4), by_hand as usize);
+        assert_eq!(latin_square_row("91", 4), 3);
+        let s = protocol_summary(&SceneConfig::default(), long);
+        assert!(s.contains(&format!("row {by_hand}: the number {} in the ID, mod 4", digits.trim_start_matches('0'))), "{s}");
     }
 
     #[test]

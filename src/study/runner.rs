@@ -312,6 +312,7 @@ fn prepare_participant(
         mda_rule: scene.allocation.rule,
         protocol: spec.protocol().clone(),
         online: (!scene.online.is_default()).then(|| scene.online.clone()),
+        web: None,
     }
     .write(&dir)?;
     Ok(lib)

@@ -1,5 +1,6 @@
 //! All integration tests in one binary, so Bevy links once.
 
+mod arrivals;
 mod calibrate;
 mod cli;
 mod common;

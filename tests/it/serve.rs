@@ -16,19 +16,25 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
-const STUDY_KEY: &str = "study-key-0123456789abcdef";
-const EXPERIMENTER_KEY: &str = "experimenter-key-0123456789";
+pub(crate) const STUDY_KEY: &str = "study-key-0123456789abcdef";
+pub(crate) const EXPERIMENTER_KEY: &str = "experimenter-key-0123456789";
 
 
 /// A study file (and its scene) in `dir`.
 fn study_file(dir: &Path, scene: &SceneConfig, test_options: bool) -> PathBuf {
+    study_file_with(dir, scene, &format!("max_participants: 100, test_options: {test_options}"))
+}
+
+/// A study file (and its scene) in `dir`, with `fields` (RON) beside the keys, the scene and
+/// the completion link.
+pub(crate) fn study_file_with(dir: &Path, scene: &SceneConfig, fields: &str) -> PathBuf {
     let scene_path = dir.join("scene.ron");
     std::fs::write(&scene_path, scene.to_ron_string()).unwrap();
     let path = dir.join("study.ron");
     std::fs::write(
         &path,
         format!(
-            "(study_key: \"{STUDY_KEY}\", experimenter_key: \"{EXPERIMENTER_KEY}\", completion_url: Some(\"https://example.org/done?cc=ABC\"), scene: Some(\"{}\"), test_options: {test_options})",
+            "(study_key: \"{STUDY_KEY}\", experimenter_key: \"{EXPERIMENTER_KEY}\", links: (completed: Some(\"https://example.org/done?cc=ABC\"), no_consent: Some(\"https://example.org/done?cc=NOCONSENT\"), incompatible_device: Some(\"https://example.org/done?cc=DEVICE\"), study_full: Some(\"https://example.org/done?cc=FULL\")), scene: Some(\"{}\"), {fields})",
             scene_path.display()
         ),
     )
@@ -37,15 +43,15 @@ fn study_file(dir: &Path, scene: &SceneConfig, test_options: bool) -> PathBuf {
 }
 
 /// A running `mbsc serve`.
-struct Server {
+pub(crate) struct Server {
     child: Child,
-    port: u16,
+    pub(crate) port: u16,
     study: PathBuf,
     data: PathBuf,
 }
 
 impl Server {
-    fn start(study: &Path, data: &Path, port: u16) -> Self {
+    pub(crate) fn start(study: &Path, data: &Path, port: u16) -> Self {
         let mut child = Command::new(env!("CARGO_BIN_EXE_mbsc"))
             .args(["serve", "--study"])
             .arg(study)
@@ -77,7 +83,7 @@ impl Server {
     }
 
     /// Killed (SIGKILL: no chance to tidy up), then started again on the same port.
-    fn restart(&mut self) {
+    pub(crate) fn restart(&mut self) {
         self.child.kill().unwrap();
         self.child.wait().unwrap();
         for _ in 0..50 {
@@ -101,7 +107,7 @@ impl Drop for Server {
 }
 
 /// One HTTP/1.1 request: the status and the body.
-fn http(port: u16, method: &str, target: &str, headers: &[(&str, &str)], body: &[u8]) -> Result<(u16, String), String> {
+pub(crate) fn http(port: u16, method: &str, target: &str, headers: &[(&str, &str)], body: &[u8]) -> Result<(u16, String), String> {
     let mut s = TcpStream::connect(("127.0.0.1", port)).map_err(|e| e.to_string())?;
     s.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
     let mut req = format!("{method} {target} HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\nContent-Length: {}\r\n", body.len());
@@ -124,7 +130,7 @@ fn http(port: u16, method: &str, target: &str, headers: &[(&str, &str)], body: &
     Ok((status, body))
 }
 
-fn start_url(id: &str, token: Option<&str>) -> String {
+pub(crate) fn start_url(id: &str, token: Option<&str>) -> String {
     let mut u = format!("/api/start?study={STUDY_KEY}&participant={id}");
     if let Some(t) = token {
         u.push_str(&format!("&token={t}"));
@@ -132,17 +138,39 @@ fn start_url(id: &str, token: Option<&str>) -> String {
     u
 }
 
-fn upload_url(id: &str, token: &str) -> String {
+pub(crate) fn upload_url(id: &str, token: &str) -> String {
     format!("/api/upload?study={STUDY_KEY}&participant={id}&token={token}")
 }
 
+/// What a page's device check reports on a desktop browser that passes it.
+pub(crate) fn desktop() -> mbsc::web_record::DeviceReport {
+    mbsc::web_record::DeviceReport {
+        user_agent: "Mozilla/5.0 (X11; Linux x86_64) test".into(),
+        screen_width: 1920,
+        screen_height: 1080,
+        window_width: 1280,
+        window_height: 720,
+        pixel_ratio: 1.0,
+        fps: 60.0,
+        webgl_renderer: "SwiftShader".into(),
+        webgl2: true,
+        touch_only: false,
+        input: "keyboard".into(),
+    }
+}
+
+/// The body of a page's start: its device check passed, no consent asked.
+pub(crate) fn start_body() -> Vec<u8> {
+    serde_json::to_vec(&serde_json::json!({ "device": desktop() })).unwrap()
+}
+
 fn begin(port: u16, id: &str) -> mbsc::serve::StartAnswer {
-    let (status, body) = http(port, "GET", &start_url(id, None), &[], b"").unwrap();
+    let (status, body) = http(port, "POST", &start_url(id, None), &[], &start_body()).unwrap();
     assert_eq!(status, 200, "{body}");
     serde_json::from_str(&body).unwrap()
 }
 
-fn post(port: u16, id: &str, token: &str, items: &[Item]) -> Result<(u16, String), String> {
+pub(crate) fn post(port: u16, id: &str, token: &str, items: &[Item]) -> Result<(u16, String), String> {
     http(
         port,
         "POST",
@@ -158,7 +186,7 @@ fn files(root: &Path) -> Vec<String> {
 }
 
 /// A trial row and its ticks, as a recording makes them, for uploads written by hand.
-fn trial_items(run: &str, trial: u32, ticks: u32) -> Vec<Item> {
+pub(crate) fn trial_items(run: &str, trial: u32, ticks: u32) -> Vec<Item> {
     let o = Outbox::for_participant("X", "t");
     outbox::install(o.clone());
     let mut w = mbsc::bookkeeping::writer::RunWriter::create_for_person(&Path::new("X").join(run)).unwrap();
@@ -202,15 +230,15 @@ fn each_bad_request_is_refused_with_its_status_and_the_server_keeps_serving() {
     let p01 = begin(port, "P01");
     let p02 = begin(port, "P02");
     let alive = || {
-        let (s, b) = http(port, "GET", &start_url("P01", Some(&p01.token)), &[], b"").unwrap();
+        let (s, b) = http(port, "POST", &start_url("P01", Some(&p01.token)), &[], b"").unwrap();
         assert_eq!(s, 200, "{b}");
     };
     let open = vec![Item::Open { run: "intro".into() }];
     let status = |r: Result<(u16, String), String>| r.unwrap().0;
     // No key, a wrong key.
-    assert_eq!(status(http(port, "GET", "/api/start?participant=P03", &[], b"")), 401);
+    assert_eq!(status(http(port, "POST", "/api/start?participant=P03", &[], b"")), 401);
     alive();
-    assert_eq!(status(http(port, "GET", "/api/start?study=nope&participant=P03", &[], b"")), 403);
+    assert_eq!(status(http(port, "POST", "/api/start?study=nope&participant=P03", &[], b"")), 403);
     assert_eq!(
         status(http(port, "POST", &format!("/api/upload?study=wrong&participant=P01&token={}", p01.token), &[], b"[]")),
         403
@@ -219,8 +247,8 @@ fn each_bad_request_is_refused_with_its_status_and_the_server_keeps_serving() {
     assert_eq!(status(http(port, "GET", &format!("/status?key={STUDY_KEY}"), &[], b"")), 403);
     alive();
     // A `../` ID, and a path out of the participant's folder in an upload.
-    assert_eq!(status(http(port, "GET", &start_url("../P01", None), &[], b"")), 400);
-    assert_eq!(status(http(port, "GET", &start_url("..%2F..%2Fetc", None), &[], b"")), 400);
+    assert_eq!(status(http(port, "POST", &start_url("../P01", None), &[], b"")), 400);
+    assert_eq!(status(http(port, "POST", &start_url("..%2F..%2Fetc", None), &[], b"")), 400);
     assert_eq!(
         status(post(port, "P01", &p01.token, &[Item::Open { run: "../P02/intro".into() }])),
         400
@@ -271,7 +299,7 @@ fn each_bad_request_is_refused_with_its_status_and_the_server_keeps_serving() {
     // An upload for another participant: P01's token on P02, and P02's page for P01.
     assert_eq!(status(post(port, "P02", &p01.token, &open)), 403);
     assert_eq!(status(post(port, "P01", &p02.token, &open)), 403);
-    assert_eq!(status(http(port, "GET", &start_url("P01", None), &[], b"")), 403);
+    assert_eq!(status(http(port, "POST", &start_url("P01", None), &[], b"")), 403);
     // Not JSON, and an unknown item.
     assert_eq!(status(http(port, "POST", &upload_url("P01", &p01.token), &[], b"{\"kind\":\"delete\"}")), 400);
     assert_eq!(status(http(port, "POST", &upload_url("P01", &p01.token), &[], b"\xff\xfe")), 400);
@@ -352,7 +380,7 @@ fn a_thousand_generated_bad_requests_leave_the_server_serving_and_write_nothing_
     }
     // Still serving, and nothing written but the records the requests could write: P01's
     // start and contact, and nothing under its run folder but its headers.
-    let (s, _) = http(port, "GET", &start_url("P01", Some(&p01.token)), &[], b"").unwrap();
+    let (s, _) = http(port, "POST", &start_url("P01", Some(&p01.token)), &[], b"").unwrap();
     assert_eq!(s, 200);
     let after = files(tmp.path());
     let new: Vec<&String> = after.iter().filter(|f| !before.contains(f)).collect();
@@ -535,7 +563,7 @@ fn a_page_closed_mid_trial_leaves_it_aborted_and_a_reload_gets_the_resume_offer(
     assert_eq!(last.aborted_by, Some(mbsc::bookkeeping::log::AbortCause::Exit));
     assert!(last.ticks > 30 && run.damage.is_empty() && run.notes.is_empty(), "{last:?} {:?}", run.damage);
     // The reload: the same page (its token) is offered the restart, as the native menu offers.
-    let (s, body) = http(port, "GET", &start_url("P04", Some(&start.token)), &[], b"").unwrap();
+    let (s, body) = http(port, "POST", &start_url("P04", Some(&start.token)), &[], b"").unwrap();
     assert_eq!(s, 200, "{body}");
     let again: mbsc::serve::StartAnswer = serde_json::from_str(&body).unwrap();
     let Ok(mbsc::session::recording::ProtocolStart::Interrupted { message }) = &again.plan.now else {
