@@ -39,6 +39,11 @@ pub(crate) struct RehearseArgs {
     /// The game's seed (as `mbsc play --seed` and the page's `seed=`).
     #[arg(long, allow_negative_numbers = true, default_value_t = crate::seed::GAME_SEED)]
     pub(crate) seed: u64,
+    /// The Latin-square row, as the study server assigned it to the participant's page (its
+    /// `participant.ron` and the status page name it); default: the ID's number, the menu's
+    /// rule.
+    #[arg(long)]
+    pub(crate) row: Option<usize>,
     /// The sessions folder to record in. Required, and never a folder of people's data: a
     /// scripted pilot's protocol is kept apart from participants'.
     #[arg(long)]
@@ -85,6 +90,13 @@ pub(crate) fn rehearse(a: &RehearseArgs) -> Result<(), String> {
         cursor: ITEMS.iter().position(|i| *i == Item::Protocol).unwrap_or(0),
         ..MenuModel::default()
     }));
+    if let Some(r) = a.row {
+        let rows = crate::session::recording::latin_square_rows(&scene.protocol);
+        if r >= rows {
+            return Err(format!("--row {r}: the scene's Latin square has rows 0 to {}", rows.saturating_sub(1)));
+        }
+        game.insert_resource(crate::session::recording::AssignedRow(r));
+    }
     app::set_pilot(&mut game, pilot);
     game.update();
     game.world_mut().write_message(MenuInput(MenuAction::Activate));

@@ -82,6 +82,8 @@ pub struct StartAnswer {
 pub struct EndAnswer {
     pub ending: Ending,
     pub link: Option<String>,
+    /// Why, in plain words, when the server has more to say than the ending.
+    pub why: Option<String>,
 }
 
 /// What an upload did, item by item.
@@ -280,8 +282,11 @@ async fn refused(State(app): State<Shared>, ask: Ask, body: Result<Bytes, BytesR
         let variant = variant_of(&app, p)?;
         let device: crate::experiment::web_record::DeviceReport = json_body(body, "the device check's report")?;
         let a = app.clone();
-        blocking(move || a.store.device_refused(&id, variant, &device)).await??;
-        Ok(axum::Json(end(&app, Ending::IncompatibleDevice)))
+        let why = blocking(move || a.store.device_refused(&id, variant, &device)).await??;
+        Ok(axum::Json(EndAnswer {
+            why: Some(why),
+            ..end(&app, Ending::IncompatibleDevice)
+        }))
     }
     .await;
     ask.answer(&app, answer)
@@ -305,6 +310,7 @@ fn end(app: &App, ending: Ending) -> EndAnswer {
     EndAnswer {
         ending,
         link: app.cfg.links.of(ending).map(str::to_string),
+        why: None,
     }
 }
 

@@ -161,6 +161,10 @@ struct Start<'w, 's> {
     time: ResMut<'w, Time<Fixed>>,
     /// In a browser: the study server's answer for the participant (no folder to read here).
     remote: Option<Res<'w, recording::RemotePlan>>,
+    /// A participant's page: an interrupted recording restarts without the offer.
+    page: Option<Res<'w, super::ParticipantPage>>,
+    /// The Latin-square row, when it is not the ID's (the study server's, `rehearse --row`).
+    assigned: Option<Res<'w, recording::AssignedRow>>,
     commands: Commands<'w, 's>,
 }
 
@@ -215,7 +219,8 @@ fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<Screen, Str
             // A second "Run protocol" for the same ID and variant, right after being told the
             // recording was interrupted, restarts it.
             let asked = (id.to_string(), m.variant);
-            let restart = s.session.restart_offered.take() == Some(asked.clone());
+            let restart =
+                s.session.restart_offered.take() == Some(asked.clone()) || s.page.is_some();
             let plan = match &s.remote {
                 Some(r) => r.plan(id, restart)?,
                 None => recording::plan_protocol(&root, id, m.variant, &s.scene.protocol, restart)?,
@@ -244,9 +249,9 @@ fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<Screen, Str
     let ticks_per_second = m.timing.ticks_per_second();
     // The Latin-square row: the study server's for a page, the ID's number in the lab.
     let web = s.remote.as_ref().and_then(|r| r.web.clone());
-    let row = web.as_ref().map_or_else(
+    let row = s.assigned.as_ref().map_or_else(
         || recording::latin_square_row(id, recording::latin_square_rows(&s.scene.protocol)),
-        |w| w.row,
+        |r| r.0,
     );
     let rec = protocol_start
         .as_ref()
@@ -317,10 +322,12 @@ fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<Screen, Str
     s.session.announced = Some(p.phase);
     // A participant's first training trial comes after the task's instructions and the plan;
     // a session of the conditions after a word of what it holds.
+    // A participant's page does not show the ID (the platform's, 24 characters).
+    let shown = if s.page.is_some() { "" } else { id };
     let notice = if rec.in_intro {
-        Notice::instructions_for(id, &s.scene.success, &p, Screen::Playing)
+        Notice::instructions_for(shown, &s.scene.success, &p, Screen::Playing)
     } else {
-        Notice::conditions_session(id, &p)
+        Notice::conditions_session(shown, &p)
     };
     let run = ProtocolRun::begin(p, &l.trial, &mut l.log, &mut l.condition, individual);
     s.commands.entity(e).insert(run);

@@ -55,6 +55,14 @@ pub struct Session {
     pub announced: Option<crate::state::Phase>,
 }
 
+/// The game as a participant's web page (`view::web`): the protocol and nothing of the
+/// experimenter's. No menu and no way back to it (the notices and the pause screen offer none),
+/// no free play, no experimenter overlay; an interrupted recording is set aside and restarted
+/// without the menu's offer; the participant is not named on screen (their ID is the
+/// platform's); the end screen ends the page.
+#[derive(Resource, Debug, Clone, Copy, Default)]
+pub struct ParticipantPage;
+
 /// Where sessions are recorded (`sessions/`, or `mbsc play --out`), and whether to record.
 #[derive(Resource, Debug, Clone)]
 pub struct SessionRoot {

@@ -2,7 +2,8 @@
 //! what comes next at each change of the protocol's phase (a break between blocks), the start
 //! of a session of the conditions, and the end of a protocol. Ticks are stopped; Enter, Space
 //! or the pad's A or Start go on; Esc (or the pad's B) goes back to the menu, withdrawing
-//! nothing: what was recorded stays, and "Run protocol" offers to go on.
+//! nothing: what was recorded stays, and "Run protocol" offers to go on. On a participant's
+//! page ([`super::ParticipantPage`]) there is no way back, and the end screen stays.
 
 use super::Screen;
 use super::held::HeldAcross;
@@ -56,7 +57,11 @@ impl Notice {
     /// scene, SPEC 3).
     pub fn instructions(participant: &str, s: &SuccessConfig, then: Screen) -> Self {
         Self {
-            title: format!("Welcome, {participant}: the task"),
+            title: if participant.is_empty() {
+                "Welcome: the task".to_string()
+            } else {
+                format!("Welcome, {participant}: the task")
+            },
             lines: vec![
                 "Fly the lander into the green circle and hover there: slowly and upright.".into(),
                 format!(
@@ -100,7 +105,11 @@ impl Notice {
     pub fn conditions_session(participant: &str, protocol: &Protocol) -> Self {
         let c = &protocol.cfg;
         Self {
-            title: format!("Welcome back, {participant}"),
+            title: if participant.is_empty() {
+                "Welcome back".to_string()
+            } else {
+                format!("Welcome back, {participant}")
+            },
             lines: vec![format!(
                 "This session: {} blocks of {} (in some the computer helps), then {} last.",
                 protocol.order.len(),
@@ -155,11 +164,14 @@ impl Notice {
         })
     }
 
-    /// The end of a protocol: what was recorded, and back to the menu.
+    /// The end of a protocol: what was recorded, and back to the menu (a participant's page:
+    /// the thanks only, unnamed).
     pub fn finished(participant: &str, recorded: Option<&std::path::Path>) -> Self {
-        let mut lines = vec![format!(
-            "Every phase of {participant}'s protocol is done. Thank you!"
-        )];
+        let mut lines = vec![if participant.is_empty() {
+            "Every part of the study is done. Thank you for taking part!".to_string()
+        } else {
+            format!("Every phase of {participant}'s protocol is done. Thank you!")
+        }];
         if let Some(dir) = recorded {
             lines.push(format!("Recorded in {}.", dir.display()));
         }
@@ -222,12 +234,20 @@ fn go_on(
     mut next: ResMut<NextState<Screen>>,
     mut left: ResMut<LeftNotice>,
     mut log: Single<&mut crate::bookkeeping::trial::RunLog>,
+    page: Option<Res<super::ParticipantPage>>,
 ) {
     let ahead = presses.any(
         &CONTINUE_KEYS,
         &[GamepadButton::South, GamepadButton::Start],
     );
     let back = presses.any(&[KeyCode::Escape], &[GamepadButton::East]);
+    if page.is_some() {
+        // A participant's page has no menu to go back to: the end screen stays.
+        if ahead && notice.then != Screen::Menu {
+            next.set(notice.then);
+        }
+        return;
+    }
     if back {
         // No trial is in flight on a notice: nothing to abort, nothing withdrawn. A recording
         // that holds nothing yet (the task's notice before training) is not left behind as an

@@ -13,12 +13,28 @@ use bevy::prelude::*;
 use strum::VariantArray;
 
 /// The pause menu.
-#[derive(Resource, Debug, Clone, Default)]
+#[derive(Resource, Debug, Clone)]
 pub struct PauseMenu {
     pub cursor: usize,
     /// Why the game paused by itself (the pad was unplugged), if it did.
     pub reason: Option<String>,
+    /// Its lines: all of them, or on a participant's page [`PARTICIPANT_ITEMS`].
+    pub items: &'static [PauseItem],
 }
+
+impl Default for PauseMenu {
+    fn default() -> Self {
+        Self {
+            cursor: 0,
+            reason: None,
+            items: PauseItem::VARIANTS,
+        }
+    }
+}
+
+/// A participant's page pauses with "Resume" only: restarting a trial or leaving the protocol
+/// are the experimenter's.
+pub const PARTICIPANT_ITEMS: &[PauseItem] = &[PauseItem::Resume];
 
 /// The pause menu's lines, top to bottom.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, strum::VariantArray)]
@@ -41,9 +57,17 @@ impl PauseItem {
 }
 
 impl PauseMenu {
+    /// The pause menu as it opens, on a participant's page or not.
+    pub fn for_page(page: bool) -> Self {
+        Self {
+            items: if page { PARTICIPANT_ITEMS } else { PauseItem::VARIANTS },
+            ..Self::default()
+        }
+    }
+
     /// The line under the cursor.
     pub fn item(&self) -> PauseItem {
-        PauseItem::VARIANTS[self.cursor.min(PauseItem::VARIANTS.len() - 1)]
+        self.items[self.cursor.min(self.items.len() - 1)]
     }
 }
 
@@ -72,6 +96,7 @@ fn pause_on_unplug(
     screen: Res<State<Screen>>,
     mut next: ResMut<NextState<Screen>>,
     mut pause: ResMut<PauseMenu>,
+    page: Option<Res<super::ParticipantPage>>,
 ) {
     for ev in events.read() {
         match &ev.connection {
@@ -86,6 +111,7 @@ fn pause_on_unplug(
                     *pause = PauseMenu {
                         cursor: 0,
                         reason: Some("The gamepad was unplugged: plug it back in to resume".into()),
+                        items: PauseMenu::for_page(page.is_some()).items,
                     };
                     next.set(Screen::Paused);
                 }
@@ -119,7 +145,7 @@ fn pause_keys(
     mut next: ResMut<NextState<Screen>>,
     mut leave: Leave,
 ) {
-    let n = PauseItem::VARIANTS.len();
+    let n = pause.items.len();
     let pressed =
         |k: KeyCode, b: GamepadButton| held.fresh(&keys, k) || pad_pressed(&pads, &active, b);
     if pressed(KeyCode::ArrowUp, GamepadButton::DPadUp) {

@@ -41,12 +41,14 @@ fn play_keys(
     mut toggles: ResMut<PlayToggles>,
     mut pause: ResMut<PauseMenu>,
     mut next: ResMut<NextState<Screen>>,
+    page: Option<Res<super::ParticipantPage>>,
 ) {
     if keys.just_pressed(KeyCode::Escape) || pad_pressed(&pads, &active, GamepadButton::Start) {
-        *pause = PauseMenu::default();
+        *pause = PauseMenu::for_page(page.is_some());
         next.set(Screen::Paused);
     }
-    if keys.just_pressed(KeyCode::KeyO) || keys.just_pressed(KeyCode::F1) {
+    // The experimenter's overlay is not the participant's.
+    if page.is_none() && (keys.just_pressed(KeyCode::KeyO) || keys.just_pressed(KeyCode::F1)) {
         toggles.overlay = !toggles.overlay;
     }
     if keys.just_pressed(KeyCode::KeyT) {
@@ -57,8 +59,10 @@ fn play_keys(
 /// A save error of the protocol's model is shown in the menu; a change of the protocol's phase
 /// gets a notice of what comes next (a break between blocks), and a finished protocol its own
 /// screen, which returns to the menu.
+#[allow(clippy::too_many_arguments)]
 fn end_of_protocol(
     run: Option<Single<(Entity, &mut ProtocolRun)>>,
+    page: Option<Res<super::ParticipantPage>>,
     mut session: ResMut<super::Session>,
     mut menu: ResMut<Menu>,
     mut next: ResMut<NextState<Screen>>,
@@ -73,8 +77,9 @@ fn end_of_protocol(
         menu.0.message = Some(e);
     }
     if run.finished() {
-        let dir = session.dir.as_ref().and_then(|d| d.parent());
-        commands.insert_resource(super::notice::Notice::finished(&session.participant, dir));
+        let dir = session.dir.as_ref().and_then(|d| d.parent()).filter(|_| page.is_none());
+        let who = if page.is_some() { "" } else { session.participant.as_str() };
+        commands.insert_resource(super::notice::Notice::finished(who, dir));
         commands.entity(lander).remove::<ProtocolRun>();
         next.set(Screen::Notice);
         return;

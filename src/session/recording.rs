@@ -58,6 +58,11 @@ pub fn latin_square_row(id: &str, rows: usize) -> usize {
         .fold(0, |r, d| (r * 10 + d as usize) % rows)
 }
 
+/// The Latin-square row a participant's protocol follows when it is not the ID's: the study
+/// server's assignment (a participant's page), or `mbsc rehearse --row`.
+#[derive(Resource, Debug, Clone, Copy, PartialEq, Eq)]
+pub struct AssignedRow(pub usize);
+
 /// The rows of the scene's Latin square.
 pub fn latin_square_rows(cfg: &ProtocolConfig) -> usize {
     crate::study::protocol::latin_square(cfg.conditions.len()).len()
@@ -467,7 +472,7 @@ mod tests {
         assert_eq!(latin_square_row("lab-2_s12", 4), 212 % 4);
         assert_eq!(latin_square_row("anna", 4), 0);
         // More digits than a u64 holds: the remainder all the same, not row 0.
-        let long = "5f3a9c2e7b1d4068a9e2c7f1";
+        let long = "6012345678901234567890ab";
         let digits: String = long.chars().filter(char::is_ascii_digit).collect();
         assert!(digits.parse::<u64>().is_err(), "{digits}");
         let by_hand = digits.bytes().fold(0u32, |r, d| (r * 10 + u32::from(d - b'0')) % 4);

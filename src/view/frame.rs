@@ -47,6 +47,12 @@ impl Plugin for FramePlugin {
         app.insert_resource(ClearColor(BACKDROP))
             .add_systems(PreStartup, spawn_cameras_and_panels)
             .add_systems(
+                Update,
+                participant_panels
+                    .run_if(resource_exists::<crate::session::ParticipantPage>)
+                    .in_set(crate::schedule::FrameSet::View),
+            )
+            .add_systems(
                 PostUpdate,
                 apply_layout.before(bevy::ui::UiSystems::Prepare),
             );
@@ -128,6 +134,24 @@ fn spawn_cameras_and_panels(mut commands: Commands, scene: Res<Scene>) {
             },
             BackgroundColor(bg),
         ));
+    }
+}
+
+/// A participant's page: the HUD panel only in flight (and paused), the experimenter's panel
+/// never, so the notices and the end stand alone on the world.
+fn participant_panels(
+    screen: Res<State<crate::session::Screen>>,
+    mut panels: Query<(&Panel, &mut Visibility)>,
+) {
+    use crate::session::Screen;
+    let flying = matches!(*screen.get(), Screen::Playing | Screen::Paused);
+    for (p, mut v) in &mut panels {
+        let shown = match p {
+            Panel::Left => flying,
+            Panel::Right => false,
+            Panel::World => true,
+        };
+        v.set_if_neq(if shown { Visibility::Inherited } else { Visibility::Hidden });
     }
 }
 

@@ -14,12 +14,19 @@ impl Plugin for NoticeViewPlugin {
     }
 }
 
-fn spawn_notice(mut commands: Commands, notice: Res<Notice>) {
-    let go_on = match notice.then {
-        Screen::Playing => {
+fn spawn_notice(
+    mut commands: Commands,
+    notice: Res<Notice>,
+    page: Option<Res<crate::session::ParticipantPage>>,
+) {
+    let go_on = match (notice.then, page.is_some()) {
+        (Screen::Playing, false) => {
             "Enter, Space or A: go on when you are ready    Esc or B: back to the menu"
         }
-        _ => "Enter, Space or A: back to the menu",
+        (Screen::Playing, true) => "Enter, Space or A: go on when you are ready",
+        (_, false) => "Enter, Space or A: back to the menu",
+        // The page's own box below gives the way on (the platform's link).
+        (_, true) => "",
     };
     commands.spawn(panel(Screen::Notice)).with_children(|p| {
         p.spawn((
@@ -43,7 +50,9 @@ fn spawn_notice(mut commands: Commands, notice: Res<Notice>) {
             for line in &notice.lines {
                 c.spawn((Text::new(line.clone()), font(2.7), TextColor(TEXT)));
             }
-            c.spawn((Text::new(go_on), font(2.4), TextColor(DIM)));
+            if !go_on.is_empty() {
+                c.spawn((Text::new(go_on), font(2.4), TextColor(DIM)));
+            }
         });
     });
 }

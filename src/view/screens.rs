@@ -213,12 +213,12 @@ fn update_menu(
     }
 }
 
-fn spawn_pause(mut commands: Commands) {
+fn spawn_pause(mut commands: Commands, pause: Res<PauseMenu>) {
     commands.spawn(panel(Screen::Paused)).with_children(|p| {
         p.spawn(column()).with_children(|c| {
             c.spawn((Text::new("Paused"), font(4.5), TextColor(TEXT)));
             c.spawn((PauseReason, Text::new(""), font(2.6), TextColor(NOTE)));
-            for (i, _) in PauseItem::VARIANTS.iter().enumerate() {
+            for (i, _) in pause.items.iter().enumerate() {
                 c.spawn((PauseLine(i), Text::new(""), font(3.2), TextColor(TEXT)));
             }
             c.spawn((
@@ -237,7 +237,10 @@ fn update_pause(
 ) {
     for (l, mut t, mut c) in &mut lines {
         let selected = l.0 == pause.cursor;
-        let label = PauseItem::VARIANTS[l.0].label();
+        let Some(item) = pause.items.get(l.0) else {
+            continue;
+        };
+        let label = item.label();
         t.0 = format!("{} {label}", if selected { ">" } else { " " });
         c.0 = if selected { SELECTED } else { TEXT };
     }

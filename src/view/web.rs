@@ -1,10 +1,13 @@
 //! The game in a browser (feature `web`, wasm32): what the page's script calls. The script
-//! (`web/main.js`) asks the study server what "Run protocol" does for the participant in the
-//! page's URL, then calls [`start`] with that answer; the game opens on its menu with the ID
-//! and variant set and runs the protocol at once, as "Run protocol" does (an interrupted
-//! recording gets the menu's offer to restart it). The recording goes to the thread's
-//! outbox (`bookkeeping::outbox`); the script takes it with [`take_uploads`] and uploads
-//! it, and when the page is closed takes the trial in flight with [`abort_in_flight`].
+//! (`web/main.js`) runs the device check and the consent, asks the study server what "Run
+//! protocol" does for the participant in the page's URL, then calls [`start`] with that answer.
+//! The game is the participant's ([`ParticipantPage`]): it runs the protocol at once, as "Run
+//! protocol" does, on the Latin-square row the server assigned, and shows nothing of the
+//! experimenter's (an interrupted recording is set aside on the server and restarted without
+//! the menu's offer). The recording goes to the thread's outbox (`bookkeeping::outbox`); the
+//! script takes it with [`take_uploads`] and uploads it, and when the page is closed takes the
+//! trial in flight with [`abort_in_flight`]. [`page_hidden`] pauses a trial while the page is
+//! hidden.
 
 use crate::app::RunSpec;
 use crate::bookkeeping::outbox::{self, Outbox};
@@ -15,7 +18,8 @@ use crate::input::roster::PilotChoice;
 use crate::session::main_menu::{Menu, MenuInput};
 use crate::session::menu_model::{ITEMS, Item, MenuAction, MenuModel};
 use crate::session::recording::RemotePlan;
-use crate::session::{Screen, SessionRoot};
+use crate::session::pause::{PARTICIPANT_ITEMS, PauseMenu};
+use crate::session::{ParticipantPage, Screen, SessionRoot};
 use crate::state::Phase;
 use bevy::prelude::*;
 use bevy::window::Window;
@@ -55,6 +59,9 @@ struct Progress {
 
 thread_local! {
     static PROGRESS: RefCell<Progress> = RefCell::new(Progress::default());
+    /// Whether the page was hidden (another tab, a minimised window) since the game last
+    /// looked: a hidden page draws no frames, so the game sees it on the first one back.
+    static HIDDEN: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
 }
 
 fn fail(e: impl std::fmt::Display) -> JsValue {
@@ -92,6 +99,9 @@ pub fn start(options: &str) -> Result<(), JsValue> {
         record: true,
     };
     let mut game = super::play_app::game_app(super::window::app_in(window), spec, Screen::Menu, root);
+    if let Some(w) = &o.plan.web {
+        game.insert_resource(crate::session::recording::AssignedRow(w.row));
+    }
     game.insert_resource(o.plan)
         .insert_resource(Menu(MenuModel {
             participant: o.participant.clone(),
@@ -103,7 +113,10 @@ pub fn start(options: &str) -> Result<(), JsValue> {
         }))
         // The browser's gamepads are read on frames only: no resting between them.
         .insert_resource(super::idle::KeepAwake)
+        .insert_resource(ParticipantPage)
         .add_systems(Startup, run_protocol)
+        // Before the frame's ticks: a trial that was hidden flies on only once resumed.
+        .add_systems(PreUpdate, pause_while_hidden)
         .add_systems(Last, publish_progress);
     {
         let mut log = crate::lander::get_mut::<RunLog>(game.world_mut());
@@ -115,6 +128,30 @@ pub fn start(options: &str) -> Result<(), JsValue> {
     }
     game.run();
     Ok(())
+}
+
+/// A trial in flight pauses when the page is hidden, and says why when the participant is back.
+fn pause_while_hidden(
+    screen: Res<State<Screen>>,
+    mut next: ResMut<NextState<Screen>>,
+    mut pause: ResMut<PauseMenu>,
+) {
+    if HIDDEN.with(|h| h.replace(false)) && *screen.get() == Screen::Playing {
+        *pause = PauseMenu {
+            cursor: 0,
+            reason: Some(
+                "The trial paused while the page was hidden. Press Enter or A to go on.".into(),
+            ),
+            items: PARTICIPANT_ITEMS,
+        };
+        next.set(Screen::Paused);
+    }
+}
+
+/// The page was hidden: see [`pause_while_hidden`].
+#[wasm_bindgen]
+pub fn page_hidden() {
+    HIDDEN.with(|h| h.set(true));
 }
 
 /// "Run protocol", chosen as the page opens.

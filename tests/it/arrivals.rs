@@ -301,3 +301,87 @@ fn the_platforms_ids_are_recorded_and_a_bad_one_refused() {
     assert!(r["link"].is_null() && r["error"].as_str().unwrap().contains("not whole yet"), "{r}");
     drop(server);
 }
+
+#[test]
+fn a_participants_page_has_no_way_back_to_the_menu_and_a_reload_goes_straight_on() {
+    use crate::drive::{menu_app_with, past_phase_notices, press, screen};
+    use bevy::prelude::*;
+    use mbsc::bookkeeping::outbox::{self, Outbox};
+    use mbsc::session::Screen;
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = crate::common::one_per_block();
+    let study = study_file_with(tmp.path(), &scene, "max_participants: 10");
+    let data = tmp.path().join("data");
+    let server = Server::start(&study, &data, 0);
+    let port = server.port;
+    // Two earlier arrivals: P05's row is the server's 2, not its ID's 1.
+    for id in ["A01", "A02"] {
+        page_post(port, "/api/start", id, "", &json!({ "device": desktop() }));
+    }
+    let (s, first) = page_post(port, "/api/start", "P05", "", &json!({ "device": desktop() }));
+    assert_eq!(s, 200, "{first}");
+    let start: mbsc::serve::StartAnswer = serde_json::from_value(first).unwrap();
+    let row = start.plan.web.as_ref().unwrap().row;
+    assert_eq!(row, 2);
+    let page_app = |plan: &mbsc::session::recording::RemotePlan| {
+        let mut a = menu_app_with(Path::new(""), scene.clone());
+        a.insert_resource(plan.clone())
+            .insert_resource(mbsc::session::ParticipantPage)
+            .insert_resource(mbsc::session::recording::AssignedRow(plan.web.as_ref().unwrap().row));
+        crate::recording::start_protocol(&mut a, &scene, "P05");
+        a
+    };
+    let o = Outbox::for_participant("P05", &start.attempt);
+    outbox::install(o.clone());
+    let mut a = page_app(&start.plan);
+    // The task's notice names no one, and Esc leads nowhere.
+    assert_eq!(screen(&a), Screen::Notice);
+    let notice = a.world().resource::<mbsc::session::notice::Notice>().clone();
+    assert_eq!(notice.title, "Welcome: the task");
+    press(&mut a, KeyCode::Escape, 1);
+    assert_eq!(screen(&a), Screen::Notice);
+    // The protocol follows the server's row.
+    let order = mbsc::lander::get::<mbsc::study::follower::ProtocolRun>(a.world()).protocol.order.clone();
+    assert_eq!(order, mbsc::study::protocol::latin_square(4)[2]);
+    // Paused in flight: Resume is all there is.
+    press(&mut a, KeyCode::Enter, 1);
+    assert_eq!(screen(&a), Screen::Playing);
+    press(&mut a, KeyCode::Escape, 1);
+    assert_eq!(screen(&a), Screen::Paused);
+    let pause = a.world().resource::<mbsc::session::pause::PauseMenu>().clone();
+    assert_eq!(pause.items, mbsc::session::pause::PARTICIPANT_ITEMS);
+    press(&mut a, KeyCode::ArrowDown, 2);
+    press(&mut a, KeyCode::Enter, 1);
+    assert_eq!(screen(&a), Screen::Playing, "the one line resumes");
+    // A trial whole, the next cut short by the page closing.
+    let mut sent = Vec::new();
+    for _ in 0..2_000_000 {
+        past_phase_notices(&mut a);
+        a.update();
+        sent.extend(o.take());
+        if sent.iter().filter(|i| matches!(i, Item::Trial { .. })).count() == 1
+            && mbsc::lander::get::<mbsc::state::TrialState>(a.world()).step > 30
+        {
+            break;
+        }
+    }
+    sent.extend(o.abort_in_flight());
+    outbox::uninstall();
+    assert_eq!(post(port, "P05", &start.token, &sent).unwrap().0, 200);
+    // The reload: no menu, no offer; the introduction is set aside on the server and starts
+    // again at its notice, on the same row.
+    let (s, again) = page_post(port, "/api/start", "P05", &format!("&token={}", start.token), &json!({}));
+    assert_eq!(s, 200, "{again}");
+    let again: mbsc::serve::StartAnswer = serde_json::from_value(again).unwrap();
+    assert_eq!(again.plan.web.as_ref().unwrap().row, 2);
+    let o = Outbox::for_participant("P05", &again.attempt);
+    outbox::install(o.clone());
+    let a = page_app(&again.plan);
+    assert_eq!(screen(&a), Screen::Notice, "straight to the task's notice");
+    let items = o.take();
+    outbox::uninstall();
+    assert!(matches!(&items[0], Item::SetAside { part, .. } if part == "intro"), "{items:?}");
+    assert_eq!(post(port, "P05", &again.token, &items).unwrap().0, 200);
+    assert!(data.join("sessions/P05/intro-interrupted-1/intro/trials.csv").exists());
+    drop(server);
+}

@@ -24,7 +24,9 @@ const STUDY = 'eight-study-key-0123456789';
 const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'mbsc-eight-'));
 const data = path.join(tmp, 'data');
 const studyFile = path.join(tmp, 'study.ron');
+// Small windows (eight pages render at once): the device check's limits lowered to match.
 fs.writeFileSync(studyFile, `(study_key: "${STUDY}", experimenter_key: "eight-experimenter-key-0123",
+  max_participants: 100, device: (min_width: 320, min_height: 200, min_fps: 0.0),
   scene: Some("${path.join(root, 'scenes/online-test.ron')}"), test_options: true)`);
 const t0 = Date.now();
 const log = (...a) => console.log(`eight [${((Date.now() - t0) / 1000).toFixed(0)} s]`, ...a);
@@ -62,6 +64,8 @@ for (const id of ids) {
   const page = await ctx.newPage();
   page.on('pageerror', e => log(`${id}: page error ${e}`));
   await page.goto(`http://127.0.0.1:${port}/?PROLIFIC_PID=${id}&study=${STUDY}&pilot=expert`);
+  // Past the device check (no consent in this study) to full screen's click.
+  await page.click('#go', { timeout: 60000 });
   pages.push({ id, page, done: false });
 }
 const progress = page => page.evaluate(() => window.mbscPage && window.mbscPage.started

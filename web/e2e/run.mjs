@@ -1,17 +1,24 @@
-// The web page, end to end, in headless Chromium against `mbsc serve` (docs/online.md):
+// The participant's page, end to end, in headless Chromium against `mbsc serve`
+// (docs/online.md):
 //   node web/e2e/run.mjs --mbsc target/release/mbsc --page web/dist --out DIR
-// It starts the server on a free port with the short test protocol (scenes/online-test.ron),
-// then, in the browser:
-//   1. W01 (1280x720, the keyboard): passes the notices with Enter, flies a training trial by
-//      key presses, and checks its rows arrived in the native format;
+// It starts the server on a free port with the short test protocol (scenes/online-test.ron), a
+// consent text, three places and a link per ending, then, in the browser:
+//   1. W01 (1280x720, the keyboard): the device check, the consent, full screen asked, the
+//      notices passed with Enter, a training trial flown by key presses, its rows in the native
+//      format on the server; the page hidden mid-trial pauses it;
 //   2. closes the page mid-trial and checks the `aborted` row (the program ended);
-//   3. reloads and checks the resume offer the native menu makes;
+//   3. reloads: no menu, no offer; the interrupted introduction is set aside on the server and
+//      the protocol starts again after its notice;
 //   4. W02 (1920x1080, the test option `pilot=expert`): the whole protocol, to the end screen
 //      and the completion link; then `mbsc rehearse` flies W02's protocol natively with the same
 //      pilot, seed and scene, and compare.mjs sets the two side by side, number by number;
 //   5. W03 (1280x720, a gamepad through the browser's Gamepad API): passes the notices with
 //      the pad's A button and flies a training trial with its stick;
-// and takes screenshots of each (DIR/*.png). It ends on one line: `e2e: ok ...` or the failure.
+//   6. D01 does not agree (the NO_CONSENT link, nothing recorded but the answer); a phone and
+//      a small window are refused by the device check (the INCOMPATIBLE_DEVICE link); W04
+//      finds the study full (its link);
+// and takes screenshots of each screen (DIR/*.png). It ends on one line: `e2e: ok ...` or the
+// failure.
 import { chromium } from 'playwright-core';
 import { spawn, execFileSync } from 'node:child_process';
 import fs from 'node:fs';
@@ -36,10 +43,31 @@ const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'mbsc-e2e-'));
 const data = path.join(tmp, 'data');
 const studyFile = path.join(tmp, 'study.ron');
 const sceneFile = path.join(root, 'scenes/online-test.ron');
+const consentFile = path.join(tmp, 'consent.md');
+fs.writeFileSync(consentFile, `# About this study
+
+You will fly a simulated lunar lander with the keyboard or a gamepad, for about 30 minutes.
+In some parts a computer helps you with the engines.
+
+## Your data
+
+- We record your flights and the time you took, under your Prolific ID.
+- We record what browser and screen you use.
+- You may stop at any time by closing the page.
+
+If you agree to take part, choose **I agree**.
+`);
 fs.writeFileSync(studyFile, `(
   study_key: "${STUDY}",
   experimenter_key: "${EXPERIMENTER}",
-  completion_url: Some("https://example.org/complete?cc=E2E"),
+  max_participants: 3,
+  consent: Some("consent.md"),
+  links: (
+    completed: Some("https://example.org/complete?cc=E2E"),
+    no_consent: Some("https://example.org/complete?cc=NOCONSENT"),
+    incompatible_device: Some("https://example.org/complete?cc=DEVICE"),
+    study_full: Some("https://example.org/complete?cc=FULL"),
+  ),
   scene: Some("${sceneFile}"),
   test_options: true,
 )`);
@@ -89,6 +117,22 @@ async function shot(page, name) {
   log(`screenshot ${file}`);
 }
 
+const step = page => page.evaluate(() => window.mbscPage && window.mbscPage.step);
+
+// A new participant's way in: the device check, the information sheet (agreed), full screen's
+// click; screenshots of each screen, named `name-SCREEN`.
+async function wayIn(page, name) {
+  await until('the device check', async () => ['check', 'consent'].includes(await step(page)), 30000);
+  if ((await step(page)) === 'check') await shot(page, `${name}-check`);
+  await until('the information sheet', async () => (await step(page)) === 'consent', 30000);
+  await sleep(300);
+  await shot(page, `${name}-consent`);
+  await page.click('#agree');
+  await until('full screen asked', async () => (await step(page)) === 'fullscreen', 30000);
+  await shot(page, `${name}-fullscreen`);
+  await page.click('#go');
+}
+
 // Goes on from the notices on screen with Enter, as a participant does.
 async function pastNotices(page) {
   for (let i = 0; i < 20; i++) {
@@ -116,17 +160,37 @@ try {
   let page = await ctx.newPage();
   page.on('console', m => { if (m.type() === 'error') log(`page: ${m.text()}`); });
   page.on('pageerror', e => log(`page error: ${e}`));
-  const w01 = `${base}?PROLIFIC_PID=W01&study=${STUDY}`;
+  const w01 = `${base}?PROLIFIC_PID=W01&study=${STUDY}&STUDY_ID=60f0c2a1b2c3d4e5f6a7b8c9&SESSION_ID=7a1b2c3d4e5f60718293a4b5`;
   await page.goto(w01);
+  await wayIn(page, 'web-720p');
   await until('the first notice', async () => (await progress(page))?.screen === 'notice');
   await sleep(1500);
-  await shot(page, 'web-notice-720p');
+  await shot(page, 'web-720p-notice');
+  const w01contact = fs.readFileSync(path.join(data, 'server/participants/W01.ron'), 'utf8');
+  for (const want of ['agreed:true', 'row:Some(0)', '60f0c2a1b2c3d4e5f6a7b8c9', '7a1b2c3d4e5f60718293a4b5', 'webgl2:true']) {
+    if (!w01contact.includes(want)) throw new Error(`W01's record on the server lacks ${want}: ${w01contact}`);
+  }
   await pastNotices(page);
   await until('a training trial in flight', async () => (await progress(page))?.screen === 'playing');
+  // Hidden mid-trial (another tab): the trial pauses, and says so on the way back.
+  await page.evaluate(() => {
+    Object.defineProperty(document, 'visibilityState', { value: 'hidden', configurable: true });
+    document.dispatchEvent(new Event('visibilitychange'));
+  });
+  await until('the trial paused while hidden', async () => (await progress(page))?.screen === 'paused', 10000);
+  await page.evaluate(() => {
+    Object.defineProperty(document, 'visibilityState', { value: 'visible', configurable: true });
+    document.dispatchEvent(new Event('visibilitychange'));
+  });
+  await sleep(800);
+  await shot(page, 'web-720p-paused-hidden');
+  await page.keyboard.press('Enter');
+  await until('the trial flying again', async () => (await progress(page))?.screen === 'playing', 10000);
+  log('W01: the page hidden mid-trial paused it; Enter resumed it');
   // The keys fly it: the main engine, then a turn, then let it fall.
   await page.keyboard.down('ArrowUp');
   await sleep(1200);
-  await shot(page, 'web-flight-720p');
+  await shot(page, 'web-720p-flight');
   await page.keyboard.down('ArrowLeft');
   await sleep(600);
   await page.keyboard.up('ArrowLeft');
@@ -156,28 +220,29 @@ try {
     throw new Error(`the closed page's trial: ${JSON.stringify(aborted)} with ${abortedSteps} steps`);
   }
   log(`W01 trial 1: aborted (the program ended) after ${aborted.ticks} ticks, all on the server`);
-  // 3. Reloaded: the resume offer.
+  // 3. Reloaded: straight on, no menu, no offer, no second consent.
   page = await ctx.newPage();
   await page.goto(w01);
-  const offer = await until('the resume offer', async () => {
-    const p = await progress(page);
-    return p?.screen === 'menu' && p.error && p.error.includes('was interrupted') ? p.error : null;
-  });
-  await sleep(1000);
-  await shot(page, 'web-resume-720p');
-  log(`W01 reloaded: "${offer}"`);
-  await page.keyboard.press('Enter');
+  await until('full screen asked again', async () => (await step(page)) === 'fullscreen', 30000);
+  await page.click('#go');
   await until('the restarted introduction', async () => (await progress(page))?.screen === 'notice');
+  let sawMenu = false;
+  for (let i = 0; i < 10; i++) { if ((await progress(page))?.screen === 'menu') sawMenu = true; await sleep(100); }
+  if (sawMenu) throw new Error('the reloaded page showed the menu');
   await until('the part set aside on the server', () => fs.existsSync(path.join(data, 'sessions/W01/intro-interrupted-1/intro/trials.csv')), 30000);
-  log('W01 restarted: the interrupted introduction moved aside on the server');
+  await sleep(800);
+  await shot(page, 'web-720p-reloaded');
+  log('W01 reloaded: straight on, the interrupted introduction moved aside on the server');
   await page.close({ runBeforeUnload: true });
   // 4. W02, the scripted pilot, the whole protocol.
   const ctx2 = await browser.newContext({ viewport: { width: 1920, height: 1080 } });
   const page2 = await ctx2.newPage();
   page2.on('pageerror', e => log(`page error: ${e}`));
   await page2.goto(`${base}?PROLIFIC_PID=W02&study=${STUDY}&pilot=expert`);
+  await wayIn(page2, 'web-1080p');
   await until('W02 started', async () => (await progress(page2))?.screen === 'notice');
-  await shot(page2, 'web-notice-1080p');
+  await sleep(1000);
+  await shot(page2, 'web-1080p-notice');
   let shotFlight = false, lastPhase = null;
   await until('the end of W02\'s protocol', async () => {
     await pastNotices(page2);
@@ -187,7 +252,7 @@ try {
     if (!shotFlight && p?.screen === 'playing' && p.phase && p.phase.startsWith('block')) {
       await sleep(1500);
       if ((await progress(page2))?.screen === 'playing') {
-        await shot(page2, 'web-flight-1080p');
+        await shot(page2, 'web-1080p-flight');
         shotFlight = true;
       }
     }
@@ -195,7 +260,7 @@ try {
   }, 900000);
   await page2.waitForSelector('#complete', { timeout: 30000 });
   await sleep(1000);
-  await shot(page2, 'web-end-1080p');
+  await shot(page2, 'web-1080p-end');
   const href = await page2.getAttribute('#complete', 'href');
   if (href !== 'https://example.org/complete?cc=E2E') throw new Error(`completion link ${href}`);
   // What arrived reads as the native game's recording.
@@ -204,12 +269,17 @@ try {
   const stats = JSON.parse(fs.readFileSync(path.join(report, 'stats.json'), 'utf8'));
   if (stats.participants !== 1) throw new Error(`the report read ${stats.participants} participants`);
   log(`W02 finished; mbsc report read ${stats.participants} whole participant (W02)`);
-  await shot(page2, 'web-end-1080p');
+  const record = fs.readFileSync(path.join(data, 'sessions/W02/participant.ron'), 'utf8');
+  if (!record.includes('web:') || !record.includes('row: 1') || !record.includes('agreed: true')) {
+    throw new Error(`W02's participant.ron lacks the page's record (row 1, the consent): ${record}`);
+  }
   // 4b. The same flights natively: the same pilot, ID, seed (the default) and scene.
   const variant = fs.existsSync(path.join(data, 'sessions/W02/linear')) ? 'linear' : 'nonlinear';
   const native = path.join(tmp, 'native');
+  // The row the server gave W02 (the native menu's rule would give it row 2).
+  const row = fs.readFileSync(path.join(data, 'server/participants/W02.ron'), 'utf8').match(/row:Some\((\d+)\)/)[1];
   execFileSync(mbsc, ['rehearse', '--participant', 'W02', '--pilot', 'expert', '--scene', sceneFile,
-    '--variant', variant, '--out', native], { stdio: 'inherit' });
+    '--variant', variant, '--row', row, '--out', native], { stdio: 'inherit' });
   const cmp = compareRecordings(path.join(data, 'sessions', 'W02'), path.join(native, 'W02'));
   fs.writeFileSync(path.join(out, 'native-vs-browser.json'), JSON.stringify(cmp, null, 1));
   for (const l of summary(cmp)) log(`native vs browser: ${l}`);
@@ -235,6 +305,7 @@ try {
   }, [i, down]);
   const padAxes = axes => page3.evaluate(axes => { window.e2ePad.axes = axes; window.e2ePad.timestamp++; }, axes);
   await page3.goto(`${base}?PROLIFIC_PID=W03&study=${STUDY}`);
+  await wayIn(page3, 'web-pad-720p');
   await until('W03 started', async () => (await progress(page3))?.screen === 'notice');
   await sleep(1000);
   for (let i = 0; i < 20; i++) {
@@ -260,6 +331,39 @@ try {
     throw new Error(`W03's pad-flown trial: ${JSON.stringify(row3)}, ${main3} ticks with the main engine, ${side3} with a side engine`);
   }
   log(`W03 trial 0 by the pad: ${row3.outcome} after ${row3.ticks} ticks, ${main3} with the main engine, ${side3} with a side engine (input ${row3.input_device})`);
+  await ctx3.close();
+  // 6. The other endings, each with its link.
+  const ending = async (ctxOptions, id, name, act) => {
+    const c = await browser.newContext(ctxOptions);
+    const p = await c.newPage();
+    p.on('pageerror', e => log(`page error: ${e}`));
+    await p.goto(`${base}?PROLIFIC_PID=${id}&study=${STUDY}`);
+    if (act) await act(p);
+    await p.waitForSelector('#end-link', { timeout: 30000 });
+    await sleep(300);
+    await shot(p, name);
+    const r = { step: await step(p), href: await p.getAttribute('#end-link', 'href'), text: await p.textContent('#card') };
+    await c.close();
+    return r;
+  };
+  const d01 = await ending({ viewport: { width: 1280, height: 720 } }, 'D01', 'web-720p-declined', async p => {
+    await until('the information sheet', async () => (await step(p)) === 'consent', 30000);
+    await p.click('#decline');
+  });
+  if (d01.href !== 'https://example.org/complete?cc=NOCONSENT') throw new Error(`the decline's link: ${JSON.stringify(d01)}`);
+  const d01contact = fs.readFileSync(path.join(data, 'server/participants/D01.ron'), 'utf8');
+  if (!d01contact.includes('Declined') || !d01contact.includes('agreed:false') || fs.existsSync(path.join(data, 'sessions/D01'))) {
+    throw new Error(`the decline recorded more than itself: ${d01contact}`);
+  }
+  log('D01 did not agree: the NO_CONSENT link, and nothing recorded but the answer');
+  const phone = await ending({ viewport: { width: 390, height: 844 }, isMobile: true, hasTouch: true, deviceScaleFactor: 3 }, 'P01', 'web-phone-refused');
+  if (phone.href !== 'https://example.org/complete?cc=DEVICE' || !phone.text.includes('phone')) throw new Error(`the phone: ${JSON.stringify(phone)}`);
+  const small = await ending({ viewport: { width: 800, height: 500 } }, 'P02', 'web-small-window-refused');
+  if (small.href !== 'https://example.org/complete?cc=DEVICE' || !small.text.includes('800 x 500')) throw new Error(`the small window: ${JSON.stringify(small)}`);
+  log(`P01 (a phone) and P02 (800x500) refused: "${small.text.replace(/\s+/g, ' ').slice(0, 160)}"`);
+  const full = await ending({ viewport: { width: 1920, height: 1080 } }, 'W04', 'web-1080p-full');
+  if (full.href !== 'https://example.org/complete?cc=FULL' || full.step !== 'study-full') throw new Error(`the full study: ${JSON.stringify(full)}`);
+  log('W04 found the study full (three places): its link');
   console.log(`e2e: ok (${((Date.now() - t0) / 1000).toFixed(0)} s; data in ${data})`);
 } catch (e) {
   failed = e;
