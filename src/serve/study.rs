@@ -279,4 +279,18 @@ mod tests {
         assert_eq!((c.device.min_width, c.device.min_height, c.device.min_fps), (1024, 640, 50.0));
         assert_eq!(c.limits, UploadLimits::default());
     }
+
+    #[test]
+    fn the_study_file_in_the_docs_loads() {
+        let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/online.md")).unwrap();
+        let start = doc.find("    (\n        study_key").expect("the docs' study file");
+        let end = start + doc[start..].find("\n    )\n").unwrap() + 6;
+        let ron: String = doc[start..end].lines().map(|l| l.strip_prefix("    ").unwrap_or(l)).collect::<Vec<_>>().join("\n");
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("consent.md"), "# About\n\nText.\n").unwrap();
+        let ron = ron.replace("Some(\"scenes/realtime.ron\")", "None");
+        std::fs::write(dir.path().join("study.ron"), &ron).unwrap();
+        let c = StudyConfig::load(&dir.path().join("study.ron")).unwrap_or_else(|e| panic!("{e}\n{ron}"));
+        assert_eq!((c.max_participants, c.links.of(Ending::StudyFull).is_some()), (48, true));
+    }
 }

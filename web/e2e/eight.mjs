@@ -6,16 +6,12 @@
 // participant's trials must be there once each, none missing. Not in CI (it takes minutes of
 // software rendering); docs/online.md gives its last result.
 import { chromium } from 'playwright-core';
-import { spawn, execFileSync } from 'node:child_process';
+import { arg, startServer as serve } from './serve.mjs';
+import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import readline from 'node:readline';
 
-const arg = (name, def) => {
-  const i = process.argv.indexOf(`--${name}`);
-  return i > 0 ? process.argv[i + 1] : def;
-};
 const mbsc = arg('mbsc', 'target/release/mbsc');
 const pageDir = arg('page', 'web/dist');
 const n = Number(arg('participants', '8'));
@@ -32,17 +28,7 @@ const t0 = Date.now();
 const log = (...a) => console.log(`eight [${((Date.now() - t0) / 1000).toFixed(0)} s]`, ...a);
 const sleep = ms => new Promise(r => setTimeout(r, ms));
 
-function startServer(port) {
-  return new Promise((resolve, reject) => {
-    const child = spawn(mbsc, ['serve', '--study', studyFile, '--data', data, '--page', pageDir,
-      '--listen', `127.0.0.1:${port}`], { stdio: ['ignore', 'pipe', 'inherit'] });
-    readline.createInterface({ input: child.stdout }).on('line', l => {
-      const m = l.match(/http:\/\/127\.0\.0\.1:(\d+)/);
-      if (m) resolve({ child, port: Number(m[1]) });
-    });
-    child.on('exit', code => reject(new Error(`mbsc serve exited (${code})`)));
-  });
-}
+const startServer = port => serve({ mbsc, study: studyFile, data, page: pageDir, port });
 
 const trialsOf = (id, part) => {
   const f = path.join(data, 'sessions', id, part, 'trials.csv');

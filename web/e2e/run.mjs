@@ -20,17 +20,13 @@
 // and takes screenshots of each screen (DIR/*.png). It ends on one line: `e2e: ok ...` or the
 // failure.
 import { chromium } from 'playwright-core';
-import { spawn, execFileSync } from 'node:child_process';
+import { arg, startServer as serve } from './serve.mjs';
+import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import readline from 'node:readline';
 import { compareRecordings, summary } from './compare.mjs';
 
-const arg = (name, def) => {
-  const i = process.argv.indexOf(`--${name}`);
-  return i > 0 ? process.argv[i + 1] : def;
-};
 const mbsc = arg('mbsc', 'target/release/mbsc');
 const pageDir = arg('page', 'web/dist');
 const out = arg('out', 'web/e2e/screenshots');
@@ -76,19 +72,8 @@ const t0 = Date.now();
 const log = (...a) => console.log(`e2e [${((Date.now() - t0) / 1000).toFixed(1)} s]`, ...a);
 const sleep = ms => new Promise(r => setTimeout(r, ms));
 
-function startServer() {
-  return new Promise((resolve, reject) => {
-    const child = spawn(mbsc, ['serve', '--study', studyFile, '--data', data, '--page', pageDir,
-      '--listen', '127.0.0.1:0'], { stdio: ['ignore', 'pipe', 'pipe'] });
-    child.stderr.on('data', d => process.stderr.write(`server: ${d}`));
-    const lines = readline.createInterface({ input: child.stdout });
-    lines.on('line', l => {
-      const m = l.match(/http:\/\/127\.0\.0\.1:(\d+)/);
-      if (m) resolve({ child, port: Number(m[1]) });
-    });
-    child.on('exit', code => reject(new Error(`mbsc serve exited (${code})`)));
-  });
-}
+const startServer = () => serve({ mbsc, study: studyFile, data, page: pageDir,
+  stderr: d => process.stderr.write(`server: ${d}`) });
 
 // The rows of a run folder's CSV file on the server, parsed by header.
 function rows(file) {
@@ -110,6 +95,14 @@ async function until(what, f, ms = 120000) {
 
 const progress = page => page.evaluate(() => window.mbscPage && window.mbscPage.started
   ? { ...window.mbscPage.progress(), queued: window.mbscPage.queued, refused: window.mbscPage.refused, done: window.mbscPage.done } : null);
+
+// The page's frame time in flight: the intervals between animation frames over `ms`.
+const frameTimes = (page, ms) => page.evaluate(ms => new Promise(resolve => {
+  const d = []; let last = null; const end = performance.now() + ms;
+  const f = t => { if (last !== null) d.push(t - last); last = t; if (t < end) requestAnimationFrame(f); else {
+    d.sort((a, b) => a - b); resolve({ frames: d.length, median_ms: d[d.length >> 1], mean_ms: d.reduce((a, b) => a + b, 0) / d.length, p95_ms: d[Math.floor(d.length * 0.95)] }); } };
+  requestAnimationFrame(f);
+}), ms);
 
 async function shot(page, name) {
   const file = path.join(out, `${name}.png`);
@@ -254,6 +247,9 @@ try {
       if ((await progress(page2))?.screen === 'playing') {
         await shot(page2, 'web-1080p-flight');
         shotFlight = true;
+        const ft = await frameTimes(page2, 3000);
+        fs.writeFileSync(path.join(out, 'frame-times.json'), JSON.stringify(ft, null, 1));
+        log(`W02's frame time in flight under SAC (1080p): median ${ft.median_ms.toFixed(1)} ms, mean ${ft.mean_ms.toFixed(1)} ms, 95th percentile ${ft.p95_ms.toFixed(1)} ms over ${ft.frames} frames`);
       }
     }
     return p?.done;
