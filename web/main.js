@@ -11,7 +11,7 @@
 // server in order, each until it is acknowledged. Unsent items are kept in the browser's
 // storage, so a reload sends them first; the server takes a repeat as a repeat. At the end the
 // server gives the completion link once it holds the whole session (`/api/finish`).
-import init, { start, take_uploads, abort_in_flight, progress, page_hidden } from './mbsc.js';
+import init, { start, take_uploads, abort_in_flight, progress, page_hidden, attention } from './mbsc.js';
 
 const q = new URLSearchParams(location.search);
 const participant = q.get('PROLIFIC_PID') || q.get('participant') || '';
@@ -231,6 +231,7 @@ async function flush() {
 // 64 kB in all; what does not fit stays in storage for the next visit).
 function beacon() {
   if (!state.started) return;
+  tellAttention();
   const items = JSON.parse(abort_in_flight());
   queue.push(...items);
   keep();
@@ -243,6 +244,32 @@ function beacon() {
     rest = rest.slice(n);
   }
 }
+
+// The page's attention since it opened, for each trial's row: seconds hidden, seconds out of
+// focus (hidden included), full screen left.
+const away = { hidden: 0, unfocused: 0, exits: 0, hiddenSince: null, blurredSince: null, wasFull: false };
+const seconds = (since, t) => (since === null ? 0 : (t - since) / 1000);
+function tellAttention() {
+  if (!state.started) return;
+  const t = performance.now();
+  attention(away.hidden + seconds(away.hiddenSince, t), away.unfocused + seconds(away.blurredSince, t), away.exits);
+}
+document.addEventListener('visibilitychange', () => {
+  const t = performance.now();
+  if (document.visibilityState === 'hidden') away.hiddenSince ??= t;
+  else if (away.hiddenSince !== null) { away.hidden += seconds(away.hiddenSince, t); away.hiddenSince = null; }
+  tellAttention();
+});
+window.addEventListener('blur', () => { away.blurredSince ??= performance.now(); tellAttention(); });
+window.addEventListener('focus', () => {
+  if (away.blurredSince !== null) { away.unfocused += seconds(away.blurredSince, performance.now()); away.blurredSince = null; }
+  tellAttention();
+});
+document.addEventListener('fullscreenchange', () => {
+  if (document.fullscreenElement) away.wasFull = true;
+  else if (away.wasFull) away.exits += 1;
+  tellAttention();
+});
 
 // Hidden (another tab, or on the way to closing): the trial pauses, and what is queued is sent.
 document.addEventListener('visibilitychange', () => {
@@ -264,6 +291,7 @@ async function finish() {
 }
 
 function tick() {
+  tellAttention();
   const items = JSON.parse(take_uploads());
   if (items.length) {
     queue.push(...items);

@@ -158,6 +158,16 @@ pub struct TrialRow<F = f32> {
     pub online_cut_main: Option<u32>,
     #[serde(default)]
     pub online_cut_side: Option<u32>,
+    /// On a participant's web page: the seconds the page was hidden during the trial (another
+    /// tab, a minimised window) and out of focus (another window in front), and how often
+    /// full screen was left. Empty in the lab, for simulated participants, and in logs from
+    /// before the columns.
+    #[serde(default)]
+    pub hidden_seconds: Option<F>,
+    #[serde(default)]
+    pub unfocused_seconds: Option<F>,
+    #[serde(default)]
+    pub fullscreen_exits: Option<u32>,
 }
 
 impl<F> TrialRow<F> {
@@ -258,6 +268,9 @@ impl<F: Default> TrialRow<F> {
             online_samples: None,
             online_cut_main: None,
             online_cut_side: None,
+            hidden_seconds: None,
+            unfocused_seconds: None,
+            fullscreen_exits: None,
         }
     }
 }

@@ -200,6 +200,9 @@ fn row_from_steps(index: u32, s: &[StepRow<f64>]) -> TrialRow<f64> {
         online_samples: None,
         online_cut_main: None,
         online_cut_side: None,
+        hidden_seconds: None,
+        unfocused_seconds: None,
+        fullscreen_exits: None,
     }
 }
 

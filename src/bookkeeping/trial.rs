@@ -51,6 +51,36 @@ pub struct RunLog {
     /// How the trial in flight began (its seed, first state and start push), so that it can be
     /// written as `aborted` when the App is dropped with it unrecorded (see the `Drop` impl).
     in_flight: Option<InFlight>,
+    /// On a participant's web page, the page's attention (`view::web` keeps `now`); `None`
+    /// elsewhere, and the columns stay empty.
+    pub attention: Option<AttentionClock>,
+}
+
+/// What a participant's page says of their attention, counted from the page's opening.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Attention {
+    pub hidden_seconds: f64,
+    pub unfocused_seconds: f64,
+    pub fullscreen_exits: u32,
+}
+
+/// [`Attention`] at the start of the trial in flight and now: the trial's row gets the
+/// difference.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct AttentionClock {
+    pub at_start: Attention,
+    pub now: Attention,
+}
+
+impl AttentionClock {
+    /// The trial's share.
+    pub fn in_trial(&self) -> Attention {
+        Attention {
+            hidden_seconds: (self.now.hidden_seconds - self.at_start.hidden_seconds).max(0.0),
+            unfocused_seconds: (self.now.unfocused_seconds - self.at_start.unfocused_seconds).max(0.0),
+            fullscreen_exits: self.now.fullscreen_exits.saturating_sub(self.at_start.fullscreen_exits),
+        }
+    }
 }
 
 /// What `trials.csv` needs of a trial that has begun.
@@ -124,6 +154,7 @@ impl RunLog {
             mda_rule: AllocationRule::default(),
             online: None,
             in_flight: None,
+            attention: None,
         }
     }
 
@@ -144,6 +175,7 @@ impl RunLog {
     ) -> TrialRow {
         let x0 = f.first_state;
         let settings = self.settings.unwrap_or_default();
+        let away = self.attention.map(|a| a.in_trial());
         TrialRow {
             trial: index,
             condition,
@@ -170,6 +202,9 @@ impl RunLog {
             online_samples: self.online.map(|o| o.1.learned),
             online_cut_main: self.online.map(|o| o.1.cut[0]),
             online_cut_side: self.online.map(|o| o.1.cut[1]),
+            hidden_seconds: away.map(|a| a.hidden_seconds as f32),
+            unfocused_seconds: away.map(|a| a.unfocused_seconds as f32),
+            fullscreen_exits: away.map(|a| a.fullscreen_exits),
         }
     }
 
@@ -200,6 +235,9 @@ impl RunLog {
     fn begin_trial(&mut self, trial: &TrialState, condition: Condition, f: InFlight) {
         self.in_flight = Some(f);
         self.devices = [false; 3];
+        if let Some(a) = self.attention.as_mut() {
+            a.at_start = a.now;
+        }
         let row = self.trial_row(trial.index, condition, (Outcome::Aborted, None), 0, f);
         if let Some(w) = self.writer.as_mut()
             && let Err(e) = w.begin_trial(&row)

@@ -345,7 +345,7 @@ mod tests {
         );
         assert!(
             trials.ends_with(
-                ",mda_rule,aborted_by,dominant_hand,invert_side_axis,dead_zone,input_device,online_learner,online_samples,online_cut_main,online_cut_side\n"
+                ",mda_rule,aborted_by,dominant_hand,invert_side_axis,dead_zone,input_device,online_learner,online_samples,online_cut_main,online_cut_side,hidden_seconds,unfocused_seconds,fullscreen_exits\n"
             ),
             "{trials}"
         );

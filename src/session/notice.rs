@@ -176,7 +176,12 @@ impl Notice {
             lines.push(format!("Recorded in {}.", dir.display()));
         }
         Self {
-            title: "The protocol is finished".into(),
+            title: if participant.is_empty() {
+                "The study is finished"
+            } else {
+                "The protocol is finished"
+            }
+            .into(),
             lines,
             then: Screen::Menu,
         }

@@ -126,6 +126,8 @@ impl Plugin for HudPlugin {
 
 /// The flight controls, one per line.
 pub(crate) const CONTROLS: &str = "Esc / Start   pause\nO / F1   experimenter\nT   trail\n\nPad: dominant stick up\n  = main engine;\nother stick sideways\n  = side engines\nKeys: Up/W, Left/A, Right/D";
+/// A participant's page: the flight controls without the experimenter's keys.
+pub(crate) const PARTICIPANT_CONTROLS: &str = "Esc / Start   pause\n\nPad: dominant stick up\n  = main engine;\nother stick sideways\n  = side engines\nKeys: Up/W, Left/A, Right/D";
 
 /// A dim caption over a group of bars.
 fn caption(text: &str) -> impl Bundle {
@@ -141,7 +143,12 @@ fn caption(text: &str) -> impl Bundle {
     )
 }
 
-fn spawn_hud(mut commands: Commands, panels: Query<(Entity, &Panel)>) {
+fn spawn_hud(
+    mut commands: Commands,
+    panels: Query<(Entity, &Panel)>,
+    page: Option<Res<crate::session::ParticipantPage>>,
+) {
+    let controls = if page.is_some() { PARTICIPANT_CONTROLS } else { CONTROLS };
     for (e, p) in &panels {
         match p {
             Panel::Left => {
@@ -185,7 +192,7 @@ fn spawn_hud(mut commands: Commands, panels: Query<(Entity, &Panel)>) {
                     c.spawn((
                         Name::new("Controls hint"),
                         ControlsHint,
-                        Text::new(CONTROLS),
+                        Text::new(controls),
                         TextFont::default(),
                         PanelFont(0.72),
                         TextColor(Color::srgb(0.6, 0.63, 0.7)),

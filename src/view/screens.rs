@@ -222,7 +222,11 @@ fn spawn_pause(mut commands: Commands, pause: Res<PauseMenu>) {
                 c.spawn((PauseLine(i), Text::new(""), font(3.2), TextColor(TEXT)));
             }
             c.spawn((
-                Text::new("Up/Down, Enter or A to choose; Esc or Start resumes"),
+                Text::new(if pause.items.len() == 1 {
+                    "Enter or A: go on"
+                } else {
+                    "Up/Down, Enter or A to choose; Esc or Start resumes"
+                }),
                 font(2.0),
                 TextColor(DIM),
             ));

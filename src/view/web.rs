@@ -11,7 +11,7 @@
 
 use crate::app::RunSpec;
 use crate::bookkeeping::outbox::{self, Outbox};
-use crate::bookkeeping::trial::RunLog;
+use crate::bookkeeping::trial::{Attention, AttentionClock, RunLog};
 use crate::config::{Condition, SceneConfig, Variant};
 use crate::condition::library::ModelLibrary;
 use crate::input::roster::PilotChoice;
@@ -62,6 +62,8 @@ thread_local! {
     /// Whether the page was hidden (another tab, a minimised window) since the game last
     /// looked: a hidden page draws no frames, so the game sees it on the first one back.
     static HIDDEN: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+    /// The page's attention since it opened, as the script last said ([`attention`]).
+    static ATTENTION: std::cell::Cell<Attention> = std::cell::Cell::new(Attention::default());
 }
 
 fn fail(e: impl std::fmt::Display) -> JsValue {
@@ -115,12 +117,14 @@ pub fn start(options: &str) -> Result<(), JsValue> {
         .insert_resource(super::idle::KeepAwake)
         .insert_resource(ParticipantPage)
         .add_systems(Startup, run_protocol)
-        // Before the frame's ticks: a trial that was hidden flies on only once resumed.
-        .add_systems(PreUpdate, pause_while_hidden)
+        // Before the frame's ticks: a trial that was hidden flies on only once resumed, and
+        // the trial's row has the page's attention as of this frame.
+        .add_systems(PreUpdate, (pause_while_hidden, note_attention))
         .add_systems(Last, publish_progress);
     {
         let mut log = crate::lander::get_mut::<RunLog>(game.world_mut());
         log.pilot = o.participant.clone();
+        log.attention = Some(AttentionClock::default());
     }
     if let Some(p) = pilot {
         // It flies the sessions the menu starts, as `mbsc play --pilot NAME --screen menu`.
@@ -146,6 +150,30 @@ fn pause_while_hidden(
         };
         next.set(Screen::Paused);
     }
+}
+
+/// The page's attention into the flown lander's log (`trials.csv`'s `hidden_seconds`,
+/// `unfocused_seconds`, `fullscreen_exits`).
+fn note_attention(mut log: Single<&mut RunLog>) {
+    let now = ATTENTION.with(std::cell::Cell::get);
+    if let Some(a) = log.attention.as_mut()
+        && a.now != now
+    {
+        a.now = now;
+    }
+}
+
+/// The page's attention since it opened: the seconds it was hidden and out of focus (hidden
+/// included), and how often full screen was left.
+#[wasm_bindgen]
+pub fn attention(hidden_seconds: f64, unfocused_seconds: f64, fullscreen_exits: u32) {
+    ATTENTION.with(|a| {
+        a.set(Attention {
+            hidden_seconds,
+            unfocused_seconds,
+            fullscreen_exits,
+        })
+    });
 }
 
 /// The page was hidden: see [`pause_while_hidden`].

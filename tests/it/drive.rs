@@ -161,8 +161,9 @@ pub fn set_participant(a: &mut App, id: &str) {
 /// Goes on from the notices a protocol shows on the way (a phase's, a break, a session's
 /// start), as a participant presses Enter; stops at the end-of-protocol screen.
 pub fn past_phase_notices(a: &mut App) {
+    // The end's notice leads to the menu (on a participant's page, nowhere): it stays.
     while screen(a) == Screen::Notice
-        && a.world().resource::<mbsc::session::notice::Notice>().title != "The protocol is finished"
+        && a.world().resource::<mbsc::session::notice::Notice>().then != Screen::Menu
     {
         press(a, KeyCode::Enter, 1);
     }

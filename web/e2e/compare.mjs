@@ -15,9 +15,15 @@ function walk(dir, base = dir) {
   }).sort();
 }
 
+// The page's own columns (its attention: hidden, out of focus, full screen left), which a native
+// recording leaves empty: set aside, not compared.
+const PAGE_ONLY = ['hidden_seconds', 'unfocused_seconds', 'fullscreen_exits'];
+
 function csv(file) {
   const [head, ...lines] = fs.readFileSync(file, 'utf8').split('\n').filter(Boolean);
-  return { cols: head.split(','), rows: lines.map(l => l.split(',')) };
+  const all = head.split(',');
+  const keep = all.map((c, i) => (PAGE_ONLY.includes(c) ? -1 : i)).filter(i => i >= 0);
+  return { cols: keep.map(i => all[i]), rows: lines.map(l => { const r = l.split(','); return keep.map(i => r[i]); }) };
 }
 
 const isNumber = s => s !== '' && !Number.isNaN(Number(s));

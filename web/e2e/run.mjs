@@ -58,6 +58,9 @@ fs.writeFileSync(studyFile, `(
   experimenter_key: "${EXPERIMENTER}",
   max_participants: 3,
   consent: Some("consent.md"),
+  // Software rendering on a busy 2-core machine draws 1080p at well under 30 frames a second:
+  // the check's frame rate is held to 5 here (tests/it/arrivals.rs refuses a slow browser).
+  device: (min_fps: 5.0),
   links: (
     completed: Some("https://example.org/complete?cc=E2E"),
     no_consent: Some("https://example.org/complete?cc=NOCONSENT"),
@@ -171,6 +174,7 @@ try {
     document.dispatchEvent(new Event('visibilitychange'));
   });
   await until('the trial paused while hidden', async () => (await progress(page))?.screen === 'paused', 10000);
+  await sleep(1000);
   await page.evaluate(() => {
     Object.defineProperty(document, 'visibilityState', { value: 'visible', configurable: true });
     document.dispatchEvent(new Event('visibilitychange'));
@@ -196,9 +200,13 @@ try {
   if (first.phase !== 'training' || first.pilot !== 'W01' || !first.input_device.includes('keyboard')) {
     throw new Error(`trial 0's row: ${JSON.stringify(first)}`);
   }
+  // The page was hidden for a second or more of this trial: its row says how long.
+  if (!(Number(first.hidden_seconds) >= 0.8) || first.fullscreen_exits === '') {
+    throw new Error(`trial 0's attention columns: hidden ${first.hidden_seconds} s, unfocused ${first.unfocused_seconds} s, full screen left ${first.fullscreen_exits} times`);
+  }
   const pressed = steps.filter(s => Number(s.u1) > 0).length;
   if (pressed === 0) throw new Error('no tick of trial 0 has the main engine the keys fired');
-  log(`W01 trial 0: ${first.outcome} after ${first.ticks} ticks, ${pressed} with the main engine; row and steps on the server`);
+  log(`W01 trial 0: ${first.outcome} after ${first.ticks} ticks, ${pressed} with the main engine, hidden ${first.hidden_seconds} s; row and steps on the server`);
   // 2. Closed mid-trial.
   // In flight: its start is on the server (it leaves as the trial starts; the ticks follow
   // each second). Left alone, the lander comes down within two seconds: closed at once.
