@@ -277,7 +277,7 @@ mod tests {
 
     #[test]
     fn a_row_without_all_its_steps_is_damage() {
-        let row = "0,user-only,free,p,success,2,1,0,0,0,0,0,0,0,0,per-axis,,,,,,,,,\n";
+        let row = "0,user-only,free,p,success,2,1,0,0,0,0,0,0,0,0,per-axis,,,,,,,,,,,,\n";
         let tmp = folder_with(row, &format!("0,{STEP}"));
         let r = read_run_folder(&tmp.path().join("r")).unwrap();
         assert_eq!(r.damage.len(), 1, "{:?}", r.damage);
