@@ -58,6 +58,7 @@ function show(step, html) {
 // The end of a visit: why, and the platform's link for it (or a word to return to it).
 function end(step, title, why, link) {
   state.link = link || null;
+  document.getElementById('bar').hidden = true;
   const go = link ? `<p><a id="end-link" href="${esc(link)}">Return to the study's website</a></p>`
                   : '<p class="dim">You can close this page.</p>';
   show(step, `<h1>${esc(title)}</h1>${why}${go}`);
@@ -86,10 +87,14 @@ async function api(method, path, extra, body) {
 
 // A refusal that ends the visit (a full study, a decline, a refused device) has its link.
 function refusedVisit(r) {
-  const titles = { 'study-full': 'The study is full', 'no-consent': 'You chose not to take part',
-                   'incompatible-device': 'This device cannot run the study' };
-  if (r.json.ending) {
-    end(r.json.ending, titles[r.json.ending] || 'The study cannot start', `<p>${esc(r.json.error)}.</p>`, r.json.link);
+  const words = {
+    'study-full': ['The study is full', '<p>All the places in this study are taken. Thank you for your interest.</p>'],
+    'no-consent': ['You chose not to take part', '<p>You did not agree to take part, so nothing more is recorded. Thank you for considering the study.</p>'],
+    'incompatible-device': ['This device cannot run the study', `<ul class="why">${(r.json.error || '').split('; ').map(w => `<li>${esc(w)}</li>`).join('')}</ul>`],
+  };
+  if (r.json.ending && words[r.json.ending]) {
+    const [title, why] = words[r.json.ending];
+    end(r.json.ending, title, why, r.json.link);
   } else {
     end('refused', 'The study cannot start', `<p>${esc(r.json.error || r.status)}.</p><p>Please tell the experimenter.</p>`, null);
   }

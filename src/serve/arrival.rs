@@ -80,7 +80,7 @@ impl Store {
             return Err(Refusal::new(
                 403,
                 format!(
-                    "the study is full: {} participants have taken part",
+                    "the study is full: all {} places are taken",
                     self.rules.max_participants
                 ),
             )

@@ -113,13 +113,13 @@ impl DeviceLimits {
         }
         if d.window_width < self.min_width || d.window_height < self.min_height {
             why.push(format!(
-                "the browser window is {} x {} pixels; the study needs at least {} x {} (make the window larger, or use a larger screen)",
+                "the browser window is {} x {} pixels, smaller than the study's {} x {} (make the window larger, or use a larger screen)",
                 d.window_width, d.window_height, self.min_width, self.min_height
             ));
         }
         if d.fps < self.min_fps {
             why.push(format!(
-                "the browser draws {:.0} frames a second here; the study needs at least {:.0} (close other programs and tabs, or use another computer)",
+                "the browser draws {:.0} frames a second here, fewer than the study's {:.0} (close other programs and tabs, or use another computer)",
                 d.fps, self.min_fps
             ));
         }

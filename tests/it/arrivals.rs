@@ -196,7 +196,7 @@ fn a_phone_or_a_small_window_is_refused_with_the_incompatible_device_link() {
     assert_eq!(page_post(port, "/api/refused", "P04", "", &json!(desktop())).0, 422);
     assert_eq!(agree(port, "P02", &hash), 0);
     let page = status_page(port);
-    assert!(page.contains("device refused: the study needs a keyboard or a gamepad: it cannot be done on a phone or a tablet; the browser window is 390 x 844"), "{page}");
+    assert!(page.contains("device refused: the study needs a keyboard or a gamepad: it cannot be done on a phone or a tablet; the browser window is 390 x 844 pixels, smaller than"), "{page}");
     drop(server);
 }
 

@@ -292,7 +292,37 @@ try {
   }
   if (!cmp.files['intro/trials.csv'] || !cmp.files[`${variant}/trials.csv`]) throw new Error(`the native and browser recordings do not hold the same runs: ${JSON.stringify(Object.keys(cmp.files))}`);
   await ctx2.close();
-  // 5. W03 by a gamepad: the browser's Gamepad API answered by a pad the test holds.
+  // 5. The other endings, each with its link (while places are left: a full study turns a new
+  // ID away before its device check).
+  const ending = async (ctxOptions, id, name, act) => {
+    const c = await browser.newContext(ctxOptions);
+    const p = await c.newPage();
+    p.on('pageerror', e => log(`page error: ${e}`));
+    await p.goto(`${base}?PROLIFIC_PID=${id}&study=${STUDY}`);
+    if (act) await act(p);
+    await p.waitForSelector('#end-link', { timeout: 30000 });
+    await sleep(300);
+    await shot(p, name);
+    const r = { step: await step(p), href: await p.getAttribute('#end-link', 'href'), text: await p.textContent('#card') };
+    await c.close();
+    return r;
+  };
+  const d01 = await ending({ viewport: { width: 1280, height: 720 } }, 'D01', 'web-720p-declined', async p => {
+    await until('the information sheet', async () => (await step(p)) === 'consent', 30000);
+    await p.click('#decline');
+  });
+  if (d01.href !== 'https://example.org/complete?cc=NOCONSENT') throw new Error(`the decline's link: ${JSON.stringify(d01)}`);
+  const d01contact = fs.readFileSync(path.join(data, 'server/participants/D01.ron'), 'utf8');
+  if (!d01contact.includes('Declined') || !d01contact.includes('agreed:false') || fs.existsSync(path.join(data, 'sessions/D01'))) {
+    throw new Error(`the decline recorded more than itself: ${d01contact}`);
+  }
+  log('D01 did not agree: the NO_CONSENT link, and nothing recorded but the answer');
+  const phone = await ending({ viewport: { width: 390, height: 844 }, isMobile: true, hasTouch: true, deviceScaleFactor: 3 }, 'P01', 'web-phone-refused');
+  if (phone.href !== 'https://example.org/complete?cc=DEVICE' || !phone.text.includes('phone')) throw new Error(`the phone: ${JSON.stringify(phone)}`);
+  const small = await ending({ viewport: { width: 800, height: 500 } }, 'P02', 'web-small-window-refused');
+  if (small.href !== 'https://example.org/complete?cc=DEVICE' || !small.text.includes('800 x 500')) throw new Error(`the small window: ${JSON.stringify(small)}`);
+  log(`P01 (a phone) and P02 (800x500) refused: "${small.text.replace(/\s+/g, ' ').slice(0, 160)}"`);
+  // 6. W03 by a gamepad: the browser's Gamepad API answered by a pad the test holds.
   const ctx3 = await browser.newContext({ viewport: { width: 1280, height: 720 } });
   await ctx3.addInitScript(() => {
     const button = () => ({ pressed: false, touched: false, value: 0 });
@@ -336,35 +366,7 @@ try {
   }
   log(`W03 trial 0 by the pad: ${row3.outcome} after ${row3.ticks} ticks, ${main3} with the main engine, ${side3} with a side engine (input ${row3.input_device})`);
   await ctx3.close();
-  // 6. The other endings, each with its link.
-  const ending = async (ctxOptions, id, name, act) => {
-    const c = await browser.newContext(ctxOptions);
-    const p = await c.newPage();
-    p.on('pageerror', e => log(`page error: ${e}`));
-    await p.goto(`${base}?PROLIFIC_PID=${id}&study=${STUDY}`);
-    if (act) await act(p);
-    await p.waitForSelector('#end-link', { timeout: 30000 });
-    await sleep(300);
-    await shot(p, name);
-    const r = { step: await step(p), href: await p.getAttribute('#end-link', 'href'), text: await p.textContent('#card') };
-    await c.close();
-    return r;
-  };
-  const d01 = await ending({ viewport: { width: 1280, height: 720 } }, 'D01', 'web-720p-declined', async p => {
-    await until('the information sheet', async () => (await step(p)) === 'consent', 30000);
-    await p.click('#decline');
-  });
-  if (d01.href !== 'https://example.org/complete?cc=NOCONSENT') throw new Error(`the decline's link: ${JSON.stringify(d01)}`);
-  const d01contact = fs.readFileSync(path.join(data, 'server/participants/D01.ron'), 'utf8');
-  if (!d01contact.includes('Declined') || !d01contact.includes('agreed:false') || fs.existsSync(path.join(data, 'sessions/D01'))) {
-    throw new Error(`the decline recorded more than itself: ${d01contact}`);
-  }
-  log('D01 did not agree: the NO_CONSENT link, and nothing recorded but the answer');
-  const phone = await ending({ viewport: { width: 390, height: 844 }, isMobile: true, hasTouch: true, deviceScaleFactor: 3 }, 'P01', 'web-phone-refused');
-  if (phone.href !== 'https://example.org/complete?cc=DEVICE' || !phone.text.includes('phone')) throw new Error(`the phone: ${JSON.stringify(phone)}`);
-  const small = await ending({ viewport: { width: 800, height: 500 } }, 'P02', 'web-small-window-refused');
-  if (small.href !== 'https://example.org/complete?cc=DEVICE' || !small.text.includes('800 x 500')) throw new Error(`the small window: ${JSON.stringify(small)}`);
-  log(`P01 (a phone) and P02 (800x500) refused: "${small.text.replace(/\s+/g, ' ').slice(0, 160)}"`);
+  // 7. A fourth place: the study is full.
   const full = await ending({ viewport: { width: 1920, height: 1080 } }, 'W04', 'web-1080p-full');
   if (full.href !== 'https://example.org/complete?cc=FULL' || full.step !== 'study-full') throw new Error(`the full study: ${JSON.stringify(full)}`);
   log('W04 found the study full (three places): its link');
