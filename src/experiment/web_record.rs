@@ -54,13 +54,20 @@ impl PlatformIds {
     /// Prolific's IDs are 24 hexadecimal characters; anything of up to 64 letters, digits, `-`
     /// and `_` is kept, anything else refused.
     pub fn check(&self) -> Result<(), String> {
-        for (name, v) in [("STUDY_ID", &self.study_id), ("SESSION_ID", &self.session_id)] {
+        for (name, v) in [
+            ("STUDY_ID", &self.study_id),
+            ("SESSION_ID", &self.session_id),
+        ] {
             if let Some(v) = v
                 && (v.is_empty()
                     || v.len() > 64
-                    || !v.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_'))
+                    || !v
+                        .chars()
+                        .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_'))
             {
-                return Err(format!("{name} `{v}` is not an ID (1-64 letters, digits, - or _)"));
+                return Err(format!(
+                    "{name} `{v}` is not an ID (1-64 letters, digits, - or _)"
+                ));
             }
         }
         Ok(())

@@ -95,7 +95,10 @@ impl Store {
             Standing::Declined => Err(declined(id)),
             other => Err(Refusal::new(
                 403,
-                format!("participant {id} has {}: nothing more is recorded", other.label()),
+                format!(
+                    "participant {id} has {}: nothing more is recorded",
+                    other.label()
+                ),
             )),
         }
     }
@@ -172,7 +175,9 @@ impl Store {
             Some(d) => {
                 let short = self.rules.device.shortfalls(d);
                 if !short.is_empty() {
-                    return Err(Refusal::new(422, short.join("; ")).ending(Ending::IncompatibleDevice));
+                    return Err(
+                        Refusal::new(422, short.join("; ")).ending(Ending::IncompatibleDevice)
+                    );
                 }
             }
             None if self.rules.test_options => {}
@@ -215,7 +220,9 @@ impl Store {
         if known.as_ref().is_some_and(|c| !c.token.is_empty()) {
             return Err(Refusal::new(
                 409,
-                format!("participant {id} agreed and has started; the experimenter can mark them returned"),
+                format!(
+                    "participant {id} agreed and has started; the experimenter can mark them returned"
+                ),
             ));
         }
         let now = now_secs();
@@ -232,10 +239,18 @@ impl Store {
 
     /// The page's device check refused `id`'s browser: why, and what it measured. A later
     /// visit (a larger window, another computer) may try again.
-    pub fn device_refused(&self, id: &str, variant: Variant, device: &DeviceReport) -> Result<String, Refusal> {
+    pub fn device_refused(
+        &self,
+        id: &str,
+        variant: Variant,
+        device: &DeviceReport,
+    ) -> Result<String, Refusal> {
         let known = self.known(id)?;
         if known.as_ref().is_some_and(|c| !c.token.is_empty()) {
-            return Err(Refusal::new(409, format!("participant {id} has started already")));
+            return Err(Refusal::new(
+                409,
+                format!("participant {id} has started already"),
+            ));
         }
         let why = match self.rules.device.shortfalls(device) {
             w if w.is_empty() => {
@@ -280,7 +295,12 @@ impl Store {
     pub fn finish(&self, id: &str, token: &str) -> Result<(), Refusal> {
         let c = match self.known(id)? {
             Some(c) if !c.token.is_empty() && c.token == token => c,
-            _ => return Err(Refusal::new(403, format!("this page's token is not participant {id}'s"))),
+            _ => {
+                return Err(Refusal::new(
+                    403,
+                    format!("this page's token is not participant {id}'s"),
+                ));
+            }
         };
         self.standing_allows(id, &c)?;
         let dir = recording::participant_dir(&self.sessions, id);
@@ -290,7 +310,10 @@ impl Store {
         } else {
             Err(Refusal::new(
                 409,
-                format!("participant {id}'s session is not whole yet: {}", problems.join("; ")),
+                format!(
+                    "participant {id}'s session is not whole yet: {}",
+                    problems.join("; ")
+                ),
             ))
         }
     }

@@ -59,10 +59,21 @@ mod tests {
         let b = Budget::of(&p, 50.0, &l);
         // 15 minutes of 1 s trials, 10 recorded, two sessions of 4 x 10 + 15: 1,020, times 3.
         assert_eq!(b.trials, 3 * (900 + 10 + 2 * 55));
-        let twice = Budget::of(&p, 50.0, &UploadLimits { margin: 6.0, ..l.clone() });
+        let twice = Budget::of(
+            &p,
+            50.0,
+            &UploadLimits {
+                margin: 6.0,
+                ..l.clone()
+            },
+        );
         assert_eq!(twice.trials, 2 * b.trials);
         assert!(twice.bytes > b.bytes);
         // An hour at 50 Hz of the longest lines, times 3: about 0.2 GB at the most.
-        assert!(b.bytes > 3 * 180_000 * STEP_LINE_BYTES && b.bytes < 300_000_000, "{}", b.bytes);
+        assert!(
+            b.bytes > 3 * 180_000 * STEP_LINE_BYTES && b.bytes < 300_000_000,
+            "{}",
+            b.bytes
+        );
     }
 }

@@ -128,6 +128,9 @@ mod tests {
     fn a_record_older_than_the_standing_reads_as_taking_part() {
         let old = "(token:\"ab\",first_contact:1,last_contact:2,variant:nonlinear)";
         let c: Contact = ron::from_str(old).unwrap();
-        assert_eq!((&c.standing, c.row, c.holds_place()), (&Standing::Taking, None, false));
+        assert_eq!(
+            (&c.standing, c.row, c.holds_place()),
+            (&Standing::Taking, None, false)
+        );
     }
 }

@@ -109,7 +109,10 @@ impl DeviceLimits {
             why.push("this browser cannot draw the game (it has no WebGL2): please use a recent Chrome, Edge or Firefox on a computer".to_string());
         }
         if d.touch_only {
-            why.push("the study needs a keyboard or a gamepad: it cannot be done on a phone or a tablet".to_string());
+            why.push(
+                "the study needs a keyboard or a gamepad: it cannot be done on a phone or a tablet"
+                    .to_string(),
+            );
         }
         if d.window_width < self.min_width || d.window_height < self.min_height {
             why.push(format!(
@@ -176,14 +179,20 @@ impl StudyConfig {
             ("study_key", &c.study_key),
             ("experimenter_key", &c.experimenter_key),
         ] {
-            if k.len() < MIN_KEY || !k.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_') {
+            if k.len() < MIN_KEY
+                || !k
+                    .chars()
+                    .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+            {
                 return Err(at(format!(
                     "{name} must be at least {MIN_KEY} letters, digits, - or _ (make one with `openssl rand -hex 16`)"
                 )));
             }
         }
         if c.study_key == c.experimenter_key {
-            return Err(at("the study key and the experimenter's key must differ".into()));
+            return Err(at(
+                "the study key and the experimenter's key must differ".into()
+            ));
         }
         if c.max_participants == 0 {
             return Err(at("max_participants must be at least 1".into()));
@@ -197,17 +206,25 @@ impl StudyConfig {
             if let Some(u) = link
                 && !is_link(u)
             {
-                return Err(at(format!("links.{name} must be an http(s) link, not `{u}`")));
+                return Err(at(format!(
+                    "links.{name} must be an http(s) link, not `{u}`"
+                )));
             }
         }
         let d = &c.device;
-        if d.min_width == 0 || d.min_height == 0 || !(d.min_fps >= 0.0) || !(d.measure_seconds > 0.0) {
+        let ok =
+            |v: f64, low: f64, open: bool| v.is_finite() && if open { v > low } else { v >= low };
+        if d.min_width == 0
+            || d.min_height == 0
+            || !ok(d.min_fps, 0.0, false)
+            || !ok(d.measure_seconds, 0.0, true)
+        {
             return Err(at(format!(
                 "device: min_width and min_height must be at least 1, min_fps at least 0 and measure_seconds above 0 (got {d:?})"
             )));
         }
         let l = &c.limits;
-        if !(l.margin >= 1.0 && l.margin.is_finite()) || !(l.flight_minutes > 0.0 && l.flight_minutes.is_finite()) {
+        if !ok(l.margin, 1.0, false) || !ok(l.flight_minutes, 0.0, true) {
             return Err(at(format!(
                 "limits: margin must be at least 1 and flight_minutes above 0 (got {l:?})"
             )));
@@ -271,26 +288,49 @@ mod tests {
         assert!(e.contains("max_participants"), "{e}");
         let e = load(&format!("({KEYS}, max_participants: 0)")).unwrap_err();
         assert!(e.contains("at least 1"), "{e}");
-        let e = load(&format!("({KEYS}, max_participants: 4, links: (no_consent: Some(\"ftp://x\")))")).unwrap_err();
+        let e = load(&format!(
+            "({KEYS}, max_participants: 4, links: (no_consent: Some(\"ftp://x\")))"
+        ))
+        .unwrap_err();
         assert!(e.contains("links.no_consent"), "{e}");
-        let e = load(&format!("({KEYS}, max_participants: 4, consent: Some(\"nowhere.md\"))")).unwrap_err();
+        let e = load(&format!(
+            "({KEYS}, max_participants: 4, consent: Some(\"nowhere.md\"))"
+        ))
+        .unwrap_err();
         assert!(e.contains("consent: no file"), "{e}");
-        let c = load(&format!("({KEYS}, max_participants: 4, device: (min_fps: 50.0))")).unwrap();
-        assert_eq!((c.device.min_width, c.device.min_height, c.device.min_fps), (1024, 640, 50.0));
+        let c = load(&format!(
+            "({KEYS}, max_participants: 4, device: (min_fps: 50.0))"
+        ))
+        .unwrap();
+        assert_eq!(
+            (c.device.min_width, c.device.min_height, c.device.min_fps),
+            (1024, 640, 50.0)
+        );
         assert_eq!(c.limits, UploadLimits::default());
     }
 
     #[test]
     fn the_study_file_in_the_docs_loads() {
-        let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/online.md")).unwrap();
-        let start = doc.find("    (\n        study_key").expect("the docs' study file");
+        let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/online.md"))
+            .unwrap();
+        let start = doc
+            .find("    (\n        study_key")
+            .expect("the docs' study file");
         let end = start + doc[start..].find("\n    )\n").unwrap() + 6;
-        let ron: String = doc[start..end].lines().map(|l| l.strip_prefix("    ").unwrap_or(l)).collect::<Vec<_>>().join("\n");
+        let ron: String = doc[start..end]
+            .lines()
+            .map(|l| l.strip_prefix("    ").unwrap_or(l))
+            .collect::<Vec<_>>()
+            .join("\n");
         let dir = tempfile::tempdir().unwrap();
         std::fs::write(dir.path().join("consent.md"), "# About\n\nText.\n").unwrap();
         let ron = ron.replace("Some(\"scenes/realtime.ron\")", "None");
         std::fs::write(dir.path().join("study.ron"), &ron).unwrap();
-        let c = StudyConfig::load(&dir.path().join("study.ron")).unwrap_or_else(|e| panic!("{e}\n{ron}"));
-        assert_eq!((c.max_participants, c.links.of(Ending::StudyFull).is_some()), (48, true));
+        let c = StudyConfig::load(&dir.path().join("study.ron"))
+            .unwrap_or_else(|e| panic!("{e}\n{ron}"));
+        assert_eq!(
+            (c.max_participants, c.links.of(Ending::StudyFull).is_some()),
+            (48, true)
+        );
     }
 }

@@ -94,7 +94,7 @@ fn twelve_arrivals_fill_each_row_three_times_and_a_decline_or_a_return_frees_its
     assert!(page.contains("<td>row 0: 4</td><td>row 1: 3</td>"), "{page}");
     // The server's record of an agreement: the sheet's hash, the device, the row.
     let w01 = contact(&data, "W01");
-    assert!(w01.contains(&format!("agreed:true")) && w01.contains(&hash) && w01.contains("SwiftShader") && w01.contains("row:Some(0)"), "{w01}");
+    assert!(w01.contains("agreed:true") && w01.contains(&hash) && w01.contains("SwiftShader") && w01.contains("row:Some(0)"), "{w01}");
     drop(server);
 }
 

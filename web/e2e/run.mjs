@@ -12,11 +12,11 @@
 //   4. W02 (1920x1080, the test option `pilot=expert`): the whole protocol, to the end screen
 //      and the completion link; then `mbsc rehearse` flies W02's protocol natively with the same
 //      pilot, seed and scene, and compare.mjs sets the two side by side, number by number;
-//   5. W03 (1280x720, a gamepad through the browser's Gamepad API): passes the notices with
+//   5. D01 does not agree (the NO_CONSENT link, nothing recorded but the answer); a phone and
+//      a small window are refused by the device check (the INCOMPATIBLE_DEVICE link);
+//   6. W03 (1280x720, a gamepad through the browser's Gamepad API): passes the notices with
 //      the pad's A button and flies a training trial with its stick;
-//   6. D01 does not agree (the NO_CONSENT link, nothing recorded but the answer); a phone and
-//      a small window are refused by the device check (the INCOMPATIBLE_DEVICE link); W04
-//      finds the study full (its link);
+//   7. W04 finds the study full (its link);
 // and takes screenshots of each screen (DIR/*.png). It ends on one line: `e2e: ok ...` or the
 // failure.
 import { chromium } from 'playwright-core';
