@@ -61,6 +61,7 @@ impl Store {
                 }
             }
             Some(c) if c.standing == Standing::Declined => Err(declined(id)),
+            Some(c) if c.holds_place() => Ok(Arrival::New),
             _ => {
                 self.place_left()?;
                 Ok(Arrival::New)
@@ -189,7 +190,13 @@ impl Store {
             }
         }
         let _one_at_a_time = self.arrivals.lock().unwrap_or_else(|p| p.into_inner());
-        let row = self.place_left()?;
+        // One whose token the experimenter cleared (to go on from another browser) keeps their
+        // place and row.
+        let kept = prior.as_ref().filter(|c| c.standing == Standing::Taking).and_then(|c| c.row);
+        let row = match kept {
+            Some(r) => r,
+            None => self.place_left()?,
+        };
         let mut c = prior.unwrap_or_else(|| Contact::first(variant, now));
         c.token = new_token();
         c.last_contact = now;

@@ -222,6 +222,13 @@ fn a_full_study_turns_a_new_id_away_with_its_link_and_a_return_frees_a_place() {
     assert_eq!(mark_returned(port, "P02"), 303);
     assert_eq!(agree(port, "P04", &hash), 1);
     assert_eq!(mark_returned(port, "P02"), 409);
+    // The experimenter lets P03 go on from another browser (the token emptied): a full study
+    // still lets them in, on their row.
+    let c = contact(&data, "P03");
+    let token = c.split("token:\"").nth(1).unwrap().split('"').next().unwrap();
+    std::fs::write(data.join("server/participants/P03.ron"), c.replace(token, "")).unwrap();
+    assert_eq!(study_info(port, "P03").1["arrival"].as_str(), Some("new"));
+    assert_eq!(agree(port, "P03", &hash), 2);
     drop(server);
 }
 
