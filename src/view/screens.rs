@@ -7,8 +7,7 @@ use crate::config::Condition;
 use crate::schedule::FrameSet;
 use crate::session::main_menu::{Menu, MenuInput, has_model};
 use crate::session::menu_model::{ITEMS, MenuAction};
-use crate::session::pause::{PauseItem, PauseMenu};
-use strum::VariantArray;
+use crate::session::pause::PauseMenu;
 use crate::session::{Screen, SessionRoot};
 use bevy::prelude::*;
 

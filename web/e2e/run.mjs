@@ -265,6 +265,11 @@ try {
   await page2.waitForSelector('#complete', { timeout: 30000 });
   await sleep(1000);
   await shot(page2, 'web-1080p-end');
+  // The same end in a window of 1280x720.
+  await page2.setViewportSize({ width: 1280, height: 720 });
+  await sleep(1500);
+  await shot(page2, 'web-720p-end');
+  await page2.setViewportSize({ width: 1920, height: 1080 });
   const href = await page2.getAttribute('#complete', 'href');
   if (href !== 'https://example.org/complete?cc=E2E') throw new Error(`completion link ${href}`);
   // What arrived reads as the native game's recording.
