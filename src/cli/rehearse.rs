@@ -91,11 +91,11 @@ pub(crate) fn rehearse(a: &RehearseArgs) -> Result<(), String> {
         ..MenuModel::default()
     }));
     if let Some(r) = a.row {
-        let rows = crate::session::recording::latin_square_rows(&scene.protocol);
+        let rows = crate::session::latin_row::latin_square_rows(&scene.protocol);
         if r >= rows {
             return Err(format!("--row {r}: the scene's Latin square has rows 0 to {}", rows.saturating_sub(1)));
         }
-        game.insert_resource(crate::session::recording::AssignedRow(r));
+        game.insert_resource(crate::session::latin_row::AssignedRow(r));
     }
     app::set_pilot(&mut game, pilot);
     game.update();

@@ -434,7 +434,7 @@ pub fn run(o: ServeOptions) -> Result<(), String> {
         device: cfg.device.clone(),
         test_options: cfg.test_options,
         budget: budget::Budget::of(&scene.protocol, scene.timing.ticks_per_second, &cfg.limits),
-        rows: crate::session::recording::latin_square_rows(&scene.protocol),
+        rows: crate::session::latin_row::latin_square_rows(&scene.protocol),
     };
     let store = Store::open(&o.data, scene.clone(), rules)?;
     let app = Arc::new(App {

@@ -164,7 +164,7 @@ struct Start<'w, 's> {
     /// A participant's page: an interrupted recording restarts without the offer.
     page: Option<Res<'w, super::ParticipantPage>>,
     /// The Latin-square row, when it is not the ID's (the study server's, `rehearse --row`).
-    assigned: Option<Res<'w, recording::AssignedRow>>,
+    assigned: Option<Res<'w, super::latin_row::AssignedRow>>,
     commands: Commands<'w, 's>,
 }
 
@@ -250,7 +250,7 @@ fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<Screen, Str
     // The Latin-square row: the study server's for a page, the ID's number in the lab.
     let web = s.remote.as_ref().and_then(|r| r.web.clone());
     let row = s.assigned.as_ref().map_or_else(
-        || recording::latin_square_row(id, recording::latin_square_rows(&s.scene.protocol)),
+        || super::latin_row::latin_square_row(id, super::latin_row::latin_square_rows(&s.scene.protocol)),
         |r| r.0,
     );
     let rec = protocol_start

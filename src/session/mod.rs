@@ -11,6 +11,7 @@
 
 pub(crate) mod held;
 pub mod interlude;
+pub mod latin_row;
 pub mod main_menu;
 pub mod menu_model;
 pub mod notice;

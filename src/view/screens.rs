@@ -204,7 +204,7 @@ fn update_menu(
         );
         if crate::session::menu_model::check_participant_id(&m.participant).is_ok() {
             s += "\n";
-            s += &crate::session::recording::protocol_summary(&scene, &m.participant);
+            s += &crate::session::latin_row::protocol_summary(&scene, &m.participant);
         }
         if t.0 != s {
             t.0 = s;

@@ -102,7 +102,7 @@ pub fn start(options: &str) -> Result<(), JsValue> {
     };
     let mut game = super::play_app::game_app(super::window::app_in(window), spec, Screen::Menu, root);
     if let Some(w) = &o.plan.web {
-        game.insert_resource(crate::session::recording::AssignedRow(w.row));
+        game.insert_resource(crate::session::latin_row::AssignedRow(w.row));
     }
     game.insert_resource(o.plan)
         .insert_resource(Menu(MenuModel {

@@ -334,7 +334,7 @@ fn a_participants_page_has_no_way_back_to_the_menu_and_a_reload_goes_straight_on
         let mut a = menu_app_with(Path::new(""), scene.clone());
         a.insert_resource(plan.clone())
             .insert_resource(mbsc::session::ParticipantPage)
-            .insert_resource(mbsc::session::recording::AssignedRow(plan.web.as_ref().unwrap().row));
+            .insert_resource(mbsc::session::latin_row::AssignedRow(plan.web.as_ref().unwrap().row));
         crate::recording::start_protocol(&mut a, &scene, "P05");
         a
     };
