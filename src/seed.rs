@@ -55,6 +55,23 @@ pub(crate) fn session_seed(seed: u64, session: Session<'_>) -> u64 {
     }
 }
 
+/// The study seed of `mbsc power`'s replicate `r` of `--seed seed`.
+pub(crate) fn power_replicate_seed(seed: u64, r: u32) -> u64 {
+    mix64(mix64(seed) ^ mix64(u64::from(r) + 1))
+}
+
+/// The study seed of `mbsc calibrate`'s replicate `r` of `--seed seed`: a stream apart from
+/// the seeds of `mbsc study` (the seed itself) and `mbsc power` ([`power_replicate_seed`]).
+pub(crate) fn calibration_seed(seed: u64, r: u32) -> u64 {
+    mix64(mix64(seed ^ CALIBRATION_STREAM) ^ mix64(u64::from(r) + 1))
+}
+
+/// The run seed of `mbsc compare`'s peer pilot `name` (`noisy`, `laggy`) under `--seed seed`.
+pub(crate) fn peer_seed(seed: u64, name: &str) -> u64 {
+    name.bytes()
+        .fold(mix64(seed ^ PEER_STREAM), |h, b| mix64(h ^ u64::from(b)))
+}
+
 /// A sub-stream of `seed` for a named purpose (so that, say, a pilot's noise and the world's
 /// dispersion never share draws).
 pub(crate) fn stream(seed: u64, purpose: u64) -> ChaCha8Rng {
@@ -77,6 +94,8 @@ pub(crate) const POPULATION_STREAM: u64 = 0x504f_5055;
 pub(crate) const PARTICIPANT_STREAM: u64 = 0x5041_5254;
 /// `mbsc calibrate`'s replicate study seeds (apart from `mbsc study` and `mbsc power`'s).
 pub(crate) const CALIBRATION_STREAM: u64 = 0x4341_4c42;
+/// `mbsc compare`'s peer pilots' run seeds.
+pub(crate) const PEER_STREAM: u64 = 0x5045_4552;
 
 #[cfg(test)]
 mod tests {
@@ -94,9 +113,33 @@ mod tests {
             POPULATION_STREAM,
             PARTICIPANT_STREAM,
             CALIBRATION_STREAM,
+            PEER_STREAM,
         ];
         all.sort_unstable();
         assert!(all.windows(2).all(|w| w[0] != w[1]));
+    }
+
+    #[test]
+    fn the_commands_run_seeds_of_one_seed_are_distinct() {
+        // For a few `--seed`s: every simulated participant's session of `mbsc study` (and of
+        // each replicate study of `power` and `calibrate`), the replicates' study seeds
+        // themselves, and `compare`'s peers: no two share a seed.
+        for seed in [0, 1, 42, u64::MAX] {
+            let mut all = Vec::new();
+            let studies: Vec<u64> = std::iter::once(seed)
+                .chain((0..20).map(|r| power_replicate_seed(seed, r)))
+                .chain((0..20).map(|r| calibration_seed(seed, r)))
+                .collect();
+            all.extend(&studies);
+            for s in &studies {
+                all.extend((0..64).map(|q| session_seed(*s, Session::Simulated(q))));
+            }
+            all.extend(["noisy", "laggy", "human"].map(|p| peer_seed(seed, p)));
+            let n = all.len();
+            all.sort_unstable();
+            all.dedup();
+            assert_eq!(all.len(), n, "seed {seed}");
+        }
     }
 
     #[test]

@@ -256,7 +256,7 @@ impl Default for AppliedCommand {
     }
 }
 
-/// What the Online learner learned in one trial (SPEC 5 and 8; issue 31): the samples, and of
+/// What the Online learner learned in one trial (SPEC 5 and 8): the samples, and of
 /// those, how many pair the transition with a thrust of the human's that MDA cut on the main
 /// and on the side axis (the raw input fires that engine, the applied control does not).
 /// `trials.csv` records them for every Online trial.

@@ -2,7 +2,7 @@
 //! `mbsc report`, and `mbsc compare`'s table. It flies nothing: the studies it reads come from
 //! `study` and the sweeps of `sweep`.
 
-pub(crate) mod compare;
+pub(crate) mod rule_comparison;
 pub(crate) mod ergodic;
 pub(crate) mod plots;
 pub(crate) mod report;

@@ -5,10 +5,10 @@
 //! the main engine 20 ticks in 50 at 2.5 g, the side engines alternating every 30. The lander
 //! starts again from the trial's start when it leaves the world, comes below the helipad or has
 //! flown 20 s. No Bevy, no bevy_rapier sync, no schedule: what is left of a tick's cost above
-//! this is the ECS's (issue 33).
+//! this is the ECS's.
 
 use crate::config::SceneConfig;
-use crate::physics::lander;
+use crate::physics::lander_body;
 use bevy_rapier2d::rapier::prelude::*;
 
 /// One lander in a Rapier world of its own.
@@ -43,8 +43,8 @@ impl RapierFloor {
     /// The lander of `scene` on the terrain and start that trial seed `seed` draws.
     pub fn new(scene: &SceneConfig, seed: u64) -> Self {
         let mut rng = crate::seed::stream(seed, crate::seed::WORLD_STREAM);
-        let terrain = lander::terrain_points(scene, &mut rng);
-        let draw = lander::draw_start(scene, &mut rng);
+        let terrain = lander_body::terrain_points(scene, &mut rng);
+        let draw = lander_body::draw_start(scene, &mut rng);
         let v = |p: [f64; 2]| Vector::new(p[0] as f32, p[1] as f32);
         let (mut bodies, mut colliders) = (RigidBodySet::new(), ColliderSet::new());
         let ground_friction = scene.world.terrain_friction as f32;
@@ -76,12 +76,12 @@ impl RapierFloor {
                 .build();
             colliders.insert_with_parent(c, body, &mut bodies);
         };
-        let hull = lander::hull_vertices(scene).into_iter().map(v).collect();
+        let hull = lander_body::hull_vertices(scene).into_iter().map(v).collect();
         let hull = ColliderBuilder::convex_polyline(hull).expect("the hull polygon is convex");
         part(hull, l.hull_density, l.hull_friction, l.hull_restitution);
         let (hx, hy) = l.leg_half_extents_px;
         for i in [-1.0, 1.0] {
-            let (center, angle) = lander::leg_on_hull(scene, i);
+            let (center, angle) = lander_body::leg_on_hull(scene, i);
             let leg = ColliderBuilder::cuboid(scene.px(hx) as f32, scene.px(hy) as f32)
                 .translation(v(center))
                 .rotation(angle as f32);
@@ -93,7 +93,7 @@ impl RapierFloor {
             num_internal_pgs_iterations: scene.physics.pgs_iterations,
             ..IntegrationParameters::default()
         };
-        let mass = lander::lander_mass(scene) as f32;
+        let mass = lander_body::lander_mass(scene) as f32;
         let g = scene.world.gravity.abs() as f32;
         let helipad = scene.world.height * scene.world.helipad_fraction;
         Self {

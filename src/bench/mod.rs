@@ -132,7 +132,7 @@ pub enum Benchmark {
     #[strum(serialize = "rapier-step-64")]
     RapierStep64,
     /// One lander's share of a tick of an App that flies 1, 4, 16 or 64 landers at once under
-    /// User Only (issue 33: the schedule's fixed cost shared by the batch). `mbsc bench` also
+    /// User Only (the schedule's fixed cost shared by the batch). `mbsc bench` also
     /// gives the time of each stage of the tick, `stages_us` ([`stage_clock`]).
     #[strum(serialize = "batched-tick-1")]
     BatchedTick1,

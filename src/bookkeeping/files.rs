@@ -12,12 +12,15 @@ pub(crate) fn write_new_file(path: &Path, text: &str) -> Result<(), String> {
     use std::io::Write;
     if let Some(outbox) = super::outbox::installed() {
         let rel = outbox.inside(path)?;
-        let item = super::outbox::Item::File {
+        // Inside the participant's folder (the server checks the name against the folder's:
+        // `experiment::participant_folder::check_upload`).
+        if rel.is_empty() || rel.starts_with('/') || rel.split('/').any(|p| p.is_empty() || p == "..") {
+            return Err(format!("{}: not a file inside the participant's folder", path.display()));
+        }
+        outbox.push(super::outbox::Item::File {
             path: rel,
             text: text.to_string(),
-        };
-        item.check_names()?;
-        outbox.push(item);
+        });
         return Ok(());
     }
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {

@@ -8,7 +8,8 @@
 //! them puts an [`Item`] in it instead of touching the disk, with the bytes the file would
 //! get. The page's script takes the items ([`Outbox::take`]) and uploads them in order;
 //! the server applies each to the participant's folder with the native writers, so the
-//! folder is the one `mbsc report --in` reads. While a trial is flown its ticks leave in
+//! folder is the one `mbsc report --in` reads (the names an upload may use are the
+//! participant folder's: `experiment::participant_folder::check_upload`). While a trial is flown its ticks leave in
 //! chunks of at most [`super::writer::SYNC_EVERY`] of flight, as a person's recording is synced
 //! to the disk; when the page is closed, [`Outbox::abort_in_flight`] gives the trial's last
 //! ticks and its row as the native game writes it at exit (`aborted`, the program ended).
@@ -44,58 +45,92 @@ pub enum Item {
     SetAside { part: String, attempt: String },
 }
 
-/// The parts of a participant's folder a page may write.
-pub const PARTS: [&str; 3] = ["intro", "nonlinear", "linear"];
-
-/// The files a page may write once, besides the Individual model's time-stamped names.
-pub const FILES: [&str; 4] = [
-    "participant.ron",
-    "models/individual.ron",
-    "models/general.ron",
-    "models/expert.ron",
-];
-
-/// `free-play-20261221-233405` or `free-play-20261221-233405-2`; `individual-<stamp>.ron`.
-fn is_stamped(name: &str, prefix: &str, suffix: &str) -> bool {
-    let Some(rest) = name
-        .strip_prefix(prefix)
-        .and_then(|r| r.strip_suffix(suffix))
-    else {
-        return false;
-    };
-    let (stamp, n) = rest.split_at(rest.len().min(15));
-    stamp.len() == 15
-        && stamp
-            .char_indices()
-            .all(|(i, c)| if i == 8 { c == '-' } else { c.is_ascii_digit() })
-        && (n.is_empty()
-            || n.strip_prefix('-')
-                .is_some_and(|d| !d.is_empty() && d.len() <= 3 && d.chars().all(|c| c.is_ascii_digit())))
+/// What an upload is, whatever it holds: `open/RUN`, `started/RUN/TRIAL`,
+/// `steps/RUN/TRIAL/FROM`, `trial/RUN/TRIAL`, `file/PATH`, `aside/PART/ATTEMPT`. A second
+/// upload with the same key is a repeat (acknowledged when its content is the same, refused
+/// when it is not). The one grammar of the keys: the page's items make them ([`Item::key`]),
+/// and the study server's ledger writes and reads them back (`Display`, `FromStr`).
+#[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum ItemKey {
+    Open { run: String },
+    Started { run: String, trial: u32 },
+    Steps { run: String, trial: u32, from: u32 },
+    Trial { run: String, trial: u32 },
+    File { path: String },
+    Aside { part: String, attempt: String },
 }
 
-/// Whether `run` names a run folder a page may write: a part, or a free play's folder.
-pub fn is_run_name(run: &str) -> bool {
-    PARTS.contains(&run) || is_stamped(run, "free-play-", "")
+impl ItemKey {
+    /// The run folder (or the part moved aside) it writes to; `None` for a file.
+    pub fn run(&self) -> Option<&str> {
+        match self {
+            ItemKey::Open { run }
+            | ItemKey::Started { run, .. }
+            | ItemKey::Steps { run, .. }
+            | ItemKey::Trial { run, .. } => Some(run),
+            ItemKey::Aside { part, .. } => Some(part),
+            ItemKey::File { .. } => None,
+        }
+    }
 }
 
-/// Whether `path` names a file a page may write once.
-pub fn is_file_name(path: &str) -> bool {
-    FILES.contains(&path) || is_stamped(path, "models/individual-", ".ron")
+impl std::fmt::Display for ItemKey {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ItemKey::Open { run } => write!(f, "open/{run}"),
+            ItemKey::Started { run, trial } => write!(f, "started/{run}/{trial}"),
+            ItemKey::Steps { run, trial, from } => write!(f, "steps/{run}/{trial}/{from}"),
+            ItemKey::Trial { run, trial } => write!(f, "trial/{run}/{trial}"),
+            ItemKey::File { path } => write!(f, "file/{path}"),
+            ItemKey::Aside { part, attempt } => write!(f, "aside/{part}/{attempt}"),
+        }
+    }
+}
+
+impl std::str::FromStr for ItemKey {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad = || format!("`{s}` is not an upload's key");
+        let n = |t: &str| t.parse::<u32>().map_err(|_| bad());
+        let (kind, rest) = s.split_once('/').ok_or_else(bad)?;
+        if rest.is_empty() {
+            return Err(bad());
+        }
+        if kind == "file" {
+            return Ok(ItemKey::File { path: rest.to_string() });
+        }
+        let f: Vec<&str> = rest.split('/').collect();
+        if f.iter().any(|p| p.is_empty()) {
+            return Err(bad());
+        }
+        let run = |r: &str| r.to_string();
+        Ok(match (kind, f.as_slice()) {
+            ("open", [r]) => ItemKey::Open { run: run(r) },
+            ("started", [r, t]) => ItemKey::Started { run: run(r), trial: n(t)? },
+            ("steps", [r, t, from]) => ItemKey::Steps { run: run(r), trial: n(t)?, from: n(from)? },
+            ("trial", [r, t]) => ItemKey::Trial { run: run(r), trial: n(t)? },
+            ("aside", [p, a]) => ItemKey::Aside { part: run(p), attempt: run(a) },
+            _ => return Err(bad()),
+        })
+    }
 }
 
 impl Item {
-    /// What the upload is, whatever it holds: a second upload with the same key is a repeat
-    /// (acknowledged when its content is the same, refused when it is not).
-    pub fn key(&self) -> String {
+    /// What the upload is ([`ItemKey`]).
+    pub fn key(&self) -> ItemKey {
         match self {
-            Item::Open { run } => format!("open/{run}"),
-            Item::Started { run, trial, .. } => format!("started/{run}/{trial}"),
+            Item::Open { run } => ItemKey::Open { run: run.clone() },
+            Item::Started { run, trial, .. } => ItemKey::Started { run: run.clone(), trial: *trial },
             Item::Steps {
                 run, trial, from, ..
-            } => format!("steps/{run}/{trial}/{from}"),
-            Item::Trial { run, trial, .. } => format!("trial/{run}/{trial}"),
-            Item::File { path, .. } => format!("file/{path}"),
-            Item::SetAside { part, attempt } => format!("aside/{part}/{attempt}"),
+            } => ItemKey::Steps { run: run.clone(), trial: *trial, from: *from },
+            Item::Trial { run, trial, .. } => ItemKey::Trial { run: run.clone(), trial: *trial },
+            Item::File { path, .. } => ItemKey::File { path: path.clone() },
+            Item::SetAside { part, attempt } => ItemKey::Aside {
+                part: part.clone(),
+                attempt: attempt.clone(),
+            },
         }
     }
 
@@ -113,33 +148,6 @@ impl Item {
     pub fn hash(&self) -> String {
         let json = serde_json::to_string(self).expect("an item serialises");
         blake3::hash(json.as_bytes()).to_hex().to_string()
-    }
-
-    /// Whether its names stay inside the participant's folder (the run, file and part names
-    /// the game writes, nothing else).
-    pub fn check_names(&self) -> Result<(), String> {
-        let ok = match self {
-            Item::Open { run }
-            | Item::Started { run, .. }
-            | Item::Steps { run, .. }
-            | Item::Trial { run, .. } => is_run_name(run),
-            Item::File { path, .. } => is_file_name(path),
-            Item::SetAside { part, attempt } => {
-                PARTS.contains(&part.as_str())
-                    && !attempt.is_empty()
-                    && attempt.len() <= 64
-                    && attempt.chars().all(|c| c.is_ascii_alphanumeric() || c == '-')
-            }
-        };
-        if ok {
-            Ok(())
-        } else {
-            Err(format!(
-                "{}: not a name a participant's recording has (a run folder, one of {}, or a part moved aside)",
-                self.key(),
-                FILES.join(", ")
-            ))
-        }
     }
 }
 
@@ -357,27 +365,24 @@ mod tests {
     use super::*;
 
     #[test]
-    fn names_stay_inside_the_participants_folder() {
-        for ok in ["intro", "linear", "nonlinear", "free-play-20261221-233405", "free-play-20261221-233405-2"] {
-            assert!(is_run_name(ok), "{ok}");
+    fn an_uploads_key_reads_back_as_it_was_written() {
+        let keys = [
+            "open/intro",
+            "started/nonlinear/12",
+            "steps/linear/3/120",
+            "trial/free-play-20261221-233405/0",
+            "file/models/individual-20261221-233405.ron",
+            "aside/intro/a1-b2",
+        ];
+        for k in keys {
+            let key: ItemKey = k.parse().unwrap();
+            assert_eq!(key.to_string(), k);
         }
-        for bad in ["", "..", "../x", "intro/..", "free-play-", "free-play-2026122a-233405", "models", "/etc", "intro-interrupted-1"] {
-            assert!(!is_run_name(bad), "{bad}");
+        for bad in ["", "open", "open/", "started/intro", "steps/intro/x/0", "trial/intro/1/2", "done/x"] {
+            assert!(bad.parse::<ItemKey>().is_err(), "{bad}");
         }
-        assert!(is_file_name("models/individual-20261221-233405.ron"));
-        for bad in ["models/../../x.ron", "participant.ron/..", "models/x.ron", "steps.csv"] {
-            assert!(!is_file_name(bad), "{bad}");
-        }
-        let aside = |part: &str, attempt: &str| {
-            Item::SetAside {
-                part: part.into(),
-                attempt: attempt.into(),
-            }
-            .check_names()
-        };
-        assert!(aside("intro", "a1-b2").is_ok());
-        assert!(aside("intro", "../x").is_err());
-        assert!(aside("models", "a").is_err());
+        let item = Item::Steps { run: "linear".into(), trial: 3, from: 120, lines: String::new() };
+        assert_eq!(item.key(), "steps/linear/3/120".parse().unwrap());
     }
 
     #[test]
@@ -385,7 +390,7 @@ mod tests {
         let o = Outbox::default();
         let mut row = TrialRow::<f32>::blank();
         row.trial = 3;
-        o.begin_trial("intro", row.clone(), "start\n".into());
+        o.begin_trial("linear", row.clone(), "start\n".into());
         o.step(b"a\n");
         o.step(b"b\n");
         o.send_steps();
@@ -407,18 +412,18 @@ mod tests {
     #[test]
     fn keys_name_the_upload_and_hashes_its_content() {
         let a = Item::Trial {
-            run: "intro".into(),
+            run: "linear".into(),
             trial: 2,
             row: "x\n".into(),
         };
         let b = Item::Trial {
-            run: "intro".into(),
+            run: "linear".into(),
             trial: 2,
             row: "y\n".into(),
         };
         assert_eq!(a.key(), b.key());
         assert_ne!(a.hash(), b.hash());
         let json = serde_json::to_string(&a).unwrap();
-        assert_eq!(json, r#"{"kind":"trial","run":"intro","trial":2,"row":"x\n"}"#);
+        assert_eq!(json, r#"{"kind":"trial","run":"linear","trial":2,"row":"x\n"}"#);
     }
 }

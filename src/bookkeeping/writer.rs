@@ -168,7 +168,9 @@ impl RunWriter {
     /// `outbox` ([`Durability::Remote`]).
     pub fn remote(outbox: Outbox, dir: &Path) -> Result<Self, String> {
         let run = outbox.inside(dir)?;
-        if !outbox::is_run_name(&run) {
+        // One folder inside the participant's (the server checks its name against the
+        // participant folder's: `experiment::participant_folder::check_upload`).
+        if run.is_empty() || run.contains(['/', '\\']) || run.starts_with('.') {
             return Err(format!(
                 "{}: not a run folder a recording sends",
                 dir.display()
@@ -185,6 +187,23 @@ impl RunWriter {
             last_sync: Instant::now(),
             rows: 0,
         })
+    }
+
+    /// A person's recording going on in run folder `dir`, which the study server already
+    /// holds (a page reloaded mid-part, `session::going_on`): it is not opened again, and its
+    /// trials follow those recorded.
+    pub fn go_on_remote(dir: &Path) -> Result<Self, String> {
+        let outbox = outbox::installed().ok_or_else(|| {
+            format!(
+                "{}: only a page goes on with a recorded run folder (the study server holds it)",
+                dir.display()
+            )
+        })?;
+        let mut w = Self::remote(outbox, dir)?;
+        if let Store::Remote { opened, .. } = &mut w.store {
+            *opened = true;
+        }
+        Ok(w)
     }
 
     /// A fresh folder under `root` named after the current UTC time (see [`fresh_dir`]), for

@@ -54,23 +54,45 @@ pub(crate) struct BatchChoices {
     pub(crate) packing: Packing,
 }
 
+/// Where a run of `study`, `compare`, `power` or `calibrate` goes, one definition for all four
+/// ([`TargetArgs::target`] gives the experiment layer's `RunTarget`).
+#[derive(Args, Debug, Clone)]
+pub(crate) struct TargetArgs {
+    /// Output folder, which shards share (a participant's folder is never overwritten).
+    /// Default: a new `runs/<command>-<UTC time>` folder.
+    #[arg(long)]
+    pub(crate) out: Option<PathBuf>,
+    /// `I/M`: this process's share of the run: the items with index % M == I (a study's
+    /// participants, a comparison's pilots, the participants then the peers, a power run's
+    /// replicates, each generation's candidates of a calibration, whose optimiser state is
+    /// replayed from the folder's evaluations).
+    #[arg(long)]
+    pub(crate) shard: Option<Shard>,
+    /// Finish a stopped run in --out: keep its whole items, redo the others (the same files as
+    /// an uninterrupted run).
+    #[arg(long, requires = "out")]
+    pub(crate) resume: bool,
+}
+
+impl TargetArgs {
+    /// The run's target for `command` (`--out`, or a new folder under `runs/`).
+    pub(crate) fn target(&self, command: &str) -> Result<crate::experiment::RunTarget, String> {
+        Ok(crate::experiment::RunTarget {
+            out: super::out_or_fresh(self.out.as_ref(), command)?,
+            shard: self.shard.unwrap_or_default(),
+            resume: self.resume,
+        })
+    }
+}
+
 #[derive(Args, Debug, Clone)]
 pub(crate) struct StudyArgs {
     #[arg(long, allow_negative_numbers = true, default_value_t = 16)]
     pub(crate) participants: usize,
     #[command(flatten)]
     pub(crate) choices: StudyChoices,
-    /// Output folder (shards may share it; a participant's folder is never overwritten).
-    /// Default: a new `runs/study-<UTC time>` folder.
-    #[arg(long)]
-    pub(crate) out: Option<PathBuf>,
-    /// `I/M`: run only the participants with index % M == I.
-    #[arg(long)]
-    pub(crate) shard: Option<Shard>,
-    /// Finish a killed study in --out: keep its whole participants, redo the others (the same
-    /// files as an uninterrupted run).
-    #[arg(long, requires = "out")]
-    pub(crate) resume: bool,
+    #[command(flatten)]
+    pub(crate) target: TargetArgs,
 }
 
 #[derive(Args, Debug, Clone)]
@@ -88,15 +110,8 @@ pub(crate) struct PowerArgs {
     pub(crate) replicates: u32,
     #[command(flatten)]
     pub(crate) choices: StudyChoices,
-    /// Output folder (shards may share it). Default: a new `runs/power-<UTC time>` folder.
-    #[arg(long)]
-    pub(crate) out: Option<PathBuf>,
-    /// `I/M`: run only the replicates with index % M == I.
-    #[arg(long)]
-    pub(crate) shard: Option<Shard>,
-    /// Finish a stopped run in --out (the replicate in flight is run again).
-    #[arg(long, requires = "out")]
-    pub(crate) resume: bool,
+    #[command(flatten)]
+    pub(crate) target: TargetArgs,
 }
 
 #[derive(Args, Debug, Clone)]
@@ -120,15 +135,8 @@ pub(crate) struct CompareArgs {
     pub(crate) peers: Vec<PeerChoice>,
     #[command(flatten)]
     pub(crate) choices: StudyChoices,
-    /// Output folder (shards may share it). Default: a new `runs/compare-<UTC time>` folder.
-    #[arg(long)]
-    pub(crate) out: Option<PathBuf>,
-    /// `I/M`: fly only the pilots with index % M == I (the participants, then the peers).
-    #[arg(long)]
-    pub(crate) shard: Option<Shard>,
-    /// Finish a stopped comparison in --out: keep its whole pilots, redo the others.
-    #[arg(long, requires = "out")]
-    pub(crate) resume: bool,
+    #[command(flatten)]
+    pub(crate) target: TargetArgs,
 }
 
 #[derive(Args, Debug, Clone)]
@@ -164,13 +172,8 @@ pub(crate) struct CalibrateArgs {
     pub(crate) threads: Option<u16>,
     #[command(flatten)]
     pub(crate) batching: BatchChoices,
-    /// Output folder (shards share it). Default: a new `runs/calibrate-<UTC time>` folder.
-    #[arg(long)]
-    pub(crate) out: Option<PathBuf>,
-    /// `I/M`: fly only the candidates with index % M == I of each generation (a job array's
-    /// task); the optimiser's state is replayed from the folder's evaluations.
-    #[arg(long)]
-    pub(crate) shard: Option<Shard>,
+    #[command(flatten)]
+    pub(crate) target: TargetArgs,
     /// With --shard: wait for the other shards' candidates of each generation and go on to the
     /// end, instead of stopping after this shard's part of one generation.
     #[arg(long, requires = "shard")]
@@ -179,9 +182,6 @@ pub(crate) struct CalibrateArgs {
     /// naming the missing ones (a stopped shard's work is then finished with --resume).
     #[arg(long, requires = "wait", default_value_t = crate::experiment::wait::DEFAULT_WAIT_SECONDS, value_parser = clap::value_parser!(u64).range(1..))]
     pub(crate) wait_timeout: u64,
-    /// Finish a stopped calibration in --out (the candidates in flight are flown again).
-    #[arg(long, requires = "out")]
-    pub(crate) resume: bool,
 }
 
 #[derive(Args, Debug, Clone)]

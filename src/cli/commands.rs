@@ -11,7 +11,7 @@ use crate::config::Condition;
 use crate::config::Named;
 use crate::input::roster::{PilotChoice, ScriptedPilot};
 use crate::learning::model_file::LearnedModel;
-use crate::experiment::{RunTarget, Shard, Wait};
+use crate::experiment::Wait;
 use crate::study::participant::chosen_pilot;
 use crate::study::spec::{ExpertModel, StudySetup, StudySpec};
 use crate::terminal::say;
@@ -119,20 +119,6 @@ fn study_setup(c: &StudyChoices, default_variants: StudyVariants) -> Result<Stud
     Ok(setup)
 }
 
-/// Where a run goes: `--out` (or a new folder under `runs/`), `--shard`, `--resume`.
-fn target(
-    out: Option<&std::path::PathBuf>,
-    command: &str,
-    shard: Option<Shard>,
-    resume: bool,
-) -> Result<RunTarget, String> {
-    Ok(RunTarget {
-        out: out_or_fresh(out, command)?,
-        shard: shard.unwrap_or_default(),
-        resume,
-    })
-}
-
 /// `mbsc compare`.
 pub(crate) fn compare(a: &CompareArgs) -> Result<(), String> {
     use crate::study::compare::{self, CompareSpec, PEERS};
@@ -152,7 +138,7 @@ pub(crate) fn compare(a: &CompareArgs) -> Result<(), String> {
         return Err("mbsc compare takes --rules (a list), not --rule".into());
     }
     let rules = if a.rules.is_empty() {
-        crate::analysis::compare::all_rules()
+        crate::analysis::rule_comparison::all_rules()
     } else {
         let mut seen = Vec::new();
         for r in &a.rules {
@@ -178,7 +164,7 @@ pub(crate) fn compare(a: &CompareArgs) -> Result<(), String> {
     if setup.variants.len() != 1 {
         return Err("mbsc compare flies one variant: --variant nonlinear or linear".into());
     }
-    let target = target(a.out.as_ref(), "compare", a.shard, a.resume)?;
+    let target = a.target.target("compare")?;
     let out = target.out.clone();
     let spec = CompareSpec {
         study: StudySpec::new(setup, a.participants, a.choices.seed, target),
@@ -209,8 +195,8 @@ pub(crate) fn compare(a: &CompareArgs) -> Result<(), String> {
         return Ok(());
     }
     let command = compare_command(a, &spec);
-    let c = crate::analysis::compare::analyse(&spec)?;
-    crate::analysis::compare::write(&c, &out, &command)?;
+    let c = crate::analysis::rule_comparison::analyse(&spec)?;
+    crate::analysis::rule_comparison::write(&c, &out, &command)?;
     say(&format!("wrote {}", out.join("compare.md").display()));
     say("\n");
     Ok(())
@@ -251,7 +237,7 @@ pub(crate) fn power(a: &PowerArgs) -> Result<(), String> {
         ));
     }
     let setup = study_setup(&a.choices, StudyVariants::Both)?;
-    let target = target(a.out.as_ref(), "power", a.shard, a.resume)?;
+    let target = a.target.target("power")?;
     let out = target.out.clone();
     let spec = crate::sweep::power::PowerSpec {
         setup,
@@ -302,7 +288,7 @@ pub(crate) fn calibrate(a: &CalibrateArgs) -> Result<(), String> {
         batching: a.batching.clone(),
     };
     let setup = study_setup(&choices, StudyVariants::Nonlinear)?;
-    let target = target(a.out.as_ref(), "calibrate", a.shard, a.resume)?;
+    let target = a.target.target("calibrate")?;
     let out = target.out.clone();
     let spec = crate::sweep::calibrate::CalibrateSpec {
         setup,
@@ -344,7 +330,7 @@ pub(crate) fn study(a: &StudyArgs) -> Result<(), String> {
         ));
     }
     let setup = study_setup(&a.choices, StudyVariants::Nonlinear)?;
-    let target = target(a.out.as_ref(), "study", a.shard, a.resume)?;
+    let target = a.target.target("study")?;
     let (out, shard) = (target.out.clone(), target.shard);
     let spec = StudySpec::new(setup, a.participants, a.choices.seed, target);
     let novices = spec.protocol().general_novices;

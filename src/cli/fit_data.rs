@@ -9,7 +9,7 @@ use super::values::PhaseChoice;
 use crate::bookkeeping::log::{STEPS_FILE, TRIALS_FILE};
 use crate::bookkeeping::files::write_new_file;
 use crate::bookkeeping::run_folder::read_run_folder;
-use crate::config::{Named, Variant};
+use crate::config::Variant;
 use crate::learning::data::{Trajectory, read_trajectories};
 use crate::learning::hstep::horizon_errors;
 use crate::learning::model_file::LearnedModel;
@@ -67,9 +67,9 @@ fn run_folders(path: &Path) -> Result<Option<Vec<PathBuf>>, String> {
     if path.join(STEPS_FILE).is_file() {
         return Ok(Some(vec![path.to_path_buf()]));
     }
-    let runs: Vec<PathBuf> = std::iter::once("intro")
-        .chain(Variant::VARIANTS.iter().map(|v| v.as_str()))
-        .map(|r| path.join(r))
+    let folder = crate::experiment::ParticipantFolder::at(path);
+    let runs: Vec<PathBuf> = std::iter::once(folder.intro())
+        .chain(Variant::VARIANTS.iter().map(|&v| folder.session(v)))
         .filter(|d| d.join(STEPS_FILE).is_file())
         .collect();
     if runs.is_empty() {

@@ -26,7 +26,7 @@ use crate::config::Variant;
 use crate::config::learning::NS;
 use crate::config::online::{GateTick, SampleInput};
 use crate::learning::data::is_reset;
-use crate::physics::lander::{main_power, side_power};
+use crate::physics::lander_body::{main_power, side_power};
 use crate::learning::koopman::{Koopman, OnlineKoopman};
 use crate::schedule::TickSet;
 use crate::seed;
@@ -200,57 +200,107 @@ fn learn_one(
     planner: &mut ActivePlanner,
     samples: &mut OnlineSamples,
 ) {
-    let online = &scene.online;
-    // The control a sample pairs with its transition (`online.sample_input`).
-    let u = match online.sample_input {
-        SampleInput::Raw => human.u,
-        SampleInput::Applied | SampleInput::AppliedEveryTick => applied.u,
-    };
-    let x = obs.prev;
-    let admitted_now = match online.sample_input {
-        SampleInput::AppliedEveryTick => true,
-        _ => applied.admitted.iter().any(|a| *a),
-    };
-    let prev = l.pending.take();
-    let jump = prev.is_some_and(|p| is_reset(&p.x, &x, scene.learning.reset_jump));
-    if let Some(p) = prev
-        && p.trial == trial.index
-        && !jump
-        && !p.after_reset
-        // Which tick's verdict gates the sample (`online.gate`).
-        && match online.gate {
-            GateTick::Made => p.admitted,
-            GateTick::Next => admitted_now,
-        }
-    {
-        let basis = l.variant.basis();
-        basis.eval(&p.x, &p.u, &mut l.psi.0);
-        basis.eval(&x, &u, &mut l.psi.1);
-        let z = l.learner.model.predict_psi_x(&l.psi.0);
-        l.last_one_step_error = Some((z[0] - x[0]).hypot(z[1] - x[1]));
-        l.learner.update(&l.psi.0, &l.psi.1);
-        if let Some(h) = l.handover.as_mut() {
-            Basis::Linear.eval(&p.x, &p.u, &mut l.psi_linear.0);
-            Basis::Linear.eval(&x, &u, &mut l.psi_linear.1);
-            h.update(&l.psi_linear.0, &l.psi_linear.1);
-        }
-        l.updates += 1;
-        let mut counts = samples.of(trial.index);
-        counts.learned += 1;
-        for (n, cut) in counts.cut.iter_mut().zip(p.cut) {
-            *n += u32::from(cut);
-        }
-        *samples = counts;
-        if let Some(pl) = planner.0.as_mut() {
-            pl.set_model(&l.learner.model, l.handover.as_ref().map(|h| &h.model));
-        }
-    }
-    l.pending = Some(Pending {
+    let tick = Tick {
         trial: trial.index,
-        x,
-        u,
-        admitted: admitted_now,
-        cut: thrust_cut(scene, human.u, applied.u),
-        after_reset: jump && online.reset_skips_next,
-    });
+        x: obs.prev,
+        raw: human.u,
+        applied: applied.u,
+        admitted: applied.admitted,
+    };
+    let Some(cut) = l.learn_tick(scene, &tick) else {
+        return;
+    };
+    let mut counts = samples.of(trial.index);
+    counts.learned += 1;
+    for (n, cut) in counts.cut.iter_mut().zip(cut) {
+        *n += u32::from(cut);
+    }
+    *samples = counts;
+    if let Some(pl) = planner.0.as_mut() {
+        pl.set_model(&l.learner.model, l.handover.as_ref().map(|h| &h.model));
+    }
+}
+
+/// What the learner sees of one flying tick: the state before it (`Observation::prev`), the
+/// human's raw input, the control applied and MDA's verdict per axis. A row of `steps.csv`
+/// holds the same (`session::going_on` reads it back), so a recorded session can be learned
+/// again.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tick {
+    pub trial: u32,
+    pub x: [f64; NS],
+    pub raw: [f64; 2],
+    pub applied: [f64; 2],
+    pub admitted: [bool; 2],
+}
+
+impl OnlineLearner {
+    /// Tick `t` of a flight under Online: learns the transition into it when the scene's rules
+    /// admit it (module text), and keeps it pending for the next. Returns the learned sample's
+    /// thrust cuts ([`thrust_cut`]) when one was learned.
+    pub fn learn_tick(&mut self, scene: &SceneConfig, t: &Tick) -> Option<[bool; 2]> {
+        let online = &scene.online;
+        // The control a sample pairs with its transition (`online.sample_input`).
+        let u = match online.sample_input {
+            SampleInput::Raw => t.raw,
+            SampleInput::Applied | SampleInput::AppliedEveryTick => t.applied,
+        };
+        let x = t.x;
+        let admitted_now = match online.sample_input {
+            SampleInput::AppliedEveryTick => true,
+            _ => t.admitted.iter().any(|a| *a),
+        };
+        let prev = self.pending.take();
+        let jump = prev.is_some_and(|p| is_reset(&p.x, &x, scene.learning.reset_jump));
+        let mut learned = None;
+        if let Some(p) = prev
+            && p.trial == t.trial
+            && !jump
+            && !p.after_reset
+            // Which tick's verdict gates the sample (`online.gate`).
+            && match online.gate {
+                GateTick::Made => p.admitted,
+                GateTick::Next => admitted_now,
+            }
+        {
+            let basis = self.variant.basis();
+            basis.eval(&p.x, &p.u, &mut self.psi.0);
+            basis.eval(&x, &u, &mut self.psi.1);
+            let z = self.learner.model.predict_psi_x(&self.psi.0);
+            self.last_one_step_error = Some((z[0] - x[0]).hypot(z[1] - x[1]));
+            self.learner.update(&self.psi.0, &self.psi.1);
+            if let Some(h) = self.handover.as_mut() {
+                Basis::Linear.eval(&p.x, &p.u, &mut self.psi_linear.0);
+                Basis::Linear.eval(&x, &u, &mut self.psi_linear.1);
+                h.update(&self.psi_linear.0, &self.psi_linear.1);
+            }
+            self.updates += 1;
+            learned = Some(p.cut);
+        }
+        self.pending = Some(Pending {
+            trial: t.trial,
+            x,
+            u,
+            admitted: admitted_now,
+            cut: thrust_cut(scene, t.raw, t.applied),
+            after_reset: jump && online.reset_skips_next,
+        });
+        learned
+    }
+
+    /// The learner a session had after `trials` (each its flying ticks, in the order flown):
+    /// a naive one from `seed`, as [`OnlineLearner::new`], taught each tick again. A page that
+    /// goes on with an interrupted session (`session::going_on`) rebuilds its Online model so.
+    pub fn relearned(scene: &SceneConfig, variant: Variant, seed: u64, trials: &[Vec<Tick>]) -> Self {
+        let mut l = Self::new(scene, variant, seed);
+        for ticks in trials {
+            // Between trials the learner holds nothing pending, as in flight (`learn`).
+            l.pending = None;
+            for t in ticks {
+                l.learn_tick(scene, t);
+            }
+        }
+        l.pending = None;
+        l
+    }
 }

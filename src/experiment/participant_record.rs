@@ -11,21 +11,7 @@ use crate::config::population::ParticipantParams;
 use crate::config::{Condition, InputConfig, ProtocolConfig};
 use crate::learning::model_file::ModelSource;
 use serde::{Deserialize, Serialize};
-use std::path::{Path, PathBuf};
-
-/// The record's file name.
-pub(crate) const PARTICIPANT_FILE: &str = "participant.ron";
-
-/// A participant's folder under a study or sessions root: `root/name` (a person's ID, or a
-/// simulated participant's [`simulated_name`]).
-pub(crate) fn participant_dir(root: &Path, name: &str) -> PathBuf {
-    root.join(name)
-}
-
-/// The folder name of simulated participant `q`: `participant-07`.
-pub(crate) fn simulated_name(q: usize) -> String {
-    format!("participant-{q:02}")
-}
+use std::path::Path;
 
 /// A model as a person's record names it: where it was read, and its content.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -114,7 +100,7 @@ pub(crate) enum ParticipantKind {
 impl ParticipantRecord {
     /// `dir/participant.ron`, or why it cannot be read.
     pub(crate) fn read(dir: &Path) -> Result<Self, String> {
-        let file = dir.join(PARTICIPANT_FILE);
+        let file = super::ParticipantFolder::at(dir).record();
         let text = std::fs::read_to_string(&file)
             .map_err(|e| format!("cannot read {}: {e}", file.display()))?;
         Self::parse(&text).map_err(|e| format!("{}: {e}", file.display()))
@@ -134,7 +120,7 @@ impl ParticipantRecord {
 
     /// Writes `dir/participant.ron`, which must not exist yet.
     pub(crate) fn write(&self, dir: &Path) -> Result<(), String> {
-        crate::bookkeeping::files::write_new_file(&dir.join(PARTICIPANT_FILE), &self.to_ron_string()?)
+        crate::bookkeeping::files::write_new_file(&super::ParticipantFolder::at(dir).record(), &self.to_ron_string()?)
     }
 
     pub(crate) fn kind(&self) -> ParticipantKind {
@@ -241,7 +227,7 @@ mod tests {
     individual_model: (
         from: "model-sources/N01/models/individual.ron",
         file: Some((
-            file: "individual.ron",
+            file: "individual-20261220-101010.ron",
             blake3: "2e47f654",
         )),
     ),

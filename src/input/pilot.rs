@@ -4,7 +4,7 @@
 //! main engine's thrust per tick and the side engines' threshold, as a practised pilot does.
 
 use crate::config::SceneConfig;
-use crate::physics::lander;
+use crate::physics::lander_body;
 
 /// A pilot: something that turns the observed state into stick positions.
 pub trait Pilot: Send + Sync {
@@ -100,7 +100,7 @@ impl Expert {
             name: name.to_string(),
             target,
             gains: ExpertGains::default(),
-            main_accel: impulse / lander::lander_mass(cfg) / cfg.physics.dt,
+            main_accel: impulse / lander_body::lander_mass(cfg) / cfg.physics.dt,
             gravity: -cfg.world.gravity,
         }
     }

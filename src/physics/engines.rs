@@ -1,6 +1,6 @@
 //! Engines: the applied control becomes one impulse on the hull per physics step (SPEC 1).
 
-use super::lander::{self, Dispersion, EngineImpulse};
+use super::lander_body::{self, Dispersion, EngineImpulse};
 use super::world::{Hull, HullFrame, HullPose, TrialRng};
 use crate::lander::OfLander;
 use crate::schedule::TickSet;
@@ -70,11 +70,11 @@ fn fire(
         }
         let (pos, angle) = (hull.position, hull.angle);
         let u = applied.u;
-        let main = lander::main_engine(&scene, pos, angle, u[0], d);
-        let side = lander::side_engine(&scene, pos, angle, u[1], d);
-        let side_power = lander::side_power(u[1], scene.engines.side_threshold);
+        let main = lander_body::main_engine(&scene, pos, angle, u[0], d);
+        let side = lander_body::side_engine(&scene, pos, angle, u[1], d);
+        let side_power = lander_body::side_power(u[1], scene.engines.side_threshold);
         *firing = EngineFiring {
-            main_power: lander::main_power(u[0]).unwrap_or(0.0),
+            main_power: lander_body::main_power(u[0]).unwrap_or(0.0),
             side_dir: side_power.map_or(0.0, |p| p.0),
             side_power: side_power.map_or(0.0, |p| p.1),
             main,
@@ -84,7 +84,7 @@ fn fire(
         // the impulse J enters as the constant force J / dt over the one step of this tick,
         // which changes the momentum by exactly J. Written every tick: zero when no engine
         // fires.
-        let c = lander::rotate(frame.0.center_of_mass, angle);
+        let c = lander_body::rotate(frame.0.center_of_mass, angle);
         let com = Vec2::new((pos[0] + c[0]) as f32, (pos[1] + c[1]) as f32);
         let per_step = 1.0 / scene.physics.dt;
         let mut total = ExternalForce::default();

@@ -3,7 +3,7 @@
 
 use crate::config::{LegModel, SceneConfig};
 use crate::lander::OfLander;
-use crate::physics::lander::{self, V2};
+use crate::physics::lander_body::{self, V2};
 use crate::physics::rapier::{LanderPhysics, Staged, rank};
 use crate::schedule::TickSet;
 use crate::seed;
@@ -21,9 +21,9 @@ use rand_chacha::ChaCha8Rng;
 pub struct Hull;
 
 /// The hull body's centroid and centre of mass for this trial's scene (see
-/// [`lander::BodyFrame`]), so the tick does not recompute them.
+/// [`lander_body::BodyFrame`]), so the tick does not recompute them.
 #[derive(Component, Debug, Clone, Copy)]
-pub struct HullFrame(pub lander::BodyFrame);
+pub struct HullFrame(pub lander_body::BodyFrame);
 
 /// Where the hull was after the last step, as the tick reads it: its position, m, and its angle
 /// from the x axis, rad, as f64s of the f32 pose Rapier gives it. The observer writes it after
@@ -114,8 +114,8 @@ fn spawn_trial(
             commands.entity(e).despawn();
         }
         let mut rng = seed::stream(trial.seed, seed::WORLD_STREAM);
-        let points = lander::terrain_points(&scene, &mut rng);
-        let start = lander::draw_start(&scene, &mut rng);
+        let points = lander_body::terrain_points(&scene, &mut rng);
+        let start = lander_body::draw_start(&scene, &mut rng);
         // Each part is the lander's, in the lander's own Rapier world.
         let part = (OfLander(lander), RapierContextEntityLink(physics.0));
         spawn_terrain(&mut commands, &scene, &points, part);
@@ -193,15 +193,15 @@ fn spawn_lander(commands: &mut Commands, scene: &SceneConfig, start: &StartDraw,
         Transform::from_xyz(p[0] as f32, p[1] as f32, 0.0)
             .with_rotation(Quat::from_rotation_z(a as f32))
     };
-    let verts: Vec<Vec2> = lander::hull_vertices(scene).into_iter().map(v).collect();
+    let verts: Vec<Vec2> = lander_body::hull_vertices(scene).into_iter().map(v).collect();
     // The start force acts during the first step (the engines replace it from the next tick),
     // on the hull's centre of mass as Box2D's `ApplyForceToCenter` does: for the rigid lander
     // that is above the body's centre, so the push also turns it.
     let at = |p: V2| {
-        let r = lander::rotate(p, start.angle);
+        let r = lander_body::rotate(p, start.angle);
         v([start.position[0] + r[0], start.position[1] + r[1]])
     };
-    let frame = lander::BodyFrame::of(scene);
+    let frame = lander_body::BodyFrame::of(scene);
     let kick = ExternalForce::at_point(
         v(start.force),
         at(frame.hull_centroid),
@@ -236,7 +236,7 @@ fn spawn_lander(commands: &mut Commands, scene: &SceneConfig, start: &StartDraw,
         // The legs are colliders of the hull's body, fixed where their joints hold them (and
         // despawned with the hull, their parent).
         for i in [-1.0, 1.0] {
-            let (center, angle) = lander::leg_on_hull(scene, i);
+            let (center, angle) = lander_body::leg_on_hull(scene, i);
             commands.spawn((
                 Name::new("Leg"),
                 Leg { i },
@@ -256,7 +256,7 @@ fn spawn_lander(commands: &mut Commands, scene: &SceneConfig, start: &StartDraw,
         return;
     }
     for i in [-1.0, 1.0] {
-        let leg = lander::leg_layout(scene, start.position, start.angle, i);
+        let leg = lander_body::leg_layout(scene, start.position, start.angle, i);
         // Box2D measures the joint angle from the reference angle i * 0.05 (the leg's rest
         // angle on the hull). Rapier's reduced-coordinate joint starts every new joint at
         // coordinate 0 and snaps the leg there, so the joint frame is rotated to make 0 the

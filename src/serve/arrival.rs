@@ -11,7 +11,7 @@ use super::store::{Store, new_token, now_secs};
 use super::study::Ending;
 use crate::config::Variant;
 use crate::experiment::web_record::{Consent, DeviceReport, PlatformIds};
-use crate::session::menu_model::check_participant_id;
+use crate::experiment::participant_folder::check_participant_id;
 use crate::session::recording::{self, RemotePlan};
 use serde::{Deserialize, Serialize};
 
@@ -310,8 +310,8 @@ impl Store {
             }
         };
         self.standing_allows(id, &c)?;
-        let dir = recording::participant_dir(&self.sessions, id);
-        let problems = crate::study::completeness::participant_problems(&dir, &[c.variant]);
+        let dir = crate::experiment::ParticipantFolder::of(&self.sessions, id);
+        let problems = crate::study::completeness::participant_problems(dir.dir(), &[c.variant]);
         if problems.is_empty() {
             Ok(())
         } else {

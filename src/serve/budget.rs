@@ -17,7 +17,7 @@ pub const TRIAL_LINE_BYTES: u64 = 1024;
 /// The files a participant writes once (`participant.ron` and three models) are at most this
 /// each (a 25-observable model is about 60 kB).
 pub const FILE_BYTES: u64 = 256 * 1024;
-/// The files a participant may write once (`bookkeeping::outbox::FILES`) and the models each
+/// The files a participant may write once (`experiment::participant_folder::FILES`) and the models each
 /// session's restart may write again.
 const FILES: u64 = 8;
 

@@ -4,8 +4,11 @@
 //! DATA/sessions` reads what arrived. The experimenter's status page and report are behind a
 //! key of their own (`status`).
 //!
-//! Every refusal is an HTTP status with a one-line JSON `error`, and one line on the server's
-//! standard error; the server keeps serving.
+//! Handlers are axum's: typed extractors (the study's key, the experimenter's, the query, a
+//! JSON body) that reject with a [`Refusal`], and a `Result<_, Refusal>` answer. Every refusal
+//! is an HTTP status with a one-line JSON `error` (and, when it ends a participant's visit,
+//! the study's link for that ending), and one line on the server's standard error, both made
+//! in one layer (`refusals`); the server keeps serving.
 
 pub mod arrival;
 pub mod budget;
@@ -19,16 +22,14 @@ pub mod study;
 
 use crate::bookkeeping::outbox::Item;
 use crate::config::{SceneConfig, Variant};
-use axum::Router;
 use axum::body::Bytes;
-use axum::extract::rejection::BytesRejection;
-use axum::extract::{DefaultBodyLimit, FromRequestParts, Query, State};
+use axum::extract::{DefaultBodyLimit, FromRequest, FromRequestParts, Query, Request, State};
 use axum::http::request::Parts;
-use axum::http::{HeaderMap, Method, StatusCode, Uri};
-use axum::response::{Html, IntoResponse, Response};
+use axum::middleware::Next;
+use axum::response::{Html, IntoResponse, Redirect, Response};
 use axum::routing::{get, post};
+use axum::{Json, Router};
 use serde::{Deserialize, Serialize};
-use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use arrival::{Arrival, PageStart};
@@ -44,7 +45,8 @@ pub struct ServeOptions {
     pub listen: String,
 }
 
-struct App {
+/// What every request of the server shares: the study file, the store, what a page is told.
+pub struct StudyServer {
     cfg: StudyConfig,
     store: Store,
     /// The scene the pages fly, as RON.
@@ -53,7 +55,7 @@ struct App {
     consent: Option<ConsentText>,
 }
 
-type Shared = Arc<App>;
+type Shared = Arc<StudyServer>;
 
 /// What a page gets when it opens (`GET /api/study`): how the participant stands, the
 /// device check's limits and the information sheet.
@@ -92,88 +94,142 @@ struct UploadAnswer {
     applied: Vec<store::Applied>,
 }
 
-fn refuse(method: &Method, uri: &Uri, r: &Refusal, links: Option<&study::Links>) -> Response {
-    // The key is left out of the log line.
-    eprintln!("mbsc serve: {} {} {}: {}", r.status, method, uri.path(), r.why);
-    let status = StatusCode::from_u16(r.status).unwrap_or(StatusCode::INTERNAL_SERVER_ERROR);
-    let mut body = serde_json::json!({ "error": r.why });
-    if let Some(e) = r.ending {
-        body["ending"] = serde_json::to_value(e).expect("an ending serialises");
-        body["link"] = serde_json::to_value(links.and_then(|l| l.of(e))).expect("a link serialises");
-    }
-    (status, axum::Json(body)).into_response()
-}
-
-/// What every handler reads of a request before its own work: the request line (for the log
-/// line of a refusal), the headers (a key may come as an `x-mbsc-…` header) and the query's
-/// parameters (a malformed query is refused).
-struct Ask {
-    method: Method,
-    uri: Uri,
-    headers: HeaderMap,
-    params: Result<HashMap<String, String>, Refusal>,
-}
-
-impl<S: Send + Sync> FromRequestParts<S> for Ask {
-    type Rejection = std::convert::Infallible;
-
-    async fn from_request_parts(parts: &mut Parts, _: &S) -> Result<Self, Self::Rejection> {
-        let params = Query::<HashMap<String, String>>::try_from_uri(&parts.uri)
-            .map(|Query(m)| m)
-            .map_err(|e| Refusal::new(400, format!("malformed query: {e}")));
-        Ok(Ask {
-            method: parts.method.clone(),
-            uri: parts.uri.clone(),
-            headers: parts.headers.clone(),
-            params,
-        })
+/// The one layer every refusal passes: its line on the server's standard error (the request
+/// line, never the key), and the study's link for the end of the visit it means.
+async fn refusals(State(app): State<Shared>, req: Request, next: Next) -> Response {
+    let (method, path) = (req.method().clone(), req.uri().path().to_string());
+    let mut res = next.run(req).await;
+    let Some(r) = res.extensions_mut().remove::<Refusal>() else {
+        return res;
+    };
+    eprintln!("mbsc serve: {} {method} {path}: {}", r.status, r.why);
+    match r.ending {
+        Some(e) => r.with_link(app.cfg.links.of(e)),
+        None => res,
     }
 }
 
-impl Ask {
-    /// The parameters, once the key in `param=` (or the `x-mbsc-PARAM` header) is `expected`.
-    fn keyed(&self, param: &str, expected: &str, whose: &str) -> Result<&HashMap<String, String>, Refusal> {
-        let p = self.params.as_ref().map_err(Clone::clone)?;
-        let given = p.get(param).map(String::as_str).or_else(|| {
-            self.headers
-                .get(format!("x-mbsc-{param}"))
-                .and_then(|v| v.to_str().ok())
-        });
-        match given {
-            None => Err(Refusal::new(401, format!("no {whose} key (`{param}=`)"))),
-            Some(k) if constant_time_eq(k.as_bytes(), expected.as_bytes()) => Ok(p),
-            Some(_) => Err(Refusal::new(403, format!("wrong {whose} key"))),
-        }
+/// A key in `param=` or the `x-mbsc-PARAM` header, checked against `expected`.
+fn keyed<'a>(parts: &Parts, param: &str, expected: &'a str, whose: &str) -> Result<&'a str, Refusal> {
+    #[derive(Deserialize)]
+    struct Keys {
+        study: Option<String>,
+        key: Option<String>,
+    }
+    let q = Query::<Keys>::try_from_uri(&parts.uri)
+        .map_err(|e| Refusal::new(400, format!("malformed query: {}", e.body_text())))?;
+    let given = match param {
+        "study" => q.0.study,
+        _ => q.0.key,
+    };
+    let header = || {
+        parts
+            .headers
+            .get(format!("x-mbsc-{param}"))
+            .and_then(|v| v.to_str().ok())
+    };
+    let given = given.as_deref().or_else(header);
+    match given {
+        None => Err(Refusal::new(401, format!("no {whose} key (`{param}=`)"))),
+        Some(k) if constant_time_eq(k.as_bytes(), expected.as_bytes()) => Ok(expected),
+        Some(_) => Err(Refusal::new(403, format!("wrong {whose} key"))),
+    }
+}
+
+/// A page's request: the study's key (`study=`).
+struct StudyKey;
+
+impl FromRequestParts<Shared> for StudyKey {
+    type Rejection = Refusal;
+
+    async fn from_request_parts(parts: &mut Parts, app: &Shared) -> Result<Self, Refusal> {
+        keyed(parts, "study", &app.cfg.study_key, "study").map(|_| StudyKey)
+    }
+}
+
+/// The experimenter's request: their key (`key=`), kept for the status page's own links.
+struct ExperimenterKey(String);
+
+impl FromRequestParts<Shared> for ExperimenterKey {
+    type Rejection = Refusal;
+
+    async fn from_request_parts(parts: &mut Parts, app: &Shared) -> Result<Self, Refusal> {
+        keyed(parts, "key", &app.cfg.experimenter_key, "experimenter's").map(|k| ExperimenterKey(k.to_string()))
+    }
+}
+
+/// The query's parameters as `T`, or a 400 naming what is wrong with them.
+struct Params<T>(T);
+
+impl<T: serde::de::DeserializeOwned, S: Send + Sync> FromRequestParts<S> for Params<T> {
+    type Rejection = Refusal;
+
+    async fn from_request_parts(parts: &mut Parts, _: &S) -> Result<Self, Refusal> {
+        Query::<T>::try_from_uri(&parts.uri)
+            .map(|Query(t)| Params(t))
+            .map_err(|e| Refusal::new(400, format!("the query: {}", e.body_text())))
+    }
+}
+
+/// A JSON body of type `T` (an empty body reads as `{}`), or a 400 (413 past the body
+/// limit) naming what is wrong with it.
+struct JsonBody<T>(T);
+
+impl<T: serde::de::DeserializeOwned, S: Send + Sync> FromRequest<S> for JsonBody<T> {
+    type Rejection = Refusal;
+
+    async fn from_request(req: Request, state: &S) -> Result<Self, Refusal> {
+        let body = Bytes::from_request(req, state)
+            .await
+            .map_err(|e| Refusal::new(e.status().as_u16(), e.body_text()))?;
+        let body: &[u8] = if body.is_empty() { b"{}" } else { &body };
+        serde_json::from_slice(body)
+            .map(JsonBody)
+            .map_err(|e| Refusal::new(400, format!("the body ({}): {e}", std::any::type_name::<T>().rsplit("::").next().unwrap_or("JSON"))))
+    }
+}
+
+/// Whose page asks, and how (`participant=`, `token=`, `variant=`, `pilot=`).
+#[derive(Deserialize)]
+struct Visit {
+    participant: String,
+    #[serde(default)]
+    token: Option<String>,
+    #[serde(default)]
+    variant: Option<String>,
+    #[serde(default)]
+    pilot: Option<String>,
+}
+
+impl Visit {
+    /// The page's token, if it has one (an empty one is none).
+    fn token(&self) -> Option<String> {
+        self.token.clone().filter(|t| !t.is_empty())
     }
 
-    /// A page's request: the study's key.
-    fn study(&self, app: &App) -> Result<&HashMap<String, String>, Refusal> {
-        self.keyed("study", &app.cfg.study_key, "study")
+    /// The token an upload or the finish must carry.
+    fn needed_token(&self) -> Result<String, Refusal> {
+        self.token
+            .clone()
+            .ok_or_else(|| Refusal::new(400, "`token=` is missing"))
     }
 
-    /// The experimenter's request: their key.
-    fn experimenter(&self, app: &App) -> Result<&HashMap<String, String>, Refusal> {
-        self.keyed("key", &app.cfg.experimenter_key, "experimenter's")
-    }
-
-    /// The answer, or the refusal with its log line (and the study's link for the end of
-    /// the visit it means).
-    fn answer(&self, app: &App, r: Result<impl IntoResponse, Refusal>) -> Response {
-        match r {
-            Ok(a) => a.into_response(),
-            Err(r) => refuse(&self.method, &self.uri, &r, Some(&app.cfg.links)),
+    /// The variant the link names, or the study's.
+    fn variant(&self, app: &StudyServer) -> Result<Variant, Refusal> {
+        match self.variant.as_deref() {
+            None | Some("") => Ok(app.cfg.variant),
+            Some(v) => <Variant as crate::config::Named>::parse(v).ok_or_else(|| {
+                Refusal::new(
+                    400,
+                    format!("variant `{v}`: one of {}", <Variant as crate::config::Named>::names()),
+                )
+            }),
         }
     }
 }
 
 fn constant_time_eq(a: &[u8], b: &[u8]) -> bool {
     a.len() == b.len() && a.iter().zip(b).fold(0u8, |acc, (x, y)| acc | (x ^ y)) == 0
-}
-
-fn need<'a>(p: &'a HashMap<String, String>, name: &str) -> Result<&'a str, Refusal> {
-    p.get(name)
-        .map(String::as_str)
-        .ok_or_else(|| Refusal::new(400, format!("`{name}=` is missing")))
 }
 
 /// `f` on a thread of its own (the store's writes are synced, and block).
@@ -183,73 +239,41 @@ async fn blocking<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> 
         .map_err(|e| Refusal::new(500, e.to_string()))
 }
 
-/// The variant the link names (`variant=`), or the study's.
-fn variant_of(app: &App, p: &HashMap<String, String>) -> Result<Variant, Refusal> {
-    match p.get("variant").map(String::as_str) {
-        None | Some("") => Ok(app.cfg.variant),
-        Some(v) => <Variant as crate::config::Named>::parse(v).ok_or_else(|| {
-            Refusal::new(
-                400,
-                format!("variant `{v}`: one of {}", <Variant as crate::config::Named>::names()),
-            )
-        }),
-    }
-}
-
-/// A JSON body of type `T`, or a 400 naming what is wrong with it.
-fn json_body<T: serde::de::DeserializeOwned>(body: Result<Bytes, BytesRejection>, what: &str) -> Result<T, Refusal> {
-    let body = body.map_err(|e| Refusal::new(e.status().as_u16(), e.body_text()))?;
-    if body.is_empty() {
-        return serde_json::from_slice(b"{}").map_err(|e| Refusal::new(400, format!("{what}: {e}")));
-    }
-    serde_json::from_slice(&body).map_err(|e| Refusal::new(400, format!("{what}: {e}")))
-}
-
 /// `GET /api/study`: how the page opens for the participant.
-async fn study_info(State(app): State<Shared>, ask: Ask) -> Response {
-    let answer = async {
-        let p = ask.study(&app)?;
-        let id = need(p, "participant")?.to_string();
-        let token = p.get("token").filter(|t| !t.is_empty()).cloned();
-        let a = app.clone();
-        let arrival = blocking(move || a.store.arrival(&id, token.as_deref())).await??;
-        Ok(axum::Json(StudyAnswer {
-            arrival,
-            device: app.cfg.device.clone(),
-            consent: app.consent.clone(),
-        }))
-    }
-    .await;
-    ask.answer(&app, answer)
+async fn study_info(State(app): State<Shared>, _: StudyKey, Params(v): Params<Visit>) -> Result<Json<StudyAnswer>, Refusal> {
+    let (id, token) = (v.participant.clone(), v.token());
+    let a = app.clone();
+    let arrival = blocking(move || a.store.arrival(&id, token.as_deref())).await??;
+    Ok(Json(StudyAnswer {
+        arrival,
+        device: app.cfg.device.clone(),
+        consent: app.consent.clone(),
+    }))
 }
 
-/// `POST /api/start`: the protocol starts (or goes on) for the participant.
-async fn start(State(app): State<Shared>, ask: Ask, body: Result<Bytes, BytesRejection>) -> Response {
-    let answer = async {
-        let p = ask.study(&app)?;
-        let id = need(p, "participant")?.to_string();
-        let variant = variant_of(&app, p)?;
-        if p.contains_key("pilot") && !app.cfg.test_options {
-            return Err(Refusal::new(
-                403,
-                "`pilot=` is a test option, and this study does not allow it",
-            ));
-        }
-        let page: PageStart = json_body(body, "the start's body (JSON: consent_hash, device, platform)")?;
-        let token = p.get("token").filter(|t| !t.is_empty()).cloned();
-        let a = app.clone();
-        let (token, plan) = blocking(move || a.store.start(&id, variant, token.as_deref(), &page)).await??;
-        Ok(axum::Json(StartAnswer {
-            token,
-            plan,
-            scene: app.scene_ron.clone(),
-            variant,
-            test_options: app.cfg.test_options,
-            attempt: store::new_attempt(),
-        }))
+/// `POST /api/start`: the protocol starts (or goes on) for the participant; the body is the
+/// page's report (consent_hash, device, platform).
+async fn start(
+    State(app): State<Shared>,
+    _: StudyKey,
+    Params(v): Params<Visit>,
+    JsonBody(page): JsonBody<PageStart>,
+) -> Result<Json<StartAnswer>, Refusal> {
+    let variant = v.variant(&app)?;
+    if v.pilot.is_some() && !app.cfg.test_options {
+        return Err(Refusal::new(403, "`pilot=` is a test option, and this study does not allow it"));
     }
-    .await;
-    ask.answer(&app, answer)
+    let (id, token) = (v.participant.clone(), v.token());
+    let a = app.clone();
+    let (token, plan) = blocking(move || a.store.start(&id, variant, token.as_deref(), &page)).await??;
+    Ok(Json(StartAnswer {
+        token,
+        plan,
+        scene: app.scene_ron.clone(),
+        variant,
+        test_options: app.cfg.test_options,
+        attempt: store::new_attempt(),
+    }))
 }
 
 /// What a decline names: the information sheet's hash.
@@ -260,53 +284,43 @@ struct DeclineBody {
 }
 
 /// `POST /api/decline`: the participant did not agree.
-async fn decline(State(app): State<Shared>, ask: Ask, body: Result<Bytes, BytesRejection>) -> Response {
-    let answer = async {
-        let p = ask.study(&app)?;
-        let id = need(p, "participant")?.to_string();
-        let variant = variant_of(&app, p)?;
-        let b: DeclineBody = json_body(body, "the decline's body (JSON: consent_hash)")?;
-        let a = app.clone();
-        blocking(move || a.store.decline(&id, variant, &b.consent_hash)).await??;
-        Ok(axum::Json(end(&app, Ending::NoConsent)))
-    }
-    .await;
-    ask.answer(&app, answer)
+async fn decline(
+    State(app): State<Shared>,
+    _: StudyKey,
+    Params(v): Params<Visit>,
+    JsonBody(b): JsonBody<DeclineBody>,
+) -> Result<Json<EndAnswer>, Refusal> {
+    let variant = v.variant(&app)?;
+    let a = app.clone();
+    blocking(move || a.store.decline(&v.participant, variant, &b.consent_hash)).await??;
+    Ok(Json(end(&app, Ending::NoConsent)))
 }
 
 /// `POST /api/refused`: the device check refused the browser (the body is what it measured).
-async fn refused(State(app): State<Shared>, ask: Ask, body: Result<Bytes, BytesRejection>) -> Response {
-    let answer = async {
-        let p = ask.study(&app)?;
-        let id = need(p, "participant")?.to_string();
-        let variant = variant_of(&app, p)?;
-        let device: crate::experiment::web_record::DeviceReport = json_body(body, "the device check's report")?;
-        let a = app.clone();
-        let why = blocking(move || a.store.device_refused(&id, variant, &device)).await??;
-        Ok(axum::Json(EndAnswer {
-            why: Some(why),
-            ..end(&app, Ending::IncompatibleDevice)
-        }))
-    }
-    .await;
-    ask.answer(&app, answer)
+async fn refused(
+    State(app): State<Shared>,
+    _: StudyKey,
+    Params(v): Params<Visit>,
+    JsonBody(device): JsonBody<crate::experiment::web_record::DeviceReport>,
+) -> Result<Json<EndAnswer>, Refusal> {
+    let variant = v.variant(&app)?;
+    let a = app.clone();
+    let why = blocking(move || a.store.device_refused(&v.participant, variant, &device)).await??;
+    Ok(Json(EndAnswer {
+        why: Some(why),
+        ..end(&app, Ending::IncompatibleDevice)
+    }))
 }
 
 /// `GET /api/finish`: the completion link, once the server holds the whole session.
-async fn finish(State(app): State<Shared>, ask: Ask) -> Response {
-    let answer = async {
-        let p = ask.study(&app)?;
-        let id = need(p, "participant")?.to_string();
-        let token = need(p, "token")?.to_string();
-        let a = app.clone();
-        blocking(move || a.store.finish(&id, &token)).await??;
-        Ok(axum::Json(end(&app, Ending::Completed)))
-    }
-    .await;
-    ask.answer(&app, answer)
+async fn finish(State(app): State<Shared>, _: StudyKey, Params(v): Params<Visit>) -> Result<Json<EndAnswer>, Refusal> {
+    let token = v.needed_token()?;
+    let a = app.clone();
+    blocking(move || a.store.finish(&v.participant, &token)).await??;
+    Ok(Json(end(&app, Ending::Completed)))
 }
 
-fn end(app: &App, ending: Ending) -> EndAnswer {
+fn end(app: &StudyServer, ending: Ending) -> EndAnswer {
     EndAnswer {
         ending,
         link: app.cfg.links.of(ending).map(str::to_string),
@@ -314,84 +328,76 @@ fn end(app: &App, ending: Ending) -> EndAnswer {
     }
 }
 
-async fn upload(State(app): State<Shared>, ask: Ask, body: Result<Bytes, BytesRejection>) -> Response {
-    let answer = async {
-        let p = ask.study(&app)?;
-        let id = need(p, "participant")?.to_string();
-        let token = need(p, "token")?.to_string();
-        let body = body.map_err(|e| Refusal::new(e.status().as_u16(), e.body_text()))?;
-        let items: Vec<Item> = parse_items(&body)?;
-        let a = app.clone();
-        let applied = blocking(move || a.store.upload(&id, &token, &items)).await??;
-        Ok(axum::Json(UploadAnswer { applied }))
-    }
-    .await;
-    ask.answer(&app, answer)
+/// `POST /api/upload`: a piece of the participant's recording (one item or a list).
+async fn upload(
+    State(app): State<Shared>,
+    _: StudyKey,
+    Params(v): Params<Visit>,
+    JsonBody(body): JsonBody<Upload>,
+) -> Result<Json<UploadAnswer>, Refusal> {
+    let token = v.needed_token()?;
+    let items = body.items()?;
+    let a = app.clone();
+    let applied = blocking(move || a.store.upload(&v.participant, &token, &items)).await??;
+    Ok(Json(UploadAnswer { applied }))
 }
 
 /// An upload's body: one item, or a list of them, as JSON.
-fn parse_items(body: &[u8]) -> Result<Vec<Item>, Refusal> {
-    #[derive(Deserialize)]
-    #[serde(untagged)]
-    enum Body {
-        Many(Vec<Item>),
-        One(Item),
-    }
-    let b: Body = serde_json::from_slice(body)
-        .map_err(|e| Refusal::new(400, format!("the body is not an upload (JSON items): {e}")))?;
-    let items = match b {
-        Body::Many(v) => v,
-        Body::One(i) => vec![i],
-    };
-    if items.is_empty() {
-        return Err(Refusal::new(400, "an upload holds at least one item"));
-    }
-    Ok(items)
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum Upload {
+    Many(Vec<Item>),
+    One(Item),
 }
 
-async fn status_page(State(app): State<Shared>, ask: Ask) -> Response {
-    let answer = async {
-        let key = ask.experimenter(&app)?.get("key").cloned().unwrap_or_default();
-        let a = app.clone();
-        Ok(Html(blocking(move || status::page(&a.store, &key)).await?))
+impl Upload {
+    fn items(self) -> Result<Vec<Item>, Refusal> {
+        let items = match self {
+            Upload::Many(v) => v,
+            Upload::One(i) => vec![i],
+        };
+        if items.is_empty() {
+            return Err(Refusal::new(400, "an upload holds at least one item"));
+        }
+        Ok(items)
     }
-    .await;
-    ask.answer(&app, answer)
+}
+
+/// `GET /status?key=…`: the experimenter's status page.
+async fn status_page(State(app): State<Shared>, ExperimenterKey(key): ExperimenterKey) -> Result<Html<String>, Refusal> {
+    let a = app.clone();
+    Ok(Html(blocking(move || status::page(&a.store, &key)).await?))
+}
+
+/// Who the experimenter marks returned (`participant=`).
+#[derive(Deserialize)]
+struct Returned {
+    participant: String,
 }
 
 /// `POST /status/return?key=…&participant=ID`: the experimenter marks a participant returned.
-async fn mark_returned(State(app): State<Shared>, ask: Ask) -> Response {
-    let answer = async {
-        let p = ask.experimenter(&app)?;
-        let key = need(p, "key")?.to_string();
-        let id = need(p, "participant")?.to_string();
-        let a = app.clone();
-        blocking(move || a.store.mark_returned(&id)).await??;
-        Ok(axum::response::Redirect::to(&format!("/status?key={key}")))
-    }
-    .await;
-    ask.answer(&app, answer)
+async fn mark_returned(
+    State(app): State<Shared>,
+    ExperimenterKey(key): ExperimenterKey,
+    Params(r): Params<Returned>,
+) -> Result<Redirect, Refusal> {
+    let a = app.clone();
+    blocking(move || a.store.mark_returned(&r.participant)).await??;
+    Ok(Redirect::to(&format!("/status?key={key}")))
 }
 
-async fn report(State(app): State<Shared>, ask: Ask) -> Response {
-    let answer = async {
-        ask.experimenter(&app)?;
-        let a = app.clone();
-        let md = blocking(move || status::report(&a.store)).await?.map_err(|e| Refusal::new(409, e))?;
-        Ok((
-            [(axum::http::header::CONTENT_TYPE, "text/markdown; charset=utf-8")],
-            md,
-        ))
-    }
-    .await;
-    ask.answer(&app, answer)
+/// `GET /report?key=…`: `mbsc report` on the whole sessions, as Markdown.
+async fn report(State(app): State<Shared>, _: ExperimenterKey) -> Result<impl IntoResponse, Refusal> {
+    let a = app.clone();
+    let md = blocking(move || status::report(&a.store)).await?.map_err(|e| Refusal::new(409, e))?;
+    Ok(([(axum::http::header::CONTENT_TYPE, "text/markdown; charset=utf-8")], md))
 }
 
-async fn not_found(method: Method, uri: Uri) -> Response {
-    refuse(&method, &uri, &Refusal::new(404, "no such page"), None)
+async fn not_found() -> Refusal {
+    Refusal::new(404, "no such page")
 }
 
-/// The server's routes over a store (the tests build it in process).
+/// The server's routes over a study (`serve::in_process` gives the tests one without a socket).
 fn router(app: Shared, page: &Path) -> Router {
     // `web/build` writes the module brotli'd and gzipped beside it: each browser gets the
     // smallest it takes.
@@ -411,38 +417,89 @@ fn router(app: Shared, page: &Path) -> Router {
         .route("/report", get(report))
         .fallback_service(files)
         .layer(DefaultBodyLimit::max(store::MAX_BODY))
+        .layer(axum::middleware::from_fn_with_state(app.clone(), refusals))
         .with_state(app)
+}
+
+impl StudyServer {
+    /// The study of study file `study`, recording under `data`, serving the page in `page`.
+    pub fn open(study: &Path, data: &Path, page: &Path) -> Result<Self, String> {
+        let cfg = StudyConfig::load(study)?;
+        let scene = SceneConfig::load_or_default(cfg.scene.as_deref()).map_err(|e| e.to_string())?;
+        if !page.join("index.html").exists() {
+            eprintln!(
+                "mbsc serve: warning: {} has no index.html (build the page with web/build)",
+                page.display()
+            );
+        }
+        let consent = cfg.consent.as_deref().map(ConsentText::read).transpose()?;
+        if consent.is_none() {
+            eprintln!("mbsc serve: warning: the study file names no consent text: the page asks for no consent");
+        }
+        let rules = Rules {
+            max_participants: cfg.max_participants,
+            consent_hash: consent.as_ref().map(|c| c.hash.clone()),
+            device: cfg.device.clone(),
+            test_options: cfg.test_options,
+            budget: budget::Budget::of(&scene.protocol, scene.timing.ticks_per_second, &cfg.limits),
+            rows: crate::session::latin_row::latin_square_rows(&scene.protocol),
+        };
+        let store = Store::open(data, scene.clone(), rules)?;
+        Ok(Self {
+            cfg,
+            store,
+            scene_ron: scene.to_ron_string(),
+            consent,
+        })
+    }
+}
+
+/// The server's routes, answered in this process without a socket (the tests that need no
+/// real connection): one request at a time, on a runtime of its own.
+pub struct InProcess {
+    router: Router,
+    rt: tokio::runtime::Runtime,
+}
+
+impl InProcess {
+    /// The study of study file `study`, recording under `data`, serving `page`.
+    pub fn open(study: &Path, data: &Path, page: &Path) -> Result<Self, String> {
+        let app = Arc::new(StudyServer::open(study, data, page)?);
+        let rt = tokio::runtime::Builder::new_multi_thread()
+            .worker_threads(1)
+            .enable_all()
+            .build()
+            .map_err(|e| format!("cannot start the server's runtime: {e}"))?;
+        Ok(Self {
+            router: router(app, page),
+            rt,
+        })
+    }
+
+    /// `method uri` with `headers` and `body`: the status and the body as text.
+    pub fn call(&self, method: &str, uri: &str, headers: &[(&str, &str)], body: &[u8]) -> (u16, String) {
+        use tower::ServiceExt;
+        let mut req = axum::http::Request::builder().method(method).uri(uri);
+        for (k, v) in headers {
+            req = req.header(*k, *v);
+        }
+        let req = req
+            .body(axum::body::Body::from(body.to_vec()))
+            .expect("a request the test wrote");
+        self.rt.block_on(async {
+            let res = self.router.clone().oneshot(req).await.expect("the router answers");
+            let status = res.status().as_u16();
+            let bytes = axum::body::to_bytes(res.into_body(), usize::MAX)
+                .await
+                .expect("the body reads");
+            (status, String::from_utf8_lossy(&bytes).into_owned())
+        })
+    }
 }
 
 /// `mbsc serve`: serves until Ctrl-C or SIGTERM (every upload it acknowledged is on the disk).
 pub fn run(o: ServeOptions) -> Result<(), String> {
-    let cfg = StudyConfig::load(&o.study)?;
-    let scene = SceneConfig::load_or_default(cfg.scene.as_deref()).map_err(|e| e.to_string())?;
-    if !o.page.join("index.html").exists() {
-        eprintln!(
-            "mbsc serve: warning: {} has no index.html (build the page with web/build)",
-            o.page.display()
-        );
-    }
-    let consent = cfg.consent.as_deref().map(ConsentText::read).transpose()?;
-    if consent.is_none() {
-        eprintln!("mbsc serve: warning: the study file names no consent text: the page asks for no consent");
-    }
-    let rules = Rules {
-        max_participants: cfg.max_participants,
-        consent_hash: consent.as_ref().map(|c| c.hash.clone()),
-        device: cfg.device.clone(),
-        test_options: cfg.test_options,
-        budget: budget::Budget::of(&scene.protocol, scene.timing.ticks_per_second, &cfg.limits),
-        rows: crate::session::latin_row::latin_square_rows(&scene.protocol),
-    };
-    let store = Store::open(&o.data, scene.clone(), rules)?;
-    let app = Arc::new(App {
-        cfg,
-        store,
-        scene_ron: scene.to_ron_string(),
-        consent,
-    });
+    let app = Arc::new(StudyServer::open(&o.study, &o.data, &o.page)?);
     let rt = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()

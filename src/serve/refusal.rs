@@ -1,6 +1,11 @@
-//! What the server answers a request it does not carry out.
+//! What the server answers a request it does not carry out: a [`Refusal`] is axum's
+//! `IntoResponse` (its status, a JSON `error` and the ending it means), and the server's one
+//! layer of refusals (`serve::refusals`) logs it and adds the study's link for its ending.
 
 use super::study::Ending;
+use axum::Json;
+use axum::http::StatusCode;
+use axum::response::{IntoResponse, Response};
 
 /// A refusal: the HTTP status, the one line that says why, and the end of the visit it means
 /// for the participant, if it is one (the page then gives the platform's link for it).
@@ -26,6 +31,27 @@ impl Refusal {
             ending: Some(ending),
             ..self
         }
+    }
+}
+
+impl Refusal {
+    /// The response, with `link` (the study's link for its ending) in the body.
+    pub(super) fn with_link(&self, link: Option<&str>) -> Response {
+        let mut body = serde_json::json!({ "error": self.why });
+        if let Some(e) = self.ending {
+            body["ending"] = serde_json::to_value(e).expect("an ending serialises");
+            body["link"] = serde_json::to_value(link).expect("a link serialises");
+        }
+        let status = StatusCode::from_u16(self.status).unwrap_or(StatusCode::INTERNAL_SERVER_ERROR);
+        (status, Json(body)).into_response()
+    }
+}
+
+impl IntoResponse for Refusal {
+    fn into_response(self) -> Response {
+        let mut res = self.with_link(None);
+        res.extensions_mut().insert(self);
+        res
     }
 }
 

@@ -2,10 +2,10 @@
 //! last contact (`/status`), and the report on what arrived (`/report`).
 
 use super::store::Store;
-use crate::bookkeeping::outbox::PARTS;
+use crate::experiment::ParticipantFolder;
+use crate::experiment::participant_folder::PARTS;
 use crate::bookkeeping::run_folder::read_run_folder;
 use crate::config::Named;
-use crate::session::recording::participant_dir;
 
 /// One participant's line.
 #[derive(Debug, Clone, PartialEq)]
@@ -33,10 +33,10 @@ pub fn lines(store: &Store) -> Vec<Line> {
         .contacts()
         .into_iter()
         .map(|(id, c)| {
-            let dir = participant_dir(&store.sessions, &id);
+            let folder = ParticipantFolder::of(&store.sessions, &id);
             let (mut counted, mut recorded, mut last) = (0, 0, None);
             for part in PARTS {
-                if let Ok(r) = read_run_folder(&dir.join(part)) {
+                if let Ok(r) = read_run_folder(&folder.part(part)) {
                     counted += r.counted().count();
                     recorded += r.trials.len();
                     if let Some(t) = r.trials.iter().max_by_key(|t| t.row.trial)

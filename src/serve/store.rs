@@ -11,22 +11,22 @@
 //! length, the folder or file it created removed), so the page's retry applies it once.
 
 use crate::bookkeeping::log::{STARTED_FILE, STEPS_FILE, StepRow, TRIALS_FILE, TrialRow};
-use crate::bookkeeping::outbox::Item;
+use crate::bookkeeping::outbox::{Item, ItemKey};
 use crate::bookkeeping::run_folder::read_run_folder;
 use crate::bookkeeping::lines::{parse_line, parse_lines};
 use crate::bookkeeping::writer::RunWriter;
 use crate::config::SceneConfig;
 use crate::experiment::ParticipantRecord;
+use crate::experiment::ParticipantFolder;
+use crate::experiment::participant_folder::{RECORD, check_participant_id, check_upload};
 use crate::learning::model_file::LearnedModel;
-use crate::session::menu_model::check_participant_id;
-use crate::session::recording;
 use super::budget::Budget;
 use super::contact::{Contact, Standing};
 use super::study::DeviceLimits;
 use serde::Serialize;
 use super::disk::{append, sync_dir, write_atomic};
 use super::refusal::{Refusal, io};
-use super::ledger::Ledger;
+use super::ledger::{Ledger, Line};
 use std::collections::{BTreeMap, HashMap};
 use std::fs::{self, OpenOptions};
 use std::io::Write;
@@ -198,90 +198,75 @@ impl Store {
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => String::new(),
             Err(e) => return Err(io(&path.display().to_string(), e)),
         };
-        let mut ledger = Ledger::default();
-        let mut open: Option<Vec<String>> = None;
-        for line in text.lines() {
-            let f: Vec<String> = line.split(',').map(str::to_string).collect();
-            match f.first().map(String::as_str) {
-                Some("begin") => open = Some(f),
-                Some("done") if f.len() >= 4 => {
-                    open = None;
-                    ledger.note_done(&f[1], &f[2], f[3].parse().unwrap_or(0));
-                    // Ledgers older than the bound have no bytes: the files' sizes count.
-                    ledger.note_bytes(&f[1], f.get(4).and_then(|b| b.parse().ok()).unwrap_or(0));
+        let (mut ledger, open) = Ledger::of(&Line::read_all(&text));
+        if let Some(Line::Begin { key, target, len, hash }) = open {
+            let dir = ParticipantFolder::of(&self.sessions, id).dir().to_path_buf();
+            if matches!(key, ItemKey::Aside { .. }) && !dir.join(&target).exists() {
+                // A part moved aside (a rename is whole or not done): done, since it is gone.
+                let done = Line::Done { key, hash, ticks: 0, bytes: 0 };
+                self.ledger_line(id, &done)?;
+                if let Line::Done { key, hash, .. } = &done {
+                    ledger.note_done(key, hash, 0, 0);
                 }
-                Some("void") => open = None,
-                _ => {}
-            }
-        }
-        if let Some(b) = open {
-            let dir = recording::participant_dir(&self.sessions, id);
-            match (b.get(1), b.get(2), b.get(5)) {
-                // A part moved aside (a rename is whole or not done): done if it is gone.
-                (Some(key), Some(part), Some(hash))
-                    if key.starts_with("aside/") && !dir.join(part).exists() =>
-                {
-                    self.ledger_line(id, &format!("done,{key},{hash},0,0\n"))?;
-                    ledger.note_done(key, hash, 0);
-                }
-                _ => {
-                    self.undo(id, &b)?;
-                    self.ledger_line(id, &format!("void,{}\n", b.get(1).map_or("", String::as_str)))?;
-                }
+            } else {
+                self.undo(&dir, &key, &target, len)?;
+                self.ledger_line(id, &Line::Void { key })?;
             }
         }
         *slot = Some(ledger);
         Ok(())
     }
 
-    /// Undoes a `begin,key,target,length` the server stopped inside.
-    fn undo(&self, id: &str, b: &[String]) -> Result<(), Refusal> {
-        let (Some(key), Some(target), Some(len)) = (b.get(1), b.get(2), b.get(3)) else {
-            return Ok(());
-        };
-        let dir = recording::participant_dir(&self.sessions, id);
+    /// Undoes upload `key`'s change to `target` (inside participant folder `dir`), begun at
+    /// `len` bytes (-1: created), that the server stopped inside.
+    fn undo(&self, dir: &Path, key: &ItemKey, target: &str, len: i64) -> Result<(), Refusal> {
         let path = dir.join(target);
-        let len: i64 = len.parse().unwrap_or(-1);
-        if key.starts_with("open/") {
+        match key {
             // A folder it began to create: removed if it holds no more than its headers.
-            if path.exists()
-                && read_run_folder(&path).is_ok_and(|r| r.trials.is_empty())
-            {
-                fs::remove_dir_all(&path).map_err(|e| io(target, e))?;
+            ItemKey::Open { .. } => {
+                if path.exists() && read_run_folder(&path).is_ok_and(|r| r.trials.is_empty()) {
+                    fs::remove_dir_all(&path).map_err(|e| io(target, e))?;
+                }
             }
-        } else if key.starts_with("file/") {
-            if len < 0 && path.exists() {
-                fs::remove_file(&path).map_err(|e| io(target, e))?;
+            ItemKey::File { .. } => {
+                if len < 0 && path.exists() {
+                    fs::remove_file(&path).map_err(|e| io(target, e))?;
+                }
             }
-        } else if key.starts_with("aside/") {
             // Not moved (see `load_ledger`): nothing to undo.
-        } else if len >= 0 && path.exists() {
-            let f = OpenOptions::new()
-                .write(true)
-                .open(&path)
-                .map_err(|e| io(target, e))?;
-            f.set_len(len as u64)
-                .and_then(|()| f.sync_all())
-                .map_err(|e| io(target, e))?;
+            ItemKey::Aside { .. } => {}
+            ItemKey::Started { .. } | ItemKey::Steps { .. } | ItemKey::Trial { .. } => {
+                if len >= 0 && path.exists() {
+                    let f = OpenOptions::new()
+                        .write(true)
+                        .open(&path)
+                        .map_err(|e| io(target, e))?;
+                    f.set_len(len as u64)
+                        .and_then(|()| f.sync_all())
+                        .map_err(|e| io(target, e))?;
+                }
+            }
         }
         Ok(())
     }
 
-    fn ledger_line(&self, id: &str, line: &str) -> Result<(), Refusal> {
+    fn ledger_line(&self, id: &str, line: &Line) -> Result<(), Refusal> {
         let path = self.ledger_path(id);
         let mut f = OpenOptions::new()
             .create(true)
             .append(true)
             .open(&path)
             .map_err(|e| io(&path.display().to_string(), e))?;
-        f.write_all(line.as_bytes())
+        f.write_all(line.to_csv().as_bytes())
             .and_then(|()| f.sync_data())
             .map_err(|e| io(&path.display().to_string(), e))
     }
 
-    /// Applies one item (see the module's text).
+    /// Applies one item (see the module's text): a repeat is acknowledged, a change is checked
+    /// against the participant's bound and its kind's rules, then made between the ledger's
+    /// `begin` and `done`.
     fn apply(&self, id: &str, ledger: &mut Ledger, item: &Item) -> Result<Applied, Refusal> {
-        item.check_names().map_err(|e| Refusal::new(400, e))?;
+        check_upload(item).map_err(|e| Refusal::new(400, e))?;
         let key = item.key();
         let hash = item.hash();
         match ledger.done.get(&key) {
@@ -295,146 +280,18 @@ impl Store {
             None => {}
         }
         self.within_budget(id, ledger, item)?;
-        let dir = recording::participant_dir(&self.sessions, id);
-        let opened = |run: &str| {
-            if ledger.done.contains_key(&format!("open/{run}")) {
-                Ok(())
-            } else {
-                Err(Refusal::new(409, format!("{key}: run {run} was not opened first")))
-            }
+        let change = Change { store: self, id, key: &key, hash: &hash, ledger };
+        let ticks = match item {
+            Item::Open { run } => change.open(run)?,
+            Item::Started { run, trial, row } => change.started(run, *trial, row)?,
+            Item::Steps { run, trial, from, lines } => change.steps(run, *trial, *from, lines)?,
+            Item::Trial { run, trial, row } => change.trial(run, *trial, row)?,
+            Item::File { path, text } => change.file(path, text)?,
+            Item::SetAside { part, .. } => change.set_aside(part)?,
         };
-        let not_ended = |run: &str, trial: u32| {
-            if ledger.ended.contains_key(&(run.to_string(), trial)) {
-                Err(Refusal::new(409, format!("{key}: trial {trial} of {run} has ended")))
-            } else {
-                Ok(())
-            }
-        };
-        let bad = |e: String| Refusal::new(422, format!("{key}: {e}"));
-        // What it writes: (file inside the participant's folder, bytes, ticks).
-        let (target, count) = match item {
-            Item::Open { run } => {
-                let path = dir.join(run);
-                if path.exists() {
-                    return Err(Refusal::new(
-                        409,
-                        format!("{key}: {id}/{run} exists already; recorded data is never overwritten"),
-                    ));
-                }
-                self.begin(id, &key, run, -1, &hash)?;
-                RunWriter::create_for_person(&path).map_err(|e| Refusal::new(500, e))?;
-                (None, 0)
-            }
-            Item::Started { run, trial, row } => {
-                opened(run)?;
-                not_ended(run, *trial)?;
-                let r: TrialRow<f64> = parse_line(row).map_err(bad)?;
-                if r.trial != *trial {
-                    return Err(bad(format!("the row is trial {}'s", r.trial)));
-                }
-                (Some((format!("{run}/{STARTED_FILE}"), row.as_bytes())), 0)
-            }
-            Item::Steps {
-                run,
-                trial,
-                from,
-                lines,
-            } => {
-                opened(run)?;
-                not_ended(run, *trial)?;
-                let have = ledger.ticks.get(&(run.clone(), *trial)).copied().unwrap_or(0);
-                if *from != have {
-                    return Err(Refusal::new(
-                        409,
-                        format!("{key}: ticks from {from} sent, the server has {have} of trial {trial}"),
-                    ));
-                }
-                let rows: Vec<StepRow<f64>> = parse_lines(lines).map_err(bad)?;
-                for (i, r) in rows.iter().enumerate() {
-                    if r.trial != *trial || r.step != from + i as u32 {
-                        return Err(bad(format!(
-                            "row {} is trial {}'s tick {}, not trial {trial}'s tick {}",
-                            i + 1,
-                            r.trial,
-                            r.step,
-                            from + i as u32
-                        )));
-                    }
-                }
-                if have as usize + rows.len() > MAX_TICKS as usize {
-                    return Err(bad(format!("a trial has at most {MAX_TICKS} ticks")));
-                }
-                (
-                    Some((format!("{run}/{STEPS_FILE}"), lines.as_bytes())),
-                    rows.len() as u32,
-                )
-            }
-            Item::Trial { run, trial, row } => {
-                opened(run)?;
-                not_ended(run, *trial)?;
-                let r: TrialRow<f64> = parse_line(row).map_err(bad)?;
-                let have = ledger.ticks.get(&(run.clone(), *trial)).copied().unwrap_or(0);
-                if r.trial != *trial {
-                    return Err(bad(format!("the row is trial {}'s", r.trial)));
-                }
-                if r.ticks != have {
-                    return Err(bad(format!(
-                        "the row says {} ticks; the server has {have}",
-                        r.ticks
-                    )));
-                }
-                (Some((format!("{run}/{TRIALS_FILE}"), row.as_bytes())), 0)
-            }
-            Item::File { path, text } => {
-                let check = if path == "participant.ron" {
-                    ParticipantRecord::parse(text).and_then(|r| {
-                        if r.participant.as_deref() == Some(id) {
-                            Ok(())
-                        } else {
-                            Err(format!("it is not participant {id}'s record"))
-                        }
-                    })
-                } else {
-                    LearnedModel::from_ron_str(text, path).map(drop)
-                };
-                check.map_err(bad)?;
-                let full = dir.join(path);
-                if full.exists() {
-                    return Err(Refusal::new(
-                        409,
-                        format!("{key}: {id}/{path} exists already; recorded data is never overwritten"),
-                    ));
-                }
-                self.begin(id, &key, path, -1, &hash)?;
-                crate::bookkeeping::files::write_new_file(&full, text)
-                    .map_err(|e| Refusal::new(500, e))?;
-                if let Ok(f) = fs::File::open(&full) {
-                    let _ = f.sync_all();
-                }
-                (None, 0)
-            }
-            Item::SetAside { part, .. } => {
-                if !dir.join(part).exists() {
-                    return Err(Refusal::new(409, format!("{key}: {id} has no {part} to set aside")));
-                }
-                self.begin(id, &key, part, -1, &hash)?;
-                recording::set_aside(&dir, part).map_err(|e| Refusal::new(500, e))?;
-                sync_dir(&dir);
-                (None, 0)
-            }
-        };
-        if let Some((file, bytes)) = target {
-            let path = dir.join(&file);
-            let len = fs::metadata(&path)
-                .map_err(|e| Refusal::new(409, format!("{key}: {file}: {e}")))?
-                .len();
-            self.begin(id, &key, &file, len as i64, &hash)?;
-            append(&path, bytes)?;
-        }
         let bytes = item.payload_bytes();
-        self.ledger_line(id, &format!("done,{key},{hash},{count},{bytes}\n"))?;
-        ledger.note_done(&key, &hash, count);
-        ledger.note_bytes(&key, bytes);
+        self.ledger_line(id, &Line::Done { key: key.clone(), hash: hash.clone(), ticks, bytes })?;
+        ledger.note_done(&key, &hash, ticks, bytes);
         Ok(Applied::Written)
     }
 
@@ -475,8 +332,185 @@ impl Store {
         )
     }
 
-    fn begin(&self, id: &str, key: &str, target: &str, len: i64, hash: &str) -> Result<(), Refusal> {
-        self.ledger_line(id, &format!("begin,{key},{target},{len},{hash}\n"))
+}
+
+/// One upload's change to a participant's folder, checked by its kind's rules and made
+/// between the ledger's `begin` and `done` ([`Store::apply`]); each returns the ticks it adds.
+struct Change<'a> {
+    store: &'a Store,
+    id: &'a str,
+    key: &'a ItemKey,
+    hash: &'a str,
+    ledger: &'a Ledger,
+}
+
+impl Change<'_> {
+    fn folder(&self) -> ParticipantFolder {
+        ParticipantFolder::of(&self.store.sessions, self.id)
+    }
+
+    fn dir(&self) -> PathBuf {
+        self.folder().dir().to_path_buf()
+    }
+
+    fn begin(&self, target: &str, len: i64) -> Result<(), Refusal> {
+        let line = Line::Begin {
+            key: self.key.clone(),
+            target: target.to_string(),
+            len,
+            hash: self.hash.to_string(),
+        };
+        self.store.ledger_line(self.id, &line)
+    }
+
+    fn bad(&self, e: impl std::fmt::Display) -> Refusal {
+        Refusal::new(422, format!("{}: {e}", self.key))
+    }
+
+    fn opened(&self, run: &str) -> Result<(), Refusal> {
+        if self.ledger.done.contains_key(&ItemKey::Open { run: run.to_string() }) {
+            Ok(())
+        } else {
+            Err(Refusal::new(409, format!("{}: run {run} was not opened first", self.key)))
+        }
+    }
+
+    fn not_ended(&self, run: &str, trial: u32) -> Result<(), Refusal> {
+        if self.ledger.ended.contains(&(run.to_string(), trial)) {
+            Err(Refusal::new(409, format!("{}: trial {trial} of {run} has ended", self.key)))
+        } else {
+            Ok(())
+        }
+    }
+
+    /// The ticks the server has of trial `trial` of `run`.
+    fn ticks_of(&self, run: &str, trial: u32) -> u32 {
+        self.ledger.ticks.get(&(run.to_string(), trial)).copied().unwrap_or(0)
+    }
+
+    /// Appends `bytes` to the run folder's `file`, its length noted first.
+    fn append(&self, run: &str, file: &str, bytes: &[u8]) -> Result<(), Refusal> {
+        let target = format!("{run}/{file}");
+        let path = self.dir().join(&target);
+        let len = fs::metadata(&path)
+            .map_err(|e| Refusal::new(409, format!("{}: {target}: {e}", self.key)))?
+            .len();
+        self.begin(&target, len as i64)?;
+        append(&path, bytes)
+    }
+
+    /// A run folder with its (empty) tables.
+    fn open(&self, run: &str) -> Result<u32, Refusal> {
+        let path = self.dir().join(run);
+        if path.exists() {
+            return Err(Refusal::new(
+                409,
+                format!("{}: {}/{run} exists already; recorded data is never overwritten", self.key, self.id),
+            ));
+        }
+        self.begin(run, -1)?;
+        RunWriter::create_for_person(&path).map_err(|e| Refusal::new(500, e))?;
+        Ok(0)
+    }
+
+    /// A trial's start: its row of `started.csv`.
+    fn started(&self, run: &str, trial: u32, row: &str) -> Result<u32, Refusal> {
+        self.opened(run)?;
+        self.not_ended(run, trial)?;
+        let r: TrialRow<f64> = parse_line(row).map_err(|e| self.bad(e))?;
+        if r.trial != trial {
+            return Err(self.bad(format!("the row is trial {}'s", r.trial)));
+        }
+        self.append(run, STARTED_FILE, row.as_bytes())?;
+        Ok(0)
+    }
+
+    /// Ticks `from`, `from + 1`, ... of a trial: lines of `steps.csv`, numbered on from the
+    /// ticks the server has.
+    fn steps(&self, run: &str, trial: u32, from: u32, lines: &str) -> Result<u32, Refusal> {
+        self.opened(run)?;
+        self.not_ended(run, trial)?;
+        let have = self.ticks_of(run, trial);
+        if from != have {
+            return Err(Refusal::new(
+                409,
+                format!("{}: ticks from {from} sent, the server has {have} of trial {trial}", self.key),
+            ));
+        }
+        let rows: Vec<StepRow<f64>> = parse_lines(lines).map_err(|e| self.bad(e))?;
+        for (i, r) in rows.iter().enumerate() {
+            if r.trial != trial || r.step != from + i as u32 {
+                return Err(self.bad(format!(
+                    "row {} is trial {}'s tick {}, not trial {trial}'s tick {}",
+                    i + 1,
+                    r.trial,
+                    r.step,
+                    from + i as u32
+                )));
+            }
+        }
+        if have as usize + rows.len() > MAX_TICKS as usize {
+            return Err(self.bad(format!("a trial has at most {MAX_TICKS} ticks")));
+        }
+        self.append(run, STEPS_FILE, lines.as_bytes())?;
+        Ok(rows.len() as u32)
+    }
+
+    /// A trial's row of `trials.csv`, once the server has all its ticks.
+    fn trial(&self, run: &str, trial: u32, row: &str) -> Result<u32, Refusal> {
+        self.opened(run)?;
+        self.not_ended(run, trial)?;
+        let r: TrialRow<f64> = parse_line(row).map_err(|e| self.bad(e))?;
+        let have = self.ticks_of(run, trial);
+        if r.trial != trial {
+            return Err(self.bad(format!("the row is trial {}'s", r.trial)));
+        }
+        if r.ticks != have {
+            return Err(self.bad(format!("the row says {} ticks; the server has {have}", r.ticks)));
+        }
+        self.append(run, TRIALS_FILE, row.as_bytes())?;
+        Ok(0)
+    }
+
+    /// A file written once: `participant.ron` (the participant's own), a model.
+    fn file(&self, path: &str, text: &str) -> Result<u32, Refusal> {
+        let check = if path == RECORD {
+            ParticipantRecord::parse(text).and_then(|r| {
+                if r.participant.as_deref() == Some(self.id) {
+                    Ok(())
+                } else {
+                    Err(format!("it is not participant {}'s record", self.id))
+                }
+            })
+        } else {
+            LearnedModel::from_ron_str(text, path).map(drop)
+        };
+        check.map_err(|e| self.bad(e))?;
+        let full = self.dir().join(path);
+        if full.exists() {
+            return Err(Refusal::new(
+                409,
+                format!("{}: {}/{path} exists already; recorded data is never overwritten", self.key, self.id),
+            ));
+        }
+        self.begin(path, -1)?;
+        crate::bookkeeping::files::write_new_file(&full, text).map_err(|e| Refusal::new(500, e))?;
+        if let Ok(f) = fs::File::open(&full) {
+            let _ = f.sync_all();
+        }
+        Ok(0)
+    }
+
+    /// A part moved aside before "Run protocol" restarts it.
+    fn set_aside(&self, part: &str) -> Result<u32, Refusal> {
+        let folder = self.folder();
+        if !folder.part(part).exists() {
+            return Err(Refusal::new(409, format!("{}: {} has no {part} to set aside", self.key, self.id)));
+        }
+        self.begin(part, -1)?;
+        folder.set_aside(part).map_err(|e| Refusal::new(500, e))?;
+        sync_dir(folder.dir());
+        Ok(0)
     }
 }
 
@@ -489,4 +523,51 @@ pub fn new_attempt() -> String {
 pub(super) fn new_token() -> String {
     let v: u128 = rand::random();
     format!("{v:032x}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::experiment::participant_folder::INTRO;
+
+    fn store(data: &Path) -> Store {
+        let rules = Rules {
+            max_participants: 10,
+            consent_hash: None,
+            device: DeviceLimits::default(),
+            test_options: true,
+            budget: Budget { trials: 100, bytes: 1 << 30 },
+            rows: 4,
+        };
+        Store::open(data, SceneConfig::default(), rules).unwrap()
+    }
+
+    #[test]
+    fn a_start_after_a_kill_finishes_a_move_aside_and_undoes_a_half_append() {
+        let tmp = tempfile::tempdir().unwrap();
+        let s = store(tmp.path());
+        let p01 = ParticipantFolder::of(&s.sessions, "P01");
+        // The server was killed after moving P01's introduction aside, before `done`.
+        fs::create_dir_all(p01.aside_dir(INTRO).join(INTRO)).unwrap();
+        let aside = "begin,aside/intro/a1,intro,-1,h1\n";
+        fs::write(s.ledger_path("P01"), format!("done,open/intro,h0,0,0\n{aside}")).unwrap();
+        let mut slot = None;
+        s.load_ledger("P01", &mut slot).unwrap();
+        let ledger = slot.unwrap();
+        assert_eq!(ledger.done.get(&"aside/intro/a1".parse().unwrap()).map(String::as_str), Some("h1"));
+        assert!(!ledger.done.contains_key(&"open/intro".parse().unwrap()), "the part's uploads are forgotten");
+        let text = fs::read_to_string(s.ledger_path("P01")).unwrap();
+        assert!(text.ends_with(&format!("{aside}done,aside/intro/a1,h1,0,0\n")), "{text}");
+        // Killed inside an append to P02's steps: cut back to the length noted, and void.
+        let p02 = ParticipantFolder::of(&s.sessions, "P02");
+        RunWriter::create_for_person(&p02.intro()).unwrap();
+        let steps = p02.intro().join(STEPS_FILE);
+        let len = fs::metadata(&steps).unwrap().len();
+        append(&steps, b"0,0,half a line").unwrap();
+        fs::write(s.ledger_path("P02"), format!("done,open/intro,h0,0,0\nbegin,steps/intro/0/0,intro/{STEPS_FILE},{len},h2\n")).unwrap();
+        let mut slot = None;
+        s.load_ledger("P02", &mut slot).unwrap();
+        assert_eq!(fs::metadata(&steps).unwrap().len(), len);
+        assert!(fs::read_to_string(s.ledger_path("P02")).unwrap().ends_with("void,steps/intro/0/0\n"));
+    }
 }

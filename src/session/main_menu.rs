@@ -4,6 +4,7 @@
 use super::held::HeldAcross;
 use super::menu_model::{MenuAction, MenuEvent, MenuModel, Mode, Timing};
 use super::notice::Notice;
+use super::going_on::Resumed;
 use super::recording::{self, ProtocolStart};
 use super::{Screen, Session, SessionRoot};
 use crate::bookkeeping::writer::RunWriter;
@@ -16,11 +17,12 @@ use crate::study::protocol::Stage;
 use crate::state::{ActiveCondition, ActiveVariant, Scene, TrialState};
 use crate::study::follower::{IndividualModel, ProtocolRun};
 use crate::lander::PrimaryLander;
+use crate::experiment::ParticipantFolder;
 use bevy::ecs::query::QueryData;
 use bevy::ecs::system::SystemParam;
 use bevy::input::keyboard::{Key, KeyboardInput};
 use bevy::prelude::*;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// A menu action from any device (keys, pad, mouse).
 #[derive(Message, Debug, Clone, PartialEq)]
@@ -128,14 +130,9 @@ fn menu_devices(
 pub fn has_model(lib: &ModelLibrary, root: &Path, participant: &str, condition: Condition) -> bool {
     match condition {
         Condition::UserOnly | Condition::Online => true,
-        Condition::Individual => individual_model_path(root, participant).exists(),
+        Condition::Individual => ParticipantFolder::of(root, participant).individual_model().exists(),
         c => lib.get(c).is_some(),
     }
-}
-
-/// Where a participant's Individual model is kept.
-pub fn individual_model_path(root: &Path, participant: &str) -> PathBuf {
-    root.join(participant).join("models").join("individual.ron")
 }
 
 /// What starting a session changes of the lander the game flies.
@@ -202,89 +199,146 @@ fn apply_menu(
     }
 }
 
+/// The participant's Individual model, when saved: the study server's copy for a page, else
+/// the file at `ind`.
+fn load_individual(
+    library: &mut ModelLibrary,
+    ind: &Path,
+    remote: Option<&str>,
+    scene: &crate::config::SceneConfig,
+) -> Result<(), String> {
+    if let Some(text) = remote {
+        let origin = ind.display().to_string();
+        let m = crate::learning::model_file::LearnedModel::from_ron_str(text, &origin)?;
+        m.check_tick(scene.physics.dt, &origin)?;
+        let source = crate::learning::model_file::ModelSource::of(ind, text.as_bytes());
+        library.insert_file(Condition::Individual, m, origin, source);
+    } else if ind.exists() {
+        library.load(Condition::Individual, ind, scene)?;
+        info!("models: individual from {}", ind.display());
+    }
+    Ok(())
+}
+
+/// What "Run protocol" does for the menu's participant and variant: a participant's page goes
+/// on with an interrupted part where the protocol stands on the server (`going_on`, for
+/// Latin-square row, ticks per second and run seed `at`); otherwise the folder's plan, an
+/// interrupted part restarted when asked a second time (at once on a page), or the offer to.
+fn protocol_start(
+    m: &MenuModel,
+    s: &mut Start,
+    root: &Path,
+    (row, ticks_per_second, run_seed): (usize, f64, u64),
+) -> Result<(ProtocolStart, Option<Resumed>), String> {
+    let id = m.participant.as_str();
+    let resumed = match (&s.page, &s.remote) {
+        (Some(_), Some(r)) if matches!(r.now, Ok(ProtocolStart::Interrupted { .. })) => r
+            .going_on
+            .as_ref()
+            .and_then(|g| g.resume(&s.scene, m.variant, row, ticks_per_second, run_seed)),
+        _ => None,
+    };
+    if let Some(r) = resumed {
+        let start = if r.in_intro {
+            ProtocolStart::Full
+        } else {
+            ProtocolStart::ConditionsOnly {
+                next_trial: r.next_trial,
+            }
+        };
+        return Ok((start, Some(r)));
+    }
+    // A second "Run protocol" for the same ID and variant, right after being told the
+    // recording was interrupted, restarts it.
+    let asked = (id.to_string(), m.variant);
+    let restart = s.session.restart_offered.take() == Some(asked.clone()) || s.page.is_some();
+    let plan = match &s.remote {
+        Some(r) => r.plan(id, restart)?,
+        None => recording::plan_protocol(root, id, m.variant, &s.scene.protocol, restart)?,
+    };
+    match plan {
+        ProtocolStart::Interrupted { message } => {
+            s.session.restart_offered = Some(asked);
+            Err(message)
+        }
+        start => Ok((start, None)),
+    }
+}
+
 /// Starts a session of `mode` with the menu's choices: the participant's Individual model if
 /// saved, new trials (counted from the first, with this start's seeds), a new recording in the
 /// participant's folder ([`recording`]), the input mapping and timing, and free play's
 /// condition or the protocol.
 fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<Screen, String> {
     let e = s.primary.0;
-    let mut l = s
+    let lander_seed = s
         .landers
-        .get_mut(e)
-        .map_err(|_| "the game has no lander to fly".to_string())?;
+        .get(e)
+        .map_err(|_| "the game has no lander to fly".to_string())?
+        .trial
+        .run_seed;
     let id = m.participant.as_str();
     let root = s.root.root.clone();
-    let protocol_start = match mode {
-        Mode::Protocol => {
-            // A second "Run protocol" for the same ID and variant, right after being told the
-            // recording was interrupted, restarts it.
-            let asked = (id.to_string(), m.variant);
-            let restart =
-                s.session.restart_offered.take() == Some(asked.clone()) || s.page.is_some();
-            let plan = match &s.remote {
-                Some(r) => r.plan(id, restart)?,
-                None => recording::plan_protocol(&root, id, m.variant, &s.scene.protocol, restart)?,
-            };
-            match plan {
-                ProtocolStart::Interrupted { message } => {
-                    s.session.restart_offered = Some(asked);
-                    return Err(message);
-                }
-                start => Some(start),
-            }
-        }
-        Mode::FreePlay => None,
-    };
-    let ind = individual_model_path(&root, id);
-    if let Some(text) = s.remote.as_ref().and_then(|r| r.individual.as_ref()) {
-        let origin = ind.display().to_string();
-        let m = crate::learning::model_file::LearnedModel::from_ron_str(text, &origin)?;
-        m.check_tick(s.scene.physics.dt, &origin)?;
-        let source = crate::learning::model_file::ModelSource::of(&ind, text.as_bytes());
-        l.library.insert_file(Condition::Individual, m, origin, source);
-    } else if ind.exists() {
-        l.library.load(Condition::Individual, &ind, &s.scene)?;
-        info!("models: individual from {}", ind.display());
-    }
     let ticks_per_second = m.timing.ticks_per_second();
     // The Latin-square row: the study server's for a page, the ID's number in the lab.
-    let web = s.remote.as_ref().and_then(|r| r.web.clone());
     let row = s.assigned.as_ref().map_or_else(
         || super::latin_row::latin_square_row(id, super::latin_row::latin_square_rows(&s.scene.protocol)),
         |r| r.0,
     );
+    // The session's seeds: its own for each start of free play, the ID's for the protocol.
+    let game_seed = s.session.game_seed.unwrap_or(lander_seed);
+    let run_seed = seed::session_seed(
+        game_seed,
+        seed::Session::Person {
+            id,
+            free_play_start: (mode == Mode::FreePlay).then_some(s.session.starts + 1),
+        },
+    );
+    let (protocol_start, resumed) = match mode {
+        Mode::Protocol => {
+            let (start, resumed) = protocol_start(m, s, &root, (row, ticks_per_second, run_seed))?;
+            (Some(start), resumed)
+        }
+        Mode::FreePlay => (None, None),
+    };
+    let mut l = s
+        .landers
+        .get_mut(e)
+        .map_err(|_| "the game has no lander to fly".to_string())?;
+    let folder = ParticipantFolder::of(&root, id);
+    let ind = folder.individual_model();
+    let remote_individual = s.remote.as_ref().and_then(|r| r.individual.as_deref());
+    load_individual(&mut l.library, &ind, remote_individual, &s.scene)?;
+    let web = s.remote.as_ref().and_then(|r| r.web.clone());
     let rec = protocol_start
         .as_ref()
         .map(|p| recording::ProtocolRecording {
             participant: id.to_string(),
-            dir: recording::participant_dir(&root, id),
+            dir: folder.dir().to_path_buf(),
             variant: m.variant,
-            in_intro: *p == ProtocolStart::Full,
+            in_intro: resumed
+                .as_ref()
+                .map_or(*p == ProtocolStart::Full, |r| r.in_intro),
             row,
             web,
         });
     let writer = match (&rec, s.root.record) {
         (_, false) => None,
-        (Some(r), true) => Some(r.first_writer()?),
-        (None, true) => Some(RunWriter::create_for_person(&recording::free_play_dir(
-            &root, id,
-        )?)?),
+        (Some(r), true) => Some(match &resumed {
+            Some(_) => RunWriter::go_on_remote(&r.part())?,
+            None => r.first_writer()?,
+        }),
+        (None, true) => Some(RunWriter::create_for_person(&folder.free_play()?)?),
     };
     s.session.dir = writer.as_ref().map(|w| w.dir().to_path_buf());
     l.log.writer = writer;
     // A new session's trials: counted from the first (or on from the introduction), with seeds
     // of their own.
     s.session.starts += 1;
-    let game_seed = *s.session.game_seed.get_or_insert(l.trial.run_seed);
-    let run_seed = seed::session_seed(
-        game_seed,
-        seed::Session::Person {
-            id,
-            free_play_start: (mode == Mode::FreePlay).then_some(s.session.starts),
-        },
-    );
-    let first = match protocol_start {
-        Some(ProtocolStart::ConditionsOnly { next_trial }) => next_trial,
+    s.session.game_seed = Some(game_seed);
+    let first = match (&resumed, protocol_start) {
+        (Some(r), _) => r.next_trial,
+        (None, Some(ProtocolStart::ConditionsOnly { next_trial })) => next_trial,
         _ => 0,
     };
     *l.trial = TrialState::starting_at(run_seed, first, None);
@@ -313,8 +367,11 @@ fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<Screen, Str
     } else {
         Stage::Conditions
     };
-    let p = recording::participant_protocol(&s.scene, rec.row, ticks_per_second, stage);
-    l.log.archive = Some(Vec::new());
+    let p = match &resumed {
+        Some(r) => r.protocol.clone(),
+        None => recording::participant_protocol(&s.scene, rec.row, ticks_per_second, stage),
+    };
+    l.log.archive = Some(resumed.as_ref().map_or_else(Vec::new, |r| r.archive.clone()));
     let individual = rec.in_intro.then(|| IndividualModel {
         source: format!("{id}: data-collection trials"),
         save_to: s.root.record.then_some(ind),
@@ -324,13 +381,18 @@ fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<Screen, Str
     // a session of the conditions after a word of what it holds.
     // A participant's page does not show the ID (the platform's, 24 characters).
     let shown = if s.page.is_some() { "" } else { id };
-    let notice = if rec.in_intro {
+    let notice = if resumed.is_some() {
+        Notice::going_on(&p)
+    } else if rec.in_intro {
         Notice::instructions_for(shown, &s.scene.success, &p, Screen::Playing)
     } else {
         Notice::conditions_session(shown, &p)
     };
     let run = ProtocolRun::begin(p, &l.trial, &mut l.log, &mut l.condition, individual);
     s.commands.entity(e).insert(run);
+    if let Some(learner) = resumed.and_then(|r| r.learner) {
+        s.commands.entity(e).insert(learner);
+    }
     if s.root.record {
         s.commands.insert_resource(rec);
     }

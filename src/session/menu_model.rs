@@ -131,36 +131,11 @@ impl Default for MenuModel {
     }
 }
 
-/// Longest participant ID (a longer one is refused, not cut).
-pub const MAX_ID_LEN: usize = 24;
+pub use crate::experiment::participant_folder::{MAX_ID_LEN, check_participant_id};
 
 /// The most characters the ID line takes while typing (so a long ID is seen whole, and
 /// refused).
 const MAX_TYPED: usize = 64;
-
-/// A participant ID names a folder: 1-24 letters, digits, `-` or `_`, starting with a letter or
-/// digit.
-pub fn check_participant_id(id: &str) -> Result<(), String> {
-    if id.is_empty() {
-        return Err("enter a participant ID first".into());
-    }
-    if id.chars().count() > MAX_ID_LEN {
-        return Err(format!(
-            "a participant ID has at most {MAX_ID_LEN} characters; this one has {} (shorten it: it names the participant's folder)",
-            id.chars().count()
-        ));
-    }
-    if !id.chars().next().is_some_and(|c| c.is_ascii_alphanumeric())
-        || !id
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
-    {
-        return Err(format!(
-            "`{id}` is not a usable participant ID: use letters, digits, - and _ (it names a folder)"
-        ));
-    }
-    Ok(())
-}
 
 /// Steps the number at the end of `id` by `d` (P01 -> P02), so a pad alone can pick an ID.
 fn step_id(id: &str, d: i64) -> String {

@@ -7,8 +7,10 @@
 //! (Esc or the pad's Start; also when the driving pad is unplugged, until one is plugged back).
 //! Every start records under the participant's folder in the layout `mbsc study` writes
 //! ([`recording`]); protocol mode runs the protocol follower and saves the Individual model in
-//! the participant's `models/`.
+//! the participant's `models/`. A participant's page reloaded mid-part goes on where the
+//! protocol stands on the server ([`going_on`]).
 
+pub mod going_on;
 pub(crate) mod held;
 pub mod interlude;
 pub mod latin_row;

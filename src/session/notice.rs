@@ -120,6 +120,40 @@ impl Notice {
         }
     }
 
+    /// A page reloaded mid-part, before the trial it goes on with: where the protocol stands
+    /// (`session::going_on`). Training has no count to give, only how it ends.
+    pub fn going_on(protocol: &Protocol) -> Self {
+        let c = &protocol.cfg;
+        let blocks = protocol.order.len();
+        let left = |n: u32| trials(n.saturating_sub(protocol.in_phase));
+        let now = match protocol.phase {
+            Phase::Training => format!(
+                "You are in training: it ends after {} successes in a row, or after {} minutes in all.",
+                c.training_successes_in_a_row,
+                minutes(c.training_minutes)
+            ),
+            Phase::DataCollection => format!(
+                "You are recording the trials on your own: {} to go.",
+                left(c.data_collection_trials)
+            ),
+            Phase::Block(k) => format!(
+                "You are in block {} of {blocks}: {} to go in it.",
+                k + 1,
+                left(c.trials_per_condition)
+            ),
+            Phase::Online => format!("You are in the last part: {} to go.", left(c.online_trials)),
+            Phase::Finished => "Every part is done.".to_string(),
+        };
+        Self {
+            title: "Welcome back".to_string(),
+            lines: vec![
+                "The study goes on where you left it. The trial you were flying when the page closed is recorded as it stood.".to_string(),
+                now,
+            ],
+            then: Screen::Playing,
+        }
+    }
+
     /// What comes next when the protocol moves from `was` to its current phase; `None` when
     /// nothing needs saying (the end has its own notice).
     pub fn phase_change(was: Phase, protocol: &Protocol) -> Option<Self> {

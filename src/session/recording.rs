@@ -19,7 +19,7 @@
 //! report does not read, and nothing is lost. A whole session is refused: recorded data is
 //! never overwritten.
 
-use crate::bookkeeping::files::{fresh_dir, write_new_file};
+use crate::bookkeeping::files::write_new_file;
 use crate::bookkeeping::writer::RunWriter;
 use crate::bookkeeping::run_folder::read_run_folder;
 use crate::bookkeeping::trial::RunLog;
@@ -27,7 +27,8 @@ use crate::condition::library::ModelLibrary;
 use crate::config::Named;
 use crate::config::{Condition, InputConfig, ProtocolConfig, SceneConfig, Variant};
 use crate::input::gamepad::InputSettings;
-use crate::experiment::ParticipantRecord;
+use crate::experiment::participant_folder::INTRO;
+use crate::experiment::{ParticipantFolder, ParticipantRecord};
 use crate::experiment::participant_record::{ExpertUsed, ModelUsed};
 use crate::experiment::web_record::WebRecord;
 use crate::state::Phase;
@@ -36,13 +37,6 @@ use crate::study::follower::ProtocolRun;
 use crate::study::protocol::{Protocol, Stage};
 use bevy::prelude::*;
 use std::path::{Path, PathBuf};
-
-pub(crate) use crate::experiment::participant_dir;
-
-/// A new folder for one start of free play.
-pub fn free_play_dir(root: &Path, id: &str) -> Result<PathBuf, String> {
-    fresh_dir(&participant_dir(root, id), "free-play")
-}
 
 /// What "Run protocol" does for a participant.
 #[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -55,44 +49,6 @@ pub enum ProtocolStart {
     /// An interrupted introduction or session: "Run protocol" again restarts it (this says
     /// how), keeping what was recorded aside.
     Interrupted { message: String },
-}
-
-/// The first free `dir/part-interrupted-N/`.
-fn aside_dir(dir: &Path, part: &str) -> PathBuf {
-    (1..)
-        .map(|n| dir.join(format!("{part}-interrupted-{n}")))
-        .find(|d| !d.exists())
-        .expect("a free name")
-}
-
-/// Moves `dir/part` (and, for the introduction, the participant's `models/` and
-/// `participant.ron`) into the first free `dir/part-interrupted-N/`; returns that folder.
-pub fn set_aside(dir: &Path, part: &str) -> Result<PathBuf, String> {
-    if let Some(outbox) = crate::bookkeeping::outbox::installed() {
-        // In a browser: the study server moves it, the same way.
-        outbox.set_aside(part);
-        return Ok(dir.join(format!("{part}-interrupted")));
-    }
-    let to = aside_dir(dir, part);
-    let moved = |from: PathBuf, name: &str| {
-        std::fs::rename(&from, to.join(name)).map_err(|e| {
-            format!(
-                "cannot move {} aside to {}: {e}",
-                from.display(),
-                to.display()
-            )
-        })
-    };
-    std::fs::create_dir_all(&to).map_err(|e| format!("cannot create {}: {e}", to.display()))?;
-    moved(dir.join(part), part)?;
-    if part == "intro" {
-        for extra in ["models", "participant.ron"] {
-            if dir.join(extra).exists() {
-                moved(dir.join(extra), extra)?;
-            }
-        }
-    }
-    Ok(to)
 }
 
 /// How many trials a recorded run folder holds, for people ("7 trials", "7 trials, 1
@@ -111,26 +67,26 @@ pub fn plan_protocol(
     protocol: &ProtocolConfig,
     restart: bool,
 ) -> Result<ProtocolStart, String> {
-    let dir = participant_dir(root, id);
-    let intro = dir.join("intro");
+    let folder = ParticipantFolder::of(root, id);
+    let (dir, intro) = (folder.dir(), folder.intro());
     if !intro.exists() {
         return Ok(ProtocolStart::Full);
     }
-    if !participant_problems(&dir, &[]).is_empty() {
+    if !participant_problems(dir, &[]).is_empty() {
         if !restart {
             return Ok(ProtocolStart::Interrupted {
                 message: format!(
                     "{id}'s introduction was interrupted ({} in {}). Run protocol again restarts it from the first training trial, and moves what was recorded to {}",
                     trials_in(&intro),
                     intro.display(),
-                    aside_dir(&dir, "intro").display()
+                    folder.aside_dir(INTRO).display()
                 ),
             });
         }
-        set_aside(&dir, "intro")?;
+        folder.set_aside(INTRO)?;
         return Ok(ProtocolStart::Full);
     }
-    let recorded = ParticipantRecord::read(&dir)
+    let recorded = ParticipantRecord::read(dir)
         .map_err(|e| format!("{e}; it names the protocol the introduction followed"))?;
     if &recorded.protocol != protocol {
         return Err(format!(
@@ -138,9 +94,9 @@ pub fn plan_protocol(
             dir.display()
         ));
     }
-    let session = dir.join(variant.as_str());
+    let session = folder.session(variant);
     if session.exists() {
-        if participant_problems(&dir, &[variant]).is_empty() {
+        if participant_problems(dir, &[variant]).is_empty() {
             return Err(format!(
                 "{id} already has a whole {} session in {}; recorded data is never overwritten: choose the other variant or another participant ID",
                 variant.as_str(),
@@ -154,11 +110,11 @@ pub fn plan_protocol(
                     variant.as_str(),
                     trials_in(&session),
                     session.display(),
-                    aside_dir(&dir, variant.as_str()).display()
+                    folder.aside_dir(variant.as_str()).display()
                 ),
             });
         }
-        set_aside(&dir, variant.as_str())?;
+        folder.set_aside(variant.as_str())?;
     }
     // The conditions' trials are numbered on from the introduction's last (restarted
     // attempts included: every trial number is used once).
@@ -176,6 +132,11 @@ pub struct RemotePlan {
     /// The interrupted part (`intro`, or the variant's folder) and what "Run protocol" does
     /// once it is set aside.
     pub restart: Option<(String, ProtocolStart)>,
+    /// The interrupted part as recorded, for a participant's page to go on with at its next
+    /// trial (`session::going_on`); `None` when nothing is interrupted (or it cannot be read:
+    /// `restart` stands).
+    #[serde(default)]
+    pub going_on: Option<super::going_on::GoingOn>,
     /// `models/individual.ron`, when the introduction saved it.
     pub individual: Option<String>,
     /// The page's visit as the server recorded it, with the row it assigned: the protocol
@@ -190,7 +151,7 @@ impl RemotePlan {
     pub fn plan(&self, id: &str, restart: bool) -> Result<ProtocolStart, String> {
         match (&self.now, restart, &self.restart) {
             (Ok(ProtocolStart::Interrupted { .. }), true, Some((part, after))) => {
-                set_aside(&participant_dir(Path::new(""), id), part)?;
+                ParticipantFolder::of(Path::new(""), id).set_aside(part)?;
                 Ok(after.clone())
             }
             (now, _, _) => now.clone(),
@@ -200,14 +161,15 @@ impl RemotePlan {
 
 /// The [`RemotePlan`] for `id` on the server's sessions root (nothing is moved).
 pub fn remote_plan(root: &Path, id: &str, variant: Variant, protocol: &ProtocolConfig) -> RemotePlan {
-    let dir = participant_dir(root, id);
+    let folder = ParticipantFolder::of(root, id);
+    let dir = folder.dir();
     let now = plan_protocol(root, id, variant, protocol, false);
     let restart = match &now {
-        Ok(ProtocolStart::Interrupted { .. }) if !participant_problems(&dir, &[]).is_empty() => {
-            Some(("intro".to_string(), ProtocolStart::Full))
+        Ok(ProtocolStart::Interrupted { .. }) if !participant_problems(dir, &[]).is_empty() => {
+            Some((INTRO.to_string(), ProtocolStart::Full))
         }
         Ok(ProtocolStart::Interrupted { .. }) => {
-            read_run_folder(&dir.join("intro")).ok().map(|r| {
+            read_run_folder(&folder.intro()).ok().map(|r| {
                 (
                     variant.as_str().to_string(),
                     ProtocolStart::ConditionsOnly {
@@ -218,7 +180,10 @@ pub fn remote_plan(root: &Path, id: &str, variant: Variant, protocol: &ProtocolC
         }
         _ => None,
     };
-    let individual = std::fs::read_to_string(dir.join("models").join("individual.ron")).ok();
+    let going_on = restart
+        .as_ref()
+        .and_then(|(part, _)| super::going_on::going_on(&folder, part).ok());
+    let individual = std::fs::read_to_string(folder.individual_model()).ok();
     // A page is told of the participant's own folders, not of where the server keeps them.
     let root_shown = format!("{}/", root.display());
     let now = match now {
@@ -231,6 +196,7 @@ pub fn remote_plan(root: &Path, id: &str, variant: Variant, protocol: &ProtocolC
     RemotePlan {
         now,
         restart,
+        going_on,
         individual,
         web: None,
     }
@@ -263,12 +229,17 @@ impl ProtocolRecording {
     /// The writer of the session's first folder: `intro/`, or the variant's when only the
     /// conditions run.
     pub fn first_writer(&self) -> Result<RunWriter, String> {
-        let sub = if self.in_intro {
-            "intro"
+        RunWriter::create_for_person(&self.part())
+    }
+
+    /// The folder being recorded: `intro`, or the variant's.
+    pub fn part(&self) -> PathBuf {
+        let folder = ParticipantFolder::at(&self.dir);
+        if self.in_intro {
+            folder.intro()
         } else {
-            self.variant.as_str()
-        };
-        RunWriter::create_for_person(&self.dir.join(sub))
+            folder.session(self.variant)
+        }
     }
 }
 
@@ -331,7 +302,7 @@ fn leave_intro(
         &time,
         &scene,
     )
-    .and_then(|()| RunWriter::create_for_person(&rec.dir.join(rec.variant.as_str())));
+    .and_then(|()| RunWriter::create_for_person(&ParticipantFolder::at(&rec.dir).session(rec.variant)));
     match result {
         Ok(w) => log.writer = Some(w),
         Err(e) => {
@@ -382,11 +353,8 @@ fn write_participant(
         web: rec.web.clone(),
     }
     .write(&rec.dir)?;
-    for (c, name) in [
-        (Condition::General, "general.ron"),
-        (Condition::Expert, "expert.ron"),
-    ] {
-        let path = rec.dir.join("models").join(name);
+    for c in [Condition::General, Condition::Expert] {
+        let path = ParticipantFolder::at(&rec.dir).model(c).expect("a saved model");
         if let Some(m) = library.get(c)
             && !path.exists()
         {

@@ -1,4 +1,4 @@
-//! Many sessions in one App (issue 33): each session flies as a lander of its own, and every
+//! Many sessions in one App: each session flies as a lander of its own, and every
 //! tick system runs over the App's landers in one pass, so the schedule's fixed cost is shared
 //! by the batch.
 //!

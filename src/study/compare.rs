@@ -9,7 +9,7 @@
 //!
 //! Layout of DIR: `compare.ron` (the parameters), `participant-XX/<rule>/` and
 //! `peer-<pilot>/<rule>/`, each with `steps.csv` and `trials.csv`; then the report,
-//! `compare.md`, `compare.json` and the figures (`analysis::compare`).
+//! `compare.md`, `compare.json` and the figures (`analysis::rule_comparison`).
 
 use super::runner::{Intro, fit_models, general_sources, run_intros};
 use super::spec::StudySpec;
@@ -24,8 +24,8 @@ use crate::config::Variant;
 use crate::config::{AllocationRule, SceneConfig};
 use crate::input::pilot::Pilot;
 use crate::input::roster::{ScriptedPilot, scripted_pilot};
-use crate::experiment::participant_record::simulated_name;
-use crate::experiment::run_folder::COMPARE_RUN;
+use crate::experiment::participant_folder::simulated_name;
+use crate::experiment::command_folder::COMPARE_RUN;
 use crate::experiment::RunFolder;
 use crate::learning::model_file::ModelSource;
 use crate::seed;
@@ -172,15 +172,6 @@ fn session<'a>(
     })
 }
 
-/// A peer's run seed: from the comparison's seed and the pilot's name.
-fn peer_seed(seed: u64, peer: ScriptedPilot) -> u64 {
-    peer.as_str()
-        .bytes()
-        .fold(seed::mix64(seed ^ 0x5045_4552), |h, b| {
-            seed::mix64(h ^ u64::from(b))
-        })
-}
-
 /// The peers' condition: the participants' when it needs no participant's data, else Expert.
 pub fn peer_condition(condition: Condition) -> Condition {
     match condition {
@@ -282,7 +273,7 @@ pub fn run(spec: &CompareSpec) -> crate::Result<Vec<Unit>> {
                     peer_models,
                     scripted_pilot(*p, s.scene()),
                     &unit.folder(),
-                    peer_seed(s.seed, *p),
+                    seed::peer_seed(s.seed, p.as_str()),
                     0,
                     &dir,
                     done,

@@ -3,9 +3,9 @@
 //! checks it before it computes, and `mbsc study --resume` keeps only whole participants.
 
 use crate::bookkeeping::run_folder::read_run_folder;
-use crate::config::{Named, Variant};
+use crate::config::Variant;
 use crate::experiment::ParticipantRecord;
-use crate::experiment::participant_record::PARTICIPANT_FILE;
+use crate::experiment::ParticipantFolder;
 use crate::state::Phase;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -50,7 +50,8 @@ fn phase_name(p: Option<Phase>) -> String {
 
 /// What is missing or damaged in participant folder `dir` for the `variants` (empty: whole).
 pub fn participant_problems(dir: &Path, variants: &[Variant]) -> Vec<String> {
-    let file = dir.join(PARTICIPANT_FILE);
+    let folder = ParticipantFolder::at(dir);
+    let file = folder.record();
     let head = match ParticipantRecord::read(dir) {
         Ok(h) => h,
         Err(_) if !file.exists() => {
@@ -59,8 +60,8 @@ pub fn participant_problems(dir: &Path, variants: &[Variant]) -> Vec<String> {
                 dir.display()
             )];
             // What the introduction holds so far: a trial cut short, a damaged row.
-            if dir.join("intro").is_dir() {
-                out.extend(run_problems(&dir.join("intro"), &[]));
+            if folder.intro().is_dir() {
+                out.extend(run_problems(&folder.intro(), &[]));
             }
             return out;
         }
@@ -68,7 +69,7 @@ pub fn participant_problems(dir: &Path, variants: &[Variant]) -> Vec<String> {
     };
     let p = &head.protocol;
     let mut out = run_problems(
-        &dir.join("intro"),
+        &folder.intro(),
         &[
             (Some(Phase::Training), head.training_trials),
             (Some(Phase::DataCollection), p.data_collection_trials),
@@ -79,7 +80,7 @@ pub fn participant_problems(dir: &Path, variants: &[Variant]) -> Vec<String> {
         .collect();
     want.push((Some(Phase::Online), p.online_trials));
     for v in variants {
-        let d = dir.join(v.as_str());
+        let d = folder.session(*v);
         if d.is_dir() {
             out.extend(run_problems(&d, &want));
         } else {

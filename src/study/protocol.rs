@@ -108,6 +108,23 @@ impl Protocol {
         p
     }
 
+    /// Participant `index`'s session from `stage`, told of the trials already flown in it
+    /// (success and ticks each, in the order flown, those the protocol counts): where a
+    /// recorded session stands, for a page that goes on with it (`session::going_on`).
+    pub fn replayed(
+        cfg: ProtocolConfig,
+        index: usize,
+        ticks_per_second: f64,
+        stage: Stage,
+        flown: &[(bool, u64)],
+    ) -> Self {
+        let mut p = Self::at(cfg, index, ticks_per_second, stage);
+        for &(success, ticks) in flown {
+            p.record(success, ticks);
+        }
+        p
+    }
+
     /// The condition of the next trial (`None` when finished).
     pub fn condition(&self) -> Option<Condition> {
         match self.phase {
@@ -276,6 +293,22 @@ mod tests {
         }
         assert_eq!(p.phase, Phase::Finished);
         assert_eq!(p.condition(), None);
+    }
+
+    #[test]
+    fn a_replayed_session_stands_where_the_flown_one_does() {
+        let cfg = ProtocolConfig::default();
+        let flown: Vec<(bool, u64)> = (0..37).map(|i| (i % 3 != 0 || i > 20, 90 + i)).collect();
+        let mut live = Protocol::new(cfg.clone(), 2, 10.0);
+        for &(s, t) in &flown {
+            live.record(s, t);
+        }
+        let replayed = Protocol::replayed(cfg.clone(), 2, 10.0, Stage::Introduction, &flown);
+        assert_eq!(replayed, live);
+        assert!(matches!(live.phase, Phase::Block(_)), "{:?}", live.phase);
+        // From the conditions: the blocks counted on from the first.
+        let p = Protocol::replayed(cfg, 2, 10.0, Stage::Conditions, &flown[..12]);
+        assert_eq!((p.phase, p.in_phase), (Phase::Block(1), 2));
     }
 
     #[test]

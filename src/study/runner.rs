@@ -22,16 +22,16 @@ use crate::bookkeeping::writer::RunWriter;
 use crate::condition::library::ModelLibrary;
 use crate::config::population::ParticipantParams;
 use crate::config::{Basis, Condition, Named, SceneConfig, Variant};
-use crate::experiment::participant_record::{ExpertUsed, simulated_name};
-use crate::experiment::run_folder::STUDY_RUN;
-use crate::experiment::{ParticipantRecord, RunFolder, participant_dir};
+use crate::experiment::participant_folder::simulated_name;
+use crate::experiment::participant_record::ExpertUsed;
+use crate::experiment::command_folder::STUDY_RUN;
+use crate::experiment::{ParticipantFolder, ParticipantRecord, RunFolder};
 use crate::input::pilot::Pilot;
 use crate::learning::data::Trajectory;
 use crate::learning::model_file::LearnedModel;
 use crate::seed;
 use serde::Serialize;
 use std::collections::BTreeMap;
-use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 
 /// What the introduction left: the participant (with its practice), its data-collection
@@ -177,9 +177,9 @@ struct StudyFile<'a> {
     scene: &'a SceneConfig,
 }
 
-/// Where participant `q`'s folder is in the study.
-fn participant_folder(spec: &StudySpec, q: usize) -> PathBuf {
-    participant_dir(&spec.target.out, &simulated_name(q))
+/// Participant `q`'s folder in the study.
+fn participant_folder(spec: &StudySpec, q: usize) -> ParticipantFolder {
+    ParticipantFolder::simulated(&spec.target.out, q)
 }
 
 /// Participant `q`'s fitted models: Individual from its data trials, General from the next
@@ -253,7 +253,7 @@ fn fly_intros(
         .map(|(i, &(spec, q))| -> Waiting {
             Box::new(move || {
                 let done = move |intro: Intro| {
-                    *slots_ref[i].lock().expect("intro") = Some(intro);
+                    *slots_ref[i].lock().expect("an introduction's slot") = Some(intro);
                     bar.inc(1);
                     Ok(())
                 };
@@ -266,7 +266,7 @@ fn fly_intros(
         .into_iter()
         .map(|m| {
             m.into_inner()
-                .expect("intro")
+                .expect("an introduction's slot")
                 .ok_or_else(|| "an introduction did not finish".to_string())
         })
         .collect()
@@ -283,8 +283,7 @@ fn prepare_participant(
     let dir = participant_folder(spec, q);
     let intro = &intros[&q];
     let (individual, general, sources) = fit_models(spec, q, intros);
-    let models = dir.join("models");
-    write_new_file(&models.join("individual.ron"), &individual.to_ron_string())?;
+    write_new_file(&dir.individual_model(), &individual.to_ron_string())?;
     let mut lib = spec.setup.expert_library();
     lib.insert(Condition::Individual, individual, "individual");
     let Some(g) = general else {
@@ -292,7 +291,7 @@ fn prepare_participant(
             "participant {q}: no other participant's data for its General model (run at least 2 participants)"
         ));
     };
-    write_new_file(&models.join("general.ron"), &g.to_ron_string())?;
+    write_new_file(&dir.model(Condition::General).expect("a saved model"), &g.to_ron_string())?;
     lib.insert(Condition::General, g, "general");
     let protocol = Protocol::new(spec.protocol().clone(), q, scene.timing.ticks_per_second);
     ParticipantRecord {
@@ -314,7 +313,7 @@ fn prepare_participant(
         online: (!scene.online.is_default()).then(|| scene.online.clone()),
         web: None,
     }
-    .write(&dir)?;
+    .write(dir.dir())?;
     Ok(lib)
 }
 
@@ -346,9 +345,9 @@ fn plan(spec: &StudySpec) -> crate::Result<Planned<'_>> {
     )?;
     let mine = folder.pending(
         (0..spec.participants).collect(),
-        |&q| participant_folder(spec, q),
+        |&q| participant_folder(spec, q).dir().to_path_buf(),
         |&q| {
-            super::completeness::participant_problems(&participant_folder(spec, q), &setup.variants)
+            super::completeness::participant_problems(participant_folder(spec, q).dir(), &setup.variants)
                 .is_empty()
         },
     )?;
@@ -436,7 +435,7 @@ pub fn run_together(specs: &[StudySpec]) -> crate::Result<Vec<Vec<usize>>> {
         |i| {
             let (k, spec, q) = who[i];
             if planned[k].mine.contains(&q) {
-                RunWriter::create(&participant_folder(spec, q).join("intro")).map(Some)
+                RunWriter::create(&participant_folder(spec, q).intro()).map(Some)
             } else {
                 Ok(None)
             }
@@ -476,7 +475,7 @@ pub fn run_together(specs: &[StudySpec]) -> crate::Result<Vec<Vec<usize>>> {
         })
         .map(|(i, spec, q, v)| -> Waiting {
             Box::new(move || {
-                let w = RunWriter::create(&participant_folder(spec, q).join(v.as_str()))?;
+                let w = RunWriter::create(&participant_folder(spec, q).session(v))?;
                 let done = move || bar.inc(1);
                 let lib = &libraries[&(i, q)];
                 let s = conditions_session(spec, q, &intros[i][&q], lib, v, w, done);

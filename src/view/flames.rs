@@ -4,7 +4,7 @@
 
 use super::motion::{PoseHistory, TicksRunning, alpha};
 use crate::physics::engines::EngineFiring;
-use crate::physics::lander::EngineImpulse;
+use crate::physics::lander_body::EngineImpulse;
 use crate::physics::world::Hull;
 use crate::schedule::FrameSet;
 use bevy::prelude::*;

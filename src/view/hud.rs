@@ -315,7 +315,7 @@ fn update_status(
             _ if condition.0 == Condition::UserOnly => condition.0.label().to_string(),
             rule => format!("{} ({})", condition.0.label(), rule.display()),
         };
-        // Issue 31: so does Online with a learner other than the authors' raw input.
+        // So does Online with a learner other than the authors' raw input.
         let label = match scene.online.sample_input {
             SampleInput::Raw => label,
             _ if condition.0 != Condition::Online => label,

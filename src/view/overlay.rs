@@ -334,7 +334,7 @@ fn draw_ghost(preview: Single<&PlanPreview>, scene: Res<Scene>, mut gizmos: Gizm
         return;
     };
     let rot = Rot2::radians(last[2] as f32);
-    let v = crate::physics::lander::hull_vertices(&scene);
+    let v = crate::physics::lander_body::hull_vertices(&scene);
     let hull: Vec<Vec2> = v
         .iter()
         .chain(v.first())

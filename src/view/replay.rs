@@ -14,7 +14,7 @@ use super::idle::KeepAwake;
 use crate::config::Named;
 use crate::config::SceneConfig;
 use crate::physics::engines::EngineFiring;
-use crate::physics::lander::{self, Dispersion};
+use crate::physics::lander_body::{self, Dispersion};
 use crate::physics::world::{Hull, Leg, Terrain};
 use crate::schedule::{FrameSet, TickGate};
 use crate::seed;
@@ -279,7 +279,7 @@ fn show_terrain(
         commands.entity(e).despawn();
     }
     let mut rng = seed::stream(replay.trial().row.seed, seed::WORLD_STREAM);
-    let points = lander::terrain_points(&scene, &mut rng);
+    let points = lander_body::terrain_points(&scene, &mut rng);
     commands.spawn((Terrain { points }, Transform::IDENTITY));
 }
 
@@ -312,18 +312,18 @@ fn pose(
         *t = at(pos, angle);
     }
     for (leg, mut t) in &mut legs {
-        let l = lander::leg_layout(&scene, pos, angle, leg.i);
+        let l = lander_body::leg_layout(&scene, pos, angle, leg.i);
         *t = at(l.center, l.angle);
     }
     let s = &replay.trial().steps[replay.head.between().0];
     let (u1, u2) = (s.applied1, s.applied2);
-    let side = lander::side_power(u2, scene.engines.side_threshold);
+    let side = lander_body::side_power(u2, scene.engines.side_threshold);
     **firing = EngineFiring {
-        main_power: lander::main_power(u1).unwrap_or(0.0),
+        main_power: lander_body::main_power(u1).unwrap_or(0.0),
         side_dir: side.map_or(0.0, |p| p.0),
         side_power: side.map_or(0.0, |p| p.1),
-        main: lander::main_engine(&scene, pos, angle, u1, Dispersion::default()),
-        side: lander::side_engine(&scene, pos, angle, u2, Dispersion::default()),
+        main: lander_body::main_engine(&scene, pos, angle, u1, Dispersion::default()),
+        side: lander_body::side_engine(&scene, pos, angle, u2, Dispersion::default()),
     };
 }
 

@@ -2,7 +2,7 @@
 //! goal circle, and the hull (SPEC 1's polygon, shaded and outlined) and legs. The engines'
 //! flames are particles ([`super::flames`]); motion between ticks is [`super::motion`]'s.
 
-use crate::physics::lander::{self, V2};
+use crate::physics::lander_body::{self, V2};
 use crate::physics::world::{Hull, Leg, Terrain};
 use crate::schedule::FrameSet;
 use crate::state::Scene;
@@ -231,7 +231,7 @@ fn make_lander_look(
     mut materials: ResMut<Assets<ColorMaterial>>,
 ) {
     // SPEC 1's hull polygon, shaded from a lit top to a darker base.
-    let v = lander::hull_vertices(&scene);
+    let v = lander_body::hull_vertices(&scene);
     let (lo, hi) = v.iter().fold((f64::MAX, f64::MIN), |(lo, hi), p| {
         (lo.min(p[1]), hi.max(p[1]))
     });

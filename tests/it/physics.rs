@@ -2,7 +2,7 @@
 
 use crate::common::*;
 use mbsc::physics::engines::EngineFiring;
-use mbsc::physics::lander;
+use mbsc::physics::lander_body;
 use mbsc::state::Scene;
 
 #[test]
@@ -43,7 +43,7 @@ fn free_fall_matches_gravity() {
 fn one_tick_of_full_main_thrust_gives_impulse_over_mass() {
     let scene = calm_scene();
     let (dt, g) = (scene.physics.dt, scene.world.gravity);
-    let mass = lander::lander_mass(&scene);
+    let mass = lander_body::lander_mass(&scene);
     let mut app = app_with(scene, 2, 1, Box::new(Constant([0.0, 0.0])));
     tick_until_flying(&mut app);
     for _ in 0..15 {
@@ -127,16 +127,16 @@ fn masses_in_rapier_are_box2d_masses() {
             LegModel::Rigid => {
                 assert!(leg_bodies.is_empty(), "{legs:?}: the legs are no bodies");
                 (
-                    lander::lander_mass(&scene),
-                    lander::lander_center_of_mass(&scene),
+                    lander_body::lander_mass(&scene),
+                    lander_body::lander_center_of_mass(&scene),
                 )
             }
             LegModel::Jointed => {
                 assert_eq!(leg_bodies.len(), 2);
                 for m in leg_bodies {
-                    assert!((f64::from(m) / lander::leg_mass(&scene) - 1.0).abs() < 1e-4);
+                    assert!((f64::from(m) / lander_body::leg_mass(&scene) - 1.0).abs() < 1e-4);
                 }
-                (lander::hull_mass(&scene), lander::hull_centroid(&scene))
+                (lander_body::hull_mass(&scene), lander_body::hull_centroid(&scene))
             }
         };
         assert!(
@@ -148,7 +148,7 @@ fn masses_in_rapier_are_box2d_masses() {
             (com[0] - want_com[0]).abs() < 1e-5 && (com[1] - want_com[1]).abs() < 1e-5,
             "{legs:?}: centre of mass {com:?} vs {want_com:?}"
         );
-        assert_eq!(lander::body_center_of_mass(&scene), want_com);
+        assert_eq!(lander_body::body_center_of_mass(&scene), want_com);
     }
 }
 

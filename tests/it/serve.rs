@@ -106,8 +106,36 @@ impl Drop for Server {
     }
 }
 
-/// One HTTP/1.1 request: the status and the body.
-pub(crate) fn http(port: u16, method: &str, target: &str, headers: &[(&str, &str)], body: &[u8]) -> Result<(u16, String), String> {
+/// Where a test's requests go: a server's port on loopback (a real socket: the tests that kill
+/// the server or break a connection), or the router in this process (`mbsc::serve::InProcess`).
+pub(crate) trait Serves: Copy {
+    fn request(self, method: &str, target: &str, headers: &[(&str, &str)], body: &[u8]) -> Result<(u16, String), String>;
+}
+
+impl Serves for u16 {
+    fn request(self, method: &str, target: &str, headers: &[(&str, &str)], body: &[u8]) -> Result<(u16, String), String> {
+        over_socket(self, method, target, headers, body)
+    }
+}
+
+impl Serves for &mbsc::serve::InProcess {
+    fn request(self, method: &str, target: &str, headers: &[(&str, &str)], body: &[u8]) -> Result<(u16, String), String> {
+        Ok(self.call(method, target, headers, body))
+    }
+}
+
+/// The server of study file `study` recording under `data`, answered in this process.
+pub(crate) fn in_process(study: &Path, data: &Path) -> mbsc::serve::InProcess {
+    mbsc::serve::InProcess::open(study, data, &data.join("no-page")).unwrap()
+}
+
+/// One request: the status and the body.
+pub(crate) fn http(to: impl Serves, method: &str, target: &str, headers: &[(&str, &str)], body: &[u8]) -> Result<(u16, String), String> {
+    to.request(method, target, headers, body)
+}
+
+/// One HTTP/1.1 request over a socket: the status and the body.
+fn over_socket(port: u16, method: &str, target: &str, headers: &[(&str, &str)], body: &[u8]) -> Result<(u16, String), String> {
     let mut s = TcpStream::connect(("127.0.0.1", port)).map_err(|e| e.to_string())?;
     s.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
     let mut req = format!("{method} {target} HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\nContent-Length: {}\r\n", body.len());
@@ -164,13 +192,13 @@ pub(crate) fn start_body() -> Vec<u8> {
     serde_json::to_vec(&serde_json::json!({ "device": desktop() })).unwrap()
 }
 
-fn begin(port: u16, id: &str) -> mbsc::serve::StartAnswer {
+fn begin(port: impl Serves, id: &str) -> mbsc::serve::StartAnswer {
     let (status, body) = http(port, "POST", &start_url(id, None), &[], &start_body()).unwrap();
     assert_eq!(status, 200, "{body}");
     serde_json::from_str(&body).unwrap()
 }
 
-pub(crate) fn post(port: u16, id: &str, token: &str, items: &[Item]) -> Result<(u16, String), String> {
+pub(crate) fn post(port: impl Serves, id: &str, token: &str, items: &[Item]) -> Result<(u16, String), String> {
     http(
         port,
         "POST",
@@ -225,8 +253,8 @@ fn each_bad_request_is_refused_with_its_status_and_the_server_keeps_serving() {
     let tmp = tempfile::tempdir().unwrap();
     let study = study_file(tmp.path(), &crate::common::one_per_block(), false);
     let data = tmp.path().join("data");
-    let server = Server::start(&study, &data, 0);
-    let port = server.port;
+    let server = in_process(&study, &data);
+    let port = &server;
     let p01 = begin(port, "P01");
     let p02 = begin(port, "P02");
     let alive = || {

@@ -6,7 +6,7 @@
 // participant's trials must be there once each, none missing. Not in CI (it takes minutes of
 // software rendering); docs/online.md gives its last result.
 import { chromium } from 'playwright-core';
-import { arg, startServer as serve } from './serve.mjs';
+import { arg, launchChromium, progress, sleep, startServer as serve } from './serve.mjs';
 import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
@@ -26,7 +26,6 @@ fs.writeFileSync(studyFile, `(study_key: "${STUDY}", experimenter_key: "eight-ex
   scene: Some("${path.join(root, 'scenes/online-test.ron')}"), test_options: true)`);
 const t0 = Date.now();
 const log = (...a) => console.log(`eight [${((Date.now() - t0) / 1000).toFixed(0)} s]`, ...a);
-const sleep = ms => new Promise(r => setTimeout(r, ms));
 
 const startServer = port => serve({ mbsc, study: studyFile, data, page: pageDir, port });
 
@@ -38,11 +37,7 @@ const trialsOf = (id, part) => {
 let server = await startServer(0);
 const port = server.port;
 log(`mbsc serve on ${port}; recording under ${data}`);
-const browser = await chromium.launch({
-  executablePath: process.env.CHROMIUM || '/usr/bin/chromium', headless: true,
-  args: ['--no-sandbox', '--enable-unsafe-swiftshader', '--use-angle=swiftshader', '--disable-background-networking',
-    '--disable-background-timer-throttling', '--disable-renderer-backgrounding', '--disable-backgrounding-occluded-windows'],
-});
+const browser = await launchChromium(chromium);
 const ids = Array.from({ length: n }, (_, i) => `E${String(i + 1).padStart(2, '0')}`);
 const pages = [];
 for (const id of ids) {
@@ -54,8 +49,6 @@ for (const id of ids) {
   await page.click('#go', { timeout: 60000 });
   pages.push({ id, page, done: false });
 }
-const progress = page => page.evaluate(() => window.mbscPage && window.mbscPage.started
-  ? { ...window.mbscPage.progress(), queued: window.mbscPage.queued, refused: window.mbscPage.refused, done: window.mbscPage.done } : null);
 let restarted = false;
 let failed = null;
 try {

@@ -10,7 +10,7 @@
 // percentile, largest) and the server's memory. A benchmark, not a test: it is not in CI.
 import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
-import { arg, startServer as serve } from './serve.mjs';
+import { arg, sleep, startServer as serve } from './serve.mjs';
 import os from 'node:os';
 import path from 'node:path';
 
@@ -29,7 +29,6 @@ fs.writeFileSync(studyFile, `(study_key: "${STUDY}", experimenter_key: "load-exp
 const t0 = Date.now();
 const now = () => (Date.now() - t0) / 1000;
 const log = (...a) => console.log(`load [${now().toFixed(0)} s]`, ...a);
-const sleep = ms => new Promise(r => setTimeout(r, ms));
 
 // The flights: a rehearsed introduction's trials (started row, tick lines, trial row).
 const native = path.join(tmp, 'native');

@@ -7,8 +7,8 @@
 //      notices passed with Enter, a training trial flown by key presses, its rows in the native
 //      format on the server; the page hidden mid-trial pauses it;
 //   2. closes the page mid-trial and checks the `aborted` row (the program ended);
-//   3. reloads: no menu, no offer; the interrupted introduction is set aside on the server and
-//      the protocol starts again after its notice;
+//   3. reloads: no menu, no offer; a notice, then the introduction goes on at its next trial
+//      (2) in the same folder on the server;
 //   4. W02 (1920x1080, the test option `pilot=expert`): the whole protocol, to the end screen
 //      and the completion link; then `mbsc rehearse` flies W02's protocol natively with the same
 //      pilot, seed and scene, and compare.mjs sets the two side by side, number by number;
@@ -20,7 +20,7 @@
 // and takes screenshots of each screen (DIR/*.png). It ends on one line: `e2e: ok ...` or the
 // failure.
 import { chromium } from 'playwright-core';
-import { arg, startServer as serve } from './serve.mjs';
+import { arg, frameTimes, launchChromium, progress, sleep, startServer as serve, step, until } from './serve.mjs';
 import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
@@ -73,7 +73,6 @@ fs.writeFileSync(studyFile, `(
 
 const t0 = Date.now();
 const log = (...a) => console.log(`e2e [${((Date.now() - t0) / 1000).toFixed(1)} s]`, ...a);
-const sleep = ms => new Promise(r => setTimeout(r, ms));
 
 const startServer = () => serve({ mbsc, study: studyFile, data, page: pageDir,
   stderr: d => process.stderr.write(`server: ${d}`) });
@@ -86,34 +85,11 @@ function rows(file) {
   return lines.filter(Boolean).map(l => Object.fromEntries(l.split(',').map((v, i) => [cols[i], v])));
 }
 
-async function until(what, f, ms = 120000) {
-  const end = Date.now() + ms;
-  for (;;) {
-    const v = await f();
-    if (v) return v;
-    if (Date.now() > end) throw new Error(`timed out waiting for ${what}`);
-    await sleep(200);
-  }
-}
-
-const progress = page => page.evaluate(() => window.mbscPage && window.mbscPage.started
-  ? { ...window.mbscPage.progress(), queued: window.mbscPage.queued, refused: window.mbscPage.refused, done: window.mbscPage.done } : null);
-
-// The page's frame time in flight: the intervals between animation frames over `ms`.
-const frameTimes = (page, ms) => page.evaluate(ms => new Promise(resolve => {
-  const d = []; let last = null; const end = performance.now() + ms;
-  const f = t => { if (last !== null) d.push(t - last); last = t; if (t < end) requestAnimationFrame(f); else {
-    d.sort((a, b) => a - b); resolve({ frames: d.length, median_ms: d[d.length >> 1], mean_ms: d.reduce((a, b) => a + b, 0) / d.length, p95_ms: d[Math.floor(d.length * 0.95)] }); } };
-  requestAnimationFrame(f);
-}), ms);
-
 async function shot(page, name) {
   const file = path.join(out, `${name}.png`);
   await page.screenshot({ path: file });
   log(`screenshot ${file}`);
 }
-
-const step = page => page.evaluate(() => window.mbscPage && window.mbscPage.step);
 
 // A new participant's way in: the device check, the information sheet (agreed), full screen's
 // click; screenshots of each screen, named `name-SCREEN`.
@@ -139,16 +115,72 @@ async function pastNotices(page) {
   }
 }
 
+// Step 8's study: its own server, keys and folder, room for twenty.
+async function arrivals() {
+  const key = 'e2e-arrivals-key-0123456789', exp = 'e2e-arrivals-experimenter-0123456789';
+  const dir = path.join(tmp, 'arrivals');
+  fs.mkdirSync(dir);
+  const file = path.join(dir, 'study.ron');
+  fs.writeFileSync(file, fs.readFileSync(studyFile, 'utf8').replace(STUDY, key).replace(EXPERIMENTER, exp)
+    .replace('max_participants: 3', 'max_participants: 20').replace('consent: Some("consent.md")', `consent: Some("${consentFile}")`));
+  const { child, port: p } = await serve({ mbsc, study: file, data: path.join(dir, 'data'), page: pageDir,
+    stderr: d => process.stderr.write(`arrivals server: ${d}`) });
+  const at = `http://127.0.0.1:${p}/`;
+  const rowOf = id => {
+    const m = fs.readFileSync(path.join(dir, 'data/server/participants', `${id}.ron`), 'utf8').match(/row:Some\((\d+)\)/);
+    return m ? Number(m[1]) : null;
+  };
+  // A participant's way in as far as the server's start (the row is given there), then gone.
+  const arrive = async (id, agree = true) => {
+    const c = await browser.newContext({ viewport: { width: 1280, height: 720 } });
+    const pg = await c.newPage();
+    await pg.goto(`${at}?PROLIFIC_PID=${id}&study=${key}`);
+    await until(`${id}'s information sheet`, async () => (await step(pg)) === 'consent', 30000);
+    await pg.click(agree ? '#agree' : '#decline');
+    if (agree) await until(`${id}'s start`, async () => (await step(pg)) === 'fullscreen', 30000);
+    else await pg.waitForSelector('#end-link', { timeout: 30000 });
+    await c.close();
+    return agree ? rowOf(id) : null;
+  };
+  try {
+    const rows = [];
+    for (let i = 1; i <= 12; i++) rows.push(await arrive(`R${String(i).padStart(2, '0')}`));
+    const count = rs => [0, 1, 2, 3].map(r => rs.filter(x => x === r).length).join('-');
+    if (count(rows) !== '3-3-3-3') throw new Error(`twelve arrivals gave rows ${rows.join(',')} (${count(rows)})`);
+    log(`twelve arrivals in the browser: rows ${rows.join(',')}, three on each`);
+    const c = await browser.newContext({ viewport: { width: 1920, height: 1080 } });
+    const status = await c.newPage();
+    status.on('dialog', d => d.accept());
+    await status.goto(`${at}status?key=${exp}`);
+    const cells = async () => (await status.textContent('body')).match(/row \d: \d+/g).join(', ');
+    if ((await cells()) !== 'row 0: 3, row 1: 3, row 2: 3, row 3: 3') throw new Error(`the status page's rows: ${await cells()}`);
+    await shot(status, 'web-1080p-status-twelve');
+    // R06 is marked returned with the page's own button.
+    const freed = rowOf('R06');
+    await status.click('tr:has(td:text-is("R06")) button');
+    await status.waitForURL(/\/status\?key=/);
+    const after = await cells();
+    if (!after.includes(`row ${freed}: 2`)) throw new Error(`after R06's return: ${after}`);
+    if (await arrive('R13', false) !== null || rowOf('R13') !== null) throw new Error('the decline was given a row');
+    const r14 = await arrive('R14');
+    if (r14 !== freed) throw new Error(`R14 got row ${r14}, not R06's freed row ${freed}`);
+    await status.goto(`${at}status?key=${exp}`);
+    const text = await status.textContent('body');
+    if ((await cells()) !== 'row 0: 3, row 1: 3, row 2: 3, row 3: 3' || !text.includes('1 declined consent') || !text.includes('1 returned')) {
+      throw new Error(`the status page at the end: ${await cells()}; ${text.slice(0, 300)}`);
+    }
+    await shot(status, 'web-1080p-status-returned');
+    log(`R06 marked returned on the status page frees row ${freed}; R13 declines (no row); R14 gets row ${freed}`);
+    await c.close();
+  } finally {
+    child.kill();
+  }
+}
+
 const { child: server, port } = await startServer();
 const base = `http://127.0.0.1:${port}/`;
 log(`mbsc serve on ${base}, recording under ${data}`);
-const browser = await chromium.launch({
-  executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
-  headless: true,
-  args: ['--no-sandbox', '--enable-unsafe-swiftshader', '--use-angle=swiftshader', '--disable-gpu-sandbox',
-    '--disable-background-networking', '--disable-component-update', '--disable-sync', '--no-first-run',
-    '--disable-background-timer-throttling', '--disable-renderer-backgrounding', '--disable-backgrounding-occluded-windows'],
-});
+const browser = await launchChromium(chromium);
 let failed = null;
 try {
   // 1. W01 by the keys.
@@ -226,14 +258,17 @@ try {
   await page.goto(w01);
   await until('full screen asked again', async () => (await step(page)) === 'fullscreen', 30000);
   await page.click('#go');
-  await until('the restarted introduction', async () => (await progress(page))?.screen === 'notice');
+  await until('the notice it goes on after', async () => (await progress(page))?.screen === 'notice');
   let sawMenu = false;
   for (let i = 0; i < 10; i++) { if ((await progress(page))?.screen === 'menu') sawMenu = true; await sleep(100); }
   if (sawMenu) throw new Error('the reloaded page showed the menu');
-  await until('the part set aside on the server', () => fs.existsSync(path.join(data, 'sessions/W01/intro-interrupted-1/intro/trials.csv')), 30000);
   await sleep(800);
   await shot(page, 'web-720p-reloaded');
-  log('W01 reloaded: straight on, the interrupted introduction moved aside on the server');
+  // Past the notice, the introduction goes on at trial 2, in the same folder: nothing set aside.
+  await pastNotices(page);
+  await until('trial 2 started in the same introduction', () => rows(path.join(intro, 'started.csv')).some(r => r.trial === '2'), 60000);
+  if (fs.readdirSync(path.join(data, 'sessions/W01')).some(n => n.includes('interrupted'))) throw new Error('the reload set the introduction aside');
+  log('W01 reloaded: straight on, a notice, then trial 2 in the same introduction');
   await page.close({ runBeforeUnload: true });
   // 4. W02, the scripted pilot, the whole protocol.
   const ctx2 = await browser.newContext({ viewport: { width: 1920, height: 1080 } });
@@ -375,6 +410,10 @@ try {
   const full = await ending({ viewport: { width: 1920, height: 1080 } }, 'W04', 'web-1080p-full');
   if (full.href !== 'https://example.org/complete?cc=FULL' || full.step !== 'study-full') throw new Error(`the full study: ${JSON.stringify(full)}`);
   log('W04 found the study full (three places): its link');
+  // 8. Arrivals, in a study of its own: twelve participants one after another through the
+  // check and the consent get three on each of the four rows; one is marked returned on the
+  // status page, the next declines and holds no row, and the one after gets the freed row.
+  await arrivals();
   console.log(`e2e: ok (${((Date.now() - t0) / 1000).toFixed(0)} s; data in ${data})`);
 } catch (e) {
   failed = e;

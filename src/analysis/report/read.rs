@@ -1,6 +1,8 @@
 //! Reading a study folder: `<participant>/{intro, nonlinear, linear}/{trials.csv, steps.csv}`,
 //! from `mbsc study` or from the game's "Run protocol".
 
+use crate::experiment::ParticipantFolder;
+use crate::experiment::participant_folder::INTRO;
 use crate::analysis::ergodic::{Ergodic, ErgodicMetric};
 use crate::bookkeeping::log::AbortCause;
 use crate::bookkeeping::run_folder::{RecordedTrial, read_run_folder};
@@ -160,8 +162,7 @@ pub(crate) fn participant_dirs(root: &Path) -> Result<Vec<PathBuf>, String> {
                     .file_name()
                     .and_then(|n| n.to_str())
                     .is_some_and(|n| n.starts_with("participant-"))
-                    || p.join("participant.ron").is_file()
-                    || p.join("intro").is_dir())
+                    || ParticipantFolder::is_one(p))
         })
         .collect();
     dirs.sort();
@@ -192,7 +193,7 @@ pub(crate) fn read_study(dirs: &[PathBuf]) -> Result<Vec<Participant>, String> {
             p.notes.extend(r.notes);
             Ok(Some(r.counted))
         };
-        let intro = take("intro")?;
+        let intro = take(INTRO)?;
         let mut sessions = BTreeMap::new();
         for &v in Variant::VARIANTS {
             if let Some(t) = take(v.as_str())? {

@@ -422,7 +422,7 @@ fn share(n: u32, of: u32) -> String {
 }
 
 /// What the Online learner learned, per trial and participant: the samples, and the share of
-/// them pairing the transition with a human input MDA cut (issue 31's measured cause of
+/// them pairing the transition with a human input MDA cut (the measured cause of
 /// Online's slow learning under the authors' `raw` learner; `docs/participants.md`).
 fn online_samples(v: &VariantData, r: &mut VariantResults) -> String {
     let per: Vec<(&str, Vec<(&Trial, OnlineCounts)>)> = v

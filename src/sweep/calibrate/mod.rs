@@ -6,7 +6,7 @@
 //!
 //! The optimiser is CMA-ES (the `cmaes` crate) over the [`KNOBS`], each mapped to [0, 1]
 //! (log-scaled where it spans decades). Every candidate is flown on the same replicate study
-//! seeds (common random numbers), derived from `--seed` through [`calibration_seed`], a stream
+//! seeds (common random numbers), derived from `--seed` through `seed::calibration_seed`, a stream
 //! of its own apart from those of `mbsc study --seed S` and `mbsc power --seed S`.
 //!
 //! CMA-ES is a deterministic function of its seed and the objective values it is told, so the
@@ -27,7 +27,7 @@ pub(crate) mod summary;
 use crate::analysis::report::{participant_dirs, read_study};
 use crate::analysis::targets::{Targets, targets};
 use crate::config::population::{OperatorPopulation, PopulationConfig};
-use crate::experiment::run_folder::CALIBRATE_RUN;
+use crate::experiment::command_folder::CALIBRATE_RUN;
 use crate::experiment::wait::Waiting;
 use crate::experiment::{RunFolder, RunTarget, Wait, parallel};
 use crate::seed;
@@ -69,12 +69,6 @@ pub(crate) struct Evaluation {
     /// One per replicate study, in replicate order.
     pub(crate) replicates: Vec<Targets>,
     pub(crate) distance: f64,
-}
-
-/// The study seed of calibration replicate `r`: a stream apart from the seeds of `mbsc study`
-/// (the seed itself) and `mbsc power` (`replicate_seed`).
-pub(crate) fn calibration_seed(seed: u64, r: u32) -> u64 {
-    seed::mix64(seed::mix64(seed ^ seed::CALIBRATION_STREAM) ^ seed::mix64(u64::from(r) + 1))
 }
 
 fn base_population(spec: &CalibrateSpec) -> Result<OperatorPopulation, String> {
@@ -250,7 +244,7 @@ fn evaluate(
             flying.push(StudySpec::new(
                 setups[i].clone(),
                 spec.participants,
-                calibration_seed(spec.seed, r),
+                seed::calibration_seed(spec.seed, r),
                 RunTarget::whole(&w),
             ));
         }
@@ -474,20 +468,5 @@ pub(crate) fn run(spec: &CalibrateSpec) -> crate::Result<Ended> {
             }
         }
         bar.set_position(done.len() as u64);
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn calibration_seeds_are_their_own() {
-        assert_ne!(calibration_seed(1, 0), calibration_seed(1, 1));
-        assert_ne!(
-            calibration_seed(1, 0),
-            crate::sweep::power::replicate_seed(1, 0)
-        );
-        assert_ne!(calibration_seed(1, 0), 1);
     }
 }

@@ -23,7 +23,7 @@ use crate::analysis::report::{
 };
 use crate::analysis::stats::{cohens_d, eta_squared};
 use crate::analysis::targets::{Targets, targets};
-use crate::experiment::run_folder::POWER_RUN;
+use crate::experiment::command_folder::POWER_RUN;
 use crate::experiment::{RunFolder, RunTarget, parallel};
 use crate::seed;
 use crate::study::runner;
@@ -84,11 +84,6 @@ pub(crate) struct Replicate {
     pub(crate) replicate: u32,
     pub(crate) seed: u64,
     pub(crate) sizes: Vec<AtSize>,
-}
-
-/// The study seed of replicate `r`.
-pub(crate) fn replicate_seed(seed: u64, r: u32) -> u64 {
-    seed::mix64(seed::mix64(seed) ^ seed::mix64(u64::from(r) + 1))
 }
 
 /// Where replicate `r`'s study flies (removed once the replicate is written).
@@ -152,7 +147,7 @@ fn verdicts(rows: &[Finding]) -> Vec<Verdict> {
 /// Replicate `r`'s study: the largest size, from the replicate's seed, into `work`.
 fn replicate_study(spec: &PowerSpec, r: u32, work: &Path) -> Result<StudySpec, String> {
     let largest = *spec.sizes.last().ok_or("no sizes")?;
-    let seed = replicate_seed(spec.seed, r);
+    let seed = seed::power_replicate_seed(spec.seed, r);
     Ok(StudySpec::new(
         spec.setup.quiet(),
         largest,
@@ -173,7 +168,7 @@ fn analyse_replicate(
     let sizes = analyse_sizes(&everyone, &spec.sizes, &spec.setup.variants, threads)?;
     Ok(Replicate {
         replicate: r,
-        seed: replicate_seed(spec.seed, r),
+        seed: seed::power_replicate_seed(spec.seed, r),
         sizes,
     })
 }

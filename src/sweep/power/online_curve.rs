@@ -1,6 +1,6 @@
 //! Online's learning curve in a power run: per size, the mean success by trial within Online
 //! over the studies, and the share of studies whose 3-trial mean has reached their offline
-//! level by each trial (issue 31; the seventh-trial finding's numbers).
+//! level by each trial (the seventh-trial finding's numbers, `docs/online-learners.md`).
 //! It also holds the two small helpers the power tables share (`quantile`, `pct`).
 
 use crate::analysis::report::OnlineCurve;

@@ -135,7 +135,7 @@ impl RunKind {
             .iter()
             .filter(|n| {
                 let d = out.join(n);
-                (d.join("participant.ron").is_file() || d.join("intro").is_dir())
+                super::ParticipantFolder::is_one(&d)
                     && participant_kind(&d) == ParticipantKind::Person
             })
             .collect();
