@@ -1,14 +1,11 @@
 //! Building the App: the core plugins shared by the game and the headless runner.
 
-use crate::allocation::AgreementCounters;
 use crate::allocation::AllocationPlugin;
-use crate::autonomy::planning::ActivePlanner;
 use crate::autonomy::planning::AutonomyPlugin;
 use crate::bookkeeping::trial::{RunLog, TrialPlugin};
 use crate::bookkeeping::writer::RunWriter;
 use crate::condition::ConditionPlugins;
 use crate::condition::library::ModelLibrary;
-use crate::condition::{ConditionStatus, InstallStamp};
 use crate::config::Condition;
 use crate::config::SceneConfig;
 use crate::config::Variant;
@@ -17,7 +14,6 @@ use crate::input::keyboard::KeyboardPilotPlugin;
 use crate::input::pilot::Pilot;
 use crate::input::scripted::{ScriptedPilot, ScriptedPilotPlugin};
 use crate::lander::{self, Lander, OfLander, PrimaryLander};
-use crate::physics::engines::EngineFiring;
 use crate::physics::engines::EnginesPlugin;
 use crate::physics::observe::ObservePlugin;
 use crate::physics::rapier::{RapierSetupPlugin, spawn_lander_physics};
@@ -27,8 +23,6 @@ use crate::state::ActiveCondition;
 use crate::state::ActiveVariant;
 use crate::state::Outcome;
 use crate::state::Scene;
-use crate::state::{AppliedCommand, ArbitrationCandidates, AutonomyCommand, PlanPreview};
-use crate::state::{Observation, OnlineSamples, PilotCommand};
 use crate::state::{TrialPhase, TrialState};
 use bevy::app::{FixedMainScheduleOrder, MainScheduleOrder, ScheduleRunnerPlugin};
 use bevy::ecs::intern::Interned;
@@ -113,26 +107,9 @@ pub fn spawn_lander(world: &mut World, spec: &RunSpec) -> Entity {
         .spawn((
             Lander,
             TrialState::starting_at(spec.seed, spec.first_trial, spec.trials),
-            RunLog::default(),
-            (
-                ActiveCondition(spec.condition),
-                ActiveVariant(spec.variant),
-                spec.models.clone(),
-                ConditionStatus::default(),
-                InstallStamp::default(),
-                ActivePlanner::default(),
-            ),
-            (
-                Observation::default(),
-                PilotCommand::default(),
-                AutonomyCommand::default(),
-                ArbitrationCandidates::default(),
-                PlanPreview::default(),
-                AppliedCommand::default(),
-                AgreementCounters::default(),
-                EngineFiring::default(),
-                OnlineSamples::default(),
-            ),
+            ActiveCondition(spec.condition),
+            ActiveVariant(spec.variant),
+            spec.models.clone(),
         ))
         .id();
     spawn_lander_physics(world, &spec.scene, lander);
@@ -165,8 +142,8 @@ fn headless_core(
 ) -> App {
     let mut app = App::new();
     // The task pools without `TaskPoolPlugin`: its `Last` system ticks the main thread's three
-    // local executors 100 times each per update, for tasks a headless run never spawns (9% of
-    // a tick in `perf`).
+    // local executors 100 times each per update, for tasks a headless run never spawns (its
+    // share of a tick: docs/performance.md, "The profile").
     headless_task_pools().create_default_pools();
     app.add_plugins(
         MinimalPlugins
@@ -386,6 +363,7 @@ pub fn run_to_end(app: &mut App, max_ticks: u64) -> Result<RunReport, String> {
 mod tests {
     use super::*;
     use crate::input::roster::ScriptedPilot;
+    use crate::state::Observation;
 
     /// A batch flown by [`tick_batch`] flies as one flown by `App::update`, tick by tick: three
     /// landers over several trials (each trial's parts are despawned and handed over anew), one

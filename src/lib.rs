@@ -8,7 +8,7 @@
 //! floor is [`config`] (one file per SPEC section), [`state`], [`lander`], [`schedule`], [`seed`]
 //! and [`terminal`]; plain-Rust math sits above it, thin Bevy plugins above that, then the apps
 //! ([`app`], [`study`], [`analysis`], [`session`], `view`) and [`cli`] on top. Imports only go
-//! down (README, "How a tick runs"). In a browser (wasm32, feature `web`) the commands, the
+//! down (docs/architecture.md). In a browser (wasm32, feature `web`) the commands, the
 //! analysis, the sweeps and the server are left out: the page is the game only.
 
 #![cfg_attr(

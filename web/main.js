@@ -186,7 +186,8 @@ function loadModule() {
 
 // --- Uploads --------------------------------------------------------------------------------
 
-// The first items, up to `max` bytes of JSON (at least one).
+// The next upload of `items`: how many of the first it takes, up to `max` bytes of JSON (at
+// least one), and its body. The uploads and the closing page's beacons both send these.
 function batch(items, max) {
   let size = 2, n = 0;
   while (n < items.length) {
@@ -194,7 +195,7 @@ function batch(items, max) {
     if (n > 0 && size + s > max) break;
     size += s; n += 1;
   }
-  return n;
+  return { n, body: JSON.stringify(items.slice(0, n)) };
 }
 
 async function flush() {
@@ -202,12 +203,11 @@ async function flush() {
   sending = true;
   try {
     while (queue.length && !refused) {
-      const n = batch(queue, MAX_BATCH);
+      const { n, body } = batch(queue, MAX_BATCH);
       let res;
       try {
         res = await fetch(url('/api/upload', { token }), {
-          method: 'POST', headers: { 'content-type': 'application/json' },
-          body: JSON.stringify(queue.slice(0, n)),
+          method: 'POST', headers: { 'content-type': 'application/json' }, body,
         });
       } catch (e) {
         await new Promise(r => setTimeout(r, 1000));  // the server is away: again in a second
@@ -243,8 +243,8 @@ function beacon() {
   if (!token || refused) return;
   let rest = queue.slice();
   while (rest.length) {
-    const n = batch(rest, MAX_BEACON);
-    const blob = new Blob([JSON.stringify(rest.slice(0, n))], { type: 'application/json' });
+    const { n, body } = batch(rest, MAX_BEACON);
+    const blob = new Blob([body], { type: 'application/json' });
     if (!navigator.sendBeacon(url('/api/upload', { token }), blob)) break;
     rest = rest.slice(n);
   }

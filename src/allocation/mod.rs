@@ -29,7 +29,10 @@ pub(crate) struct AllocationPlugin;
 
 impl Plugin for AllocationPlugin {
     fn build(&self, app: &mut App) {
-        app.add_systems(FixedUpdate, allocate.in_set(TickSet::Allocation));
+        // What a lander needs from allocation: the applied command and the agreement counts.
+        app.register_required_components::<crate::lander::Lander, AppliedCommand>()
+            .register_required_components::<crate::lander::Lander, AgreementCounters>()
+            .add_systems(FixedUpdate, allocate.in_set(TickSet::Allocation));
     }
 }
 

@@ -9,6 +9,7 @@ use crate::state::AutonomyCommand;
 use crate::state::Observation;
 use crate::state::PilotCommand;
 use crate::state::PlanPreview;
+use crate::lander::Lander;
 use crate::state::Scene;
 use crate::state::{TrialPhase, TrialState};
 use bevy::prelude::*;
@@ -21,7 +22,13 @@ pub(crate) struct AutonomyPlugin;
 
 impl Plugin for AutonomyPlugin {
     fn build(&self, app: &mut App) {
-        app.add_systems(FixedUpdate, plan.in_set(TickSet::Autonomy));
+        // What a lander needs from the autonomy: its planner, its command, the plan drawn, and
+        // the candidates MDA arbitrates between.
+        app.register_required_components::<Lander, ActivePlanner>()
+            .register_required_components::<Lander, AutonomyCommand>()
+            .register_required_components::<Lander, PlanPreview>()
+            .register_required_components::<Lander, ArbitrationCandidates>()
+            .add_systems(FixedUpdate, plan.in_set(TickSet::Autonomy));
     }
 }
 

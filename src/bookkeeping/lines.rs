@@ -20,8 +20,8 @@ pub(crate) trait CsvRow: Serialize {
 
 impl CsvRow for TrialRow {}
 
-/// A step row is written once a tick per lander (a tenth of a study's time went to a `csv`
-/// writer per row), so it is written field by field, exactly as `csv` writes it: numbers by
+/// A step row is written once a tick per lander (a `csv` writer per row is a cost a study
+/// feels: docs/performance.md), so it is written field by field, exactly as `csv` writes it: numbers by
 /// `itoa` and `ryu` (the crates `csv` formats them with), `None` as an empty field, and the
 /// condition by its name; none of them needs quotes. `tests::step_lines_are_csv_s` checks it
 /// against `csv` on rows of every kind.

@@ -13,6 +13,7 @@ use crate::state::AutonomyCommand;
 use crate::state::InputSource;
 use crate::state::Observation;
 use crate::state::OnlineSamples;
+use crate::lander::Lander;
 use crate::state::Outcome;
 use crate::state::PilotCommand;
 use crate::state::Scene;
@@ -289,7 +290,11 @@ pub struct TrialPlugin;
 
 impl Plugin for TrialPlugin {
     fn build(&self, app: &mut App) {
-        app.add_systems(FixedUpdate, bookkeep.in_set(TickSet::Bookkeeping))
+        // What a lander needs from bookkeeping: its log, and what the Online learner learned in
+        // the trial (for its row).
+        app.register_required_components::<Lander, RunLog>()
+            .register_required_components::<Lander, OnlineSamples>()
+            .add_systems(FixedUpdate, bookkeep.in_set(TickSet::Bookkeeping))
             .add_systems(Last, keep_unfinished_trial_on_exit.in_set(RecordOnExit));
     }
 }

@@ -36,6 +36,9 @@ pub struct ConditionPlugins;
 
 impl Plugin for ConditionPlugins {
     fn build(&self, app: &mut App) {
+        // What a lander needs from the conditions: what is installed, and when last.
+        app.register_required_components::<crate::lander::Lander, ConditionStatus>()
+            .register_required_components::<crate::lander::Lander, InstallStamp>();
         app.add_plugins((
             user_only::UserOnlyPlugin,
             offline::OfflineKoopmanPlugin,

@@ -15,7 +15,10 @@ pub(crate) struct ScriptedPilotPlugin;
 
 impl Plugin for ScriptedPilotPlugin {
     fn build(&self, app: &mut App) {
-        app.add_systems(FixedUpdate, fly.in_set(crate::schedule::InputSet::Scripted));
+        // What a lander needs from the input stage: the pilot's command (every App has this
+        // plugin; the devices' plugins write the same command for the game's lander).
+        app.register_required_components::<crate::lander::Lander, crate::state::PilotCommand>()
+            .add_systems(FixedUpdate, fly.in_set(crate::schedule::InputSet::Scripted));
     }
 }
 

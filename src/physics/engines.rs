@@ -2,7 +2,7 @@
 
 use super::lander_body::{self, Dispersion, EngineImpulse};
 use super::world::{Hull, HullFrame, HullPose, TrialRng};
-use crate::lander::OfLander;
+use crate::lander::{Lander, OfLander};
 use crate::schedule::TickSet;
 use crate::state::AppliedCommand;
 use crate::state::Scene;
@@ -39,7 +39,9 @@ pub struct EnginesPlugin;
 
 impl Plugin for EnginesPlugin {
     fn build(&self, app: &mut App) {
-        app.add_systems(FixedUpdate, fire.in_set(TickSet::Engines));
+        // What a lander needs from the engines: what they fired this tick.
+        app.register_required_components::<Lander, EngineFiring>()
+            .add_systems(FixedUpdate, fire.in_set(TickSet::Engines));
     }
 }
 

@@ -3,7 +3,7 @@
 use super::rapier::LanderPhysics;
 use super::step::AfterStep;
 use super::world::{Hull, HullFrame, HullPose};
-use crate::lander::OfLander;
+use crate::lander::{Lander, OfLander};
 use crate::schedule::TickSet;
 use crate::state::Contacts;
 use crate::state::Observation;
@@ -17,7 +17,9 @@ pub(crate) struct ObservePlugin;
 
 impl Plugin for ObservePlugin {
     fn build(&self, app: &mut App) {
-        app.add_systems(FixedUpdate, observe.in_set(TickSet::Observe));
+        // What a lander needs from the observer: its state and contacts.
+        app.register_required_components::<Lander, Observation>()
+            .add_systems(FixedUpdate, observe.in_set(TickSet::Observe));
     }
 }
 

@@ -119,7 +119,7 @@ fn spawn_trial(
         // Each part is the lander's, in the lander's own Rapier world.
         let part = (OfLander(lander), RapierContextEntityLink(physics.0));
         spawn_terrain(&mut commands, &scene, &points, part);
-        spawn_lander(&mut commands, &scene, &start, part);
+        spawn_hull_and_legs(&mut commands, &scene, &start, part);
         obs.reset_to(&scene, &start);
         commands
             .entity(lander)
@@ -186,7 +186,7 @@ fn spawn_terrain(commands: &mut Commands, scene: &SceneConfig, points: &[V2], pa
     ));
 }
 
-fn spawn_lander(commands: &mut Commands, scene: &SceneConfig, start: &StartDraw, part: Part) {
+fn spawn_hull_and_legs(commands: &mut Commands, scene: &SceneConfig, start: &StartDraw, part: Part) {
     let l = &scene.lander;
     let groups = CollisionGroups::new(LANDER_GROUP, TERRAIN_GROUP);
     let pose = |p: V2, a: f64| {

@@ -399,16 +399,23 @@ impl Change<'_> {
         append(&path, bytes)
     }
 
-    /// A run folder with its (empty) tables.
-    fn open(&self, run: &str) -> Result<u32, Refusal> {
-        let path = self.dir().join(run);
+    /// `rel`, a folder or file this upload creates inside the participant's: refused (409) if
+    /// it exists, else begun in the ledger.
+    fn create(&self, rel: &str) -> Result<PathBuf, Refusal> {
+        let path = self.dir().join(rel);
         if path.exists() {
             return Err(Refusal::new(
                 409,
-                format!("{}: {}/{run} exists already; recorded data is never overwritten", self.key, self.id),
+                format!("{}: {}/{rel} exists already; recorded data is never overwritten", self.key, self.id),
             ));
         }
-        self.begin(run, -1)?;
+        self.begin(rel, -1)?;
+        Ok(path)
+    }
+
+    /// A run folder with its (empty) tables.
+    fn open(&self, run: &str) -> Result<u32, Refusal> {
+        let path = self.create(run)?;
         RunWriter::create_for_person(&path).map_err(|e| Refusal::new(500, e))?;
         Ok(0)
     }
@@ -486,14 +493,7 @@ impl Change<'_> {
             LearnedModel::from_ron_str(text, path).map(drop)
         };
         check.map_err(|e| self.bad(e))?;
-        let full = self.dir().join(path);
-        if full.exists() {
-            return Err(Refusal::new(
-                409,
-                format!("{}: {}/{path} exists already; recorded data is never overwritten", self.key, self.id),
-            ));
-        }
-        self.begin(path, -1)?;
+        let full = self.create(path)?;
         crate::bookkeeping::files::write_new_file(&full, text).map_err(|e| Refusal::new(500, e))?;
         if let Ok(f) = fs::File::open(&full) {
             let _ = f.sync_all();

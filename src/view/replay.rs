@@ -92,7 +92,7 @@ pub(crate) fn run(o: ReplayOptions) -> Result<(), String> {
         .insert_resource(replay)
         .insert_resource(TickGate { running: false })
         .add_plugins(super::window::WorldViewPlugin)
-        .add_systems(Startup, (spawn_lander, spawn_panels))
+        .add_systems(Startup, (spawn_replayed_hull, spawn_panels))
         .add_systems(
             Update,
             (
@@ -109,7 +109,7 @@ pub(crate) fn run(o: ReplayOptions) -> Result<(), String> {
     }
 }
 
-fn spawn_lander(mut commands: Commands) {
+fn spawn_replayed_hull(mut commands: Commands) {
     // The hull carries the engines' state (the game's lander entity does), for the flames.
     commands.spawn((
         Name::new("Hull"),
