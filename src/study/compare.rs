@@ -180,8 +180,8 @@ pub fn peer_condition(condition: Condition) -> Condition {
     }
 }
 
-/// Runs this shard's units not yet whole; returns them.
-pub fn run(spec: &CompareSpec) -> crate::Result<Vec<Unit>> {
+/// Opens the comparison's folder, refusing one of other parameters.
+fn open_folder(spec: &CompareSpec) -> crate::Result<RunFolder<'_>> {
     let s = &spec.study;
     let file = CompareFile {
         participants: s.participants,
@@ -195,21 +195,20 @@ pub fn run(spec: &CompareSpec) -> crate::Result<Vec<Unit>> {
         scene_blake3: s.scene().content_hash(),
         scene: s.scene(),
     };
-    let folder = RunFolder::open(
+    RunFolder::open(
         &COMPARE_RUN,
         &s.target,
         &file,
         "a comparison with other parameters (participants, seed, rules, condition, trials, peers, model or scene)",
         s.setup.expert_check(),
-    )?;
-    let mine = folder.pending(
-        units(spec),
-        |u| s.target.out.join(u.folder()),
-        |u| unit_done(spec, u),
-    )?;
-    // The introductions this shard needs: its participants', and their General sources'.
+    )
+}
+
+/// The introductions `mine` need: their participants', and their General sources'.
+fn intros_needed(spec: &CompareSpec, mine: &[Unit]) -> Vec<usize> {
+    let s = &spec.study;
     let mut needed: Vec<usize> = Vec::new();
-    for u in &mine {
+    for u in mine {
         if let Unit::Participant(q) = u {
             needed.push(*q);
             needed.extend(general_sources(
@@ -221,6 +220,19 @@ pub fn run(spec: &CompareSpec) -> crate::Result<Vec<Unit>> {
     }
     needed.sort_unstable();
     needed.dedup();
+    needed
+}
+
+/// Runs this shard's units not yet whole; returns them.
+pub fn run(spec: &CompareSpec) -> crate::Result<Vec<Unit>> {
+    let s = &spec.study;
+    let folder = open_folder(spec)?;
+    let mine = folder.pending(
+        units(spec),
+        |u| s.target.out.join(u.folder()),
+        |u| unit_done(spec, u),
+    )?;
+    let needed = intros_needed(spec, &mine);
     let jobs: Vec<(Unit, AllocationRule)> = mine
         .iter()
         .flat_map(|u| spec.rules.iter().map(move |&r| (u.clone(), r)))
@@ -231,12 +243,10 @@ pub fn run(spec: &CompareSpec) -> crate::Result<Vec<Unit>> {
         "{bar:40} {pos}/{len} sessions {elapsed} {msg}",
     );
     let intros = run_intros(s, needed, |_| Ok(None), &bar)?;
-    let mut libraries = BTreeMap::new();
-    for u in &mine {
-        if let Unit::Participant(q) = u {
-            libraries.insert(*q, participant_models(spec, *q, &intros));
-        }
-    }
+    let libraries: BTreeMap<usize, _> = (mine.iter())
+        .filter_map(|u| if let Unit::Participant(q) = u { Some(*q) } else { None })
+        .map(|q| (q, participant_models(spec, q, &intros)))
+        .collect();
     let peer_models = s.setup.expert_library();
     let (intros, libraries, peer_models, bar) = (&intros, &libraries, &peer_models, &bar);
     let waiting = |unit: Unit, rule: AllocationRule| -> Waiting {

@@ -394,6 +394,58 @@ fn app_scene(spec: &StudySpec) -> SceneConfig {
     s
 }
 
+/// Every study's introductions flown from one queue (logged for each shard's own participants):
+/// per study, its participants' introductions by index.
+fn every_intro(
+    planned: &[Planned<'_>],
+    bar: &indicatif::ProgressBar,
+) -> crate::Result<Vec<BTreeMap<usize, Intro>>> {
+    let who: Vec<(usize, &StudySpec, usize)> = planned
+        .iter()
+        .enumerate()
+        .flat_map(|(i, p)| p.needed.iter().map(move |&q| (i, p.spec, q)))
+        .collect();
+    let pairs: Vec<(&StudySpec, usize)> = who.iter().map(|&(_, s, q)| (s, q)).collect();
+    let flown = fly_intros(
+        &pairs,
+        |i| {
+            let (k, spec, q) = who[i];
+            if planned[k].mine.contains(&q) {
+                RunWriter::create(&participant_folder(spec, q).intro()).map(Some)
+            } else {
+                Ok(None)
+            }
+        },
+        bar,
+    )?;
+    let mut intros: Vec<BTreeMap<usize, Intro>> = planned.iter().map(|_| BTreeMap::new()).collect();
+    for ((i, _, q), intro) in who.into_iter().zip(flown) {
+        intros[i].insert(q, intro);
+    }
+    Ok(intros)
+}
+
+/// Every study's own participants' models and files, fitted on `threads` threads: their
+/// libraries by (study, participant).
+fn every_library(
+    planned: &[Planned<'_>],
+    intros: &[BTreeMap<usize, Intro>],
+    threads: usize,
+) -> crate::Result<BTreeMap<(usize, usize), ModelLibrary>> {
+    let models: Vec<(usize, usize)> = planned
+        .iter()
+        .enumerate()
+        .flat_map(|(i, p)| p.mine.iter().map(move |&q| (i, q)))
+        .collect();
+    let libraries: Mutex<BTreeMap<(usize, usize), ModelLibrary>> = Mutex::new(BTreeMap::new());
+    crate::experiment::parallel(models, threads, |(i, q)| {
+        let lib = prepare_participant(planned[i].spec, q, &intros[i])?;
+        libraries.lock().expect("libraries").insert((i, q), lib);
+        Ok(())
+    })?;
+    Ok(libraries.into_inner().expect("libraries"))
+}
+
 /// Runs several studies of one setup (a power run's replicates, a calibration's candidates) as
 /// one: every study's introductions fly from one queue of batches, then every participant's
 /// models are fitted on the first study's threads, then every study's conditions fly from one
@@ -424,41 +476,9 @@ pub fn run_together(specs: &[StudySpec]) -> crate::Result<Vec<Vec<usize>>> {
         "{bar:40} {pos}/{len} sessions {elapsed} {msg}",
     );
     // Stage 1: introductions (logged for this shard's participants), every study's in one queue.
-    let who: Vec<(usize, &StudySpec, usize)> = planned
-        .iter()
-        .enumerate()
-        .flat_map(|(i, p)| p.needed.iter().map(move |&q| (i, p.spec, q)))
-        .collect();
-    let pairs: Vec<(&StudySpec, usize)> = who.iter().map(|&(_, s, q)| (s, q)).collect();
-    let flown = fly_intros(
-        &pairs,
-        |i| {
-            let (k, spec, q) = who[i];
-            if planned[k].mine.contains(&q) {
-                RunWriter::create(&participant_folder(spec, q).intro()).map(Some)
-            } else {
-                Ok(None)
-            }
-        },
-        &bar,
-    )?;
-    let mut intros: Vec<BTreeMap<usize, Intro>> = planned.iter().map(|_| BTreeMap::new()).collect();
-    for ((i, _, q), intro) in who.into_iter().zip(flown) {
-        intros[i].insert(q, intro);
-    }
+    let intros = every_intro(&planned, &bar)?;
     // Models and the participant files, on the threads.
-    let models: Vec<(usize, usize)> = planned
-        .iter()
-        .enumerate()
-        .flat_map(|(i, p)| p.mine.iter().map(move |&q| (i, q)))
-        .collect();
-    let libraries: Mutex<BTreeMap<(usize, usize), ModelLibrary>> = Mutex::new(BTreeMap::new());
-    crate::experiment::parallel(models, setup.threads, |(i, q)| {
-        let lib = prepare_participant(planned[i].spec, q, &intros[i])?;
-        libraries.lock().expect("libraries").insert((i, q), lib);
-        Ok(())
-    })?;
-    let libraries = libraries.into_inner().expect("libraries");
+    let libraries = every_library(&planned, &intros, setup.threads)?;
     // Stage 2: the conditions, per variant, every study's in one queue.
     let (intros, libraries, bar) = (&intros, &libraries, &bar);
     let sessions: Vec<Waiting> = planned
