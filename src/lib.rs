@@ -22,6 +22,10 @@ pub(crate) mod analysis;
 pub mod app;
 pub(crate) mod autonomy;
 #[cfg(not(target_arch = "wasm32"))]
+pub(crate) mod calibrate;
+#[cfg(not(target_arch = "wasm32"))]
+pub(crate) mod compare;
+#[cfg(not(target_arch = "wasm32"))]
 pub mod bench;
 pub mod bookkeeping;
 #[cfg(not(target_arch = "wasm32"))]
@@ -34,6 +38,8 @@ pub mod input;
 pub mod lander;
 pub mod learning;
 pub mod physics;
+#[cfg(not(target_arch = "wasm32"))]
+pub(crate) mod power;
 pub(crate) mod schedule;
 pub(crate) mod seed;
 #[cfg(not(target_arch = "wasm32"))]
@@ -41,8 +47,6 @@ pub mod serve;
 pub mod session;
 pub mod state;
 pub mod study;
-#[cfg(not(target_arch = "wasm32"))]
-pub(crate) mod sweep;
 pub(crate) mod terminal;
 /// The window, and in a browser the page's entry points (`view::web`).
 #[cfg(feature = "window")]

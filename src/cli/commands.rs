@@ -121,7 +121,7 @@ fn study_setup(c: &StudyChoices, default_variants: StudyVariants) -> Result<Stud
 
 /// `mbsc compare`.
 pub(crate) fn compare(a: &CompareArgs) -> Result<(), String> {
-    use crate::study::compare::{self, CompareSpec, PEERS};
+    use crate::compare::{self, CompareSpec, PEERS};
     if a.participants < 2 {
         return Err(format!(
             "--participants must be at least 2 (got {}): each General model is fitted on the other participants' data (SPEC 8)",
@@ -138,7 +138,7 @@ pub(crate) fn compare(a: &CompareArgs) -> Result<(), String> {
         return Err("mbsc compare takes --rules (a list), not --rule".into());
     }
     let rules = if a.rules.is_empty() {
-        crate::analysis::rule_comparison::all_rules()
+        crate::compare::summary::all_rules()
     } else {
         let mut seen = Vec::new();
         for r in &a.rules {
@@ -195,8 +195,8 @@ pub(crate) fn compare(a: &CompareArgs) -> Result<(), String> {
         return Ok(());
     }
     let command = compare_command(a, &spec);
-    let c = crate::analysis::rule_comparison::analyse(&spec)?;
-    crate::analysis::rule_comparison::write(&c, &out, &command)?;
+    let c = crate::compare::summary::analyse(&spec)?;
+    crate::compare::summary::write(&c, &out, &command)?;
     say(&format!("wrote {}", out.join("compare.md").display()));
     say("\n");
     Ok(())
@@ -204,7 +204,7 @@ pub(crate) fn compare(a: &CompareArgs) -> Result<(), String> {
 
 /// The command that makes a comparison, as its report names it (without shards or resume,
 /// which do not change the files).
-fn compare_command(a: &CompareArgs, spec: &crate::study::compare::CompareSpec) -> String {
+fn compare_command(a: &CompareArgs, spec: &crate::compare::CompareSpec) -> String {
     let rules: Vec<&str> = spec.rules.iter().map(|r| r.as_str()).collect();
     let mut c = format!(
         "mbsc compare --rules {} --participants {} --condition {} --trials {} --seed {}",
@@ -239,7 +239,7 @@ pub(crate) fn power(a: &PowerArgs) -> Result<(), String> {
     let setup = study_setup(&a.choices, StudyVariants::Both)?;
     let target = a.target.target("power")?;
     let out = target.out.clone();
-    let spec = crate::sweep::power::PowerSpec {
+    let spec = crate::power::PowerSpec {
         setup,
         sizes,
         replicates: a.replicates,
@@ -247,7 +247,7 @@ pub(crate) fn power(a: &PowerArgs) -> Result<(), String> {
         target,
     };
     let t0 = std::time::Instant::now();
-    let (ran, done) = crate::sweep::power::run(&spec)?;
+    let (ran, done) = crate::power::run(&spec)?;
     let secs = t0.elapsed().as_secs_f64();
     let state = if done == a.replicates {
         format!(
@@ -290,7 +290,7 @@ pub(crate) fn calibrate(a: &CalibrateArgs) -> Result<(), String> {
     let setup = study_setup(&choices, StudyVariants::Nonlinear)?;
     let target = a.target.target("calibrate")?;
     let out = target.out.clone();
-    let spec = crate::sweep::calibrate::CalibrateSpec {
+    let spec = crate::calibrate::CalibrateSpec {
         setup,
         participants: a.participants,
         replicates: a.replicates,
@@ -302,9 +302,9 @@ pub(crate) fn calibrate(a: &CalibrateArgs) -> Result<(), String> {
         wait: a.wait.then(|| Wait::seconds(a.wait_timeout)),
     };
     let t0 = std::time::Instant::now();
-    let ended = crate::sweep::calibrate::run(&spec)?;
+    let ended = crate::calibrate::run(&spec)?;
     let secs = t0.elapsed().as_secs_f64();
-    use crate::sweep::calibrate::Ended;
+    use crate::calibrate::Ended;
     match ended {
         Ended::Done(fit) => say(&format!(
             "calibrated in {secs:.1} s: the final mean flew distance {:.3} (the best of {} candidates {:.3}); wrote {}/calibration.md and {}/fitted-scene.ron\n",

@@ -24,7 +24,9 @@ use std::io;
 use std::path::{Path, PathBuf};
 
 /// What one command's run folder holds: its parameters file, then its other entries (exact
-/// names, or prefixes ending in `*`, or suffixes starting with `*`).
+/// names, or prefixes ending in `*`, or suffixes starting with `*`). Each command's room
+/// defines its own (`study::runner::STUDY_RUN`, `compare::COMPARE_RUN`, `power::POWER_RUN`,
+/// `calibrate::CALIBRATE_RUN`).
 #[derive(Debug)]
 pub(crate) struct RunKind {
     /// The command, for messages (`study`).
@@ -37,47 +39,6 @@ pub(crate) struct RunKind {
     pub(crate) entries: &'static [&'static str],
 }
 
-/// `mbsc study`: `study.ron`, `participant-XX/` (`study::runner`).
-pub(crate) const STUDY_RUN: RunKind = RunKind {
-    command: "study",
-    noun: "study",
-    parameters: "study.ron",
-    entries: &["participant-*"],
-};
-/// `mbsc compare`: `compare.ron`, `participant-XX/<rule>/`, `peer-<pilot>/<rule>/`, the report.
-pub(crate) const COMPARE_RUN: RunKind = RunKind {
-    command: "compare",
-    noun: "comparison",
-    parameters: "compare.ron",
-    entries: &[
-        "participant-*",
-        "peer-*",
-        "compare.md",
-        "compare.json",
-        "*.png",
-    ],
-};
-/// `mbsc power`: `power.ron`, `replicates/`, `work/`, the summary.
-pub(crate) const POWER_RUN: RunKind = RunKind {
-    command: "power",
-    noun: "power run",
-    parameters: "power.ron",
-    entries: &["replicates", "work", "power.md", "power.json", "*.png"],
-};
-/// `mbsc calibrate`: `calibrate.ron`, `evaluations/`, `work/`, the summary.
-pub(crate) const CALIBRATE_RUN: RunKind = RunKind {
-    command: "calibrate",
-    noun: "calibration",
-    parameters: "calibrate.ron",
-    entries: &[
-        "evaluations",
-        "work",
-        "calibration.md",
-        "calibration.json",
-        "fitted-scene.ron",
-        "*.png",
-    ],
-};
 
 /// Where a run goes and which part of it this process does: `--out`, `--shard`, `--resume`.
 #[derive(Debug, Clone, PartialEq)]
@@ -334,6 +295,8 @@ fn link_all(from: &Path, to: &Path, last: &str) -> std::result::Result<bool, Str
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::power::POWER_RUN;
+    use crate::study::runner::STUDY_RUN;
 
     #[test]
     fn a_folder_is_accepted_only_when_new_empty_or_the_commands_own() {

@@ -1,9 +1,9 @@
 //! The study: the protocol as a state machine, simulated participants, and the headless runner
-//! that replays the paper's protocol with them (`mbsc study`), and the comparison of allocation rules on them (`mbsc compare`).
-//! Both fly their sessions as landers of a batch ([`batch`]).
+//! that replays the paper's protocol with them (`mbsc study`: [`runner`], its spec and its run
+//! folder's kind), whose sessions fly as landers of a batch ([`batch`]). `compare`, `power` and
+//! `calibrate` fly their studies with it.
 
 pub mod batch;
-pub(crate) mod compare;
 pub mod completeness;
 pub mod follower;
 pub mod participant;

@@ -24,7 +24,7 @@ use crate::config::population::ParticipantParams;
 use crate::config::{Basis, Condition, Named, SceneConfig, Variant};
 use crate::experiment::participant_folder::simulated_name;
 use crate::experiment::participant_record::ExpertUsed;
-use crate::experiment::command_folder::STUDY_RUN;
+use crate::experiment::command_folder::RunKind;
 use crate::experiment::{ParticipantFolder, ParticipantRecord, RunFolder};
 use crate::input::pilot::Pilot;
 use crate::learning::data::Trajectory;
@@ -33,6 +33,14 @@ use crate::seed;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex};
+
+/// `mbsc study`: `study.ron`, `participant-XX/` (`study::runner`).
+pub(crate) const STUDY_RUN: RunKind = RunKind {
+    command: "study",
+    noun: "study",
+    parameters: "study.ron",
+    entries: &["participant-*"],
+};
 
 /// What the introduction left: the participant (with its practice), its data-collection
 /// trajectories, and where the trial counter stands.

@@ -5,7 +5,7 @@
 //! files, so shards run in any order give byte-identical tables.
 
 use super::{Replicate, read_replicate, replicate_file};
-use crate::sweep::calibrate::summary::targets_table;
+use crate::calibrate::summary::targets_table;
 use crate::analysis::plots;
 use super::online_curve::{OnlineAtSize, pct, quantile};
 use crate::analysis::report::{FindingId, OnlineCurve};

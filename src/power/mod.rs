@@ -23,7 +23,7 @@ use crate::analysis::report::{
 };
 use crate::analysis::stats::{cohens_d, eta_squared};
 use crate::analysis::targets::{Targets, targets};
-use crate::experiment::command_folder::POWER_RUN;
+use crate::experiment::command_folder::RunKind;
 use crate::experiment::{RunFolder, RunTarget, parallel};
 use crate::seed;
 use crate::study::runner;
@@ -31,6 +31,14 @@ use crate::study::spec::{StudySetup, StudySpec};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
+
+/// `mbsc power`: `power.ron`, `replicates/`, `work/`, the summary.
+pub(crate) const POWER_RUN: RunKind = RunKind {
+    command: "power",
+    noun: "power run",
+    parameters: "power.ron",
+    entries: &["replicates", "work", "power.md", "power.json", "*.png"],
+};
 
 /// Everything a power run needs: the studies' setup (each replicate is a study of the largest
 /// size from its own seed), the sizes, the replicates and the run folder (a shard runs the

@@ -27,7 +27,7 @@ pub(crate) mod summary;
 use crate::analysis::report::{participant_dirs, read_study};
 use crate::analysis::targets::{Targets, targets};
 use crate::config::population::{OperatorPopulation, PopulationConfig};
-use crate::experiment::command_folder::CALIBRATE_RUN;
+use crate::experiment::command_folder::RunKind;
 use crate::experiment::wait::Waiting;
 use crate::experiment::{RunFolder, RunTarget, Wait, parallel};
 use crate::seed;
@@ -38,6 +38,21 @@ use serde::{Deserialize, Serialize};
 use std::cell::RefCell;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+
+/// `mbsc calibrate`: `calibrate.ron`, `evaluations/`, `work/`, the summary.
+pub(crate) const CALIBRATE_RUN: RunKind = RunKind {
+    command: "calibrate",
+    noun: "calibration",
+    parameters: "calibrate.ron",
+    entries: &[
+        "evaluations",
+        "work",
+        "calibration.md",
+        "calibration.json",
+        "fitted-scene.ron",
+        "*.png",
+    ],
+};
 
 /// Everything a calibration needs. `setup` holds the scene (whose population must be
 /// `Operators`: its values are the starting point), threads and the Expert model.

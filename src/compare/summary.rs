@@ -2,16 +2,16 @@
 //! applied control, agreement, ergodicity, outcomes), paired tests between the rules on the
 //! participants' success (Holm-adjusted), and the figure of success against the human's share.
 
-use super::ergodic::{Ergodic, ErgodicMetric};
-use super::plots;
-use super::stats::{holm, mean, paired_t_test};
+use crate::analysis::ergodic::{Ergodic, ErgodicMetric};
+use crate::analysis::plots;
+use crate::analysis::stats::{holm, mean, paired_t_test};
 use crate::allocation::mda::agree;
 use crate::allocation::rules::human_share;
 use crate::bookkeeping::log::{StepRow, TrialRow, read_rows};
 use crate::config::AllocationRule;
 use crate::config::Named;
 use crate::state::Outcome;
-use crate::study::compare::{CompareSpec, Unit, rule_dir, units};
+use crate::compare::{CompareSpec, Unit, rule_dir, units};
 use plotters::prelude::*;
 use serde::Serialize;
 use std::collections::BTreeMap;

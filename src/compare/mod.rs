@@ -9,11 +9,13 @@
 //!
 //! Layout of DIR: `compare.ron` (the parameters), `participant-XX/<rule>/` and
 //! `peer-<pilot>/<rule>/`, each with `steps.csv` and `trials.csv`; then the report,
-//! `compare.md`, `compare.json` and the figures (`analysis::rule_comparison`).
+//! `compare.md`, `compare.json` and the figures ([`summary`]).
 
-use super::runner::{Intro, fit_models, general_sources, run_intros};
-use super::spec::StudySpec;
-use super::batch::{self, Session, Until, Waiting};
+pub(crate) mod summary;
+
+use crate::study::runner::{Intro, fit_models, general_sources, run_intros};
+use crate::study::spec::StudySpec;
+use crate::study::batch::{self, Session, Until, Waiting};
 use crate::app::RunSpec;
 use crate::bookkeeping::log::{TrialRow, read_rows};
 use crate::bookkeeping::writer::RunWriter;
@@ -25,13 +27,27 @@ use crate::config::{AllocationRule, SceneConfig};
 use crate::input::pilot::Pilot;
 use crate::input::roster::{ScriptedPilot, scripted_pilot};
 use crate::experiment::participant_folder::simulated_name;
-use crate::experiment::command_folder::COMPARE_RUN;
+use crate::experiment::command_folder::RunKind;
 use crate::experiment::RunFolder;
 use crate::learning::model_file::ModelSource;
 use crate::seed;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+
+/// `mbsc compare`: `compare.ron`, `participant-XX/<rule>/`, `peer-<pilot>/<rule>/`, the report.
+pub(crate) const COMPARE_RUN: RunKind = RunKind {
+    command: "compare",
+    noun: "comparison",
+    parameters: "compare.ron",
+    entries: &[
+        "participant-*",
+        "peer-*",
+        "compare.md",
+        "compare.json",
+        "*.png",
+    ],
+};
 
 /// The peers' pilots (the published shared-autonomy work's), flown beside the participants.
 pub const PEERS: [ScriptedPilot; 2] = [ScriptedPilot::Noisy, ScriptedPilot::Laggy];
