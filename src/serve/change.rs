@@ -6,7 +6,6 @@
 use super::disk::{append, sync_dir};
 use super::ledger::{Ledger, Line};
 use super::refusal::Refusal;
-use super::store::{MAX_TICKS, Store};
 use crate::bookkeeping::lines::{parse_line, parse_lines};
 use crate::bookkeeping::log::{STARTED_FILE, STEPS_FILE, StepRow, TRIALS_FILE, TrialRow};
 use crate::bookkeeping::outbox::ItemKey;
@@ -18,10 +17,16 @@ use crate::learning::model_file::LearnedModel;
 use std::fs;
 use std::path::PathBuf;
 
+/// The most ticks one trial may have (the longest trial the scenes allow, with room).
+pub const MAX_TICKS: u32 = 100_000;
+
 /// One upload's change to a participant's folder, checked by its kind's rules and made
 /// between the ledger's `begin` and `done` ([`Store::apply`]); each returns the ticks it adds.
 pub(super) struct Change<'a> {
-    pub(super) store: &'a Store,
+    /// The participant's folder.
+    pub(super) folder: ParticipantFolder,
+    /// Their ledger's file.
+    pub(super) ledger_file: PathBuf,
     pub(super) id: &'a str,
     pub(super) key: &'a ItemKey,
     pub(super) hash: &'a str,
@@ -29,12 +34,8 @@ pub(super) struct Change<'a> {
 }
 
 impl Change<'_> {
-    fn folder(&self) -> ParticipantFolder {
-        ParticipantFolder::of(&self.store.sessions, self.id)
-    }
-
     fn dir(&self) -> PathBuf {
-        self.folder().dir().to_path_buf()
+        self.folder.dir().to_path_buf()
     }
 
     fn begin(&self, target: &str, len: i64) -> Result<(), Refusal> {
@@ -44,7 +45,7 @@ impl Change<'_> {
             len,
             hash: self.hash.to_string(),
         };
-        self.store.ledger_line(self.id, &line)
+        line.append_to(&self.ledger_file)
     }
 
     fn bad(&self, e: impl std::fmt::Display) -> Refusal {
@@ -187,7 +188,7 @@ impl Change<'_> {
 
     /// A part moved aside before "Run protocol" restarts it.
     pub(super) fn set_aside(&self, part: &str) -> Result<u32, Refusal> {
-        let folder = self.folder();
+        let folder = &self.folder;
         if !folder.part(part).exists() {
             return Err(Refusal::new(409, format!("{}: {} has no {part} to set aside", self.key, self.id)));
         }

@@ -11,8 +11,10 @@
 //! What they add up to ([`Ledger`]): each upload's content hash, the ticks received per
 //! trial, the trials ended, and the bound's counts.
 
+use super::refusal::{Refusal, io};
 use crate::bookkeeping::outbox::ItemKey;
 use std::collections::{HashMap, HashSet};
+use std::path::Path;
 
 /// One line of a ledger.
 #[derive(Debug, Clone, PartialEq)]
@@ -50,6 +52,19 @@ impl Line {
         w.write_record(&fields).expect("a ledger line writes to memory");
         String::from_utf8(w.into_inner().expect("a ledger line writes to memory"))
             .expect("a ledger line is UTF-8")
+    }
+
+    /// Appends the line to ledger file `path`, synced before it returns.
+    pub(super) fn append_to(&self, path: &Path) -> Result<(), Refusal> {
+        use std::io::Write;
+        let mut f = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(path)
+            .map_err(|e| io(&path.display().to_string(), e))?;
+        f.write_all(self.to_csv().as_bytes())
+            .and_then(|()| f.sync_data())
+            .map_err(|e| io(&path.display().to_string(), e))
     }
 
     /// Every whole line of a ledger's text; a line that does not read (a cut last line, the

@@ -24,14 +24,11 @@ use super::refusal::{Refusal, io};
 use super::ledger::{Ledger, Line};
 use std::collections::{BTreeMap, HashMap};
 use std::fs::{self, OpenOptions};
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
 /// The longest upload body the server reads (a second of ticks is ~10 kB).
 pub const MAX_BODY: usize = 1 << 20;
-/// The most ticks one trial may have (the longest trial the scenes allow, with room).
-pub const MAX_TICKS: u32 = 100_000;
 
 /// What an upload did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -245,16 +242,8 @@ impl Store {
         Ok(())
     }
 
-    pub(super) fn ledger_line(&self, id: &str, line: &Line) -> Result<(), Refusal> {
-        let path = self.ledger_path(id);
-        let mut f = OpenOptions::new()
-            .create(true)
-            .append(true)
-            .open(&path)
-            .map_err(|e| io(&path.display().to_string(), e))?;
-        f.write_all(line.to_csv().as_bytes())
-            .and_then(|()| f.sync_data())
-            .map_err(|e| io(&path.display().to_string(), e))
+    fn ledger_line(&self, id: &str, line: &Line) -> Result<(), Refusal> {
+        line.append_to(&self.ledger_path(id))
     }
 
     /// Applies one item (see the module's text): a repeat is acknowledged, a change is checked
@@ -275,7 +264,14 @@ impl Store {
             None => {}
         }
         self.within_budget(id, ledger, item)?;
-        let change = super::change::Change { store: self, id, key: &key, hash: &hash, ledger };
+        let change = super::change::Change {
+            folder: ParticipantFolder::of(&self.sessions, id),
+            ledger_file: self.ledger_path(id),
+            id,
+            key: &key,
+            hash: &hash,
+            ledger,
+        };
         let ticks = match item {
             Item::Open { run } => change.open(run)?,
             Item::Started { run, trial, row } => change.started(run, *trial, row)?,
