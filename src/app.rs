@@ -1,4 +1,5 @@
 //! Building the App: the core plugins shared by the game and the headless runner.
+use crate::error::{Error, Result};
 
 use crate::allocation::AllocationPlugin;
 use crate::autonomy::planning::AutonomyPlugin;
@@ -332,7 +333,7 @@ pub fn tick_batch(app: &mut App) {
 }
 
 /// Run ticks until the run's last trial ends (or `max_ticks` updates pass).
-pub fn run_to_end(app: &mut App, max_ticks: u64) -> Result<RunReport, String> {
+pub fn run_to_end(app: &mut App, max_ticks: u64) -> Result<RunReport> {
     let t0 = Instant::now();
     for _ in 0..max_ticks {
         if lander::get::<TrialState>(app.world()).phase == TrialPhase::Done {
@@ -342,14 +343,14 @@ pub fn run_to_end(app: &mut App, max_ticks: u64) -> Result<RunReport, String> {
     }
     let elapsed = t0.elapsed();
     if let Some(e) = lander::get::<RunLog>(app.world()).first_error() {
-        return Err(e);
+        return Err(Error::stopped(e));
     }
     let t = lander::get::<TrialState>(app.world());
     if t.phase != TrialPhase::Done {
-        return Err(format!(
+        return Err(Error::config(format!(
             "the run did not finish within {max_ticks} ticks ({} trials done)",
             t.trials_done
-        ));
+        )));
     }
     Ok(RunReport {
         trials: t.trials_done,

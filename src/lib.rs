@@ -13,7 +13,11 @@
 
 #![cfg_attr(
     target_arch = "wasm32",
-    allow(dead_code, unused_imports, reason = "the browser build leaves the commands out: what only they use is unused there")
+    allow(
+        dead_code,
+        unused_imports,
+        reason = "the browser build leaves the commands out: what only they use is unused there"
+    )
 )]
 
 pub(crate) mod allocation;
@@ -22,14 +26,14 @@ pub(crate) mod analysis;
 pub mod app;
 pub(crate) mod autonomy;
 #[cfg(not(target_arch = "wasm32"))]
-pub(crate) mod calibrate;
-#[cfg(not(target_arch = "wasm32"))]
-pub(crate) mod compare;
-#[cfg(not(target_arch = "wasm32"))]
 pub mod bench;
 pub mod bookkeeping;
 #[cfg(not(target_arch = "wasm32"))]
+pub(crate) mod calibrate;
+#[cfg(not(target_arch = "wasm32"))]
 pub mod cli;
+#[cfg(not(target_arch = "wasm32"))]
+pub(crate) mod compare;
 pub mod condition;
 pub mod config;
 mod error;

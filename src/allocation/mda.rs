@@ -65,7 +65,10 @@ impl Agreement {
     }
 
     /// Share of ticks admitted, per thruster (NaN before any tick).
-    #[cfg_attr(not(feature = "window"), allow(dead_code, reason = "the overlay (gui) draws it"))]
+    #[cfg_attr(
+        not(feature = "window"),
+        allow(dead_code, reason = "the overlay (gui) draws it")
+    )]
     pub(crate) fn share(&self) -> [f64; 2] {
         self.admitted.map(|a| a as f64 / self.ticks as f64)
     }

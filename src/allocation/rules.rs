@@ -42,7 +42,11 @@ pub(crate) fn confidence(goal_distance: f64, full_distance: f64) -> f64 {
 /// values shifted to start at 0 (`Q' = Q - min Q`), written in costs: `margin` is their
 /// `alpha`, 0 the autonomy's best alone, 1 the human's always. `None` without a finite
 /// candidate.
-pub(crate) fn arbitrate(human: [f64; 2], candidates: &[Candidate], margin: f64) -> Option<[f64; 2]> {
+pub(crate) fn arbitrate(
+    human: [f64; 2],
+    candidates: &[Candidate],
+    margin: f64,
+) -> Option<[f64; 2]> {
     let finite = || candidates.iter().filter(|c| c.cost.is_finite());
     let best = finite().map(|c| c.cost).fold(f64::INFINITY, f64::min);
     let worst = finite().map(|c| c.cost).fold(f64::NEG_INFINITY, f64::max);

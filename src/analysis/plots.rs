@@ -1,5 +1,6 @@
 //! The report's figures (PNG, plotters): box plots with significance stars, trajectory
 //! overlays, line plots.
+use crate::error::Result;
 
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
@@ -10,14 +11,14 @@ static FONT: Once = Once::new();
 const FONT_BYTES: &[u8] = include_bytes!("../../assets/fonts/FiraMono-subset.ttf");
 pub(crate) const FAMILY: &str = "sans-serif";
 
-pub(crate) fn font() {
+pub(crate) fn register_font() {
     FONT.call_once(|| {
         let _ = plotters::style::register_font(FAMILY, FontStyle::Normal, FONT_BYTES);
     });
 }
 
-pub(crate) fn err<E: std::fmt::Debug>(path: &Path) -> impl Fn(E) -> String + '_ {
-    move |e| format!("drawing {}: {e:?}", path.display())
+pub(crate) fn err<E: std::fmt::Debug>(path: &Path) -> impl Fn(E) -> crate::error::Error + '_ {
+    move |e| crate::error::Error::stopped(format!("drawing {}: {e:?}", path.display()))
 }
 
 const PALETTE: [RGBColor; 6] = [
@@ -34,13 +35,9 @@ pub(crate) fn colour(i: usize) -> RGBColor {
     PALETTE[i % PALETTE.len()]
 }
 
+/// [`stats::quantile`], NaN (drawn as nothing) for an empty series.
 fn quantile(sorted: &[f64], q: f64) -> f64 {
-    if sorted.is_empty() {
-        return f64::NAN;
-    }
-    let pos = q * (sorted.len() - 1) as f64;
-    let (lo, hi) = (pos.floor() as usize, pos.ceil() as usize);
-    sorted[lo] + (sorted[hi] - sorted[lo]) * (pos - lo as f64)
+    crate::analysis::stats::quantile(sorted, q).unwrap_or(f64::NAN)
 }
 
 /// Tukey's whiskers, as the paper draws them: the smallest and largest values within 1.5 IQR
@@ -67,7 +64,7 @@ fn draw_box(
     i: usize,
     v: &[f64],
     path: &Path,
-) -> Result<(), String> {
+) -> Result<()> {
     let e = err(path);
     let mut s: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
     if s.is_empty() {
@@ -124,8 +121,8 @@ pub(crate) fn box_plot<G: std::fmt::Display>(
     y_label: &str,
     groups: &[(G, Vec<f64>)],
     brackets: &[(usize, usize, String)],
-) -> Result<(), String> {
-    font();
+) -> Result<()> {
+    register_font();
     let e = err(path);
     let root = BitMapBackend::new(path, (900, 560)).into_drawing_area();
     root.fill(&WHITE).map_err(&e)?;
@@ -199,14 +196,14 @@ pub(crate) fn box_plot<G: std::fmt::Display>(
 }
 
 /// Trajectories overlaid at low opacity, one panel each, with the goal circle.
-pub(crate) fn trajectories(
+pub(crate) fn trajectory_chart(
     path: &Path,
     title: &str,
     panels: &[(String, Vec<Vec<[f64; 2]>>)],
     cols: usize,
     bounds: ([f64; 2], [f64; 2]),
-) -> Result<(), String> {
-    font();
+) -> Result<()> {
+    register_font();
     let e = err(path);
     let cols = cols.max(1);
     let rows = panels.len().div_ceil(cols).max(1);
@@ -259,14 +256,14 @@ pub(crate) fn trajectories(
 }
 
 /// Lines of `(x, y)` points, one per series, with a legend.
-pub(crate) fn lines(
+pub(crate) fn line_chart(
     path: &Path,
     title: &str,
     x_label: &str,
     y_label: &str,
     series: &[(String, Vec<(f64, f64)>)],
-) -> Result<(), String> {
-    font();
+) -> Result<()> {
+    register_font();
     let e = err(path);
     let root = BitMapBackend::new(path, (900, 520)).into_drawing_area();
     root.fill(&WHITE).map_err(&e)?;

@@ -37,6 +37,22 @@ pub(crate) fn mean(x: &[f64]) -> f64 {
     x.iter().sum::<f64>() / x.len() as f64
 }
 
+/// The `q`-quantile of `sorted` (ascending), interpolated linearly between the two nearest
+/// ranks (R's type 7); `None` when it is empty.
+pub(crate) fn quantile(sorted: &[f64], q: f64) -> Option<f64> {
+    if sorted.is_empty() {
+        return None;
+    }
+    let pos = q * (sorted.len() - 1) as f64;
+    let (lo, hi) = (pos.floor() as usize, pos.ceil() as usize);
+    Some(sorted[lo] + (sorted[hi] - sorted[lo]) * (pos - lo as f64))
+}
+
+/// A share as a percentage with `decimals` decimals: `percent(0.514, 1)` is `51.4%`.
+pub(crate) fn percent(share: f64, decimals: usize) -> String {
+    format!("{:.*}%", decimals, 100.0 * share)
+}
+
 fn var(x: &[f64]) -> f64 {
     let m = mean(x);
     x.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / (x.len() as f64 - 1.0)

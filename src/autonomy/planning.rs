@@ -3,13 +3,13 @@
 use super::planner::Planner;
 use crate::allocation::rules::{Candidate, candidate_grid};
 use crate::config::AllocationRule;
+use crate::lander::Lander;
 use crate::schedule::TickSet;
 use crate::state::ArbitrationCandidates;
 use crate::state::AutonomyCommand;
 use crate::state::Observation;
 use crate::state::PilotCommand;
 use crate::state::PlanPreview;
-use crate::lander::Lander;
 use crate::state::Scene;
 use crate::state::{TrialPhase, TrialState};
 use bevy::prelude::*;

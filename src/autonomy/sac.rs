@@ -215,7 +215,10 @@ pub(crate) mod tests {
             ..plain.clone()
         };
         let mut c = Sac::new(&only_constant);
-        c.control(&StateSpace::from_koopman(&lander_like(Basis::Nonlinear)), &x);
+        c.control(
+            &StateSpace::from_koopman(&lander_like(Basis::Nonlinear)),
+            &x,
+        );
         assert!(c.last_cost_before > 0.0, "{}", c.last_cost_before);
     }
 

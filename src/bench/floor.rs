@@ -76,7 +76,10 @@ impl RapierFloor {
                 .build();
             colliders.insert_with_parent(c, body, &mut bodies);
         };
-        let hull = lander_body::hull_vertices(scene).into_iter().map(v).collect();
+        let hull = lander_body::hull_vertices(scene)
+            .into_iter()
+            .map(v)
+            .collect();
         let hull = ColliderBuilder::convex_polyline(hull).expect("the hull polygon is convex");
         part(hull, l.hull_density, l.hull_friction, l.hull_restitution);
         let (hx, hy) = l.leg_half_extents_px;

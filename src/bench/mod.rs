@@ -1,5 +1,6 @@
 //! `mbsc bench`: times the hot paths on the Box2D demo data and prints one JSON object per
 //! line, `{"name": ..., "us_per_op": ..., "ops": ...}`.
+use crate::error::{Error, Result};
 
 pub mod floor;
 mod stage_clock;
@@ -185,7 +186,7 @@ pub struct Fixtures {
 }
 
 impl Fixtures {
-    pub fn load() -> Result<Self, String> {
+    pub fn load() -> Result<Self> {
         let path = demo_data_path();
         let data = read_trajectories(&path)?;
         Ok(Self {
@@ -391,9 +392,9 @@ fn tick_spec(fx: &Fixtures, scene: &SceneConfig, seed: u64, full: bool) -> RunSp
 }
 
 /// `mbsc bench`: every benchmark whose name contains `only`, `scale` times its operations.
-pub fn run(only: Option<&str>, scale: f64) -> Result<(), String> {
+pub fn run(only: Option<&str>, scale: f64) -> Result<()> {
     if !(scale.is_finite() && scale > 0.0) {
-        return Err(format!("--scale must be > 0 (got {scale})"));
+        return Err(Error::config(format!("--scale must be > 0 (got {scale})")));
     }
     let chosen: Vec<Benchmark> = Benchmark::VARIANTS
         .iter()
@@ -401,11 +402,11 @@ pub fn run(only: Option<&str>, scale: f64) -> Result<(), String> {
         .filter(|b| only.is_none_or(|o| b.as_str().contains(o)))
         .collect();
     if chosen.is_empty() {
-        return Err(format!(
+        return Err(Error::config(format!(
             "--only `{}` names no benchmark; the benchmarks are: {}",
             only.unwrap_or_default(),
             Benchmark::names()
-        ));
+        )));
     }
     let fx = Fixtures::load()?;
     for b in chosen {

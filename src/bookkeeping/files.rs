@@ -1,5 +1,6 @@
 //! Files that are never written over, and new folder names (a run folder's parameters file is
 //! the experiment layer's: `experiment::claim`).
+use crate::error::{Error, Result};
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -8,14 +9,20 @@ use std::path::{Path, PathBuf};
 /// files, reports and participant files are never written over.
 /// Under an installed outbox (a browser), the file goes to the study server instead, which
 /// writes it once the same way.
-pub(crate) fn write_new_file(path: &Path, text: &str) -> Result<(), String> {
+pub(crate) fn write_new_file(path: &Path, text: &str) -> Result<()> {
     use std::io::Write;
     if let Some(outbox) = super::outbox::installed() {
         let rel = outbox.inside(path)?;
         // Inside the participant's folder (the server checks the name against the folder's:
         // `experiment::participant_folder::check_upload`).
-        if rel.is_empty() || rel.starts_with('/') || rel.split('/').any(|p| p.is_empty() || p == "..") {
-            return Err(format!("{}: not a file inside the participant's folder", path.display()));
+        if rel.is_empty()
+            || rel.starts_with('/')
+            || rel.split('/').any(|p| p.is_empty() || p == "..")
+        {
+            return Err(Error::refused(format!(
+                "{}: not a file inside the participant's folder",
+                path.display()
+            )));
         }
         outbox.push(super::outbox::Item::File {
             path: rel,
@@ -24,20 +31,20 @@ pub(crate) fn write_new_file(path: &Path, text: &str) -> Result<(), String> {
         return Ok(());
     }
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+        fs::create_dir_all(dir).map_err(Error::io("create", dir))?;
     }
     let mut f = fs::OpenOptions::new()
         .write(true)
         .create_new(true)
         .open(path)
-        .map_err(|e| format!("cannot create {}: {e}", path.display()))?;
+        .map_err(Error::io("create", path))?;
     f.write_all(text.as_bytes())
-        .map_err(|e| format!("writing {}: {e}", path.display()))
+        .map_err(Error::io("write", path))
 }
 
 /// A folder name under `root` that does not exist yet, after the current UTC time:
 /// `<prefix>-20261212-063405`, with `-2`, `-3`, ... if that exists.
-pub(crate) fn fresh_dir(root: &Path, prefix: &str) -> Result<PathBuf, String> {
+pub(crate) fn fresh_dir(root: &Path, prefix: &str) -> Result<PathBuf> {
     let stamp = utc_stamp(now());
     (1..1000)
         .map(|n| {
@@ -48,7 +55,7 @@ pub(crate) fn fresh_dir(root: &Path, prefix: &str) -> Result<PathBuf, String> {
             })
         })
         .find(|p| !p.exists())
-        .ok_or_else(|| format!("no free folder name under {}", root.display()))
+        .ok_or_else(|| Error::stopped(format!("no free folder name under {}", root.display())))
 }
 
 /// The wall clock (in a browser, the page's: the standard library has none there).

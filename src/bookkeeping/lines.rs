@@ -1,6 +1,7 @@
 //! One row of a run folder's CSV files as a line of text, written and read back by the one
 //! definition every writer uses: the files' writer, a browser's outbox and the study server's
 //! check of an upload. The rows themselves are `log`'s.
+use crate::error::{Error, Result};
 
 use super::log::{StepRow, TrialRow};
 use crate::config::Named;
@@ -82,30 +83,35 @@ pub(crate) fn push_line<R: Serialize + ?Sized>(buf: &mut Vec<u8>, r: &R) -> io::
 /// upload): exactly one record, with the columns of the type's header.
 pub(crate) fn parse_line<R: Serialize + serde::de::DeserializeOwned + Blank>(
     line: &str,
-) -> Result<R, String> {
+) -> Result<R> {
     let rows = parse_lines::<R>(line)?;
     match <[R; 1]>::try_from(rows) {
         Ok([r]) => Ok(r),
-        Err(rows) => Err(format!("one row expected, {} found", rows.len())),
+        Err(rows) => Err(Error::refused(format!(
+            "one row expected, {} found",
+            rows.len()
+        ))),
     }
 }
 
 /// Reads lines of a row type (without their header), each a whole line ending in a newline.
 pub(crate) fn parse_lines<R: Serialize + serde::de::DeserializeOwned + Blank>(
     lines: &str,
-) -> Result<Vec<R>, String> {
+) -> Result<Vec<R>> {
     if !lines.ends_with('\n') {
-        return Err("a row must end with a newline".into());
+        return Err(Error::refused("a row must end with a newline"));
     }
     if lines.contains('\r') || lines.contains('"') {
-        return Err("rows are plain CSV lines (no quotes, no carriage returns)".into());
+        return Err(Error::refused(
+            "rows are plain CSV lines (no quotes, no carriage returns)",
+        ));
     }
     let mut text = header_line(&R::blank());
     text.extend_from_slice(lines.as_bytes());
     let mut r = csv::Reader::from_reader(text.as_slice());
     r.deserialize()
         .enumerate()
-        .map(|(i, row)| row.map_err(|e| format!("row {}: {e}", i + 1)))
+        .map(|(i, row)| row.map_err(|e| Error::refused(format!("row {}: {e}", i + 1))))
         .collect()
 }
 

@@ -5,6 +5,7 @@
 //! trajectory format reads it. A run writes into a folder it creates itself: an existing folder
 //! is refused, so no recorded data is ever overwritten. How rows reach the disk is the writer's
 //! `writer::Durability`; how a folder is read back, damaged or not, is `run_folder`.
+use crate::error::{Error, Result};
 
 use crate::config::online::SampleInput;
 use crate::config::{AllocationRule, Condition, Hand};
@@ -277,10 +278,10 @@ impl<F: Default> TrialRow<F> {
 
 /// Every row of a run file (`steps.csv` or `trials.csv`), each checked whole: a cut or damaged
 /// row is named with its line.
-pub fn read_rows<R: serde::de::DeserializeOwned>(path: &Path) -> Result<Vec<R>, String> {
-    let mut r = csv::Reader::from_path(path).map_err(|e| format!("{}: {e}", path.display()))?;
+pub fn read_rows<R: serde::de::DeserializeOwned>(path: &Path) -> Result<Vec<R>> {
+    let mut r = csv::Reader::from_path(path).map_err(Error::in_file(path))?;
     r.deserialize()
-        .map(|row| row.map_err(|e| format!("{}: {e}", path.display())))
+        .map(|row| row.map_err(Error::in_file(path)))
         .collect()
 }
 

@@ -13,6 +13,7 @@
 //! chunks of at most [`super::writer::SYNC_EVERY`] of flight, as a person's recording is synced
 //! to the disk; when the page is closed, [`Outbox::abort_in_flight`] gives the trial's last
 //! ticks and its row as the native game writes it at exit (`aborted`, the program ended).
+use crate::error::{Error, Result};
 
 use super::log::{AbortCause, TrialRow};
 use crate::state::Outcome;
@@ -28,7 +29,11 @@ pub enum Item {
     /// A run folder with its (empty) tables: sent before its first trial.
     Open { run: String },
     /// A trial begins: the row `started.csv` gets (a CSV line).
-    Started { run: String, trial: u32, row: String },
+    Started {
+        run: String,
+        trial: u32,
+        row: String,
+    },
     /// Ticks `from`, `from + 1`, ... of a trial: lines of `steps.csv`.
     Steps {
         run: String,
@@ -37,7 +42,11 @@ pub enum Item {
         lines: String,
     },
     /// A trial's row of `trials.csv`, once all its ticks are sent.
-    Trial { run: String, trial: u32, row: String },
+    Trial {
+        run: String,
+        trial: u32,
+        row: String,
+    },
     /// A file written once: `participant.ron`, a model.
     File { path: String, text: String },
     /// A part (`intro`, a variant's folder) moved aside before "Run protocol" restarts it;
@@ -88,17 +97,19 @@ impl std::fmt::Display for ItemKey {
 }
 
 impl std::str::FromStr for ItemKey {
-    type Err = String;
+    type Err = Error;
 
-    fn from_str(s: &str) -> Result<Self, String> {
-        let bad = || format!("`{s}` is not an upload's key");
+    fn from_str(s: &str) -> Result<Self> {
+        let bad = || Error::refused(format!("`{s}` is not an upload's key"));
         let n = |t: &str| t.parse::<u32>().map_err(|_| bad());
         let (kind, rest) = s.split_once('/').ok_or_else(bad)?;
         if rest.is_empty() {
             return Err(bad());
         }
         if kind == "file" {
-            return Ok(ItemKey::File { path: rest.to_string() });
+            return Ok(ItemKey::File {
+                path: rest.to_string(),
+            });
         }
         let f: Vec<&str> = rest.split('/').collect();
         if f.iter().any(|p| p.is_empty()) {
@@ -107,10 +118,23 @@ impl std::str::FromStr for ItemKey {
         let run = |r: &str| r.to_string();
         Ok(match (kind, f.as_slice()) {
             ("open", [r]) => ItemKey::Open { run: run(r) },
-            ("started", [r, t]) => ItemKey::Started { run: run(r), trial: n(t)? },
-            ("steps", [r, t, from]) => ItemKey::Steps { run: run(r), trial: n(t)?, from: n(from)? },
-            ("trial", [r, t]) => ItemKey::Trial { run: run(r), trial: n(t)? },
-            ("aside", [p, a]) => ItemKey::Aside { part: run(p), attempt: run(a) },
+            ("started", [r, t]) => ItemKey::Started {
+                run: run(r),
+                trial: n(t)?,
+            },
+            ("steps", [r, t, from]) => ItemKey::Steps {
+                run: run(r),
+                trial: n(t)?,
+                from: n(from)?,
+            },
+            ("trial", [r, t]) => ItemKey::Trial {
+                run: run(r),
+                trial: n(t)?,
+            },
+            ("aside", [p, a]) => ItemKey::Aside {
+                part: run(p),
+                attempt: run(a),
+            },
             _ => return Err(bad()),
         })
     }
@@ -121,11 +145,21 @@ impl Item {
     pub fn key(&self) -> ItemKey {
         match self {
             Item::Open { run } => ItemKey::Open { run: run.clone() },
-            Item::Started { run, trial, .. } => ItemKey::Started { run: run.clone(), trial: *trial },
+            Item::Started { run, trial, .. } => ItemKey::Started {
+                run: run.clone(),
+                trial: *trial,
+            },
             Item::Steps {
                 run, trial, from, ..
-            } => ItemKey::Steps { run: run.clone(), trial: *trial, from: *from },
-            Item::Trial { run, trial, .. } => ItemKey::Trial { run: run.clone(), trial: *trial },
+            } => ItemKey::Steps {
+                run: run.clone(),
+                trial: *trial,
+                from: *from,
+            },
+            Item::Trial { run, trial, .. } => ItemKey::Trial {
+                run: run.clone(),
+                trial: *trial,
+            },
             Item::File { path, .. } => ItemKey::File { path: path.clone() },
             Item::SetAside { part, attempt } => ItemKey::Aside {
                 part: part.clone(),
@@ -200,15 +234,15 @@ pub fn installed() -> Option<Outbox> {
 
 /// The participant folder's name and the rest of a path the game names under its sessions
 /// root ("" in a browser): `P01/intro` -> (`P01`, `intro`).
-pub fn split_participant(path: &std::path::Path) -> Result<(String, String), String> {
+pub fn split_participant(path: &std::path::Path) -> Result<(String, String)> {
     let text = path.to_string_lossy().replace('\\', "/");
     let text = text.trim_start_matches("./");
     match text.split_once('/') {
         Some((p, rest)) if !p.is_empty() && !rest.is_empty() => Ok((p.into(), rest.into())),
-        _ => Err(format!(
+        _ => Err(Error::refused(format!(
             "{}: not a path inside a participant's folder",
             path.display()
-        )),
+        ))),
     }
 }
 
@@ -231,12 +265,12 @@ impl Outbox {
     }
 
     /// The path's part inside the participant's folder, refusing another participant's.
-    pub fn inside(&self, path: &std::path::Path) -> Result<String, String> {
+    pub fn inside(&self, path: &std::path::Path) -> Result<String> {
         let (p, rest) = split_participant(path)?;
         match &self.state().participant {
-            Some(me) if *me != p => Err(format!(
+            Some(me) if *me != p => Err(Error::refused(format!(
                 "this page records participant {me}, not {p}"
-            )),
+            ))),
             _ => Ok(rest),
         }
     }
@@ -378,10 +412,23 @@ mod tests {
             let key: ItemKey = k.parse().unwrap();
             assert_eq!(key.to_string(), k);
         }
-        for bad in ["", "open", "open/", "started/intro", "steps/intro/x/0", "trial/intro/1/2", "done/x"] {
+        for bad in [
+            "",
+            "open",
+            "open/",
+            "started/intro",
+            "steps/intro/x/0",
+            "trial/intro/1/2",
+            "done/x",
+        ] {
             assert!(bad.parse::<ItemKey>().is_err(), "{bad}");
         }
-        let item = Item::Steps { run: "linear".into(), trial: 3, from: 120, lines: String::new() };
+        let item = Item::Steps {
+            run: "linear".into(),
+            trial: 3,
+            from: 120,
+            lines: String::new(),
+        };
         assert_eq!(item.key(), "steps/linear/3/120".parse().unwrap());
     }
 
@@ -424,6 +471,9 @@ mod tests {
         assert_eq!(a.key(), b.key());
         assert_ne!(a.hash(), b.hash());
         let json = serde_json::to_string(&a).unwrap();
-        assert_eq!(json, r#"{"kind":"trial","run":"linear","trial":2,"row":"x\n"}"#);
+        assert_eq!(
+            json,
+            r#"{"kind":"trial","run":"linear","trial":2,"row":"x\n"}"#
+        );
     }
 }

@@ -17,7 +17,12 @@ pub(crate) fn is_success(cfg: &SceneConfig, x: &[f64; 6]) -> bool {
 /// The outcome of the tick that produced state `x` (goal-relative) and `contacts`, if the trial
 /// ends there. `ticks` counts the recorded ticks of the trial including this one. Order: crash,
 /// leg contact, out of bounds, success, timeout.
-pub(crate) fn judge(cfg: &SceneConfig, x: &[f64; 6], contacts: Contacts, ticks: u32) -> Option<Outcome> {
+pub(crate) fn judge(
+    cfg: &SceneConfig,
+    x: &[f64; 6],
+    contacts: Contacts,
+    ticks: u32,
+) -> Option<Outcome> {
     let px = x[0] + cfg.goal.position.0;
     if contacts.hull {
         Some(Outcome::Crash)

@@ -11,6 +11,7 @@
 //!
 //! Anything else that does not add up (a row whose steps are not all there, a row that does
 //! not parse) is damage, reported as such.
+use crate::error::{Error, Result};
 
 use super::log::{AbortCause, STARTED_FILE, STEPS_FILE, StepRow, TRIALS_FILE, TrialRow};
 use crate::learning::data::Trajectory;
@@ -95,18 +96,14 @@ impl RunRecord {
 
 /// The rows of one of the folder's files; a cut last line is dropped with a note. A missing
 /// `started.csv` (simulated runs, older recordings) is no rows.
-fn rows_of<R: DeserializeOwned>(
-    dir: &Path,
-    name: &str,
-    notes: &mut Vec<String>,
-) -> Result<Vec<R>, String> {
+fn rows_of<R: DeserializeOwned>(dir: &Path, name: &str, notes: &mut Vec<String>) -> Result<Vec<R>> {
     let path = dir.join(name);
     let mut bytes = match std::fs::read(&path) {
         Ok(b) => b,
         Err(e) if name == STARTED_FILE && e.kind() == std::io::ErrorKind::NotFound => {
             return Ok(Vec::new());
         }
-        Err(e) => return Err(format!("{}: {e}", path.display())),
+        Err(e) => return Err(Error::refused(format!("{}: {e}", path.display()))),
     };
     if !bytes.is_empty() && bytes.last() != Some(&b'\n') {
         let keep = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
@@ -120,12 +117,12 @@ fn rows_of<R: DeserializeOwned>(
     }
     let mut r = csv::Reader::from_reader(bytes.as_slice());
     r.deserialize()
-        .map(|row| row.map_err(|e| format!("{}: {e}", path.display())))
+        .map(|row| row.map_err(|e| Error::parse(path.display(), e)))
         .collect()
 }
 
 /// Reads run folder `dir` (see the module's text for what a crash leaves and how it is read).
-pub fn read_run_folder(dir: &Path) -> Result<RunRecord, String> {
+pub fn read_run_folder(dir: &Path) -> Result<RunRecord> {
     let mut notes = Vec::new();
     let rows: Vec<TrialRow<f64>> = rows_of(dir, TRIALS_FILE, &mut notes)?;
     let started: Vec<TrialRow<f64>> = rows_of(dir, STARTED_FILE, &mut notes)?;

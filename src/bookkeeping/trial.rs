@@ -5,6 +5,7 @@ use super::writer::RunWriter;
 use crate::bookkeeping::outcome;
 use crate::config::online::SampleInput;
 use crate::config::{AllocationRule, Condition};
+use crate::lander::Lander;
 use crate::schedule::{RecordOnExit, TickSet};
 use crate::seed;
 use crate::state::ActiveCondition;
@@ -13,7 +14,6 @@ use crate::state::AutonomyCommand;
 use crate::state::InputSource;
 use crate::state::Observation;
 use crate::state::OnlineSamples;
-use crate::lander::Lander;
 use crate::state::Outcome;
 use crate::state::PilotCommand;
 use crate::state::Scene;
@@ -78,8 +78,12 @@ impl AttentionClock {
     pub fn in_trial(&self) -> Attention {
         Attention {
             hidden_seconds: (self.now.hidden_seconds - self.at_start.hidden_seconds).max(0.0),
-            unfocused_seconds: (self.now.unfocused_seconds - self.at_start.unfocused_seconds).max(0.0),
-            fullscreen_exits: self.now.fullscreen_exits.saturating_sub(self.at_start.fullscreen_exits),
+            unfocused_seconds: (self.now.unfocused_seconds - self.at_start.unfocused_seconds)
+                .max(0.0),
+            fullscreen_exits: self
+                .now
+                .fullscreen_exits
+                .saturating_sub(self.at_start.fullscreen_exits),
         }
     }
 }
@@ -316,7 +320,15 @@ fn bookkeep(scene: Res<Scene>, mut landers: Query<Books>) {
     for (mut trial, mut log, obs, human, autonomy, applied, condition, start, online) in
         &mut landers
     {
-        bookkeep_one(&scene, &mut trial, &mut log, (obs, human, autonomy, applied), condition, start, online);
+        bookkeep_one(
+            &scene,
+            &mut trial,
+            &mut log,
+            (obs, human, autonomy, applied),
+            condition,
+            start,
+            online,
+        );
     }
 }
 
@@ -324,7 +336,12 @@ fn bookkeep_one(
     scene: &Scene,
     trial: &mut TrialState,
     log: &mut RunLog,
-    (obs, human, autonomy, applied): (&Observation, &PilotCommand, &AutonomyCommand, &AppliedCommand),
+    (obs, human, autonomy, applied): (
+        &Observation,
+        &PilotCommand,
+        &AutonomyCommand,
+        &AppliedCommand,
+    ),
     condition: &ActiveCondition,
     start: Option<&TrialStart>,
     online: &OnlineSamples,

@@ -1,6 +1,7 @@
 //! How a run's rows reach the disk: [`RunWriter`] creates a run folder and writes its files,
 //! as its [`Durability`] says (a person's recording: each tick as it is flown, synced once a
 //! second; simulated pilots: a trial at its end). The rows themselves are `log`'s.
+use crate::error::{Error, Result};
 
 use super::files::fresh_dir;
 use super::lines::{CsvRow, csv_line, header_line};
@@ -42,11 +43,9 @@ struct LineFile {
 }
 
 impl LineFile {
-    fn create(path: PathBuf, header: &[u8]) -> Result<Self, String> {
-        let mut file = File::create_new(&path)
-            .map_err(|e| format!("cannot create {}: {e}", path.display()))?;
-        file.write_all(header)
-            .map_err(|e| format!("writing {}: {e}", path.display()))?;
+    fn create(path: PathBuf, header: &[u8]) -> Result<Self> {
+        let mut file = File::create_new(&path).map_err(Error::io("create", &path))?;
+        file.write_all(header).map_err(Error::io("write", &path))?;
         Ok(Self {
             file,
             pending: Vec::new(),
@@ -104,37 +103,35 @@ pub struct RunWriter {
 impl RunWriter {
     /// Create `dir` (its parents may exist; `dir` itself must not) and its files, for
     /// simulated pilots ([`Durability::Batch`]).
-    pub fn create(dir: &Path) -> Result<Self, String> {
+    pub fn create(dir: &Path) -> Result<Self> {
         Self::create_with(dir, Durability::Batch)
     }
 
     /// As [`RunWriter::create`], for a person's recording ([`Durability::Flight`]).
-    pub fn create_for_person(dir: &Path) -> Result<Self, String> {
+    pub fn create_for_person(dir: &Path) -> Result<Self> {
         Self::create_with(dir, Durability::Flight)
     }
 
-    pub fn create_with(dir: &Path, durability: Durability) -> Result<Self, String> {
+    pub fn create_with(dir: &Path, durability: Durability) -> Result<Self> {
         if let Some(outbox) = outbox::installed() {
             return Self::remote(outbox, dir);
         }
         if durability == Durability::Remote {
-            return Err(format!(
+            return Err(Error::refused(format!(
                 "{}: a remote recording needs an outbox (the browser's page installs it)",
                 dir.display()
-            ));
+            )));
         }
         if dir.exists() {
-            return Err(format!(
+            return Err(Error::refused(format!(
                 "output folder {} already exists; recorded data is never overwritten, so choose a new folder",
                 dir.display()
-            ));
+            )));
         }
         if let Some(parent) = dir.parent().filter(|p| !p.as_os_str().is_empty()) {
-            fs::create_dir_all(parent)
-                .map_err(|e| format!("cannot create {}: {e}", parent.display()))?;
+            fs::create_dir_all(parent).map_err(Error::io("create", parent))?;
         }
-        fs::create_dir(dir)
-            .map_err(|e| format!("cannot create output folder {}: {e}", dir.display()))?;
+        fs::create_dir(dir).map_err(Error::io("create output folder", dir))?;
         // Each file gets its header now, so a run stopped before its first trial ends still
         // leaves readable (empty) tables.
         let trial_header = header_line(&TrialRow::<f32>::blank());
@@ -158,23 +155,22 @@ impl RunWriter {
             rows: 0,
         };
         if durability == Durability::Flight {
-            w.sync_all()
-                .map_err(|e| format!("writing {}: {e}", dir.display()))?;
+            w.sync_all().map_err(Error::io("write", dir))?;
         }
         Ok(w)
     }
 
     /// A person's recording of run folder `dir` (`ID/intro` under the sessions root) sent to
     /// `outbox` ([`Durability::Remote`]).
-    pub fn remote(outbox: Outbox, dir: &Path) -> Result<Self, String> {
+    pub fn remote(outbox: Outbox, dir: &Path) -> Result<Self> {
         let run = outbox.inside(dir)?;
         // One folder inside the participant's (the server checks its name against the
         // participant folder's: `experiment::participant_folder::check_upload`).
         if run.is_empty() || run.contains(['/', '\\']) || run.starts_with('.') {
-            return Err(format!(
+            return Err(Error::refused(format!(
                 "{}: not a run folder a recording sends",
                 dir.display()
-            ));
+            )));
         }
         Ok(Self {
             dir: dir.to_path_buf(),
@@ -192,12 +188,12 @@ impl RunWriter {
     /// A person's recording going on in run folder `dir`, which the study server already
     /// holds (a page reloaded mid-part, `session::going_on`): it is not opened again, and its
     /// trials follow those recorded.
-    pub fn go_on_remote(dir: &Path) -> Result<Self, String> {
+    pub fn go_on_remote(dir: &Path) -> Result<Self> {
         let outbox = outbox::installed().ok_or_else(|| {
-            format!(
+            Error::config(format!(
                 "{}: only a page goes on with a recorded run folder (the study server holds it)",
                 dir.display()
-            )
+            ))
         })?;
         let mut w = Self::remote(outbox, dir)?;
         if let Store::Remote { opened, .. } = &mut w.store {
@@ -208,7 +204,7 @@ impl RunWriter {
 
     /// A fresh folder under `root` named after the current UTC time (see [`fresh_dir`]), for
     /// the game ([`Durability::Flight`]).
-    pub fn create_timestamped(root: &Path, prefix: &str) -> Result<Self, String> {
+    pub fn create_timestamped(root: &Path, prefix: &str) -> Result<Self> {
         Self::create_for_person(&fresh_dir(root, prefix)?)
     }
 
@@ -227,12 +223,12 @@ impl RunWriter {
 
     /// Removes the folder this writer created, when it holds nothing but headers; refuses
     /// otherwise (recorded data is never removed).
-    pub fn discard_empty(self) -> Result<(), String> {
+    pub fn discard_empty(self) -> Result<()> {
         if !self.is_empty() {
-            return Err(format!(
+            return Err(Error::refused(format!(
                 "{} holds recorded trials and is kept",
                 self.dir.display()
-            ));
+            )));
         }
         let dir = self.dir.clone();
         if let Store::Remote { .. } = self.store {
@@ -242,10 +238,10 @@ impl RunWriter {
         for f in [STEPS_FILE, TRIALS_FILE, STARTED_FILE] {
             let p = dir.join(f);
             if p.exists() {
-                fs::remove_file(&p).map_err(|e| format!("cannot remove {}: {e}", p.display()))?;
+                fs::remove_file(&p).map_err(Error::io("remove", p))?;
             }
         }
-        fs::remove_dir(&dir).map_err(|e| format!("cannot remove {}: {e}", dir.display()))
+        fs::remove_dir(&dir).map_err(Error::io("remove", dir))
     }
 
     /// A trial begins: under [`Durability::Flight`], the row `trials.csv` would get were it
@@ -348,7 +344,7 @@ mod tests {
     fn existing_folder_is_refused() {
         let tmp = tempfile::tempdir().unwrap();
         let err = RunWriter::create(tmp.path()).err().unwrap();
-        assert!(err.contains("already exists"), "{err}");
+        assert!(err.to_string().contains("already exists"), "{err}");
         let w = RunWriter::create(&tmp.path().join("a/b")).unwrap();
         // Both headers are on disk before any trial, and a header-only file reads as no rows.
         let steps = fs::read_to_string(w.dir().join("steps.csv")).unwrap();

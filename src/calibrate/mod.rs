@@ -20,6 +20,7 @@
 //! Layout of DIR: `calibrate.ron` (the parameters: shards and resumes must match),
 //! `evaluations/`, `work/` (studies in flight), then `calibration.md`, `calibration.json`,
 //! `fitted-scene.ron` and `convergence.png` once the budget is spent.
+use crate::error::{Error, Result};
 
 pub(crate) mod objective;
 pub(crate) mod summary;
@@ -86,13 +87,12 @@ pub(crate) struct Evaluation {
     pub(crate) distance: f64,
 }
 
-fn base_population(spec: &CalibrateSpec) -> Result<OperatorPopulation, String> {
+fn base_population(spec: &CalibrateSpec) -> Result<OperatorPopulation> {
     match spec.setup.scene().population {
         PopulationConfig::Operators(p) => Ok(p),
-        PopulationConfig::NoisyExperts(_) => Err(
-            "mbsc calibrate fits the operator population: the scene's `population` must be `Operators(...)`"
-                .into(),
-        ),
+        PopulationConfig::NoisyExperts(_) => Err(Error::config(
+            "mbsc calibrate fits the operator population: the scene's `population` must be `Operators(...)`",
+        )),
     }
 }
 
@@ -105,7 +105,7 @@ fn evaluation_file(out: &Path, g: usize, k: usize) -> PathBuf {
 }
 
 /// Every finished evaluation in `out`, by (generation, candidate).
-fn read_evaluations(out: &Path) -> Result<BTreeMap<(usize, usize), Evaluation>, String> {
+fn read_evaluations(out: &Path) -> Result<BTreeMap<(usize, usize), Evaluation>> {
     let dir = evaluation_dir(out);
     let mut all = BTreeMap::new();
     let Ok(entries) = std::fs::read_dir(&dir) else {
@@ -116,10 +116,8 @@ fn read_evaluations(out: &Path) -> Result<BTreeMap<(usize, usize), Evaluation>, 
         if path.extension().and_then(|x| x.to_str()) != Some("json") {
             continue;
         }
-        let text =
-            std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let ev: Evaluation =
-            serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+        let text = std::fs::read_to_string(&path).map_err(Error::io("read", &path))?;
+        let ev: Evaluation = serde_json::from_str(&text).map_err(Error::in_file(&path))?;
         all.insert((ev.generation, ev.candidate), ev);
     }
     Ok(all)
@@ -148,7 +146,7 @@ fn replay(
     spec: &CalibrateSpec,
     start: &[f64],
     done: &BTreeMap<(usize, usize), Evaluation>,
-) -> Result<Replay, String> {
+) -> Result<Replay> {
     let calls = RefCell::new(0usize);
     let missing: RefCell<Vec<(usize, Vec<f64>)>> = RefCell::new(Vec::new());
     let clash: RefCell<Option<String>> = RefCell::new(None);
@@ -179,13 +177,13 @@ fn replay(
         .max_generations(spec.generations)
         .parallel_update(false)
         .build(objective)
-        .map_err(|e| format!("CMA-ES options: {e:?}"))?;
+        .map_err(|e| Error::config(format!("CMA-ES options: {e:?}")))?;
     let mut generations = Vec::new();
     for g in 0..spec.generations {
         let before = *calls.borrow();
         let ended = cma.next();
         if let Some(e) = clash.borrow_mut().take() {
-            return Err(e);
+            return Err(Error::stopped(e));
         }
         let points = *calls.borrow() - before;
         if !missing.borrow().is_empty() {
@@ -228,7 +226,7 @@ fn evaluate(
     g: usize,
     candidates: Vec<(usize, Vec<f64>)>,
     each: impl Fn(),
-) -> Result<(), String> {
+) -> Result<()> {
     let setups: Vec<StudySetup> = candidates
         .iter()
         .map(|(_, x)| {
@@ -253,8 +251,7 @@ fn evaluate(
         for &(i, r) in group {
             let w = work(i, r);
             if w.exists() {
-                std::fs::remove_dir_all(&w)
-                    .map_err(|e| format!("cannot clear {}: {e}", w.display()))?;
+                std::fs::remove_dir_all(&w).map_err(Error::io("clear", &w))?;
             }
             flying.push(StudySpec::new(
                 setups[i].clone(),
@@ -269,8 +266,7 @@ fn evaluate(
             let w = work(i, r);
             let people = read_study(&participant_dirs(&w)?)?;
             let t = targets(&people, crate::config::Variant::Nonlinear);
-            std::fs::remove_dir_all(&w)
-                .map_err(|e| format!("cannot remove {}: {e}", w.display()))?;
+            std::fs::remove_dir_all(&w).map_err(Error::io("remove", w))?;
             analysed.lock().expect("analysed").push((i, r, t));
             Ok(())
         })?;
@@ -297,7 +293,7 @@ fn evaluate(
             };
             folder.write_result(
                 &evaluation_file(&spec.target.out, g, k),
-                &serde_json::to_string_pretty(&ev).map_err(|e| e.to_string())?,
+                &serde_json::to_string_pretty(&ev).map_err(Error::stopped)?,
             )?;
             each();
         }
@@ -361,13 +357,12 @@ pub(crate) enum Ended {
 }
 
 /// Runs the calibration (or this shard's part of it) as far as it can go.
-pub(crate) fn run(spec: &CalibrateSpec) -> crate::Result<Ended> {
+pub(crate) fn run(spec: &CalibrateSpec) -> crate::error::Result<Ended> {
     if spec.candidates < 4 {
-        return Err(format!(
+        return Err(Error::config(format!(
             "--candidates must be at least 4 (got {}): CMA-ES needs a few points a generation",
             spec.candidates
-        )
-        .into());
+        )));
     }
     let base = base_population(spec)?;
     let start: Vec<f64> = KNOBS
@@ -394,15 +389,13 @@ pub(crate) fn run(spec: &CalibrateSpec) -> crate::Result<Ended> {
         spec.setup.expert_check(),
     )?;
     let (out, shard) = (&spec.target.out, spec.target.shard);
-    std::fs::create_dir_all(evaluation_dir(out))
-        .map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    std::fs::create_dir_all(evaluation_dir(out)).map_err(Error::io("create", out))?;
     let mut done = read_evaluations(out)?;
     if !done.is_empty() && !spec.target.resume && shard.is_whole() {
-        return Err(format!(
+        return Err(Error::config(format!(
             "{} already holds evaluations; recorded results are never overwritten (finish a stopped calibration with --resume, or choose a new --out)",
             out.display()
-        )
-        .into());
+        )));
     }
     // Every generation's candidates, then the final mean.
     let total = (spec.generations * spec.candidates) as u64 + 1;
@@ -438,11 +431,10 @@ pub(crate) fn run(spec: &CalibrateSpec) -> crate::Result<Ended> {
             }
             let fitted = done[&(last, 0)].clone();
             if !same_point(&fitted.x, &state.mean.clone().unwrap_or_default()) {
-                return Err(format!(
+                return Err(Error::config(format!(
                     "{} holds another point than this calibration's final mean: it came from other parameters",
                     evaluation_file(out, last, 0).display()
-                )
-                .into());
+                )));
             }
             bar.finish_and_clear();
             let _ = std::fs::remove_dir(out.join("work"));

@@ -2,6 +2,7 @@
 //! population), `calibration.md` (the fitted parameters, the three targets against the fit
 //! with intervals over the replicate studies, convergence), `calibration.json` and
 //! `convergence.png`.
+use crate::error::{Error, Result};
 
 use super::{CalibrateSpec, Evaluation, KNOBS, means};
 use crate::analysis::plots;
@@ -103,12 +104,12 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 /// The best candidate and the convergence of a finished calibration.
-pub(crate) fn fit(generations: &[Vec<Evaluation>], fitted: Evaluation) -> Result<Fit, String> {
+pub(crate) fn fit(generations: &[Vec<Evaluation>], fitted: Evaluation) -> Result<Fit> {
     let all: Vec<&Evaluation> = generations.iter().flatten().collect();
     let best = (*all
         .iter()
         .min_by(|a, b| a.distance.total_cmp(&b.distance))
-        .ok_or("the calibration flew no candidate")?)
+        .ok_or_else(|| Error::stopped("the calibration flew no candidate"))?)
     .clone();
     let mut so_far = f64::INFINITY;
     let convergence: Vec<(f64, f64)> = generations
@@ -137,7 +138,7 @@ pub(crate) fn write(
     out: &Path,
     base: &OperatorPopulation,
     fit: &Fit,
-) -> Result<(), String> {
+) -> Result<()> {
     let (best, fitted) = (&fit.best, &fit.fitted);
     let mut scene = spec.setup.scene().clone();
     scene.population = PopulationConfig::Operators(fitted.population);
@@ -208,7 +209,7 @@ pub(crate) fn write(
             fitted_means: means(&fit.fitted.replicates),
             knobs: KNOBS.iter().map(|k| k.name).collect(),
         })
-        .map_err(|e| e.to_string())?,
+        .map_err(Error::stopped)?,
     )?;
     let series = vec![
         (
@@ -228,7 +229,7 @@ pub(crate) fn write(
                 .collect(),
         ),
     ];
-    plots::lines(
+    plots::line_chart(
         &out.join("convergence.png"),
         "Calibration: distance from the paper's three numbers",
         "generation",

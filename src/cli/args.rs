@@ -1,13 +1,14 @@
 //! The command line's arguments (clap) for the studies, sweeps, analysis, server and bench;
 //! [`super::flight_args`] has those of the commands that fly one run.
+use crate::error::Result;
 
+pub(crate) use super::values::PeerChoice;
 use crate::config::AllocationRule;
 use crate::config::Basis;
 use crate::config::Condition;
 use crate::config::Variant;
 use crate::experiment::Shard;
 use crate::study::batch::Packing;
-pub(crate) use super::values::PeerChoice;
 use clap::Args;
 use std::path::PathBuf;
 
@@ -76,7 +77,7 @@ pub(crate) struct TargetArgs {
 
 impl TargetArgs {
     /// The run's target for `command` (`--out`, or a new folder under `runs/`).
-    pub(crate) fn target(&self, command: &str) -> Result<crate::experiment::RunTarget, String> {
+    pub(crate) fn target(&self, command: &str) -> Result<crate::experiment::RunTarget> {
         Ok(crate::experiment::RunTarget {
             out: super::out_or_fresh(self.out.as_ref(), command)?,
             shard: self.shard.unwrap_or_default(),
@@ -282,4 +283,3 @@ impl StudyVariants {
         }
     }
 }
-

@@ -1,4 +1,5 @@
 //! What each command does, from its parsed arguments.
+use crate::error::{Error, Result};
 
 use super::args::*;
 use super::flight_args::*;
@@ -9,19 +10,19 @@ use crate::bookkeeping::writer::RunWriter;
 use crate::condition::library::ModelLibrary;
 use crate::config::Condition;
 use crate::config::Named;
+use crate::experiment::Wait;
 use crate::input::roster::{PilotChoice, ScriptedPilot};
 use crate::learning::model_file::LearnedModel;
-use crate::experiment::Wait;
 use crate::study::participant::chosen_pilot;
 use crate::study::spec::{ExpertModel, StudySetup, StudySpec};
 use crate::terminal::say;
 use strum::VariantArray;
 
 /// `mbsc simulate`.
-pub(crate) fn simulate(a: &SimulateArgs) -> Result<(), String> {
+pub(crate) fn simulate(a: &SimulateArgs) -> Result<()> {
     let scene = load_scene(a.scene.as_ref())?;
     if a.trials == 0 {
-        return Err("--trials must be at least 1".into());
+        return Err(Error::config("--trials must be at least 1"));
     }
     let mut spec = a.shared.spec(scene, a.seed, Some(a.trials))?;
     // The model files the run uses, with their paths.
@@ -34,11 +35,11 @@ pub(crate) fn simulate(a: &SimulateArgs) -> Result<(), String> {
         // The condition's planner flies alone, under User Only.
         let c = spec.condition;
         if matches!(c, Condition::UserOnly | Condition::Online) {
-            return Err(format!(
+            return Err(Error::config(format!(
                 "--pilot {} flies a condition's model by itself: pick --condition individual, general or expert (got {})",
                 PilotChoice::AUTONOMY,
                 c.as_str()
-            ));
+            )));
         }
         let planner = spec.models.planner_for(c, spec.variant, &spec.scene)?;
         let source = a
@@ -72,7 +73,7 @@ pub(crate) fn simulate(a: &SimulateArgs) -> Result<(), String> {
 
 /// The study setup of `study`, `compare`, `power` and `calibrate` from their shared
 /// choices: the scene (with `--rule`), the variants, the Expert model and the threads.
-fn study_setup(c: &StudyChoices, default_variants: StudyVariants) -> Result<StudySetup, String> {
+fn study_setup(c: &StudyChoices, default_variants: StudyVariants) -> Result<StudySetup> {
     use std::io::IsTerminal;
     let mut scene = load_scene(c.scene.as_ref())?;
     set_rule(&mut scene, c.rule);
@@ -88,7 +89,7 @@ fn study_setup(c: &StudyChoices, default_variants: StudyVariants) -> Result<Stud
         }
         None => {
             let s = ModelLibrary::shipped_model(Condition::Expert, &scene)
-                .ok_or("the expert condition ships no model")??;
+                .ok_or_else(|| Error::config("the expert condition ships no model"))??;
             ExpertModel {
                 model: s.model,
                 origin: s.shown,
@@ -120,22 +121,23 @@ fn study_setup(c: &StudyChoices, default_variants: StudyVariants) -> Result<Stud
 }
 
 /// `mbsc compare`.
-pub(crate) fn compare(a: &CompareArgs) -> Result<(), String> {
+pub(crate) fn compare(a: &CompareArgs) -> Result<()> {
     use crate::compare::{self, CompareSpec, PEERS};
     if a.participants < 2 {
-        return Err(format!(
+        return Err(Error::config(format!(
             "--participants must be at least 2 (got {}): each General model is fitted on the other participants' data (SPEC 8)",
             a.participants
-        ));
+        )));
     }
     if a.condition == Condition::UserOnly {
-        return Err(
-            "--condition user-only has no autonomy to share the control with: choose individual, general, expert or online"
-                .into(),
-        );
+        return Err(Error::config(
+            "--condition user-only has no autonomy to share the control with: choose individual, general, expert or online",
+        ));
     }
     if a.choices.rule.is_some() {
-        return Err("mbsc compare takes --rules (a list), not --rule".into());
+        return Err(Error::config(
+            "mbsc compare takes --rules (a list), not --rule",
+        ));
     }
     let rules = if a.rules.is_empty() {
         crate::compare::summary::all_rules()
@@ -143,7 +145,7 @@ pub(crate) fn compare(a: &CompareArgs) -> Result<(), String> {
         let mut seen = Vec::new();
         for r in &a.rules {
             if seen.contains(r) {
-                return Err(format!("--rules names {} twice", r.as_str()));
+                return Err(Error::config(format!("--rules names {} twice", r.as_str())));
             }
             seen.push(*r);
         }
@@ -156,13 +158,17 @@ pub(crate) fn compare(a: &CompareArgs) -> Result<(), String> {
             .iter()
             .map(|p| match p {
                 PeerChoice::Pilot(p) => Ok(*p),
-                PeerChoice::None => Err("--peers none stands alone: no other pilot beside it".to_string()),
+                PeerChoice::None => Err(Error::config(
+                    "--peers none stands alone: no other pilot beside it",
+                )),
             })
             .collect::<Result<_, _>>()?,
     };
     let setup = study_setup(&a.choices, StudyVariants::Nonlinear)?;
     if setup.variants.len() != 1 {
-        return Err("mbsc compare flies one variant: --variant nonlinear or linear".into());
+        return Err(Error::config(
+            "mbsc compare flies one variant: --variant nonlinear or linear",
+        ));
     }
     let target = a.target.target("compare")?;
     let out = target.out.clone();
@@ -227,14 +233,14 @@ fn compare_command(a: &CompareArgs, spec: &crate::compare::CompareSpec) -> Strin
 }
 
 /// `mbsc power`.
-pub(crate) fn power(a: &PowerArgs) -> Result<(), String> {
+pub(crate) fn power(a: &PowerArgs) -> Result<()> {
     let mut sizes = a.participants.clone();
     sizes.sort_unstable();
     sizes.dedup();
     if let Some(&s) = sizes.iter().find(|&&s| s < 2) {
-        return Err(format!(
+        return Err(Error::config(format!(
             "--participants: every size must be at least 2 (got {s}): each participant's General model is fitted on other participants' data"
-        ));
+        )));
     }
     let setup = study_setup(&a.choices, StudyVariants::Both)?;
     let target = a.target.target("power")?;
@@ -268,15 +274,18 @@ pub(crate) fn power(a: &PowerArgs) -> Result<(), String> {
 }
 
 /// `mbsc calibrate`.
-pub(crate) fn calibrate(a: &CalibrateArgs) -> Result<(), String> {
+pub(crate) fn calibrate(a: &CalibrateArgs) -> Result<()> {
     if a.participants < 4 {
-        return Err(format!(
+        return Err(Error::config(format!(
             "--participants must be at least 4 (got {}): each General model needs three other participants (SPEC 8)",
             a.participants
-        ));
+        )));
     }
     if !(a.sigma.is_finite() && a.sigma > 0.0 && a.sigma <= 1.0) {
-        return Err(format!("--sigma must be in (0, 1] (got {})", a.sigma));
+        return Err(Error::config(format!(
+            "--sigma must be in (0, 1] (got {})",
+            a.sigma
+        )));
     }
     let choices = StudyChoices {
         variant: Some(StudyVariants::Nonlinear),
@@ -322,12 +331,12 @@ pub(crate) fn calibrate(a: &CalibrateArgs) -> Result<(), String> {
 }
 
 /// `mbsc study`.
-pub(crate) fn study(a: &StudyArgs) -> Result<(), String> {
+pub(crate) fn study(a: &StudyArgs) -> Result<()> {
     if a.participants < 2 {
-        return Err(format!(
+        return Err(Error::config(format!(
             "--participants must be at least 2 (got {}): each participant's General Koopman model is fitted on the other participants' data (SPEC 8)",
             a.participants
-        ));
+        )));
     }
     let setup = study_setup(&a.choices, StudyVariants::Nonlinear)?;
     let target = a.target.target("study")?;
@@ -362,13 +371,13 @@ pub(crate) fn study(a: &StudyArgs) -> Result<(), String> {
 
 /// `mbsc play`.
 #[cfg(feature = "gui")]
-pub(crate) fn play(a: PlayArgs) -> Result<(), String> {
+pub(crate) fn play(a: PlayArgs) -> Result<()> {
     crate::view::play_app::run(a.options()?)
 }
 
 /// `mbsc replay`: a recorded trial in the window.
 #[cfg(feature = "gui")]
-pub(crate) fn replay(a: &ReplayArgs) -> Result<(), String> {
+pub(crate) fn replay(a: &ReplayArgs) -> Result<()> {
     let scene = load_scene(a.scene.as_ref())?;
     let (trials, notes) = crate::session::playhead::load_run(&a.run)?;
     for n in notes {
@@ -379,12 +388,12 @@ pub(crate) fn replay(a: &ReplayArgs) -> Result<(), String> {
     let t = &trials[first];
     let length = (t.steps.len().saturating_sub(1)) as f64 / tps;
     if a.at > length {
-        return Err(format!(
+        return Err(Error::config(format!(
             "--at {} s is past the end of trial {} ({length:.1} s of {} ticks at {tps} ticks per second)",
             a.at,
             t.row.trial,
             t.steps.len()
-        ));
+        )));
     }
     crate::view::replay::run(crate::view::replay::ReplayOptions {
         scene,
@@ -400,17 +409,15 @@ pub(crate) fn replay(a: &ReplayArgs) -> Result<(), String> {
 }
 
 #[cfg(not(feature = "gui"))]
-pub(crate) fn replay(_a: &ReplayArgs) -> Result<(), String> {
-    Err(
-        "this mbsc was built without the `gui` feature; rebuild with default features to replay"
-            .into(),
-    )
+pub(crate) fn replay(_a: &ReplayArgs) -> Result<()> {
+    Err(Error::config(
+        "this mbsc was built without the `gui` feature; rebuild with default features to replay",
+    ))
 }
 
 #[cfg(not(feature = "gui"))]
-pub(crate) fn play(_a: PlayArgs) -> Result<(), String> {
-    Err(
-        "this mbsc was built without the `gui` feature; rebuild with default features to play"
-            .into(),
-    )
+pub(crate) fn play(_a: PlayArgs) -> Result<()> {
+    Err(Error::config(
+        "this mbsc was built without the `gui` feature; rebuild with default features to play",
+    ))
 }

@@ -2,12 +2,13 @@
 //! run folder (`steps.csv` with its `trials.csv`), or a participant's folder (its `intro/`,
 //! `nonlinear/` and `linear/`); trials of a run can be chosen by phase, and the attempts the
 //! protocol does not count are left out unless asked for.
+use crate::error::{Error, Result};
 
 use super::args::{FitArgs, PredictArgs};
 use super::load_scene;
 use super::values::PhaseChoice;
-use crate::bookkeeping::log::{STEPS_FILE, TRIALS_FILE};
 use crate::bookkeeping::files::write_new_file;
+use crate::bookkeeping::log::{STEPS_FILE, TRIALS_FILE};
 use crate::bookkeeping::run_folder::read_run_folder;
 use crate::config::Variant;
 use crate::learning::data::{Trajectory, read_trajectories};
@@ -54,7 +55,7 @@ impl Selection {
 
 /// The run folders `path` names: itself (a run folder, or the folder of a `steps.csv` that
 /// has its `trials.csv` beside it), a participant's runs, or none (a plain trajectory CSV).
-fn run_folders(path: &Path) -> Result<Option<Vec<PathBuf>>, String> {
+fn run_folders(path: &Path) -> Result<Option<Vec<PathBuf>>> {
     if path.is_file() {
         let dir = path.parent().unwrap_or(Path::new("."));
         let is_run =
@@ -62,7 +63,10 @@ fn run_folders(path: &Path) -> Result<Option<Vec<PathBuf>>, String> {
         return Ok(is_run.then(|| vec![dir.to_path_buf()]));
     }
     if !path.is_dir() {
-        return Err(format!("{}: no such file or folder", path.display()));
+        return Err(Error::config(format!(
+            "{}: no such file or folder",
+            path.display()
+        )));
     }
     if path.join(STEPS_FILE).is_file() {
         return Ok(Some(vec![path.to_path_buf()]));
@@ -73,10 +77,10 @@ fn run_folders(path: &Path) -> Result<Option<Vec<PathBuf>>, String> {
         .filter(|d| d.join(STEPS_FILE).is_file())
         .collect();
     if runs.is_empty() {
-        return Err(format!(
+        return Err(Error::config(format!(
             "{} is neither a run folder (steps.csv and trials.csv) nor a participant's folder (intro/, nonlinear/, linear/)",
             path.display()
-        ));
+        )));
     }
     Ok(Some(runs))
 }
@@ -87,15 +91,15 @@ pub(crate) fn select(
     paths: &[PathBuf],
     phases: &[PhaseChoice],
     include_aborted: bool,
-) -> Result<Selection, String> {
+) -> Result<Selection> {
     let mut sel = Selection::default();
     for p in paths {
         let Some(runs) = run_folders(p)? else {
             if !phases.is_empty() {
-                return Err(format!(
+                return Err(Error::config(format!(
                     "{}: --phase needs trials.csv, and this is a plain trajectory file; give its run folder, or leave --phase out",
                     p.display()
-                ));
+                )));
             }
             let t = read_trajectories(p)?;
             sel.sources
@@ -107,9 +111,9 @@ pub(crate) fn select(
         for dir in runs {
             let run = read_run_folder(&dir)?;
             if let Some(d) = run.damage.first() {
-                return Err(format!(
+                return Err(Error::config(format!(
                     "{d}: the run is damaged, so it is not learned from"
-                ));
+                )));
             }
             for note in &run.notes {
                 crate::terminal::say(&format!("note: {note}\n"));
@@ -131,7 +135,7 @@ pub(crate) fn select(
 }
 
 /// Reads every `--data` file.
-fn read_data(paths: &[PathBuf]) -> Result<Vec<Trajectory>, String> {
+fn read_data(paths: &[PathBuf]) -> Result<Vec<Trajectory>> {
     let mut all = Vec::new();
     for p in paths {
         all.extend(read_trajectories(p)?);
@@ -140,14 +144,14 @@ fn read_data(paths: &[PathBuf]) -> Result<Vec<Trajectory>, String> {
 }
 
 /// `mbsc fit`.
-pub(crate) fn fit(a: &FitArgs) -> Result<(), String> {
+pub(crate) fn fit(a: &FitArgs) -> Result<()> {
     let scene = load_scene(a.scene.as_ref())?;
     let basis = a.basis;
     if a.out.exists() {
-        return Err(format!(
+        return Err(Error::config(format!(
             "{} exists; a model file is never overwritten",
             a.out.display()
-        ));
+        )));
     }
     let selection = select(&a.data, &a.phase, a.include_aborted)?;
     let data = &selection.trajectories;
@@ -172,7 +176,7 @@ pub(crate) fn fit(a: &FitArgs) -> Result<(), String> {
         .collect();
     let learned = LearnedModel::fit(basis, data, jump, scene.physics.dt, source);
     if learned.model.samples == 0 {
-        return Err(format!(
+        return Err(Error::config(format!(
             "the data hold no transitions to learn from: {}{}",
             selection.describe(),
             if selection.aborted > 0 && !a.include_aborted {
@@ -180,10 +184,12 @@ pub(crate) fn fit(a: &FitArgs) -> Result<(), String> {
             } else {
                 ""
             }
-        ));
+        )));
     }
     if !learned.model.is_finite() {
-        return Err("the fit gave a model with non-finite entries".into());
+        return Err(Error::config(
+            "the fit gave a model with non-finite entries",
+        ));
     }
     let err = horizon_errors(&learned.model, data, 1, jump);
     write_new_file(&a.out, &learned.to_ron_string())?;
@@ -198,10 +204,10 @@ pub(crate) fn fit(a: &FitArgs) -> Result<(), String> {
 }
 
 /// `mbsc predict`.
-pub(crate) fn predict(a: &PredictArgs) -> Result<(), String> {
+pub(crate) fn predict(a: &PredictArgs) -> Result<()> {
     let scene = load_scene(a.scene.as_ref())?;
     if a.horizon == 0 {
-        return Err("--horizon must be at least 1".into());
+        return Err(Error::config("--horizon must be at least 1"));
     }
     let m = LearnedModel::load(&a.model)?;
     let data = read_data(&a.data)?;
@@ -209,16 +215,16 @@ pub(crate) fn predict(a: &PredictArgs) -> Result<(), String> {
     // A horizon no trial reaches has no error to report: refuse it rather than print NaN.
     let reached = rows.iter().take_while(|r| r.count > 0).count();
     if reached == 0 {
-        return Err(format!(
+        return Err(Error::config(format!(
             "the data is too short to predict: no trial has two consecutive rows without a reset jump (|dx| + |dy| >= {} m)",
             scene.learning.reset_jump
-        ));
+        )));
     }
     if reached < a.horizon {
-        return Err(format!(
+        return Err(Error::config(format!(
             "--horizon {} is longer than any trial reaches: the longest prediction the data allows is {reached} ticks (choose --horizon {reached} or less)",
             a.horizon
-        ));
+        )));
     }
     let mut out = String::from("h,mean_error_m,var_error_m2,mean_velocity_error_m_s\n");
     for r in rows {

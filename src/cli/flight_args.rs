@@ -1,5 +1,6 @@
 //! The arguments of the commands that fly one run, in the window or headless (`play`,
 //! `replay`, `simulate`) and the choices they share; [`super::args`] has the others.
+use crate::error::{Error, Result};
 
 use super::{load_scene, set_rule};
 use crate::app::RunSpec;
@@ -52,7 +53,7 @@ impl SharedArgs {
         mut scene: SceneConfig,
         seed: u64,
         trials: Option<u32>,
-    ) -> Result<RunSpec, String> {
+    ) -> Result<RunSpec> {
         set_rule(&mut scene, self.rule);
         let (condition, variant) = (self.condition, self.variant);
         let mut spec = RunSpec::new(scene, seed, trials);
@@ -130,20 +131,26 @@ pub(crate) struct ReplayArgs {
     pub(crate) window: (u32, u32),
 }
 
-fn parse_speed(s: &str) -> Result<f64, String> {
-    let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
+fn parse_speed(s: &str) -> Result<f64> {
+    let v: f64 = s
+        .parse()
+        .map_err(|_| Error::config(format!("`{s}` is not a number")))?;
     let (lo, hi) = crate::session::playhead::SPEEDS;
     if (lo..=hi).contains(&v) {
         Ok(v)
     } else {
-        Err(format!("the speed must be between {lo} and {hi}"))
+        Err(Error::config(format!(
+            "the speed must be between {lo} and {hi}"
+        )))
     }
 }
 
-fn parse_non_negative(s: &str) -> Result<f64, String> {
+fn parse_non_negative(s: &str) -> Result<f64> {
     match s.parse::<f64>() {
         Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
-        _ => Err(format!("`{s}` is not a number of seconds >= 0")),
+        _ => Err(Error::config(format!(
+            "`{s}` is not a number of seconds >= 0"
+        ))),
     }
 }
 
@@ -179,18 +186,22 @@ pub(crate) const MAX_TRIALS: u32 = 100_000;
 
 /// `1280x720` -> (1280, 720).
 /// A screenshot file name: it must end in `.png` (the only format written).
-pub(crate) fn parse_png(s: &str) -> Result<PathBuf, String> {
+pub(crate) fn parse_png(s: &str) -> Result<PathBuf> {
     let p = PathBuf::from(s);
     match p.extension().and_then(|e| e.to_str()) {
         Some(e) if e.eq_ignore_ascii_case("png") => Ok(p),
-        _ => Err(format!(
+        _ => Err(Error::config(format!(
             "`{s}`: a screenshot is saved as PNG, so its name must end in .png"
-        )),
+        ))),
     }
 }
 
-fn parse_window(s: &str) -> Result<(u32, u32), String> {
-    let bad = || format!("--window must be WIDTHxHEIGHT, e.g. 1920x1080 (got `{s}`)");
+fn parse_window(s: &str) -> Result<(u32, u32)> {
+    let bad = || {
+        Error::config(format!(
+            "--window must be WIDTHxHEIGHT, e.g. 1920x1080 (got `{s}`)"
+        ))
+    };
     let (w, h) = s.split_once('x').ok_or_else(bad)?;
     let (w, h): (u32, u32) = (w.parse().map_err(|_| bad())?, h.parse().map_err(|_| bad())?);
     if !(320..=7680).contains(&w) || !(240..=4320).contains(&h) {
@@ -205,7 +216,7 @@ impl PlayArgs {
         not(feature = "gui"),
         allow(dead_code, reason = "only the window plays")
     )]
-    pub(crate) fn options(&self) -> Result<GameOptions, String> {
+    pub(crate) fn options(&self) -> Result<GameOptions> {
         let scene = load_scene(self.scene.as_ref())?;
         Ok(GameOptions {
             spec: self.shared.spec(scene, self.seed, None)?,
@@ -227,26 +238,28 @@ pub(crate) fn models_for(
     variant: Variant,
     model: Option<&PathBuf>,
     scene: &SceneConfig,
-) -> Result<ModelLibrary, String> {
+) -> Result<ModelLibrary> {
     let mut lib = ModelLibrary::default();
     match (condition, model) {
         (Condition::UserOnly | Condition::Online, Some(_)) => {
-            return Err(format!(
+            return Err(Error::config(format!(
                 "--model is not used by the {} condition",
                 condition.as_str()
-            ));
+            )));
         }
         (Condition::UserOnly | Condition::Online, None) => return Ok(lib),
         (c, Some(p)) => lib.load(c, p, scene)?,
         (Condition::Individual, None) => {
-            return Err("the individual condition needs --model FILE (fit one with `mbsc fit` from this pilot's user-only trials)".into());
+            return Err(Error::config(
+                "the individual condition needs --model FILE (fit one with `mbsc fit` from this pilot's user-only trials)",
+            ));
         }
         (c, None) => {
             let Some(shipped) = ModelLibrary::shipped_model(c, scene) else {
-                return Err(format!(
+                return Err(Error::config(format!(
                     "the {} condition needs a model (pass --model FILE)",
                     c.as_str()
-                ));
+                )));
             };
             let s = shipped?;
             lib.insert_file(c, s.model, s.shown, s.source);

@@ -2,6 +2,7 @@
 //!
 //! [`args`] holds the arguments, [`commands`] what each command does; nothing below imports
 //! this module.
+use crate::error::Result;
 
 pub(crate) mod args;
 pub(crate) mod commands;
@@ -13,9 +14,9 @@ mod values;
 use crate::config::AllocationRule;
 use crate::config::SceneConfig;
 use args::*;
-use flight_args::*;
 use clap::{Parser, Subcommand};
 use commands::*;
+use flight_args::*;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -83,12 +84,12 @@ fn set_rule(scene: &mut SceneConfig, rule: Option<AllocationRule>) {
 }
 
 /// Load the scene named on the command line, or the study's defaults.
-fn load_scene(path: Option<&PathBuf>) -> Result<SceneConfig, String> {
-    SceneConfig::load_or_default(path.map(PathBuf::as_path)).map_err(|e| e.to_string())
+fn load_scene(path: Option<&PathBuf>) -> Result<SceneConfig> {
+    SceneConfig::load_or_default(path.map(PathBuf::as_path))
 }
 
 /// `--out` as given, or a new folder `runs/<prefix>-<UTC time>`.
-fn out_or_fresh(out: Option<&PathBuf>, prefix: &str) -> Result<PathBuf, String> {
+fn out_or_fresh(out: Option<&PathBuf>, prefix: &str) -> Result<PathBuf> {
     match out {
         Some(o) => Ok(o.clone()),
         None => crate::bookkeeping::files::fresh_dir(std::path::Path::new("runs"), prefix),

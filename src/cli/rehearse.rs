@@ -2,14 +2,15 @@
 //! as the game's menu starts it ("Run protocol") and recorded in the sessions layout under
 //! `--out`. It is a lab's dry run of its scene, and the native side of the browser test, which
 //! flies the same pilot, ID and seed in the page and compares the numbers (docs/online.md).
+use crate::error::{Error, Result};
 
 use crate::app::{self, RunSpec};
+use crate::bookkeeping::trial::RunLog;
 use crate::condition::library::ModelLibrary;
 use crate::config::{Condition, Variant};
 use crate::input::roster::PilotChoice;
 use crate::session::main_menu::{Menu, MenuInput};
 use crate::session::menu_model::{ITEMS, Item, MenuAction, MenuModel, check_participant_id};
-use crate::bookkeeping::trial::RunLog;
 use crate::session::{Screen, SessionPlugin, SessionRoot};
 use crate::state::Phase;
 use crate::study::follower::ProtocolRun;
@@ -55,16 +56,16 @@ pub(crate) struct RehearseArgs {
 const MAX_UPDATES: u64 = 20_000_000;
 
 /// `mbsc rehearse`.
-pub(crate) fn rehearse(a: &RehearseArgs) -> Result<(), String> {
+pub(crate) fn rehearse(a: &RehearseArgs) -> Result<()> {
     let scene = super::load_scene(a.scene.as_ref())?;
-    check_participant_id(&a.participant).map_err(|e| format!("--participant: {e}"))?;
+    check_participant_id(&a.participant).map_err(|e| e.context("--participant"))?;
     let folder = a.out.join(&a.participant);
     if folder.exists() {
-        return Err(format!(
+        return Err(Error::config(format!(
             "{} already holds {}'s recording: a rehearsal records a fresh protocol (choose another --out or --participant)",
             folder.display(),
             a.participant
-        ));
+        )));
     }
     let mut spec = RunSpec::new(scene.clone(), a.seed, None);
     spec.variant = a.variant;
@@ -93,13 +94,17 @@ pub(crate) fn rehearse(a: &RehearseArgs) -> Result<(), String> {
     if let Some(r) = a.row {
         let rows = crate::session::latin_row::latin_square_rows(&scene.protocol);
         if r >= rows {
-            return Err(format!("--row {r}: the scene's Latin square has rows 0 to {}", rows.saturating_sub(1)));
+            return Err(Error::config(format!(
+                "--row {r}: the scene's Latin square has rows 0 to {}",
+                rows.saturating_sub(1)
+            )));
         }
         game.insert_resource(crate::session::latin_row::AssignedRow(r));
     }
     app::set_pilot(&mut game, pilot);
     game.update();
-    game.world_mut().write_message(MenuInput(MenuAction::Activate));
+    game.world_mut()
+        .write_message(MenuInput(MenuAction::Activate));
     let mut updates = 0u64;
     loop {
         game.update();
@@ -110,7 +115,10 @@ pub(crate) fn rehearse(a: &RehearseArgs) -> Result<(), String> {
             .and_then(|r| r.error.clone())
             .or_else(|| log.error.lock().ok().and_then(|e| e.clone()));
         if let Some(e) = failed {
-            return Err(format!("recording {}: {e}", folder.display()));
+            return Err(Error::config(format!(
+                "recording {}: {e}",
+                folder.display()
+            )));
         }
         if log.phase == Some(Phase::Finished) && screen == Screen::Notice {
             break;
@@ -120,18 +128,18 @@ pub(crate) fn rehearse(a: &RehearseArgs) -> Result<(), String> {
             // The menu takes an update to start the protocol; back in it means it stopped.
             Screen::Menu if updates > 2 => {
                 let said = game.world().resource::<Menu>().0.message.clone();
-                return Err(format!(
+                return Err(Error::config(format!(
                     "the protocol stopped in the menu: {}",
                     said.unwrap_or_else(|| "no reason given".into())
-                ));
+                )));
             }
             _ => {}
         }
         if updates > MAX_UPDATES {
-            return Err(format!(
+            return Err(Error::config(format!(
                 "the protocol had not finished after {MAX_UPDATES} updates: does --pilot {} end its trials?",
                 a.pilot
-            ));
+            )));
         }
     }
     let log = crate::lander::get::<RunLog>(game.world());

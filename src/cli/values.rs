@@ -1,5 +1,6 @@
 //! Typed values of single arguments: `--phase` (a protocol phase, or free play, as
 //! `trials.csv` names it) and `--peers` (scripted pilots, or none).
+use crate::error::{Error, Result};
 
 use crate::config::Named;
 use crate::input::roster::ScriptedPilot;
@@ -13,14 +14,16 @@ pub(crate) struct PhaseChoice(pub(crate) Option<Phase>);
 pub(crate) const PHASE_NAMES: &str = "training, data-collection, block1 .. block4, online, free";
 
 /// Parses `--phase` (`data` is taken for `data-collection`, as `trials.csv` writes it).
-pub(crate) fn parse_phase(s: &str) -> Result<PhaseChoice, String> {
+pub(crate) fn parse_phase(s: &str) -> Result<PhaseChoice> {
     match s {
         "free" => Ok(PhaseChoice(None)),
         "data-collection" => Ok(PhaseChoice(Some(Phase::DataCollection))),
         other => Phase::from_label(other)
             .filter(|p| *p != Phase::Finished)
             .map(|p| PhaseChoice(Some(p)))
-            .ok_or_else(|| format!("`{other}` is not a phase (one of {PHASE_NAMES})")),
+            .ok_or_else(|| {
+                Error::config(format!("`{other}` is not a phase (one of {PHASE_NAMES})"))
+            }),
     }
 }
 
@@ -31,21 +34,22 @@ mod tests {
     #[test]
     fn phases_are_parsed_by_their_names() {
         assert_eq!(
-            parse_phase("data-collection"),
-            Ok(PhaseChoice(Some(Phase::DataCollection)))
+            parse_phase("data-collection").ok(),
+            Some(PhaseChoice(Some(Phase::DataCollection)))
         );
         assert_eq!(
-            parse_phase("data"),
-            Ok(PhaseChoice(Some(Phase::DataCollection)))
+            parse_phase("data").ok(),
+            Some(PhaseChoice(Some(Phase::DataCollection)))
         );
         assert_eq!(
-            parse_phase("block3"),
-            Ok(PhaseChoice(Some(Phase::Block(2))))
+            parse_phase("block3").ok(),
+            Some(PhaseChoice(Some(Phase::Block(2))))
         );
-        assert_eq!(parse_phase("free"), Ok(PhaseChoice(None)));
+        assert_eq!(parse_phase("free").ok(), Some(PhaseChoice(None)));
         let e = parse_phase("warmup").unwrap_err();
         assert!(
-            e.contains("`warmup` is not a phase") && e.contains("data-collection"),
+            e.to_string().contains("`warmup` is not a phase")
+                && e.to_string().contains("data-collection"),
             "{e}"
         );
         assert!(parse_phase("finished").is_err());
@@ -60,17 +64,19 @@ pub(crate) enum PeerChoice {
 }
 
 impl std::str::FromStr for PeerChoice {
-    type Err = String;
+    type Err = Error;
 
-    fn from_str(s: &str) -> Result<Self, String> {
+    fn from_str(s: &str) -> Result<Self> {
         if s == "none" {
             return Ok(PeerChoice::None);
         }
-        ScriptedPilot::parse(s).map(PeerChoice::Pilot).ok_or_else(|| {
-            format!(
-                "unknown pilot `{s}`; choose scripted pilots of: {}, or none",
-                ScriptedPilot::names()
-            )
-        })
+        ScriptedPilot::parse(s)
+            .map(PeerChoice::Pilot)
+            .ok_or_else(|| {
+                Error::config(format!(
+                    "unknown pilot `{s}`; choose scripted pilots of: {}, or none",
+                    ScriptedPilot::names()
+                ))
+            })
     }
 }

@@ -10,12 +10,10 @@
 //! Layout of DIR: `compare.ron` (the parameters), `participant-XX/<rule>/` and
 //! `peer-<pilot>/<rule>/`, each with `steps.csv` and `trials.csv`; then the report,
 //! `compare.md`, `compare.json` and the figures ([`summary`]).
+use crate::error::{Error, Result};
 
 pub(crate) mod summary;
 
-use crate::study::runner::{Intro, fit_models, general_sources, run_intros};
-use crate::study::spec::StudySpec;
-use crate::study::batch::{self, Session, Until, Waiting};
 use crate::app::RunSpec;
 use crate::bookkeeping::log::{TrialRow, read_rows};
 use crate::bookkeeping::writer::RunWriter;
@@ -24,13 +22,17 @@ use crate::config::Condition;
 use crate::config::Named;
 use crate::config::Variant;
 use crate::config::{AllocationRule, SceneConfig};
+use crate::experiment::RunFolder;
+use crate::experiment::command_folder::RunKind;
+use crate::experiment::participant_folder::simulated_name;
 use crate::input::pilot::Pilot;
 use crate::input::roster::{ScriptedPilot, scripted_pilot};
-use crate::experiment::participant_folder::simulated_name;
-use crate::experiment::command_folder::RunKind;
-use crate::experiment::RunFolder;
 use crate::learning::model_file::ModelSource;
 use crate::seed;
+use crate::study::batch::{self, Session, Until, Waiting};
+use crate::study::intro::{Intro, run_intros};
+use crate::study::runner::{fit_models, general_sources};
+use crate::study::spec::StudySpec;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -166,7 +168,7 @@ fn session<'a>(
     first: u32,
     dir: &Path,
     done: impl FnOnce() + Send + 'a,
-) -> Result<Session<'a>, String> {
+) -> Result<Session<'a>> {
     let mut rs = RunSpec::new(rule_scene(spec, rule), run_seed, Some(spec.trials));
     rs.condition = condition;
     rs.variant = variant(spec);
@@ -197,7 +199,7 @@ pub fn peer_condition(condition: Condition) -> Condition {
 }
 
 /// Opens the comparison's folder, refusing one of other parameters.
-fn open_folder(spec: &CompareSpec) -> crate::Result<RunFolder<'_>> {
+fn open_folder(spec: &CompareSpec) -> crate::error::Result<RunFolder<'_>> {
     let s = &spec.study;
     let file = CompareFile {
         participants: s.participants,
@@ -240,7 +242,7 @@ fn intros_needed(spec: &CompareSpec, mine: &[Unit]) -> Vec<usize> {
 }
 
 /// Runs this shard's units not yet whole; returns them.
-pub fn run(spec: &CompareSpec) -> crate::Result<Vec<Unit>> {
+pub fn run(spec: &CompareSpec) -> crate::error::Result<Vec<Unit>> {
     let s = &spec.study;
     let folder = open_folder(spec)?;
     let mine = folder.pending(
@@ -260,7 +262,13 @@ pub fn run(spec: &CompareSpec) -> crate::Result<Vec<Unit>> {
     );
     let intros = run_intros(s, needed, |_| Ok(None), &bar)?;
     let libraries: BTreeMap<usize, _> = (mine.iter())
-        .filter_map(|u| if let Unit::Participant(q) = u { Some(*q) } else { None })
+        .filter_map(|u| {
+            if let Unit::Participant(q) = u {
+                Some(*q)
+            } else {
+                None
+            }
+        })
         .map(|q| (q, participant_models(spec, q, &intros)))
         .collect();
     let peer_models = s.setup.expert_library();
@@ -274,10 +282,10 @@ pub fn run(spec: &CompareSpec) -> crate::Result<Vec<Unit>> {
                     let intro = &intros[q];
                     let models = &libraries[q];
                     if models.get(spec.condition).is_none() && spec.condition != Condition::Online {
-                        return Err(format!(
+                        return Err(Error::config(format!(
                             "the {} condition has no model for participant {q} (run at least 2 participants)",
                             spec.condition.as_str()
-                        ));
+                        )));
                     }
                     session(
                         spec,

@@ -1,17 +1,18 @@
 //! `mbsc compare`'s analysis: one row per rule and pilot group (success, the human's share of the
 //! applied control, agreement, ergodicity, outcomes), paired tests between the rules on the
 //! participants' success (Holm-adjusted), and the figure of success against the human's share.
+use crate::error::{Error, Result};
 
-use crate::analysis::ergodic::{Ergodic, ErgodicMetric};
-use crate::analysis::plots;
-use crate::analysis::stats::{holm, mean, paired_t_test};
 use crate::allocation::mda::agree;
 use crate::allocation::rules::human_share;
+use crate::analysis::ergodic::{Ergodic, ErgodicMetric};
+use crate::analysis::plots;
+use crate::analysis::stats::{holm, mean, paired_t_test, percent};
 use crate::bookkeeping::log::{StepRow, TrialRow, read_rows};
+use crate::compare::{CompareSpec, Unit, rule_dir, units};
 use crate::config::AllocationRule;
 use crate::config::Named;
 use crate::state::Outcome;
-use crate::compare::{CompareSpec, Unit, rule_dir, units};
 use plotters::prelude::*;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -87,7 +88,7 @@ impl PilotRun {
     }
 }
 
-fn read_pilot(dir: &Path, metric: &ErgodicMetric) -> Result<PilotRun, String> {
+fn read_pilot(dir: &Path, metric: &ErgodicMetric) -> Result<PilotRun> {
     let trials = read_rows::<TrialRow<f64>>(&dir.join("trials.csv"))?;
     let steps = read_rows::<StepRow<f64>>(&dir.join("steps.csv"))?;
     let mut outcomes = BTreeMap::new();
@@ -133,7 +134,7 @@ fn group_of(unit: &Unit) -> String {
 }
 
 /// Reads every unit's runs and computes the comparison. Every unit must be whole.
-pub(crate) fn analyse(spec: &CompareSpec) -> Result<Comparison, String> {
+pub(crate) fn analyse(spec: &CompareSpec) -> Result<Comparison> {
     let metric = ErgodicMetric::new(Ergodic::default());
     let out = &spec.study.target.out;
     // (group, rule) -> the pilots' runs, in unit order.
@@ -258,10 +259,6 @@ fn pairs(spec: &CompareSpec, runs: &BTreeMap<(String, usize), Vec<PilotRun>>) ->
     out
 }
 
-fn pct(v: f64) -> String {
-    format!("{:.1}%", 100.0 * v)
-}
-
 /// `compare.md`.
 pub(crate) fn markdown(c: &Comparison, command: &str) -> String {
     let mut s = String::new();
@@ -289,13 +286,15 @@ pub(crate) fn markdown(c: &Comparison, command: &str) -> String {
             r.group,
             r.pilots,
             r.rule,
-            pct(r.success),
+            percent(r.success, 1),
             r.successes,
             r.trials,
             r.human_share
-                .map_or("no tick where the controls differ".into(), pct),
-            pct(r.agreement[0]),
-            pct(r.agreement[1]),
+                .map_or("no tick where the controls differ".into(), |s| percent(
+                    s, 1
+                )),
+            percent(r.agreement[0], 1),
+            percent(r.agreement[1], 1),
             r.ergodicity,
             outcomes.join(", "),
             if r.undominated { "yes" } else { "" }
@@ -328,11 +327,10 @@ pub(crate) fn markdown(c: &Comparison, command: &str) -> String {
 }
 
 /// Writes `compare.md`, `compare.json` and `success-vs-share.png` into `out`.
-pub(crate) fn write(c: &Comparison, out: &Path, command: &str) -> Result<(), String> {
-    let json = serde_json::to_string_pretty(c).map_err(|e| e.to_string())?;
+pub(crate) fn write(c: &Comparison, out: &Path, command: &str) -> Result<()> {
+    let json = serde_json::to_string_pretty(c).map_err(Error::stopped)?;
     let put = |name: &str, text: &str| {
-        std::fs::write(out.join(name), text)
-            .map_err(|e| format!("cannot write {}: {e}", out.join(name).display()))
+        std::fs::write(out.join(name), text).map_err(Error::io("write", out.join(name)))
     };
     put("compare.json", &(json + "\n"))?;
     put("compare.md", &markdown(c, command))?;
@@ -375,8 +373,8 @@ fn scatter(
     x_label: &str,
     y_label: &str,
     groups: &[(String, Vec<Point>)],
-) -> Result<(), String> {
-    plots::font();
+) -> Result<()> {
+    plots::register_font();
     let e = plots::err(path);
     let root = BitMapBackend::new(path, (1000, 640)).into_drawing_area();
     root.fill(&WHITE).map_err(&e)?;

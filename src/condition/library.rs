@@ -1,4 +1,5 @@
 //! The offline conditions' models: which model file each of Individual, General and Expert uses.
+use crate::error::{Error, Result};
 
 use super::Condition;
 use crate::autonomy::planner::Planner;
@@ -96,12 +97,7 @@ impl ModelLibrary {
     }
 
     /// Loads `path` for `condition`, refusing a file that is corrupt or learned at another tick.
-    pub fn load(
-        &mut self,
-        condition: Condition,
-        path: &Path,
-        scene: &SceneConfig,
-    ) -> Result<(), String> {
+    pub fn load(&mut self, condition: Condition, path: &Path, scene: &SceneConfig) -> Result<()> {
         let (m, source) = LearnedModel::load_with_source(path)?;
         m.check_tick(scene.physics.dt, &path.display().to_string())?;
         self.insert_file(condition, m, path.display().to_string(), source);
@@ -120,17 +116,20 @@ impl ModelLibrary {
     pub fn shipped_model(
         condition: Condition,
         scene: &SceneConfig,
-    ) -> Option<Result<ShippedModel, String>> {
+    ) -> Option<Result<ShippedModel>> {
         let path = Self::shipped_path(condition)?;
-        let read = || -> Result<ShippedModel, String> {
+        let read = || -> Result<ShippedModel> {
             let (model, source, shown) = if path.exists() {
                 let (m, s) = LearnedModel::load_with_source(&path)?;
                 (m, s, path.display().to_string())
             } else {
-                let (_, text) = BUILT_IN
-                    .iter()
-                    .find(|(c, _)| *c == condition)
-                    .ok_or_else(|| format!("no built-in model for {}", condition.as_str()))?;
+                let (_, text) =
+                    BUILT_IN
+                        .iter()
+                        .find(|(c, _)| *c == condition)
+                        .ok_or_else(|| {
+                            Error::config(format!("no built-in model for {}", condition.as_str()))
+                        })?;
                 let shown = format!("built-in {}", path.display());
                 let m = LearnedModel::from_ron_str(text, &shown)?;
                 (m, ModelSource::of(&path, text.as_bytes()), shown)
@@ -146,12 +145,12 @@ impl ModelLibrary {
     }
 
     /// The shipped models.
-    pub fn shipped(scene: &SceneConfig) -> Result<Self, String> {
+    pub fn shipped(scene: &SceneConfig) -> Result<Self> {
         Self::default().with_shipped(scene)
     }
 
     /// Adds the shipped model of every condition that has none yet.
-    pub fn with_shipped(mut self, scene: &SceneConfig) -> Result<Self, String> {
+    pub fn with_shipped(mut self, scene: &SceneConfig) -> Result<Self> {
         for c in [Condition::Expert, Condition::General] {
             if self.get(c).is_some() {
                 continue;
@@ -171,15 +170,15 @@ impl ModelLibrary {
         condition: Condition,
         variant: Variant,
         scene: &SceneConfig,
-    ) -> Result<Planner, String> {
+    ) -> Result<Planner> {
         let Some(Entry {
             model: m, origin, ..
         }) = self.models.get(&condition)
         else {
-            return Err(format!(
+            return Err(Error::config(format!(
                 "{} needs a model and none is loaded",
                 condition.label()
-            ));
+            )));
         };
         m.check_tick(scene.physics.dt, origin)?;
         let (model, handover) = match (variant, m.model.basis) {
@@ -188,15 +187,15 @@ impl ModelLibrary {
             (Variant::Linear, Basis::Nonlinear) => match &m.handover {
                 Some(h) => (h, None),
                 None => {
-                    return Err(format!(
+                    return Err(Error::config(format!(
                         "{origin}: the linear variant needs a linear model; this nonlinear file has none"
-                    ));
+                    )));
                 }
             },
             (Variant::Nonlinear, Basis::Linear) => {
-                return Err(format!(
+                return Err(Error::config(format!(
                     "{origin}: the nonlinear variant needs a nonlinear model; this file is linear"
-                ));
+                )));
             }
         };
         Ok(super::planner_on(scene, variant, model, handover))

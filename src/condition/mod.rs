@@ -73,7 +73,12 @@ pub(crate) type Installing<'a> = (
 pub(crate) fn each_due(
     landers: &mut Query<Installing>,
     conditions: &[Condition],
-    mut install: impl FnMut(Entity, Condition, crate::config::Variant, &ModelLibrary) -> (Option<Planner>, ConditionStatus),
+    mut install: impl FnMut(
+        Entity,
+        Condition,
+        crate::config::Variant,
+        &ModelLibrary,
+    ) -> (Option<Planner>, ConditionStatus),
 ) {
     for (e, active, variant, library, mut done, mut planner, mut status) in landers.iter_mut() {
         let stamp = [

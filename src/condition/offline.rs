@@ -9,7 +9,8 @@ use crate::state::Scene;
 use bevy::prelude::*;
 
 /// The conditions whose autonomy plans on a model learned offline.
-pub(crate) const OFFLINE: [Condition; 3] = [Condition::Individual, Condition::General, Condition::Expert];
+pub(crate) const OFFLINE: [Condition; 3] =
+    [Condition::Individual, Condition::General, Condition::Expert];
 
 pub(crate) struct OfflineKoopmanPlugin;
 
@@ -36,7 +37,7 @@ fn install(scene: Res<Scene>, mut landers: Query<Installing>) {
                     None,
                     ConditionStatus {
                         installed: None,
-                        error: Some(e),
+                        error: Some(e.to_string()),
                     },
                 )
             }

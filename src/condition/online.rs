@@ -16,8 +16,8 @@
 //! (theirs skips the transition after a reset jump too), `pinv_tolerance` and
 //! `planner_weights` (the offline weights by default; theirs has its own).
 
-use crate::autonomy::planning::ActivePlanner;
 use crate::autonomy::planner::Planner;
+use crate::autonomy::planning::ActivePlanner;
 use crate::condition::{Condition, ConditionStatus, Installing, add_installer, each_due};
 use crate::config::Basis;
 use crate::config::OnlineStart;
@@ -26,8 +26,8 @@ use crate::config::Variant;
 use crate::config::learning::NS;
 use crate::config::online::{GateTick, SampleInput};
 use crate::learning::data::is_reset;
-use crate::physics::lander_body::{main_power, side_power};
 use crate::learning::koopman::{Koopman, OnlineKoopman};
+use crate::physics::lander_body::{main_power, side_power};
 use crate::schedule::TickSet;
 use crate::seed;
 use crate::state::ActiveCondition;
@@ -291,7 +291,12 @@ impl OnlineLearner {
     /// The learner a session had after `trials` (each its flying ticks, in the order flown):
     /// a naive one from `seed`, as [`OnlineLearner::new`], taught each tick again. A page that
     /// goes on with an interrupted session (`session::going_on`) rebuilds its Online model so.
-    pub fn relearned(scene: &SceneConfig, variant: Variant, seed: u64, trials: &[Vec<Tick>]) -> Self {
+    pub fn relearned(
+        scene: &SceneConfig,
+        variant: Variant,
+        seed: u64,
+        trials: &[Vec<Tick>],
+    ) -> Self {
         let mut l = Self::new(scene, variant, seed);
         for ticks in trials {
             // Between trials the learner holds nothing pending, as in flight (`learn`).

@@ -1,7 +1,7 @@
 //! The range checks of the configuration's sections: the first failed one becomes the
-//! [`ConfigError`] that names its field.
+//! [`crate::error::Error::Config`] that names its field.
 
-use super::{ConfigError, pilots, population};
+use super::{pilots, population};
 use std::fmt;
 
 /// Collects the first failed range check.
@@ -104,10 +104,10 @@ impl Checker {
             10.0,
         );
     }
-    pub(crate) fn finish(self) -> Result<(), ConfigError> {
+    pub(crate) fn finish(self) -> crate::error::Result<()> {
         match self.first {
             None => Ok(()),
-            Some(m) => Err(ConfigError(m)),
+            Some(m) => Err(crate::error::Error::Config(m)),
         }
     }
 }

@@ -25,13 +25,13 @@ pub mod trial;
 pub mod world;
 
 pub use allocation::{AllocationConfig, AllocationRule};
-pub(crate) use checker::Checker;
-pub use names::{Named, log_name};
 pub use autonomy::{AutonomyConfig, LineSearchCost, PlannerKind};
+pub(crate) use checker::Checker;
 pub use display::DisplayConfig;
-pub use online::OnlineConfig;
 pub use input::{Hand, InputConfig};
 pub use learning::{Basis, LearningConfig, OnlineStart};
+pub use names::{Named, log_name};
+pub use online::OnlineConfig;
 pub use pilots::{HumanParams, PilotsConfig};
 pub use population::{OperatorParams, PopulationConfig};
 pub use protocol::{Condition, ProtocolConfig, Variant};
@@ -42,8 +42,8 @@ pub use world::{
     WorldConfig,
 };
 
+use crate::error::Error;
 use serde::{Deserialize, Serialize};
-use std::fmt;
 use std::path::Path;
 
 /// Everything the world, the lander, the trial rules, the timing and the input mapping need.
@@ -80,18 +80,6 @@ pub struct SceneConfig {
     pub online: OnlineConfig,
 }
 
-/// A scene file that could not be used.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ConfigError(pub String);
-
-impl fmt::Display for ConfigError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for ConfigError {}
-
 impl SceneConfig {
     /// BLAKE3 of the scene as records write it (pretty RON): the scene's content name.
     pub fn content_hash(&self) -> String {
@@ -113,9 +101,8 @@ impl SceneConfig {
 
     /// Parse RON text; `origin` names the source in messages, and every error names the
     /// field (`physics.dt: expected a float ...`), type errors included.
-    pub fn from_ron_str(text: &str, origin: &str) -> Result<Self, ConfigError> {
-        let mut de = ron::de::Deserializer::from_str(text)
-            .map_err(|e| ConfigError(format!("{origin}: {e}")))?;
+    pub fn from_ron_str(text: &str, origin: &str) -> crate::error::Result<Self> {
+        let mut de = ron::de::Deserializer::from_str(text).map_err(|e| Error::parse(origin, e))?;
         let cfg: SceneConfig = match serde_path_to_error::deserialize(&mut de) {
             Ok(c) => c,
             Err(e) => {
@@ -126,28 +113,27 @@ impl SceneConfig {
                 } else {
                     format!("field `{path}`: ")
                 };
-                return Err(ConfigError(format!(
-                    "{origin}:{}:{}: {field}{}",
-                    at.span.start.line, at.span.start.col, at.code
-                )));
+                return Err(Error::Parse {
+                    origin: origin.to_string(),
+                    at: Some((at.span.start.line, at.span.start.col)),
+                    message: format!("{field}{}", at.code),
+                });
             }
         };
         de.end()
-            .map_err(|e| ConfigError(format!("{origin}: {}", de.span_error(e))))?;
-        cfg.validate()
-            .map_err(|e| ConfigError(format!("{origin}: {e}")))?;
+            .map_err(|e| Error::parse(origin, de.span_error(e)))?;
+        cfg.validate().map_err(|e| e.context(origin))?;
         Ok(cfg)
     }
 
     /// The scene file named on the command line, or the study's defaults.
-    pub fn load_or_default(path: Option<&Path>) -> Result<Self, ConfigError> {
+    pub fn load_or_default(path: Option<&Path>) -> crate::error::Result<Self> {
         path.map_or_else(|| Ok(Self::default()), Self::load)
     }
 
     /// Load and validate a scene file.
-    pub fn load(path: &Path) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| ConfigError(format!("cannot read scene file {}: {e}", path.display())))?;
+    pub fn load(path: &Path) -> crate::error::Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(Error::io("read scene file", path))?;
         Self::from_ron_str(&text, &path.display().to_string())
     }
 
@@ -158,7 +144,7 @@ impl SceneConfig {
     }
 
     /// Check every value against its range, section by section; the error names the field.
-    pub fn validate(&self) -> Result<(), ConfigError> {
+    pub fn validate(&self) -> crate::error::Result<()> {
         let mut c = Checker::default();
         self.world.validate(&mut c);
         self.lander.validate(&mut c);
@@ -175,7 +161,7 @@ impl SceneConfig {
         self.allocation.validate(&mut c);
         self.online.validate(&mut c);
         if let Err(e) = self.protocol.validate() {
-            c.fail(e);
+            c.fail(e.to_string());
         }
         self.learning.validate(&mut c);
         self.pilots.validate(&mut c);
@@ -254,15 +240,15 @@ mod tests {
     #[test]
     fn unknown_field_is_named() {
         let err = SceneConfig::from_ron_str("(engines: (main_powr: 13.0))", "x.ron").unwrap_err();
-        assert!(err.0.contains("main_powr"), "{err}");
+        assert!(err.to_string().contains("main_powr"), "{err}");
     }
 
     #[test]
     fn out_of_range_is_named() {
         let err = SceneConfig::from_ron_str("(physics: (dt: -0.5))", "x.ron").unwrap_err();
-        assert!(err.0.contains("physics.dt"), "{err}");
+        assert!(err.to_string().contains("physics.dt"), "{err}");
         let err = SceneConfig::from_ron_str("(input: (dead_zone: 2.0))", "x.ron").unwrap_err();
-        assert!(err.0.contains("input.dead_zone"), "{err}");
+        assert!(err.to_string().contains("input.dead_zone"), "{err}");
     }
 
     #[test]
@@ -338,9 +324,9 @@ mod tests {
             };
             let e = cfg.validate().expect_err(&format!("{v:?} was accepted"));
             assert!(
-                e.0.contains("lander.hull_vertices_px")
-                    && e.0.contains(says)
-                    && !e.0.contains('\n'),
+                e.to_string().contains("lander.hull_vertices_px")
+                    && e.to_string().contains(says)
+                    && !e.to_string().contains('\n'),
                 "{v:?}: {e}"
             );
         }

@@ -161,7 +161,12 @@ impl OnlineConfig {
     /// naming the section's other choices that differ from the defaults (empty for the
     /// defaults).
     pub fn notices(&self) -> Vec<String> {
-        let mut out: Vec<String> = self.sample_input.notice().into_iter().map(String::from).collect();
+        let mut out: Vec<String> = self
+            .sample_input
+            .notice()
+            .into_iter()
+            .map(String::from)
+            .collect();
         let mut other = Vec::new();
         if self.gate != GateTick::default() {
             other.push(format!("online.gate: {:?}", self.gate));
@@ -221,9 +226,15 @@ mod tests {
             ..OnlineConfig::default()
         };
         let b = node.autonomy(&a);
-        assert_eq!(b.sac_weights(), ([3.0, 10.0, 15.0, 2.0, 1.0, 1.0, 1.0], [1.0; 7]));
+        assert_eq!(
+            b.sac_weights(),
+            ([3.0, 10.0, 15.0, 2.0, 1.0, 1.0, 1.0], [1.0; 7])
+        );
         assert_eq!(b.lqr_q, [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0]);
-        assert_eq!((b.horizon, b.handover_radius), (a.horizon, a.handover_radius));
+        assert_eq!(
+            (b.horizon, b.handover_radius),
+            (a.horizon, a.handover_radius)
+        );
         // A bad weight is refused, naming it.
         let mut bad = crate::config::SceneConfig::default();
         let mut w = OnlineWeights::authors_online_node();
@@ -231,7 +242,11 @@ mod tests {
         bad.online.planner_weights = Some(w);
         let e = bad.validate().unwrap_err().to_string();
         assert!(e.contains("online.planner_weights.lqr_r"), "{e}");
-        assert!(node.notices()[0].contains("the authors' online node's"), "{:?}", node.notices());
+        assert!(
+            node.notices()[0].contains("the authors' online node's"),
+            "{:?}",
+            node.notices()
+        );
     }
 
     #[test]

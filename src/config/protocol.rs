@@ -1,4 +1,5 @@
 //! SPEC 8: the conditions, the variants and the study protocol.
+use crate::error::{Error, Result};
 
 use super::learning::Basis;
 use serde::{Deserialize, Serialize};
@@ -112,18 +113,22 @@ impl Default for ProtocolConfig {
 
 impl ProtocolConfig {
     /// Checks the numbers; the message names the field.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<()> {
         if !self.training_minutes.is_finite() || self.training_minutes < 0.0 {
-            return Err(format!(
+            return Err(Error::config(format!(
                 "field `protocol.training_minutes` must be a finite number >= 0 (got {})",
                 self.training_minutes
-            ));
+            )));
         }
         if self.data_collection_trials == 0 {
-            return Err("field `protocol.data_collection_trials` must be at least 1 (the Individual model needs data)".into());
+            return Err(Error::config(
+                "field `protocol.data_collection_trials` must be at least 1 (the Individual model needs data)",
+            ));
         }
         if self.conditions.is_empty() || self.conditions.contains(&Condition::Online) {
-            return Err("field `protocol.conditions` must list the offline conditions (Online always runs last)".into());
+            return Err(Error::config(
+                "field `protocol.conditions` must list the offline conditions (Online always runs last)",
+            ));
         }
         for (field, v, lo, hi) in [
             (
@@ -142,25 +147,29 @@ impl ProtocolConfig {
             ("online_trials", self.online_trials, 1, 1000),
         ] {
             if !(lo..=hi).contains(&v) {
-                return Err(format!(
+                return Err(Error::config(format!(
                     "field `protocol.{field}` must be in {lo}..={hi} (got {v})"
-                ));
+                )));
             }
         }
         if self.general_novices > 100 {
-            return Err(format!(
+            return Err(Error::config(format!(
                 "field `protocol.general_novices` must be at most 100 (got {})",
                 self.general_novices
-            ));
+            )));
         }
         if self.general_novices == 0 {
-            return Err("field `protocol.general_novices` must be at least 1 (General Koopman is fitted on other novices' data)".into());
+            return Err(Error::config(
+                "field `protocol.general_novices` must be at least 1 (General Koopman is fitted on other novices' data)",
+            ));
         }
         let mut c = self.conditions.clone();
         c.sort();
         c.dedup();
         if c.len() != self.conditions.len() {
-            return Err("field `protocol.conditions` lists a condition twice".into());
+            return Err(Error::config(
+                "field `protocol.conditions` lists a condition twice",
+            ));
         }
         Ok(())
     }

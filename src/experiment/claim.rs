@@ -1,10 +1,10 @@
 //! A run folder's parameters file (`study.ron`, `power.ron`, ...), claimed by every shard and
 //! resume: one run per folder, whatever the timing of the shards that start it.
 
+use crate::error::{Error, Result};
 use serde::Serialize;
 use std::fs::{self, File};
 use std::io::{self, Write};
-use crate::error::{Error, Result};
 use std::path::Path;
 
 /// The prefix of a temporary file beside the file it becomes (a claim, a published summary).
@@ -40,23 +40,25 @@ pub(crate) fn create_whole(path: &Path, bytes: &[u8]) -> io::Result<bool> {
 pub(crate) fn claim_parameters<T: Serialize>(path: &Path, value: &T, other: &str) -> Result<()> {
     let text =
         ron::ser::to_string_pretty(value, ron::ser::PrettyConfig::default().struct_names(false))
-            .map_err(|e| e.to_string())?;
+            .map_err(Error::stopped)?;
     let old: String = match fs::read_to_string(path) {
         Ok(old) => old,
         Err(e) if e.kind() == io::ErrorKind::NotFound => {
             if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-                fs::create_dir_all(dir)
-                    .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+                fs::create_dir_all(dir).map_err(Error::io("create", dir))?;
             }
             match create_whole(path, text.as_bytes()) {
                 Ok(true) => return Ok(()),
                 // Another process created it first: compare with what it wrote.
-                Ok(false) => fs::read_to_string(path)
-                    .map_err(|e| format!("cannot read {}: {e}", path.display()))?,
-                Err(e) => return Err(format!("cannot create {}: {e}", path.display()).into()),
+                Ok(false) => fs::read_to_string(path).map_err(Error::io("read", path))?,
+                Err(e) => {
+                    return Err(Error::io("create", path)(e));
+                }
             }
         }
-        Err(e) => return Err(format!("cannot read {}: {e}", path.display()).into()),
+        Err(e) => {
+            return Err(Error::io("read", path)(e));
+        }
     };
     if old == text {
         return Ok(());
@@ -172,7 +174,10 @@ mod tests {
                 } else {
                     let e = r.as_ref().unwrap_err();
                     assert!(matches!(e, Error::OtherRun { .. }), "round {round}: {e}");
-                    assert!(e.to_string().contains("first difference"), "round {round}: {e}");
+                    assert!(
+                        e.to_string().contains("first difference"),
+                        "round {round}: {e}"
+                    );
                 }
             }
             // No temporary file is left behind.
@@ -183,5 +188,4 @@ mod tests {
             assert_eq!(names, ["study.ron"], "round {round}");
         }
     }
-
 }

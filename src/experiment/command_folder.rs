@@ -39,7 +39,6 @@ pub(crate) struct RunKind {
     pub(crate) entries: &'static [&'static str],
 }
 
-
 /// Where a run goes and which part of it this process does: `--out`, `--shard`, `--resume`.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct RunTarget {
@@ -83,7 +82,10 @@ impl RunKind {
     pub(crate) fn refuse_foreign(&self, out: &Path) -> Result<()> {
         let Ok(entries) = fs::read_dir(out) else {
             if out.exists() && !out.is_dir() {
-                return Err(format!("{} is a file, not a folder", out.display()).into());
+                return Err(Error::refused(format!(
+                    "{} is a file, not a folder",
+                    out.display()
+                )));
             }
             return Ok(());
         };
@@ -163,7 +165,7 @@ impl<'a> RunFolder<'a> {
                 });
             }
         }
-        fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+        fs::create_dir_all(out).map_err(Error::io("create", out))?;
         if target.resume && target.shard.is_whole() {
             remove_left_in_flight(out)?;
         }
@@ -202,7 +204,7 @@ impl<'a> RunFolder<'a> {
                 } else {
                     fs::remove_file(&p)
                 };
-                removed.map_err(|e| format!("cannot redo {}: {e}", p.display()))?;
+                removed.map_err(Error::io("redo", p))?;
                 out.push(item);
             }
         }
@@ -218,8 +220,7 @@ impl<'a> RunFolder<'a> {
         );
         let _ = fs::remove_file(&part);
         crate::bookkeeping::files::write_new_file(&part, text)?;
-        fs::rename(&part, path)
-            .map_err(|e| format!("cannot write {}: {e}", path.display()).into())
+        fs::rename(&part, path).map_err(Error::io("write", path))
     }
 
     /// Publishes a summary: `write` writes its files into a folder of its own, then each is
@@ -229,16 +230,16 @@ impl<'a> RunFolder<'a> {
     pub(crate) fn publish(
         &self,
         last: &str,
-        write: impl FnOnce(&Path) -> Result<(), String>,
+        write: impl FnOnce(&Path) -> Result<()>,
     ) -> Result<bool> {
         static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
         let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let out = self.out();
         let tmp = out.join(format!("{CLAIM_PREFIX}summary-{}-{n}", std::process::id()));
-        fs::create_dir_all(&tmp).map_err(|e| format!("cannot create {}: {e}", tmp.display()))?;
+        fs::create_dir_all(&tmp).map_err(Error::io("create", &tmp))?;
         let linked = write(&tmp).and_then(|()| link_all(&tmp, out, last));
         let _ = fs::remove_dir_all(&tmp);
-        Ok(linked?)
+        linked
     }
 }
 
@@ -258,16 +259,16 @@ fn remove_left_in_flight(out: &Path) -> Result<()> {
         } else {
             fs::remove_file(&p)
         };
-        removed.map_err(|e| format!("cannot remove {}: {e}", p.display()))?;
+        removed.map_err(Error::io("remove", &p))?;
     }
     Ok(())
 }
 
 /// Links every file of `from` into `to`, `last` at the end; a file already in `to` must hold
 /// the same bytes. Returns whether `last` was new.
-fn link_all(from: &Path, to: &Path, last: &str) -> std::result::Result<bool, String> {
+fn link_all(from: &Path, to: &Path, last: &str) -> Result<bool> {
     let mut names: Vec<String> = fs::read_dir(from)
-        .map_err(|e| format!("cannot read {}: {e}", from.display()))?
+        .map_err(Error::io("read", from))?
         .filter_map(Result::ok)
         .map(|e| e.file_name().to_string_lossy().into_owned())
         .collect();
@@ -278,15 +279,18 @@ fn link_all(from: &Path, to: &Path, last: &str) -> std::result::Result<bool, Str
         match fs::hard_link(&src, &dst) {
             Ok(()) => new_last |= name == last,
             Err(e) if e.kind() == io::ErrorKind::AlreadyExists => {
-                let same = fs::read(&src).ok().zip(fs::read(&dst).ok()).is_some_and(|(a, b)| a == b);
+                let same = fs::read(&src)
+                    .ok()
+                    .zip(fs::read(&dst).ok())
+                    .is_some_and(|(a, b)| a == b);
                 if !same {
-                    return Err(format!(
+                    return Err(Error::refused(format!(
                         "{} holds another {name} than this run's; recorded results are never overwritten",
                         to.display()
-                    ));
+                    )));
                 }
             }
-            Err(e) => return Err(format!("cannot write {}: {e}", dst.display())),
+            Err(e) => return Err(Error::io("write", &dst)(e)),
         }
     }
     Ok(new_last)
@@ -316,7 +320,10 @@ mod tests {
         // A person's folder: refused by name, whatever else the folder holds.
         fs::create_dir_all(out.join("P01/intro")).unwrap();
         let e = STUDY_RUN.refuse_foreign(&out).unwrap_err();
-        assert!(matches!(e, Error::PeopleData { ref people, .. } if people == "P01"), "{e}");
+        assert!(
+            matches!(e, Error::PeopleData { ref people, .. } if people == "P01"),
+            "{e}"
+        );
     }
 
     #[test]
@@ -342,8 +349,14 @@ mod tests {
             hs.into_iter().map(|h| h.join().unwrap()).collect()
         });
         assert_eq!(news.iter().filter(|n| **n).count(), 1, "{news:?}");
-        assert_eq!(fs::read_to_string(target.out.join("power.md")).unwrap(), "same");
-        let e = folder.publish("power.md", put("other")).unwrap_err().to_string();
+        assert_eq!(
+            fs::read_to_string(target.out.join("power.md")).unwrap(),
+            "same"
+        );
+        let e = folder
+            .publish("power.md", put("other"))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("another power.json"), "{e}");
         let names: Vec<String> = fs::read_dir(&target.out)
             .unwrap()
@@ -366,7 +379,10 @@ mod tests {
         let e = folder
             .pending(vec![0, 1, 2, 3], |k| place(&target, k), |_| true)
             .unwrap_err();
-        assert!(matches!(e, Error::Exists { ref path, .. } if path.ends_with("item-1")), "{e}");
+        assert!(
+            matches!(e, Error::Exists { ref path, .. } if path.ends_with("item-1")),
+            "{e}"
+        );
         let e = e.to_string();
         assert!(e.contains("stopped study with --resume"), "{e}");
         target.resume = true;
@@ -380,6 +396,9 @@ mod tests {
             .pending(vec![0, 1, 2, 3], |k| place(&target, k), |k| *k != 2)
             .unwrap();
         assert_eq!(todo, [0, 2]);
-        assert!(!place(&target, &2).exists(), "the half-written item is removed");
+        assert!(
+            !place(&target, &2).exists(),
+            "the half-written item is removed"
+        );
     }
 }

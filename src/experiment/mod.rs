@@ -16,17 +16,17 @@
 //! It sits below the study and the game's recording (which use it) and above bookkeeping.
 
 mod claim;
+pub(crate) mod command_folder;
 pub mod participant_folder;
 pub(crate) mod participant_record;
 pub(crate) mod pool;
-pub(crate) mod command_folder;
 pub(crate) mod shard;
 pub(crate) mod wait;
 pub mod web_record;
 
-pub(crate) use participant_record::{ParticipantKind, ParticipantRecord};
-pub use participant_folder::ParticipantFolder;
-pub(crate) use pool::parallel;
 pub(crate) use command_folder::{RunFolder, RunTarget};
+pub use participant_folder::ParticipantFolder;
+pub(crate) use participant_record::{ParticipantKind, ParticipantRecord};
+pub(crate) use pool::parallel;
 pub(crate) use shard::Shard;
 pub(crate) use wait::Wait;

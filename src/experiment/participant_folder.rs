@@ -12,9 +12,10 @@
 //! - `free-play-<UTC time>/`: one start of free play;
 //! - `intro-interrupted-N/`, `<variant>-interrupted-N/`: a part set aside before "Run protocol"
 //!   restarted it (the introduction with the record and the models), which no reader counts.
+use crate::error::{Error, Result};
 
 use crate::bookkeeping::files::fresh_dir;
-use crate::bookkeeping::outbox::{self, Item};
+use crate::bookkeeping::outbox::{self, Item, ItemKey};
 use crate::config::{Condition, Named, Variant};
 use std::path::{Path, PathBuf};
 
@@ -44,24 +45,24 @@ pub const MAX_ID_LEN: usize = 24;
 
 /// A participant ID names a folder: 1-24 letters, digits, `-` or `_`, starting with a letter or
 /// digit (the game's menu, `mbsc rehearse`, the page and the study server all check it so).
-pub fn check_participant_id(id: &str) -> Result<(), String> {
+pub fn check_participant_id(id: &str) -> Result<()> {
     if id.is_empty() {
-        return Err("enter a participant ID first".into());
+        return Err(Error::config("enter a participant ID first"));
     }
     if id.chars().count() > MAX_ID_LEN {
-        return Err(format!(
+        return Err(Error::config(format!(
             "a participant ID has at most {MAX_ID_LEN} characters; this one has {} (shorten it: it names the participant's folder)",
             id.chars().count()
-        ));
+        )));
     }
     if !id.chars().next().is_some_and(|c| c.is_ascii_alphanumeric())
         || !id
             .chars()
             .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
     {
-        return Err(format!(
+        return Err(Error::config(format!(
             "`{id}` is not a usable participant ID: use letters, digits, - and _ (it names a folder)"
-        ));
+        )));
     }
     Ok(())
 }
@@ -133,7 +134,7 @@ impl ParticipantFolder {
     }
 
     /// A new folder for one start of free play.
-    pub fn free_play(&self) -> Result<PathBuf, String> {
+    pub fn free_play(&self) -> Result<PathBuf> {
         fresh_dir(&self.0, FREE_PLAY)
     }
 
@@ -154,7 +155,7 @@ impl ParticipantFolder {
     /// Moves `part` (and, for the introduction, the participant's models and record) into the
     /// first free `part-interrupted-N/`; returns that folder. In a browser the study server
     /// moves it, the same way, when the page's outbox asks.
-    pub fn set_aside(&self, part: &str) -> Result<PathBuf, String> {
+    pub fn set_aside(&self, part: &str) -> Result<PathBuf> {
         if let Some(outbox) = outbox::installed() {
             outbox.set_aside(part);
             return Ok(self.0.join(format!("{part}-interrupted")));
@@ -162,11 +163,9 @@ impl ParticipantFolder {
         let to = self.aside_dir(part);
         let moved = |name: &str| {
             let from = self.0.join(name);
-            std::fs::rename(&from, to.join(name)).map_err(|e| {
-                format!("cannot move {} aside to {}: {e}", from.display(), to.display())
-            })
+            std::fs::rename(&from, to.join(name)).map_err(Error::io("move aside", &from))
         };
-        std::fs::create_dir_all(&to).map_err(|e| format!("cannot create {}: {e}", to.display()))?;
+        std::fs::create_dir_all(&to).map_err(Error::io("create", &to))?;
         moved(part)?;
         if part == INTRO {
             for extra in [MODELS, RECORD] {
@@ -198,8 +197,9 @@ fn is_stamped(name: &str, prefix: &str, suffix: &str) -> bool {
             .char_indices()
             .all(|(i, c)| if i == 8 { c == '-' } else { c.is_ascii_digit() })
         && (n.is_empty()
-            || n.strip_prefix('-')
-                .is_some_and(|d| !d.is_empty() && d.len() <= 3 && d.chars().all(|c| c.is_ascii_digit())))
+            || n.strip_prefix('-').is_some_and(|d| {
+                !d.is_empty() && d.len() <= 3 && d.chars().all(|c| c.is_ascii_digit())
+            }))
 }
 
 /// Whether `run` names a run folder a page may write: a part, or a free play's folder.
@@ -214,7 +214,7 @@ pub fn is_file_name(path: &str) -> bool {
 
 /// Whether an upload's names stay inside the participant's folder: the run, file and part
 /// names a recording writes, nothing else.
-pub fn check_upload(item: &Item) -> Result<(), String> {
+pub fn check_upload(item: &Item) -> Result<()> {
     let ok = match item {
         Item::Open { run }
         | Item::Started { run, .. }
@@ -225,17 +225,42 @@ pub fn check_upload(item: &Item) -> Result<(), String> {
             PARTS.contains(&part.as_str())
                 && !attempt.is_empty()
                 && attempt.len() <= 64
-                && attempt.chars().all(|c| c.is_ascii_alphanumeric() || c == '-')
+                && attempt
+                    .chars()
+                    .all(|c| c.is_ascii_alphanumeric() || c == '-')
         }
     };
     if ok {
         Ok(())
     } else {
-        Err(format!(
+        Err(Error::refused(format!(
             "{}: not a name a participant's recording has (a run folder, one of {}, or a part moved aside)",
             item.key(),
             FILES.join(", ")
-        ))
+        )))
+    }
+}
+
+/// An upload checked to stay inside the participant's folder ([`check_upload`]), with what the
+/// store keeps of it: its key, its content's hash and its payload's size.
+#[derive(Debug, Clone)]
+pub struct CheckedUpload {
+    pub item: Item,
+    pub key: ItemKey,
+    pub hash: String,
+    pub bytes: u64,
+}
+
+impl CheckedUpload {
+    /// `item`, checked; refused if a name would leave the participant's folder.
+    pub fn new(item: Item) -> Result<Self> {
+        check_upload(&item)?;
+        Ok(Self {
+            key: item.key(),
+            hash: item.hash(),
+            bytes: item.payload_bytes(),
+            item,
+        })
     }
 }
 
@@ -245,14 +270,35 @@ mod tests {
 
     #[test]
     fn names_stay_inside_the_participants_folder() {
-        for ok in [INTRO, "linear", "nonlinear", "free-play-20261221-233405", "free-play-20261221-233405-2"] {
+        for ok in [
+            INTRO,
+            "linear",
+            "nonlinear",
+            "free-play-20261221-233405",
+            "free-play-20261221-233405-2",
+        ] {
             assert!(is_run_name(ok), "{ok}");
         }
-        for bad in ["", "..", "../x", "intro/..", "free-play-", "free-play-2026122a-233405", MODELS, "/etc", "intro-interrupted-1"] {
+        for bad in [
+            "",
+            "..",
+            "../x",
+            "intro/..",
+            "free-play-",
+            "free-play-2026122a-233405",
+            MODELS,
+            "/etc",
+            "intro-interrupted-1",
+        ] {
             assert!(!is_run_name(bad), "{bad}");
         }
         assert!(is_file_name("models/individual-20261221-233405.ron"));
-        for bad in ["models/../../x.ron", "participant.ron/..", "models/x.ron", "steps.csv"] {
+        for bad in [
+            "models/../../x.ron",
+            "participant.ron/..",
+            "models/x.ron",
+            "steps.csv",
+        ] {
             assert!(!is_file_name(bad), "{bad}");
         }
         let aside = |part: &str, attempt: &str| {
@@ -271,9 +317,15 @@ mod tests {
         let tmp = tempfile::tempdir().unwrap();
         let p = ParticipantFolder::of(tmp.path(), "P01");
         assert_eq!(p.record(), tmp.path().join("P01/participant.ron"));
-        assert_eq!(p.model(Condition::General), Some(tmp.path().join("P01/models/general.ron")));
+        assert_eq!(
+            p.model(Condition::General),
+            Some(tmp.path().join("P01/models/general.ron"))
+        );
         assert_eq!(p.model(Condition::Online), None);
-        assert_eq!(ParticipantFolder::simulated(tmp.path(), 7).dir(), tmp.path().join("participant-07"));
+        assert_eq!(
+            ParticipantFolder::simulated(tmp.path(), 7).dir(),
+            tmp.path().join("participant-07")
+        );
         assert!(!ParticipantFolder::is_one(p.dir()));
         std::fs::create_dir_all(p.intro()).unwrap();
         std::fs::create_dir_all(p.models()).unwrap();
@@ -283,6 +335,9 @@ mod tests {
         assert_eq!(to, tmp.path().join("P01/intro-interrupted-1"));
         assert!(to.join(INTRO).is_dir() && to.join(MODELS).is_dir() && to.join(RECORD).is_file());
         assert!(!ParticipantFolder::is_one(p.dir()));
-        assert_eq!(p.aside_dir(INTRO), tmp.path().join("P01/intro-interrupted-2"));
+        assert_eq!(
+            p.aside_dir(INTRO),
+            tmp.path().join("P01/intro-interrupted-2")
+        );
     }
 }

@@ -5,6 +5,7 @@
 //! report, the game's resume and the refusal of people's folders read it through
 //! [`ParticipantRecord::read`]; a field a writer does not fill is left out of its file, so
 //! records written before this type (the shipped study's, the game's) read as they are.
+use crate::error::{Error, Result};
 
 use crate::config::allocation::AllocationRule;
 use crate::config::population::ParticipantParams;
@@ -99,28 +100,30 @@ pub(crate) enum ParticipantKind {
 
 impl ParticipantRecord {
     /// `dir/participant.ron`, or why it cannot be read.
-    pub(crate) fn read(dir: &Path) -> Result<Self, String> {
+    pub(crate) fn read(dir: &Path) -> Result<Self> {
         let file = super::ParticipantFolder::at(dir).record();
-        let text = std::fs::read_to_string(&file)
-            .map_err(|e| format!("cannot read {}: {e}", file.display()))?;
-        Self::parse(&text).map_err(|e| format!("{}: {e}", file.display()))
+        let text = std::fs::read_to_string(&file).map_err(Error::io("read", &file))?;
+        Self::parse(&text).map_err(|e| e.context(file.display()))
     }
 
-    pub(crate) fn parse(text: &str) -> Result<Self, String> {
+    pub(crate) fn parse(text: &str) -> Result<Self> {
         ron::Options::default()
             .from_str(text)
-            .map_err(|e| e.to_string())
+            .map_err(|e| Error::refused(e.to_string()))
     }
 
     /// The record as the file holds it (pretty RON, no struct names).
-    pub(crate) fn to_ron_string(&self) -> Result<String, String> {
+    pub(crate) fn to_ron_string(&self) -> Result<String> {
         ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default().struct_names(false))
-            .map_err(|e| e.to_string())
+            .map_err(Error::stopped)
     }
 
     /// Writes `dir/participant.ron`, which must not exist yet.
-    pub(crate) fn write(&self, dir: &Path) -> Result<(), String> {
-        crate::bookkeeping::files::write_new_file(&super::ParticipantFolder::at(dir).record(), &self.to_ron_string()?)
+    pub(crate) fn write(&self, dir: &Path) -> Result<()> {
+        crate::bookkeeping::files::write_new_file(
+            &super::ParticipantFolder::at(dir).record(),
+            &self.to_ron_string()?,
+        )
     }
 
     pub(crate) fn kind(&self) -> ParticipantKind {
@@ -136,7 +139,8 @@ impl ParticipantRecord {
 /// participant's record names its parameters, and its folder is `participant-NN` beside a
 /// `study.ron`; anything else is a person's.
 pub(crate) fn participant_kind(dir: &Path) -> ParticipantKind {
-    let by_record = ParticipantRecord::read(dir).is_ok_and(|r| r.kind() == ParticipantKind::Simulated);
+    let by_record =
+        ParticipantRecord::read(dir).is_ok_and(|r| r.kind() == ParticipantKind::Simulated);
     let by_name = dir
         .file_name()
         .and_then(|n| n.to_str())
@@ -155,7 +159,10 @@ pub(crate) fn participant_kind(dir: &Path) -> ParticipantKind {
 mod bare {
     use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-    pub(crate) fn serialize<T: Serialize, S: Serializer>(v: &Option<T>, s: S) -> Result<S::Ok, S::Error> {
+    pub(crate) fn serialize<T: Serialize, S: Serializer>(
+        v: &Option<T>,
+        s: S,
+    ) -> Result<S::Ok, S::Error> {
         match v {
             Some(t) => t.serialize(s),
             None => s.serialize_none(),
@@ -266,31 +273,62 @@ mod tests {
         assert_eq!((s.index, s.training_trials), (1, 7));
         assert_eq!(s.general_sources.as_deref(), Some(&[2, 3, 0][..]));
         assert_eq!(s.protocol.data_collection_trials, 10);
-        assert!(matches!(s.expert_model, Some(ExpertUsed::Content(ref m)) if m.blake3 == "1821d239"));
+        assert!(
+            matches!(s.expert_model, Some(ExpertUsed::Content(ref m)) if m.blake3 == "1821d239")
+        );
         let g = ParticipantRecord::parse(GAME_RECORD).unwrap();
         assert_eq!(g.kind(), ParticipantKind::Person);
         assert_eq!(g.participant.as_deref(), Some("N01"));
         assert_eq!(g.mda_rule, AllocationRule::InnerProduct);
-        assert_eq!(g.input_devices.as_deref(), Some(&["script".to_string()][..]));
-        assert!(matches!(g.expert_model, Some(ExpertUsed::Read(ref m)) if m.from.contains("expert")));
+        assert_eq!(
+            g.input_devices.as_deref(),
+            Some(&["script".to_string()][..])
+        );
+        assert!(
+            matches!(g.expert_model, Some(ExpertUsed::Read(ref m)) if m.from.contains("expert"))
+        );
         assert_eq!(g.individual_model.unwrap().file.unwrap().blake3, "2e47f654");
         // A record older than `mda_rule`, `input` and the models reads too.
         let oldest = "(index: 0, block_order: [], training_trials: 2, protocol: ())";
         let o = ParticipantRecord::parse(oldest).unwrap();
-        assert_eq!((o.mda_rule, o.kind()), (AllocationRule::PerAxis, ParticipantKind::Person));
+        assert_eq!(
+            (o.mda_rule, o.kind()),
+            (AllocationRule::PerAxis, ParticipantKind::Person)
+        );
     }
 
     #[test]
     fn a_record_is_written_as_its_writer_always_wrote_it() {
         // Written again, the game's record is the same text (no `Some(...)`, no absent field).
         let g = ParticipantRecord::parse(GAME_RECORD).unwrap();
-        assert_eq!(g.to_ron_string().unwrap(), ParticipantRecord::parse(GAME_RECORD).unwrap().to_ron_string().unwrap());
+        assert_eq!(
+            g.to_ron_string().unwrap(),
+            ParticipantRecord::parse(GAME_RECORD)
+                .unwrap()
+                .to_ron_string()
+                .unwrap()
+        );
         let text = g.to_ron_string().unwrap();
-        assert!(text.starts_with("(\n    participant: \"N01\",\n    index: 1,\n    pilot: \"N01\",\n"), "{text}");
-        assert!(!text.contains("params") && !text.contains("general_sources"), "{text}");
-        let s = ParticipantRecord::parse(STUDY_RECORD).unwrap().to_ron_string().unwrap();
-        assert!(s.starts_with("(\n    index: 1,\n    params: Operator((\n"), "{s}");
-        assert!(s.contains("    expert_model: (\n        file: \"expert.ron\",\n"), "{s}");
+        assert!(
+            text.starts_with("(\n    participant: \"N01\",\n    index: 1,\n    pilot: \"N01\",\n"),
+            "{text}"
+        );
+        assert!(
+            !text.contains("params") && !text.contains("general_sources"),
+            "{text}"
+        );
+        let s = ParticipantRecord::parse(STUDY_RECORD)
+            .unwrap()
+            .to_ron_string()
+            .unwrap();
+        assert!(
+            s.starts_with("(\n    index: 1,\n    params: Operator((\n"),
+            "{s}"
+        );
+        assert!(
+            s.contains("    expert_model: (\n        file: \"expert.ron\",\n"),
+            "{s}"
+        );
         assert!(!s.contains("participant:") && !s.contains("Some("), "{s}");
     }
 }

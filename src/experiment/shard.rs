@@ -1,5 +1,6 @@
 //! `--shard I/M`: one task of a job array runs the items whose position `k` (in the run's own
 //! order) has `k % M == I`. Parsed once, by clap, into a [`Shard`] that cannot be out of range.
+use crate::error::{Error, Result};
 
 use std::fmt;
 use std::str::FromStr;
@@ -16,11 +17,11 @@ impl Shard {
     pub(crate) const WHOLE: Shard = Shard { index: 0, count: 1 };
 
     /// Shard `index` of `count`, or why not.
-    pub(crate) fn new(index: usize, count: usize) -> Result<Self, String> {
+    pub(crate) fn new(index: usize, count: usize) -> Result<Self> {
         if count == 0 || index >= count {
-            return Err(format!(
+            return Err(Error::config(format!(
                 "--shard must be I/M with 0 <= I < M (got {index}/{count})"
-            ));
+            )));
         }
         Ok(Self { index, count })
     }
@@ -70,10 +71,10 @@ impl fmt::Display for Shard {
 }
 
 impl FromStr for Shard {
-    type Err = String;
+    type Err = Error;
 
-    fn from_str(s: &str) -> Result<Self, String> {
-        let bad = || format!("--shard must be I/M with 0 <= I < M (got `{s}`)");
+    fn from_str(s: &str) -> Result<Self> {
+        let bad = || Error::config(format!("--shard must be I/M with 0 <= I < M (got `{s}`)"));
         let (i, m) = s.split_once('/').ok_or_else(bad)?;
         let i: usize = i.trim().parse().map_err(|_| bad())?;
         let m: usize = m.trim().parse().map_err(|_| bad())?;
@@ -91,7 +92,7 @@ mod tests {
         assert_eq!("0/1".parse::<Shard>().unwrap(), Shard::WHOLE);
         for bad in ["4/4", "1/0", "x/2", "1", "-1/2", "1/2/3"] {
             let e = bad.parse::<Shard>().unwrap_err();
-            assert!(e.contains(bad), "{bad}: {e}");
+            assert!(e.to_string().contains(bad), "{bad}: {e}");
         }
     }
 

@@ -3,6 +3,7 @@
 //! check measured, and the recruitment platform's IDs. The server keeps it in its own record
 //! of the participant and hands it to the page, which writes it into `participant.ron` (field
 //! `web`) with the rest of the record.
+use crate::error::{Error, Result};
 
 use serde::{Deserialize, Serialize};
 
@@ -53,7 +54,7 @@ pub struct PlatformIds {
 impl PlatformIds {
     /// Prolific's IDs are 24 hexadecimal characters; anything of up to 64 letters, digits, `-`
     /// and `_` is kept, anything else refused.
-    pub fn check(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<()> {
         for (name, v) in [
             ("STUDY_ID", &self.study_id),
             ("SESSION_ID", &self.session_id),
@@ -65,9 +66,9 @@ impl PlatformIds {
                         .chars()
                         .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_'))
             {
-                return Err(format!(
+                return Err(Error::refused(format!(
                     "{name} `{v}` is not an ID (1-64 letters, digits, - or _)"
-                ));
+                )));
             }
         }
         Ok(())

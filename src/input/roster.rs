@@ -1,5 +1,6 @@
 //! The pilots by name, as `mbsc simulate --pilot` and `mbsc play --pilot` take them: a typed
 //! roster, its names derived from the variants.
+use crate::error::{Error, Result};
 
 use super::impaired::{Human, Laggy, Noisy};
 use super::pilot::{Expert, Flip, Idle, Pilot};
@@ -60,9 +61,9 @@ impl PilotChoice {
 }
 
 impl FromStr for PilotChoice {
-    type Err = String;
+    type Err = Error;
 
-    fn from_str(name: &str) -> Result<Self, String> {
+    fn from_str(name: &str) -> Result<Self> {
         if let Some(p) = ScriptedPilot::parse(name) {
             return Ok(Self::Scripted(p));
         }
@@ -75,11 +76,11 @@ impl FromStr for PilotChoice {
         {
             return Ok(Self::Participant(k));
         }
-        Err(format!(
+        Err(Error::config(format!(
             "unknown pilot `{name}`; choose one of: {}, {}, {PARTICIPANT_PILOT_PREFIX}K (K = 0, 1, ...)",
             ScriptedPilot::names(),
             Self::AUTONOMY
-        ))
+        )))
     }
 }
 
@@ -117,8 +118,8 @@ mod tests {
     #[test]
     fn unknown_pilot_is_refused_with_the_list() {
         let err = "ace".parse::<PilotChoice>().unwrap_err();
-        assert!(err.contains("expert"), "{err}");
-        assert!(err.contains("participant-K"), "{err}");
+        assert!(err.to_string().contains("expert"), "{err}");
+        assert!(err.to_string().contains("participant-K"), "{err}");
     }
 
     #[test]
@@ -130,10 +131,13 @@ mod tests {
             assert_eq!(choice.to_string(), p.as_str());
             assert_eq!(scripted_pilot(p, &cfg).name(), p.as_str());
         }
-        assert_eq!("autonomy".parse::<PilotChoice>(), Ok(PilotChoice::Autonomy));
         assert_eq!(
-            "participant-7".parse::<PilotChoice>(),
-            Ok(PilotChoice::Participant(7))
+            "autonomy".parse::<PilotChoice>().ok(),
+            Some(PilotChoice::Autonomy)
+        );
+        assert_eq!(
+            "participant-7".parse::<PilotChoice>().ok(),
+            Some(PilotChoice::Participant(7))
         );
         assert!("participant-x".parse::<PilotChoice>().is_err());
     }

@@ -1,5 +1,6 @@
 //! Flight data in SPEC section 10's trajectory CSV: `trial,step,x,y,theta,xdot,ydot,thetadot,u1,u2`
 //! (more columns may follow), one row per tick.
+use crate::error::{Error, Result};
 
 use crate::config::Basis;
 use crate::config::learning::NS;
@@ -61,45 +62,41 @@ impl Trajectory {
 }
 
 /// Reads a trajectory CSV; rows of one trial must be consecutive. Errors name the file and row.
-pub fn read_trajectories(path: &Path) -> Result<Vec<Trajectory>, String> {
-    let file =
-        std::fs::File::open(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+pub fn read_trajectories(path: &Path) -> Result<Vec<Trajectory>> {
+    let file = std::fs::File::open(path).map_err(Error::io("read", path))?;
     read_trajectories_from(file, &path.display().to_string())
 }
 
 /// As [`read_trajectories`], from any reader; `origin` names it in messages.
-pub fn read_trajectories_from(
-    reader: impl std::io::Read,
-    origin: &str,
-) -> Result<Vec<Trajectory>, String> {
+pub fn read_trajectories_from(reader: impl std::io::Read, origin: &str) -> Result<Vec<Trajectory>> {
     let mut rdr = csv::ReaderBuilder::new()
         .has_headers(true)
         .trim(csv::Trim::All)
         .from_reader(reader);
-    let header = rdr.headers().map_err(|e| format!("{origin}: {e}"))?.clone();
+    let header = rdr.headers().map_err(|e| Error::parse(origin, e))?.clone();
     let got: Vec<&str> = header.iter().take(TRAJECTORY_COLUMNS.len()).collect();
     if got != TRAJECTORY_COLUMNS {
-        return Err(format!(
+        return Err(Error::config(format!(
             "{origin}: the header must start with `{}` (SPEC section 10), found `{}`",
             TRAJECTORY_COLUMNS.join(","),
             header.iter().collect::<Vec<_>>().join(",")
-        ));
+        )));
     }
     let mut out: Vec<Trajectory> = Vec::new();
     let mut seen = std::collections::HashSet::new();
     for (row, rec) in rdr.deserialize::<TrajectoryRow>().enumerate() {
         let line = row + 2;
-        let r = rec.map_err(|e| row_error(origin, line, &header, &e))?;
+        let r = rec.map_err(|e| Error::refused(row_error(origin, line, &header, &e)))?;
         let (trial, x, u) = (
             r.trial,
             [r.x, r.y, r.theta, r.xdot, r.ydot, r.thetadot],
             [r.u1, r.u2],
         );
         if let Some(i) = x.iter().chain(&u).position(|v| !v.is_finite()) {
-            return Err(format!(
+            return Err(Error::config(format!(
                 "{origin}: line {line}: column `{}` is not finite",
                 TRAJECTORY_COLUMNS[2 + i]
-            ));
+            )));
         }
         match out.last_mut() {
             Some(t) if t.trial == trial => {
@@ -108,9 +105,9 @@ pub fn read_trajectories_from(
             }
             _ => {
                 if !seen.insert(trial) {
-                    return Err(format!(
+                    return Err(Error::config(format!(
                         "{origin}: line {line}: rows of trial {trial} are not consecutive"
-                    ));
+                    )));
                 }
                 out.push(Trajectory {
                     trial,
@@ -121,7 +118,7 @@ pub fn read_trajectories_from(
         }
     }
     if out.is_empty() {
-        return Err(format!("{origin}: no data rows"));
+        return Err(Error::config(format!("{origin}: no data rows")));
     }
     Ok(out)
 }
@@ -168,17 +165,21 @@ mod tests {
         assert_eq!(t[0].len(), 2);
         assert_eq!(t[1].x[0][0], 5.0);
         let err = read_trajectories_from("a,b\n1,2\n".as_bytes(), "mem").unwrap_err();
-        assert!(err.contains("header"), "{err}");
+        assert!(err.to_string().contains("header"), "{err}");
         let err = read_trajectories_from(
             "trial,step,x,y,theta,xdot,ydot,thetadot,u1,u2\n0,0,1,zz,0,0,0,0,0,0\n".as_bytes(),
             "mem",
         )
         .unwrap_err();
-        assert!(err.contains("line 2") && err.contains("`y`"), "{err}");
+        assert!(
+            err.to_string().contains("line 2") && err.to_string().contains("`y`"),
+            "{err}"
+        );
         let text = "trial,step,x,y,theta,xdot,ydot,thetadot,u1,u2\n0,0,1,2,0,0,0,0,0,0\n1,0,1,2,0,0,0,0,0,0\n0,1,1,2,0,0,0,0,0,0\n";
         assert!(
             read_trajectories_from(text.as_bytes(), "mem")
                 .unwrap_err()
+                .to_string()
                 .contains("consecutive")
         );
     }

@@ -1,4 +1,5 @@
 //! Koopman model files (RON): what `mbsc fit` writes and the conditions load.
+use crate::error::{Error, Result};
 
 use super::data::Trajectory;
 use super::koopman::{Koopman, fit_trajectories};
@@ -43,7 +44,7 @@ impl ModelSource {
     /// Refuses a run whose expert model is not the one the record at `record` (a `study.ron`,
     /// `power.ron` or `calibrate.ron` already there) names, with both files and hashes.
     /// Nothing to check when there is no record yet, or it names no model.
-    pub fn check_recorded(&self, record: &Path, shown: &str) -> Result<(), String> {
+    pub fn check_recorded(&self, record: &Path, shown: &str) -> Result<()> {
         #[derive(Deserialize)]
         struct Recorded {
             expert_model: ModelSource,
@@ -57,11 +58,11 @@ impl ModelSource {
         if old.expert_model == *self {
             return Ok(());
         }
-        Err(format!(
+        Err(Error::config(format!(
             "{} holds runs flown with the expert model {}; this run's is {shown}, {self}. Recorded data is never overwritten: resume with the same model file, or choose a new --out",
             record.parent().unwrap_or(record).display(),
             old.expert_model
-        ))
+        )))
     }
 }
 
@@ -109,22 +110,24 @@ fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
         .collect()
 }
 
-fn matrix(name: &str, rows: &[Vec<f64>], n: usize) -> Result<DMatrix<f64>, String> {
+fn matrix(name: &str, rows: &[Vec<f64>], n: usize) -> Result<DMatrix<f64>> {
     if rows.len() != n {
-        return Err(format!(
+        return Err(Error::config(format!(
             "`{name}` has {} rows, the basis needs {n}",
             rows.len()
-        ));
+        )));
     }
     for (i, r) in rows.iter().enumerate() {
         if r.len() != n {
-            return Err(format!(
+            return Err(Error::config(format!(
                 "`{name}` row {i} has {} entries, the basis needs {n}",
                 r.len()
-            ));
+            )));
         }
         if let Some(j) = r.iter().position(|v| !v.is_finite()) {
-            return Err(format!("`{name}` entry ({i}, {j}) is not finite"));
+            return Err(Error::config(format!(
+                "`{name}` entry ({i}, {j}) is not finite"
+            )));
         }
     }
     Ok(DMatrix::from_fn(n, n, |i, j| rows[i][j]))
@@ -182,22 +185,22 @@ impl LearnedModel {
     }
 
     /// Parses and checks a model: version, shapes for the basis, finite entries.
-    pub fn from_ron_str(text: &str, origin: &str) -> Result<Self, String> {
+    pub fn from_ron_str(text: &str, origin: &str) -> Result<Self> {
         let f: ModelFile = ron::Options::default()
             .from_str(text)
-            .map_err(|e| format!("{origin}: not a model file: {e}"))?;
-        let err = |m: String| format!("{origin}: {m}");
+            .map_err(|e| Error::parse(origin, format!("not a model file: {e}")))?;
+        let err = |e: Error| e.context(origin);
         if f.format_version != MODEL_FORMAT_VERSION {
-            return Err(err(format!(
+            return Err(err(Error::config(format!(
                 "format_version {} is not the supported {MODEL_FORMAT_VERSION}",
                 f.format_version
-            )));
+            ))));
         }
         if !(f.tick_seconds.is_finite() && f.tick_seconds > 0.0) {
-            return Err(err(format!(
+            return Err(err(Error::config(format!(
                 "`tick_seconds` must be > 0 (got {})",
                 f.tick_seconds
-            )));
+            ))));
         }
         let n = f.basis.len();
         let mut model = Koopman::new(f.basis);
@@ -225,43 +228,42 @@ impl LearnedModel {
         })
     }
 
-    pub fn load(path: &Path) -> Result<Self, String> {
+    pub fn load(path: &Path) -> Result<Self> {
         Ok(Self::load_with_source(path)?.0)
     }
 
     /// [`Self::load`], with the file's [`ModelSource`].
-    pub fn load_with_source(path: &Path) -> Result<(Self, ModelSource), String> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("cannot read model {}: {e}", path.display()))?;
+    pub fn load_with_source(path: &Path) -> Result<(Self, ModelSource)> {
+        let text = std::fs::read_to_string(path).map_err(Error::io("read model", path))?;
         let m = Self::from_ron_str(&text, &path.display().to_string())?;
         Ok((m, ModelSource::of(path, text.as_bytes())))
     }
 
     /// [`Self::load`], refusing a model learned at another tick length than `dt`.
-    pub fn load_for_tick(path: &Path, dt: f64) -> Result<Self, String> {
+    pub fn load_for_tick(path: &Path, dt: f64) -> Result<Self> {
         let m = Self::load(path)?;
         m.check_tick(dt, &path.display().to_string())?;
         Ok(m)
     }
 
     /// Refuses a model learned at another tick length than the scene's physics step.
-    pub fn check_tick(&self, dt: f64, origin: &str) -> Result<(), String> {
+    pub fn check_tick(&self, dt: f64, origin: &str) -> Result<()> {
         if (self.tick_seconds - dt).abs() > 1e-9 {
-            return Err(format!(
+            return Err(Error::config(format!(
                 "{origin}: the model was learned at {} s per tick, the scene steps {dt} s per tick",
                 self.tick_seconds
-            ));
+            )));
         }
         Ok(())
     }
 
     /// Refuses a model of another basis than the variant needs.
-    pub fn check_basis(&self, basis: Basis, origin: &str) -> Result<(), String> {
+    pub fn check_basis(&self, basis: Basis, origin: &str) -> Result<()> {
         if self.model.basis != basis {
-            return Err(format!(
+            return Err(Error::config(format!(
                 "{origin}: a {} model, but the variant needs a {basis} one",
                 self.model.basis
-            ));
+            )));
         }
         Ok(())
     }
@@ -301,6 +303,7 @@ mod tests {
         assert!(
             LearnedModel::from_ron_str("{{{", "m.ron")
                 .unwrap_err()
+                .to_string()
                 .contains("not a model file")
         );
         let extra = m
@@ -309,35 +312,44 @@ mod tests {
         assert!(
             LearnedModel::from_ron_str(&extra, "m.ron")
                 .unwrap_err()
+                .to_string()
                 .contains("colour")
         );
         // A nonlinear basis needs 25 x 25 matrices.
         let mut f = file_of(&m);
         f.basis = Basis::Nonlinear;
         let e = LearnedModel::from_ron_str(&text_of(&f), "m.ron").unwrap_err();
-        assert!(e.contains("`k` has 9 rows, the basis needs 25"), "{e}");
+        assert!(
+            e.to_string().contains("`k` has 9 rows, the basis needs 25"),
+            "{e}"
+        );
         // A short row.
         let mut f = file_of(&m);
         f.g[3].pop();
         let e = LearnedModel::from_ron_str(&text_of(&f), "m.ron").unwrap_err();
-        assert!(e.contains("`g` row 3 has 8 entries"), "{e}");
+        assert!(e.to_string().contains("`g` row 3 has 8 entries"), "{e}");
         // A non-finite entry.
         let mut f = file_of(&m);
         f.a[2][5] = f64::NAN;
         let e = LearnedModel::from_ron_str(&text_of(&f), "m.ron").unwrap_err();
-        assert!(e.contains("`a` entry (2, 5) is not finite"), "{e}");
+        assert!(
+            e.to_string().contains("`a` entry (2, 5) is not finite"),
+            "{e}"
+        );
         // A wrong version.
         let mut f = file_of(&m);
         f.format_version = 7;
         assert!(
             LearnedModel::from_ron_str(&text_of(&f), "m.ron")
                 .unwrap_err()
+                .to_string()
                 .contains("format_version 7")
         );
         // A tick mismatch and a basis mismatch.
         assert!(
             m.check_tick(0.1, "m.ron")
                 .unwrap_err()
+                .to_string()
                 .contains("0.02 s per tick")
         );
         assert!(m.check_basis(Basis::Nonlinear, "m.ron").is_err());

@@ -216,14 +216,12 @@ fn rapier_systems() -> ScheduleConfigs<ScheduleSystem> {
                 // moving transform makes this system take the leg's collider mutably every
                 // tick, which marks it modified in Rapier. So it runs on a hand-over's tick
                 // only, when it applies the new parts' components as before.
-                systems::apply_collider_user_changes
-                    .run_if(parts_handed_over),
+                systems::apply_collider_user_changes.run_if(parts_handed_over),
                 systems::apply_initial_rigid_body_impulses,
                 // Likewise for the bodies: the engines set the hull's force in Rapier
                 // themselves (`physics::engines`), and nothing else changes a body's
                 // components after its hand-over.
-                systems::apply_rigid_body_user_changes
-                    .run_if(parts_handed_over),
+                systems::apply_rigid_body_user_changes.run_if(parts_handed_over),
             )
                 .chain()
                 .in_set(RapierBevyComponentApply),

@@ -186,14 +186,22 @@ fn spawn_terrain(commands: &mut Commands, scene: &SceneConfig, points: &[V2], pa
     ));
 }
 
-fn spawn_hull_and_legs(commands: &mut Commands, scene: &SceneConfig, start: &StartDraw, part: Part) {
+fn spawn_hull_and_legs(
+    commands: &mut Commands,
+    scene: &SceneConfig,
+    start: &StartDraw,
+    part: Part,
+) {
     let l = &scene.lander;
     let groups = CollisionGroups::new(LANDER_GROUP, TERRAIN_GROUP);
     let pose = |p: V2, a: f64| {
         Transform::from_xyz(p[0] as f32, p[1] as f32, 0.0)
             .with_rotation(Quat::from_rotation_z(a as f32))
     };
-    let verts: Vec<Vec2> = lander_body::hull_vertices(scene).into_iter().map(v).collect();
+    let verts: Vec<Vec2> = lander_body::hull_vertices(scene)
+        .into_iter()
+        .map(v)
+        .collect();
     // The start force acts during the first step (the engines replace it from the next tick),
     // on the hull's centre of mass as Box2D's `ApplyForceToCenter` does: for the rigid lander
     // that is above the body's centre, so the push also turns it.

@@ -13,6 +13,7 @@
 //! `work/` (the replicates in flight, a few at a time, their sessions flown as one queue of
 //! batches; each removed when it ends), then `power.md`, `power.json` and
 //! the figures once every replicate is there.
+use crate::error::{Error, Result};
 
 use crate::config::{Condition, Named};
 mod online_curve;
@@ -153,8 +154,8 @@ fn verdicts(rows: &[Finding]) -> Vec<Verdict> {
 }
 
 /// Replicate `r`'s study: the largest size, from the replicate's seed, into `work`.
-fn replicate_study(spec: &PowerSpec, r: u32, work: &Path) -> Result<StudySpec, String> {
-    let largest = *spec.sizes.last().ok_or("no sizes")?;
+fn replicate_study(spec: &PowerSpec, r: u32, work: &Path) -> Result<StudySpec> {
+    let largest = *spec.sizes.last().ok_or_else(|| Error::config("no sizes"))?;
     let seed = seed::power_replicate_seed(spec.seed, r);
     Ok(StudySpec::new(
         spec.setup.quiet(),
@@ -165,12 +166,7 @@ fn replicate_study(spec: &PowerSpec, r: u32, work: &Path) -> Result<StudySpec, S
 }
 
 /// Analyses replicate `r`'s study (flown into `work`) at every size, on `threads` threads.
-fn analyse_replicate(
-    spec: &PowerSpec,
-    r: u32,
-    work: &Path,
-    threads: usize,
-) -> Result<Replicate, String> {
+fn analyse_replicate(spec: &PowerSpec, r: u32, work: &Path, threads: usize) -> Result<Replicate> {
     let dirs = participant_dirs(work)?;
     let everyone = read_study(&dirs)?;
     let sizes = analyse_sizes(&everyone, &spec.sizes, &spec.setup.variants, threads)?;
@@ -188,7 +184,7 @@ fn analyse_sizes(
     sizes: &[usize],
     variants: &[crate::config::Variant],
     threads: usize,
-) -> Result<Vec<AtSize>, String> {
+) -> Result<Vec<AtSize>> {
     let slots: Vec<Mutex<Option<AtSize>>> = sizes.iter().map(|_| Mutex::new(None)).collect();
     // The sizes are ascending: the queue takes them from the largest.
     parallel((0..sizes.len()).rev().collect(), threads, |i| {
@@ -229,15 +225,15 @@ struct PowerFile<'a> {
 }
 
 /// Reads a finished replicate's file.
-pub(crate) fn read_replicate(path: &Path) -> Result<Replicate, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
+pub(crate) fn read_replicate(path: &Path) -> Result<Replicate> {
+    let text = std::fs::read_to_string(path).map_err(Error::in_file(path))?;
+    serde_json::from_str(&text).map_err(Error::in_file(path))
 }
 
 /// Runs this shard's replicates that are not done yet, then publishes the summary if every
 /// replicate is there (shards finishing at once agree on it). Returns (replicates run now,
 /// replicates done in all).
-pub(crate) fn run(spec: &PowerSpec) -> crate::Result<(u32, u32)> {
+pub(crate) fn run(spec: &PowerSpec) -> crate::error::Result<(u32, u32)> {
     let setup = &spec.setup;
     let file = PowerFile {
         sizes: &spec.sizes,
@@ -256,8 +252,7 @@ pub(crate) fn run(spec: &PowerSpec) -> crate::Result<(u32, u32)> {
         setup.expert_check(),
     )?;
     let out = folder.out();
-    std::fs::create_dir_all(out.join("replicates"))
-        .map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    std::fs::create_dir_all(out.join("replicates")).map_err(Error::io("create", out))?;
     // A replicate's file is written whole at its end: one on file is done.
     let todo = folder.pending(
         (0..spec.replicates).collect(),
@@ -278,8 +273,7 @@ pub(crate) fn run(spec: &PowerSpec) -> crate::Result<(u32, u32)> {
             let work = work_folder(out, r);
             // A replicate stopped in flight left its study behind: it is run again from the start.
             if work.exists() {
-                std::fs::remove_dir_all(&work)
-                    .map_err(|e| format!("cannot clear {}: {e}", work.display()))?;
+                std::fs::remove_dir_all(&work).map_err(Error::io("clear", &work))?;
             }
             studies.push(replicate_study(spec, r, &work)?);
         }
@@ -288,12 +282,9 @@ pub(crate) fn run(spec: &PowerSpec) -> crate::Result<(u32, u32)> {
         parallel(group.to_vec(), setup.threads, |r| {
             let work = work_folder(out, r);
             let result = analyse_replicate(spec, r, &work, threads)?;
-            let text = serde_json::to_string_pretty(&result).map_err(|e| e.to_string())?;
-            folder
-                .write_result(&replicate_file(out, r), &text)
-                .map_err(|e| e.to_string())?;
-            std::fs::remove_dir_all(&work)
-                .map_err(|e| format!("cannot remove {}: {e}", work.display()))?;
+            let text = serde_json::to_string_pretty(&result).map_err(Error::stopped)?;
+            folder.write_result(&replicate_file(out, r), &text)?;
+            std::fs::remove_dir_all(&work).map_err(Error::io("remove", &work))?;
             bar.inc(1);
             Ok(())
         })?;

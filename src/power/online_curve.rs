@@ -4,6 +4,7 @@
 //! It also holds the two small helpers the power tables share (`quantile`, `pct`).
 
 use crate::analysis::report::OnlineCurve;
+use crate::analysis::stats::{percent, quantile};
 use serde::Serialize;
 use std::fmt::Write;
 
@@ -32,10 +33,17 @@ impl OnlineAtSize {
         let n = curves.iter().map(|c| c.success_by_trial.len()).max()?;
         let studies = curves.len();
         let mean_at = |k: usize| {
-            let v: Vec<f64> = curves.iter().filter_map(|c| c.success_by_trial.get(k).copied()).collect();
+            let v: Vec<f64> = curves
+                .iter()
+                .filter_map(|c| c.success_by_trial.get(k).copied())
+                .collect();
             v.iter().sum::<f64>() / v.len().max(1) as f64
         };
-        let mut reach: Vec<f64> = curves.iter().filter_map(|c| c.reaches_at).map(|t| t as f64).collect();
+        let mut reach: Vec<f64> = curves
+            .iter()
+            .filter_map(|c| c.reaches_at)
+            .map(|t| t as f64)
+            .collect();
         reach.sort_by(f64::total_cmp);
         Some(Self {
             participants,
@@ -43,7 +51,13 @@ impl OnlineAtSize {
             success_by_trial: (0..n).map(mean_at).collect(),
             offline_level: curves.iter().map(|c| c.offline_level).sum::<f64>() / studies as f64,
             reached_by_trial: (1..=n)
-                .map(|t| curves.iter().filter(|c| c.reaches_at.is_some_and(|r| r <= t)).count() as f64 / studies as f64)
+                .map(|t| {
+                    curves
+                        .iter()
+                        .filter(|c| c.reaches_at.is_some_and(|r| r <= t))
+                        .count() as f64
+                        / studies as f64
+                })
                 .collect(),
             median_reach: quantile(&reach, 0.5),
             never: studies - reach.len(),
@@ -57,9 +71,15 @@ pub(super) fn markdown(online: &[OnlineAtSize]) -> String {
     let Some(n) = online.iter().map(|o| o.success_by_trial.len()).max() else {
         return String::new();
     };
-    let mut md = String::from("## Online's success by trial (the main variant)\n\nPer trial within Online: the share of participants succeeding (the mean over the studies), and the share of studies whose 3-trial mean of it has reached their offline Koopman conditions' success by that trial (the paper: \"by around trial 7\"; the seventh-trial finding holds when it first does at trials 5-9).\n\n| trial within Online |");
+    let mut md = String::from(
+        "## Online's success by trial (the main variant)\n\nPer trial within Online: the share of participants succeeding (the mean over the studies), and the share of studies whose 3-trial mean of it has reached their offline Koopman conditions' success by that trial (the paper: \"by around trial 7\"; the seventh-trial finding holds when it first does at trials 5-9).\n\n| trial within Online |",
+    );
     for o in online {
-        let _ = write!(md, " {0} participants: success | {0}: reached |", o.participants);
+        let _ = write!(
+            md,
+            " {0} participants: success | {0}: reached |",
+            o.participants
+        );
     }
     md += "\n| --- |";
     for _ in online {
@@ -70,7 +90,10 @@ pub(super) fn markdown(online: &[OnlineAtSize]) -> String {
         let _ = write!(md, "| {} |", k + 1);
         for o in online {
             let cell = |v: &[f64]| v.get(k).map_or("-".to_string(), |x| format!("{x:.2}"));
-            let reached = o.reached_by_trial.get(k).map_or("-".to_string(), |x| pct(*x));
+            let reached = o
+                .reached_by_trial
+                .get(k)
+                .map_or("-".to_string(), |x| percent(*x, 0));
             let _ = write!(md, " {} | {} |", cell(&o.success_by_trial), reached);
         }
         md += "\n";
@@ -81,23 +104,11 @@ pub(super) fn markdown(online: &[OnlineAtSize]) -> String {
     }
     md += "\n| first reached (median) |";
     for o in online {
-        let m = o.median_reach.map_or("-".to_string(), |m| format!("trial {m:.0}"));
+        let m = o
+            .median_reach
+            .map_or("-".to_string(), |m| format!("trial {m:.0}"));
         let _ = write!(md, " {m} | never in {} of {} |", o.never, o.studies);
     }
     md += "\n\n";
     md
-}
-
-/// The `q` quantile of sorted `v` (linear between order statistics).
-pub(super) fn quantile(v: &[f64], q: f64) -> Option<f64> {
-    if v.is_empty() {
-        return None;
-    }
-    let pos = q * (v.len() - 1) as f64;
-    let (lo, hi) = (pos.floor() as usize, pos.ceil() as usize);
-    Some(v[lo] + (v[hi] - v[lo]) * (pos - lo as f64))
-}
-
-pub(super) fn pct(x: f64) -> String {
-    format!("{:.0}%", 100.0 * x)
 }

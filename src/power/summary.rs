@@ -3,15 +3,17 @@
 //! with its 95% Wilson interval; the effect sizes' median and quartiles; one power curve per
 //! finding (a figure per family of tests, the 80% line drawn). It depends only on the replicates'
 //! files, so shards run in any order give byte-identical tables.
+use crate::error::{Error, Result};
 
+use super::online_curve::OnlineAtSize;
 use super::{Replicate, read_replicate, replicate_file};
-use crate::calibrate::summary::targets_table;
 use crate::analysis::plots;
-use super::online_curve::{OnlineAtSize, pct, quantile};
 use crate::analysis::report::{FindingId, OnlineCurve};
 use crate::analysis::stats::wilson_95;
+use crate::analysis::stats::{percent, quantile};
 use crate::analysis::targets::Targets;
 use crate::bookkeeping::files::write_new_file;
+use crate::calibrate::summary::targets_table;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Write;
@@ -64,8 +66,6 @@ pub(crate) struct PowerFile {
     /// Per size, Online's learning curve over the studies (the main variant).
     pub(crate) online: Vec<OnlineAtSize>,
 }
-
-
 
 /// The power table from the replicates.
 pub(crate) fn tabulate(reps: &[Replicate], sizes: &[usize]) -> PowerFile {
@@ -149,8 +149,10 @@ pub(crate) fn tabulate(reps: &[Replicate], sizes: &[usize]) -> PowerFile {
         .iter()
         .enumerate()
         .filter_map(|(k, &size)| {
-            let curves: Vec<&OnlineCurve> =
-                reps.iter().filter_map(|r| r.sizes.get(k)?.online.as_ref()).collect();
+            let curves: Vec<&OnlineCurve> = reps
+                .iter()
+                .filter_map(|r| r.sizes.get(k)?.online.as_ref())
+                .collect();
             OnlineAtSize::of(size, &curves)
         })
         .collect();
@@ -164,13 +166,17 @@ pub(crate) fn tabulate(reps: &[Replicate], sizes: &[usize]) -> PowerFile {
     }
 }
 
-
 /// `81% [72%, 87%]`, saying when the test could not be computed in some studies.
 fn cell_text(c: &PowerCell, replicates: u32) -> String {
     if c.computed == 0 {
         return "cannot be computed".into();
     }
-    let mut s = format!("{} [{}, {}]", pct(c.power), pct(c.ci95.0), pct(c.ci95.1));
+    let mut s = format!(
+        "{} [{}, {}]",
+        percent(c.power, 0),
+        percent(c.ci95.0, 0),
+        percent(c.ci95.1, 0)
+    );
     if c.computed < replicates {
         s += &format!(" (computable in {} of {replicates})", c.computed);
     }
@@ -188,7 +194,10 @@ fn with_notes(md: &str, notes: &[String]) -> String {
         return md.to_string();
     }
     let (title, rest) = md.split_once("\n\n").unwrap_or((md, ""));
-    let lines: String = notes.iter().map(|n| format!("**Note: {n}.**\n\n")).collect();
+    let lines: String = notes
+        .iter()
+        .map(|n| format!("**Note: {n}.**\n\n"))
+        .collect();
     format!("{title}\n\n{lines}{rest}")
 }
 
@@ -241,7 +250,7 @@ pub(crate) fn markdown(p: &PowerFile) -> String {
                 format!(
                     "with {} participants in {} of studies",
                     c.participants,
-                    pct(c.power)
+                    percent(c.power, 0)
                 )
             })
             .collect();
@@ -285,7 +294,6 @@ pub(crate) fn markdown(p: &PowerFile) -> String {
     md
 }
 
-
 /// The figure a finding's curve goes in: its test family ("Success", "Ergodicity, all
 /// trajectories", ...: [`crate::analysis::report::Claim::family`]); a few curves to a figure.
 fn family_of(f: &FindingPower) -> String {
@@ -323,7 +331,7 @@ pub(crate) fn write(
     sizes: &[usize],
     replicates: u32,
     notes: &[String],
-) -> Result<(), String> {
+) -> Result<()> {
     let reps: Vec<Replicate> = (0..replicates)
         .map(|r| read_replicate(&replicate_file(out, r)))
         .collect::<Result<_, _>>()?;
@@ -350,7 +358,7 @@ pub(crate) fn write(
             "80% power".into(),
             vec![(lo, TARGET_POWER), (hi, TARGET_POWER)],
         ));
-        plots::lines(
+        plots::line_chart(
             &dir.join(figure_name(&family)),
             &format!("Power: {family}"),
             "participants",
@@ -360,7 +368,7 @@ pub(crate) fn write(
     }
     write_new_file(
         &dir.join("power.json"),
-        &serde_json::to_string_pretty(&p).map_err(|e| e.to_string())?,
+        &serde_json::to_string_pretty(&p).map_err(Error::stopped)?,
     )?;
     write_new_file(&dir.join(SUMMARY_LAST), &with_notes(&markdown(&p), notes))
 }
@@ -428,7 +436,9 @@ mod tests {
         assert_eq!(e[1].q1, Some(28.0));
         let md = markdown(&p);
         assert!(
-            md.contains("| Efficacy | Success: the condition has an effect (nonlinear) | p < 0.01 | 50% ["),
+            md.contains(
+                "| Efficacy | Success: the condition has an effect (nonlinear) | p < 0.01 | 50% ["
+            ),
             "{md}"
         );
         assert!(

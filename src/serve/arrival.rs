@@ -10,8 +10,8 @@ use super::refusal::Refusal;
 use super::store::{Store, new_token, now_secs};
 use super::study::Ending;
 use crate::config::Variant;
-use crate::experiment::web_record::{Consent, DeviceReport, PlatformIds};
 use crate::experiment::participant_folder::check_participant_id;
+use crate::experiment::web_record::{Consent, DeviceReport, PlatformIds};
 use crate::session::recording::{self, RemotePlan};
 use serde::{Deserialize, Serialize};
 
@@ -44,7 +44,7 @@ pub enum Arrival {
 impl Store {
     /// `id`'s record, checked (a bad ID is refused).
     fn known(&self, id: &str) -> Result<Option<Contact>, Refusal> {
-        check_participant_id(id).map_err(|e| Refusal::new(400, e))?;
+        check_participant_id(id)?;
         Ok(self.contact(id))
     }
 
@@ -115,7 +115,7 @@ impl Store {
         page: &PageStart,
     ) -> Result<(String, RemotePlan), Refusal> {
         let known = self.known(id)?;
-        page.platform.check().map_err(|e| Refusal::new(400, e))?;
+        page.platform.check()?;
         let lock = self.lock(id);
         let mut ledger = lock.lock().unwrap_or_else(|p| p.into_inner());
         self.load_ledger(id, &mut ledger)?;
@@ -192,7 +192,10 @@ impl Store {
         let _one_at_a_time = self.arrivals.lock().unwrap_or_else(|p| p.into_inner());
         // One whose token the experimenter cleared (to go on from another browser) keeps their
         // place and row.
-        let kept = prior.as_ref().filter(|c| c.standing == Standing::Taking).and_then(|c| c.row);
+        let kept = prior
+            .as_ref()
+            .filter(|c| c.standing == Standing::Taking)
+            .and_then(|c| c.row);
         let row = match kept {
             Some(r) => r,
             None => self.place_left()?,

@@ -10,6 +10,7 @@ use crate::bookkeeping::lines::{parse_line, parse_lines};
 use crate::bookkeeping::log::{STARTED_FILE, STEPS_FILE, StepRow, TRIALS_FILE, TrialRow};
 use crate::bookkeeping::outbox::ItemKey;
 use crate::bookkeeping::writer::RunWriter;
+use crate::error::Error;
 use crate::experiment::ParticipantFolder;
 use crate::experiment::ParticipantRecord;
 use crate::experiment::participant_folder::RECORD;
@@ -45,7 +46,7 @@ impl Change<'_> {
             len,
             hash: self.hash.to_string(),
         };
-        line.append_to(&self.ledger_file)
+        Ok(line.append_to(&self.ledger_file)?)
     }
 
     fn bad(&self, e: impl std::fmt::Display) -> Refusal {
@@ -53,16 +54,24 @@ impl Change<'_> {
     }
 
     fn opened(&self, run: &str) -> Result<(), Refusal> {
-        if self.ledger.done.contains_key(&ItemKey::Open { run: run.to_string() }) {
+        if self.ledger.done.contains_key(&ItemKey::Open {
+            run: run.to_string(),
+        }) {
             Ok(())
         } else {
-            Err(Refusal::new(409, format!("{}: run {run} was not opened first", self.key)))
+            Err(Refusal::new(
+                409,
+                format!("{}: run {run} was not opened first", self.key),
+            ))
         }
     }
 
     fn not_ended(&self, run: &str, trial: u32) -> Result<(), Refusal> {
         if self.ledger.ended.contains(&(run.to_string(), trial)) {
-            Err(Refusal::new(409, format!("{}: trial {trial} of {run} has ended", self.key)))
+            Err(Refusal::new(
+                409,
+                format!("{}: trial {trial} of {run} has ended", self.key),
+            ))
         } else {
             Ok(())
         }
@@ -70,7 +79,11 @@ impl Change<'_> {
 
     /// The ticks the server has of trial `trial` of `run`.
     fn ticks_of(&self, run: &str, trial: u32) -> u32 {
-        self.ledger.ticks.get(&(run.to_string(), trial)).copied().unwrap_or(0)
+        self.ledger
+            .ticks
+            .get(&(run.to_string(), trial))
+            .copied()
+            .unwrap_or(0)
     }
 
     /// Appends `bytes` to the run folder's `file`, its length noted first.
@@ -81,7 +94,7 @@ impl Change<'_> {
             .map_err(|e| Refusal::new(409, format!("{}: {target}: {e}", self.key)))?
             .len();
         self.begin(&target, len as i64)?;
-        append(&path, bytes)
+        Ok(append(&path, bytes)?)
     }
 
     /// `rel`, a folder or file this upload creates inside the participant's: refused (409) if
@@ -91,7 +104,10 @@ impl Change<'_> {
         if path.exists() {
             return Err(Refusal::new(
                 409,
-                format!("{}: {}/{rel} exists already; recorded data is never overwritten", self.key, self.id),
+                format!(
+                    "{}: {}/{rel} exists already; recorded data is never overwritten",
+                    self.key, self.id
+                ),
             ));
         }
         self.begin(rel, -1)?;
@@ -101,7 +117,7 @@ impl Change<'_> {
     /// A run folder with its (empty) tables.
     pub(super) fn open(&self, run: &str) -> Result<u32, Refusal> {
         let path = self.create(run)?;
-        RunWriter::create_for_person(&path).map_err(|e| Refusal::new(500, e))?;
+        RunWriter::create_for_person(&path)?;
         Ok(0)
     }
 
@@ -119,14 +135,23 @@ impl Change<'_> {
 
     /// Ticks `from`, `from + 1`, ... of a trial: lines of `steps.csv`, numbered on from the
     /// ticks the server has.
-    pub(super) fn steps(&self, run: &str, trial: u32, from: u32, lines: &str) -> Result<u32, Refusal> {
+    pub(super) fn steps(
+        &self,
+        run: &str,
+        trial: u32,
+        from: u32,
+        lines: &str,
+    ) -> Result<u32, Refusal> {
         self.opened(run)?;
         self.not_ended(run, trial)?;
         let have = self.ticks_of(run, trial);
         if from != have {
             return Err(Refusal::new(
                 409,
-                format!("{}: ticks from {from} sent, the server has {have} of trial {trial}", self.key),
+                format!(
+                    "{}: ticks from {from} sent, the server has {have} of trial {trial}",
+                    self.key
+                ),
             ));
         }
         let rows: Vec<StepRow<f64>> = parse_lines(lines).map_err(|e| self.bad(e))?;
@@ -158,7 +183,10 @@ impl Change<'_> {
             return Err(self.bad(format!("the row is trial {}'s", r.trial)));
         }
         if r.ticks != have {
-            return Err(self.bad(format!("the row says {} ticks; the server has {have}", r.ticks)));
+            return Err(self.bad(format!(
+                "the row says {} ticks; the server has {have}",
+                r.ticks
+            )));
         }
         self.append(run, TRIALS_FILE, row.as_bytes())?;
         Ok(0)
@@ -171,7 +199,10 @@ impl Change<'_> {
                 if r.participant.as_deref() == Some(self.id) {
                     Ok(())
                 } else {
-                    Err(format!("it is not participant {}'s record", self.id))
+                    Err(Error::refused(format!(
+                        "it is not participant {}'s record",
+                        self.id
+                    )))
                 }
             })
         } else {
@@ -179,7 +210,7 @@ impl Change<'_> {
         };
         check.map_err(|e| self.bad(e))?;
         let full = self.create(path)?;
-        crate::bookkeeping::files::write_new_file(&full, text).map_err(|e| Refusal::new(500, e))?;
+        crate::bookkeeping::files::write_new_file(&full, text)?;
         if let Ok(f) = fs::File::open(&full) {
             let _ = f.sync_all();
         }
@@ -190,10 +221,13 @@ impl Change<'_> {
     pub(super) fn set_aside(&self, part: &str) -> Result<u32, Refusal> {
         let folder = &self.folder;
         if !folder.part(part).exists() {
-            return Err(Refusal::new(409, format!("{}: {} has no {part} to set aside", self.key, self.id)));
+            return Err(Refusal::new(
+                409,
+                format!("{}: {} has no {part} to set aside", self.key, self.id),
+            ));
         }
         self.begin(part, -1)?;
-        folder.set_aside(part).map_err(|e| Refusal::new(500, e))?;
+        folder.set_aside(part)?;
         sync_dir(folder.dir());
         Ok(0)
     }

@@ -12,7 +12,12 @@ use axum::http::request::Parts;
 use serde::Deserialize;
 
 /// A key in `param=` or the `x-mbsc-PARAM` header, checked against `expected`.
-fn keyed<'a>(parts: &Parts, param: &str, expected: &'a str, whose: &str) -> Result<&'a str, Refusal> {
+fn keyed<'a>(
+    parts: &Parts,
+    param: &str,
+    expected: &'a str,
+    whose: &str,
+) -> Result<&'a str, Refusal> {
     #[derive(Deserialize)]
     struct Keys {
         study: Option<String>,
@@ -56,7 +61,8 @@ impl FromRequestParts<Shared> for ExperimenterKey {
     type Rejection = Refusal;
 
     async fn from_request_parts(parts: &mut Parts, app: &Shared) -> Result<Self, Refusal> {
-        keyed(parts, "key", &app.cfg.experimenter_key, "experimenter's").map(|k| ExperimenterKey(k.to_string()))
+        keyed(parts, "key", &app.cfg.experimenter_key, "experimenter's")
+            .map(|k| ExperimenterKey(k.to_string()))
     }
 }
 
@@ -85,9 +91,18 @@ impl<T: serde::de::DeserializeOwned, S: Send + Sync> FromRequest<S> for JsonBody
             .await
             .map_err(|e| Refusal::new(e.status().as_u16(), e.body_text()))?;
         let body: &[u8] = if body.is_empty() { b"{}" } else { &body };
-        serde_json::from_slice(body)
-            .map(JsonBody)
-            .map_err(|e| Refusal::new(400, format!("the body ({}): {e}", std::any::type_name::<T>().rsplit("::").next().unwrap_or("JSON"))))
+        serde_json::from_slice(body).map(JsonBody).map_err(|e| {
+            Refusal::new(
+                400,
+                format!(
+                    "the body ({}): {e}",
+                    std::any::type_name::<T>()
+                        .rsplit("::")
+                        .next()
+                        .unwrap_or("JSON")
+                ),
+            )
+        })
     }
 }
 
@@ -123,7 +138,10 @@ impl Visit {
             Some(v) => <Variant as crate::config::Named>::parse(v).ok_or_else(|| {
                 Refusal::new(
                     400,
-                    format!("variant `{v}`: one of {}", <Variant as crate::config::Named>::names()),
+                    format!(
+                        "variant `{v}`: one of {}",
+                        <Variant as crate::config::Named>::names()
+                    ),
                 )
             }),
         }

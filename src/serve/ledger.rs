@@ -11,8 +11,8 @@
 //! What they add up to ([`Ledger`]): each upload's content hash, the ticks received per
 //! trial, the trials ended, and the bound's counts.
 
-use super::refusal::{Refusal, io};
 use crate::bookkeeping::outbox::ItemKey;
+use crate::error::Error;
 use std::collections::{HashMap, HashSet};
 use std::path::Path;
 
@@ -40,31 +40,57 @@ impl Line {
     /// The line as the file holds it, with its newline.
     pub(super) fn to_csv(&self) -> String {
         let fields: Vec<String> = match self {
-            Line::Begin { key, target, len, hash } => {
-                vec!["begin".into(), key.to_string(), target.clone(), len.to_string(), hash.clone()]
+            Line::Begin {
+                key,
+                target,
+                len,
+                hash,
+            } => {
+                vec![
+                    "begin".into(),
+                    key.to_string(),
+                    target.clone(),
+                    len.to_string(),
+                    hash.clone(),
+                ]
             }
-            Line::Done { key, hash, ticks, bytes } => {
-                vec!["done".into(), key.to_string(), hash.clone(), ticks.to_string(), bytes.to_string()]
+            Line::Done {
+                key,
+                hash,
+                ticks,
+                bytes,
+            } => {
+                vec![
+                    "done".into(),
+                    key.to_string(),
+                    hash.clone(),
+                    ticks.to_string(),
+                    bytes.to_string(),
+                ]
             }
             Line::Void { key } => vec!["void".into(), key.to_string()],
         };
-        let mut w = csv::WriterBuilder::new().has_headers(false).flexible(true).from_writer(Vec::new());
-        w.write_record(&fields).expect("a ledger line writes to memory");
+        let mut w = csv::WriterBuilder::new()
+            .has_headers(false)
+            .flexible(true)
+            .from_writer(Vec::new());
+        w.write_record(&fields)
+            .expect("a ledger line writes to memory");
         String::from_utf8(w.into_inner().expect("a ledger line writes to memory"))
             .expect("a ledger line is UTF-8")
     }
 
     /// Appends the line to ledger file `path`, synced before it returns.
-    pub(super) fn append_to(&self, path: &Path) -> Result<(), Refusal> {
+    pub(super) fn append_to(&self, path: &Path) -> crate::error::Result<()> {
         use std::io::Write;
         let mut f = std::fs::OpenOptions::new()
             .create(true)
             .append(true)
             .open(path)
-            .map_err(|e| io(&path.display().to_string(), e))?;
+            .map_err(Error::io("open", path))?;
         f.write_all(self.to_csv().as_bytes())
             .and_then(|()| f.sync_data())
-            .map_err(|e| io(&path.display().to_string(), e))
+            .map_err(Error::io("append to", path))
     }
 
     /// Every whole line of a ledger's text; a line that does not read (a cut last line, the
@@ -124,7 +150,12 @@ impl Ledger {
         for line in lines {
             match line {
                 Line::Begin { .. } => open = Some(line.clone()),
-                Line::Done { key, hash, ticks, bytes } => {
+                Line::Done {
+                    key,
+                    hash,
+                    ticks,
+                    bytes,
+                } => {
                     open = None;
                     ledger.note_done(key, hash, *ticks, *bytes);
                 }
@@ -151,8 +182,10 @@ impl Ledger {
             // The part moved aside with everything uploaded to it: its restart uploads to a
             // new folder of the same name, trial numbers from the first again.
             ItemKey::Aside { part, .. } => {
-                self.done
-                    .retain(|k, _| matches!(k, ItemKey::Aside { .. } | ItemKey::File { .. }) || k.run() != Some(part));
+                self.done.retain(|k, _| {
+                    matches!(k, ItemKey::Aside { .. } | ItemKey::File { .. })
+                        || k.run() != Some(part)
+                });
                 self.ticks.retain(|(run, _), _| run != part);
                 self.ended.retain(|(run, _)| run != part);
             }
@@ -170,18 +203,58 @@ mod tests {
     fn a_ledgers_lines_read_back_and_add_up() {
         let key = |k: &str| k.parse::<ItemKey>().unwrap();
         let lines = [
-            Line::Begin { key: key("open/intro"), target: INTRO.into(), len: -1, hash: "h0".into() },
-            Line::Done { key: key("open/intro"), hash: "h0".into(), ticks: 0, bytes: 0 },
-            Line::Done { key: key("started/intro/0"), hash: "h1".into(), ticks: 0, bytes: 90 },
-            Line::Done { key: key("steps/intro/0/0"), hash: "h2".into(), ticks: 60, bytes: 6000 },
-            Line::Done { key: key("steps/intro/0/60"), hash: "h3".into(), ticks: 20, bytes: 2000 },
-            Line::Done { key: key("trial/intro/0"), hash: "h4".into(), ticks: 0, bytes: 100 },
-            Line::Begin { key: key("file/participant.ron"), target: RECORD.into(), len: -1, hash: "h5".into() },
+            Line::Begin {
+                key: key("open/intro"),
+                target: INTRO.into(),
+                len: -1,
+                hash: "h0".into(),
+            },
+            Line::Done {
+                key: key("open/intro"),
+                hash: "h0".into(),
+                ticks: 0,
+                bytes: 0,
+            },
+            Line::Done {
+                key: key("started/intro/0"),
+                hash: "h1".into(),
+                ticks: 0,
+                bytes: 90,
+            },
+            Line::Done {
+                key: key("steps/intro/0/0"),
+                hash: "h2".into(),
+                ticks: 60,
+                bytes: 6000,
+            },
+            Line::Done {
+                key: key("steps/intro/0/60"),
+                hash: "h3".into(),
+                ticks: 20,
+                bytes: 2000,
+            },
+            Line::Done {
+                key: key("trial/intro/0"),
+                hash: "h4".into(),
+                ticks: 0,
+                bytes: 100,
+            },
+            Line::Begin {
+                key: key("file/participant.ron"),
+                target: RECORD.into(),
+                len: -1,
+                hash: "h5".into(),
+            },
         ];
         let text: String = lines.iter().map(Line::to_csv).collect();
-        assert!(text.starts_with("begin,open/intro,intro,-1,h0\ndone,open/intro,h0,0,0\n"), "{text}");
+        assert!(
+            text.starts_with("begin,open/intro,intro,-1,h0\ndone,open/intro,h0,0,0\n"),
+            "{text}"
+        );
         // A cut last line is left out; an old `done` without its bytes still reads.
-        let read = Line::read_all(&format!("{text}done,trial/intro/1,h6,0,0\ndone,steps/intro/1/0,h7,4\ndone,tri"));
+        let read = Line::read_all(&format!(
+            "{text}done,trial/intro/1,h6,0,0\ndone,steps/intro/1/0,h7,4\ndone,tri"
+        ));
         assert_eq!(&read[..lines.len()], &lines[..]);
         assert_eq!(read.len(), lines.len() + 2);
         let (ledger, open) = Ledger::of(&read[..lines.len()]);
@@ -192,7 +265,11 @@ mod tests {
         // Set aside: the part's uploads are forgotten, the count of trials started is not.
         let mut ledger = ledger;
         ledger.note_done(&key("aside/intro/a1"), "h8", 0, 0);
-        assert!(!ledger.done.contains_key(&key("open/intro")) && ledger.ticks.is_empty() && ledger.ended.is_empty());
+        assert!(
+            !ledger.done.contains_key(&key("open/intro"))
+                && ledger.ticks.is_empty()
+                && ledger.ended.is_empty()
+        );
         assert_eq!(ledger.started, 1);
     }
 }

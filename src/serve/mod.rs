@@ -9,6 +9,7 @@
 //! is an HTTP status with a one-line JSON `error` (and, when it ends a participant's visit,
 //! the study's link for that ending), and one line on the server's standard error, both made
 //! in one layer (`refusals`); the server keeps serving.
+use crate::error::{Error, Result};
 
 pub mod arrival;
 pub mod budget;
@@ -24,17 +25,18 @@ pub mod study;
 
 use crate::bookkeeping::outbox::Item;
 use crate::config::{SceneConfig, Variant};
+use crate::experiment::participant_folder::CheckedUpload;
+use arrival::{Arrival, PageStart};
 use axum::extract::{DefaultBodyLimit, Request, State};
 use axum::middleware::Next;
 use axum::response::{Html, IntoResponse, Redirect, Response};
 use axum::routing::{get, post};
 use axum::{Json, Router};
+use extract::{ExperimenterKey, JsonBody, Params, StudyKey, Visit};
+use refusal::Refusal;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use arrival::{Arrival, PageStart};
-use extract::{ExperimenterKey, JsonBody, Params, StudyKey, Visit};
-use refusal::Refusal;
 use store::{Rules, Store};
 pub use study::{ConsentText, Ending, StudyConfig};
 
@@ -118,7 +120,11 @@ async fn blocking<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> 
 }
 
 /// `GET /api/study`: how the page opens for the participant.
-async fn study_info(State(app): State<Shared>, _: StudyKey, Params(v): Params<Visit>) -> Result<Json<StudyAnswer>, Refusal> {
+async fn study_info(
+    State(app): State<Shared>,
+    _: StudyKey,
+    Params(v): Params<Visit>,
+) -> Result<Json<StudyAnswer>, Refusal> {
     let (id, token) = (v.participant.clone(), v.token());
     let a = app.clone();
     let arrival = blocking(move || a.store.arrival(&id, token.as_deref())).await??;
@@ -139,11 +145,15 @@ async fn start(
 ) -> Result<Json<StartAnswer>, Refusal> {
     let variant = v.variant(&app)?;
     if v.pilot.is_some() && !app.cfg.test_options {
-        return Err(Refusal::new(403, "`pilot=` is a test option, and this study does not allow it"));
+        return Err(Refusal::new(
+            403,
+            "`pilot=` is a test option, and this study does not allow it",
+        ));
     }
     let (id, token) = (v.participant.clone(), v.token());
     let a = app.clone();
-    let (token, plan) = blocking(move || a.store.start(&id, variant, token.as_deref(), &page)).await??;
+    let (token, plan) =
+        blocking(move || a.store.start(&id, variant, token.as_deref(), &page)).await??;
     Ok(Json(StartAnswer {
         token,
         plan,
@@ -191,7 +201,11 @@ async fn refused(
 }
 
 /// `GET /api/finish`: the completion link, once the server holds the whole session.
-async fn finish(State(app): State<Shared>, _: StudyKey, Params(v): Params<Visit>) -> Result<Json<EndAnswer>, Refusal> {
+async fn finish(
+    State(app): State<Shared>,
+    _: StudyKey,
+    Params(v): Params<Visit>,
+) -> Result<Json<EndAnswer>, Refusal> {
     let token = v.needed_token()?;
     let a = app.clone();
     blocking(move || a.store.finish(&v.participant, &token)).await??;
@@ -229,7 +243,8 @@ enum Upload {
 }
 
 impl Upload {
-    fn items(self) -> Result<Vec<Item>, Refusal> {
+    /// The items, each checked to stay inside the participant's folder, before any is applied.
+    fn items(self) -> Result<Vec<CheckedUpload>, Refusal> {
         let items = match self {
             Upload::Many(v) => v,
             Upload::One(i) => vec![i],
@@ -237,12 +252,18 @@ impl Upload {
         if items.is_empty() {
             return Err(Refusal::new(400, "an upload holds at least one item"));
         }
-        Ok(items)
+        Ok(items
+            .into_iter()
+            .map(CheckedUpload::new)
+            .collect::<Result<_>>()?)
     }
 }
 
 /// `GET /status?key=…`: the experimenter's status page.
-async fn status_page(State(app): State<Shared>, ExperimenterKey(key): ExperimenterKey) -> Result<Html<String>, Refusal> {
+async fn status_page(
+    State(app): State<Shared>,
+    ExperimenterKey(key): ExperimenterKey,
+) -> Result<Html<String>, Refusal> {
     let a = app.clone();
     Ok(Html(blocking(move || status::page(&a.store, &key)).await?))
 }
@@ -265,10 +286,21 @@ async fn mark_returned(
 }
 
 /// `GET /report?key=…`: `mbsc report` on the whole sessions, as Markdown.
-async fn report(State(app): State<Shared>, _: ExperimenterKey) -> Result<impl IntoResponse, Refusal> {
+async fn report(
+    State(app): State<Shared>,
+    _: ExperimenterKey,
+) -> Result<impl IntoResponse, Refusal> {
     let a = app.clone();
-    let md = blocking(move || status::report(&a.store)).await?.map_err(|e| Refusal::new(409, e))?;
-    Ok(([(axum::http::header::CONTENT_TYPE, "text/markdown; charset=utf-8")], md))
+    let md = blocking(move || status::report(&a.store))
+        .await?
+        .map_err(|e| Refusal::new(409, e))?;
+    Ok((
+        [(
+            axum::http::header::CONTENT_TYPE,
+            "text/markdown; charset=utf-8",
+        )],
+        md,
+    ))
 }
 
 async fn not_found() -> Refusal {
@@ -301,9 +333,9 @@ fn router(app: Shared, page: &Path) -> Router {
 
 impl StudyServer {
     /// The study of study file `study`, recording under `data`, serving the page in `page`.
-    pub fn open(study: &Path, data: &Path, page: &Path) -> Result<Self, String> {
+    pub fn open(study: &Path, data: &Path, page: &Path) -> Result<Self> {
         let cfg = StudyConfig::load(study)?;
-        let scene = SceneConfig::load_or_default(cfg.scene.as_deref()).map_err(|e| e.to_string())?;
+        let scene = SceneConfig::load_or_default(cfg.scene.as_deref())?;
         if !page.join("index.html").exists() {
             eprintln!(
                 "mbsc serve: warning: {} has no index.html (build the page with web/build)",
@@ -312,7 +344,9 @@ impl StudyServer {
         }
         let consent = cfg.consent.as_deref().map(ConsentText::read).transpose()?;
         if consent.is_none() {
-            eprintln!("mbsc serve: warning: the study file names no consent text: the page asks for no consent");
+            eprintln!(
+                "mbsc serve: warning: the study file names no consent text: the page asks for no consent"
+            );
         }
         let rules = Rules {
             max_participants: cfg.max_participants,
@@ -341,13 +375,13 @@ pub struct InProcess {
 
 impl InProcess {
     /// The study of study file `study`, recording under `data`, serving `page`.
-    pub fn open(study: &Path, data: &Path, page: &Path) -> Result<Self, String> {
+    pub fn open(study: &Path, data: &Path, page: &Path) -> Result<Self> {
         let app = Arc::new(StudyServer::open(study, data, page)?);
         let rt = tokio::runtime::Builder::new_multi_thread()
             .worker_threads(1)
             .enable_all()
             .build()
-            .map_err(|e| format!("cannot start the server's runtime: {e}"))?;
+            .map_err(|e| Error::stopped(format!("cannot start the server's runtime: {e}")))?;
         Ok(Self {
             router: router(app, page),
             rt,
@@ -355,7 +389,13 @@ impl InProcess {
     }
 
     /// `method uri` with `headers` and `body`: the status and the body as text.
-    pub fn call(&self, method: &str, uri: &str, headers: &[(&str, &str)], body: &[u8]) -> (u16, String) {
+    pub fn call(
+        &self,
+        method: &str,
+        uri: &str,
+        headers: &[(&str, &str)],
+        body: &[u8],
+    ) -> (u16, String) {
         use tower::ServiceExt;
         let mut req = axum::http::Request::builder().method(method).uri(uri);
         for (k, v) in headers {
@@ -365,7 +405,12 @@ impl InProcess {
             .body(axum::body::Body::from(body.to_vec()))
             .expect("a request the test wrote");
         self.rt.block_on(async {
-            let res = self.router.clone().oneshot(req).await.expect("the router answers");
+            let res = self
+                .router
+                .clone()
+                .oneshot(req)
+                .await
+                .expect("the router answers");
             let status = res.status().as_u16();
             let bytes = axum::body::to_bytes(res.into_body(), usize::MAX)
                 .await
@@ -376,19 +421,19 @@ impl InProcess {
 }
 
 /// `mbsc serve`: serves until Ctrl-C or SIGTERM (every upload it acknowledged is on the disk).
-pub fn run(o: ServeOptions) -> Result<(), String> {
+pub fn run(o: ServeOptions) -> Result<()> {
     let app = Arc::new(StudyServer::open(&o.study, &o.data, &o.page)?);
     let rt = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()
-        .map_err(|e| format!("cannot start the server's runtime: {e}"))?;
+        .map_err(|e| Error::stopped(format!("cannot start the server's runtime: {e}")))?;
     rt.block_on(async move {
         let listener = tokio::net::TcpListener::bind(&o.listen)
             .await
-            .map_err(|e| format!("cannot listen on {}: {e}", o.listen))?;
+            .map_err(|e| Error::stopped(format!("cannot listen on {}: {e}", o.listen)))?;
         let addr = listener
             .local_addr()
-            .map_err(|e| format!("cannot listen on {}: {e}", o.listen))?;
+            .map_err(|e| Error::stopped(format!("cannot listen on {}: {e}", o.listen)))?;
         println!(
             "mbsc serve: listening on http://{addr}; recording under {}",
             app.store.sessions.display()
@@ -398,7 +443,7 @@ pub fn run(o: ServeOptions) -> Result<(), String> {
         axum::serve(listener, router(app, &o.page))
             .with_graceful_shutdown(stopped())
             .await
-            .map_err(|e| format!("the server stopped: {e}"))
+            .map_err(|e| Error::stopped(format!("the server stopped: {e}")))
     })
 }
 
@@ -406,7 +451,8 @@ pub fn run(o: ServeOptions) -> Result<(), String> {
 async fn stopped() {
     let term = async {
         #[cfg(unix)]
-        if let Ok(mut s) = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+        if let Ok(mut s) = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())
+        {
             s.recv().await;
         }
         #[cfg(not(unix))]

@@ -55,7 +55,21 @@ impl IntoResponse for Refusal {
     }
 }
 
-/// A failed read or write of the server's own: 500, naming what.
-pub(super) fn io(what: &str, e: impl std::fmt::Display) -> Refusal {
-    Refusal::new(500, format!("{what}: {e}"))
+/// The one place an error of the library becomes an HTTP status: what the request brought
+/// (bad input, text that does not parse, data refused) is the client's (400); a folder that
+/// would mix or overwrite recorded data is a conflict (409); the rest is the server's (500).
+impl From<crate::error::Error> for Refusal {
+    fn from(e: crate::error::Error) -> Self {
+        use crate::error::Error as E;
+        let status = match &e {
+            E::Config(_) | E::Parse { .. } | E::Refused(_) => 400,
+            E::PeopleData { .. }
+            | E::ForeignFolder { .. }
+            | E::OtherRun { .. }
+            | E::Exists { .. }
+            | E::NotBegun { .. } => 409,
+            E::Io { .. } | E::Stopped(_) | E::WaitGaveUp { .. } => 500,
+        };
+        Refusal::new(status, e.to_string())
+    }
 }

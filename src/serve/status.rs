@@ -1,11 +1,12 @@
 //! The experimenter's view of an online study: each participant's phase, trials done and
 //! last contact (`/status`), and the report on what arrived (`/report`).
+use crate::error::{Error, Result};
 
 use super::store::Store;
-use crate::experiment::ParticipantFolder;
-use crate::experiment::participant_folder::PARTS;
 use crate::bookkeeping::run_folder::read_run_folder;
 use crate::config::Named;
+use crate::experiment::ParticipantFolder;
+use crate::experiment::participant_folder::PARTS;
 
 /// One participant's line.
 #[derive(Debug, Clone, PartialEq)]
@@ -86,7 +87,10 @@ pub fn row_counts(store: &Store, lines: &[Line]) -> Vec<usize> {
 
 /// Text for HTML (IDs are letters, digits, - and _; the reasons are the server's own words).
 fn esc(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }
 
 /// The status page (HTML). Its links and forms carry the experimenter's key.
@@ -119,9 +123,19 @@ pub fn page(store: &Store, key: &str) -> String {
         .collect();
     let counts = row_counts(store, &all);
     let placed: usize = counts.iter().sum();
-    let count_cells: String = counts.iter().enumerate().map(|(r, n)| format!("<td>row {r}: {n}</td>")).collect();
-    let declined = all.iter().filter(|l| l.standing == "declined consent").count();
-    let refused = all.iter().filter(|l| l.standing.starts_with("device refused")).count();
+    let count_cells: String = counts
+        .iter()
+        .enumerate()
+        .map(|(r, n)| format!("<td>row {r}: {n}</td>"))
+        .collect();
+    let declined = all
+        .iter()
+        .filter(|l| l.standing == "declined consent")
+        .count();
+    let refused = all
+        .iter()
+        .filter(|l| l.standing.starts_with("device refused"))
+        .count();
     let returned = all.iter().filter(|l| l.standing == "returned").count();
     let over = all.iter().filter(|l| l.over_budget.is_some()).count();
     format!(
@@ -141,11 +155,10 @@ pub fn page(store: &Store, key: &str) -> String {
 }
 
 /// `mbsc report` on what arrived, into a new folder under `DATA/server/`; its `report.md`.
-pub fn report(store: &Store) -> Result<String, String> {
+pub fn report(store: &Store) -> Result<String> {
     let out = crate::bookkeeping::files::fresh_dir(store.server_dir(), "report")?;
     // While the study runs, some participants are not whole yet: the report is on those who
     // are, with the completeness table.
     crate::analysis::report::run(&store.sessions, &out, true)?;
-    std::fs::read_to_string(out.join("report.md"))
-        .map_err(|e| format!("{}: {e}", out.join("report.md").display()))
+    std::fs::read_to_string(out.join("report.md")).map_err(Error::io("read", out.join("report.md")))
 }

@@ -9,19 +9,20 @@
 //! content hash) after; a `begin` with no `done` after it, left by a server that stopped in
 //! between, is undone when the participant's ledger is next read (the file cut back to its
 //! length, the folder or file it created removed), so the page's retry applies it once.
+use crate::error::{Error, Result};
 
+use super::budget::Budget;
+use super::contact::{Contact, Standing};
+use super::disk::write_atomic;
+use super::ledger::{Ledger, Line};
+use super::refusal::Refusal;
+use super::study::DeviceLimits;
 use crate::bookkeeping::outbox::{Item, ItemKey};
 use crate::bookkeeping::run_folder::read_run_folder;
 use crate::config::SceneConfig;
 use crate::experiment::ParticipantFolder;
-use crate::experiment::participant_folder::{check_participant_id, check_upload};
-use super::budget::Budget;
-use super::contact::{Contact, Standing};
-use super::study::DeviceLimits;
+use crate::experiment::participant_folder::{CheckedUpload, check_participant_id};
 use serde::Serialize;
-use super::disk::write_atomic;
-use super::refusal::{Refusal, io};
-use super::ledger::{Ledger, Line};
 use std::collections::{BTreeMap, HashMap};
 use std::fs::{self, OpenOptions};
 use std::path::{Path, PathBuf};
@@ -74,7 +75,7 @@ pub(super) fn now_secs() -> u64 {
 
 impl Store {
     /// Opens (or creates) the data folder `data`.
-    pub fn open(data: &Path, scene: SceneConfig, rules: Rules) -> Result<Self, String> {
+    pub fn open(data: &Path, scene: SceneConfig, rules: Rules) -> Result<Self> {
         let sessions = data.join("sessions");
         let server = data.join("server");
         for d in [
@@ -82,7 +83,7 @@ impl Store {
             server.join("participants"),
             server.join("ledger"),
         ] {
-            fs::create_dir_all(&d).map_err(|e| format!("cannot create {}: {e}", d.display()))?;
+            fs::create_dir_all(&d).map_err(Error::io("create", d))?;
         }
         Ok(Self {
             sessions,
@@ -138,13 +139,16 @@ impl Store {
     /// The token must be `id`'s (an upload for another participant, or before the page
     /// started, is refused).
     fn check_token(&self, id: &str, token: &str) -> Result<Contact, Refusal> {
-        check_participant_id(id).map_err(|e| Refusal::new(400, e))?;
+        check_participant_id(id)?;
         match self.contact(id) {
             Some(c) if !c.token.is_empty() && c.token == token => match &c.standing {
                 Standing::Taking => Ok(c),
                 other => Err(Refusal::new(
                     403,
-                    format!("participant {id} has {}: nothing more is recorded", other.label()),
+                    format!(
+                        "participant {id} has {}: nothing more is recorded",
+                        other.label()
+                    ),
                 )),
             },
             Some(_) => Err(Refusal::new(
@@ -160,7 +164,12 @@ impl Store {
 
     /// Applies `items` for `id`, in order, each once; stops at the first refusal (what came
     /// before it stays applied, and is acknowledged as a repeat if sent again).
-    pub fn upload(&self, id: &str, token: &str, items: &[Item]) -> Result<Vec<Applied>, Refusal> {
+    pub fn upload(
+        &self,
+        id: &str,
+        token: &str,
+        items: &[CheckedUpload],
+    ) -> Result<Vec<Applied>, Refusal> {
         let contact = self.check_token(id, token)?;
         let lock = self.lock(id);
         let mut guard = lock.lock().unwrap_or_else(|p| p.into_inner());
@@ -188,14 +197,27 @@ impl Store {
         let text = match fs::read_to_string(&path) {
             Ok(t) => t,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => String::new(),
-            Err(e) => return Err(io(&path.display().to_string(), e)),
+            Err(e) => return Err(Error::io("read", &path)(e).into()),
         };
         let (mut ledger, open) = Ledger::of(&Line::read_all(&text));
-        if let Some(Line::Begin { key, target, len, hash }) = open {
-            let dir = ParticipantFolder::of(&self.sessions, id).dir().to_path_buf();
+        if let Some(Line::Begin {
+            key,
+            target,
+            len,
+            hash,
+        }) = open
+        {
+            let dir = ParticipantFolder::of(&self.sessions, id)
+                .dir()
+                .to_path_buf();
             if matches!(key, ItemKey::Aside { .. }) && !dir.join(&target).exists() {
                 // A part moved aside (a rename is whole or not done): done, since it is gone.
-                let done = Line::Done { key, hash, ticks: 0, bytes: 0 };
+                let done = Line::Done {
+                    key,
+                    hash,
+                    ticks: 0,
+                    bytes: 0,
+                };
                 self.ledger_line(id, &done)?;
                 if let Line::Done { key, hash, .. } = &done {
                     ledger.note_done(key, hash, 0, 0);
@@ -217,12 +239,12 @@ impl Store {
             // A folder it began to create: removed if it holds no more than its headers.
             ItemKey::Open { .. } => {
                 if path.exists() && read_run_folder(&path).is_ok_and(|r| r.trials.is_empty()) {
-                    fs::remove_dir_all(&path).map_err(|e| io(target, e))?;
+                    fs::remove_dir_all(&path).map_err(Error::io("remove", &path))?;
                 }
             }
             ItemKey::File { .. } => {
                 if len < 0 && path.exists() {
-                    fs::remove_file(&path).map_err(|e| io(target, e))?;
+                    fs::remove_file(&path).map_err(Error::io("remove", &path))?;
                 }
             }
             // Not moved (see `load_ledger`): nothing to undo.
@@ -232,10 +254,10 @@ impl Store {
                     let f = OpenOptions::new()
                         .write(true)
                         .open(&path)
-                        .map_err(|e| io(target, e))?;
+                        .map_err(Error::io("open", &path))?;
                     f.set_len(len as u64)
                         .and_then(|()| f.sync_all())
-                        .map_err(|e| io(target, e))?;
+                        .map_err(Error::io("cut back", &path))?;
                 }
             }
         }
@@ -243,59 +265,89 @@ impl Store {
     }
 
     fn ledger_line(&self, id: &str, line: &Line) -> Result<(), Refusal> {
-        line.append_to(&self.ledger_path(id))
+        Ok(line.append_to(&self.ledger_path(id))?)
     }
 
     /// Applies one item (see the module's text): a repeat is acknowledged, a change is checked
     /// against the participant's bound and its kind's rules, then made between the ledger's
     /// `begin` and `done`.
-    fn apply(&self, id: &str, ledger: &mut Ledger, item: &Item) -> Result<Applied, Refusal> {
-        check_upload(item).map_err(|e| Refusal::new(400, e))?;
-        let key = item.key();
-        let hash = item.hash();
-        match ledger.done.get(&key) {
-            Some(h) if *h == hash => return Ok(Applied::Repeat),
+    fn apply(
+        &self,
+        id: &str,
+        ledger: &mut Ledger,
+        upload: &CheckedUpload,
+    ) -> Result<Applied, Refusal> {
+        let CheckedUpload {
+            item,
+            key,
+            hash,
+            bytes,
+        } = upload;
+        match ledger.done.get(key) {
+            Some(h) if h == hash => return Ok(Applied::Repeat),
             Some(_) => {
                 return Err(Refusal::new(
                     409,
-                    format!("{key} was uploaded before with other content; recorded data is never overwritten"),
+                    format!(
+                        "{key} was uploaded before with other content; recorded data is never overwritten"
+                    ),
                 ));
             }
             None => {}
         }
-        self.within_budget(id, ledger, item)?;
+        self.within_budget(id, ledger, upload)?;
         let change = super::change::Change {
             folder: ParticipantFolder::of(&self.sessions, id),
             ledger_file: self.ledger_path(id),
             id,
-            key: &key,
-            hash: &hash,
+            key,
+            hash,
             ledger,
         };
         let ticks = match item {
             Item::Open { run } => change.open(run)?,
             Item::Started { run, trial, row } => change.started(run, *trial, row)?,
-            Item::Steps { run, trial, from, lines } => change.steps(run, *trial, *from, lines)?,
+            Item::Steps {
+                run,
+                trial,
+                from,
+                lines,
+            } => change.steps(run, *trial, *from, lines)?,
             Item::Trial { run, trial, row } => change.trial(run, *trial, row)?,
             Item::File { path, text } => change.file(path, text)?,
             Item::SetAside { part, .. } => change.set_aside(part)?,
         };
-        let bytes = item.payload_bytes();
-        self.ledger_line(id, &Line::Done { key: key.clone(), hash: hash.clone(), ticks, bytes })?;
-        ledger.note_done(&key, &hash, ticks, bytes);
+        self.ledger_line(
+            id,
+            &Line::Done {
+                key: key.clone(),
+                hash: hash.clone(),
+                ticks,
+                bytes: *bytes,
+            },
+        )?;
+        ledger.note_done(key, hash, ticks, *bytes);
         Ok(Applied::Written)
     }
 
     /// Refuses an item that would take the participant past their bound (and notes it for the
     /// status page): a new trial past the trials (422), bytes past the bytes (413).
-    fn within_budget(&self, id: &str, ledger: &Ledger, item: &Item) -> Result<(), Refusal> {
+    fn within_budget(
+        &self,
+        id: &str,
+        ledger: &Ledger,
+        upload: &CheckedUpload,
+    ) -> Result<(), Refusal> {
         let b = self.rules.budget;
-        let over = if matches!(item, Item::Started { .. }) && ledger.started + 1 > b.trials {
+        let over = if matches!(upload.item, Item::Started { .. }) && ledger.started + 1 > b.trials {
             Some(Refusal::new(
                 422,
-                format!("participant {id} has started {} trials, the most this study's protocol allows (limits.margin)", ledger.started),
+                format!(
+                    "participant {id} has started {} trials, the most this study's protocol allows (limits.margin)",
+                    ledger.started
+                ),
             ))
-        } else if ledger.bytes + item.payload_bytes() > b.bytes {
+        } else if ledger.bytes + upload.bytes > b.bytes {
             Some(Refusal::new(
                 413,
                 format!(
@@ -317,12 +369,11 @@ impl Store {
     }
 
     pub(super) fn write_contact(&self, id: &str, c: &Contact) -> Result<(), Refusal> {
-        write_atomic(
+        Ok(write_atomic(
             &self.contact_path(id),
             &ron::to_string(c).expect("a contact serialises"),
-        )
+        )?)
     }
-
 }
 
 /// A page load's name: 48 random bits, as hex.
@@ -338,8 +389,8 @@ pub(super) fn new_token() -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
     use super::super::disk::append;
+    use super::*;
     use crate::bookkeeping::log::STEPS_FILE;
     use crate::bookkeeping::writer::RunWriter;
     use crate::experiment::participant_folder::INTRO;
@@ -350,7 +401,10 @@ mod tests {
             consent_hash: None,
             device: DeviceLimits::default(),
             test_options: true,
-            budget: Budget { trials: 100, bytes: 1 << 30 },
+            budget: Budget {
+                trials: 100,
+                bytes: 1 << 30,
+            },
             rows: 4,
         };
         Store::open(data, SceneConfig::default(), rules).unwrap()
@@ -364,24 +418,48 @@ mod tests {
         // The server was killed after moving P01's introduction aside, before `done`.
         fs::create_dir_all(p01.aside_dir(INTRO).join(INTRO)).unwrap();
         let aside = "begin,aside/intro/a1,intro,-1,h1\n";
-        fs::write(s.ledger_path("P01"), format!("done,open/intro,h0,0,0\n{aside}")).unwrap();
+        fs::write(
+            s.ledger_path("P01"),
+            format!("done,open/intro,h0,0,0\n{aside}"),
+        )
+        .unwrap();
         let mut slot = None;
         s.load_ledger("P01", &mut slot).unwrap();
         let ledger = slot.unwrap();
-        assert_eq!(ledger.done.get(&"aside/intro/a1".parse().unwrap()).map(String::as_str), Some("h1"));
-        assert!(!ledger.done.contains_key(&"open/intro".parse().unwrap()), "the part's uploads are forgotten");
+        assert_eq!(
+            ledger
+                .done
+                .get(&"aside/intro/a1".parse().unwrap())
+                .map(String::as_str),
+            Some("h1")
+        );
+        assert!(
+            !ledger.done.contains_key(&"open/intro".parse().unwrap()),
+            "the part's uploads are forgotten"
+        );
         let text = fs::read_to_string(s.ledger_path("P01")).unwrap();
-        assert!(text.ends_with(&format!("{aside}done,aside/intro/a1,h1,0,0\n")), "{text}");
+        assert!(
+            text.ends_with(&format!("{aside}done,aside/intro/a1,h1,0,0\n")),
+            "{text}"
+        );
         // Killed inside an append to P02's steps: cut back to the length noted, and void.
         let p02 = ParticipantFolder::of(&s.sessions, "P02");
         RunWriter::create_for_person(&p02.intro()).unwrap();
         let steps = p02.intro().join(STEPS_FILE);
         let len = fs::metadata(&steps).unwrap().len();
         append(&steps, b"0,0,half a line").unwrap();
-        fs::write(s.ledger_path("P02"), format!("done,open/intro,h0,0,0\nbegin,steps/intro/0/0,intro/{STEPS_FILE},{len},h2\n")).unwrap();
+        fs::write(
+            s.ledger_path("P02"),
+            format!("done,open/intro,h0,0,0\nbegin,steps/intro/0/0,intro/{STEPS_FILE},{len},h2\n"),
+        )
+        .unwrap();
         let mut slot = None;
         s.load_ledger("P02", &mut slot).unwrap();
         assert_eq!(fs::metadata(&steps).unwrap().len(), len);
-        assert!(fs::read_to_string(s.ledger_path("P02")).unwrap().ends_with("void,steps/intro/0/0\n"));
+        assert!(
+            fs::read_to_string(s.ledger_path("P02"))
+                .unwrap()
+                .ends_with("void,steps/intro/0/0\n")
+        );
     }
 }

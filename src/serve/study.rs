@@ -1,6 +1,7 @@
 //! The study file `mbsc serve --study FILE` reads (RON): the keys, the scene, the consent
 //! text, the device check's limits, the cap on participants and on each one's uploads, and the
 //! recruitment platform's link for each way a participant's visit ends (docs/online.md).
+use crate::error::{Error, Result};
 
 use crate::config::Variant;
 use crate::experiment::web_record::DeviceReport;
@@ -170,11 +171,10 @@ fn is_link(u: &str) -> bool {
 }
 
 impl StudyConfig {
-    pub fn load(path: &Path) -> Result<Self, String> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("cannot read study file {}: {e}", path.display()))?;
-        let mut c: Self = ron::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-        let at = |m: String| format!("{}: {m}", path.display());
+    pub fn load(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(Error::io("read study file", path))?;
+        let mut c: Self = ron::from_str(&text).map_err(Error::in_file(path))?;
+        let at = |m: String| Error::config(format!("{}: {m}", path.display()));
         for (name, k) in [
             ("study_key", &c.study_key),
             ("experimenter_key", &c.experimenter_key),
@@ -252,11 +252,14 @@ pub struct ConsentText {
 }
 
 impl ConsentText {
-    pub fn read(path: &Path) -> Result<Self, String> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("cannot read the consent text {}: {e}", path.display()))?;
+    pub fn read(path: &Path) -> Result<Self> {
+        let text =
+            std::fs::read_to_string(path).map_err(Error::io("read the consent text", path))?;
         if text.trim().is_empty() {
-            return Err(format!("the consent text {} is empty", path.display()));
+            return Err(Error::refused(format!(
+                "the consent text {} is empty",
+                path.display()
+            )));
         }
         let markdown = path
             .extension()
@@ -273,7 +276,7 @@ impl ConsentText {
 mod tests {
     use super::*;
 
-    fn load(body: &str) -> Result<StudyConfig, String> {
+    fn load(body: &str) -> Result<StudyConfig> {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("study.ron");
         std::fs::write(&p, body).unwrap();
@@ -285,19 +288,19 @@ mod tests {
     #[test]
     fn a_study_file_names_its_cap_and_its_links_are_links() {
         let e = load(&format!("({KEYS})")).unwrap_err();
-        assert!(e.contains("max_participants"), "{e}");
+        assert!(e.to_string().contains("max_participants"), "{e}");
         let e = load(&format!("({KEYS}, max_participants: 0)")).unwrap_err();
-        assert!(e.contains("at least 1"), "{e}");
+        assert!(e.to_string().contains("at least 1"), "{e}");
         let e = load(&format!(
             "({KEYS}, max_participants: 4, links: (no_consent: Some(\"ftp://x\")))"
         ))
         .unwrap_err();
-        assert!(e.contains("links.no_consent"), "{e}");
+        assert!(e.to_string().contains("links.no_consent"), "{e}");
         let e = load(&format!(
             "({KEYS}, max_participants: 4, consent: Some(\"nowhere.md\"))"
         ))
         .unwrap_err();
-        assert!(e.contains("consent: no file"), "{e}");
+        assert!(e.to_string().contains("consent: no file"), "{e}");
         let c = load(&format!(
             "({KEYS}, max_participants: 4, device: (min_fps: 50.0))"
         ))

@@ -16,15 +16,16 @@
 //! When the recorded trials already take the protocol past the part (the page closed as the
 //! part ended), there is nothing to go on with: the part is set aside and restarted, as "Run
 //! protocol" does in the lab.
+use crate::error::{Error, Result};
 
 use crate::bookkeeping::log::{StepRow, TrialRow};
 use crate::bookkeeping::run_folder::read_run_folder;
 use crate::condition::online::{OnlineLearner, Tick};
 use crate::config::{Condition, SceneConfig, Variant};
-use crate::state::Outcome;
-use crate::study::protocol::{Phase, Protocol, Stage};
 use crate::experiment::ParticipantFolder;
 use crate::experiment::participant_folder::INTRO;
+use crate::state::Outcome;
+use crate::study::protocol::{Phase, Protocol, Stage};
 
 /// An interrupted part as the study server holds it, for a page to go on with.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -59,18 +60,18 @@ fn relearned_from<F>(row: &TrialRow<F>) -> bool {
 }
 
 /// A row at the recording's precision (the files hold f32; read back as f64, exactly).
-fn recast<A: serde::Serialize, B: serde::de::DeserializeOwned>(a: &A) -> Result<B, String> {
+fn recast<A: serde::Serialize, B: serde::de::DeserializeOwned>(a: &A) -> Result<B> {
     serde_json::to_value(a)
         .and_then(serde_json::from_value)
-        .map_err(|e| e.to_string())
+        .map_err(|e| Error::refused(format!("a recorded row: {e}")))
 }
 
 /// Participant folder `folder`'s interrupted `part`, for a page to go on with it.
-pub fn going_on(folder: &ParticipantFolder, part: &str) -> Result<GoingOn, String> {
+pub fn going_on(folder: &ParticipantFolder, part: &str) -> Result<GoingOn> {
     let run = folder.part(part);
     let record = read_run_folder(&run)?;
     if let Some(d) = record.damage.first() {
-        return Err(format!("{} is damaged: {d}", run.display()));
+        return Err(Error::refused(format!("{} is damaged: {d}", run.display())));
     }
     let flown = record
         .trials
@@ -84,8 +85,8 @@ pub fn going_on(folder: &ParticipantFolder, part: &str) -> Result<GoingOn, Strin
             };
             Ok((row, steps))
         })
-        .collect::<Result<_, String>>()
-        .map_err(|e| format!("{}: {e}", run.display()))?;
+        .collect::<Result<_>>()
+        .map_err(Error::in_file(run))?;
     Ok(GoingOn {
         part: part.to_string(),
         next_trial: record.next_trial(),
@@ -129,8 +130,13 @@ impl GoingOn {
             .filter(|(t, _)| t.counts())
             .map(|(t, _)| (t.outcome == Outcome::Success, u64::from(t.ticks)))
             .collect();
-        let protocol =
-            Protocol::replayed(scene.protocol.clone(), row, ticks_per_second, stage, &counted);
+        let protocol = Protocol::replayed(
+            scene.protocol.clone(),
+            row,
+            ticks_per_second,
+            stage,
+            &counted,
+        );
         let inside = if in_intro {
             matches!(protocol.phase, Phase::Training | Phase::DataCollection)
         } else {
@@ -145,8 +151,8 @@ impl GoingOn {
             .filter(|(t, _)| t.condition == Condition::Online)
             .map(|(_, steps)| steps.iter().map(tick_of).collect())
             .collect();
-        let learner = (!online.is_empty())
-            .then(|| OnlineLearner::relearned(scene, variant, seed, &online));
+        let learner =
+            (!online.is_empty()).then(|| OnlineLearner::relearned(scene, variant, seed, &online));
         Some(Resumed {
             in_intro,
             next_trial: self.next_trial,

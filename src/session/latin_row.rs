@@ -86,10 +86,18 @@ mod tests {
         let long = "6012345678901234567890ab";
         let digits: String = long.chars().filter(char::is_ascii_digit).collect();
         assert!(digits.parse::<u64>().is_err(), "{digits}");
-        let by_hand = digits.bytes().fold(0u32, |r, d| (r * 10 + u32::from(d - b'0')) % 4);
+        let by_hand = digits
+            .bytes()
+            .fold(0u32, |r, d| (r * 10 + u32::from(d - b'0')) % 4);
         assert_eq!(latin_square_row(long, 4), by_hand as usize);
         assert_eq!(latin_square_row("91", 4), 3);
         let s = protocol_summary(&SceneConfig::default(), long);
-        assert!(s.contains(&format!("row {by_hand}: the number {} in the ID, mod 4", digits.trim_start_matches('0'))), "{s}");
+        assert!(
+            s.contains(&format!(
+                "row {by_hand}: the number {} in the ID, mod 4",
+                digits.trim_start_matches('0')
+            )),
+            "{s}"
+        );
     }
 }

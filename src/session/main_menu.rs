@@ -1,23 +1,24 @@
 //! The main menu screen: keys, pad buttons and the mouse become [`MenuInput`]s; the plain
 //! [`MenuModel`] applies them; "Start free play" and "Run protocol" start a session.
+use crate::error::{Error, Result};
 
+use super::going_on::Resumed;
 use super::held::HeldAcross;
 use super::menu_model::{MenuAction, MenuEvent, MenuModel, Mode, Timing};
 use super::notice::Notice;
-use super::going_on::Resumed;
 use super::recording::{self, ProtocolStart};
 use super::{Screen, Session, SessionRoot};
-use crate::bookkeeping::writer::RunWriter;
 use crate::bookkeeping::trial::RunLog;
+use crate::bookkeeping::writer::RunWriter;
 use crate::condition::library::ModelLibrary;
 use crate::config::Condition;
+use crate::experiment::ParticipantFolder;
 use crate::input::gamepad::{ActivePad, InputSettings, pad_pressed};
+use crate::lander::PrimaryLander;
 use crate::seed;
-use crate::study::protocol::Stage;
 use crate::state::{ActiveCondition, ActiveVariant, Scene, TrialState};
 use crate::study::follower::{IndividualModel, ProtocolRun};
-use crate::lander::PrimaryLander;
-use crate::experiment::ParticipantFolder;
+use crate::study::protocol::Stage;
 use bevy::ecs::query::QueryData;
 use bevy::ecs::system::SystemParam;
 use bevy::input::keyboard::{Key, KeyboardInput};
@@ -130,7 +131,9 @@ fn menu_devices(
 pub fn has_model(lib: &ModelLibrary, root: &Path, participant: &str, condition: Condition) -> bool {
     match condition {
         Condition::UserOnly | Condition::Online => true,
-        Condition::Individual => ParticipantFolder::of(root, participant).individual_model().exists(),
+        Condition::Individual => ParticipantFolder::of(root, participant)
+            .individual_model()
+            .exists(),
         c => lib.get(c).is_some(),
     }
 }
@@ -193,7 +196,7 @@ fn apply_menu(
                     menu.0.message = None;
                     next.set(screen)
                 }
-                Err(e) => menu.0.message = Some(e),
+                Err(e) => menu.0.message = Some(e.to_string()),
             },
         }
     }
@@ -206,7 +209,7 @@ fn load_individual(
     ind: &Path,
     remote: Option<&str>,
     scene: &crate::config::SceneConfig,
-) -> Result<(), String> {
+) -> Result<()> {
     if let Some(text) = remote {
         let origin = ind.display().to_string();
         let m = crate::learning::model_file::LearnedModel::from_ron_str(text, &origin)?;
@@ -229,7 +232,7 @@ fn protocol_start(
     s: &mut Start,
     root: &Path,
     (row, ticks_per_second, run_seed): (usize, f64, u64),
-) -> Result<(ProtocolStart, Option<Resumed>), String> {
+) -> Result<(ProtocolStart, Option<Resumed>)> {
     let id = m.participant.as_str();
     let resumed = match (&s.page, &s.remote) {
         (Some(_), Some(r)) if matches!(r.now, Ok(ProtocolStart::Interrupted { .. })) => r
@@ -259,7 +262,7 @@ fn protocol_start(
     match plan {
         ProtocolStart::Interrupted { message } => {
             s.session.restart_offered = Some(asked);
-            Err(message)
+            Err(Error::refused(message))
         }
         start => Ok((start, None)),
     }
@@ -269,12 +272,12 @@ fn protocol_start(
 /// saved, new trials (counted from the first, with this start's seeds), a new recording in the
 /// participant's folder ([`recording`]), the input mapping and timing, and free play's
 /// condition or the protocol.
-fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<Screen, String> {
+fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<Screen> {
     let e = s.primary.0;
     let lander_seed = s
         .landers
         .get(e)
-        .map_err(|_| "the game has no lander to fly".to_string())?
+        .map_err(|_| Error::stopped("the game has no lander to fly"))?
         .trial
         .run_seed;
     let id = m.participant.as_str();
@@ -282,7 +285,12 @@ fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<Screen, Str
     let ticks_per_second = m.timing.ticks_per_second();
     // The Latin-square row: the study server's for a page, the ID's number in the lab.
     let row = s.assigned.as_ref().map_or_else(
-        || super::latin_row::latin_square_row(id, super::latin_row::latin_square_rows(&s.scene.protocol)),
+        || {
+            super::latin_row::latin_square_row(
+                id,
+                super::latin_row::latin_square_rows(&s.scene.protocol),
+            )
+        },
         |r| r.0,
     );
     // The session's seeds: its own for each start of free play, the ID's for the protocol.
@@ -304,7 +312,7 @@ fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<Screen, Str
     let mut l = s
         .landers
         .get_mut(e)
-        .map_err(|_| "the game has no lander to fly".to_string())?;
+        .map_err(|_| Error::stopped("the game has no lander to fly"))?;
     let folder = ParticipantFolder::of(&root, id);
     let ind = folder.individual_model();
     let remote_individual = s.remote.as_ref().and_then(|r| r.individual.as_deref());
@@ -371,7 +379,11 @@ fn start_session(m: &MenuModel, mode: Mode, s: &mut Start) -> Result<Screen, Str
         Some(r) => r.protocol.clone(),
         None => recording::participant_protocol(&s.scene, rec.row, ticks_per_second, stage),
     };
-    l.log.archive = Some(resumed.as_ref().map_or_else(Vec::new, |r| r.archive.clone()));
+    l.log.archive = Some(
+        resumed
+            .as_ref()
+            .map_or_else(Vec::new, |r| r.archive.clone()),
+    );
     let individual = rec.in_intro.then(|| IndividualModel {
         source: format!("{id}: data-collection trials"),
         save_to: s.root.record.then_some(ind),

@@ -215,7 +215,9 @@ impl MenuModel {
                 {
                     self.participant.push(c);
                     if self.participant.chars().count() > MAX_ID_LEN {
-                        self.message = check_participant_id(&self.participant).err();
+                        self.message = check_participant_id(&self.participant)
+                            .err()
+                            .map(|e| e.to_string());
                     }
                 }
             }
@@ -232,7 +234,7 @@ impl MenuModel {
                         Mode::Protocol
                     };
                     if let Err(e) = check_participant_id(&self.participant) {
-                        self.message = Some(e);
+                        self.message = Some(e.to_string());
                         return None;
                     }
                     if mode == Mode::FreePlay && !has_model(&self.participant, self.condition) {

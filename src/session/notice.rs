@@ -295,7 +295,7 @@ fn go_on(
             let empty = log.writer.as_ref().is_some_and(|w| w.is_empty());
             let said = if empty {
                 match log.writer.take().map(|w| w.discard_empty()) {
-                    Some(Err(e)) => e,
+                    Some(Err(e)) => e.to_string(),
                     _ => "Back in the menu: nothing was recorded yet".into(),
                 }
             } else {

@@ -60,7 +60,11 @@ impl PauseMenu {
     /// The pause menu as it opens, on a participant's page or not.
     pub fn for_page(page: bool) -> Self {
         Self {
-            items: if page { PARTICIPANT_ITEMS } else { PauseItem::VARIANTS },
+            items: if page {
+                PARTICIPANT_ITEMS
+            } else {
+                PauseItem::VARIANTS
+            },
             ..Self::default()
         }
     }

@@ -77,8 +77,16 @@ fn end_of_protocol(
         menu.0.message = Some(e);
     }
     if run.finished() {
-        let dir = session.dir.as_ref().and_then(|d| d.parent()).filter(|_| page.is_none());
-        let who = if page.is_some() { "" } else { session.participant.as_str() };
+        let dir = session
+            .dir
+            .as_ref()
+            .and_then(|d| d.parent())
+            .filter(|_| page.is_none());
+        let who = if page.is_some() {
+            ""
+        } else {
+            session.participant.as_str()
+        };
         commands.insert_resource(super::notice::Notice::finished(who, dir));
         commands.entity(lander).remove::<ProtocolRun>();
         next.set(Screen::Notice);

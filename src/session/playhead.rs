@@ -1,5 +1,6 @@
 //! `mbsc replay` as plain values: a run folder's recorded trials, and the playhead that pause,
 //! step and seek move. The window (`view::replay`) draws what the playhead points at.
+use crate::error::{Error, Result};
 
 pub use crate::bookkeeping::run_folder::RecordedTrial;
 use crate::bookkeeping::run_folder::read_run_folder;
@@ -8,20 +9,20 @@ use std::path::Path;
 /// The trials of a run folder that have steps, in trial order, and the reader's notes (a cut
 /// last line left out, a trial recovered after a crash: see `bookkeeping::run_folder`). A
 /// trial whose steps are not all there is refused, naming it: replay shows only whole trials.
-pub fn load_run(dir: &Path) -> Result<(Vec<RecordedTrial>, Vec<String>), String> {
+pub fn load_run(dir: &Path) -> Result<(Vec<RecordedTrial>, Vec<String>)> {
     for f in ["trials.csv", "steps.csv"] {
         if !dir.join(f).is_file() {
-            return Err(format!(
+            return Err(Error::config(format!(
                 "{} has no {f}: replay reads a run folder (one `mbsc simulate --out`, a game session, or a participant's intro/, nonlinear/ or linear/)",
                 dir.display()
-            ));
+            )));
         }
     }
     let run = read_run_folder(dir)?;
     if let Some(d) = run.damage.first() {
-        return Err(format!(
+        return Err(Error::config(format!(
             "{d}; the run is cut short or damaged, and replay shows only whole trials"
-        ));
+        )));
     }
     let out: Vec<RecordedTrial> = run
         .trials
@@ -29,17 +30,22 @@ pub fn load_run(dir: &Path) -> Result<(Vec<RecordedTrial>, Vec<String>), String>
         .filter(|t| !t.steps.is_empty())
         .collect();
     if out.is_empty() {
-        return Err(format!("{} holds no recorded trial", dir.display()));
+        return Err(Error::config(format!(
+            "{} holds no recorded trial",
+            dir.display()
+        )));
     }
     Ok((out, run.notes))
 }
 
 /// Which of `trials` has trial number `n` (`None`: the first).
-pub fn find_trial(trials: &[RecordedTrial], n: Option<u32>) -> Result<usize, String> {
+pub fn find_trial(trials: &[RecordedTrial], n: Option<u32>) -> Result<usize> {
     let Some(n) = n else { return Ok(0) };
     trials.iter().position(|t| t.row.trial == n).ok_or_else(|| {
         let (a, b) = (trials[0].row.trial, trials[trials.len() - 1].row.trial);
-        format!("no trial {n} in this run (it holds trials {a} to {b})")
+        Error::config(format!(
+            "no trial {n} in this run (it holds trials {a} to {b})"
+        ))
     })
 }
 
@@ -149,9 +155,9 @@ mod tests {
     fn a_run_folder_is_read_and_a_missing_trial_is_named() {
         let tmp = tempfile::tempdir().unwrap();
         let e = load_run(tmp.path()).unwrap_err();
-        assert!(e.contains("has no trials.csv"), "{e}");
+        assert!(e.to_string().contains("has no trials.csv"), "{e}");
         crate::bookkeeping::writer::RunWriter::create(&tmp.path().join("r")).unwrap();
         let e = load_run(&tmp.path().join("r")).unwrap_err();
-        assert!(e.contains("no recorded trial"), "{e}");
+        assert!(e.to_string().contains("no recorded trial"), "{e}");
     }
 }

@@ -18,19 +18,20 @@
 //! participant's `models/` and `participant.ron`) or `ID/<variant>-interrupted-N/`, which the
 //! report does not read, and nothing is lost. A whole session is refused: recorded data is
 //! never overwritten.
+use crate::error::{Error, Result};
 
 use crate::bookkeeping::files::write_new_file;
-use crate::bookkeeping::writer::RunWriter;
 use crate::bookkeeping::run_folder::read_run_folder;
 use crate::bookkeeping::trial::RunLog;
+use crate::bookkeeping::writer::RunWriter;
 use crate::condition::library::ModelLibrary;
 use crate::config::Named;
 use crate::config::{Condition, InputConfig, ProtocolConfig, SceneConfig, Variant};
-use crate::input::gamepad::InputSettings;
 use crate::experiment::participant_folder::INTRO;
-use crate::experiment::{ParticipantFolder, ParticipantRecord};
 use crate::experiment::participant_record::{ExpertUsed, ModelUsed};
 use crate::experiment::web_record::WebRecord;
+use crate::experiment::{ParticipantFolder, ParticipantRecord};
+use crate::input::gamepad::InputSettings;
 use crate::state::Phase;
 use crate::study::completeness::participant_problems;
 use crate::study::follower::ProtocolRun;
@@ -66,7 +67,7 @@ pub fn plan_protocol(
     variant: Variant,
     protocol: &ProtocolConfig,
     restart: bool,
-) -> Result<ProtocolStart, String> {
+) -> Result<ProtocolStart> {
     let folder = ParticipantFolder::of(root, id);
     let (dir, intro) = (folder.dir(), folder.intro());
     if !intro.exists() {
@@ -86,22 +87,25 @@ pub fn plan_protocol(
         folder.set_aside(INTRO)?;
         return Ok(ProtocolStart::Full);
     }
-    let recorded = ParticipantRecord::read(dir)
-        .map_err(|e| format!("{e}; it names the protocol the introduction followed"))?;
+    let recorded = ParticipantRecord::read(dir).map_err(|e| {
+        Error::refused(format!(
+            "{e}; it names the protocol the introduction followed"
+        ))
+    })?;
     if &recorded.protocol != protocol {
-        return Err(format!(
+        return Err(Error::refused(format!(
             "{id}'s introduction in {} followed another protocol than this scene's; run the conditions with that scene, or choose another participant ID",
             dir.display()
-        ));
+        )));
     }
     let session = folder.session(variant);
     if session.exists() {
         if participant_problems(dir, &[variant]).is_empty() {
-            return Err(format!(
+            return Err(Error::refused(format!(
                 "{id} already has a whole {} session in {}; recorded data is never overwritten: choose the other variant or another participant ID",
                 variant.as_str(),
                 session.display()
-            ));
+            )));
         }
         if !restart {
             return Ok(ProtocolStart::Interrupted {
@@ -128,7 +132,7 @@ pub fn plan_protocol(
 #[derive(Resource, Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RemotePlan {
     /// [`plan_protocol`] without a restart, or why it cannot run.
-    pub now: Result<ProtocolStart, String>,
+    pub now: std::result::Result<ProtocolStart, PlanRefused>,
     /// The interrupted part (`intro`, or the variant's folder) and what "Run protocol" does
     /// once it is set aside.
     pub restart: Option<(String, ProtocolStart)>,
@@ -145,22 +149,33 @@ pub struct RemotePlan {
     pub web: Option<WebRecord>,
 }
 
+/// Why the server's [`plan_protocol`] cannot run, as the page is told it (on the wire, the
+/// message itself).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(transparent)]
+pub struct PlanRefused(pub String);
+
 impl RemotePlan {
     /// What [`plan_protocol`] would say on the server's folder; a restart asks the server to
     /// set the interrupted part aside.
-    pub fn plan(&self, id: &str, restart: bool) -> Result<ProtocolStart, String> {
+    pub fn plan(&self, id: &str, restart: bool) -> Result<ProtocolStart> {
         match (&self.now, restart, &self.restart) {
             (Ok(ProtocolStart::Interrupted { .. }), true, Some((part, after))) => {
                 ParticipantFolder::of(Path::new(""), id).set_aside(part)?;
                 Ok(after.clone())
             }
-            (now, _, _) => now.clone(),
+            (now, _, _) => now.clone().map_err(|PlanRefused(m)| Error::refused(m)),
         }
     }
 }
 
 /// The [`RemotePlan`] for `id` on the server's sessions root (nothing is moved).
-pub fn remote_plan(root: &Path, id: &str, variant: Variant, protocol: &ProtocolConfig) -> RemotePlan {
+pub fn remote_plan(
+    root: &Path,
+    id: &str,
+    variant: Variant,
+    protocol: &ProtocolConfig,
+) -> RemotePlan {
     let folder = ParticipantFolder::of(root, id);
     let dir = folder.dir();
     let now = plan_protocol(root, id, variant, protocol, false);
@@ -168,16 +183,14 @@ pub fn remote_plan(root: &Path, id: &str, variant: Variant, protocol: &ProtocolC
         Ok(ProtocolStart::Interrupted { .. }) if !participant_problems(dir, &[]).is_empty() => {
             Some((INTRO.to_string(), ProtocolStart::Full))
         }
-        Ok(ProtocolStart::Interrupted { .. }) => {
-            read_run_folder(&folder.intro()).ok().map(|r| {
-                (
-                    variant.as_str().to_string(),
-                    ProtocolStart::ConditionsOnly {
-                        next_trial: r.next_trial(),
-                    },
-                )
-            })
-        }
+        Ok(ProtocolStart::Interrupted { .. }) => read_run_folder(&folder.intro()).ok().map(|r| {
+            (
+                variant.as_str().to_string(),
+                ProtocolStart::ConditionsOnly {
+                    next_trial: r.next_trial(),
+                },
+            )
+        }),
         _ => None,
     };
     let going_on = restart
@@ -190,8 +203,8 @@ pub fn remote_plan(root: &Path, id: &str, variant: Variant, protocol: &ProtocolC
         Ok(ProtocolStart::Interrupted { message }) => Ok(ProtocolStart::Interrupted {
             message: message.replace(&root_shown, ""),
         }),
-        Err(e) => Err(e.replace(&root_shown, "")),
-        ok => ok,
+        Err(e) => Err(PlanRefused(e.to_string().replace(&root_shown, ""))),
+        Ok(start) => Ok(start),
     };
     RemotePlan {
         now,
@@ -228,7 +241,7 @@ pub struct ProtocolRecording {
 impl ProtocolRecording {
     /// The writer of the session's first folder: `intro/`, or the variant's when only the
     /// conditions run.
-    pub fn first_writer(&self) -> Result<RunWriter, String> {
+    pub fn first_writer(&self) -> Result<RunWriter> {
         RunWriter::create_for_person(&self.part())
     }
 
@@ -302,13 +315,15 @@ fn leave_intro(
         &time,
         &scene,
     )
-    .and_then(|()| RunWriter::create_for_person(&ParticipantFolder::at(&rec.dir).session(rec.variant)));
+    .and_then(|()| {
+        RunWriter::create_for_person(&ParticipantFolder::at(&rec.dir).session(rec.variant))
+    });
     match result {
         Ok(w) => log.writer = Some(w),
         Err(e) => {
             // Nothing more is recorded; the menu shows why.
             log.writer = None;
-            run.error = Some(e);
+            run.error = Some(e.to_string());
         }
     }
 }
@@ -323,7 +338,7 @@ fn write_participant(
     library: &ModelLibrary,
     time: &Time<Fixed>,
     scene: &SceneConfig,
-) -> Result<(), String> {
+) -> Result<()> {
     let mut input_devices: Vec<String> = log
         .archive
         .iter()
@@ -354,7 +369,9 @@ fn write_participant(
     }
     .write(&rec.dir)?;
     for c in [Condition::General, Condition::Expert] {
-        let path = ParticipantFolder::at(&rec.dir).model(c).expect("a saved model");
+        let path = ParticipantFolder::at(&rec.dir)
+            .model(c)
+            .expect("a saved model");
         if let Some(m) = library.get(c)
             && !path.exists()
         {
@@ -373,10 +390,16 @@ mod tests {
         let tmp = tempfile::tempdir().unwrap();
         let cfg = ProtocolConfig::default();
         let plan = |v, restart| plan_protocol(tmp.path(), "P01", v, &cfg, restart);
-        assert_eq!(plan(Variant::Nonlinear, false), Ok(ProtocolStart::Full));
+        assert_eq!(
+            plan(Variant::Nonlinear, false).ok(),
+            Some(ProtocolStart::Full)
+        );
         // Free play alone leaves the protocol to run.
         std::fs::create_dir_all(tmp.path().join("P01/free-play-x")).unwrap();
-        assert_eq!(plan(Variant::Nonlinear, false), Ok(ProtocolStart::Full));
+        assert_eq!(
+            plan(Variant::Nonlinear, false).ok(),
+            Some(ProtocolStart::Full)
+        );
         // An introduction cut short: offered for a restart, naming the folder, no OS error.
         RunWriter::create(&tmp.path().join("P01/intro")).unwrap();
         let Ok(ProtocolStart::Interrupted { message }) = plan(Variant::Nonlinear, false) else {
@@ -389,12 +412,18 @@ mod tests {
         assert!(message.contains("intro-interrupted-1"), "{message}");
         assert!(!message.contains("os error"), "{message}");
         // Restarted: the recording moves aside, whole, and the protocol runs from the start.
-        assert_eq!(plan(Variant::Nonlinear, true), Ok(ProtocolStart::Full));
+        assert_eq!(
+            plan(Variant::Nonlinear, true).ok(),
+            Some(ProtocolStart::Full)
+        );
         let aside = tmp.path().join("P01/intro-interrupted-1");
         assert!(aside.join("intro/trials.csv").exists() && !tmp.path().join("P01/intro").exists());
         // A second interruption goes beside the first.
         RunWriter::create(&tmp.path().join("P01/intro")).unwrap();
-        assert_eq!(plan(Variant::Nonlinear, true), Ok(ProtocolStart::Full));
+        assert_eq!(
+            plan(Variant::Nonlinear, true).ok(),
+            Some(ProtocolStart::Full)
+        );
         assert!(tmp.path().join("P01/intro-interrupted-2/intro").exists());
     }
 }

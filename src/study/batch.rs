@@ -11,6 +11,7 @@
 //! session takes its place ([`Packing::Refill`], the default), or its slot idles until every
 //! lander of the App is done ([`Packing::Idle`]); `docs/performance.md` has the measurement
 //! that chose the default.
+use crate::error::{Error, Result};
 
 use super::follower::{ProtocolFollowerPlugin, ProtocolRun};
 use super::protocol::{Phase, Protocol};
@@ -68,12 +69,12 @@ pub struct Session<'a> {
     pub until: Until,
     /// Updates after which the session has failed (a pilot that never ends its trials).
     pub tick_limit: u64,
-    pub done: Box<dyn FnOnce(Flown) -> Result<(), String> + Send + 'a>,
+    pub done: Box<dyn FnOnce(Flown) -> Result<()> + Send + 'a>,
 }
 
 /// A session waiting to fly: made when a slot is free for it (so its folder is created then);
 /// `None` when there is nothing to fly after all.
-pub type Waiting<'a> = Box<dyn FnOnce() -> Result<Option<Session<'a>>, String> + Send + 'a>;
+pub type Waiting<'a> = Box<dyn FnOnce() -> Result<Option<Session<'a>>> + Send + 'a>;
 
 /// How sessions are packed: landers per App, worker threads, and what a freed slot does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -89,7 +90,7 @@ struct Slot<'a> {
     until: Until,
     tick_limit: u64,
     updates: u64,
-    done: Box<dyn FnOnce(Flown) -> Result<(), String> + Send + 'a>,
+    done: Box<dyn FnOnce(Flown) -> Result<()> + Send + 'a>,
 }
 
 /// A headless App with no lander yet, for sessions of `scene`, with the protocol follower.
@@ -135,12 +136,12 @@ fn over(world: &World, slot: &Slot) -> bool {
 
 /// Takes the lander out of the App with everything of its own (its trial's parts and its Rapier
 /// world), and hands what it left to its session.
-fn alight(app: &mut App, slot: Slot<'_>) -> Result<(), String> {
+fn alight(app: &mut App, slot: Slot<'_>) -> Result<()> {
     let world = app.world_mut();
     let trial = world
         .get::<TrialState>(slot.lander)
         .cloned()
-        .ok_or("a lander lost its trial state")?;
+        .ok_or_else(|| Error::stopped("a lander lost its trial state"))?;
     let archive = world
         .get_mut::<RunLog>(slot.lander)
         .and_then(|mut l| l.archive.take())
@@ -161,7 +162,7 @@ fn worker<'a>(
     packing: Packing,
     queue: &Mutex<VecDeque<Waiting<'a>>>,
     failed: &AtomicBool,
-) -> Result<(), String> {
+) -> Result<()> {
     let next = || queue.lock().expect("the session queue").pop_front();
     let mut app: Option<App> = None;
     let mut slots: Vec<Slot<'a>> = Vec::new();
@@ -204,20 +205,20 @@ fn worker<'a>(
         for s in &mut slots {
             s.updates += 1;
             if let Some(e) = write_error(a.world(), s) {
-                return Err(e);
+                return Err(Error::stopped(e));
             }
             if s.updates >= s.tick_limit && !over(a.world(), s) {
-                return Err(format!(
+                return Err(Error::config(format!(
                     "the session did not finish within {} ticks",
                     s.tick_limit
-                ));
+                )));
             }
         }
     }
 }
 
 /// Flies every waiting session of `scene`, packed as `how` says; returns the first error.
-pub fn fly(scene: &SceneConfig, sessions: Vec<Waiting<'_>>, how: Batching) -> Result<(), String> {
+pub fn fly(scene: &SceneConfig, sessions: Vec<Waiting<'_>>, how: Batching) -> Result<()> {
     let n = sessions.len();
     if n == 0 {
         return Ok(());
@@ -227,7 +228,7 @@ pub fn fly(scene: &SceneConfig, sessions: Vec<Waiting<'_>>, how: Batching) -> Re
     let b = how.batch.max(1).min(n.div_ceil(workers));
     let queue = Mutex::new(VecDeque::from(sessions));
     let failed = AtomicBool::new(false);
-    let error: Mutex<Option<String>> = Mutex::new(None);
+    let error: Mutex<Option<Error>> = Mutex::new(None);
     crate::experiment::parallel((0..workers).collect(), workers, |_| {
         if let Err(e) = worker(scene, b, how.packing, &queue, &failed) {
             failed.store(true, Ordering::Relaxed);

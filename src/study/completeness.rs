@@ -4,8 +4,8 @@
 
 use crate::bookkeeping::run_folder::read_run_folder;
 use crate::config::Variant;
-use crate::experiment::ParticipantRecord;
 use crate::experiment::ParticipantFolder;
+use crate::experiment::ParticipantRecord;
 use crate::state::Phase;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -16,7 +16,7 @@ use std::path::Path;
 fn run_problems(dir: &Path, want: &[(Option<Phase>, u32)]) -> Vec<String> {
     let run = match read_run_folder(dir) {
         Ok(r) => r,
-        Err(e) => return vec![e],
+        Err(e) => return vec![e.to_string()],
     };
     let mut out = run.damage.clone();
     let mut by_phase: BTreeMap<String, u32> = BTreeMap::new();
@@ -65,7 +65,7 @@ pub fn participant_problems(dir: &Path, variants: &[Variant]) -> Vec<String> {
             }
             return out;
         }
-        Err(e) => return vec![e],
+        Err(e) => return vec![e.to_string()],
     };
     let p = &head.protocol;
     let mut out = run_problems(

@@ -7,8 +7,8 @@
 //! where asked). The run is over when the protocol's phase is `Finished`.
 
 use super::protocol::{Fed, Phase, Protocol};
-use crate::bookkeeping::log::trajectory;
 use crate::bookkeeping::files::{utc_stamp, write_new_file};
+use crate::bookkeeping::log::trajectory;
 use crate::bookkeeping::trial::RunLog;
 use crate::condition::library::ModelLibrary;
 use crate::config::SceneConfig;
@@ -103,9 +103,9 @@ fn follow(
     for (mut run, trial, mut log, mut condition, mut library) in &mut landers {
         let run = &mut *run;
         let success = trial.last_outcome == Some(Outcome::Success);
-        let Some(was) = run
-            .protocol
-            .feed(&mut run.fed, trial.trials_done, trial.total_ticks, success)
+        let Some(was) =
+            run.protocol
+                .feed(&mut run.fed, trial.trials_done, trial.total_ticks, success)
         else {
             continue;
         };
@@ -160,7 +160,7 @@ fn fit_individual(
         path.clone()
     };
     let text = model.to_ron_string();
-    let error = write_new_file(&path, &text).err();
+    let error = write_new_file(&path, &text).err().map(|e| e.to_string());
     let source = error
         .is_none()
         .then(|| ModelSource::of(&path, text.as_bytes()));

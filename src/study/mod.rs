@@ -6,6 +6,7 @@
 pub mod batch;
 pub mod completeness;
 pub mod follower;
+pub(crate) mod intro;
 pub mod participant;
 pub mod protocol;
 pub(crate) mod runner;

@@ -4,6 +4,7 @@
 //! The scene's `population` chooses the model: [`Operator`], the manual-control operator of
 //! the default population, or [`Human`], the noisy expert of `scenes/noisy-population.ron`
 //! (the expert through a delay, gain errors, motor noise and random inputs).
+use crate::error::{Error, Result};
 
 use crate::config::SceneConfig;
 use crate::config::pilots::HumanParams;
@@ -105,7 +106,7 @@ impl PopulationConfig {
 }
 
 /// The rate `centre` drawn from U[0, 2 x centre] when `spread`, else `centre`.
-fn learning(centre: f64, spread: bool, rng: &mut ChaCha8Rng) -> f64 {
+fn learning_rate(centre: f64, spread: bool, rng: &mut ChaCha8Rng) -> f64 {
     if spread {
         rng.random_range(0.0..=2.0 * centre)
     } else {
@@ -124,7 +125,7 @@ impl OperatorPopulation {
             refractory_ticks: ticks(c.refractory_ticks, self.refractory_sd, rng),
             lead: (c.lead * normal(self.lead_log_sd, rng).exp()).clamp(0.01, 5.0),
             lapse_rate: (c.lapse_rate * normal(self.lapse_log_sd, rng).exp()).clamp(0.0, 1.0),
-            learning_rate: learning(c.learning_rate, self.learning_spread, rng),
+            learning_rate: learning_rate(c.learning_rate, self.learning_spread, rng),
             ..c
         }
     }
@@ -140,7 +141,7 @@ impl NoisyPopulation {
             gain: (c.gain + normal(self.gain_sd, rng)).clamp(0.3, 2.0),
             motor_noise: (c.motor_noise * normal(self.log_sd, rng).exp()).clamp(0.0, 1.0),
             lapse: (c.lapse * normal(self.log_sd, rng).exp()).clamp(0.0, 1.0),
-            learning_rate: learning(c.learning_rate, self.learning_spread, rng),
+            learning_rate: learning_rate(c.learning_rate, self.learning_spread, rng),
         }
     }
 }
@@ -151,14 +152,14 @@ pub fn chosen_pilot(
     choice: PilotChoice,
     scene: &SceneConfig,
     seed: u64,
-) -> Result<Box<dyn crate::input::pilot::Pilot>, String> {
+) -> Result<Box<dyn crate::input::pilot::Pilot>> {
     match choice {
         PilotChoice::Scripted(p) => Ok(scripted_pilot(p, scene)),
         PilotChoice::Participant(k) => Ok(Box::new(population_pilot(k, scene, seed))),
-        PilotChoice::Autonomy => Err(format!(
+        PilotChoice::Autonomy => Err(Error::config(format!(
             "--pilot {} flies a condition's planner by itself in `mbsc simulate` only",
             PilotChoice::AUTONOMY
-        )),
+        ))),
     }
 }
 

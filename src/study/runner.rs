@@ -10,23 +10,21 @@
 //!
 //! Layout of DIR: `participant-XX/{participant.ron, intro/, models/, nonlinear/, linear/}`; each
 //! of `intro/`, `nonlinear/`, `linear/` holds `steps.csv` and `trials.csv`.
+use crate::error::{Error, Result};
 
-use super::batch::{self, Flown, Session, Until, Waiting};
-use super::participant::{Participant, participant_pilot};
+use super::batch::{self, Session, Until, Waiting};
+use super::intro::{Intro, SharedPilot, fly_intros};
 use super::protocol::{Phase, Protocol, Stage};
 use super::spec::{StudySetup, StudySpec};
 use crate::app::RunSpec;
 use crate::bookkeeping::files::write_new_file;
-use crate::bookkeeping::log::trajectory;
 use crate::bookkeeping::writer::RunWriter;
 use crate::condition::library::ModelLibrary;
-use crate::config::population::ParticipantParams;
 use crate::config::{Basis, Condition, Named, SceneConfig, Variant};
+use crate::experiment::command_folder::RunKind;
 use crate::experiment::participant_folder::simulated_name;
 use crate::experiment::participant_record::ExpertUsed;
-use crate::experiment::command_folder::RunKind;
 use crate::experiment::{ParticipantFolder, ParticipantRecord, RunFolder};
-use crate::input::pilot::Pilot;
 use crate::learning::data::Trajectory;
 use crate::learning::model_file::LearnedModel;
 use crate::seed;
@@ -41,82 +39,6 @@ pub(crate) const STUDY_RUN: RunKind = RunKind {
     parameters: "study.ron",
     entries: &["participant-*"],
 };
-
-/// What the introduction left: the participant (with its practice), its data-collection
-/// trajectories, and where the trial counter stands.
-#[derive(Clone)]
-pub struct Intro {
-    pub params: ParticipantParams,
-    pub pilot: Participant,
-    pub data: Vec<Trajectory>,
-    pub next_trial: u32,
-    pub training_trials: u32,
-}
-
-/// A pilot shared with the runner, so its practice carries from one stage to the next.
-struct SharedPilot(Arc<Mutex<Participant>>);
-
-impl Pilot for SharedPilot {
-    fn name(&self) -> &str {
-        "participant"
-    }
-    fn reset(&mut self, s: u64) {
-        self.0.lock().expect("pilot lock").reset(s);
-    }
-    fn command(&mut self, x: &[f64; 6]) -> [f64; 2] {
-        self.0.lock().expect("pilot lock").command(x)
-    }
-}
-
-/// The introduction ends when the first block (or Online, or the end) comes.
-fn intro_over(p: Phase) -> bool {
-    matches!(p, Phase::Block(_) | Phase::Online | Phase::Finished)
-}
-
-/// The introduction of participant `q` as a session: training and data collection, logged to
-/// `writer`; `done` gets what it left.
-fn intro_session<'a>(
-    spec: &StudySpec,
-    q: usize,
-    writer: Option<RunWriter>,
-    done: impl FnOnce(Intro) -> Result<(), String> + Send + 'a,
-) -> Session<'a> {
-    let scene = spec.setup.trial_scene();
-    let params = scene.population.participant(spec.seed, q);
-    let pilot = Arc::new(Mutex::new(participant_pilot(&scene, params, q)));
-    let protocol = Protocol::new(spec.protocol().clone(), q, scene.timing.ticks_per_second);
-    let seed = seed::session_seed(spec.seed, seed::Session::Simulated(q));
-    Session {
-        spec: RunSpec::new(scene, seed, None),
-        pilot: Box::new(SharedPilot(pilot.clone())),
-        pilot_name: simulated_name(q),
-        writer,
-        archive: true,
-        protocol: Some(protocol),
-        until: Until::Phase(intro_over),
-        tick_limit: 50_000_000,
-        done: Box::new(move |flown: Flown| {
-            let of = |phase: Phase| {
-                flown
-                    .archive
-                    .iter()
-                    .filter(move |(t, _)| t.phase == Some(phase))
-            };
-            let data: Vec<Trajectory> = of(Phase::DataCollection)
-                .map(|(_, rows)| trajectory(rows))
-                .collect();
-            let training_trials = of(Phase::Training).count() as u32;
-            let pilot = pilot.lock().expect("pilot lock").clone();
-            done(Intro {
-                params,
-                pilot,
-                data,
-                next_trial: flown.trial.index,
-                training_trials,
-            })
-        }),
-    }
-}
 
 /// The participants whose data make participant `q`'s General model.
 pub fn general_sources(q: usize, participants: usize, novices: usize) -> Vec<usize> {
@@ -228,65 +150,13 @@ pub fn fit_models(
     (individual, general, sources)
 }
 
-/// The introductions of participants `qs`, batched on the spec's threads, each logged to what
-/// `writer(q)` gives (nothing for `None`).
-pub fn run_intros(
-    spec: &StudySpec,
-    qs: Vec<usize>,
-    writer: impl Fn(usize) -> Result<Option<RunWriter>, String> + Sync,
-    bar: &indicatif::ProgressBar,
-) -> Result<BTreeMap<usize, Intro>, String> {
-    let who: Vec<(&StudySpec, usize)> = qs.iter().map(|&q| (spec, q)).collect();
-    let intros = fly_intros(&who, |i| writer(qs[i]), bar)?;
-    Ok(qs.into_iter().zip(intros).collect())
-}
-
-/// The introductions of `who` (each a study and one of its participants), flown from one queue
-/// of batches on the first study's setup (the studies' trial scenes may differ in the population
-/// only: see [`run_together`]), the `i`-th logged to what `writer(i)` gives; returned in the
-/// order of `who`.
-fn fly_intros(
-    who: &[(&StudySpec, usize)],
-    writer: impl Fn(usize) -> Result<Option<RunWriter>, String> + Sync,
-    bar: &indicatif::ProgressBar,
-) -> Result<Vec<Intro>, String> {
-    let Some(&(first, _)) = who.first() else {
-        return Ok(Vec::new());
-    };
-    let slots: Vec<Mutex<Option<Intro>>> = who.iter().map(|_| Mutex::new(None)).collect();
-    let (slots_ref, writer) = (&slots, &writer);
-    let sessions: Vec<Waiting> = who
-        .iter()
-        .enumerate()
-        .map(|(i, &(spec, q))| -> Waiting {
-            Box::new(move || {
-                let done = move |intro: Intro| {
-                    *slots_ref[i].lock().expect("an introduction's slot") = Some(intro);
-                    bar.inc(1);
-                    Ok(())
-                };
-                Ok(Some(intro_session(spec, q, writer(i)?, done)))
-            })
-        })
-        .collect();
-    batch::fly(&first.setup.trial_scene(), sessions, first.setup.batching())?;
-    slots
-        .into_iter()
-        .map(|m| {
-            m.into_inner()
-                .expect("an introduction's slot")
-                .ok_or_else(|| "an introduction did not finish".to_string())
-        })
-        .collect()
-}
-
 /// Participant `q`'s models (Individual from its data trials, General from its sources' data,
 /// Expert shipped), written to `models/`, and its `participant.ron`; returns its library.
 fn prepare_participant(
     spec: &StudySpec,
     q: usize,
     intros: &BTreeMap<usize, Intro>,
-) -> Result<ModelLibrary, String> {
+) -> Result<ModelLibrary> {
     let scene = spec.setup.trial_scene();
     let dir = participant_folder(spec, q);
     let intro = &intros[&q];
@@ -295,11 +165,14 @@ fn prepare_participant(
     let mut lib = spec.setup.expert_library();
     lib.insert(Condition::Individual, individual, "individual");
     let Some(g) = general else {
-        return Err(format!(
+        return Err(Error::config(format!(
             "participant {q}: no other participant's data for its General model (run at least 2 participants)"
-        ));
+        )));
     };
-    write_new_file(&dir.model(Condition::General).expect("a saved model"), &g.to_ron_string())?;
+    write_new_file(
+        &dir.model(Condition::General).expect("a saved model"),
+        &g.to_ron_string(),
+    )?;
     lib.insert(Condition::General, g, "general");
     let protocol = Protocol::new(spec.protocol().clone(), q, scene.timing.ticks_per_second);
     ParticipantRecord {
@@ -334,7 +207,7 @@ struct Planned<'s> {
 }
 
 /// Opens the study's folder (refusing one of other parameters) and finds what to run in it.
-fn plan(spec: &StudySpec) -> crate::Result<Planned<'_>> {
+fn plan(spec: &StudySpec) -> crate::error::Result<Planned<'_>> {
     let setup = &spec.setup;
     let file = StudyFile {
         participants: spec.participants,
@@ -355,8 +228,11 @@ fn plan(spec: &StudySpec) -> crate::Result<Planned<'_>> {
         (0..spec.participants).collect(),
         |&q| participant_folder(spec, q).dir().to_path_buf(),
         |&q| {
-            super::completeness::participant_problems(participant_folder(spec, q).dir(), &setup.variants)
-                .is_empty()
+            super::completeness::participant_problems(
+                participant_folder(spec, q).dir(),
+                &setup.variants,
+            )
+            .is_empty()
         },
     )?;
     let mut needed: Vec<usize> = mine.clone();
@@ -373,7 +249,7 @@ fn plan(spec: &StudySpec) -> crate::Result<Planned<'_>> {
 }
 
 /// Runs the study (this shard's participants not yet whole); returns the participants run.
-pub fn run(spec: &StudySpec) -> crate::Result<Vec<usize>> {
+pub fn run(spec: &StudySpec) -> crate::error::Result<Vec<usize>> {
     let mut ran = run_together(std::slice::from_ref(spec))?;
     Ok(ran.pop().unwrap_or_default())
 }
@@ -407,7 +283,7 @@ fn app_scene(spec: &StudySpec) -> SceneConfig {
 fn every_intro(
     planned: &[Planned<'_>],
     bar: &indicatif::ProgressBar,
-) -> crate::Result<Vec<BTreeMap<usize, Intro>>> {
+) -> crate::error::Result<Vec<BTreeMap<usize, Intro>>> {
     let who: Vec<(usize, &StudySpec, usize)> = planned
         .iter()
         .enumerate()
@@ -439,7 +315,7 @@ fn every_library(
     planned: &[Planned<'_>],
     intros: &[BTreeMap<usize, Intro>],
     threads: usize,
-) -> crate::Result<BTreeMap<(usize, usize), ModelLibrary>> {
+) -> crate::error::Result<BTreeMap<(usize, usize), ModelLibrary>> {
     let models: Vec<(usize, usize)> = planned
         .iter()
         .enumerate()
@@ -459,7 +335,7 @@ fn every_library(
 /// models are fitted on the first study's threads, then every study's conditions fly from one
 /// queue. Their scenes may differ in the population only. Each study's files are the ones it
 /// would write alone. Returns, per study, the participants run.
-pub fn run_together(specs: &[StudySpec]) -> crate::Result<Vec<Vec<usize>>> {
+pub fn run_together(specs: &[StudySpec]) -> crate::error::Result<Vec<Vec<usize>>> {
     let Some(first) = specs.first() else {
         return Ok(Vec::new());
     };
@@ -467,13 +343,15 @@ pub fn run_together(specs: &[StudySpec]) -> crate::Result<Vec<Vec<usize>>> {
     let scene = setup.trial_scene();
     let shared = app_scene(first);
     if let Some(other) = specs.iter().find(|s| app_scene(s) != shared) {
-        return Err(format!(
+        return Err(Error::config(format!(
             "studies flown together share one scene but for its population; {} has another",
             other.target.out.display()
-        )
-        .into());
+        )));
     }
-    let planned = specs.iter().map(plan).collect::<crate::Result<Vec<_>>>()?;
+    let planned = specs
+        .iter()
+        .map(plan)
+        .collect::<crate::error::Result<Vec<_>>>()?;
     let jobs_total: usize = planned
         .iter()
         .map(|p| p.needed.len() + p.mine.len() * p.spec.setup.variants.len())

@@ -2,6 +2,7 @@
 //! study built whole from them ([`StudySpec`]): its size, seed and run folder. `mbsc study`
 //! builds one from its arguments; `mbsc compare` one for its participants; `mbsc power` and
 //! `mbsc calibrate` one per replicate, each into its own work folder.
+use crate::error::Result;
 
 use super::batch::{Batching, DEFAULT_BATCH, Packing};
 use crate::condition::library::ModelLibrary;
@@ -48,7 +49,7 @@ impl StudySetup {
         expert: ExpertModel,
         threads: usize,
         progress: bool,
-    ) -> Result<Self, String> {
+    ) -> Result<Self> {
         scene.protocol.validate()?;
         Ok(Self {
             scene,

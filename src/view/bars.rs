@@ -94,7 +94,12 @@ fn mark(track: &mut ChildSpawnerCommands, left: f32, (overhang, width): (f32, f3
 }
 
 /// A row `label [-----|###  ]` under `parent`; `tag` goes on the bar (to find it again).
-pub(crate) fn spawn_bar(parent: &mut ChildSpawnerCommands, label: &str, colour: Color, tag: impl Bundle) {
+pub(crate) fn spawn_bar(
+    parent: &mut ChildSpawnerCommands,
+    label: &str,
+    colour: Color,
+    tag: impl Bundle,
+) {
     spawn_row(parent, label, (34.0, 0.85), |row| {
         row.spawn((
             Name::new("Bar"),

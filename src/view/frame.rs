@@ -151,7 +151,11 @@ fn participant_panels(
             Panel::Right => false,
             Panel::World => true,
         };
-        v.set_if_neq(if shown { Visibility::Inherited } else { Visibility::Hidden });
+        v.set_if_neq(if shown {
+            Visibility::Inherited
+        } else {
+            Visibility::Hidden
+        });
     }
 }
 

@@ -148,7 +148,11 @@ fn spawn_hud(
     panels: Query<(Entity, &Panel)>,
     page: Option<Res<crate::session::ParticipantPage>>,
 ) {
-    let controls = if page.is_some() { PARTICIPANT_CONTROLS } else { CONTROLS };
+    let controls = if page.is_some() {
+        PARTICIPANT_CONTROLS
+    } else {
+        CONTROLS
+    };
     for (e, p) in &panels {
         match p {
             Panel::Left => {

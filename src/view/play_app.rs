@@ -5,6 +5,7 @@
 //! flies right away, recorded under `runs/play-<stamp>/` (or `--out`); with `--pilot NAME
 //! --screen menu` the menu opens and the pilot flies the sessions it starts. `--screenshot FILE
 //! --screen menu|play|overlay` renders a few frames of that screen, saves it and exits.
+use crate::error::{Error, Result};
 
 use super::effects::EffectsPlugin;
 use super::hud::HudPlugin;
@@ -14,8 +15,8 @@ use super::overlay::OverlayPlugin;
 use super::screens::MenuViewPlugin;
 use super::window::WorldViewPlugin;
 use crate::app::{self, CorePlugin};
-use crate::bookkeeping::writer::RunWriter;
 use crate::bookkeeping::trial::RunLog;
+use crate::bookkeeping::writer::RunWriter;
 use crate::input::roster::{PilotChoice, ScriptedPilot};
 use crate::session::options::{GameOptions, StartScreen};
 use crate::session::pause::PauseMenu;
@@ -29,7 +30,7 @@ pub(crate) const SESSIONS_DIR: &str = "sessions";
 
 #[cfg(feature = "gui")]
 /// The screen to open (and shoot), and the state the game starts in.
-fn start_screen(a: &GameOptions) -> Result<(StartScreen, Screen), String> {
+fn start_screen(a: &GameOptions) -> Result<(StartScreen, Screen)> {
     let screen = a
         .screen
         .unwrap_or(if a.screenshot.is_some() || a.pilot.is_some() {
@@ -53,7 +54,7 @@ fn recording(
     out: &Option<PathBuf>,
     screenshot: &Option<PathBuf>,
     direct: bool,
-) -> Result<(Option<RunWriter>, SessionRoot), String> {
+) -> Result<(Option<RunWriter>, SessionRoot)> {
     let writer = match (direct, out, screenshot) {
         (_, _, Some(_)) => None,
         (true, Some(dir), None) => Some(RunWriter::create_for_person(dir)?),
@@ -75,7 +76,7 @@ fn recording(
 
 #[cfg(feature = "gui")]
 /// Open the window and play until it closes.
-pub(crate) fn run(a: GameOptions) -> Result<(), String> {
+pub(crate) fn run(a: GameOptions) -> Result<()> {
     // Before anything is recorded: a start that cannot open the window leaves no folder.
     super::window::ready()?;
     super::screenshot::refuse_existing(a.screenshot.as_ref())?;
@@ -123,21 +124,21 @@ pub(crate) fn game_app(mut game: App, spec: app::RunSpec, start: Screen, root: S
         scene: spec.scene.clone(),
         lander: Some(spec),
     })
-        .add_plugins(SessionPlugin { start, root })
-        // The view draws the bodies from their transforms.
-        .add_plugins(crate::physics::rapier::BodyWritebackPlugin)
-        .add_plugins((
-            WorldViewPlugin,
-            HudPlugin,
-            MenuViewPlugin,
-            NoticeViewPlugin,
-            OverlayPlugin,
-            EffectsPlugin,
-            IdlePlugin,
-            super::edge_marker::EdgeMarkerPlugin,
-            super::screenshot::ScreenshotKeyPlugin,
-        ))
-        .insert_resource(Time::<Fixed>::from_hz(ticks_per_second));
+    .add_plugins(SessionPlugin { start, root })
+    // The view draws the bodies from their transforms.
+    .add_plugins(crate::physics::rapier::BodyWritebackPlugin)
+    .add_plugins((
+        WorldViewPlugin,
+        HudPlugin,
+        MenuViewPlugin,
+        NoticeViewPlugin,
+        OverlayPlugin,
+        EffectsPlugin,
+        IdlePlugin,
+        super::edge_marker::EdgeMarkerPlugin,
+        super::screenshot::ScreenshotKeyPlugin,
+    ))
+    .insert_resource(Time::<Fixed>::from_hz(ticks_per_second));
     game
 }
 
@@ -159,7 +160,7 @@ fn finish_and_run(
     pilot: Option<Box<dyn crate::input::pilot::Pilot>>,
     writer: Option<RunWriter>,
     scene: &crate::config::SceneConfig,
-) -> Result<(), String> {
+) -> Result<()> {
     if screen == StartScreen::Pause {
         // Fly two thirds of the frames, then open the pause menu as Esc would.
         let at = (a.frames * 2 / 3).max(1);
@@ -195,18 +196,18 @@ fn finish_and_run(
     let error = crate::lander::get::<RunLog>(game.world()).error.clone();
     let exit = game.run();
     if let Some(e) = error.lock().ok().and_then(|e| e.clone()) {
-        return Err(e);
+        return Err(Error::stopped(e));
     }
     match exit {
         AppExit::Success => Ok(()),
         // Ctrl-C, SIGTERM or SIGHUP: the trial in flight was recorded as aborted.
-        AppExit::Error(code) if code.get() == 130 => {
-            Err("stopped by a signal; the trial in flight was recorded as aborted".into())
-        }
+        AppExit::Error(code) if code.get() == 130 => Err(Error::stopped(
+            "stopped by a signal; the trial in flight was recorded as aborted",
+        )),
         // A render error (a lost window surface, a killed X client, a GPU reset) quits Bevy with
         // code 1 after the tick's exit systems ran; the RunLog's drop recorded the trial.
-        AppExit::Error(code) => Err(format!(
+        AppExit::Error(code) => Err(Error::stopped(format!(
             "the game stopped with Bevy's exit code {code} (a render error: the window or its surface was lost); the trial in flight was recorded as aborted"
-        )),
+        ))),
     }
 }

@@ -7,6 +7,7 @@
 //! Keys: Space pause / play, Left / Right one tick back / on (pauses), Down / Up five seconds
 //! back / on, Home the start, P / N (or Page Up / Page Down) the previous / next trial,
 //! - / + slower / faster, Esc or Q quit.
+use crate::error::{Error, Result};
 
 use super::bars::{APPLIED, AUTONOMY, Bar, HUMAN, spawn_bar};
 use super::frame::{Panel, PanelFont};
@@ -64,7 +65,7 @@ impl Replay {
 }
 
 /// Open the window and replay until it closes.
-pub(crate) fn run(o: ReplayOptions) -> Result<(), String> {
+pub(crate) fn run(o: ReplayOptions) -> Result<()> {
     super::screenshot::refuse_existing(o.screenshot.as_ref())?;
     super::window::ready()?;
     let tps = o.scene.timing.ticks_per_second;
@@ -105,7 +106,7 @@ pub(crate) fn run(o: ReplayOptions) -> Result<(), String> {
     super::screenshot::shoot(&mut app, o.screenshot.as_ref(), o.frames);
     match app.run() {
         AppExit::Success => Ok(()),
-        AppExit::Error(code) => Err(format!("replay stopped with code {code}")),
+        AppExit::Error(code) => Err(Error::config(format!("replay stopped with code {code}"))),
     }
 }
 

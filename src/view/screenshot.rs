@@ -1,4 +1,5 @@
 //! `mbsc play --screenshot FILE.png`: run a few frames, save the window, exit.
+use crate::error::{Error, Result};
 
 use crate::schedule::FrameSet;
 use bevy::prelude::*;
@@ -7,12 +8,12 @@ use std::path::PathBuf;
 
 /// A screenshot is never written over an existing file (the plugin also knows the shot is saved
 /// when the file appears).
-pub(crate) fn refuse_existing(path: Option<&PathBuf>) -> Result<(), String> {
+pub(crate) fn refuse_existing(path: Option<&PathBuf>) -> Result<()> {
     match path.filter(|p| p.exists()) {
-        Some(p) => Err(format!(
+        Some(p) => Err(Error::config(format!(
             "{} exists; the screenshot is never written over it (remove it or pick another name)",
             p.display()
-        )),
+        ))),
         None => Ok(()),
     }
 }
@@ -128,15 +129,14 @@ fn spawn_toast(mut commands: Commands, panels: Query<(Entity, &super::frame::Pan
 
 /// The next free `screenshots/mbsc-N.png`, checked writable by creating it (and removing the
 /// empty file again): a folder that cannot be written is said at once, not only in the log.
-fn next_shot(dir: &std::path::Path) -> Result<PathBuf, String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+fn next_shot(dir: &std::path::Path) -> Result<PathBuf> {
+    std::fs::create_dir_all(dir).map_err(Error::io("create", dir))?;
     let path = (1..10_000)
         .map(|n| dir.join(format!("mbsc-{n}.png")))
         .find(|p| !p.exists())
-        .ok_or_else(|| format!("{} is full", dir.display()))?;
-    std::fs::File::create_new(&path)
-        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-    std::fs::remove_file(&path).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        .ok_or_else(|| Error::stopped(format!("{} is full", dir.display())))?;
+    std::fs::File::create_new(&path).map_err(Error::io("write", &path))?;
+    std::fs::remove_file(&path).map_err(Error::io("write", &path))?;
     Ok(path)
 }
 
@@ -210,6 +210,6 @@ mod tests {
         let blocked = tmp.path().join("file");
         std::fs::write(&blocked, "x").unwrap();
         let e = next_shot(&blocked).unwrap_err();
-        assert!(e.contains("cannot create"), "{e}");
+        assert!(e.to_string().contains("cannot create"), "{e}");
     }
 }

@@ -12,13 +12,13 @@
 use crate::app::RunSpec;
 use crate::bookkeeping::outbox::{self, Outbox};
 use crate::bookkeeping::trial::{Attention, AttentionClock, RunLog};
-use crate::config::{Condition, SceneConfig, Variant};
 use crate::condition::library::ModelLibrary;
+use crate::config::{Condition, SceneConfig, Variant};
 use crate::input::roster::PilotChoice;
 use crate::session::main_menu::{Menu, MenuInput};
 use crate::session::menu_model::{ITEMS, Item, MenuAction, MenuModel};
-use crate::session::recording::RemotePlan;
 use crate::session::pause::{PARTICIPANT_ITEMS, PauseMenu};
+use crate::session::recording::RemotePlan;
 use crate::session::{ParticipantPage, Screen, SessionRoot};
 use crate::state::Phase;
 use bevy::prelude::*;
@@ -100,7 +100,8 @@ pub fn start(options: &str) -> Result<(), JsValue> {
         root: std::path::PathBuf::new(),
         record: true,
     };
-    let mut game = super::play_app::game_app(super::window::app_in(window), spec, Screen::Menu, root);
+    let mut game =
+        super::play_app::game_app(super::window::app_in(window), spec, Screen::Menu, root);
     if let Some(w) = &o.plan.web {
         game.insert_resource(crate::session::latin_row::AssignedRow(w.row));
     }
@@ -204,7 +205,12 @@ fn publish_progress(
             phase: log.phase.map(Phase::label),
             finished: log.phase == Some(Phase::Finished),
             trials: log.archive.as_ref().map_or(0, |a| a.len() as u32),
-            error: error.or_else(|| menu.0.message.clone().filter(|_| *screen.get() == Screen::Menu)),
+            error: error.or_else(|| {
+                menu.0
+                    .message
+                    .clone()
+                    .filter(|_| *screen.get() == Screen::Menu)
+            }),
         };
     });
 }

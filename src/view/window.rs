@@ -1,5 +1,6 @@
 //! What the game and replay share to open their window: the checks before it opens (a
 //! display, the signals that stop it), the window itself, and the world's drawing.
+use crate::error::{Error, Result};
 
 use super::bars::BarsPlugin;
 use super::flames::FlamesPlugin;
@@ -15,11 +16,11 @@ const HOW_TO_RUN_HEADLESS: &str = "on a machine without a display or GPU, instal
 /// Refuses to start without a display, and turns the renderer's and the windowing system's
 /// panics (no GPU, no Vulkan driver, a display that cannot be opened) into one line and exit
 /// code 2.
-pub(crate) fn check_display() -> Result<(), String> {
+pub(crate) fn check_display() -> Result<()> {
     if cfg!(target_os = "linux") && std::env::var_os("DISPLAY").is_none_or(|d| d.is_empty()) {
-        return Err(format!(
+        return Err(Error::config(format!(
             "no display to open the window on (DISPLAY is not set); {HOW_TO_RUN_HEADLESS}"
-        ));
+        )));
     }
     let previous = std::panic::take_hook();
     std::panic::set_hook(Box::new(move |info| {
@@ -64,7 +65,7 @@ pub(crate) fn stop_on_signals() {
 
 /// Both checks before a window opens: a display, and the signals recorded as `aborted`.
 #[cfg(feature = "gui")]
-pub(crate) fn ready() -> Result<(), String> {
+pub(crate) fn ready() -> Result<()> {
     check_display()?;
     stop_on_signals();
     Ok(())

@@ -660,7 +660,7 @@ fn every_field_of_the_study_scene_is_checked_and_named() {
             tried += 1;
             let e = got.expect_err(&format!("{path} {kind} was accepted"));
             assert!(
-                e.0.contains(name),
+                e.to_string().contains(name),
                 "{path} {kind}: the message does not name the field: {e}"
             );
         }
@@ -669,14 +669,17 @@ fn every_field_of_the_study_scene_is_checked_and_named() {
         let unknown = format!("{indent}{name}_typo: 1,");
         t.insert(*i, &unknown);
         let e = mbsc::config::SceneConfig::from_ron_str(&t.join("\n"), "s.ron").unwrap_err();
-        assert!(e.0.contains(&format!("{name}_typo")), "{path}: {e}");
+        assert!(
+            e.to_string().contains(&format!("{name}_typo")),
+            "{path}: {e}"
+        );
         let mut t = lines.clone();
         t.remove(*i);
         // A missing field takes the study's value, or (where a whole group must be given, as
         // a participant's parameters) is refused by name.
         match mbsc::config::SceneConfig::from_ron_str(&t.join("\n"), "s.ron") {
             Ok(c) => assert_eq!(c, mbsc::config::SceneConfig::default(), "{path} missing"),
-            Err(e) => assert!(e.0.contains(name), "{path} missing: {e}"),
+            Err(e) => assert!(e.to_string().contains(name), "{path} missing: {e}"),
         }
     }
     assert!(tried > 250, "{tried}");
@@ -713,7 +716,9 @@ fn replay_refuses_a_cut_short_steps_file_naming_the_trial() {
     std::fs::copy(run.join("trials.csv"), cut.join("trials.csv")).unwrap();
     let e = mbsc::session::playhead::load_run(&cut).unwrap_err();
     assert!(
-        e.contains("of its") && e.contains("steps") && e.contains("cut short or damaged"),
+        e.to_string().contains("of its")
+            && e.to_string().contains("steps")
+            && e.to_string().contains("cut short or damaged"),
         "{e}"
     );
     // Steps of a trial that trials.csv does not list: what a crash leaves. The trial is

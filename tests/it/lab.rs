@@ -13,7 +13,6 @@ use mbsc::session::notice::Notice;
 use mbsc::state::{TrialPhase, TrialState};
 use std::path::Path;
 
-
 /// Runs "Run protocol" for `id` under the menu's variant, flown by `pilot`, to its end: past
 /// the task's instructions (a new participant), then the end-of-protocol screen, to the menu.
 fn run_protocol(a: &mut App, scene: &SceneConfig, id: &str, pilot: PilotChoice) {
@@ -198,7 +197,10 @@ fn flying_free_play(root: &Path, ticks: usize) -> App {
     for _ in 0..ticks {
         a.update();
     }
-    assert_eq!(mbsc::lander::get::<TrialState>(a.world()).phase, TrialPhase::Flying);
+    assert_eq!(
+        mbsc::lander::get::<TrialState>(a.world()).phase,
+        TrialPhase::Flying
+    );
     a
 }
 
@@ -255,7 +257,10 @@ fn closing_the_window_mid_trial_records_it_as_aborted() {
     for _ in 0..25 {
         a.update();
     }
-    assert_eq!(mbsc::lander::get::<TrialState>(a.world()).phase, TrialPhase::Flying);
+    assert_eq!(
+        mbsc::lander::get::<TrialState>(a.world()).phase,
+        TrialPhase::Flying
+    );
     a.world_mut().write_message(WindowCloseRequested { window });
     a.update();
     a.update();

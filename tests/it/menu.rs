@@ -51,7 +51,10 @@ fn picking_a_condition_and_starting_enters_it() {
     go_to(&mut a, Item::FreePlay);
     press(&mut a, KeyCode::Enter, 1);
     assert_eq!(screen(&a), Screen::Playing, "{}", menu_message(&a));
-    assert_eq!(mbsc::lander::get::<ActiveCondition>(a.world()).0, Condition::Expert);
+    assert_eq!(
+        mbsc::lander::get::<ActiveCondition>(a.world()).0,
+        Condition::Expert
+    );
     assert_eq!(
         a.world().resource::<mbsc::state::Scene>().allocation.rule,
         AllocationRule::Blend

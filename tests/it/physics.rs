@@ -136,7 +136,10 @@ fn masses_in_rapier_are_box2d_masses() {
                 for m in leg_bodies {
                     assert!((f64::from(m) / lander_body::leg_mass(&scene) - 1.0).abs() < 1e-4);
                 }
-                (lander_body::hull_mass(&scene), lander_body::hull_centroid(&scene))
+                (
+                    lander_body::hull_mass(&scene),
+                    lander_body::hull_centroid(&scene),
+                )
             }
         };
         assert!(

@@ -130,7 +130,9 @@ fn a_power_run_with_another_online_learner_says_so_in_its_summary() {
     let md = std::fs::read_to_string(out.join("power.md")).unwrap();
     let head: Vec<&str> = md.lines().take(3).collect();
     assert!(
-        head[2].starts_with("**Note: the Online learner pairs each admitted tick with the applied control"),
+        head[2].starts_with(
+            "**Note: the Online learner pairs each admitted tick with the applied control"
+        ),
         "{md}"
     );
 }

@@ -15,10 +15,8 @@ use mbsc::study::follower::ProtocolRun;
 use std::io::BufRead;
 use std::path::Path;
 
-
 fn phase(a: &App) -> Option<Phase> {
-    mbsc::lander::try_get::<ProtocolRun>(a.world())
-        .map(|r| r.protocol.phase)
+    mbsc::lander::try_get::<ProtocolRun>(a.world()).map(|r| r.protocol.phase)
 }
 
 /// Starts "Run protocol" for `id` flown by the expert, past the notices, until `until` holds
@@ -104,8 +102,7 @@ fn a_restarted_trial_in_a_block_is_flown_again_and_left_out_of_every_count() {
     );
     assert_eq!(t.last_outcome, None, "no outcome left on screen");
     fly_until(&mut a, |a| {
-        mbsc::lander::try_get::<ProtocolRun>(a.world())
-            .is_none_or(|r| r.finished())
+        mbsc::lander::try_get::<ProtocolRun>(a.world()).is_none_or(|r| r.finished())
     });
     let session = root.join("P04/nonlinear/trials.csv");
     let all = rows(&session);
@@ -117,7 +114,10 @@ fn a_restarted_trial_in_a_block_is_flown_again_and_left_out_of_every_count() {
     assert_ne!(&block1[1][4], "aborted", "and the block's trial was flown");
     // The game records what the Online learner learned in each Online trial, as the study
     // runner does, and the report's Online table reads it.
-    let (learner, samples) = (column(&session, "online_learner"), column(&session, "online_samples"));
+    let (learner, samples) = (
+        column(&session, "online_learner"),
+        column(&session, "online_samples"),
+    );
     let online: Vec<_> = all.iter().filter(|r| &r[phase_col] == "online").collect();
     assert_eq!(online.len(), 2);
     for r in &online {
@@ -125,8 +125,16 @@ fn a_restarted_trial_in_a_block_is_flown_again_and_left_out_of_every_count() {
     }
     // The first Online trial learns (a later one may learn nothing: when the young model's
     // plan is 0 on both axes, MDA admits no held input).
-    assert!(online[0][samples].parse::<u32>().unwrap() > 0, "{:?}", online[0]);
-    assert!(block1.iter().all(|r| r[learner].is_empty() && r[samples].is_empty()));
+    assert!(
+        online[0][samples].parse::<u32>().unwrap() > 0,
+        "{:?}",
+        online[0]
+    );
+    assert!(
+        block1
+            .iter()
+            .all(|r| r[learner].is_empty() && r[samples].is_empty())
+    );
     // Every phase whole: the completeness check counts the protocol's trials only.
     assert!(
         mbsc::study::completeness::participant_problems(&root.join("P04"), &[Variant::Nonlinear])
@@ -138,7 +146,10 @@ fn a_restarted_trial_in_a_block_is_flown_again_and_left_out_of_every_count() {
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("## Trials left out of the analysis"), "{md}");
     assert!(md.contains("### What the Online learner learned"), "{md}");
-    assert!(md.contains("| P04 | 2 |"), "the person's second Online trial: {md}");
+    assert!(
+        md.contains("| P04 | 2 |"),
+        "the person's second Online trial: {md}"
+    );
     let listed = format!("| P04 | nonlinear | {restarted} | block1 |");
     assert!(
         md.lines()
@@ -545,7 +556,10 @@ fn the_protocol_says_what_comes_next_and_esc_on_a_notice_goes_back_to_the_menu()
             .showing()
         {
             // The last outcome shows; the next trial waits for it.
-            assert_ne!(mbsc::lander::get::<TrialState>(a.world()).phase, TrialPhase::Flying);
+            assert_ne!(
+                mbsc::lander::get::<TrialState>(a.world()).phase,
+                TrialPhase::Flying
+            );
             held_ticks += 1;
         }
         if screen(&a) == Screen::Notice {
@@ -625,7 +639,11 @@ fn each_condition_of_the_games_protocol_flies_with_its_autonomy() {
         let status = mbsc::lander::get::<mbsc::condition::ConditionStatus>(a.world());
         assert_eq!(status.installed, Some((c, Variant::Nonlinear)), "{want:?}");
         let ua = mbsc::lander::get::<mbsc::state::AutonomyCommand>(a.world()).0;
-        assert_eq!(ua.is_some(), c != mbsc::config::Condition::UserOnly, "{want:?} {c}: {ua:?}");
+        assert_eq!(
+            ua.is_some(),
+            c != mbsc::config::Condition::UserOnly,
+            "{want:?} {c}: {ua:?}"
+        );
         seen.push(c);
     }
     assert!(mbsc::lander::try_get::<mbsc::condition::online::OnlineLearner>(a.world()).is_some());

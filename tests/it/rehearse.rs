@@ -4,12 +4,11 @@
 use crate::common::{mbsc, tree};
 use crate::drive::{go_to, menu_app_with, past_phase_notices, press, screen, set_participant};
 use bevy::prelude::*;
+use mbsc::bookkeeping::trial::RunLog;
 use mbsc::input::roster::{PilotChoice, ScriptedPilot};
 use mbsc::session::Screen;
 use mbsc::session::menu_model::Item;
 use mbsc::state::Phase;
-use mbsc::bookkeeping::trial::RunLog;
-
 
 /// The recorded runs and fitted models of a participant's folder (participant.ron names the
 /// folder it was written in, so it is left out).
@@ -46,15 +45,20 @@ fn a_rehearsal_records_what_the_menus_run_protocol_records() {
     let by_menu = tmp.path().join("menu");
     let mut a = menu_app_with(&by_menu, scene.clone());
     set_participant(&mut a, "R7");
-    let pilot =
-        mbsc::study::participant::chosen_pilot(PilotChoice::Scripted(ScriptedPilot::Expert), &scene, 1)
-            .unwrap();
+    let pilot = mbsc::study::participant::chosen_pilot(
+        PilotChoice::Scripted(ScriptedPilot::Expert),
+        &scene,
+        1,
+    )
+    .unwrap();
     mbsc::app::set_pilot(&mut a, pilot);
     go_to(&mut a, Item::Protocol);
     press(&mut a, KeyCode::Enter, 1);
     for _ in 0..1_000_000 {
         past_phase_notices(&mut a);
-        if mbsc::lander::get::<RunLog>(a.world()).phase == Some(Phase::Finished) && screen(&a) == Screen::Notice {
+        if mbsc::lander::get::<RunLog>(a.world()).phase == Some(Phase::Finished)
+            && screen(&a) == Screen::Notice
+        {
             break;
         }
         a.update();
@@ -62,11 +66,25 @@ fn a_rehearsal_records_what_the_menus_run_protocol_records() {
     assert_eq!(screen(&a), Screen::Notice, "the menu's protocol finished");
 
     let (cli, menu) = (recorded(&by_cli.join("R7")), recorded(&by_menu.join("R7")));
-    assert!(cli.contains_key("intro/trials.csv") && cli.contains_key("nonlinear/steps.csv"), "{:?}", cli.keys());
-    assert!(cli.keys().any(|k| k.starts_with("models/individual")), "{:?}", cli.keys());
-    assert_eq!(cli.keys().collect::<Vec<_>>(), menu.keys().collect::<Vec<_>>());
+    assert!(
+        cli.contains_key("intro/trials.csv") && cli.contains_key("nonlinear/steps.csv"),
+        "{:?}",
+        cli.keys()
+    );
+    assert!(
+        cli.keys().any(|k| k.starts_with("models/individual")),
+        "{:?}",
+        cli.keys()
+    );
+    assert_eq!(
+        cli.keys().collect::<Vec<_>>(),
+        menu.keys().collect::<Vec<_>>()
+    );
     for (name, bytes) in &cli {
-        assert!(bytes == &menu[name], "{name} differs between the rehearsal and the menu");
+        assert!(
+            bytes == &menu[name],
+            "{name} differs between the rehearsal and the menu"
+        );
     }
 
     // A second rehearsal into the same folder is refused, and the first is untouched.

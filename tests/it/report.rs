@@ -263,7 +263,10 @@ fn a_report_names_the_online_learner_and_the_trials_flown_without_their_autonomy
     let tmp = tempfile::tempdir().unwrap();
     let scene = SHORT.replacen("(protocol", "(online: (sample_input: Applied), protocol", 1);
     let (study, rep, study_out, _) = study_and_report(tmp.path(), &scene, 2, "linear");
-    assert!(study_out.contains("online.sample_input: Applied"), "{study_out}");
+    assert!(
+        study_out.contains("online.sample_input: Applied"),
+        "{study_out}"
+    );
     let dir = study.join("participant-00/linear");
     let trials = rows(&dir.join("trials.csv"));
     for t in &trials {
@@ -271,8 +274,14 @@ fn a_report_names_the_online_learner_and_the_trials_flown_without_their_autonomy
         assert_eq!(t["online_learner"] == "applied", online, "{t:?}");
     }
     let md = std::fs::read_to_string(rep.join("report.md")).unwrap();
-    assert!(md.contains("**Online learner: applied: the Online learner pairs"), "{md}");
-    assert!(!md.contains("## Trials flown without their autonomy"), "{md}");
+    assert!(
+        md.contains("**Online learner: applied: the Online learner pairs"),
+        "{md}"
+    );
+    assert!(
+        !md.contains("## Trials flown without their autonomy"),
+        "{md}"
+    );
     // One Individual trial's autonomy column blanked, as the game recorded a condition it
     // never installed: the report lists it and still counts it.
     let blanked: u32 = trials
@@ -299,9 +308,14 @@ fn a_report_names_the_online_learner_and_the_trials_flown_without_their_autonomy
     let (code, _, err) = report(&study, &again, &[]);
     assert_eq!(code, 0, "{err}");
     let md = std::fs::read_to_string(again.join("report.md")).unwrap();
-    assert!(md.contains("## Trials flown without their autonomy"), "{md}");
     assert!(
-        md.contains(&format!("| participant-00 | linear | {blanked} | individual |")),
+        md.contains("## Trials flown without their autonomy"),
+        "{md}"
+    );
+    assert!(
+        md.contains(&format!(
+            "| participant-00 | linear | {blanked} | individual |"
+        )),
         "{md}"
     );
 }

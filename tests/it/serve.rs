@@ -5,10 +5,10 @@
 use crate::drive::{menu_app_with, past_phase_notices, screen};
 use bevy::prelude::*;
 use mbsc::bookkeeping::outbox::{self, Item, Outbox};
+use mbsc::bookkeeping::trial::RunLog;
 use mbsc::config::SceneConfig;
 use mbsc::session::Screen;
 use mbsc::state::Phase;
-use mbsc::bookkeeping::trial::RunLog;
 use rand::{RngExt, SeedableRng};
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::TcpStream;
@@ -19,10 +19,13 @@ use std::time::Duration;
 pub(crate) const STUDY_KEY: &str = "study-key-0123456789abcdef";
 pub(crate) const EXPERIMENTER_KEY: &str = "experimenter-key-0123456789";
 
-
 /// A study file (and its scene) in `dir`.
 fn study_file(dir: &Path, scene: &SceneConfig, test_options: bool) -> PathBuf {
-    study_file_with(dir, scene, &format!("max_participants: 100, test_options: {test_options}"))
+    study_file_with(
+        dir,
+        scene,
+        &format!("max_participants: 100, test_options: {test_options}"),
+    )
 }
 
 /// A study file (and its scene) in `dir`, with `fields` (RON) beside the keys, the scene and
@@ -87,7 +90,8 @@ impl Server {
         self.child.kill().unwrap();
         self.child.wait().unwrap();
         for _ in 0..50 {
-            let again = std::panic::catch_unwind(|| Server::start(&self.study, &self.data, self.port));
+            let again =
+                std::panic::catch_unwind(|| Server::start(&self.study, &self.data, self.port));
             if let Ok(s) = again {
                 let old = std::mem::replace(self, s);
                 std::mem::forget(old);
@@ -109,17 +113,35 @@ impl Drop for Server {
 /// Where a test's requests go: a server's port on loopback (a real socket: the tests that kill
 /// the server or break a connection), or the router in this process (`mbsc::serve::InProcess`).
 pub(crate) trait Serves: Copy {
-    fn request(self, method: &str, target: &str, headers: &[(&str, &str)], body: &[u8]) -> Result<(u16, String), String>;
+    fn request(
+        self,
+        method: &str,
+        target: &str,
+        headers: &[(&str, &str)],
+        body: &[u8],
+    ) -> Result<(u16, String), String>;
 }
 
 impl Serves for u16 {
-    fn request(self, method: &str, target: &str, headers: &[(&str, &str)], body: &[u8]) -> Result<(u16, String), String> {
+    fn request(
+        self,
+        method: &str,
+        target: &str,
+        headers: &[(&str, &str)],
+        body: &[u8],
+    ) -> Result<(u16, String), String> {
         over_socket(self, method, target, headers, body)
     }
 }
 
 impl Serves for &mbsc::serve::InProcess {
-    fn request(self, method: &str, target: &str, headers: &[(&str, &str)], body: &[u8]) -> Result<(u16, String), String> {
+    fn request(
+        self,
+        method: &str,
+        target: &str,
+        headers: &[(&str, &str)],
+        body: &[u8],
+    ) -> Result<(u16, String), String> {
         Ok(self.call(method, target, headers, body))
     }
 }
@@ -130,15 +152,30 @@ pub(crate) fn in_process(study: &Path, data: &Path) -> mbsc::serve::InProcess {
 }
 
 /// One request: the status and the body.
-pub(crate) fn http(to: impl Serves, method: &str, target: &str, headers: &[(&str, &str)], body: &[u8]) -> Result<(u16, String), String> {
+pub(crate) fn http(
+    to: impl Serves,
+    method: &str,
+    target: &str,
+    headers: &[(&str, &str)],
+    body: &[u8],
+) -> Result<(u16, String), String> {
     to.request(method, target, headers, body)
 }
 
 /// One HTTP/1.1 request over a socket: the status and the body.
-fn over_socket(port: u16, method: &str, target: &str, headers: &[(&str, &str)], body: &[u8]) -> Result<(u16, String), String> {
+fn over_socket(
+    port: u16,
+    method: &str,
+    target: &str,
+    headers: &[(&str, &str)],
+    body: &[u8],
+) -> Result<(u16, String), String> {
     let mut s = TcpStream::connect(("127.0.0.1", port)).map_err(|e| e.to_string())?;
     s.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
-    let mut req = format!("{method} {target} HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\nContent-Length: {}\r\n", body.len());
+    let mut req = format!(
+        "{method} {target} HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\nContent-Length: {}\r\n",
+        body.len()
+    );
     for (k, v) in headers {
         req.push_str(&format!("{k}: {v}\r\n"));
     }
@@ -154,7 +191,10 @@ fn over_socket(port: u16, method: &str, target: &str, headers: &[(&str, &str)], 
         .nth(1)
         .and_then(|c| c.parse().ok())
         .ok_or_else(|| format!("no status in {text:?}"))?;
-    let body = text.split_once("\r\n\r\n").map_or("", |(_, b)| b).to_string();
+    let body = text
+        .split_once("\r\n\r\n")
+        .map_or("", |(_, b)| b)
+        .to_string();
     Ok((status, body))
 }
 
@@ -198,7 +238,12 @@ fn begin(port: impl Serves, id: &str) -> mbsc::serve::StartAnswer {
     serde_json::from_str(&body).unwrap()
 }
 
-pub(crate) fn post(port: impl Serves, id: &str, token: &str, items: &[Item]) -> Result<(u16, String), String> {
+pub(crate) fn post(
+    port: impl Serves,
+    id: &str,
+    token: &str,
+    items: &[Item],
+) -> Result<(u16, String), String> {
     http(
         port,
         "POST",
@@ -217,7 +262,8 @@ fn files(root: &Path) -> Vec<String> {
 pub(crate) fn trial_items(run: &str, trial: u32, ticks: u32) -> Vec<Item> {
     let o = Outbox::for_participant("X", "t");
     outbox::install(o.clone());
-    let mut w = mbsc::bookkeeping::writer::RunWriter::create_for_person(&Path::new("X").join(run)).unwrap();
+    let mut w =
+        mbsc::bookkeeping::writer::RunWriter::create_for_person(&Path::new("X").join(run)).unwrap();
     let mut row = mbsc::bookkeeping::log::TrialRow::<f32> {
         trial,
         ticks,
@@ -261,34 +307,102 @@ fn each_bad_request_is_refused_with_its_status_and_the_server_keeps_serving() {
         let (s, b) = http(port, "POST", &start_url("P01", Some(&p01.token)), &[], b"").unwrap();
         assert_eq!(s, 200, "{b}");
     };
-    let open = vec![Item::Open { run: "intro".into() }];
+    let open = vec![Item::Open {
+        run: "intro".into(),
+    }];
     let status = |r: Result<(u16, String), String>| r.unwrap().0;
     // No key, a wrong key.
-    assert_eq!(status(http(port, "POST", "/api/start?participant=P03", &[], b"")), 401);
-    alive();
-    assert_eq!(status(http(port, "POST", "/api/start?study=nope&participant=P03", &[], b"")), 403);
     assert_eq!(
-        status(http(port, "POST", &format!("/api/upload?study=wrong&participant=P01&token={}", p01.token), &[], b"[]")),
+        status(http(port, "POST", "/api/start?participant=P03", &[], b"")),
+        401
+    );
+    alive();
+    assert_eq!(
+        status(http(
+            port,
+            "POST",
+            "/api/start?study=nope&participant=P03",
+            &[],
+            b""
+        )),
+        403
+    );
+    assert_eq!(
+        status(http(
+            port,
+            "POST",
+            &format!(
+                "/api/upload?study=wrong&participant=P01&token={}",
+                p01.token
+            ),
+            &[],
+            b"[]"
+        )),
         403
     );
     assert_eq!(status(http(port, "GET", "/status", &[], b"")), 401);
-    assert_eq!(status(http(port, "GET", &format!("/status?key={STUDY_KEY}"), &[], b"")), 403);
+    assert_eq!(
+        status(http(
+            port,
+            "GET",
+            &format!("/status?key={STUDY_KEY}"),
+            &[],
+            b""
+        )),
+        403
+    );
     alive();
     // A `../` ID, and a path out of the participant's folder in an upload.
-    assert_eq!(status(http(port, "POST", &start_url("../P01", None), &[], b"")), 400);
-    assert_eq!(status(http(port, "POST", &start_url("..%2F..%2Fetc", None), &[], b"")), 400);
     assert_eq!(
-        status(post(port, "P01", &p01.token, &[Item::Open { run: "../P02/intro".into() }])),
+        status(http(port, "POST", &start_url("../P01", None), &[], b"")),
         400
     );
     assert_eq!(
-        status(post(port, "P01", &p01.token, &[Item::File { path: "../../x.ron".into(), text: "x".into() }])),
+        status(http(
+            port,
+            "POST",
+            &start_url("..%2F..%2Fetc", None),
+            &[],
+            b""
+        )),
+        400
+    );
+    assert_eq!(
+        status(post(
+            port,
+            "P01",
+            &p01.token,
+            &[Item::Open {
+                run: "../P02/intro".into()
+            }]
+        )),
+        400
+    );
+    assert_eq!(
+        status(post(
+            port,
+            "P01",
+            &p01.token,
+            &[Item::File {
+                path: "../../x.ron".into(),
+                text: "x".into()
+            }]
+        )),
         400
     );
     alive();
     // An oversized body.
     let big = vec![b'['; mbsc::serve::store::MAX_BODY + 10];
-    assert_eq!(status(http(port, "POST", &upload_url("P01", &p01.token), &[], &big)), 413);
+    assert_eq!(
+        status(http(
+            port,
+            "POST",
+            &upload_url("P01", &p01.token),
+            &[],
+            &big
+        )),
+        413
+    );
     alive();
     // A malformed CSV row: a trial row with a column missing, steps of another trial.
     assert_eq!(status(post(port, "P01", &p01.token, &open)), 200);
@@ -313,7 +427,10 @@ fn each_bad_request_is_refused_with_its_status_and_the_server_keeps_serving() {
     assert_eq!(s, 200, "{body}");
     let (s, body) = post(port, "P01", &p01.token, &good).unwrap();
     assert_eq!(s, 200, "{body}");
-    assert!(body.contains("repeat") && !body.contains("written"), "{body}");
+    assert!(
+        body.contains("repeat") && !body.contains("written"),
+        "{body}"
+    );
     let trials = std::fs::read_to_string(data.join("sessions/P01/intro/trials.csv")).unwrap();
     assert_eq!(trials.lines().count(), 2, "{trials}");
     let steps = std::fs::read_to_string(data.join("sessions/P01/intro/steps.csv")).unwrap();
@@ -327,16 +444,47 @@ fn each_bad_request_is_refused_with_its_status_and_the_server_keeps_serving() {
     // An upload for another participant: P01's token on P02, and P02's page for P01.
     assert_eq!(status(post(port, "P02", &p01.token, &open)), 403);
     assert_eq!(status(post(port, "P01", &p02.token, &open)), 403);
-    assert_eq!(status(http(port, "POST", &start_url("P01", None), &[], b"")), 403);
+    assert_eq!(
+        status(http(port, "POST", &start_url("P01", None), &[], b"")),
+        403
+    );
     // Not JSON, and an unknown item.
-    assert_eq!(status(http(port, "POST", &upload_url("P01", &p01.token), &[], b"{\"kind\":\"delete\"}")), 400);
-    assert_eq!(status(http(port, "POST", &upload_url("P01", &p01.token), &[], b"\xff\xfe")), 400);
+    assert_eq!(
+        status(http(
+            port,
+            "POST",
+            &upload_url("P01", &p01.token),
+            &[],
+            b"{\"kind\":\"delete\"}"
+        )),
+        400
+    );
+    assert_eq!(
+        status(http(
+            port,
+            "POST",
+            &upload_url("P01", &p01.token),
+            &[],
+            b"\xff\xfe"
+        )),
+        400
+    );
     alive();
     assert!(!data.join("sessions/P02/intro").exists());
     // The experimenter's page names both participants.
-    let (s, page) = http(port, "GET", &format!("/status?key={EXPERIMENTER_KEY}"), &[], b"").unwrap();
+    let (s, page) = http(
+        port,
+        "GET",
+        &format!("/status?key={EXPERIMENTER_KEY}"),
+        &[],
+        b"",
+    )
+    .unwrap();
     assert_eq!(s, 200);
-    assert!(page.contains("<td>P01</td>") && page.contains("<td>P02</td>"), "{page}");
+    assert!(
+        page.contains("<td>P01</td>") && page.contains("<td>P02</td>"),
+        "{page}"
+    );
     drop(server);
 }
 
@@ -348,21 +496,57 @@ fn a_thousand_generated_bad_requests_leave_the_server_serving_and_write_nothing_
     let server = Server::start(&study, &data, 0);
     let port = server.port;
     let p01 = begin(port, "P01");
-    assert_eq!(post(port, "P01", &p01.token, &[Item::Open { run: "intro".into() }]).unwrap().0, 200);
+    assert_eq!(
+        post(
+            port,
+            "P01",
+            &p01.token,
+            &[Item::Open {
+                run: "intro".into()
+            }]
+        )
+        .unwrap()
+        .0,
+        200
+    );
     let before: Vec<String> = files(tmp.path());
     let good = trial_items("intro", 0, 4);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(32);
-    let ids = ["P01", "../P01", "P01/../../x", "", "a b", "P%2F01", "P01%00", "ÿ", &"x".repeat(300)];
+    let ids = [
+        "P01",
+        "../P01",
+        "P01/../../x",
+        "",
+        "a b",
+        "P%2F01",
+        "P01%00",
+        "ÿ",
+        &"x".repeat(300),
+    ];
     let keys = [STUDY_KEY, "", "wrong", &STUDY_KEY[..10]];
     let mut statuses = std::collections::BTreeMap::<u16, u32>::new();
     for i in 0..1000 {
         // Half of them get past the key and name P01, so the store's own checks are reached.
-        let id = if rng.random_bool(0.5) { "P01" } else { ids[rng.random_range(0..ids.len())] };
-        let key = if rng.random_bool(0.5) { STUDY_KEY } else { keys[rng.random_range(0..keys.len())] };
-        let token = if rng.random_bool(0.5) { p01.token.clone() } else { format!("{:x}", rng.random::<u64>()) };
+        let id = if rng.random_bool(0.5) {
+            "P01"
+        } else {
+            ids[rng.random_range(0..ids.len())]
+        };
+        let key = if rng.random_bool(0.5) {
+            STUDY_KEY
+        } else {
+            keys[rng.random_range(0..keys.len())]
+        };
+        let token = if rng.random_bool(0.5) {
+            p01.token.clone()
+        } else {
+            format!("{:x}", rng.random::<u64>())
+        };
         let body: Vec<u8> = match rng.random_range(0..6) {
             // Random bytes.
-            0 => (0..rng.random_range(0..2000)).map(|_| rng.random()).collect(),
+            0 => (0..rng.random_range(0..2000))
+                .map(|_| rng.random())
+                .collect(),
             // A good upload cut short.
             1 => {
                 let b = serde_json::to_vec(&good).unwrap();
@@ -378,7 +562,9 @@ fn a_thousand_generated_bad_requests_leave_the_server_serving_and_write_nothing_
             }
             // Items with names from outside.
             3 => serde_json::to_vec(&vec![Item::File {
-                path: ["../x", "models/../../y", "/etc/z", "participant.ron/../q"][rng.random_range(0..4)].into(),
+                path: ["../x", "models/../../y", "/etc/z", "participant.ron/../q"]
+                    [rng.random_range(0..4)]
+                .into(),
                 text: "x".into(),
             }])
             .unwrap(),
@@ -389,14 +575,28 @@ fn a_thousand_generated_bad_requests_leave_the_server_serving_and_write_nothing_
         let target = match rng.random_range(0..4) {
             0 => format!("/api/upload?study={key}&participant={id}&token={token}"),
             1 => format!("/api/upload?participant={id}&study={key}&token={token}&token=x"),
-            2 => format!("/api/start?study={key}&participant={id}&variant={}", ["", "linear", "quadratic"][i % 3]),
-            _ => format!("/api/upload?{}", String::from_utf8_lossy(&body[..body.len().min(40)]).replace(' ', "%20")),
+            2 => format!(
+                "/api/start?study={key}&participant={id}&variant={}",
+                ["", "linear", "quadratic"][i % 3]
+            ),
+            _ => format!(
+                "/api/upload?{}",
+                String::from_utf8_lossy(&body[..body.len().min(40)]).replace(' ', "%20")
+            ),
         };
-        let header = [("Content-Type", ["application/json", "text/csv", "x/\u{7f}"][i % 3])];
+        let header = [(
+            "Content-Type",
+            ["application/json", "text/csv", "x/\u{7f}"][i % 3],
+        )];
         // A few requests break off inside the body: the connection closes early.
         let result = if i % 50 == 7 {
             let mut s = TcpStream::connect(("127.0.0.1", port)).unwrap();
-            let _ = s.write_all(format!("POST {target} HTTP/1.1\r\nHost: x\r\nContent-Length: 5000\r\n\r\n[{{\"kind\"").as_bytes());
+            let _ = s.write_all(
+                format!(
+                    "POST {target} HTTP/1.1\r\nHost: x\r\nContent-Length: 5000\r\n\r\n[{{\"kind\""
+                )
+                .as_bytes(),
+            );
             drop(s);
             continue;
         } else {
@@ -413,10 +613,15 @@ fn a_thousand_generated_bad_requests_leave_the_server_serving_and_write_nothing_
     let after = files(tmp.path());
     let new: Vec<&String> = after.iter().filter(|f| !before.contains(f)).collect();
     assert!(
-        new.iter().all(|f| f.starts_with("data/server/participants/") || f.starts_with("data/server/ledger/")),
+        new.iter()
+            .all(|f| f.starts_with("data/server/participants/")
+                || f.starts_with("data/server/ledger/")),
         "{new:?}"
     );
-    assert!(statuses.keys().all(|s| (200..500).contains(s)), "{statuses:?}");
+    assert!(
+        statuses.keys().all(|s| (200..500).contains(s)),
+        "{statuses:?}"
+    );
     for s in [400, 401, 403, 409, 422] {
         assert!(statuses.contains_key(&s), "no {s} among {statuses:?}");
     }
@@ -448,7 +653,12 @@ fn fly_online(
         if pending.is_empty() {
             return;
         }
-        match post(port.load(std::sync::atomic::Ordering::SeqCst), id, &start.token, pending) {
+        match post(
+            port.load(std::sync::atomic::Ordering::SeqCst),
+            id,
+            &start.token,
+            pending,
+        ) {
             Ok((200, _)) => pending.clear(),
             Ok((s, b)) if s < 500 => panic!("{id}: refused {s}: {b}"),
             _ => *retries += 1,
@@ -456,13 +666,18 @@ fn fly_online(
     };
     for n in 0..2_000_000u32 {
         past_phase_notices(&mut a);
-        if mbsc::lander::get::<RunLog>(a.world()).phase == Some(Phase::Finished) && screen(&a) == Screen::Notice {
+        if mbsc::lander::get::<RunLog>(a.world()).phase == Some(Phase::Finished)
+            && screen(&a) == Screen::Notice
+        {
             break;
         }
         a.update();
         if n % 200 == 0 {
             let items = o.take();
-            trials += items.iter().filter(|i| matches!(i, Item::Trial { .. })).count() as u32;
+            trials += items
+                .iter()
+                .filter(|i| matches!(i, Item::Trial { .. }))
+                .count() as u32;
             pending.extend(items);
             send(&mut pending, &mut retries);
             if trials > 2 && !restarted.load(std::sync::atomic::Ordering::SeqCst) {
@@ -470,9 +685,16 @@ fn fly_online(
             }
         }
     }
-    assert_eq!(screen(&a), Screen::Notice, "{id} finished on the end screen");
+    assert_eq!(
+        screen(&a),
+        Screen::Notice,
+        "{id} finished on the end screen"
+    );
     let items = o.take();
-    trials += items.iter().filter(|i| matches!(i, Item::Trial { .. })).count() as u32;
+    trials += items
+        .iter()
+        .filter(|i| matches!(i, Item::Trial { .. }))
+        .count() as u32;
     pending.extend(items);
     while !pending.is_empty() {
         send(&mut pending, &mut retries);
@@ -499,8 +721,13 @@ fn eight_participants_at_once_through_a_server_restart_lose_and_double_nothing()
     let flights: Vec<_> = ids
         .iter()
         .map(|id| {
-            let (id, scene, port, done, restarted) =
-                (id.clone(), scene.clone(), port.clone(), done.clone(), restarted.clone());
+            let (id, scene, port, done, restarted) = (
+                id.clone(),
+                scene.clone(),
+                port.clone(),
+                done.clone(),
+                restarted.clone(),
+            );
             std::thread::spawn(move || {
                 let r = fly_online(&port, &restarted, &scene, &id);
                 done.fetch_add(1, Ordering::SeqCst);
@@ -521,25 +748,43 @@ fn eight_participants_at_once_through_a_server_restart_lose_and_double_nothing()
     while arrived(&data) < 8 && done.load(Ordering::SeqCst) < 8 {
         std::thread::sleep(Duration::from_millis(20));
     }
-    assert!(done.load(Ordering::SeqCst) < 8, "the restart came before the end of the study");
+    assert!(
+        done.load(Ordering::SeqCst) < 8,
+        "the restart came before the end of the study"
+    );
     server.restart();
     restarted.store(true, Ordering::SeqCst);
     assert_eq!(server.port, port.load(Ordering::SeqCst));
     let results: Vec<(u32, u32)> = flights.into_iter().map(|f| f.join().unwrap()).collect();
     let retries: u32 = results.iter().map(|r| r.1).sum();
-    eprintln!("trials flown {:?}, retried uploads {retries}", results.iter().map(|r| r.0).collect::<Vec<_>>());
+    eprintln!(
+        "trials flown {:?}, retried uploads {retries}",
+        results.iter().map(|r| r.0).collect::<Vec<_>>()
+    );
     // Every trial flown is on the server once, with all its ticks.
     for (id, (flown, _)) in ids.iter().zip(&results) {
         let mut numbers = Vec::new();
         for part in ["intro", "nonlinear"] {
-            let run = mbsc::bookkeeping::run_folder::read_run_folder(&data.join("sessions").join(id).join(part)).unwrap();
-            assert!(run.damage.is_empty() && run.notes.is_empty(), "{id}/{part}: {:?} {:?}", run.damage, run.notes);
+            let run = mbsc::bookkeeping::run_folder::read_run_folder(
+                &data.join("sessions").join(id).join(part),
+            )
+            .unwrap();
+            assert!(
+                run.damage.is_empty() && run.notes.is_empty(),
+                "{id}/{part}: {:?} {:?}",
+                run.damage,
+                run.notes
+            );
             numbers.extend(run.trials.iter().map(|t| t.row.trial));
         }
         assert_eq!(numbers.len() as u32, *flown, "{id}: {numbers:?}");
         let mut sorted = numbers.clone();
         sorted.dedup();
-        assert_eq!(sorted, (0..*flown).collect::<Vec<_>>(), "{id}: each trial once, none missing");
+        assert_eq!(
+            sorted,
+            (0..*flown).collect::<Vec<_>>(),
+            "{id}: each trial once, none missing"
+        );
     }
     // The report reads the eight participants as the server kept them.
     let out = tmp.path().join("report");
@@ -551,8 +796,14 @@ fn eight_participants_at_once_through_a_server_restart_lose_and_double_nothing()
         out.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{stdout}{stderr}");
-    let stats: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("stats.json")).unwrap()).unwrap();
-    assert_eq!(stats["participants"], 8, "{}", &stats.to_string()[..300.min(stats.to_string().len())]);
+    let stats: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("stats.json")).unwrap()).unwrap();
+    assert_eq!(
+        stats["participants"],
+        8,
+        "{}",
+        &stats.to_string()[..300.min(stats.to_string().len())]
+    );
     drop(server);
 }
 
@@ -584,20 +835,39 @@ fn a_page_closed_mid_trial_leaves_it_aborted_and_a_reload_gets_the_resume_offer(
     sent.extend(o.abort_in_flight());
     outbox::uninstall();
     assert_eq!(post(port, "P04", &start.token, &sent).unwrap().0, 200);
-    let run = mbsc::bookkeeping::run_folder::read_run_folder(&data.join("sessions/P04/intro")).unwrap();
+    let run =
+        mbsc::bookkeeping::run_folder::read_run_folder(&data.join("sessions/P04/intro")).unwrap();
     assert_eq!(run.trials.len(), 3);
     let last = &run.trials[2].row;
     assert_eq!(last.outcome, mbsc::state::Outcome::Aborted);
-    assert_eq!(last.aborted_by, Some(mbsc::bookkeeping::log::AbortCause::Exit));
-    assert!(last.ticks > 30 && run.damage.is_empty() && run.notes.is_empty(), "{last:?} {:?}", run.damage);
+    assert_eq!(
+        last.aborted_by,
+        Some(mbsc::bookkeeping::log::AbortCause::Exit)
+    );
+    assert!(
+        last.ticks > 30 && run.damage.is_empty() && run.notes.is_empty(),
+        "{last:?} {:?}",
+        run.damage
+    );
     // The reload: the same page (its token) is offered the restart, as the native menu offers.
-    let (s, body) = http(port, "POST", &start_url("P04", Some(&start.token)), &[], b"").unwrap();
+    let (s, body) = http(
+        port,
+        "POST",
+        &start_url("P04", Some(&start.token)),
+        &[],
+        b"",
+    )
+    .unwrap();
     assert_eq!(s, 200, "{body}");
     let again: mbsc::serve::StartAnswer = serde_json::from_str(&body).unwrap();
-    let Ok(mbsc::session::recording::ProtocolStart::Interrupted { message }) = &again.plan.now else {
+    let Ok(mbsc::session::recording::ProtocolStart::Interrupted { message }) = &again.plan.now
+    else {
         panic!("{:?}", again.plan)
     };
-    assert!(message.contains("P04's introduction was interrupted (3 trials in"), "{message}");
+    assert!(
+        message.contains("P04's introduction was interrupted (3 trials in"),
+        "{message}"
+    );
     // The restart it offers moves the introduction aside on the server, and starts afresh.
     let o = Outbox::for_participant("P04", &again.attempt);
     outbox::install(o.clone());
@@ -605,15 +875,27 @@ fn a_page_closed_mid_trial_leaves_it_aborted_and_a_reload_gets_the_resume_offer(
     a.insert_resource(again.plan.clone());
     crate::recording::start_protocol(&mut a, &scene, "P04");
     assert_eq!(screen(&a), Screen::Menu, "the offer is shown in the menu");
-    let shown = a.world().resource::<mbsc::session::main_menu::Menu>().0.message.clone().unwrap();
+    let shown = a
+        .world()
+        .resource::<mbsc::session::main_menu::Menu>()
+        .0
+        .message
+        .clone()
+        .unwrap();
     assert!(shown.contains("Run protocol again restarts it"), "{shown}");
     crate::drive::press(&mut a, KeyCode::Enter, 1);
     assert_eq!(screen(&a), Screen::Notice);
     let items = o.take();
     outbox::uninstall();
-    assert!(matches!(&items[0], Item::SetAside { part, .. } if part == "intro"), "{items:?}");
+    assert!(
+        matches!(&items[0], Item::SetAside { part, .. } if part == "intro"),
+        "{items:?}"
+    );
     assert_eq!(post(port, "P04", &again.token, &items).unwrap().0, 200);
-    assert!(data.join("sessions/P04/intro-interrupted-1/intro/trials.csv").exists());
+    assert!(
+        data.join("sessions/P04/intro-interrupted-1/intro/trials.csv")
+            .exists()
+    );
     assert!(!data.join("sessions/P04/intro").exists());
     // The restarted introduction's trials, numbered from the first again, are written anew.
     outbox::install(o.clone());
@@ -629,7 +911,8 @@ fn a_page_closed_mid_trial_leaves_it_aborted_and_a_reload_gets_the_resume_offer(
     outbox::uninstall();
     let (s, body) = post(port, "P04", &again.token, &sent).unwrap();
     assert_eq!(s, 200, "{body}");
-    let run = mbsc::bookkeeping::run_folder::read_run_folder(&data.join("sessions/P04/intro")).unwrap();
+    let run =
+        mbsc::bookkeeping::run_folder::read_run_folder(&data.join("sessions/P04/intro")).unwrap();
     assert_eq!(run.trials.len(), 1);
     assert_eq!(run.trials[0].row.trial, 0);
     drop(server);

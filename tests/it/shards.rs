@@ -11,7 +11,15 @@ use std::process::{Child, Command, Stdio};
 fn args(command: &str, out: &Path) -> Vec<String> {
     let fixed: &[&str] = match command {
         "study" => &["study", "--participants", "4", "--seed", "3"],
-        "power" => &["power", "--participants", "2,3", "--replicates", "4", "--seed", "3"],
+        "power" => &[
+            "power",
+            "--participants",
+            "2,3",
+            "--replicates",
+            "4",
+            "--seed",
+            "3",
+        ],
         "calibrate" => &[
             "calibrate",
             "--participants",
@@ -79,9 +87,16 @@ fn shards_started_together_write_what_one_process_writes() {
             let names = |t: &std::collections::BTreeMap<String, Vec<u8>>| {
                 t.keys().cloned().collect::<Vec<_>>()
             };
-            assert_eq!(names(&got), names(&one), "{command} in {m} shards: other files");
+            assert_eq!(
+                names(&got),
+                names(&one),
+                "{command} in {m} shards: other files"
+            );
             for (name, bytes) in &one {
-                assert!(got[name] == *bytes, "{command} in {m} shards: {name} differs");
+                assert!(
+                    got[name] == *bytes,
+                    "{command} in {m} shards: {name} differs"
+                );
             }
         }
     }
@@ -97,7 +112,14 @@ fn a_dead_shard_is_reported_by_the_others_wait_and_resume_finishes_the_run() {
     let shard = |i: usize| {
         let mut a = args("calibrate", &out);
         a.extend(
-            ["--shard", &format!("{i}/2"), "--wait", "--wait-timeout", "2"].map(String::from),
+            [
+                "--shard",
+                &format!("{i}/2"),
+                "--wait",
+                "--wait-timeout",
+                "2",
+            ]
+            .map(String::from),
         );
         a
     };
@@ -125,5 +147,8 @@ fn a_dead_shard_is_reported_by_the_others_wait_and_resume_finishes_the_run() {
     a.push("--resume".into());
     let (code, text) = finish(start(&a));
     assert_eq!(code, 0, "{text}");
-    assert!(tree(&out) == tree(&whole), "the resumed run differs from one run");
+    assert!(
+        tree(&out) == tree(&whole),
+        "the resumed run differs from one run"
+    );
 }

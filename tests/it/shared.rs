@@ -226,7 +226,13 @@ fn online_learns_as_the_scene_says(online: OnlineConfig) -> (u32, u32) {
         online: online.clone(),
         ..SceneConfig::default()
     };
-    let mut a = shared_app(scene, Condition::Online, Variant::Nonlinear, ScriptedPilot::Noisy, 10);
+    let mut a = shared_app(
+        scene,
+        Condition::Online,
+        Variant::Nonlinear,
+        ScriptedPilot::Noisy,
+        10,
+    );
     let every_tick = online.sample_input == SampleInput::AppliedEveryTick;
     let (mut learned, mut skipped) = (0, 0);
     // (trial, admitted, state, after a reset jump, MDA cut main / side) of the previous
@@ -264,9 +270,17 @@ fn online_learns_as_the_scene_says(online: OnlineConfig) -> (u32, u32) {
         let human = mbsc::lander::get::<mbsc::state::PilotCommand>(a.world()).u;
         // A thrust cut: the engine the raw input fires is not the one the applied control
         // fires (the main engine fires above 0, the side engines past 0.5).
-        let fires = |u: [f64; 2]| (u[0] > 0.0, if u[1].abs() > 0.5 { u[1].signum() } else { 0.0 });
+        let fires = |u: [f64; 2]| {
+            (
+                u[0] > 0.0,
+                if u[1].abs() > 0.5 { u[1].signum() } else { 0.0 },
+            )
+        };
         let (r, p) = (fires(human), fires(applied));
-        let cut = [r.0 != p.0 || (r.0 && human[0] != applied[0]), r.1 != p.1 || (r.1 != 0.0 && human[1] != applied[1])];
+        let cut = [
+            r.0 != p.0 || (r.0 && human[0] != applied[0]),
+            r.1 != p.1 || (r.1 != 0.0 && human[1] != applied[1]),
+        ];
         // Any axis admitted (the authors' code), or every tick.
         let admitted = every_tick || adm[0] || adm[1];
         let mut after_reset = false;
@@ -340,7 +354,10 @@ fn online_learner_choices_gate_as_named() {
     };
     let (all, skipped) = online_learns_as_the_scene_says(every);
     assert_eq!(skipped, 0, "every flying tick is learned");
-    assert!(all > raw, "every tick {all} against the admitted ones {raw}");
+    assert!(
+        all > raw,
+        "every tick {all} against the admitted ones {raw}"
+    );
 }
 
 #[test]

@@ -114,7 +114,10 @@ fn a_study_runs_the_protocol_and_the_report_reads_it() {
         "{md}"
     );
     // The Online table: a row per trial within Online, and one per participant and trial.
-    let table = md.split("### What the Online learner learned").nth(1).unwrap();
+    let table = md
+        .split("### What the Online learner learned")
+        .nth(1)
+        .unwrap();
     assert!(table.contains("| 3 | 4 |"), "{table}");
     assert!(table.contains("| participant-03 | 3 |"), "{table}");
     assert!(md.contains("Online learner: raw (the authors')."), "{md}");
@@ -146,7 +149,10 @@ fn a_study_runs_the_protocol_and_the_report_reads_it() {
     assert!(!stats["findings"].as_array().unwrap().is_empty());
     let by_trial = stats["online_samples"]["nonlinear"].as_array().unwrap();
     assert_eq!(by_trial.len(), 3);
-    assert!(by_trial[0]["samples"].as_f64().unwrap() > 0.0, "{by_trial:?}");
+    assert!(
+        by_trial[0]["samples"].as_f64().unwrap() > 0.0,
+        "{by_trial:?}"
+    );
     assert_eq!(stats["online_learners"], serde_json::json!(["raw"]));
     // The report refuses to write over itself.
     let (code, _, _) = report(&out, &rep, &[]);
@@ -318,8 +324,17 @@ fn batch_sizes_threads_and_shards_write_the_same_files() {
         for i in 0..shards {
             let shard = format!("{i}/{shards}");
             let mut args = vec![
-                "study", "--participants", "3", "--variant", "both", "--seed", "4", "--scene", s,
-                "--out", out.to_str().unwrap(),
+                "study",
+                "--participants",
+                "3",
+                "--variant",
+                "both",
+                "--seed",
+                "4",
+                "--scene",
+                s,
+                "--out",
+                out.to_str().unwrap(),
             ];
             args.extend_from_slice(extra);
             if shards > 1 {
@@ -331,10 +346,18 @@ fn batch_sizes_threads_and_shards_write_the_same_files() {
         tree(&out)
     };
     let one = run("b1", &["--batch", "1", "--threads", "1"], 1);
-    assert!(one.keys().any(|k| k.ends_with("linear/steps.csv")), "{:?}", one.keys());
+    assert!(
+        one.keys().any(|k| k.ends_with("linear/steps.csv")),
+        "{:?}",
+        one.keys()
+    );
     for (name, extra, shards) in [
         ("b2-t2", &["--batch", "2", "--threads", "2"][..], 1),
-        ("b16-idle", &["--batch", "16", "--threads", "1", "--packing", "idle"][..], 1),
+        (
+            "b16-idle",
+            &["--batch", "16", "--threads", "1", "--packing", "idle"][..],
+            1,
+        ),
         ("b2-shards", &["--batch", "2", "--threads", "2"][..], 2),
     ] {
         let other = run(name, extra, shards);
@@ -344,15 +367,31 @@ fn batch_sizes_threads_and_shards_write_the_same_files() {
             "{name}: the same files"
         );
         for (k, bytes) in &one {
-            assert!(other[k] == *bytes, "{name}: {k} differs from one lander per App");
+            assert!(
+                other[k] == *bytes,
+                "{name}: {k} differs from one lander per App"
+            );
         }
     }
     // A comparison's sessions (a fixed number of trials, no protocol) batch the same way.
     let compare = |name: &str, b: &str| {
         let out = tmp.path().join(name);
         let (code, _, err) = mbsc(&[
-            "compare", "--participants", "3", "--trials", "2", "--rules", "per-axis,blend",
-            "--seed", "4", "--scene", s, "--batch", b, "--out", out.to_str().unwrap(),
+            "compare",
+            "--participants",
+            "3",
+            "--trials",
+            "2",
+            "--rules",
+            "per-axis,blend",
+            "--seed",
+            "4",
+            "--scene",
+            s,
+            "--batch",
+            b,
+            "--out",
+            out.to_str().unwrap(),
         ]);
         assert_eq!(code, 0, "{name}: {err}");
         tree(&out)

@@ -33,8 +33,8 @@ pub(super) fn trajectory_contents(v: &VariantData, all: &Family) -> String {
                 if ok { "success" } else { "failure" },
                 t.len(),
                 whole(k.median),
-                pct(k.descent),
-                pct(k.near)
+                percent_or_dash(k.descent),
+                percent_or_dash(k.near)
             );
             every.extend(t);
         }
@@ -59,8 +59,8 @@ pub(super) fn trajectory_contents(v: &VariantData, all: &Family) -> String {
             fmt_mean(uo.1),
             whole(uo.0.median),
             list(&|s| whole(s.median)),
-            pct(uo.0.descent),
-            list(&|s| pct(s.descent)),
+            percent_or_dash(uo.0.descent),
+            list(&|s| percent_or_dash(s.descent)),
         );
     }
     md + "\n"
@@ -103,8 +103,8 @@ fn whole(x: Option<f64>) -> String {
     x.map_or("-".into(), |v| format!("{v:.0}"))
 }
 
-fn pct(x: Option<f64>) -> String {
-    x.map_or("-".into(), |v| format!("{:.0}%", 100.0 * v))
+fn percent_or_dash(x: Option<f64>) -> String {
+    x.map_or("-".into(), |v| crate::analysis::stats::percent(v, 0))
 }
 
 /// How the trials of each condition ended (block trials, and Online), by kind; a study trial

@@ -10,7 +10,7 @@ use crate::config::{Condition, Named};
 pub(crate) const ALPHA: f64 = 0.05;
 
 /// Mean of `x` ([`stats::mean`]); `None` when empty.
-pub(crate) fn mean(x: &[f64]) -> Option<f64> {
+pub(crate) fn group_mean(x: &[f64]) -> Option<f64> {
     (!x.is_empty()).then(|| stats::mean(x))
 }
 
@@ -92,7 +92,11 @@ pub(crate) struct Family {
 
 impl Family {
     /// The ANOVA named `name` over `groups` and all pairs among them (named `pairs_name: a vs b`).
-    pub(crate) fn compute(name: &str, pairs_name: &str, groups: Vec<(Condition, Vec<f64>)>) -> Self {
+    pub(crate) fn compute(
+        name: &str,
+        pairs_name: &str,
+        groups: Vec<(Condition, Vec<f64>)>,
+    ) -> Self {
         let why_not = if groups.len() < 2 {
             Some("fewer than two groups".to_string())
         } else if let Some((g, _)) = groups.iter().find(|g| g.1.is_empty()) {
@@ -109,7 +113,7 @@ impl Family {
                 groups: groups.iter().map(|g| g.0.to_string()).collect(),
                 means: groups
                     .iter()
-                    .map(|g| mean(&g.1).unwrap_or(f64::NAN))
+                    .map(|g| group_mean(&g.1).unwrap_or(f64::NAN))
                     .collect(),
                 statistic: f,
                 df: vec![d1, d2],
@@ -127,8 +131,8 @@ impl Family {
                         kind: TestKind::T,
                         groups: vec![a.0.to_string(), b.0.to_string()],
                         means: vec![
-                            mean(&a.1).unwrap_or(f64::NAN),
-                            mean(&b.1).unwrap_or(f64::NAN),
+                            group_mean(&a.1).unwrap_or(f64::NAN),
+                            group_mean(&b.1).unwrap_or(f64::NAN),
                         ],
                         statistic: t,
                         df: vec![df],
@@ -171,7 +175,7 @@ impl Family {
         self.groups
             .iter()
             .find(|g| g.0 == group)
-            .and_then(|g| mean(&g.1))
+            .and_then(|g| group_mean(&g.1))
     }
 
     /// The pair test of `a` and `b`, in either order.

@@ -97,7 +97,11 @@ impl Claim {
             v.extend(SOURCES.map(|c| Claim::ErgodicBeatsUserOnly(t, c)));
             v.push(Claim::ErgodicNoOtherPair(t));
         }
-        v.extend(Thruster::VARIANTS.iter().map(|&t| Claim::AgreementNoEffect(t)));
+        v.extend(
+            Thruster::VARIANTS
+                .iter()
+                .map(|&t| Claim::AgreementNoEffect(t)),
+        );
         v.extend([
             Claim::FirstTenEffect,
             Claim::FirstTenOfflineBeatOnline,
@@ -168,9 +172,7 @@ impl Claim {
             LastTenSharedBeatUserOnly | LastTenNoOtherPair => "Last ten".into(),
             LinearNoSignificantGain => "Linear MbSC".into(),
             NonlinearSignificantGain => "Nonlinear MbSC".into(),
-            OnlineReachesOffline | OneStepError | NonlinearBetterLonger => {
-                self.section().into()
-            }
+            OnlineReachesOffline | OneStepError | NonlinearBetterLonger => self.section().into(),
         }
     }
 

@@ -65,12 +65,7 @@ fn efficacy(r: &VariantResults, out: &mut Vec<Finding>) {
         ),
     ];
     for (f, (set, anova, each)) in r.ergodic.iter().zip(papers) {
-        out.push(anova_row(
-            id(Claim::ErgodicEffect(set)),
-            anova,
-            f,
-            true,
-        ));
+        out.push(anova_row(id(Claim::ErgodicEffect(set)), anova, f, true));
         for (&c, p) in SOURCES.iter().zip(each) {
             out.push(each_beats(
                 id(Claim::ErgodicBeatsUserOnly(set, c)),
@@ -280,7 +275,7 @@ fn linear_and_nonlinear(
 }
 
 /// The H-step error: both bases near 1e-3 m at one step; nonlinear slightly better as H grows.
-fn hstep(hs: &BTreeMap<Basis, Vec<f64>>, out: &mut Vec<Finding>) {
+fn hstep_findings(hs: &BTreeMap<Basis, Vec<f64>>, out: &mut Vec<Finding>) {
     let at = |b: Basis, h: usize| {
         hs.get(&b)
             .and_then(|v| v.get(h - 1))
@@ -337,6 +332,6 @@ pub(crate) fn findings(
         generalizability_and_online(r, &mut out);
     }
     linear_and_nonlinear(nl, li, &mut out);
-    hstep(hs, &mut out);
+    hstep_findings(hs, &mut out);
     out
 }

@@ -2,6 +2,7 @@
 //! writes `report.md`, `stats.json` and the figures of SPEC section 9. The findings table at the
 //! top is the paper's Results section test by test ([`findings`]); the sections below hold
 //! every test ([`sections`]).
+use crate::error::{Error, Result};
 
 mod contents;
 pub(crate) mod family;
@@ -12,12 +13,12 @@ mod read;
 pub(crate) mod sections;
 mod verdicts;
 
+pub(crate) use finding_id::FindingId;
+pub(crate) use findings::OnlineCurve;
+pub(crate) use read::RuleUsed;
 pub(crate) use read::SOURCES;
 pub(crate) use read::{Participant, Trial, participant_dirs, read_study};
-pub(crate) use finding_id::FindingId;
-pub(crate) use read::RuleUsed;
 pub(crate) use verdicts::Finding;
-pub(crate) use findings::OnlineCurve;
 
 use crate::analysis::stats::TestResult;
 use crate::config::online::SampleInput;
@@ -65,14 +66,22 @@ fn rule_line(rules: &[RuleUsed]) -> String {
 fn learner_line(learners: &[Option<SampleInput>]) -> String {
     match learners {
         [] => String::new(),
-        [None] => " Online learner: not recorded (logs older than the `online_learner` column).".into(),
+        [None] => {
+            " Online learner: not recorded (logs older than the `online_learner` column).".into()
+        }
         [Some(l)] => match l.notice() {
             None => format!(" Online learner: {l} (the authors')."),
             Some(n) => format!(" **Online learner: {l}: {n}.**"),
         },
         ls => {
-            let names: Vec<&str> = ls.iter().map(|l| l.map_or("unrecorded", |l| l.into())).collect();
-            format!(" **Online learners: {} (the Online trials were not all flown with one learner).**", names.join(", "))
+            let names: Vec<&str> = ls
+                .iter()
+                .map(|l| l.map_or("unrecorded", |l| l.into()))
+                .collect();
+            format!(
+                " **Online learners: {} (the Online trials were not all flown with one learner).**",
+                names.join(", ")
+            )
         }
     }
 }
@@ -108,7 +117,7 @@ fn df_note(main: Option<&VariantResults>, simulated: bool) -> String {
 fn whole_participants(
     input: &Path,
     allow_incomplete: bool,
-) -> Result<(Vec<std::path::PathBuf>, String), String> {
+) -> Result<(Vec<std::path::PathBuf>, String)> {
     // A study killed before its first participant's folder is incomplete too (its study.ron
     // names the participants), not a folder of something else.
     let dirs = match participant_dirs(input) {
@@ -158,18 +167,18 @@ fn whole_participants(
         } else {
             "finish each participant in the game (mbsc play: the main menu, the participant's ID, Run protocol; an interrupted introduction or session is offered for a restart, which flies it again from its first trial and keeps what was recorded aside)".to_string()
         };
-        return Err(format!(
+        return Err(Error::config(format!(
             "the study in {} is incomplete, so it is not reported ({finish}, or report the whole participants with --allow-incomplete):\n  {}",
             input.display(),
             list.join("\n  ")
-        ));
+        )));
     }
     if whole.is_empty() {
-        return Err(format!(
+        return Err(Error::config(format!(
             "no participant in {} is whole:\n  {}",
             input.display(),
             list.join("\n  ")
-        ));
+        )));
     }
     let mut table = format!(
         "## Completeness\n\n**Incomplete study**: {} of {} participants are whole and reported; these are left out:\n\n| participant | what is missing |\n| --- | --- |\n",
@@ -184,7 +193,7 @@ fn whole_participants(
 
 /// One analysis holds people or simulated participants, never both: a folder that mixes them
 /// is refused, naming which is which.
-fn refuse_mixed(input: &Path, dirs: &[std::path::PathBuf]) -> Result<(), String> {
+fn refuse_mixed(input: &Path, dirs: &[std::path::PathBuf]) -> Result<()> {
     use crate::experiment::{ParticipantKind, participant_record::participant_kind};
     let name = |d: &std::path::PathBuf| {
         d.file_name()
@@ -200,12 +209,12 @@ fn refuse_mixed(input: &Path, dirs: &[std::path::PathBuf]) -> Result<(), String>
     }
     let list =
         |ds: &[&std::path::PathBuf]| ds.iter().map(|d| name(d)).collect::<Vec<_>>().join(", ");
-    Err(format!(
+    Err(Error::config(format!(
         "{} mixes people's sessions ({}) with simulated participants ({}); a report analyses one or the other, never both: move the simulated participants (and study.ron) to a folder of their own and report each folder alone",
         input.display(),
         list(&people),
         list(&simulated)
-    ))
+    )))
 }
 
 /// Trials of a shared condition flown with no autonomy at all (`steps.csv`'s `ua1` empty on
@@ -220,8 +229,20 @@ fn without_autonomy_section(people: &[read::Participant]) -> String {
             p.sessions.iter().flat_map(move |(v, trials)| {
                 trials
                     .iter()
-                    .filter(|t| t.condition != Condition::UserOnly && !t.x.is_empty() && t.autonomy_ticks == 0)
-                    .map(move |t| format!("| {} | {v} | {} | {} | {} |\n", p.name, t.index, t.condition, t.x.len()))
+                    .filter(|t| {
+                        t.condition != Condition::UserOnly
+                            && !t.x.is_empty()
+                            && t.autonomy_ticks == 0
+                    })
+                    .map(move |t| {
+                        format!(
+                            "| {} | {v} | {} | {} | {} |\n",
+                            p.name,
+                            t.index,
+                            t.condition,
+                            t.x.len()
+                        )
+                    })
             })
         })
         .collect();
@@ -302,10 +323,13 @@ pub(crate) fn analyse(
     people: &[read::Participant],
     variants: &[Variant],
     figures: Option<&Path>,
-) -> Result<Analysis, String> {
+) -> Result<Analysis> {
     let mut results: Vec<VariantResults> = Vec::new();
     for &v in variants {
-        let with: Vec<&Participant> = people.iter().filter(|p| p.sessions.contains_key(&v)).collect();
+        let with: Vec<&Participant> = people
+            .iter()
+            .filter(|p| p.sessions.contains_key(&v))
+            .collect();
         let data = VariantData {
             variant: v,
             sessions: with.iter().map(|p| p.sessions[&v].as_slice()).collect(),
@@ -354,12 +378,12 @@ fn fitted_population(input: &Path) -> bool {
 }
 
 /// `mbsc report --in DIR --out DIR2 [--allow-incomplete]`.
-pub(crate) fn run(input: &Path, out: &Path, allow_incomplete: bool) -> Result<(), String> {
+pub(crate) fn run(input: &Path, out: &Path, allow_incomplete: bool) -> Result<()> {
     if out.exists() {
-        return Err(format!(
+        return Err(Error::config(format!(
             "{} already exists; a report is never written over an older one",
             out.display()
-        ));
+        )));
     }
     let (dirs, completeness) = whole_participants(input, allow_incomplete)?;
     let people = read_study(&dirs)?;
@@ -369,12 +393,12 @@ pub(crate) fn run(input: &Path, out: &Path, allow_incomplete: bool) -> Result<()
         .filter(|v| people.iter().any(|p| p.sessions.contains_key(v)))
         .collect();
     if variants.is_empty() {
-        return Err(format!(
+        return Err(Error::config(format!(
             "{}: no participant has a `nonlinear/` or `linear/` session",
             input.display()
-        ));
+        )));
     }
-    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    std::fs::create_dir_all(out).map_err(Error::io("create", out))?;
     let Analysis {
         results,
         hs,
@@ -397,7 +421,11 @@ pub(crate) fn run(input: &Path, out: &Path, allow_incomplete: bool) -> Result<()
         },
         input.display(),
         names(&variants).join(", "),
-        completeness + &left_out_section(&people) + &without_autonomy_section(&people) + &rule_line(&rules) + &learner_line(&learners),
+        completeness
+            + &left_out_section(&people)
+            + &without_autonomy_section(&people)
+            + &rule_line(&rules)
+            + &learner_line(&learners),
         verdicts::table(&rows, fitted_population(input)),
         df_note(main, input.join("study.ron").exists()),
     );
@@ -417,7 +445,10 @@ pub(crate) fn run(input: &Path, out: &Path, allow_incomplete: bool) -> Result<()
         tests: &tests,
         findings: &rows,
         online_success_by_trial: &online,
-        online_learners: learners.iter().map(|l| l.map_or("unrecorded", |l| l.into())).collect(),
+        online_learners: learners
+            .iter()
+            .map(|l| l.map_or("unrecorded", |l| l.into()))
+            .collect(),
         online_samples: results
             .iter()
             .map(|r| (r.variant.to_string(), r.online_samples.as_slice()))
@@ -426,7 +457,7 @@ pub(crate) fn run(input: &Path, out: &Path, allow_incomplete: bool) -> Result<()
     };
     crate::bookkeeping::files::write_new_file(
         &out.join("stats.json"),
-        &serde_json::to_string_pretty(&sf).map_err(|e| e.to_string())?,
+        &serde_json::to_string_pretty(&sf).map_err(Error::stopped)?,
     )?;
     let figures = std::fs::read_dir(out).map_or(0, |d| {
         d.filter(|e| {

@@ -1,7 +1,8 @@
 //! The report's sections across variants: the H-step error of the two bases, and (beyond the
 //! paper) nonlinear against linear MbSC paired per participant.
+use crate::error::Result;
 
-use super::family::{mean, test_line};
+use super::family::{group_mean, test_line};
 use super::read::{Participant, Trial, block_trials};
 use crate::analysis::plots;
 use crate::analysis::stats::{self, TestResult};
@@ -62,7 +63,7 @@ fn participant_hstep(p: &Participant) -> &[(Basis, Option<Vec<f64>>)] {
 pub(crate) fn hstep(
     people: &[Participant],
     out: Option<&Path>,
-) -> Result<(BTreeMap<Basis, Vec<f64>>, String), String> {
+) -> Result<(BTreeMap<Basis, Vec<f64>>, String)> {
     let mut hs: BTreeMap<Basis, Vec<f64>> = BTreeMap::new();
     for basis in [Basis::Nonlinear, Basis::Linear] {
         let mut per_h = vec![Vec::new(); HORIZON];
@@ -82,7 +83,10 @@ pub(crate) fn hstep(
         }
         hs.insert(
             basis,
-            per_h.iter().map(|v| mean(v).unwrap_or(f64::NAN)).collect(),
+            per_h
+                .iter()
+                .map(|v| group_mean(v).unwrap_or(f64::NAN))
+                .collect(),
         );
     }
     let mut md = String::from(
@@ -116,7 +120,7 @@ pub(crate) fn hstep(
         })
         .collect();
     if let Some(out) = out {
-        plots::lines(
+        plots::line_chart(
             &out.join("hstep.png"),
             "H-step (x, y) prediction error",
             "h (ticks of 1/50 s)",
@@ -135,7 +139,7 @@ pub(crate) fn variants(
     nl: &[f64],
     li: &[f64],
     out: Option<&Path>,
-) -> Result<(Option<TestResult>, String), String> {
+) -> Result<(Option<TestResult>, String)> {
     let mut md = String::from(
         "## Nonlinear against linear MbSC (beyond the paper)\n\nImprovement of the mean offline Koopman success over User Only, per participant (successes of 10); paired, since the same simulated participants flew both variants.\n\n| test | result | means |\n| --- | --- | --- |\n",
     );
@@ -143,7 +147,10 @@ pub(crate) fn variants(
         name: "nonlinear vs linear: improvement over User Only".into(),
         kind: crate::analysis::stats::TestKind::PairedT,
         groups: vec!["nonlinear".into(), "linear".into()],
-        means: vec![mean(nl).unwrap_or(f64::NAN), mean(li).unwrap_or(f64::NAN)],
+        means: vec![
+            group_mean(nl).unwrap_or(f64::NAN),
+            group_mean(li).unwrap_or(f64::NAN),
+        ],
         statistic: t,
         df: vec![df],
         p,

@@ -1,14 +1,15 @@
 //! Reading a study folder: `<participant>/{intro, nonlinear, linear}/{trials.csv, steps.csv}`,
 //! from `mbsc study` or from the game's "Run protocol".
+use crate::error::{Error, Result};
 
-use crate::experiment::ParticipantFolder;
-use crate::experiment::participant_folder::INTRO;
 use crate::analysis::ergodic::{Ergodic, ErgodicMetric};
 use crate::bookkeeping::log::AbortCause;
 use crate::bookkeeping::run_folder::{RecordedTrial, read_run_folder};
 use crate::config::Named;
 use crate::config::online::SampleInput;
 use crate::config::{AllocationRule, Basis, Condition, Variant};
+use crate::experiment::ParticipantFolder;
+use crate::experiment::participant_folder::INTRO;
 use crate::learning::data::Trajectory;
 use crate::state::{Outcome, Phase};
 use std::collections::BTreeMap;
@@ -140,7 +141,7 @@ pub(crate) struct RunTrials {
 }
 
 /// Reads a run folder's `trials.csv` and `steps.csv` (see `bookkeeping::run_folder`).
-pub(crate) fn read_run(dir: &Path) -> Result<RunTrials, String> {
+pub(crate) fn read_run(dir: &Path) -> Result<RunTrials> {
     let run = read_run_folder(dir)?;
     Ok(RunTrials {
         counted: run.counted().map(Trial::of).collect(),
@@ -152,9 +153,9 @@ pub(crate) fn read_run(dir: &Path) -> Result<RunTrials, String> {
 /// Every participant folder under `root`, sorted: the `participant-*` folders `mbsc study`
 /// writes, and any folder holding `participant.ron` or `intro/` (people recorded by the game's
 /// "Run protocol"; a folder with free play alone is not a participant of the study).
-pub(crate) fn participant_dirs(root: &Path) -> Result<Vec<PathBuf>, String> {
+pub(crate) fn participant_dirs(root: &Path) -> Result<Vec<PathBuf>> {
     let mut dirs: Vec<PathBuf> = std::fs::read_dir(root)
-        .map_err(|e| format!("cannot read {}: {e}", root.display()))?
+        .map_err(Error::io("read", root))?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| {
             p.is_dir()
@@ -167,23 +168,23 @@ pub(crate) fn participant_dirs(root: &Path) -> Result<Vec<PathBuf>, String> {
         .collect();
     dirs.sort();
     if dirs.is_empty() {
-        return Err(format!(
+        return Err(Error::refused(format!(
             "{} holds no participant folders (the layout `mbsc study --out` and the game's \"Run protocol\" write: a folder per participant with participant.ron and intro/)",
             root.display()
-        ));
+        )));
     }
     Ok(dirs)
 }
 
 /// Reads the participant folders `dirs`.
-pub(crate) fn read_study(dirs: &[PathBuf]) -> Result<Vec<Participant>, String> {
+pub(crate) fn read_study(dirs: &[PathBuf]) -> Result<Vec<Participant>> {
     let mut out = Vec::new();
     for d in dirs {
         let mut p = Participant {
             name: d.file_name().unwrap_or_default().to_string_lossy().into(),
             ..Participant::default()
         };
-        let mut take = |part: &str| -> Result<Option<Vec<Trial>>, String> {
+        let mut take = |part: &str| -> Result<Option<Vec<Trial>>> {
             if !d.join(part).is_dir() {
                 return Ok(None);
             }

@@ -1,7 +1,8 @@
 //! The report's sections (SPEC 9), one function each. Each returns its markdown and the
 //! families of tests it computed; [`super::findings`] reads the families.
+use crate::error::Result;
 
-use super::family::{Family, fmt_mean, mean};
+use super::family::{Family, fmt_mean, group_mean};
 use super::read::{ALL_FIVE, OFFLINE, OnlineCounts, SOURCES, Trial, VariantData, block_trials};
 use crate::analysis::ergodic::Ergodic;
 use crate::analysis::plots;
@@ -53,10 +54,7 @@ fn successes<'a>(t: impl Iterator<Item = &'a Trial>) -> f64 {
 }
 
 /// Every section of one variant.
-pub(crate) fn variant(
-    v: &VariantData,
-    out: Option<&Path>,
-) -> Result<VariantResults, String> {
+pub(crate) fn variant(v: &VariantData, out: Option<&Path>) -> Result<VariantResults> {
     let mut r = VariantResults {
         variant: v.variant,
         ..VariantResults::default()
@@ -80,7 +78,7 @@ pub(crate) fn variant(
 }
 
 /// Success per participant and condition: ANOVA, pairs, box plot with the Holm stars.
-fn success(v: &VariantData, out: Option<&Path>, r: &mut VariantResults) -> Result<String, String> {
+fn success(v: &VariantData, out: Option<&Path>, r: &mut VariantResults) -> Result<String> {
     let groups: Vec<(Condition, Vec<f64>)> = OFFLINE
         .iter()
         .map(|c| {
@@ -107,7 +105,7 @@ fn success(v: &VariantData, out: Option<&Path>, r: &mut VariantResults) -> Resul
         let _ = writeln!(
             md,
             "| {c} | {} | {} | {} |",
-            fmt_mean(mean(s)),
+            fmt_mean(group_mean(s)),
             lo.map_or("-".into(), |x| x.to_string()),
             hi.map_or("-".into(), |x| x.to_string())
         );
@@ -117,7 +115,11 @@ fn success(v: &VariantData, out: Option<&Path>, r: &mut VariantResults) -> Resul
         .iter()
         .map(|s| successes(online_trials(s).into_iter()))
         .collect();
-    let _ = writeln!(md, "| online (of 15) | {} | | |\n", fmt_mean(mean(&online)));
+    let _ = writeln!(
+        md,
+        "| online (of 15) | {} | | |\n",
+        fmt_mean(group_mean(&online))
+    );
     md += &r.success.table();
     let brackets = if r.success.significant() {
         r.success
@@ -151,7 +153,7 @@ fn success(v: &VariantData, out: Option<&Path>, r: &mut VariantResults) -> Resul
 }
 
 /// Every trajectory at low opacity, per condition x success/failure.
-fn trajectories(v: &VariantData, out: Option<&Path>) -> Result<String, String> {
+fn trajectories(v: &VariantData, out: Option<&Path>) -> Result<String> {
     let mut panels = Vec::new();
     for ok in [true, false] {
         for c in ALL_FIVE {
@@ -173,7 +175,7 @@ fn trajectories(v: &VariantData, out: Option<&Path>) -> Result<String, String> {
     let fig = format!("trajectories-{}.png", v.variant);
     let e = Ergodic::default();
     if let Some(out) = out {
-        plots::trajectories(
+        plots::trajectory_chart(
             &out.join(&fig),
             &format!("Trajectories ({}; goal-relative x, y in m)", v.variant),
             &panels,
@@ -187,11 +189,7 @@ fn trajectories(v: &VariantData, out: Option<&Path>) -> Result<String, String> {
 /// The ergodic metric of each block trajectory of the four offline conditions: all of them,
 /// the unsuccessful and the successful ones, each with its ANOVA and pairs (the paper's
 /// F(3, 640), F(3, 310), F(3, 325)).
-fn ergodicity(
-    v: &VariantData,
-    out: Option<&Path>,
-    r: &mut VariantResults,
-) -> Result<String, String> {
+fn ergodicity(v: &VariantData, out: Option<&Path>, r: &mut VariantResults) -> Result<String> {
     let mut md = String::from(
         "### Ergodicity with respect to a Gaussian at the goal\n\nDomain x in [-10, 10] m, y in [-6, 7.33] m (the world, goal-relative); 10 x 10 cosine coefficients; Gaussian sigma 1 m (the goal circle's radius); the time average runs over the trial's recorded ticks, up to its end (a success ends the trial on arrival). Lower is closer to the goal distribution (more ergodic).\n\n",
     );
@@ -253,11 +251,7 @@ fn capitalised(s: &str) -> String {
 }
 
 /// MDA agreement per thruster by model source (Individual, General, Expert), per participant.
-fn agreement(
-    v: &VariantData,
-    out: Option<&Path>,
-    r: &mut VariantResults,
-) -> Result<String, String> {
+fn agreement(v: &VariantData, out: Option<&Path>, r: &mut VariantResults) -> Result<String> {
     let mut md = String::from(
         "### MDA agreement per thruster by model source\n\nShare of a participant's ticks in that condition whose input MDA admitted, per thruster.\n\n",
     );
@@ -312,7 +306,7 @@ fn agreement(
 }
 
 /// Success by trial number within each condition (the online learning curve).
-fn learning(v: &VariantData, out: Option<&Path>, r: &mut VariantResults) -> Result<String, String> {
+fn learning(v: &VariantData, out: Option<&Path>, r: &mut VariantResults) -> Result<String> {
     let mut curves = Vec::new();
     for c in ALL_FIVE {
         let per: Vec<Vec<bool>> = v
@@ -332,7 +326,7 @@ fn learning(v: &VariantData, out: Option<&Path>, r: &mut VariantResults) -> Resu
                     .iter()
                     .filter_map(|p| p.get(k).map(|&b| f64::from(u8::from(b))))
                     .collect();
-                Some(((k + 1) as f64, mean(&vals)?))
+                Some(((k + 1) as f64, group_mean(&vals)?))
             })
             .collect();
         if c == Condition::Online {
@@ -342,7 +336,7 @@ fn learning(v: &VariantData, out: Option<&Path>, r: &mut VariantResults) -> Resu
     }
     let fig = format!("learning-{}.png", v.variant);
     if let Some(out) = out {
-        plots::lines(
+        plots::line_chart(
             &out.join(&fig),
             &format!("Success by trial number ({})", v.variant),
             "trial within the condition",

@@ -51,12 +51,7 @@ pub(super) enum Better {
 }
 
 /// The ANOVA of a family, as a claim of an effect (`effect`) or of none.
-pub(super) fn anova_row(
-    id: FindingId,
-    paper: &str,
-    f: &Family,
-    effect: bool,
-) -> Finding {
+pub(super) fn anova_row(id: FindingId, paper: &str, f: &Family, effect: bool) -> Finding {
     let (ours, holds) = match &f.anova {
         Some(a) => (fmt_result(a), Some((a.p < ALPHA) == effect)),
         None => (f.cannot(), None),
