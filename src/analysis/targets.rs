@@ -5,15 +5,92 @@
 use super::report::Participant;
 use super::stats::eta_squared;
 use crate::config::{Condition, Variant};
+use crate::error::{Error, Result};
 use crate::state::{Outcome, Phase};
 use serde::{Deserialize, Serialize};
+use std::path::Path;
 
-/// The paper's numbers the calibration fits (`shared/PEOPLE.md`).
-pub(crate) const PAPER_SUCCESS: f64 = 329.0 / 643.0;
-/// About 18 s at 10 ticks per second (the paper's Discussion).
-pub(crate) const PAPER_ONLINE_TICKS: f64 = 180.0;
-/// 3F / (3F + 59) of the success ANOVA, F(3, 59) = 4.58.
-pub(crate) const PAPER_ETA_SQUARED: f64 = 3.0 * 4.58 / (3.0 * 4.58 + 59.0);
+/// The paper's targets, the default of `mbsc calibrate` and the column `mbsc power` compares
+/// with: `assets/targets/paper.ron`, carried in the binary.
+const PAPER_TARGETS: &str = include_str!("../../assets/targets/paper.ron");
+
+/// One number a calibration fits.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Target {
+    pub(crate) value: f64,
+    /// The distance's unit for this number: a difference of one `scale` counts 1.
+    pub(crate) scale: f64,
+    /// The value as the targets table shows it.
+    pub(crate) shown: String,
+}
+
+/// A targets file (`assets/targets/*.ron`, `mbsc calibrate --targets`): the three numbers a
+/// calibration fits, where they come from, and the targets table's column for them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct TargetFile {
+    pub(crate) source: String,
+    pub(crate) column: String,
+    /// Share of successful trials over the four counterbalanced blocks.
+    pub(crate) success: Target,
+    /// Mean Online trial length, ticks.
+    pub(crate) online_ticks: Target,
+    /// Eta squared of the success ANOVA over the four block conditions.
+    pub(crate) eta_squared: Target,
+}
+
+impl TargetFile {
+    /// The paper's numbers (`assets/targets/paper.ron`).
+    pub(crate) fn paper() -> Self {
+        Self::from_ron_str(PAPER_TARGETS, "assets/targets/paper.ron")
+            .expect("the shipped targets file parses")
+    }
+
+    /// Parses and checks a targets file; `origin` names it in messages.
+    pub(crate) fn from_ron_str(text: &str, origin: &str) -> Result<Self> {
+        let f: Self = ron::from_str(text).map_err(|e| Error::Parse {
+            origin: origin.to_string(),
+            at: Some((e.span.start.line, e.span.start.col)),
+            message: e.code.to_string(),
+        })?;
+        for (name, t) in f.named() {
+            if !t.value.is_finite() {
+                return Err(Error::config(format!(
+                    "{origin}: `{name}.value` must be a finite number (got {})",
+                    t.value
+                )));
+            }
+            if !(t.scale.is_finite() && t.scale > 0.0) {
+                return Err(Error::config(format!(
+                    "{origin}: `{name}.scale` must be > 0 (got {}): it is the unit the fit's distance measures the number in",
+                    t.scale
+                )));
+            }
+        }
+        Ok(f)
+    }
+
+    /// Reads a targets file.
+    pub(crate) fn load(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(Error::io("read targets file", path))?;
+        Self::from_ron_str(&text, &path.display().to_string())
+    }
+
+    /// Whether these are the paper's numbers.
+    pub(crate) fn is_paper(&self) -> bool {
+        *self == Self::paper()
+    }
+
+    /// The three targets by name, in the objective's order.
+    pub(crate) fn named(&self) -> [(&'static str, &Target); 3] {
+        [
+            ("success", &self.success),
+            ("online_ticks", &self.online_ticks),
+            ("eta_squared", &self.eta_squared),
+        ]
+    }
+}
 
 /// What one study shows of its population (`None`: no such trials).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -158,6 +235,32 @@ mod tests {
         let eta = t.eta_squared.unwrap();
         assert!((eta - 6.0 / 14.0).abs() < 1e-12, "{eta}");
         assert_eq!(targets(&people, Variant::Linear).success, None);
-        assert!((PAPER_ETA_SQUARED - 0.1889).abs() < 1e-3);
+    }
+
+    #[test]
+    fn the_paper_targets_file_holds_the_papers_numbers_to_the_bit() {
+        let p = TargetFile::paper();
+        assert_eq!(p.success.value.to_bits(), (329.0_f64 / 643.0).to_bits());
+        assert_eq!(p.online_ticks.value.to_bits(), 180.0_f64.to_bits());
+        let eta = 3.0 * 4.58 / (3.0 * 4.58 + 59.0);
+        assert_eq!(p.eta_squared.value.to_bits(), f64::to_bits(eta));
+        assert_eq!(
+            [p.success.scale, p.online_ticks.scale, p.eta_squared.scale],
+            [0.05, 20.0, 0.05]
+        );
+        assert!(p.is_paper());
+    }
+
+    #[test]
+    fn a_bad_targets_file_is_refused_naming_the_field() {
+        let text = PAPER_TARGETS.replace("scale: 20.0", "scale: 0.0");
+        let e = TargetFile::from_ron_str(&text, "t.ron")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("t.ron: `online_ticks.scale` must be > 0"), "{e}");
+        let e = TargetFile::from_ron_str("(source: \"x\")", "t.ron")
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("t.ron:1:"), "{e}");
     }
 }

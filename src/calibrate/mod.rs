@@ -20,6 +20,7 @@
 //! Layout of DIR: `calibrate.ron` (the parameters: shards and resumes must match),
 //! `evaluations/`, `work/` (studies in flight), then `calibration.md`, `calibration.json`,
 //! `fitted-scene.ron` and `convergence.png` once the budget is spent.
+use crate::analysis::targets::TargetFile;
 use crate::error::{Error, Result};
 
 pub(crate) mod objective;
@@ -72,6 +73,8 @@ pub(crate) struct CalibrateSpec {
     /// `--wait`: go on with the other shards' candidates once they are flown (`None`: stop
     /// when this shard's part of a generation is flown).
     pub(crate) wait: Option<Wait>,
+    /// The numbers fitted (`--targets`; the paper's by default).
+    pub(crate) targets: TargetFile,
 }
 
 /// `evaluations/gen-GGG-KK.json`: one candidate flown.
@@ -286,7 +289,7 @@ fn evaluate(
             let ev = Evaluation {
                 generation: g,
                 candidate: k,
-                distance: distance(&x, &replicates),
+                distance: distance(&x, &replicates, &spec.targets),
                 x,
                 population,
                 replicates,
@@ -314,6 +317,10 @@ struct CalibrateFile<'a> {
     expert_model: &'a crate::learning::model_file::ModelSource,
     scene_blake3: String,
     scene: &'a crate::config::SceneConfig,
+    /// The numbers fitted, when they are not the paper's (a calibration of the paper's numbers
+    /// writes the file it wrote before targets were a file, and resumes one begun then).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    targets: Option<&'a TargetFile>,
 }
 
 /// The candidates of generation `g` not on file, by the shard that flies them, for a wait's
@@ -380,6 +387,7 @@ pub(crate) fn run(spec: &CalibrateSpec) -> crate::error::Result<Ended> {
         expert_model: &spec.setup.expert.source,
         scene_blake3: spec.setup.scene().content_hash(),
         scene: spec.setup.scene(),
+        targets: (!spec.targets.is_paper()).then_some(&spec.targets),
     };
     let folder = RunFolder::open(
         &CALIBRATE_RUN,

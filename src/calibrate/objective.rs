@@ -1,8 +1,8 @@
 //! The calibration's objective, plain math: the fitted parameters ([`KNOBS`]) in a unit box,
-//! and the simulated minimum distance of a candidate's replicate studies from the paper's three
-//! numbers.
+//! and the simulated minimum distance of a candidate's replicate studies from the targets' three
+//! numbers (the paper's by default: `assets/targets/paper.ron`).
 
-use crate::analysis::targets::{PAPER_ETA_SQUARED, PAPER_ONLINE_TICKS, PAPER_SUCCESS, Targets};
+use crate::analysis::targets::{TargetFile, Targets};
 use crate::config::population::OperatorPopulation;
 
 /// One fitted parameter of the operator population.
@@ -81,10 +81,6 @@ pub(crate) fn population_at(base: &OperatorPopulation, x: &[f64]) -> OperatorPop
     p
 }
 
-/// The weights of the distance: each target's difference in units of a tolerance that one
-/// 16-participant study cannot resolve much below.
-pub(crate) const SCALES: [f64; 3] = [0.05, 20.0, 0.05];
-
 /// The replicate means of the three fitted numbers (`None` when no replicate has them).
 pub(crate) fn means(reps: &[Targets]) -> [Option<f64>; 3] {
     let m = |f: fn(&Targets) -> Option<f64>| {
@@ -98,15 +94,14 @@ pub(crate) fn means(reps: &[Targets]) -> [Option<f64>; 3] {
     ]
 }
 
-/// The simulated minimum distance: the squared differences from the paper's numbers in units
-/// of [`SCALES`], plus how far `x` lies outside the unit box. A number no replicate has counts
-/// as 10 units off.
-pub(crate) fn distance(x: &[f64], reps: &[Targets]) -> f64 {
-    let paper = [PAPER_SUCCESS, PAPER_ONLINE_TICKS, PAPER_ETA_SQUARED];
+/// The simulated minimum distance: the squared differences from the targets' numbers, each in
+/// units of its `scale` (the targets file's tolerance), plus how far `x` lies outside the unit
+/// box. A number no replicate has counts as 10 units off.
+pub(crate) fn distance(x: &[f64], reps: &[Targets], targets: &TargetFile) -> f64 {
     let fit: f64 = means(reps)
         .iter()
-        .zip(paper.iter().zip(SCALES))
-        .map(|(m, (p, s))| m.map_or(100.0, |m| ((m - p) / s).powi(2)))
+        .zip(targets.named())
+        .map(|(m, (_, t))| m.map_or(100.0, |m| ((m - t.value) / t.scale).powi(2)))
         .sum();
     let outside: f64 = x.iter().map(|u| (u - u.clamp(0.0, 1.0)).powi(2)).sum();
     fit + 100.0 * outside
@@ -137,25 +132,26 @@ mod tests {
 
     #[test]
     fn the_distance_is_zero_at_the_papers_numbers_and_grows_outside_the_box() {
+        let paper = TargetFile::paper();
         let at = Targets {
-            success: Some(PAPER_SUCCESS),
-            online_ticks: Some(PAPER_ONLINE_TICKS),
-            eta_squared: Some(PAPER_ETA_SQUARED),
+            success: Some(paper.success.value),
+            online_ticks: Some(paper.online_ticks.value),
+            eta_squared: Some(paper.eta_squared.value),
             timeouts: 0.0,
             trials: 100,
         };
-        assert!(distance(&[0.5; 4], &[at]) < 1e-20);
+        assert!(distance(&[0.5; 4], &[at], &paper) < 1e-20);
         let off = Targets {
-            success: Some(PAPER_SUCCESS + 0.1),
+            success: Some(paper.success.value + 0.1),
             ..at
         };
         // Two replicates: the mean is 0.05 off, one unit.
-        assert!((distance(&[0.5; 4], &[at, off]) - 1.0).abs() < 1e-9);
-        assert!((distance(&[1.5, 0.5, 0.5, 0.5], &[at]) - 25.0).abs() < 1e-9);
+        assert!((distance(&[0.5; 4], &[at, off], &paper) - 1.0).abs() < 1e-9);
+        assert!((distance(&[1.5, 0.5, 0.5, 0.5], &[at], &paper) - 25.0).abs() < 1e-9);
         let none = Targets {
             online_ticks: None,
             ..at
         };
-        assert!((distance(&[0.5; 4], &[none]) - 100.0).abs() < 1e-9);
+        assert!((distance(&[0.5; 4], &[none], &paper) - 100.0).abs() < 1e-9);
     }
 }

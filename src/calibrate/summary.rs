@@ -6,7 +6,7 @@ use crate::error::{Error, Result};
 
 use super::{CalibrateSpec, Evaluation, KNOBS, means};
 use crate::analysis::plots;
-use crate::analysis::targets::{PAPER_ETA_SQUARED, PAPER_ONLINE_TICKS, PAPER_SUCCESS, Targets};
+use crate::analysis::targets::{TargetFile, Targets};
 use crate::bookkeeping::files::write_new_file;
 use crate::config::population::{OperatorPopulation, PopulationConfig};
 use serde::Serialize;
@@ -60,27 +60,28 @@ fn target_row(name: &str, paper: &str, vals: &[Option<f64>], digits: usize) -> S
     format!("| {name} | {paper} | {fit} | {each} |\n")
 }
 
-/// The targets table of `reps` (shared with `mbsc power`'s summary).
-pub(crate) fn targets_table(reps: &[Targets]) -> String {
-    let mut md = String::from(
-        "| number | paper | simulated: mean [95% interval over the replicate studies] | each replicate |\n| --- | --- | --- | --- |\n",
+/// The targets table of `reps` against `targets` (shared with `mbsc power`'s summary).
+pub(crate) fn targets_table(reps: &[Targets], targets: &TargetFile) -> String {
+    let mut md = format!(
+        "| number | {} | simulated: mean [95% interval over the replicate studies] | each replicate |\n| --- | --- | --- | --- |\n",
+        targets.column
     );
     let col = |f: fn(&Targets) -> Option<f64>| reps.iter().map(f).collect::<Vec<_>>();
     md += &target_row(
         "success over the four blocks (fitted)",
-        &format!("{PAPER_SUCCESS:.3} (329 of 643)"),
+        &targets.success.shown,
         &col(|t| t.success),
         3,
     );
     md += &target_row(
         "mean Online trial, ticks (fitted)",
-        &format!("about {PAPER_ONLINE_TICKS:.0}"),
+        &targets.online_ticks.shown,
         &col(|t| t.online_ticks),
         1,
     );
     md += &target_row(
         "success ANOVA eta squared (fitted)",
-        &format!("{PAPER_ETA_SQUARED:.3} (F(3, 59) = 4.58)"),
+        &targets.eta_squared.shown,
         &col(|t| t.eta_squared),
         3,
     );
@@ -191,7 +192,7 @@ pub(crate) fn write(
         best.distance,
         fit.evaluations - 1
     );
-    md += &targets_table(&fitted.replicates);
+    md += &targets_table(&fitted.replicates, &spec.targets);
     md += "\n## Convergence\n\n![convergence](convergence.png)\n\n| generation | best so far | generation's median |\n| --- | --- | --- |\n";
     for (g, (b, m)) in fit.convergence.iter().enumerate() {
         let _ = writeln!(md, "| {g} | {b:.3} | {m:.3} |");

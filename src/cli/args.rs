@@ -164,6 +164,10 @@ pub(crate) struct CalibrateArgs {
     /// Scene file: its `population` (Operators) is the starting point.
     #[arg(long)]
     pub(crate) scene: Option<PathBuf>,
+    /// The numbers to fit: a targets file (see `assets/targets/paper.ron`, the default: the
+    /// paper's success over the blocks, mean Online trial and success eta squared).
+    #[arg(long)]
+    pub(crate) targets: Option<PathBuf>,
     /// The Expert condition's model (default: the shipped assets/models/expert.ron).
     #[arg(long)]
     pub(crate) expert_model: Option<PathBuf>,

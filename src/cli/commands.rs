@@ -309,6 +309,10 @@ pub(crate) fn calibrate(a: &CalibrateArgs) -> Result<()> {
         seed: a.seed,
         target,
         wait: a.wait.then(|| Wait::seconds(a.wait_timeout)),
+        targets: match &a.targets {
+            Some(path) => crate::analysis::targets::TargetFile::load(path)?,
+            None => crate::analysis::targets::TargetFile::paper(),
+        },
     };
     let t0 = std::time::Instant::now();
     let ended = crate::calibrate::run(&spec)?;

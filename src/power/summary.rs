@@ -11,7 +11,7 @@ use crate::analysis::plots;
 use crate::analysis::report::{FindingId, OnlineCurve};
 use crate::analysis::stats::wilson_95;
 use crate::analysis::stats::{percent, quantile};
-use crate::analysis::targets::Targets;
+use crate::analysis::targets::{TargetFile, Targets};
 use crate::bookkeeping::files::write_new_file;
 use crate::calibrate::summary::targets_table;
 use serde::Serialize;
@@ -279,12 +279,13 @@ pub(crate) fn markdown(p: &PowerFile) -> String {
         md += "\n";
     }
     md += "\n## The simulated population (the calibration's three numbers, and the safety cap)\n\n";
+    let paper = TargetFile::paper();
     for (size, t) in &p.population {
         if t.is_empty() {
             continue;
         }
         let _ = writeln!(md, "{size} participants:\n");
-        md += &targets_table(t);
+        md += &targets_table(t, &paper);
         md += "\n";
     }
     md += &super::online_curve::markdown(&p.online);

@@ -97,3 +97,68 @@ fn a_calibration_gives_the_same_fit_whole_or_in_shards() {
     assert_eq!(code, 2);
     assert!(err.contains("Operators"), "{err}");
 }
+
+#[test]
+fn the_targets_come_from_a_file_the_papers_by_default() {
+    let tmp = tempfile::tempdir().unwrap();
+    let paper = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/targets/paper.ron"),
+    )
+    .unwrap();
+    // The paper's file given by name: the same run, file for file, as the default.
+    let given = tmp.path().join("paper.ron");
+    std::fs::write(&given, &paper).unwrap();
+    let (default, named) = (tmp.path().join("default"), tmp.path().join("named"));
+    let (code, out, err) = calibrate(&default, &[]);
+    assert_eq!(code, 0, "{out}{err}");
+    let (code, out, err) = calibrate(&named, &["--targets", given.to_str().unwrap()]);
+    assert_eq!(code, 0, "{out}{err}");
+    for f in [
+        "calibrate.ron",
+        "calibration.md",
+        "calibration.json",
+        "fitted-scene.ron",
+    ] {
+        assert_eq!(
+            std::fs::read(default.join(f)).unwrap(),
+            std::fs::read(named.join(f)).unwrap(),
+            "{f} differs"
+        );
+    }
+    // Other numbers: fitted against, recorded in the parameters file, named in the table.
+    let pilots = tmp.path().join("pilots.ron");
+    std::fs::write(
+        &pilots,
+        paper
+            .replace("column: \"paper\"", "column: \"pilots\"")
+            .replace("value: 180.0", "value: 400.0"),
+    )
+    .unwrap();
+    let other = tmp.path().join("other");
+    let (code, out, err) = calibrate(&other, &["--targets", pilots.to_str().unwrap()]);
+    assert_eq!(code, 0, "{out}{err}");
+    let params = std::fs::read_to_string(other.join("calibrate.ron")).unwrap();
+    assert!(
+        params.contains("targets:") && params.contains("400.0"),
+        "{params}"
+    );
+    let md = std::fs::read_to_string(other.join("calibration.md")).unwrap();
+    assert!(md.contains("| number | pilots |"), "{md}");
+    assert_ne!(
+        std::fs::read(default.join("calibration.json")).unwrap(),
+        std::fs::read(other.join("calibration.json")).unwrap(),
+        "another target moves the fit"
+    );
+    // A bad file: a clear message naming the field, exit 2.
+    std::fs::write(&pilots, paper.replace("scale: 20.0", "scale: -1.0")).unwrap();
+    let (code, _, err) = calibrate(
+        &tmp.path().join("bad"),
+        &["--targets", pilots.to_str().unwrap()],
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("`online_ticks.scale` must be > 0"), "{err}");
+    assert!(
+        !tmp.path().join("bad").exists(),
+        "nothing is written for a bad targets file"
+    );
+}
