@@ -137,8 +137,9 @@ impl Error {
         Error::Stopped(message.to_string())
     }
 
-    /// The same error with `context` before its message (`"{context}: {message}"`), keeping
-    /// its kind.
+    /// The same error with `context` before its message (`"{context}: {message}"`): a parse,
+    /// configuration, refusal or stop keeps its kind; any other kind, whose message is made
+    /// of its fields, becomes a `Stopped` with the whole message.
     pub fn context(self, context: impl std::fmt::Display) -> Error {
         match self {
             Error::Parse {

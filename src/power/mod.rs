@@ -226,7 +226,7 @@ struct PowerFile<'a> {
 
 /// Reads a finished replicate's file.
 pub(crate) fn read_replicate(path: &Path) -> Result<Replicate> {
-    let text = std::fs::read_to_string(path).map_err(Error::in_file(path))?;
+    let text = std::fs::read_to_string(path).map_err(Error::io("read", path))?;
     serde_json::from_str(&text).map_err(Error::in_file(path))
 }
 

@@ -86,7 +86,7 @@ pub fn going_on(folder: &ParticipantFolder, part: &str) -> Result<GoingOn> {
             Ok((row, steps))
         })
         .collect::<Result<_>>()
-        .map_err(Error::in_file(run))?;
+        .map_err(|e| e.context(run.display()))?;
     Ok(GoingOn {
         part: part.to_string(),
         next_trial: record.next_trial(),
