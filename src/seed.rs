@@ -96,6 +96,9 @@ pub(crate) const PARTICIPANT_STREAM: u64 = 0x5041_5254;
 pub(crate) const CALIBRATION_STREAM: u64 = 0x4341_4c42;
 /// `mbsc compare`'s peer pilots' run seeds.
 pub(crate) const PEER_STREAM: u64 = 0x5045_4552;
+/// The bootstrap over a lab's pilots (`mbsc calibrate --pilots`): its resamples of the pilots,
+/// drawn from a fixed seed so that the same pilots give the same targets.
+pub(crate) const PILOT_BOOTSTRAP_STREAM: u64 = 0x424f_4f54;
 
 #[cfg(test)]
 mod tests {
@@ -114,6 +117,7 @@ mod tests {
             PARTICIPANT_STREAM,
             CALIBRATION_STREAM,
             PEER_STREAM,
+            PILOT_BOOTSTRAP_STREAM,
         ];
         all.sort_unstable();
         assert!(all.windows(2).all(|w| w[0] != w[1]));

@@ -37,6 +37,12 @@ pub(crate) fn mean(x: &[f64]) -> f64 {
     x.iter().sum::<f64>() / x.len() as f64
 }
 
+/// The standard error of the mean of `x` (sample standard deviation over the square root of
+/// its length); `None` for fewer than two values.
+pub(crate) fn standard_error(x: &[f64]) -> Option<f64> {
+    (x.len() >= 2).then(|| (var(x) / x.len() as f64).sqrt())
+}
+
 /// The `q`-quantile of `sorted` (ascending), interpolated linearly between the two nearest
 /// ranks (R's type 7); `None` when it is empty.
 pub(crate) fn quantile(sorted: &[f64], q: f64) -> Option<f64> {

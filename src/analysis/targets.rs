@@ -38,6 +38,20 @@ pub(crate) struct TargetFile {
     pub(crate) online_ticks: Target,
     /// Eta squared of the success ANOVA over the four block conditions.
     pub(crate) eta_squared: Target,
+    /// Numbers of the same people that the fit does not see, to check it by (`--pilots`
+    /// computes them; the paper's file has none).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub(crate) held_out: Vec<HeldOut>,
+}
+
+/// A number of the people a targets file describes that no fit enters: the mean over them of
+/// a per-person number, with its standard error.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct HeldOut {
+    pub(crate) name: String,
+    pub(crate) value: f64,
+    pub(crate) standard_error: f64,
 }
 
 impl TargetFile {

@@ -20,10 +20,11 @@
 //! Layout of DIR: `calibrate.ron` (the parameters: shards and resumes must match),
 //! `evaluations/`, `work/` (studies in flight), then `calibration.md`, `calibration.json`,
 //! `fitted-scene.ron` and `convergence.png` once the budget is spent.
-use crate::analysis::targets::TargetFile;
+use crate::analysis::targets::{HeldOut, TargetFile};
 use crate::error::{Error, Result};
 
 pub(crate) mod objective;
+pub(crate) mod pilots;
 pub(crate) mod summary;
 
 use crate::analysis::report::{participant_dirs, read_study};
@@ -88,6 +89,10 @@ pub(crate) struct Evaluation {
     /// One per replicate study, in replicate order.
     pub(crate) replicates: Vec<Targets>,
     pub(crate) distance: f64,
+    /// Per replicate study, the targets' held-out numbers as its simulated participants show
+    /// them (`--pilots`; none for the paper's targets, which have none).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub(crate) held_out: Vec<Vec<HeldOut>>,
 }
 
 fn base_population(spec: &CalibrateSpec) -> Result<OperatorPopulation> {
@@ -246,7 +251,7 @@ fn evaluate(
     let studies: Vec<(usize, u32)> = (0..candidates.len())
         .flat_map(|i| (0..spec.replicates).map(move |r| (i, r)))
         .collect();
-    let mut replicates: Vec<BTreeMap<u32, Targets>> =
+    let mut replicates: Vec<BTreeMap<u32, (Targets, Vec<HeldOut>)>> =
         candidates.iter().map(|_| BTreeMap::new()).collect();
     let at_once = runner::studies_at_once(&spec.setup, spec.participants);
     for group in studies.chunks(at_once) {
@@ -264,17 +269,24 @@ fn evaluate(
             ));
         }
         runner::run_together(&flying)?;
-        let analysed: std::sync::Mutex<Vec<(usize, u32, Targets)>> = Default::default();
+        type Analysed = (usize, u32, Targets, Vec<HeldOut>);
+        let analysed: std::sync::Mutex<Vec<Analysed>> = Default::default();
+        let side_threshold = spec.setup.scene().engines.side_threshold;
         parallel(group.to_vec(), spec.setup.threads, |(i, r)| {
             let w = work(i, r);
             let people = read_study(&participant_dirs(&w)?)?;
             let t = targets(&people, crate::config::Variant::Nonlinear);
+            let h = if spec.targets.held_out.is_empty() {
+                Vec::new()
+            } else {
+                pilots::held_out(&people, side_threshold)
+            };
             std::fs::remove_dir_all(&w).map_err(Error::io("remove", w))?;
-            analysed.lock().expect("analysed").push((i, r, t));
+            analysed.lock().expect("analysed").push((i, r, t, h));
             Ok(())
         })?;
-        for (i, r, t) in analysed.into_inner().expect("analysed") {
-            replicates[i].insert(r, t);
+        for (i, r, t, h) in analysed.into_inner().expect("analysed") {
+            replicates[i].insert(r, (t, h));
         }
         // The candidates whose last replicate this group flew.
         let whole = group
@@ -284,8 +296,13 @@ fn evaluate(
         for i in whole {
             let (k, x) = candidates[i].clone();
             let population = population_at(base, &x);
-            let replicates: Vec<Targets> =
-                std::mem::take(&mut replicates[i]).into_values().collect();
+            let (replicates, held_out): (Vec<Targets>, Vec<Vec<HeldOut>>) =
+                std::mem::take(&mut replicates[i]).into_values().unzip();
+            let held_out = if held_out.iter().all(Vec::is_empty) {
+                Vec::new()
+            } else {
+                held_out
+            };
             let ev = Evaluation {
                 generation: g,
                 candidate: k,
@@ -293,6 +310,7 @@ fn evaluate(
                 x,
                 population,
                 replicates,
+                held_out,
             };
             folder.write_result(
                 &evaluation_file(&spec.target.out, g, k),

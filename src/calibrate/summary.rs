@@ -94,6 +94,42 @@ pub(crate) fn targets_table(reps: &[Targets], targets: &TargetFile) -> String {
     md
 }
 
+/// The held-out numbers, the people's against the fit's replicate studies' (empty when the
+/// targets have none): predictions, since no fit saw them.
+fn held_out_table(
+    targets: &TargetFile,
+    simulated: &[Vec<crate::analysis::targets::HeldOut>],
+) -> String {
+    if targets.held_out.is_empty() {
+        return String::new();
+    }
+    let mut md = format!(
+        "\n## Held out: numbers the fit did not see\n\n| number | {} (mean ± standard error) | simulated: mean over the replicate studies | each replicate |\n| --- | --- | --- | --- |\n",
+        targets.column
+    );
+    for h in &targets.held_out {
+        let each: Vec<f64> = simulated
+            .iter()
+            .filter_map(|rep| rep.iter().find(|s| s.name == h.name).map(|s| s.value))
+            .collect();
+        let sim = if each.is_empty() {
+            "cannot be computed: no such trials in the simulated studies".to_string()
+        } else {
+            format!("{:.3}", crate::analysis::stats::mean(&each))
+        };
+        let list: Vec<String> = each.iter().map(|v| format!("{v:.3}")).collect();
+        let _ = writeln!(
+            md,
+            "| {} | {:.3} ± {:.3} | {sim} | {} |",
+            h.name,
+            h.value,
+            h.standard_error,
+            list.join(", ")
+        );
+    }
+    md
+}
+
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     let n = v.len();
@@ -193,6 +229,7 @@ pub(crate) fn write(
         fit.evaluations - 1
     );
     md += &targets_table(&fitted.replicates, &spec.targets);
+    md += &held_out_table(&spec.targets, &fitted.held_out);
     md += "\n## Convergence\n\n![convergence](convergence.png)\n\n| generation | best so far | generation's median |\n| --- | --- | --- |\n";
     for (g, (b, m)) in fit.convergence.iter().enumerate() {
         let _ = writeln!(md, "| {g} | {b:.3} | {m:.3} |");

@@ -40,6 +40,9 @@ pub(crate) struct StudyChoices {
     pub(crate) threads: Option<u16>,
     #[command(flatten)]
     pub(crate) batching: BatchChoices,
+    /// The protocol to fly instead of the scene's (`mbsc calibrate --pilots`: the pilots').
+    #[arg(skip)]
+    pub(crate) protocol: Option<crate::config::ProtocolConfig>,
 }
 
 /// How sessions are packed into Apps: what every command that flies a study takes.
@@ -166,8 +169,13 @@ pub(crate) struct CalibrateArgs {
     pub(crate) scene: Option<PathBuf>,
     /// The numbers to fit: a targets file (see `assets/targets/paper.ron`, the default: the
     /// paper's success over the blocks, mean Online trial and success eta squared).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "pilots")]
     pub(crate) targets: Option<PathBuf>,
+    /// A folder of a lab's pilots (the game's `sessions/`, or the folder `mbsc serve` records
+    /// in): the targets are computed from their sessions, each within its standard error, and
+    /// the calibration flies the protocol they flew (docs/participants.md).
+    #[arg(long)]
+    pub(crate) pilots: Option<PathBuf>,
     /// The Expert condition's model (default: the shipped assets/models/expert.ron).
     #[arg(long)]
     pub(crate) expert_model: Option<PathBuf>,

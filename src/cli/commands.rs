@@ -77,6 +77,10 @@ fn study_setup(c: &StudyChoices, default_variants: StudyVariants) -> Result<Stud
     use std::io::IsTerminal;
     let mut scene = load_scene(c.scene.as_ref())?;
     set_rule(&mut scene, c.rule);
+    if let Some(p) = &c.protocol {
+        scene.protocol = p.clone();
+        scene.validate()?;
+    }
     let expert = match c.expert_model.as_ref() {
         Some(path) => {
             let (model, source) = LearnedModel::load_with_source(path)?;
@@ -287,6 +291,13 @@ pub(crate) fn calibrate(a: &CalibrateArgs) -> Result<()> {
             a.sigma
         )));
     }
+    let pilots = match &a.pilots {
+        Some(dir) => Some(crate::calibrate::pilots::pilot_targets(
+            dir,
+            &load_scene(a.scene.as_ref())?,
+        )?),
+        None => None,
+    };
     let choices = StudyChoices {
         variant: Some(StudyVariants::Nonlinear),
         seed: a.seed,
@@ -295,6 +306,7 @@ pub(crate) fn calibrate(a: &CalibrateArgs) -> Result<()> {
         rule: None,
         threads: a.threads,
         batching: a.batching.clone(),
+        protocol: pilots.as_ref().map(|p| p.protocol.clone()),
     };
     let setup = study_setup(&choices, StudyVariants::Nonlinear)?;
     let target = a.target.target("calibrate")?;
@@ -309,9 +321,19 @@ pub(crate) fn calibrate(a: &CalibrateArgs) -> Result<()> {
         seed: a.seed,
         target,
         wait: a.wait.then(|| Wait::seconds(a.wait_timeout)),
-        targets: match &a.targets {
-            Some(path) => crate::analysis::targets::TargetFile::load(path)?,
-            None => crate::analysis::targets::TargetFile::paper(),
+        targets: match (&a.targets, pilots) {
+            (Some(path), _) => crate::analysis::targets::TargetFile::load(path)?,
+            (None, Some(p)) => {
+                say(&format!(
+                    "{} pilots: fitting {} (success), {} (Online ticks), {} (eta squared)\n",
+                    p.count,
+                    p.targets.success.shown,
+                    p.targets.online_ticks.shown,
+                    p.targets.eta_squared.shown
+                ));
+                p.targets
+            }
+            (None, None) => crate::analysis::targets::TargetFile::paper(),
         },
     };
     let t0 = std::time::Instant::now();

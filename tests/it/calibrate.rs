@@ -162,3 +162,102 @@ fn the_targets_come_from_a_file_the_papers_by_default() {
         "nothing is written for a bad targets file"
     );
 }
+
+/// Block success by hand from a pilot's `nonlinear/trials.csv`: (successes, block trials).
+fn block_success_by_hand(trials_csv: &std::path::Path) -> (usize, usize) {
+    let text = std::fs::read_to_string(trials_csv).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| head.iter().position(|h| *h == name).unwrap();
+    let (phase, outcome) = (col("phase"), col("outcome"));
+    let (mut ok, mut n) = (0, 0);
+    for l in lines {
+        let f: Vec<&str> = l.split(',').collect();
+        if f[phase].starts_with("block") {
+            n += 1;
+            ok += usize::from(f[outcome] == "success");
+        }
+    }
+    (ok, n)
+}
+
+#[test]
+fn pilots_recorded_as_people_give_the_targets_and_their_errors() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sessions = tmp.path().join("sessions");
+    // Three pilots recorded as a lab records people: the menu's protocol, simulated operators
+    // of known traits (the scene's participants 0-2) at the controls.
+    for k in 0..3 {
+        let (code, out, err) = mbsc(&[
+            "rehearse",
+            "--participant",
+            &format!("P0{k}"),
+            "--pilot",
+            &format!("participant-{k}"),
+            "--out",
+            sessions.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{out}{err}");
+    }
+    let out_dir = tmp.path().join("fit");
+    let (code, out, err) = calibrate(&out_dir, &["--pilots", sessions.to_str().unwrap()]);
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("3 pilots: fitting"), "{out}");
+    let params = std::fs::read_to_string(out_dir.join("calibrate.ron")).unwrap();
+    // The pooled block success, as counted by hand from the pilots' trials.
+    let (mut ok, mut n) = (0, 0);
+    for k in 0..3 {
+        let (a, b) = block_success_by_hand(&sessions.join(format!("P0{k}/nonlinear/trials.csv")));
+        ok += a;
+        n += b;
+    }
+    assert!(n > 0);
+    let value = ok as f64 / n as f64;
+    let recorded = params
+        .split("targets: Some(")
+        .nth(1)
+        .expect("the targets recorded");
+    let success = recorded.split("success: (").nth(1).unwrap();
+    let got: f64 = success
+        .split("value: ")
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!((got - value).abs() < 1e-12, "{got} vs {value} by hand");
+    assert!(params.contains("column: \"pilots\""), "{params}");
+    assert!(params.contains("User Only success in training"), "{params}");
+    let md = std::fs::read_to_string(out_dir.join("calibration.md")).unwrap();
+    assert!(
+        md.contains("| number | pilots |") && md.contains("(3 pilots)"),
+        "{md}"
+    );
+    // One pilot gives no spread: refused, naming why; and --pilots with --targets is refused.
+    let one = tmp.path().join("one");
+    std::fs::create_dir_all(&one).unwrap();
+    copy_dir(&sessions.join("P00"), &one.join("P00"));
+    let (code, _, err) = calibrate(&tmp.path().join("x"), &["--pilots", one.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("at least 2"), "{err}");
+    let (code, _, err) = calibrate(
+        &tmp.path().join("y"),
+        &["--pilots", sessions.to_str().unwrap(), "--targets", "t.ron"],
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("cannot be used with"), "{err}");
+}
+
+fn copy_dir(from: &std::path::Path, to: &std::path::Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        if e.path().is_dir() {
+            copy_dir(&e.path(), &to.join(e.file_name()));
+        } else {
+            std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
+        }
+    }
+}

@@ -114,7 +114,7 @@ fn df_note(main: Option<&VariantResults>, simulated: bool) -> String {
 
 /// The participants whole enough to report, and a completeness table (empty when every
 /// participant is whole). An incomplete study is refused unless `allow_incomplete`.
-fn whole_participants(
+pub(crate) fn whole_participants(
     input: &Path,
     allow_incomplete: bool,
 ) -> Result<(Vec<std::path::PathBuf>, String)> {
