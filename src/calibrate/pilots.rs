@@ -68,8 +68,7 @@ pub(crate) fn pilot_targets(dir: &Path, scene: &SceneConfig) -> Result<Pilots> {
             )));
         }
     }
-    let people = read_study(&dirs)?;
-    let people: Vec<Participant> = people
+    let people: Vec<Participant> = read_study(&dirs)?
         .into_iter()
         .filter(|p| p.sessions.contains_key(&Variant::Nonlinear))
         .collect();
@@ -80,8 +79,27 @@ pub(crate) fn pilot_targets(dir: &Path, scene: &SceneConfig) -> Result<Pilots> {
             people.len()
         )));
     }
+    let [success, online_ticks, eta_squared] = fitted_targets(dir, &people)?;
+    let targets = TargetFile {
+        source: format!("{} pilots in {}", people.len(), dir.display()),
+        column: "pilots".into(),
+        success,
+        online_ticks,
+        eta_squared,
+        held_out: held_out(&people, scene.engines.side_threshold),
+    };
+    Ok(Pilots {
+        targets,
+        protocol,
+        count: people.len(),
+    })
+}
+
+/// The three fitted numbers of the pilots (`dir` names them in messages), each with its
+/// standard error as its scale.
+fn fitted_targets(dir: &Path, people: &[Participant]) -> Result<[Target; 3]> {
     let n = people.len();
-    let pooled = targets(&people, Variant::Nonlinear);
+    let pooled = targets(people, Variant::Nonlinear);
     let success_each: Vec<f64> = people
         .iter()
         .filter_map(|p| share(session(p).iter().filter(|t| t.in_block())))
@@ -98,55 +116,45 @@ pub(crate) fn pilot_targets(dir: &Path, scene: &SceneConfig) -> Result<Pilots> {
         })
         .collect();
     let counts: Vec<[f64; 4]> = people.iter().map(|p| block_successes(session(p))).collect();
-    let of = |name: &str, v: Option<f64>| {
-        v.ok_or_else(|| {
+    let target = |name: &str, value: Option<f64>, se: Option<f64>, digits: usize| {
+        let value = value.ok_or_else(|| {
             Error::refused(format!(
                 "{}: the pilots' {name} cannot be computed (no such trials)",
                 dir.display()
             ))
-        })
-    };
-    let se = |name: &str, v: Option<f64>| -> Result<f64> {
-        match v {
-            Some(s) if s > 0.0 => Ok(s),
+        })?;
+        match se {
+            Some(scale) if scale > 0.0 => Ok(Target {
+                value,
+                scale,
+                shown: format!("{value:.digits$} ± {scale:.digits$} ({n} pilots)"),
+            }),
             _ => Err(Error::refused(format!(
                 "{}: the {n} pilots show no spread in {name}, so it has no standard error to fit it within; give a targets file with its tolerance (--targets)",
                 dir.display()
             ))),
         }
     };
-    let success = of("block success", pooled.success)?;
-    let online = of("mean Online trial", pooled.online_ticks)?;
-    let eta = of("success eta squared", pooled.eta_squared)?;
-    let s_success = se("block success", standard_error(&success_each))?;
-    let s_online = se("the mean Online trial", standard_error(&online_each))?;
-    let s_eta = se("success eta squared", bootstrap_eta_se(&counts))?;
-    let shown = |v: f64, s: f64, d: usize| format!("{v:.d$} ± {s:.d$} ({n} pilots)");
-    let targets = TargetFile {
-        source: format!("{n} pilots in {}", dir.display()),
-        column: "pilots".into(),
-        success: Target {
-            value: success,
-            scale: s_success,
-            shown: shown(success, s_success, 3),
-        },
-        online_ticks: Target {
-            value: online,
-            scale: s_online,
-            shown: shown(online, s_online, 1),
-        },
-        eta_squared: Target {
-            value: eta,
-            scale: s_eta,
-            shown: shown(eta, s_eta, 3),
-        },
-        held_out: held_out(&people, scene.engines.side_threshold),
-    };
-    Ok(Pilots {
-        targets,
-        protocol,
-        count: n,
-    })
+    Ok([
+        target(
+            "block success",
+            pooled.success,
+            standard_error(&success_each),
+            3,
+        )?,
+        target(
+            "the mean Online trial",
+            pooled.online_ticks,
+            standard_error(&online_each),
+            1,
+        )?,
+        target(
+            "success eta squared",
+            pooled.eta_squared,
+            bootstrap_eta_se(&counts),
+            3,
+        )?,
+    ])
 }
 
 /// The protocol every pilot flew; pilots of different protocols are refused.
