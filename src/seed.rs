@@ -66,6 +66,12 @@ pub(crate) fn calibration_seed(seed: u64, r: u32) -> u64 {
     mix64(mix64(seed ^ CALIBRATION_STREAM) ^ mix64(u64::from(r) + 1))
 }
 
+/// The study seed of `mbsc calibrate --recover`'s replicate `r` of `size` pilots under
+/// `--seed seed`: a stream apart from the study, power and calibration seeds.
+pub(crate) fn recovery_seed(seed: u64, size: usize, r: u32) -> u64 {
+    mix64(mix64(seed ^ RECOVERY_STREAM) ^ mix64(((size as u64) << 32) + u64::from(r) + 1))
+}
+
 /// The run seed of `mbsc compare`'s peer pilot `name` (`noisy`, `laggy`) under `--seed seed`.
 pub(crate) fn peer_seed(seed: u64, name: &str) -> u64 {
     name.bytes()
@@ -99,6 +105,16 @@ pub(crate) const PEER_STREAM: u64 = 0x5045_4552;
 /// The bootstrap over a lab's pilots (`mbsc calibrate --pilots`): its resamples of the pilots,
 /// drawn from a fixed seed so that the same pilots give the same targets.
 pub(crate) const PILOT_BOOTSTRAP_STREAM: u64 = 0x424f_4f54;
+/// The bootstrap of one pilot's trait fit: its resamples of the pilot's User Only trials.
+pub(crate) const PILOT_FIT_STREAM: u64 = 0x5452_4149;
+/// The bootstrap of the population fitted to the pilots: its resamples of the pilots' fits,
+/// the populations `mbsc power --population` flies.
+pub(crate) const POPULATION_DRAW_STREAM: u64 = 0x504f_5055;
+/// A recovery's simulated pilots (`mbsc calibrate --recover`): the seed of each of its studies.
+pub(crate) const RECOVERY_STREAM: u64 = 0x5245_434f;
+/// `mbsc power --population`'s resamples of the population draws, for the interval of the
+/// sample size.
+pub(crate) const POWER_DRAW_STREAM: u64 = 0x4e38_3030;
 
 #[cfg(test)]
 mod tests {
@@ -118,6 +134,10 @@ mod tests {
             CALIBRATION_STREAM,
             PEER_STREAM,
             PILOT_BOOTSTRAP_STREAM,
+            PILOT_FIT_STREAM,
+            POPULATION_DRAW_STREAM,
+            RECOVERY_STREAM,
+            POWER_DRAW_STREAM,
         ];
         all.sort_unstable();
         assert!(all.windows(2).all(|w| w[0] != w[1]));

@@ -43,6 +43,28 @@ pub(crate) fn standard_error(x: &[f64]) -> Option<f64> {
     (x.len() >= 2).then(|| (var(x) / x.len() as f64).sqrt())
 }
 
+/// The sample standard deviation of `x`; `None` for fewer than two values.
+pub(crate) fn sample_sd(x: &[f64]) -> Option<f64> {
+    (x.len() >= 2).then(|| var(x).sqrt())
+}
+
+/// Pearson's correlation of `x` and `y`; `None` when either has no spread (or fewer than two
+/// pairs), where it is undefined.
+pub(crate) fn pearson(x: &[f64], y: &[f64]) -> Option<f64> {
+    let n = x.len().min(y.len());
+    if n < 2 {
+        return None;
+    }
+    let (mx, my) = (mean(&x[..n]), mean(&y[..n]));
+    let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
+    for (a, b) in x.iter().zip(y) {
+        sxy += (a - mx) * (b - my);
+        sxx += (a - mx).powi(2);
+        syy += (b - my).powi(2);
+    }
+    (sxx > 0.0 && syy > 0.0).then(|| sxy / (sxx * syy).sqrt())
+}
+
 /// The `q`-quantile of `sorted` (ascending), interpolated linearly between the two nearest
 /// ranks (R's type 7); `None` when it is empty.
 pub(crate) fn quantile(sorted: &[f64], q: f64) -> Option<f64> {

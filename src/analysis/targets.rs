@@ -199,6 +199,7 @@ mod tests {
             x: vec![[0.0; 6]; ticks],
             u: vec![[0.0; 2]; ticks],
             admitted: [0; 2],
+            main_cut: 0,
             online: None,
             autonomy_ticks: 0,
             ergodic: Default::default(),

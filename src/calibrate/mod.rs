@@ -23,11 +23,16 @@
 use crate::analysis::targets::{HeldOut, TargetFile};
 use crate::error::{Error, Result};
 
+mod adaptation;
+mod beside;
 mod evaluate;
+pub(crate) mod hierarchy;
 use evaluate::evaluate;
 pub(crate) mod objective;
 pub(crate) mod pilots;
+pub(crate) mod recover;
 pub(crate) mod summary;
+pub(crate) mod traits;
 
 use crate::analysis::targets::Targets;
 use crate::config::population::{OperatorPopulation, PopulationConfig};
@@ -52,6 +57,7 @@ pub(crate) const CALIBRATE_RUN: RunKind = RunKind {
         "calibration.md",
         "calibration.json",
         "fitted-scene.ron",
+        "population.ron",
         "*.png",
     ],
 };
@@ -75,6 +81,16 @@ pub(crate) struct CalibrateSpec {
     pub(crate) wait: Option<Wait>,
     /// The numbers fitted (`--targets`; the paper's by default).
     pub(crate) targets: TargetFile,
+    /// With `--pilots`: the pilots, each one's traits and the population built from them
+    /// ([`hierarchy`]), written beside the fit as `population.ron`.
+    pub(crate) pilots: Option<FittedPilots>,
+}
+
+/// A lab's pilots as read, and the population fitted to them one by one.
+#[derive(Debug, Clone)]
+pub(crate) struct FittedPilots {
+    pub(crate) people: Vec<crate::analysis::report::Participant>,
+    pub(crate) population: hierarchy::PopulationFile,
 }
 
 /// `evaluations/gen-GGG-KK.json`: one candidate flown.
@@ -95,7 +111,15 @@ pub(crate) struct Evaluation {
 }
 
 fn base_population(spec: &CalibrateSpec) -> Result<OperatorPopulation> {
-    match spec.setup.scene().population {
+    operator_population(spec.setup.scene())
+}
+
+/// The scene's population, which `mbsc calibrate` fits and starts from (and its recovery
+/// draws its pilots from): it must be the operators'.
+pub(crate) fn operator_population(
+    scene: &crate::config::SceneConfig,
+) -> Result<OperatorPopulation> {
+    match scene.population {
         PopulationConfig::Operators(p) => Ok(p),
         PopulationConfig::NoisyExperts(_) => Err(Error::config(
             "mbsc calibrate fits the operator population: the scene's `population` must be `Operators(...)`",

@@ -46,6 +46,8 @@ pub(crate) struct Pilots {
     /// The protocol the pilots flew (from their `participant.ron`): the one simulated.
     pub(crate) protocol: ProtocolConfig,
     pub(crate) count: usize,
+    /// The pilots as read (their User Only trials give each one's traits).
+    pub(crate) people: Vec<Participant>,
 }
 
 /// The pilots in `dir` (whole participants only, people's sessions: the completeness check and
@@ -92,12 +94,13 @@ pub(crate) fn pilot_targets(dir: &Path, scene: &SceneConfig) -> Result<Pilots> {
         targets,
         protocol,
         count: people.len(),
+        people,
     })
 }
 
 /// The three fitted numbers of the pilots (`dir` names them in messages), each with its
 /// standard error as its scale.
-fn fitted_targets(dir: &Path, people: &[Participant]) -> Result<[Target; 3]> {
+pub(crate) fn fitted_targets(dir: &Path, people: &[Participant]) -> Result<[Target; 3]> {
     let n = people.len();
     let pooled = targets(people, Variant::Nonlinear);
     let success_each: Vec<f64> = people

@@ -4,6 +4,8 @@
 //! `convergence.png`.
 use crate::error::{Error, Result};
 
+use super::hierarchy::POPULATION_FILE;
+use super::traits::{TRAITS, get, is_fitted};
 use super::{CalibrateSpec, Evaluation, KNOBS, means};
 use crate::analysis::plots;
 use crate::analysis::targets::{TargetFile, Targets};
@@ -274,6 +276,93 @@ pub(crate) fn write(
         "distance",
         &series,
     )?;
+    if let Some(p) = &spec.pilots {
+        md += &pilots_section(spec, out, p)?;
+    }
     // Last, so that its presence means the summary is whole.
     write_new_file(&out.join("calibration.md"), &md)
+}
+
+/// With `--pilots`: `population.ron`, each pilot's traits, the population from them, and the
+/// fit beside the pilots.
+fn pilots_section(spec: &CalibrateSpec, out: &Path, p: &super::FittedPilots) -> Result<String> {
+    let file = &p.population;
+    write_new_file(&out.join(POPULATION_FILE), &file.to_ron()?)?;
+    let mut md = String::from("\n## Each pilot's traits, from their User Only trials\n\n");
+    let _ = writeln!(
+        md,
+        "{}. Each value with its 90% interval; agreement is the share of the pilot's recorded decisions (both sticks) the fitted operator makes alike. Held at the starting population's values: {}.\n",
+        file.method,
+        if file.held.is_empty() {
+            "none but the remnant".to_string()
+        } else {
+            format!("{} and the remnant", file.held.join(", "))
+        }
+    );
+    let shown: Vec<&str> = TRAITS
+        .iter()
+        .copied()
+        .filter(|t| is_fitted(t, &file.held))
+        .collect();
+    md += "| pilot | User Only trials | agreement |";
+    for t in &shown {
+        let _ = write!(md, " {t} |");
+    }
+    md += "\n| --- | --- | --- |";
+    md += &" --- |".repeat(shown.len());
+    md += "\n";
+    for f in &file.pilots {
+        let _ = write!(md, "| {} | {} | {:.3} |", f.pilot, f.trials, f.agreement);
+        for t in &shown {
+            if let Some(x) = f.of(t) {
+                let _ = write!(
+                    md,
+                    " {} [{}, {}] |",
+                    short(x.value),
+                    short(x.ci90.0),
+                    short(x.ci90.1)
+                );
+            }
+        }
+        md += "\n";
+    }
+    md += "\n## The population from the pilots (`population.ron`)\n\n| trait | centre | spread across people |\n| --- | --- | --- |\n";
+    for t in TRAITS {
+        let spread =
+            super::hierarchy::spread_of(&file.population, t).map_or("-".to_string(), short);
+        let _ = writeln!(
+            md,
+            "| {t} | {} | {spread} |",
+            short(get(&file.population.centre, t))
+        );
+    }
+    let _ = writeln!(
+        md,
+        "\n`{POPULATION_FILE}` in this folder holds {} draws of the population (the bootstrap over the pilots): `mbsc power --population` flies them.\n",
+        file.draws.len()
+    );
+    let work = out.join("beside");
+    let fit = super::beside::fly(
+        &spec.setup,
+        file.population,
+        p.people.len(),
+        spec.seed,
+        &work,
+    )?;
+    md += &super::beside::write(
+        out,
+        &p.people,
+        &spec.targets,
+        &fit,
+        spec.setup.scene().engines.side_threshold,
+    )?;
+    Ok(md)
+}
+
+/// A trait's value to four decimals, without trailing zeros.
+fn short(v: f64) -> String {
+    format!("{:.4}", v)
+        .trim_end_matches('0')
+        .trim_end_matches('.')
+        .to_string()
 }

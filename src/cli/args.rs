@@ -112,6 +112,12 @@ pub(crate) struct PowerArgs {
     /// Independent simulated studies per size, 1 to 10,000.
     #[arg(long, allow_negative_numbers = true, default_value_t = 100, value_parser = clap::value_parser!(u32).range(1..=10_000))]
     pub(crate) replicates: u32,
+    /// A fitted population (`population.ron` of `mbsc calibrate --pilots`): the studies'
+    /// participants are drawn from it, replicate r from its draw r mod the draws (from its
+    /// point estimate when it has none), and the table gives the sample size for 80% power
+    /// over the population's uncertainty.
+    #[arg(long)]
+    pub(crate) population: Option<PathBuf>,
     #[command(flatten)]
     pub(crate) choices: StudyChoices,
     #[command(flatten)]
@@ -176,6 +182,23 @@ pub(crate) struct CalibrateArgs {
     /// the calibration flies the protocol they flew (docs/participants.md).
     #[arg(long)]
     pub(crate) pilots: Option<PathBuf>,
+    /// Parameter recovery instead of a fit: for each of these sizes (comma-separated, at least
+    /// 4), --replicates studies of simulated pilots drawn from the scene's known population,
+    /// flown and fitted as a lab's pilots are, against their true traits.
+    #[arg(long, value_delimiter = ',', conflicts_with_all = ["pilots", "targets"])]
+    pub(crate) recover: Vec<usize>,
+    /// Operator traits held at the scene population's values rather than fitted from each
+    /// pilot's sticks (comma-separated trait names; `none` fits every one the fit can). The
+    /// default holds the ones a recovery found a lab cannot fit from its pilots.
+    #[arg(long, value_delimiter = ',')]
+    pub(crate) hold: Option<Vec<String>>,
+    /// Bootstrap resamples of each pilot's User Only trials, for the traits' intervals.
+    #[arg(long, allow_negative_numbers = true, default_value_t = 100, value_parser = clap::value_parser!(u32).range(2..=10_000))]
+    pub(crate) bootstrap: u32,
+    /// Populations drawn by the bootstrap over the pilots (`population.ron`'s draws, which
+    /// `mbsc power --population` flies).
+    #[arg(long, allow_negative_numbers = true, default_value_t = crate::calibrate::hierarchy::DEFAULT_DRAWS as u32, value_parser = clap::value_parser!(u32).range(0..=10_000))]
+    pub(crate) draws: u32,
     /// The Expert condition's model (default: the shipped assets/models/expert.ron).
     #[arg(long)]
     pub(crate) expert_model: Option<PathBuf>,

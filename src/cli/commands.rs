@@ -10,7 +10,6 @@ use crate::bookkeeping::writer::RunWriter;
 use crate::condition::library::ModelLibrary;
 use crate::config::Condition;
 use crate::config::Named;
-use crate::experiment::Wait;
 use crate::input::roster::{PilotChoice, ScriptedPilot};
 use crate::learning::model_file::LearnedModel;
 use crate::study::participant::chosen_pilot;
@@ -73,7 +72,7 @@ pub(crate) fn simulate(a: &SimulateArgs) -> Result<()> {
 
 /// The study setup of `study`, `compare`, `power` and `calibrate` from their shared
 /// choices: the scene (with `--rule`), the variants, the Expert model and the threads.
-fn study_setup(c: &StudyChoices, default_variants: StudyVariants) -> Result<StudySetup> {
+pub(super) fn study_setup(c: &StudyChoices, default_variants: StudyVariants) -> Result<StudySetup> {
     use std::io::IsTerminal;
     let mut scene = load_scene(c.scene.as_ref())?;
     set_rule(&mut scene, c.rule);
@@ -234,126 +233,6 @@ fn compare_command(a: &CompareArgs, spec: &crate::compare::CompareSpec) -> Strin
         c += &format!(" --scene {}", s.display());
     }
     c
-}
-
-/// `mbsc power`.
-pub(crate) fn power(a: &PowerArgs) -> Result<()> {
-    let mut sizes = a.participants.clone();
-    sizes.sort_unstable();
-    sizes.dedup();
-    if let Some(&s) = sizes.iter().find(|&&s| s < 2) {
-        return Err(Error::config(format!(
-            "--participants: every size must be at least 2 (got {s}): each participant's General model is fitted on other participants' data"
-        )));
-    }
-    let setup = study_setup(&a.choices, StudyVariants::Both)?;
-    let target = a.target.target("power")?;
-    let out = target.out.clone();
-    let spec = crate::power::PowerSpec {
-        setup,
-        sizes,
-        replicates: a.replicates,
-        seed: a.choices.seed,
-        target,
-    };
-    let t0 = std::time::Instant::now();
-    let (ran, done) = crate::power::run(&spec)?;
-    let secs = t0.elapsed().as_secs_f64();
-    let state = if done == a.replicates {
-        format!(
-            "all {done} replicates done; wrote {}/power.md",
-            out.display()
-        )
-    } else {
-        format!(
-            "{done} of {} replicates done; the summary is written when the last shard finishes (or run the same command with --resume)",
-            a.replicates
-        )
-    };
-    say(&format!(
-        "ran {ran} replicate(s) in {secs:.1} s; {state}\n{}",
-        rule_notice(spec.setup.scene())
-    ));
-    Ok(())
-}
-
-/// `mbsc calibrate`.
-pub(crate) fn calibrate(a: &CalibrateArgs) -> Result<()> {
-    if a.participants < 4 {
-        return Err(Error::config(format!(
-            "--participants must be at least 4 (got {}): each General model needs three other participants (SPEC 8)",
-            a.participants
-        )));
-    }
-    if !(a.sigma.is_finite() && a.sigma > 0.0 && a.sigma <= 1.0) {
-        return Err(Error::config(format!(
-            "--sigma must be in (0, 1] (got {})",
-            a.sigma
-        )));
-    }
-    let pilots = match &a.pilots {
-        Some(dir) => Some(crate::calibrate::pilots::pilot_targets(
-            dir,
-            &load_scene(a.scene.as_ref())?,
-        )?),
-        None => None,
-    };
-    let choices = StudyChoices {
-        variant: Some(StudyVariants::Nonlinear),
-        seed: a.seed,
-        scene: a.scene.clone(),
-        expert_model: a.expert_model.clone(),
-        rule: None,
-        threads: a.threads,
-        batching: a.batching.clone(),
-        protocol: pilots.as_ref().map(|p| p.protocol.clone()),
-    };
-    let setup = study_setup(&choices, StudyVariants::Nonlinear)?;
-    let target = a.target.target("calibrate")?;
-    let out = target.out.clone();
-    let spec = crate::calibrate::CalibrateSpec {
-        setup,
-        participants: a.participants,
-        replicates: a.replicates,
-        generations: usize::from(a.generations),
-        candidates: a.candidates,
-        sigma: a.sigma,
-        seed: a.seed,
-        target,
-        wait: a.wait.then(|| Wait::seconds(a.wait_timeout)),
-        targets: match (&a.targets, pilots) {
-            (Some(path), _) => crate::analysis::targets::TargetFile::load(path)?,
-            (None, Some(p)) => {
-                say(&format!(
-                    "{} pilots: fitting {} (success), {} (Online ticks), {} (eta squared)\n",
-                    p.count,
-                    p.targets.success.shown,
-                    p.targets.online_ticks.shown,
-                    p.targets.eta_squared.shown
-                ));
-                p.targets
-            }
-            (None, None) => crate::analysis::targets::TargetFile::paper(),
-        },
-    };
-    let t0 = std::time::Instant::now();
-    let ended = crate::calibrate::run(&spec)?;
-    let secs = t0.elapsed().as_secs_f64();
-    use crate::calibrate::Ended;
-    match ended {
-        Ended::Done(fit) => say(&format!(
-            "calibrated in {secs:.1} s: the final mean flew distance {:.3} (the best of {} candidates {:.3}); wrote {}/calibration.md and {}/fitted-scene.ron\n",
-            fit.fitted.distance,
-            fit.evaluations - 1,
-            fit.best.distance,
-            out.display(),
-            out.display()
-        )),
-        Ended::ShardDone { generation, flown } => say(&format!(
-            "flew {flown} candidate(s) of generation {generation} in {secs:.1} s; the other shards' are not all there yet: run every shard again (or with --wait) to go on\n"
-        )),
-    }
-    Ok(())
 }
 
 /// `mbsc study`.

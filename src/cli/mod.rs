@@ -9,6 +9,7 @@ pub(crate) mod commands;
 mod fit_data;
 pub(crate) mod flight_args;
 mod rehearse;
+mod sizing;
 mod values;
 
 use crate::config::AllocationRule;
@@ -113,8 +114,8 @@ pub fn main() -> ExitCode {
         Some(Command::Bench(a)) => crate::bench::run(a.only.as_deref(), a.scale),
         Some(Command::Study(a)) => study(&a),
         Some(Command::Rehearse(a)) => rehearse::rehearse(&a),
-        Some(Command::Power(a)) => power(&a),
-        Some(Command::Calibrate(a)) => calibrate(&a),
+        Some(Command::Power(a)) => sizing::power(&a),
+        Some(Command::Calibrate(a)) => sizing::calibrate(&a),
         Some(Command::Compare(a)) => compare(&a),
         Some(Command::Report(a)) => {
             crate::analysis::report::run(&a.input, &a.out, a.allow_incomplete)

@@ -120,6 +120,24 @@ pub struct OperatorPopulation {
     pub lapse_log_sd: f64,
     /// Learning rates are drawn from U[0, 2 x centre].
     pub learning_spread: bool,
+    /// The spreads of the traits the paper's fit holds at its centre (0 by default: every
+    /// participant has the centre's), which a population fitted to a lab's pilots
+    /// (`mbsc calibrate --pilots`) or a recovery's known population may give: the descent speed
+    /// and the resting tremor log-normally (sd of the log), the press and the lapse length
+    /// normally (the lapse rounded to ticks). Drawn after the traits above, and written to a
+    /// scene only when not 0, so that a scene without them keeps its bytes and its draws.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub descent_log_sd: f64,
+    #[serde(skip_serializing_if = "is_zero")]
+    pub press_sd: f64,
+    #[serde(skip_serializing_if = "is_zero")]
+    pub lapse_ticks_sd: f64,
+    #[serde(skip_serializing_if = "is_zero")]
+    pub rest_tremor_log_sd: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 impl Default for OperatorPopulation {
@@ -131,6 +149,10 @@ impl Default for OperatorPopulation {
             lead_log_sd: 0.20040213650136096,
             lapse_log_sd: 0.5,
             learning_spread: true,
+            descent_log_sd: 0.0,
+            press_sd: 0.0,
+            lapse_ticks_sd: 0.0,
+            rest_tremor_log_sd: 0.0,
         }
     }
 }
@@ -178,14 +200,7 @@ impl PopulationConfig {
     /// Range checks of the `population` section.
     pub(super) fn validate(&self, c: &mut Checker) {
         match self {
-            Self::Operators(p) => {
-                let f = "population.Operators";
-                c.operator(&format!("{f}.centre"), &p.centre);
-                c.within(&format!("{f}.delay_sd"), p.delay_sd, 0.0, 20.0);
-                c.within(&format!("{f}.refractory_sd"), p.refractory_sd, 0.0, 20.0);
-                c.within(&format!("{f}.lead_log_sd"), p.lead_log_sd, 0.0, 3.0);
-                c.within(&format!("{f}.lapse_log_sd"), p.lapse_log_sd, 0.0, 3.0);
-            }
+            Self::Operators(p) => p.validate_as("population.Operators", c),
             Self::NoisyExperts(p) => {
                 let f = "population.NoisyExperts";
                 c.human(&format!("{f}.centre"), &p.centre);
@@ -194,5 +209,33 @@ impl PopulationConfig {
                 c.non_negative(&format!("{f}.log_sd"), p.log_sd);
             }
         }
+    }
+}
+
+impl OperatorPopulation {
+    /// Range checks of an operator population outside a scene (a population file's), the
+    /// error naming the field under `field`.
+    pub fn check(&self, field: &str) -> crate::error::Result<()> {
+        let mut c = Checker::default();
+        self.validate_as(field, &mut c);
+        c.finish()
+    }
+
+    fn validate_as(&self, f: &str, c: &mut Checker) {
+        let p = self;
+        c.operator(&format!("{f}.centre"), &p.centre);
+        c.within(&format!("{f}.delay_sd"), p.delay_sd, 0.0, 20.0);
+        c.within(&format!("{f}.refractory_sd"), p.refractory_sd, 0.0, 20.0);
+        c.within(&format!("{f}.lead_log_sd"), p.lead_log_sd, 0.0, 3.0);
+        c.within(&format!("{f}.lapse_log_sd"), p.lapse_log_sd, 0.0, 3.0);
+        c.within(&format!("{f}.descent_log_sd"), p.descent_log_sd, 0.0, 3.0);
+        c.within(&format!("{f}.press_sd"), p.press_sd, 0.0, 1.0);
+        c.within(&format!("{f}.lapse_ticks_sd"), p.lapse_ticks_sd, 0.0, 100.0);
+        c.within(
+            &format!("{f}.rest_tremor_log_sd"),
+            p.rest_tremor_log_sd,
+            0.0,
+            3.0,
+        );
     }
 }

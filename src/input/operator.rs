@@ -37,7 +37,6 @@ pub struct Operator {
     pub trials_flown: u32,
     /// The lead in the trial being flown.
     lead_now: f64,
-    gains: ExpertGains,
     seen: Delayed,
     held: [f64; 2],
     since_decision: usize,
@@ -54,7 +53,6 @@ impl Operator {
             params,
             trials_flown: 0,
             lead_now: params.lead,
-            gains: ExpertGains::default(),
             seen: Delayed::default(),
             held: [0.0; 2],
             since_decision: usize::MAX,
@@ -79,37 +77,9 @@ impl Operator {
     }
 
     /// The sticks the operator decides on for perceived state `x`, before the resting thumb's
-    /// tremor: the main stick pushed up or down to `press` (bang-bang, saturated both ways),
-    /// the side stick pushed to `press` either way or left at rest (0).
+    /// tremor ([`decide`] with the lead of the trial being flown).
     pub fn decide(&self, x: &[f64; 6]) -> [f64; 2] {
-        let g = &self.gains;
-        let lead = self.lead_now;
-        let press = self.params.press;
-        let (ex, ey, a, vx, vy, w) = (x[0], x[1], x[2], x[3], x[4], x[5]);
-        // Horizontal: a positive tilt accelerates to the left (the expert's cascade, lead
-        // 1 / kp_x, gain kv_x kp_x / g).
-        let tilt =
-            (g.kv_x * g.kp_x / GRAVITY * (ex + lead * vx / g.kp_x)).clamp(-g.tilt_max, g.tilt_max);
-        // Attitude: u2 > 0 turns clockwise (lead 1 / kp_a).
-        let s_a = (a - tilt) + lead * w / g.kp_a;
-        let side = if s_a > ATTITUDE_DEAD_BAND {
-            press
-        } else if s_a < -ATTITUDE_DEAD_BAND {
-            -press
-        } else {
-            0.0
-        };
-        // Vertical: fire below the line e_y + lead v_y / kp_y = 0, the descent limited; never
-        // while upside down.
-        let vy_floor = -self.params.descent_speed;
-        let s_y = ey + lead * vy / g.kp_y;
-        let too_fast = vy < vy_floor;
-        let main = if a.cos() > 0.0 && (s_y < 0.0 || too_fast) {
-            press
-        } else {
-            -press
-        };
-        [main, side]
+        decide(&self.params, self.lead_now, x)
     }
 
     fn perceive(&mut self, x: [f64; 6]) -> [f64; 6] {
@@ -122,6 +92,40 @@ impl Operator {
             v * (1.0 + r * n)
         })
     }
+}
+
+/// The sticks an operator of traits `params` decides on for perceived state `x` with lead
+/// `lead`, before the resting thumb's tremor: the main stick pushed up or down to `press`
+/// (bang-bang, saturated both ways), the side stick pushed to `press` either way or left at
+/// rest (0). `mbsc calibrate` fits a pilot's traits by it from their recorded sticks.
+pub fn decide(params: &OperatorParams, lead: f64, x: &[f64; 6]) -> [f64; 2] {
+    let g = ExpertGains::default();
+    let press = params.press;
+    let (ex, ey, a, vx, vy, w) = (x[0], x[1], x[2], x[3], x[4], x[5]);
+    // Horizontal: a positive tilt accelerates to the left (the expert's cascade, lead
+    // 1 / kp_x, gain kv_x kp_x / g).
+    let tilt =
+        (g.kv_x * g.kp_x / GRAVITY * (ex + lead * vx / g.kp_x)).clamp(-g.tilt_max, g.tilt_max);
+    // Attitude: u2 > 0 turns clockwise (lead 1 / kp_a).
+    let s_a = (a - tilt) + lead * w / g.kp_a;
+    let side = if s_a > ATTITUDE_DEAD_BAND {
+        press
+    } else if s_a < -ATTITUDE_DEAD_BAND {
+        -press
+    } else {
+        0.0
+    };
+    // Vertical: fire below the line e_y + lead v_y / kp_y = 0, the descent limited; never
+    // while upside down.
+    let vy_floor = -params.descent_speed;
+    let s_y = ey + lead * vy / g.kp_y;
+    let too_fast = vy < vy_floor;
+    let main = if a.cos() > 0.0 && (s_y < 0.0 || too_fast) {
+        press
+    } else {
+        -press
+    };
+    [main, side]
 }
 
 impl Pilot for Operator {

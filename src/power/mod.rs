@@ -15,9 +15,11 @@
 //! the figures once every replicate is there.
 use crate::error::{Error, Result};
 
-use crate::config::{Condition, Named};
+use crate::calibrate::hierarchy::PopulationFile;
+use crate::config::{Condition, Named, PopulationConfig};
 mod online_curve;
 pub(crate) mod summary;
+mod uncertainty;
 
 use crate::analysis::report::{
     self, Finding, FindingId, Participant, analyse, participant_dirs, read_study,
@@ -52,6 +54,26 @@ pub(crate) struct PowerSpec {
     pub(crate) replicates: u32,
     pub(crate) seed: u64,
     pub(crate) target: RunTarget,
+    /// `--population`: the fitted population the participants are drawn from, replicate r
+    /// from its draw r mod the draws (`None`: the scene's population).
+    pub(crate) population: Option<PopulationFile>,
+}
+
+impl PowerSpec {
+    /// The setup replicate `r` flies: the scene's, with `--population`'s draw for `r`.
+    fn replicate_setup(&self, r: u32) -> StudySetup {
+        match &self.population {
+            Some(p) => self
+                .setup
+                .with_population(PopulationConfig::Operators(p.for_replicate(r))),
+            None => self.setup.clone(),
+        }
+    }
+
+    /// The population draws the replicates cycle through (0: none, the populations known).
+    pub(crate) fn draws(&self) -> usize {
+        self.population.as_ref().map_or(0, |p| p.draws.len())
+    }
 }
 
 /// One finding's verdict in one replicate at one size (`None`: could not be computed).
@@ -158,7 +180,7 @@ fn replicate_study(spec: &PowerSpec, r: u32, work: &Path) -> Result<StudySpec> {
     let largest = *spec.sizes.last().ok_or_else(|| Error::config("no sizes"))?;
     let seed = seed::power_replicate_seed(spec.seed, r);
     Ok(StudySpec::new(
-        spec.setup.quiet(),
+        spec.replicate_setup(r).quiet(),
         largest,
         seed,
         RunTarget::whole(work),
@@ -222,6 +244,10 @@ struct PowerFile<'a> {
     expert_model: &'a crate::learning::model_file::ModelSource,
     scene_blake3: String,
     scene: &'a crate::config::SceneConfig,
+    /// `--population`'s draws, which replicate r takes in turn (absent without draws: a
+    /// population given as known is the scene's, and the file is as a `--scene` run's).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    population_draws: Option<&'a [crate::config::population::OperatorPopulation]>,
 }
 
 /// Reads a finished replicate's file.
@@ -234,7 +260,16 @@ pub(crate) fn read_replicate(path: &Path) -> Result<Replicate> {
 /// replicate is there (shards finishing at once agree on it). Returns (replicates run now,
 /// replicates done in all).
 pub(crate) fn run(spec: &PowerSpec) -> crate::error::Result<(u32, u32)> {
-    let setup = &spec.setup;
+    // A population without draws is a scene's population: the run is that scene's.
+    let known = spec
+        .population
+        .as_ref()
+        .filter(|p| p.draws.is_empty())
+        .map(|p| {
+            spec.setup
+                .with_population(PopulationConfig::Operators(p.population))
+        });
+    let setup = known.as_ref().unwrap_or(&spec.setup);
     let file = PowerFile {
         sizes: &spec.sizes,
         replicates: spec.replicates,
@@ -243,6 +278,11 @@ pub(crate) fn run(spec: &PowerSpec) -> crate::error::Result<(u32, u32)> {
         expert_model: &setup.expert.source,
         scene_blake3: setup.scene().content_hash(),
         scene: setup.scene(),
+        population_draws: spec
+            .population
+            .as_ref()
+            .filter(|p| !p.draws.is_empty())
+            .map(|p| &p.draws[..]),
     };
     let folder = RunFolder::open(
         &POWER_RUN,
@@ -302,6 +342,10 @@ pub(crate) fn run(spec: &PowerSpec) -> crate::error::Result<(u32, u32)> {
                 dir,
                 &spec.sizes,
                 spec.replicates,
+                |reps| {
+                    let draws = spec.draws();
+                    (draws > 0).then(|| uncertainty::sample_sizes(reps, &spec.sizes, draws))
+                },
                 &setup.scene().notices(),
             )
         })?;

@@ -120,14 +120,33 @@ impl OperatorPopulation {
         let ticks = |centre: usize, sd: f64, rng: &mut ChaCha8Rng| {
             (centre as f64 + normal(sd, rng)).round().clamp(1.0, 60.0) as usize
         };
-        OperatorParams {
+        let mut p = OperatorParams {
             delay_ticks: ticks(c.delay_ticks, self.delay_sd, rng),
             refractory_ticks: ticks(c.refractory_ticks, self.refractory_sd, rng),
             lead: (c.lead * normal(self.lead_log_sd, rng).exp()).clamp(0.01, 5.0),
             lapse_rate: (c.lapse_rate * normal(self.lapse_log_sd, rng).exp()).clamp(0.0, 1.0),
             learning_rate: learning_rate(c.learning_rate, self.learning_spread, rng),
             ..c
+        };
+        // The spreads a scene may leave at 0 draw nothing then: the stream, and so every
+        // participant drawn before they existed, stays as it was.
+        if self.descent_log_sd > 0.0 {
+            p.descent_speed =
+                (c.descent_speed * normal(self.descent_log_sd, rng).exp()).clamp(0.01, 5.0);
         }
+        if self.press_sd > 0.0 {
+            p.press = (c.press + normal(self.press_sd, rng)).clamp(0.5, 1.0);
+        }
+        if self.lapse_ticks_sd > 0.0 {
+            p.lapse_ticks = (c.lapse_ticks as f64 + normal(self.lapse_ticks_sd, rng))
+                .round()
+                .clamp(1.0, 600.0) as usize;
+        }
+        if self.rest_tremor_log_sd > 0.0 {
+            p.rest_tremor =
+                (c.rest_tremor * normal(self.rest_tremor_log_sd, rng).exp()).clamp(0.0, 0.4);
+        }
+        p
     }
 }
 

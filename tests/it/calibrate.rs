@@ -200,7 +200,17 @@ fn pilots_recorded_as_people_give_the_targets_and_their_errors() {
         assert_eq!(code, 0, "{out}{err}");
     }
     let out_dir = tmp.path().join("fit");
-    let (code, out, err) = calibrate(&out_dir, &["--pilots", sessions.to_str().unwrap()]);
+    let (code, out, err) = calibrate(
+        &out_dir,
+        &[
+            "--pilots",
+            sessions.to_str().unwrap(),
+            "--bootstrap",
+            "10",
+            "--draws",
+            "3",
+        ],
+    );
     assert_eq!(code, 0, "{out}{err}");
     assert!(out.contains("3 pilots: fitting"), "{out}");
     let params = std::fs::read_to_string(out_dir.join("calibrate.ron")).unwrap();
@@ -235,11 +245,94 @@ fn pilots_recorded_as_people_give_the_targets_and_their_errors() {
         md.contains("| number | pilots |") && md.contains("(3 pilots)"),
         "{md}"
     );
+    // Each pilot's traits, fitted from their User Only sticks: those the sticks show exactly
+    // (delay, refractory period, press) are the traits the pilot was drawn with.
+    let population = std::fs::read_to_string(out_dir.join("population.ron")).unwrap();
+    let scene = mbsc::config::SceneConfig::default();
+    for k in 0..3 {
+        let mbsc::config::population::ParticipantParams::Operator(truth) =
+            scene.population.participant(0, k)
+        else {
+            panic!("an operator population");
+        };
+        let fitted = population
+            .split(&format!("pilot: \"P0{k}\""))
+            .nth(1)
+            .expect("the pilot's fit");
+        let field = |name: &str| -> f64 {
+            fitted
+                .split(&format!("{name}: "))
+                .nth(1)
+                .unwrap()
+                .split(',')
+                .next()
+                .unwrap()
+                .parse()
+                .unwrap()
+        };
+        assert_eq!(field("delay_ticks") as usize, truth.delay_ticks, "P0{k}");
+        assert_eq!(
+            field("refractory_ticks") as usize,
+            truth.refractory_ticks,
+            "P0{k}"
+        );
+        assert!((field("press") - truth.press).abs() < 1e-6, "P0{k}");
+    }
+    assert!(
+        md.contains("## Each pilot's traits") && md.contains("| P02 |"),
+        "{md}"
+    );
+    for f in [
+        "pilots-success.png",
+        "pilots-success-by-trial.png",
+        "pilots-trial-length.png",
+        "pilots-ergodicity.png",
+    ] {
+        assert!(out_dir.join(f).is_file(), "{f}");
+    }
+    // Power over the fitted population's draws answers with an interval.
+    let power = tmp.path().join("power");
+    let (code, out, err) = mbsc(&[
+        "power",
+        "--population",
+        out_dir.join("population.ron").to_str().unwrap(),
+        "--participants",
+        "4",
+        "--replicates",
+        "3",
+        "--variant",
+        "nonlinear",
+        "--seed",
+        "2",
+        "--out",
+        power.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{out}{err}");
+    let md = std::fs::read_to_string(power.join("power.md")).unwrap();
+    assert!(
+        md.contains("over the population's uncertainty") && md.contains("| conservative |"),
+        "{md}"
+    );
+    assert!(
+        std::fs::read_to_string(power.join("power.ron"))
+            .unwrap()
+            .contains("population_draws")
+    );
     // One pilot gives no spread: refused, naming why; and --pilots with --targets is refused.
     let one = tmp.path().join("one");
     std::fs::create_dir_all(&one).unwrap();
     copy_dir(&sessions.join("P00"), &one.join("P00"));
     let (code, _, err) = calibrate(&tmp.path().join("x"), &["--pilots", one.to_str().unwrap()]);
+    // A trait the operator does not have is refused by name.
+    let (code2, _, err2) = calibrate(
+        &tmp.path().join("z"),
+        &["--pilots", sessions.to_str().unwrap(), "--hold", "courage"],
+    );
+    assert_eq!(code2, 2, "{err2}");
+    assert!(
+        err2.contains("no operator trait is called `courage`"),
+        "{err2}"
+    );
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("at least 2"), "{err}");
     let (code, _, err) = calibrate(
@@ -260,4 +353,81 @@ fn copy_dir(from: &std::path::Path, to: &std::path::Path) {
             std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
         }
     }
+}
+
+/// `recovery.json`'s row of `name` at size `n`.
+fn recovered(json: &serde_json::Value, name: &str, n: u64) -> serde_json::Value {
+    json["traits"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["trait"] == name && r["size"] == n)
+        .unwrap_or_else(|| panic!("{name} at {n}"))
+        .clone()
+}
+
+#[test]
+fn recovery_gives_back_the_traits_pilots_were_drawn_with() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("recovery");
+    let recover = |out: &std::path::Path, hold: &str| {
+        mbsc(&[
+            "calibrate",
+            "--recover",
+            "4",
+            "--replicates",
+            "1",
+            "--bootstrap",
+            "10",
+            "--seed",
+            "3",
+            "--scene",
+            "scenes/recovery-population.ron",
+            "--hold",
+            hold,
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
+    let (code, stdout, err) = recover(&out, "none");
+    assert_eq!(code, 0, "{stdout}{err}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("recovery.json")).unwrap()).unwrap();
+    // The press is read off the sticks: exact, and inside every interval.
+    let press = recovered(&json, "press", 4);
+    assert!(press["bias"].as_f64().unwrap().abs() < 1e-6, "{press}");
+    assert_eq!(press["coverage"].as_f64().unwrap(), 1.0, "{press}");
+    // The refractory period is the grid the sticks change on: no pilot's is missed.
+    assert_eq!(
+        recovered(&json, "refractory_ticks", 4)["bias"]
+            .as_f64()
+            .unwrap(),
+        0.0
+    );
+    // The lead is read from the decisions: it follows the truth across the pilots.
+    let lead = recovered(&json, "lead", 4);
+    assert!(lead["correlation"].as_f64().unwrap() > 0.8, "{lead}");
+    // The remnant is never fitted.
+    assert!(
+        json["traits"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|r| r["trait"] != "remnant")
+    );
+    let md = std::fs::read_to_string(out.join("recovery.md")).unwrap();
+    assert!(
+        md.contains("| lead | 4 | 4 |") && !md.contains("NaN"),
+        "{md}"
+    );
+    // A held trait is not fitted, so not recovered.
+    let held = tmp.path().join("held");
+    let (code, stdout, err) = recover(&held, "lead");
+    assert_eq!(code, 0, "{stdout}{err}");
+    let md = std::fs::read_to_string(held.join("recovery.md")).unwrap();
+    assert!(
+        !md.contains("| lead |")
+            && md.contains("Held at the known population's values, not fitted: lead."),
+        "{md}"
+    );
 }

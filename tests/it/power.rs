@@ -136,3 +136,37 @@ fn a_power_run_with_another_online_learner_says_so_in_its_summary() {
         "{md}"
     );
 }
+
+#[test]
+fn a_population_given_without_uncertainty_flies_as_its_scene_does() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (plain, given) = (tmp.path().join("plain"), tmp.path().join("given"));
+    power(&plain, &["--variant", "nonlinear"]);
+    power(
+        &given,
+        &[
+            "--variant",
+            "nonlinear",
+            "--population",
+            "scenes/paper-population.ron",
+        ],
+    );
+    assert_eq!(files(&plain), files(&given));
+    // A population file that is not one is refused, naming the file.
+    let bad = tmp.path().join("bad.ron");
+    std::fs::write(
+        &bad,
+        "(source: \"x\", method: \"y\", population: (lead_log_sd: 9.0))",
+    )
+    .unwrap();
+    let (code, _, err) = run_power(
+        &tmp.path().join("x"),
+        "2",
+        &["--population", bad.to_str().unwrap()],
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("bad.ron") && err.contains("lead_log_sd"),
+        "{err}"
+    );
+}

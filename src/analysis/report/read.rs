@@ -31,6 +31,8 @@ pub(crate) struct Trial {
     pub(crate) x: Vec<[f64; 6]>,
     pub(crate) u: Vec<[f64; 2]>,
     pub(crate) admitted: [u64; 2],
+    /// Ticks on which the person held the main engine on (`u1 > 0`) and MDA cut it.
+    pub(crate) main_cut: u64,
     /// What the Online learner learned in the trial (Online trials of logs that record it).
     pub(crate) online: Option<OnlineCounts>,
     /// Ticks whose `steps.csv` row holds an autonomy control (`ua1` not empty).
@@ -92,10 +94,12 @@ pub(crate) struct Participant {
 impl Trial {
     fn of(t: &RecordedTrial) -> Self {
         let mut admitted = [0; 2];
+        let mut main_cut = 0;
         let mut autonomy_ticks = 0;
         for s in &t.steps {
             admitted[0] += u64::from(s.admitted1);
             admitted[1] += u64::from(s.admitted2);
+            main_cut += u64::from(s.u1 > 0.0 && s.admitted1 == 0);
             autonomy_ticks += u64::from(s.ua1.is_some());
         }
         let Trajectory { x, u, .. } = t.trajectory();
@@ -109,6 +113,7 @@ impl Trial {
             x,
             u,
             admitted,
+            main_cut,
             online: t.row.online_samples.map(|samples| OnlineCounts {
                 learner: t.row.online_learner,
                 samples,
