@@ -31,6 +31,7 @@ use evaluate::evaluate;
 pub(crate) mod objective;
 pub(crate) mod pilots;
 pub(crate) mod recover;
+mod sticks;
 pub(crate) mod summary;
 pub(crate) mod traits;
 

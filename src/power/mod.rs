@@ -18,6 +18,7 @@ use crate::error::{Error, Result};
 use crate::calibrate::hierarchy::PopulationFile;
 use crate::config::{Condition, Named, PopulationConfig};
 mod online_curve;
+mod sample_size;
 pub(crate) mod summary;
 mod uncertainty;
 

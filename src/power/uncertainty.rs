@@ -14,7 +14,8 @@
 //!   share of draws under which the finding held least often.
 
 use super::Replicate;
-use super::summary::{FindingPower, SampleSize, SampleSizes, tabulate};
+use super::sample_size::{SampleSize, SampleSizes};
+use super::summary::{FindingPower, tabulate};
 use crate::analysis::stats::quantile;
 use crate::seed;
 use rand::RngExt;
