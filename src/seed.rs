@@ -109,7 +109,9 @@ pub(crate) const PILOT_BOOTSTRAP_STREAM: u64 = 0x424f_4f54;
 pub(crate) const PILOT_FIT_STREAM: u64 = 0x5452_4149;
 /// The bootstrap of the population fitted to the pilots: its resamples of the pilots' fits,
 /// the populations `mbsc power --population` flies.
-pub(crate) const POPULATION_DRAW_STREAM: u64 = 0x504f_5055;
+pub(crate) const POPULATION_DRAW_STREAM: u64 = 0x4452_4157;
+/// The study of a population fitted to pilots flown beside them (`calibration.md`).
+pub(crate) const BESIDE_STREAM: u64 = 0x4245_5349;
 /// A recovery's simulated pilots (`mbsc calibrate --recover`): the seed of each of its studies.
 pub(crate) const RECOVERY_STREAM: u64 = 0x5245_434f;
 /// `mbsc power --population`'s resamples of the population draws, for the interval of the
@@ -136,6 +138,7 @@ mod tests {
             PILOT_BOOTSTRAP_STREAM,
             PILOT_FIT_STREAM,
             POPULATION_DRAW_STREAM,
+            BESIDE_STREAM,
             RECOVERY_STREAM,
             POWER_DRAW_STREAM,
         ];

@@ -44,7 +44,7 @@ pub(crate) fn fly(
             .with_population(PopulationConfig::Operators(population))
             .quiet(),
         (2 * pilots).max(MIN_BESIDE),
-        seed::mix64(calibration_seed ^ seed::POPULATION_DRAW_STREAM),
+        seed::mix64(calibration_seed ^ seed::BESIDE_STREAM),
         RunTarget::whole(work),
     );
     crate::study::runner::run_together(std::slice::from_ref(&spec))?;
