@@ -9,7 +9,7 @@
 //! pilots show the fall.
 
 use crate::analysis::report::{Participant, Trial};
-use crate::config::{Condition, Variant};
+use crate::config::Condition;
 use serde::Serialize;
 use statrs::distribution::{ContinuousCDF, StudentsT};
 use std::fmt::Write;
@@ -46,11 +46,10 @@ fn shares(people: &[Participant]) -> Vec<Vec<f64>> {
     people
         .iter()
         .map(|p| {
-            let mut t: Vec<&Trial> = p
-                .sessions
-                .get(&Variant::Nonlinear)
-                .map(|s| s.iter().filter(|t| is_mda_block(t)).collect())
-                .unwrap_or_default();
+            let mut t: Vec<&Trial> = super::pilots::session(p)
+                .iter()
+                .filter(|t| is_mda_block(t))
+                .collect();
             t.sort_by_key(|t| t.index);
             t.iter()
                 .filter(|t| !t.x.is_empty())
@@ -158,7 +157,7 @@ mod tests {
             })
             .collect();
         let mut p = Participant::default();
-        p.sessions.insert(Variant::Nonlinear, trials);
+        p.sessions.insert(crate::config::Variant::Nonlinear, trials);
         p
     }
 

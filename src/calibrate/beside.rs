@@ -3,11 +3,12 @@
 //! condition, success by trial (in the blocks and in Online), the distribution of trial
 //! lengths, and the report's ergodic metric by condition.
 
+use super::pilots::{BLOCKS, session, share};
 use crate::analysis::plots;
 use crate::analysis::report::{Participant, Trial, participant_dirs, read_study};
 use crate::analysis::targets::TargetFile;
 use crate::config::population::OperatorPopulation;
-use crate::config::{Condition, PopulationConfig, Variant};
+use crate::config::{Condition, PopulationConfig};
 use crate::error::{Error, Result};
 use crate::experiment::RunTarget;
 use crate::seed;
@@ -18,14 +19,6 @@ use std::path::Path;
 
 /// The fewest simulated participants flown beside the pilots.
 pub(crate) const MIN_BESIDE: usize = 16;
-
-/// The four block conditions, in the figures' order.
-const BLOCKS: [Condition; 4] = [
-    Condition::UserOnly,
-    Condition::Individual,
-    Condition::General,
-    Condition::Expert,
-];
 
 /// Trial lengths are counted in bins this wide, ticks.
 const LENGTH_BIN: usize = 50;
@@ -51,10 +44,6 @@ pub(crate) fn fly(
     let people = read_study(&participant_dirs(work)?)?;
     std::fs::remove_dir_all(work).map_err(Error::io("remove", work))?;
     Ok(people)
-}
-
-fn session(p: &Participant) -> &[Trial] {
-    p.sessions.get(&Variant::Nonlinear).map_or(&[][..], |s| s)
 }
 
 /// Success share by trial number within the phase: the four blocks pooled, or Online.
@@ -97,12 +86,11 @@ fn success_by_condition(people: &[Participant], c: Condition) -> Vec<f64> {
     people
         .iter()
         .filter_map(|p| {
-            let t: Vec<&Trial> = session(p)
-                .iter()
-                .filter(|t| t.condition == c && t.in_block())
-                .collect();
-            (!t.is_empty())
-                .then(|| t.iter().filter(|t| t.success()).count() as f64 / t.len() as f64)
+            share(
+                session(p)
+                    .iter()
+                    .filter(|t| t.condition == c && t.in_block()),
+            )
         })
         .collect()
 }

@@ -1,5 +1,8 @@
-//! `mbsc calibrate`: fit the operator population's centre and spreads to three of the paper's
-//! numbers by simulated minimum distance over whole simulated studies (Grazzini and Richiardi
+//! `mbsc calibrate`: the simulated participants fitted to people. With `--pilots`, each
+//! pilot's operator traits and the population from them ([`traits`], [`hierarchy`]) and the fit
+//! beside the pilots ([`beside`]); `--recover`, parameter recovery ([`recover`]). And in every
+//! run: fit the operator population's centre and spreads to three of the paper's (or the
+//! pilots') numbers by simulated minimum distance over whole simulated studies (Grazzini and Richiardi
 //! 2015): success over the four blocks, the mean Online trial length, and the success ANOVA's
 //! eta squared ([`crate::analysis::targets`]). Nothing else enters the objective; every other
 //! finding stays a held-out prediction.

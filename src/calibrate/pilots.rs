@@ -32,7 +32,7 @@ pub(crate) const BOOTSTRAP_RESAMPLES: usize = 2000;
 pub(crate) const MIN_PILOTS: usize = 2;
 
 /// The four block conditions, in the ANOVA's order (as `analysis::targets`).
-const BLOCKS: [Condition; 4] = [
+pub(super) const BLOCKS: [Condition; 4] = [
     Condition::UserOnly,
     Condition::Individual,
     Condition::General,
@@ -173,8 +173,9 @@ fn one_protocol(dir: &Path, records: &[ParticipantRecord]) -> Result<ProtocolCon
 }
 
 /// A pilot's nonlinear session.
-fn session(p: &Participant) -> &[Trial] {
-    &p.sessions[&Variant::Nonlinear]
+/// A participant's nonlinear session (empty when they flew none).
+pub(super) fn session(p: &Participant) -> &[Trial] {
+    p.sessions.get(&Variant::Nonlinear).map_or(&[][..], |s| s)
 }
 
 /// Every trial a pilot flew, the introduction's and the sessions'.
@@ -186,7 +187,7 @@ fn all(p: &Participant) -> Vec<&Trial> {
 }
 
 /// The share of `trials` that succeeded (`None`: no trials).
-fn share<'a>(trials: impl Iterator<Item = &'a Trial>) -> Option<f64> {
+pub(super) fn share<'a>(trials: impl Iterator<Item = &'a Trial>) -> Option<f64> {
     let (mut n, mut ok) = (0usize, 0usize);
     for t in trials {
         n += 1;
